@@ -1,0 +1,96 @@
+#include "execution_plan.h"
+
+#include <algorithm>
+#include <cassert>
+#include <chrono>
+
+#include "error.h"
+#include "network.h"
+
+namespace strata {
+
+bool RunStatistics::didRun(const std::string& identifier) const {
+    return std::any_of(ran.begin(), ran.end(),
+                       [&](const ProcessorRunRecord& r) { return r.identifier == identifier; });
+}
+
+Json RunStatistics::toJson() const {
+    Json j;
+    j["milliseconds"] = milliseconds;
+    Json processors = Json::array();
+    for (const auto& record : ran) {
+        Json p;
+        p["id"] = record.identifier;
+        p["type"] = record.type;
+        p["milliseconds"] = record.milliseconds;
+        if (!record.statistics.empty()) p["statistics"] = record.statistics;
+        processors.push_back(std::move(p));
+    }
+    j["ran"] = std::move(processors);
+    return j;
+}
+
+ExecutionPlan::ExecutionPlan(const Network& network, std::vector<Processor*> order)
+    : network_(&network), revision_(network.revision()), order_(std::move(order)) {}
+
+bool ExecutionPlan::contains(const Processor* processor) const {
+    return std::find(order_.begin(), order_.end(), processor) != order_.end();
+}
+
+RunStatistics ExecutionPlan::run() const {
+    assert(network_->revision() == revision_ && "running a stale plan: recompile after edits");
+    using Clock = std::chrono::steady_clock;
+    RunStatistics stats;
+    const auto start = Clock::now();
+    for (Processor* processor : order_) {
+        if (processor->isValid()) continue;
+        const auto before = Clock::now();
+        try {
+            processor->run();
+        } catch (const std::exception& e) {
+            throw Error("processor '" + processor->identifier() + "' (" +
+                        processor->info().identifier + ") failed: " + e.what());
+        }
+        const double ms = std::chrono::duration<double, std::milli>(Clock::now() - before).count();
+        stats.ran.push_back(
+            {processor->identifier(), processor->info().identifier, ms, processor->statistics()});
+    }
+    stats.milliseconds = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+    return stats;
+}
+
+static std::string dotNode(const Processor& p) {
+    return "  \"" + p.identifier() + "\" [label=\"" + p.identifier() + "\\n" +
+           p.info().identifier + "\"];\n";
+}
+
+static std::string dotEdge(const Connection& c) {
+    return "  \"" + c.from->owner()->identifier() + "\" -> \"" + c.to->owner()->identifier() +
+           "\" [label=\"" + c.from->identifier() + " → " + c.to->identifier() + "\"];\n";
+}
+
+std::string ExecutionPlan::toDot() const {
+    std::string dot = "digraph plan {\n  rankdir=TB;\n  node [shape=box];\n";
+    for (std::size_t i = 0; i < order_.size(); ++i) {
+        dot += "  \"" + order_[i]->identifier() + "\" [label=\"" + std::to_string(i + 1) + ". " +
+               order_[i]->identifier() + "\\n" + order_[i]->info().identifier + "\"];\n";
+    }
+    for (const auto& c : network_->connections()) {
+        if (contains(c.from->owner()) && contains(c.to->owner())) dot += dotEdge(c);
+    }
+    return dot + "}\n";
+}
+
+std::string Network::toDot() const {
+    std::string dot = "digraph network {\n  rankdir=TB;\n  node [shape=box];\n";
+    for (const auto& p : processors_) dot += dotNode(*p);
+    for (const auto& c : connections_) dot += dotEdge(c);
+    for (const auto& l : links_) {
+        dot += "  \"" + l.from->owner()->identifier() + "\" -> \"" + l.to->owner()->identifier() +
+               "\" [style=dashed, label=\"" + l.from->identifier() + " = " + l.to->identifier() +
+               "\"];\n";
+    }
+    return dot + "}\n";
+}
+
+}  // namespace strata

@@ -1,0 +1,30 @@
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace strata {
+
+// Where data files named in a workspace are looked for, in order: the workspace's folder, the
+// project's data/ folder, then each folder of the STRATA_DATA environment variable (separated
+// by ':'). Absolute paths are used as they are.
+class SearchPath {
+public:
+    SearchPath();
+
+    void setWorkspaceDirectory(std::filesystem::path directory);
+    const std::filesystem::path& workspaceDirectory() const { return workspaceDirectory_; }
+    std::vector<std::filesystem::path> directories() const;
+
+    // The first existing regular file; throws Error "<who>: file 'x' not found (searched: ...)".
+    std::filesystem::path resolve(const std::string& file, const std::string& who) const;
+
+    // The project's data folder (compiled in; STRATA_PROJECT_DATA overrides it).
+    static std::filesystem::path projectDataDirectory();
+
+private:
+    std::filesystem::path workspaceDirectory_;
+};
+
+}  // namespace strata

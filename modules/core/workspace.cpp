@@ -1,0 +1,237 @@
+#include "workspace.h"
+
+#include <fstream>
+#include <sstream>
+
+#include "atomic_file.h"
+#include "error.h"
+#include "network.h"
+#include "processor_factory.h"
+#include "strings.h"
+
+namespace strata {
+namespace {
+
+// Throws errors prefixed with the workspace name, so every message names the file.
+class Loader {
+public:
+    Loader(Network& network, const ProcessorFactory& factory, std::string sourceName)
+        : network_(network), factory_(factory), source_(std::move(sourceName)) {}
+
+    [[noreturn]] void fail(const std::string& where, const std::string& message) const {
+        throw Error(source_ + ": " + (where.empty() ? "" : where + ": ") + message);
+    }
+
+    void expectKeys(const Json& object, const std::string& where,
+                    const std::vector<std::string>& allowed) const {
+        for (auto it = object.begin(); it != object.end(); ++it) {
+            if (std::find(allowed.begin(), allowed.end(), it.key()) == allowed.end()) {
+                fail(where, "unknown key '" + it.key() + "'" + didYouMean(it.key(), allowed) +
+                                " (allowed: " + joinList(allowed) + ")");
+            }
+        }
+    }
+
+    const Json& member(const Json& object, const std::string& key, const std::string& where,
+                       bool (Json::*isType)() const noexcept, const char* expected) const {
+        auto it = object.find(key);
+        const std::string at = where.empty() ? key : where + "." + key;
+        if (it == object.end()) fail(where, "missing '" + key + "' (" + expected + ")");
+        if (!((*it).*isType)()) fail(at, std::string("expected ") + expected + ", got " +
+                                             describeJsonValue(*it));
+        return *it;
+    }
+
+    std::pair<std::string, std::string> endpointPair(const Json& entry, const std::string& at) const {
+        if (!entry.is_array() || entry.size() != 2 || !entry[0].is_string() || !entry[1].is_string()) {
+            fail(at, "expected [\"processor.name\", \"processor.name\"], got " +
+                         describeJsonValue(entry));
+        }
+        return {entry[0].get<std::string>(), entry[1].get<std::string>()};
+    }
+
+    void load(const Json& root) {
+        if (!root.is_object()) fail("", "expected a JSON object at the top level");
+        expectKeys(root, "", {"strata", "processors", "connections", "links", "editor"});
+        const Json& version = member(root, "strata", "", &Json::is_number_integer,
+                                     "the format version, an integer");
+        if (version.get<std::int64_t>() != Workspace::kVersion) {
+            fail("strata", "unsupported format version " + version.dump() + " (this is version " +
+                               std::to_string(Workspace::kVersion) + ")");
+        }
+        loadProcessors(member(root, "processors", "", &Json::is_array, "an array"));
+        if (root.contains("connections")) {
+            const Json& connections = member(root, "connections", "", &Json::is_array, "an array");
+            for (std::size_t i = 0; i < connections.size(); ++i) {
+                const std::string at = "connections[" + std::to_string(i) + "]";
+                const auto [from, to] = endpointPair(connections[i], at);
+                try {
+                    network_.connect(from, to);
+                } catch (const Error& e) {
+                    fail(at, stripPrefix(e.what()));
+                }
+            }
+        }
+        if (root.contains("links")) {
+            const Json& links = member(root, "links", "", &Json::is_array, "an array");
+            for (std::size_t i = 0; i < links.size(); ++i) {
+                const std::string at = "links[" + std::to_string(i) + "]";
+                const auto [from, to] = endpointPair(links[i], at);
+                try {
+                    network_.link(from, to);
+                } catch (const Error& e) {
+                    fail(at, stripPrefix(e.what()));
+                }
+            }
+        }
+        if (root.contains("editor")) loadEditor(member(root, "editor", "", &Json::is_object, "an object"));
+    }
+
+private:
+    static std::string stripPrefix(const std::string& message) {
+        const std::string prefix = "network: ";
+        return message.rfind(prefix, 0) == 0 ? message.substr(prefix.size()) : message;
+    }
+
+    void loadProcessors(const Json& processors) {
+        for (std::size_t i = 0; i < processors.size(); ++i) {
+            const Json& entry = processors[i];
+            std::string at = "processors[" + std::to_string(i) + "]";
+            if (!entry.is_object()) fail(at, "expected an object, got " + describeJsonValue(entry));
+            expectKeys(entry, at, {"id", "type", "properties"});
+            const std::string id = member(entry, "id", at, &Json::is_string, "a string").get<std::string>();
+            const std::string type =
+                member(entry, "type", at, &Json::is_string, "a string").get<std::string>();
+            at = "processors." + id;
+            if (network_.find(id)) fail(at, "duplicate processor id '" + id + "'");
+            std::unique_ptr<Processor> processor;
+            try {
+                processor = factory_.create(type, id);
+            } catch (const Error& e) {
+                fail(at + ".type", e.what());
+            }
+            if (entry.contains("properties")) {
+                const Json& properties =
+                    member(entry, "properties", at, &Json::is_object, "an object");
+                for (auto it = properties.begin(); it != properties.end(); ++it) {
+                    const std::string where = at + ".properties." + it.key();
+                    Property* property = processor->property(it.key());
+                    if (!property) {
+                        std::vector<std::string> names;
+                        for (const Property* p : processor->properties()) names.push_back(p->identifier());
+                        fail(at + ".properties", type + " has no property '" + it.key() + "'" +
+                                                     didYouMean(it.key(), names) +
+                                                     " (properties: " + joinList(names) + ")");
+                    }
+                    try {
+                        property->setJson(*it, where);
+                    } catch (const Error& e) {
+                        throw Error(source_ + ": " + e.what());
+                    }
+                }
+            }
+            try {
+                network_.add(std::move(processor));
+            } catch (const Error& e) {
+                fail(at, stripPrefix(e.what()));
+            }
+        }
+    }
+
+    void loadEditor(const Json& editor) {
+        expectKeys(editor, "editor", {"positions"});
+        if (!editor.contains("positions")) return;
+        const Json& positions = member(editor, "positions", "editor", &Json::is_object, "an object");
+        for (auto it = positions.begin(); it != positions.end(); ++it) {
+            const std::string at = "editor.positions." + it.key();
+            if (!network_.find(it.key())) fail(at, "no processor named '" + it.key() + "'");
+            network_.setEditorPosition(it.key(), PropertyTraits<glm::dvec2>::fromJson(*it, at));
+        }
+    }
+
+    Network& network_;
+    const ProcessorFactory& factory_;
+    std::string source_;
+};
+
+}  // namespace
+
+void Workspace::load(Network& network, const ProcessorFactory& factory,
+                     const std::filesystem::path& file) {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw Error(file.string() + ": cannot open workspace file");
+    std::stringstream text;
+    text << in.rdbuf();
+    const std::filesystem::path directory = file.parent_path().empty()
+                                                ? std::filesystem::current_path()
+                                                : std::filesystem::absolute(file.parent_path());
+    loadFromString(network, factory, text.str(), file.string(), directory);
+}
+
+void Workspace::loadFromString(Network& network, const ProcessorFactory& factory,
+                               const std::string& text, const std::string& sourceName,
+                               const std::filesystem::path& directory) {
+    if (!network.processors().empty()) {
+        throw Error(sourceName + ": a workspace can only be loaded into an empty network");
+    }
+    Json root;
+    try {
+        root = Json::parse(text);
+    } catch (const Json::parse_error& e) {
+        // nlohmann's byte is one past the offending character.
+        const std::size_t at = e.byte > 0 ? e.byte - 1 : 0;
+        std::string reason = e.what();
+        if (auto pos = reason.find("parse error"); pos != std::string::npos) {
+            if (auto colon = reason.find(": ", pos); colon != std::string::npos) {
+                reason = reason.substr(colon + 2);
+            }
+        }
+        throw Error(sourceName + ": malformed JSON at " + lineColumn(text, at) + ": " + reason);
+    }
+    network.searchPath().setWorkspaceDirectory(directory);
+    Loader(network, factory, sourceName).load(root);
+}
+
+Json Workspace::toJson(const Network& network) {
+    Json root;
+    root["strata"] = kVersion;
+    Json processors = Json::array();
+    for (const auto& p : network.processors()) {
+        Json entry;
+        entry["id"] = p->identifier();
+        entry["type"] = p->info().identifier;
+        Json properties = Json::object();
+        for (const Property* property : p->properties()) {
+            if (!property->isDefault()) properties[property->identifier()] = property->toJson();
+        }
+        if (!properties.empty()) entry["properties"] = std::move(properties);
+        processors.push_back(std::move(entry));
+    }
+    root["processors"] = std::move(processors);
+    Json connections = Json::array();
+    for (const auto& c : network.connections()) connections.push_back({c.from->path(), c.to->path()});
+    root["connections"] = std::move(connections);
+    Json links = Json::array();
+    for (const auto& l : network.links()) links.push_back({l.from->path(), l.to->path()});
+    root["links"] = std::move(links);
+    if (!network.editorPositions().empty()) {
+        Json positions = Json::object();
+        // In processor order, so a saved file reads like the network.
+        for (const auto& p : network.processors()) {
+            auto it = network.editorPositions().find(p->identifier());
+            if (it != network.editorPositions().end()) {
+                positions[p->identifier()] = PropertyTraits<glm::dvec2>::toJson(it->second);
+            }
+        }
+        root["editor"]["positions"] = std::move(positions);
+    }
+    return root;
+}
+
+std::string Workspace::toString(const Network& network) { return formatJson(toJson(network)); }
+
+void Workspace::save(const Network& network, const std::filesystem::path& file) {
+    writeTextFileAtomically(file, toString(network));
+}
+
+}  // namespace strata
