@@ -1,0 +1,36 @@
+// Binding points shared by C++ and GLSL.
+//
+// This file is included from both languages: from C++ as "glsl/util/bindings.h" (strata_gl puts
+// the project root on the include path), from shaders as #include "util/bindings.h" (resolved
+// against the shader search path). It may therefore contain only what both preprocessors accept:
+// '//' comments, #ifndef/#define/#endif and '#define NAME <integer>' lines. No #pragma once
+// (GLSL has none; the shader preprocessor includes every file once anyway, and the guard below
+// serves C++).
+//
+// Each binding is written as e.g.
+//   #define STRATA_BINDING_FRAGMENT_HEADS 0   // image: per-pixel list heads (r32ui)
+// so that C++ calls buffer.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_...) and GLSL
+// declares layout(binding = STRATA_BINDING_...), and neither side hard-codes a number.
+#ifndef STRATA_GLSL_UTIL_BINDINGS_H
+#define STRATA_GLSL_UTIL_BINDINGS_H
+
+// Resolve pass (glsl/abuffer/resolve.comp): image units.
+#define STRATA_IMAGE_OPAQUE_COLOR 0  // rgba32f: shaded opaque surfaces from the pre-pass
+#define STRATA_IMAGE_OPAQUE_DEPTH 1  // r32f: their ray depth, +inf where none
+#define STRATA_IMAGE_OUT_COLOR 2     // rgba32f: the composited image (premultiplied)
+#define STRATA_IMAGE_OUT_DEPTH 3     // r32f: ray depth of the first opaque surface
+#define STRATA_IMAGE_OUT_COMPLEXITY 4  // r32ui: fragments per pixel
+
+// A-buffer storage (glsl/abuffer/storage.glsl): shader storage blocks.
+#define STRATA_BINDING_ABUFFER_COUNTERS 0  // uint[STRATA_COUNTER_WORDS]
+#define STRATA_BINDING_ABUFFER_HEADS 1     // uint per pixel: first node or page (lists)
+#define STRATA_BINDING_ABUFFER_COUNTS 2    // uint per pixel: fragments (layered, counted)
+#define STRATA_BINDING_ABUFFER_OFFSETS 3   // uint per pixel: end of the pixel's run (counted)
+#define STRATA_BINDING_ABUFFER_FRAGMENTS 4 // the fragments
+#define STRATA_BINDING_ABUFFER_PAGES 5     // uvec2 per page: fill count, next page (paged)
+// Appending to a counted A-buffer (glsl/abuffer/relocate.comp): the upstream capture.
+#define STRATA_BINDING_ABUFFER_UPSTREAM_COUNTS 6
+#define STRATA_BINDING_ABUFFER_UPSTREAM_OFFSETS 7
+#define STRATA_BINDING_ABUFFER_UPSTREAM_FRAGMENTS 8
+
+#endif  // STRATA_GLSL_UTIL_BINDINGS_H

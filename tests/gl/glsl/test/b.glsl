@@ -1,0 +1,4 @@
+#pragma once
+#include "test/a.glsl"
+
+uint valueB() { return valueA() + 1u; }

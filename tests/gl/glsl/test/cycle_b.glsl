@@ -1,0 +1,2 @@
+#include "test/cycle_a.glsl"
+uint cycleB() { return 2u; }

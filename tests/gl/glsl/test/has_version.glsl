@@ -1,0 +1,2 @@
+#version 450 core
+uint hasVersion() { return 1u; }
