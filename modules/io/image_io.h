@@ -1,0 +1,33 @@
+#pragma once
+
+#include <string>
+
+#include "data/image.h"
+
+namespace strata {
+
+enum class ImageFormat { Png, Exr };
+
+// "png" or "exr"; anything else throws Error listing both.
+ImageFormat imageFormatFromName(const std::string& name);
+// ".png" / ".exr"
+std::string imageFormatExtension(ImageFormat format);
+
+// Writes an Image (premultiplied linear RGBA, row 0 at the top) through OpenImageIO:
+//  - PNG: 8-bit RGBA as viewers expect it: colour un-premultiplied (PNG alpha is straight),
+//    clamped to [0, 1] and sRGB-encoded; alpha stored linearly. Depth is not stored.
+//  - EXR: 32-bit float R, G, B, A (premultiplied, the OpenEXR convention) and Z = Image::depth
+//    (+inf where nothing was hit). Values round-trip exactly.
+// The file appears atomically (temporary file in the same directory, then rename): an error
+// never leaves a partial or temporary file. Errors: "<who>: cannot write '<path>': <reason>".
+void writeImage(const Image& image, const std::string& path, ImageFormat format,
+                const std::string& who = "ImageWriter");
+
+// Reads an image back as premultiplied linear RGBA (the inverse of writeImage): OpenEXR files
+// as stored (premultiplied linear; Z, if present, becomes depth); other formats (PNG, ...) as
+// sRGB-encoded straight alpha, unless the file declares linear values. Missing channels: alpha
+// 1, depth +inf; one- and two-channel files are grey (and alpha). Errors: "<who>: cannot read
+// '<path>': <reason>".
+Image readImage(const std::string& path, const std::string& who = "ImageReader");
+
+}  // namespace strata

@@ -1,0 +1,32 @@
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "data/mesh.h"
+
+namespace strata {
+
+// Reads a triangle mesh from VTK XML .vtp, legacy .vtk (polydata; unstructured, structured and
+// rectilinear grids contribute their outer surface), .stl, .ply or .obj.
+//
+// Polygons and triangle strips are triangulated; lines and vertices are dropped. Normals: the
+// file's point normals when it has them (normalised), else computed with vtkPolyDataNormals
+// without splitting (the vertex count stays that of the file) and with consistent winding;
+// they point to the side the file's polygon winding (counter-clockwise seen from outside, as
+// STL, PLY and OBJ agree) makes the front. `scalarField` names a point-data array kept as
+// Mesh::scalars (its magnitude when it has several components); empty keeps none. An 8-bit
+// RGB or RGBA point array (the active scalars, else the first such array) becomes
+// Mesh::colors, decoded from sRGB to linear with straight alpha.
+//
+// Every problem throws Error "<who>: '<path>': <what>": file not found, unsupported extension,
+// truncated or corrupt file ("cannot read: ..."), "contains no triangles", unknown scalar
+// field (lists the fields).
+std::shared_ptr<Mesh> readVtkMesh(const std::string& path, const std::string& scalarField = "",
+                                  const std::string& who = "MeshSource");
+
+// {".vtp", ".vtk", ".stl", ".ply", ".obj"}
+std::vector<std::string> vtkMeshExtensions();
+
+}  // namespace strata

@@ -1,0 +1,16 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "data/mesh.h"
+
+namespace strata {
+
+// Writes a mesh with its normals (and colours and scalar, where the format holds them) through
+// VTK: .vtp (XML polydata, zlib-compressed, binary), .stl (binary), .ply (binary). Atomic:
+// written to a temporary file and renamed. Errors: "<who>: cannot write 'x.vtp': ...".
+void writeVtkMesh(const Mesh& mesh, const std::string& path, const std::string& who = "MeshWriter");
+std::vector<std::string> vtkMeshWriterExtensions();
+
+}  // namespace strata

@@ -1,0 +1,350 @@
+#include "vtk_volume_reader.h"
+
+#include <vtkCellData.h>
+#include <vtkDataObjectTypes.h>
+#include <vtkDataSetReader.h>
+#include <vtkFloatArray.h>
+#include <vtkImageData.h>
+#include <vtkMatrix3x3.h>
+#include <vtkMetaImageReader.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkSmartPointer.h>
+#include <vtkStructuredPoints.h>
+#include <vtkStructuredPointsReader.h>
+#include <vtkUnsignedCharArray.h>
+#include <vtkUnsignedShortArray.h>
+#include <vtkXMLImageDataReader.h>
+
+#include <cmath>
+#include <cstring>
+#include <iostream>
+#include <mutex>
+#include <optional>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/logging.h"
+#include "metaimage_header.h"
+#include "reader_support.h"
+#include "vtk_messages.h"
+
+namespace strata {
+namespace {
+
+struct Source {
+    const std::string& path;
+    const std::string& who;
+
+    Error fail(const std::string& what) const { return Error(who + ": '" + path + "': " + what); }
+    Error cannotRead(const std::string& what) const { return fail("cannot read: " + what); }
+};
+
+// Warnings that did not stop the read are passed on, not dropped.
+void logWarnings(const Source& source, const VtkMessageCapture& capture) {
+    for (const auto& warning : capture.warnings()) {
+        Log::warn(source.who, "'" + source.path + "': " + warning);
+    }
+}
+
+std::string describeValues(std::size_t count, const std::string& name, int components) {
+    std::string text = std::to_string(count) + " values of '" + name + "'";
+    if (components > 1) {
+        text += " (" + std::to_string(components) + " components each)";
+    }
+    return text;
+}
+
+// vtkDataReader notices a short file only as a generic warning and leaves the rest of the array
+// uninitialised. It reads arrays in file order and stops at the first short one, so the last
+// point-data array is the one that was cut.
+Error truncatedLegacyError(const Source& source, vtkImageData* image, std::size_t voxels) {
+    vtkPointData* pd = image ? image->GetPointData() : nullptr;
+    if (!pd || pd->GetNumberOfArrays() == 0) {
+        return source.cannotRead("the file ends early");
+    }
+    const int last = pd->GetNumberOfArrays() - 1;
+    const char* name = pd->GetArrayName(last);
+    const int components = pd->GetAbstractArray(last)->GetNumberOfComponents();
+    return source.cannotRead("expected " +
+                             describeValues(voxels, name ? name : "(unnamed)", components) +
+                             ", the file ends early");
+}
+
+std::size_t voxelsOf(vtkImageData* image) {
+    int extent[6];
+    image->GetExtent(extent);
+    std::size_t n = 1;
+    for (int axis = 0; axis < 3; ++axis) {
+        const int d = extent[2 * axis + 1] - extent[2 * axis] + 1;
+        n *= d > 0 ? static_cast<std::size_t>(d) : 0;
+    }
+    return n;
+}
+
+vtkSmartPointer<vtkImageData> readLegacy(const Source& source, VtkMessageCapture& capture) {
+    vtkNew<vtkStructuredPointsReader> reader;
+    reader->SetFileName(source.path.c_str());
+    if (!reader->IsFileStructuredPoints()) {
+        vtkNew<vtkDataSetReader> probe;
+        probe->SetFileName(source.path.c_str());
+        const int type = probe->ReadOutputType();
+        if (type < 0) {
+            throw source.cannotRead(
+                "not a legacy VTK data file (it must start with '# vtk DataFile Version')");
+        }
+        throw source.cannotRead(std::string("the file holds a ") +
+                                vtkDataObjectTypes::GetClassNameFromTypeId(type) +
+                                ", not image data (DATASET STRUCTURED_POINTS)");
+    }
+    capture.clear();
+    // Without these the reader keeps only the first array of each attribute type.
+    reader->ReadAllScalarsOn();
+    reader->ReadAllVectorsOn();
+    reader->ReadAllNormalsOn();
+    reader->ReadAllTensorsOn();
+    reader->ReadAllColorScalarsOn();
+    reader->ReadAllTCoordsOn();
+    reader->ReadAllFieldsOn();
+    reader->Update();
+    vtkSmartPointer<vtkImageData> image = reader->GetOutput();
+    // A warning here is never harmless: it is how vtkDataReader reports a file that ends early.
+    if (!capture.empty()) {
+        if (capture.contains("Error reading binary data") ||
+            capture.contains("Error reading ascii data")) {
+            throw truncatedLegacyError(source, image, image ? voxelsOf(image) : 0);
+        }
+        throw source.cannotRead(capture.summary());
+    }
+    return image;
+}
+
+vtkSmartPointer<vtkImageData> readXml(const Source& source, VtkMessageCapture& capture) {
+    vtkNew<vtkXMLImageDataReader> reader;
+    if (!reader->CanReadFile(source.path.c_str())) {
+        throw source.cannotRead("not a VTK XML image data file (<VTKFile type=\"ImageData\">)");
+    }
+    capture.clear();
+    reader->SetFileName(source.path.c_str());
+    reader->Update();
+    if (!capture.errors().empty()) {
+        throw source.cannotRead(capture.summary());
+    }
+    logWarnings(source, capture);
+    return reader->GetOutput();
+}
+
+// metaio reports some problems only on std::cerr. Swapping the stream buffer is process-wide,
+// hence the lock; Strata's own logging writes with stdio and is unaffected.
+class ScopedCerrCapture {
+public:
+    ScopedCerrCapture() : lock_(mutex()), previous_(std::cerr.rdbuf(buffer_.rdbuf())) {}
+    ~ScopedCerrCapture() { std::cerr.rdbuf(previous_); }
+    ScopedCerrCapture(const ScopedCerrCapture&) = delete;
+    ScopedCerrCapture& operator=(const ScopedCerrCapture&) = delete;
+
+    // The captured lines joined by "; ".
+    std::string text() const {
+        std::istringstream lines(buffer_.str());
+        std::string line, out;
+        while (std::getline(lines, line)) {
+            const auto begin = line.find_first_not_of(" \t\r");
+            if (begin == std::string::npos) {
+                continue;
+            }
+            if (!out.empty()) {
+                out += "; ";
+            }
+            out += line.substr(begin);
+        }
+        return out;
+    }
+
+private:
+    static std::mutex& mutex() {
+        static std::mutex m;
+        return m;
+    }
+    std::lock_guard<std::mutex> lock_;
+    std::ostringstream buffer_;
+    std::streambuf* previous_;
+};
+
+vtkSmartPointer<vtkImageData> readMetaImage(const Source& source, VtkMessageCapture& capture,
+                                            std::optional<glm::dmat3>& orientation) {
+    MetaImageHeader header;
+    try {
+        header = parseMetaImageHeader(source.path);
+        checkMetaImageData(source.path, header);
+    } catch (const Error& e) {
+        throw source.cannotRead(e.what());
+    }
+    orientation = header.orientation;
+    capture.clear();
+    vtkNew<vtkMetaImageReader> reader;
+    reader->SetFileName(source.path.c_str());
+    std::string metaioText;
+    {
+        ScopedCerrCapture cerrCapture;
+        reader->Update();
+        metaioText = cerrCapture.text();
+    }
+    if (!capture.errors().empty() || !metaioText.empty()) {
+        std::string what = capture.summary();
+        if (!metaioText.empty()) {
+            what += (what.empty() ? "" : "; ") + metaioText;
+        }
+        throw source.cannotRead(what);
+    }
+    logWarnings(source, capture);
+    return reader->GetOutput();
+}
+
+void copyVoxels(vtkDataArray* array, Volume& volume) {
+    const std::size_t values = volume.voxelCount() * static_cast<std::size_t>(volume.components);
+    auto copyAs = [&](VoxelFormat format, const void* data) {
+        volume.format = format;
+        volume.bytes.resize(values * voxelFormatBytes(format));
+        std::memcpy(volume.bytes.data(), data, volume.bytes.size());
+    };
+    if (auto* f = vtkFloatArray::SafeDownCast(array)) {
+        return copyAs(VoxelFormat::Float32, f->GetPointer(0));
+    }
+    if (auto* u8 = vtkUnsignedCharArray::SafeDownCast(array)) {
+        return copyAs(VoxelFormat::UInt8, u8->GetPointer(0));
+    }
+    if (auto* u16 = vtkUnsignedShortArray::SafeDownCast(array)) {
+        return copyAs(VoxelFormat::UInt16, u16->GetPointer(0));
+    }
+    // Double and the integer types Volume cannot hold (signed, 32 and 64 bit) become float32.
+    // Doubles beyond float's range turn into +-Inf and are then counted as non-finite.
+    volume.format = VoxelFormat::Float32;
+    volume.bytes.resize(values * sizeof(float));
+    float* out = reinterpret_cast<float*>(volume.bytes.data());
+    const vtkIdType tuples = array->GetNumberOfTuples();
+    const int components = array->GetNumberOfComponents();
+    for (vtkIdType t = 0; t < tuples; ++t) {
+        for (int c = 0; c < components; ++c) {
+            *out++ = static_cast<float>(array->GetComponent(t, c));
+        }
+    }
+}
+
+std::shared_ptr<Volume> toVolume(const Source& source, vtkImageData* image,
+                                 const std::string& field,
+                                 const std::optional<glm::dmat3>& headerOrientation) {
+    if (!image) {
+        throw source.cannotRead("the reader produced no image");
+    }
+    int extent[6];
+    image->GetExtent(extent);
+    const glm::ivec3 dims(extent[1] - extent[0] + 1, extent[3] - extent[2] + 1,
+                          extent[5] - extent[4] + 1);
+    if (dims.x < 1 || dims.y < 1 || dims.z < 1) {
+        throw source.cannotRead("the file holds no voxels");
+    }
+
+    vtkPointData* pd = image->GetPointData();
+    const std::vector<std::string> fields = arrayNames(pd);
+    if (fields.empty()) {
+        const auto cellFields = arrayNames(image->GetCellData());
+        throw source.cannotRead("the file has no point-data arrays" +
+                                (cellFields.empty() ? std::string()
+                                                    : " (only cell data: " + joinList(cellFields) +
+                                                          "; volumes are sampled at the points)"));
+    }
+    vtkAbstractArray* abstract = nullptr;
+    if (field.empty()) {
+        abstract = pd->GetScalars() ? static_cast<vtkAbstractArray*>(pd->GetScalars())
+                                    : pd->GetAbstractArray(0);
+    } else {
+        abstract = pd->GetAbstractArray(field.c_str());
+        if (!abstract) {
+            throw source.fail("field '" + field + "' not found (fields: " + joinList(fields) + ")");
+        }
+    }
+    const std::string name =
+        abstract->GetName() && *abstract->GetName() ? abstract->GetName() : "(unnamed)";
+    auto* array = vtkDataArray::SafeDownCast(abstract);
+    if (!array) {
+        throw source.fail("field '" + name + "' holds " + abstract->GetClassName() +
+                          " values, not numbers");
+    }
+    const int components = array->GetNumberOfComponents();
+    if (components < 1 || components > 4) {
+        throw source.fail("field '" + name + "' has " + std::to_string(components) +
+                          " components (1 to 4 supported)");
+    }
+    auto volume = std::make_shared<Volume>();
+    volume->dimensions = dims;
+    volume->components = components;
+    volume->fieldName = name;
+    if (static_cast<std::size_t>(array->GetNumberOfTuples()) != volume->voxelCount()) {
+        throw source.cannotRead("expected " +
+                                describeValues(volume->voxelCount(), name, components) +
+                                ", found " + std::to_string(array->GetNumberOfTuples()));
+    }
+
+    const double* spacing = image->GetSpacing();
+    for (int axis = 0; axis < 3; ++axis) {
+        if (!std::isfinite(spacing[axis]) || spacing[axis] == 0.0) {
+            std::ostringstream s;
+            s << spacing[0] << " " << spacing[1] << " " << spacing[2];
+            throw source.cannotRead("invalid spacing " + s.str());
+        }
+        volume->spacing[axis] = spacing[axis];
+    }
+    if (headerOrientation) {
+        volume->orientation = *headerOrientation;
+    } else {
+        const vtkMatrix3x3* direction = image->GetDirectionMatrix();
+        for (int axis = 0; axis < 3; ++axis) {
+            for (int row = 0; row < 3; ++row) {
+                volume->orientation[axis][row] = direction->GetElement(row, axis);
+            }
+        }
+    }
+    const double det = glm::determinant(volume->orientation);
+    if (!std::isfinite(det) || std::abs(det) < 1e-12) {
+        throw source.cannotRead("the orientation matrix is singular");
+    }
+    // An extent that does not start at 0 moves the first voxel away from the image origin.
+    volume->origin =
+        glm::dvec3(image->GetOrigin()[0], image->GetOrigin()[1], image->GetOrigin()[2]) +
+        volume->orientation * (glm::dvec3(extent[0], extent[2], extent[4]) * volume->spacing);
+
+    copyVoxels(array, *volume);
+    volume->updateStatistics();
+    volume->validate(source.who);
+    if (volume->nonFiniteCount > 0) {
+        Log::warn(source.who, "'" + source.path + "': " + std::to_string(volume->nonFiniteCount) +
+                                  " voxels are NaN or Inf; they are treated as empty");
+    }
+    return volume;
+}
+
+}  // namespace
+
+std::vector<std::string> vtkVolumeExtensions() {
+    return {".vtk", ".vti", ".mha", ".mhd"};
+}
+
+std::shared_ptr<Volume> readVtkVolume(const std::string& path, const std::string& field,
+                                      const std::string& who) {
+    checkReadableFile(path, vtkVolumeExtensions(), who);
+    const Source source{path, who};
+    const std::string ext = lowerExtension(path);
+    VtkMessageCapture capture;
+    std::optional<glm::dmat3> headerOrientation;
+    vtkSmartPointer<vtkImageData> image;
+    if (ext == ".vtk") {
+        image = readLegacy(source, capture);
+    } else if (ext == ".vti") {
+        image = readXml(source, capture);
+    } else {
+        image = readMetaImage(source, capture, headerOrientation);
+    }
+    return toVolume(source, image, field, headerOrientation);
+}
+
+}  // namespace strata

@@ -1,0 +1,31 @@
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "data/volume.h"
+
+namespace strata {
+
+// Reads one point-data array of a regular grid from VTK legacy .vtk (DATASET STRUCTURED_POINTS),
+// VTK XML .vti or MetaImage .mha/.mhd into a Volume.
+//
+// `field` names the array; empty picks the active scalars, else the first array. Voxel types:
+// float and uint8/uint16 are kept as they are; double and every other integer type become
+// float32 (Volume has no signed or 32-bit integer formats; integers up to 2^24 stay exact).
+// 1 to 4 components. Spacing, origin (the world position of the first voxel) and orientation
+// come from the file: the direction matrix of .vti, MetaImage's TransformMatrix (read from the
+// header by Strata, since VTK 9.1 drops it), identity for legacy files (their format has none).
+// NaN and Inf voxels are kept, counted into Volume::nonFiniteCount and reported with one warning.
+//
+// Every problem throws Error "<who>: '<path>': <what>": file not found, unsupported extension,
+// unknown field (lists the fields), unsupported type or component count, and files VTK cannot
+// read completely ("cannot read: ..."); a truncated file never yields a Volume.
+std::shared_ptr<Volume> readVtkVolume(const std::string& path, const std::string& field,
+                                      const std::string& who = "VolumeSource");
+
+// {".vtk", ".vti", ".mha", ".mhd"}
+std::vector<std::string> vtkVolumeExtensions();
+
+}  // namespace strata
