@@ -1,0 +1,32 @@
+#pragma once
+
+#include <glm/glm.hpp>
+#include <limits>
+#include <string_view>
+#include <vector>
+
+namespace strata {
+
+// A rendered image: premultiplied RGBA colour in linear floats and, per pixel, the depth of the
+// first surface that is opaque enough (distance along the view ray in world units; +infinity
+// where the ray hits nothing). Row 0 is the top row.
+struct Image {
+    static constexpr std::string_view kDataTypeName = "Image";
+
+    int width = 0;
+    int height = 0;
+    std::vector<glm::vec4> color;
+    std::vector<float> depth;
+
+    Image() = default;
+    Image(int w, int h)
+        : width(w),
+          height(h),
+          color(static_cast<std::size_t>(w) * h, glm::vec4(0.0f)),
+          depth(static_cast<std::size_t>(w) * h, std::numeric_limits<float>::infinity()) {}
+
+    glm::vec4& at(int x, int y) { return color[static_cast<std::size_t>(y) * width + x]; }
+    const glm::vec4& at(int x, int y) const { return color[static_cast<std::size_t>(y) * width + x]; }
+};
+
+}  // namespace strata

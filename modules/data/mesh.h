@@ -1,0 +1,55 @@
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <glm/glm.hpp>
+#include <optional>
+#include <string_view>
+#include <vector>
+
+namespace strata {
+
+struct Bounds {
+    glm::dvec3 min{std::numeric_limits<double>::infinity()};
+    glm::dvec3 max{-std::numeric_limits<double>::infinity()};
+
+    bool empty() const { return !(min.x <= max.x && min.y <= max.y && min.z <= max.z); }
+    void extend(const glm::dvec3& p) {
+        min = glm::min(min, p);
+        max = glm::max(max, p);
+    }
+    void extend(const Bounds& b) {
+        if (b.empty()) return;
+        extend(b.min);
+        extend(b.max);
+    }
+    glm::dvec3 center() const { return (min + max) * 0.5; }
+    glm::dvec3 size() const { return max - min; }
+};
+
+// A triangle mesh in world coordinates with its material. Positions and normals are per vertex;
+// colours and one scalar are optional per-vertex attributes (empty when absent).
+struct Mesh {
+    static constexpr std::string_view kDataTypeName = "Mesh";
+
+    std::vector<glm::vec3> positions;
+    std::vector<glm::vec3> normals;         // same count as positions
+    std::vector<glm::vec4> colors;          // empty, or one per vertex
+    std::vector<float> scalars;             // empty, or one per vertex
+    std::vector<glm::uvec3> triangles;      // indices into positions
+
+    // Material: the colour used where there are no vertex colours, and the opacity of the
+    // whole mesh. Opacity 1 makes the mesh opaque (depth pre-pass, never stored as fragments).
+    glm::vec3 color{0.8f, 0.8f, 0.8f};
+    float opacity = 1.0f;
+
+    Bounds bounds() const;
+    bool isOpaque() const { return opacity >= 1.0f; }
+    // Throws Error (prefixed with `who`) when attribute counts differ or an index is out of range.
+    void validate(const std::string& who) const;
+    // Area-weighted vertex normals from the triangles (replaces `normals`).
+    void computeNormals();
+};
+
+}  // namespace strata
