@@ -1,0 +1,22 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace strata::cli {
+
+struct RunOptions {
+    std::string workspace;
+    std::string outputDirectory;            // empty: keep each ImageWriter's directory
+    std::vector<std::string> assignments;   // "id.property=value"
+    std::string size;                       // "WxH", empty: keep
+    std::string statsFile;                  // empty: none
+};
+
+// Each returns the process exit code; runtime errors are thrown as strata::Error (exit 1),
+// usage errors as strata::UsageError (exit 2).
+int run(const RunOptions& options);
+int validate(const std::string& workspace);
+int info(bool json);
+
+}  // namespace strata::cli

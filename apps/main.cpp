@@ -1,0 +1,62 @@
+// strata: the command line. run renders a workspace headless, validate checks one, info lists
+// the OpenGL context and every processor. Exit codes: 0 success, 1 runtime error, 2 usage error.
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "commands.h"
+#include "core/error.h"
+
+int main(int argc, char** argv) {
+    CLI::App app{"Strata: hybrid data rendering of transparent meshes, volumes and 3D LIC"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", STRATA_VERSION);
+
+    strata::cli::RunOptions runOptions;
+    auto* run = app.add_subcommand("run", "Run a workspace headless and write its images");
+    run->add_option("workspace", runOptions.workspace, "Workspace file (.json)")->required();
+    run->add_option("-o,--output", runOptions.outputDirectory,
+                    "Folder for the images (each ImageWriter writes <folder>/<id>.<format>)");
+    run->add_option("--set", runOptions.assignments,
+                    "Override a property: ID.PROPERTY=VALUE (VALUE as JSON, else a string)");
+    run->add_option("--size", runOptions.size, "Image size WIDTHxHEIGHT for every FragmentCollector");
+    run->add_option("--stats", runOptions.statsFile, "Write run statistics as JSON to this file");
+
+    std::string validateWorkspace;
+    auto* validate = app.add_subcommand("validate", "Check a workspace without rendering it");
+    validate->add_option("workspace", validateWorkspace, "Workspace file (.json)")->required();
+
+    bool infoJson = false;
+    auto* info = app.add_subcommand("info", "Show the OpenGL context and every processor");
+    info->add_flag("--json", infoJson, "Machine-readable output");
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::fprintf(stderr, "strata: usage error: %s (see strata --help)\n", e.what());
+        return 2;
+    }
+
+    try {
+        if (*run) return strata::cli::run(runOptions);
+        if (*validate) return strata::cli::validate(validateWorkspace);
+        if (*info) return strata::cli::info(infoJson);
+    } catch (const strata::UsageError& e) {
+        std::fprintf(stderr, "strata: usage error: %s\n", e.what());
+        return 2;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "strata: error: %s\n", e.what());
+        return 1;
+    } catch (...) {
+        std::fprintf(stderr, "strata: error: unknown failure\n");
+        return 1;
+    }
+    return 2;
+}

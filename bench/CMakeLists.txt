@@ -1,0 +1,7 @@
+find_package(benchmark REQUIRED)
+
+add_executable(strata_bench_engine bench_engine.cpp)
+target_link_libraries(strata_bench_engine PRIVATE strata_core strata_warnings benchmark::benchmark)
+
+add_executable(strata_bench_context bench_context.cpp)
+target_link_libraries(strata_bench_context PRIVATE strata_hybrid strata_warnings benchmark::benchmark)

@@ -1,0 +1,170 @@
+#version 450 core
+// Resolve: per pixel, gathers the stored fragments into a local array, sorts them by depth and
+// composites them front to back with premultiplied colour, then the opaque surface from the
+// pre-pass, then the background. Also writes the depth at which the pixel became (nearly)
+// opaque and the pixel's fragment count.
+//
+// Variants (defines from C++): STRATA_LAYOUT (and its PAGE_SIZE / MAX_DEPTH),
+// STRATA_MAX_FRAGMENTS (the local array), STRATA_OVERFLOW (policy past that array),
+// STRATA_SORT (0 only to measure what sorting costs), STRATA_INSERTION_SORT_MAX (lists up to
+// this length use insertion sort, longer ones shell sort).
+
+#include "abuffer/storage.glsl"
+#include "util/bindings.h"
+
+layout(local_size_x = 8, local_size_y = 8) in;
+
+layout(binding = STRATA_IMAGE_OPAQUE_COLOR, rgba32f) uniform readonly image2D opaqueColor;
+layout(binding = STRATA_IMAGE_OPAQUE_DEPTH, r32f) uniform readonly image2D opaqueDepth;
+layout(binding = STRATA_IMAGE_OUT_COLOR, rgba32f) uniform writeonly image2D outColor;
+layout(binding = STRATA_IMAGE_OUT_DEPTH, r32f) uniform writeonly image2D outDepth;
+layout(binding = STRATA_IMAGE_OUT_COMPLEXITY, r32ui) uniform writeonly uimage2D outComplexity;
+
+uniform vec4 background;          // premultiplied
+uniform vec4 markColor;           // premultiplied, for STRATA_OVERFLOW_MARK
+uniform float terminationOpacity; // stop compositing once this opaque
+uniform float depthOpacity;       // the output depth is where accumulated opacity reaches this
+uniform bool hasFragments;        // false when the capture stored no transparent fragments
+uniform uint keepLimit;           // fragments per pixel to keep (<= STRATA_MAX_FRAGMENTS)
+
+uvec2 kept[STRATA_MAX_FRAGMENTS];
+uint keptCount = 0u;
+uint total = 0u;
+// Fragments that did not fit, blended approximately: their optical depths add up exactly (so
+// the pixel's coverage is right); their colour is the opacity-weighted mean.
+float tailOpticalDepth = 0.0;
+vec3 tailColorSum = vec3(0.0);
+float tailAlphaSum = 0.0;
+
+void addToTail(uvec2 f) {
+    vec4 c = fragmentColor(f);
+    tailOpticalDepth += -log(max(1.0 - c.a, 1e-7));
+    tailColorSum += c.a * c.rgb;
+    tailAlphaSum += c.a;
+}
+
+void gather(uvec2 f) {
+    ++total;
+    if (keptCount < min(uint(STRATA_MAX_FRAGMENTS), keepLimit)) {
+        kept[keptCount++] = f;
+        return;
+    }
+#if STRATA_OVERFLOW == STRATA_OVERFLOW_NEAREST
+    // Keep the nearest: the farthest of the kept and the new fragment goes to the tail.
+    uint farthest = 0u;
+    for (uint i = 1u; i < keptCount; ++i) {
+        if (fragmentLess(kept[farthest], kept[i])) farthest = i;
+    }
+    if (fragmentLess(f, kept[farthest])) {
+        addToTail(kept[farthest]);
+        kept[farthest] = f;
+    } else {
+        addToTail(f);
+    }
+#endif
+}
+
+void gatherPixel(ivec2 pixel) {
+    uint p = pixelIndex(pixel);
+#if STRATA_LAYOUT == STRATA_LAYOUT_LINKED_LIST
+    for (uint node = heads[p]; node != STRATA_ABUFFER_END; node = nodes[node].next) {
+        gather(uvec2(nodes[node].color, nodes[node].depth));
+    }
+#elif STRATA_LAYOUT == STRATA_LAYOUT_PAGED_LIST
+    for (uint page = heads[p]; page != STRATA_ABUFFER_END; page = pages[page].y) {
+        uint fill = min(pages[page].x, uint(STRATA_PAGE_SIZE));
+        for (uint i = 0u; i < fill; ++i) gather(fragments[page * uint(STRATA_PAGE_SIZE) + i]);
+    }
+#elif STRATA_LAYOUT == STRATA_LAYOUT_LAYERED
+    uint n = min(counts[p], uint(STRATA_MAX_DEPTH));
+    uint layerStride = uint(abufferSize.x * abufferSize.y);
+    for (uint i = 0u; i < n; ++i) gather(layers[i * layerStride + p]);
+    // Fragments the layers had no room for are counted (the capture re-renders such frames
+    // into a list, so this only happens when told not to).
+    total += counts[p] - n;
+#elif STRATA_LAYOUT == STRATA_LAYOUT_COUNTED
+    uint end = offsets[p];
+    uint begin = end - counts[p];
+    for (uint i = begin; i < end; ++i) gather(fragments[i]);
+#endif
+}
+
+// Both sorts move elements through explicit temporaries and test the loop bound separately from
+// the comparison: written as `for (; j > 0 && less(f, kept[j - 1]); --j)` Mesa's llvmpipe
+// miscompiled the insertion sort (fragments came out duplicated).
+void sortKept() {
+#if STRATA_SORT
+    if (keptCount <= uint(STRATA_INSERTION_SORT_MAX)) {
+        for (int i = 1; i < int(keptCount); ++i) {
+            uvec2 f = kept[i];
+            int j = i - 1;
+            while (j >= 0) {
+                uvec2 g = kept[j];
+                if (!fragmentLess(f, g)) break;
+                kept[j + 1] = g;
+                --j;
+            }
+            kept[j + 1] = f;
+        }
+    } else {
+        // Shell sort with Ciura's gaps: O(n^1.3) in place, no extra memory.
+        const int gaps[8] = int[8](701, 301, 132, 57, 23, 10, 4, 1);
+        for (int g = 0; g < 8; ++g) {
+            int gap = gaps[g];
+            for (int i = gap; i < int(keptCount); ++i) {
+                uvec2 f = kept[i];
+                int j = i - gap;
+                while (j >= 0) {
+                    uvec2 h = kept[j];
+                    if (!fragmentLess(f, h)) break;
+                    kept[j + gap] = h;
+                    j -= gap;
+                }
+                kept[j + gap] = f;
+            }
+        }
+    }
+#endif
+}
+
+void main() {
+    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
+    if (any(greaterThanEqual(pixel, abufferSize))) return;
+
+    vec4 opaque = imageLoad(opaqueColor, pixel);
+    float opaqueT = imageLoad(opaqueDepth, pixel).r;
+    if (hasFragments) gatherPixel(pixel);
+    bool overflowed = total > keptCount;
+    if (overflowed) atomicAdd(counters[STRATA_COUNTER_OVERFLOW_PIXELS], 1u);
+    sortKept();
+
+    vec4 sum = vec4(0.0);  // premultiplied, front to back
+    float depth = opaqueT;
+    bool depthFound = false;
+    for (uint i = 0u; i < keptCount && sum.a < terminationOpacity; ++i) {
+        float t = fragmentDepth(kept[i]);
+        // An appended capture's opaque surfaces may hide fragments stored before them.
+        if (t >= opaqueT) break;
+        vec4 c = fragmentColor(kept[i]);
+        float w = (1.0 - sum.a) * c.a;
+        sum += vec4(w * c.rgb, w);
+        if (!depthFound && sum.a >= depthOpacity) {
+            depth = t;
+            depthFound = true;
+        }
+    }
+    if (tailAlphaSum > 0.0 && sum.a < terminationOpacity) {
+        float a = 1.0 - exp(-tailOpticalDepth);
+        float w = (1.0 - sum.a) * a;
+        sum += vec4(w * tailColorSum / tailAlphaSum, w);
+    }
+    sum += (1.0 - sum.a) * opaque;
+    sum += (1.0 - sum.a) * background;
+#if STRATA_OVERFLOW == STRATA_OVERFLOW_MARK
+    if (overflowed) sum = markColor;
+#endif
+
+    imageStore(outColor, pixel, sum);
+    imageStore(outDepth, pixel, vec4(depth));
+    imageStore(outComplexity, pixel, uvec4(total));
+}

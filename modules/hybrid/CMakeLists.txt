@@ -1,0 +1,20 @@
+add_library(strata_hybrid
+    hybrid_module.cpp
+    ${PROJECT_SOURCE_DIR}/processors/sources/volume_source.cpp
+    ${PROJECT_SOURCE_DIR}/processors/sources/mesh_source.cpp
+    ${PROJECT_SOURCE_DIR}/processors/mesh/mesh_appearance.cpp
+    ${PROJECT_SOURCE_DIR}/processors/geometry/bounding_box_mesh.cpp
+    ${PROJECT_SOURCE_DIR}/processors/geometry/iso_surface.cpp
+    ${PROJECT_SOURCE_DIR}/processors/rendering/fragment_collector.cpp
+    ${PROJECT_SOURCE_DIR}/processors/rendering/hybrid_compositor.cpp
+    ${PROJECT_SOURCE_DIR}/processors/output/image_writer.cpp
+    ${PROJECT_SOURCE_DIR}/processors/output/mesh_writer.cpp
+)
+# Processors and ports are included as "processors/..." and "ports/..."; shader constants shared
+# with GLSL as "glsl/...".
+target_include_directories(strata_hybrid PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/modules)
+target_link_libraries(strata_hybrid
+    PUBLIC strata_core strata_data strata_gl strata_io
+    PRIVATE strata_warnings ${VTK_LIBRARIES})
+vtk_module_autoinit(TARGETS strata_hybrid MODULES ${VTK_LIBRARIES})
+target_compile_definitions(strata_hybrid PRIVATE STRATA_GLSL_DIR="${STRATA_GLSL_DIR}")

@@ -1,0 +1,28 @@
+#pragma once
+
+#include "core/processor.h"
+#include "data/data_properties.h"
+#include "ports/mesh_port.h"
+
+namespace strata {
+
+// Sets how a mesh looks: material colour, opacity (below 1 the mesh is transparent and goes
+// into the A-buffer), or colours from its vertex colours or its scalar through a colour map.
+class MeshAppearance : public Processor {
+public:
+    explicit MeshAppearance(std::string identifier);
+
+    static const ProcessorInfo& processorInfo();
+    const ProcessorInfo& info() const override { return processorInfo(); }
+    void process() override;
+
+private:
+    ColorProperty color_;
+    FloatProperty opacity_;
+    OptionProperty colorBy_;
+    TransferFunctionProperty scalarMap_;
+    MeshInport input_;
+    MeshOutport output_;
+};
+
+}  // namespace strata

@@ -1,0 +1,471 @@
+#include "fragment_collector.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "core/strings.h"
+#include "gl/capabilities.h"
+#include "gl/context.h"
+#include "glsl/util/bindings.h"
+
+namespace strata {
+
+// Interleaved vertex as the mesh shaders read it.
+struct Vertex {
+    glm::vec3 position;
+    glm::vec3 normal;
+    glm::vec4 color;
+};
+
+struct FragmentCollector::GpuMesh {
+    std::weak_ptr<const Mesh> source;
+    gl::Buffer vertices;
+    gl::Buffer indices;
+    gl::VertexArray layout;
+    GLsizei indexCount = 0;
+};
+
+const ProcessorInfo& FragmentCollector::processorInfo() {
+    static const ProcessorInfo info{
+        "FragmentCollector", "Fragment Collector", "Rendering",
+        "The A-buffer capture pass: opaque meshes go to a depth pre-pass, transparent ones are "
+        "stored as fragments (linked list, paged list, layered or counted layout); owns the "
+        "camera and image size."};
+    return info;
+}
+
+FragmentCollector::FragmentCollector(std::string identifier)
+    : Processor(std::move(identifier)),
+      size_("size", "Image size", {512, 512}, {1, 1}, {16384, 16384},
+            "Width and height in pixels"),
+      camera_("camera", "Camera", Camera{},
+              "The camera the scene is captured (and ray cast) with"),
+      layout_("layout", "Layout", {"linkedList", "pagedList", "layered", "counted"}, "pagedList",
+              "linkedList: single fragments; pagedList: linked pages of pageSize fragments; "
+              "layered: maxDepth layers per pixel; counted: count pass + prefix sum, exact memory",
+              InvalidationLevel::Resources),
+      pageSize_("pageSize", "Page size", 8, 1, 16,
+                "Fragments per page of the paged list: 1, 2, 4, 8 or 16",
+                InvalidationLevel::Resources),
+      maxDepth_("maxDepth", "Max depth", 64, 1, 1024,
+                "Fragments per pixel the layered layout holds", InvalidationLevel::Resources),
+      overflow_("overflow", "Overflow", {"nearest", "mark"}, "nearest",
+                "When a pixel has more fragments than a per-pixel limit: nearest keeps the "
+                "nearest and blends the rest approximately (right coverage); mark paints the "
+                "pixel with the mark colour"),
+      markColor_("markColor", "Mark colour", {1.0, 0.0, 1.0, 1.0},
+                 "Colour of overflowing pixels under the mark policy"),
+      fragmentsPerPixel_("fragmentsPerPixel", "Initial fragments per pixel", 4.0, 0.0, 1024.0,
+                         "First size of the global fragment buffer, as fragments per pixel; it "
+                         "grows (re-rendering the frame) when a frame needs more"),
+      meshes_("meshes", "Meshes to render, opaque or transparent"),
+      append_("append", "A fragment list to add these meshes to (same camera, size and layout)",
+              true),
+      fragments_("fragments", "The captured fragments with their camera and image size") {
+    addProperty(size_);
+    addProperty(camera_);
+    addProperty(layout_);
+    addProperty(pageSize_);
+    addProperty(maxDepth_);
+    addProperty(overflow_);
+    addProperty(markColor_);
+    addProperty(fragmentsPerPixel_);
+    addPort(meshes_);
+    addPort(append_);
+    addPort(fragments_);
+}
+
+FragmentCollector::~FragmentCollector() = default;
+
+void FragmentCollector::initializeResources() {
+    gl::Context::shared();
+    const int pageSize = pageSize_.get();
+    if (pageSize != 1 && pageSize != 2 && pageSize != 4 && pageSize != 8 && pageSize != 16) {
+        throw Error("FragmentCollector: pageSize " + std::to_string(pageSize) +
+                    " is not one of 1, 2, 4, 8, 16");
+    }
+    opaqueProgram_ = gl::Program::graphics("mesh/mesh.vert", "mesh/opaque.frag");
+    prefixSumProgram_ = gl::Program::compute("abuffer/prefix_sum.comp");
+    relocateProgram_ = gl::Program::compute("abuffer/relocate.comp");
+    capturePrograms_.clear();
+    capacity_ = 0;
+    lowUseFrames_ = 0;
+}
+
+const gl::Program& FragmentCollector::captureProgram(ABufferLayout layout, bool countPass) {
+    std::vector<gl::ShaderDefine> defines = {
+        {"STRATA_LAYOUT", std::to_string(static_cast<int>(layout))},
+        {"STRATA_PAGE_SIZE", std::to_string(pageSize_.get())},
+        {"STRATA_MAX_DEPTH", std::to_string(maxDepth_.get())}};
+    if (countPass) defines.push_back({"STRATA_COUNT_PASS", "1"});
+    std::string key;
+    for (const auto& d : defines) key += d.name + "=" + d.value + ";";
+    auto it = capturePrograms_.find(key);
+    if (it == capturePrograms_.end()) {
+        it = capturePrograms_
+                 .emplace(key, gl::Program::graphics("mesh/mesh.vert", "abuffer/capture.frag", defines))
+                 .first;
+    }
+    return it->second;
+}
+
+const FragmentCollector::GpuMesh& FragmentCollector::upload(const std::shared_ptr<const Mesh>& mesh) {
+    for (const auto& gpu : gpuMeshes_) {
+        if (gpu->source.lock() == mesh) return *gpu;
+    }
+    mesh->validate("FragmentCollector '" + identifier() + "'");
+    auto gpu = std::make_unique<GpuMesh>();
+    gpu->source = mesh;
+    std::vector<Vertex> vertices(mesh->positions.size());
+    for (std::size_t i = 0; i < vertices.size(); ++i) {
+        vertices[i] = {mesh->positions[i], mesh->normals[i],
+                       mesh->colors.empty() ? glm::vec4(mesh->color, 1.0f) : mesh->colors[i]};
+    }
+    if (!vertices.empty()) gpu->vertices.allocate(vertices);
+    if (!mesh->triangles.empty()) gpu->indices.allocate(mesh->triangles);
+    gpu->indexCount = static_cast<GLsizei>(mesh->triangles.size() * 3);
+    if (gpu->indexCount > 0) {
+        gpu->layout.setVertexBuffer(0, gpu->vertices, 0, sizeof(Vertex));
+        gpu->layout.setAttribute(0, 0, 3, GL_FLOAT, offsetof(Vertex, position));
+        gpu->layout.setAttribute(1, 0, 3, GL_FLOAT, offsetof(Vertex, normal));
+        gpu->layout.setAttribute(2, 0, 4, GL_FLOAT, offsetof(Vertex, color));
+        gpu->layout.setIndexBuffer(gpu->indices);
+    }
+    gpuMeshes_.push_back(std::move(gpu));
+    return *gpuMeshes_.back();
+}
+
+void FragmentCollector::drawMeshes(const gl::Program& program,
+                                   const std::vector<std::shared_ptr<const Mesh>>& meshes,
+                                   const Camera& camera, glm::ivec2 size) {
+    const double aspect = static_cast<double>(size.x) / size.y;
+    program.use();
+    program.set("worldToClip", glm::mat4(camera.projectionMatrix(aspect) * camera.viewMatrix()));
+    program.set("eyeWorld", glm::vec3(camera.from));
+    program.set("viewDirWorld", glm::vec3(camera.direction()));
+    program.set("orthographic", camera.projection == Camera::Projection::Orthographic ? 1 : 0);
+    for (const auto& mesh : meshes) {
+        const GpuMesh& gpu = upload(mesh);
+        if (gpu.indexCount == 0) continue;
+        program.set("materialColor", glm::vec4(mesh->color, mesh->opacity));
+        program.set("useVertexColors", mesh->colors.empty() ? 0 : 1);
+        gpu.layout.bind();
+        glDrawElements(GL_TRIANGLES, gpu.indexCount, GL_UNSIGNED_INT, nullptr);
+    }
+}
+
+namespace {
+
+std::array<std::uint32_t, STRATA_COUNTER_WORDS> readCounters(const gl::Buffer& counters) {
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    std::array<std::uint32_t, STRATA_COUNTER_WORDS> words{};
+    counters.download(words.data(), sizeof(words));
+    return words;
+}
+
+void allocateWords(gl::Buffer& buffer, std::size_t words, std::uint32_t value) {
+    buffer.allocate(std::max<std::size_t>(words, 1) * 4);
+    buffer.clear(value);
+}
+
+void copyBuffer(const gl::Buffer& from, gl::Buffer& to, std::size_t bytes) {
+    if (bytes > 0) glCopyNamedBufferSubData(from.id(), to.id(), 0, 0, static_cast<GLsizeiptr>(bytes));
+}
+
+}  // namespace
+
+std::shared_ptr<ABufferStorage> FragmentCollector::capture(
+    ABufferLayout layout, const std::vector<std::shared_ptr<const Mesh>>& meshes,
+    const FragmentList& list, const ABufferStorage* upstream, Json& stats) {
+    const glm::ivec2 size = list.size;
+    const std::size_t pixels = static_cast<std::size_t>(size.x) * size.y;
+    const gl::Capabilities caps = gl::queryCapabilities();
+    auto checkBytes = [&](std::size_t bytes) {
+        if (bytes > static_cast<std::size_t>(caps.maxShaderStorageBlockSize)) {
+            throw Error("FragmentCollector: the " + std::string(layoutName(layout)) + " A-buffer needs " +
+                        std::to_string(bytes) + " bytes, more than the GPU's largest storage "
+                        "block (" + std::to_string(caps.maxShaderStorageBlockSize) +
+                        " bytes); use a smaller image, maxDepth or another layout");
+        }
+    };
+
+    auto storage = std::make_shared<ABufferStorage>();
+    storage->layout = layout;
+    storage->pageSize = pageSize_.get();
+    storage->maxDepth = maxDepth_.get();
+    storage->size = size;
+
+    gl::Framebuffer framebuffer;
+    framebuffer.attachDepth(*list.depthBuffer);
+    framebuffer.checkComplete();
+    framebuffer.bind();
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_FALSE);
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_BLEND);
+
+    auto draw = [&](bool countPass) {
+        const gl::Program& program = captureProgram(layout, countPass);
+        program.use();
+        program.set("abufferSize", size);
+        program.set("abufferCapacity", storage->capacity);
+        storage->bind();
+        drawMeshes(program, meshes, list.camera, size);
+        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    };
+
+    int retries = 0;
+    if (layout == ABufferLayout::LinkedList || layout == ABufferLayout::PagedList) {
+        const bool paged = layout == ABufferLayout::PagedList;
+        const std::size_t unitBytes = paged ? std::size_t(storage->pageSize) * 8 + 8 : 12;
+        const std::uint32_t upstreamUnits = upstream ? upstream->allocated : 0;
+        if (capacity_ == 0) {
+            const double perPixel = fragmentsPerPixel_.get() / (paged ? storage->pageSize : 1);
+            capacity_ = static_cast<std::uint32_t>(std::ceil(perPixel * double(pixels))) + 64;
+        }
+        std::uint32_t needed = 0;
+        for (int attempt = 0;; ++attempt) {
+            storage->capacity = std::max(capacity_, upstreamUnits + 64);
+            checkBytes(std::size_t(storage->capacity) * unitBytes);
+            allocateWords(storage->counters, STRATA_COUNTER_WORDS, 0);
+            allocateWords(storage->heads, pixels, STRATA_ABUFFER_END);
+            storage->storage.allocate(std::size_t(storage->capacity) * (paged ? std::size_t(storage->pageSize) * 8 : 12));
+            if (paged) allocateWords(storage->pages, std::size_t(storage->capacity) * 2, 0);
+            if (upstream) {
+                // Continue the upstream lists: same heads, same nodes or pages, same counter.
+                copyBuffer(upstream->heads, storage->heads, pixels * 4);
+                copyBuffer(upstream->storage, storage->storage,
+                           std::size_t(upstreamUnits) * (paged ? std::size_t(storage->pageSize) * 8 : 12));
+                if (paged) copyBuffer(upstream->pages, storage->pages, std::size_t(upstreamUnits) * 8);
+                const std::uint32_t words[STRATA_COUNTER_WORDS] = {upstreamUnits, 0, 0, 0};
+                storage->counters.upload(words, sizeof(words));
+            }
+            draw(false);
+            const auto counters = readCounters(storage->counters);
+            needed = counters[STRATA_COUNTER_FRAGMENTS];
+            if (counters[STRATA_COUNTER_DROPPED] == 0) break;
+            if (attempt == kMaxRetries) {
+                throw Error("FragmentCollector: " + std::to_string(counters[STRATA_COUNTER_DROPPED]) +
+                            " fragments still found no room after " + std::to_string(kMaxRetries) +
+                            " larger retries");
+            }
+            // The counter kept counting past the end: it says what this frame needs.
+            capacity_ = static_cast<std::uint32_t>(std::min<double>(
+                std::ceil(double(needed) * 1.25) + 64, double(std::numeric_limits<std::uint32_t>::max())));
+            ++retries;
+        }
+        storage->allocated = needed;
+        if (paged) {
+            // Count what the pages hold (a page's fill may run past the page size).
+            const auto pageWords = storage->pages.download<std::uint32_t>();
+            std::uint64_t stored = 0;
+            for (std::uint32_t page = 0; page < needed; ++page) {
+                stored += std::min<std::uint32_t>(pageWords[2 * page], std::uint32_t(storage->pageSize));
+            }
+            storage->fragments = stored;
+        } else {
+            storage->fragments = needed;
+        }
+        // Shrink with hysteresis: only after several frames that used under a quarter.
+        if (needed * 4 < capacity_) {
+            if (++lowUseFrames_ >= 8) {
+                capacity_ = std::max<std::uint32_t>(needed * 2, 64);
+                lowUseFrames_ = 0;
+                stats["shrunk"] = true;
+            }
+        } else {
+            lowUseFrames_ = 0;
+        }
+    } else if (layout == ABufferLayout::Layered) {
+        storage->capacity = static_cast<std::uint32_t>(pixels * std::size_t(storage->maxDepth));
+        checkBytes(std::size_t(storage->capacity) * 8);
+        allocateWords(storage->counters, STRATA_COUNTER_WORDS, 0);
+        allocateWords(storage->counts, pixels, 0);
+        storage->storage.allocate(std::size_t(storage->capacity) * 8);
+        if (upstream) {
+            copyBuffer(upstream->counts, storage->counts, pixels * 4);
+            copyBuffer(upstream->storage, storage->storage, std::size_t(storage->capacity) * 8);
+        }
+        draw(false);
+        const auto counters = readCounters(storage->counters);
+        const auto counts = storage->counts.download<std::uint32_t>();
+        std::uint64_t total = 0, stored = 0;
+        for (std::uint32_t c : counts) {
+            total += c;
+            stored += std::min<std::uint32_t>(c, std::uint32_t(storage->maxDepth));
+        }
+        storage->fragments = stored;
+        storage->allocated = static_cast<std::uint32_t>(stored);
+        if (counters[STRATA_COUNTER_DROPPED] > 0) {
+            stats["layeredDropped"] = counters[STRATA_COUNTER_DROPPED];
+            if (overflow_.get() == "nearest") {
+                // Keep the nearest maxDepth per pixel exactly: re-capture this frame into a
+                // linked list sized to the counted total; the resolve keeps the nearest
+                // maxDepth of each pixel and blends the rest into its tail.
+                stats["fallback"] = "linkedList";
+                const std::uint32_t keptCapacity = capacity_;
+                capacity_ = static_cast<std::uint32_t>(total) + 64;
+                auto fallback = capture(ABufferLayout::LinkedList, meshes, list, nullptr, stats);
+                capacity_ = keptCapacity;
+                fallback->maxDepth = storage->maxDepth;
+                fallback->perPixelLimit = static_cast<std::uint32_t>(storage->maxDepth);
+                return fallback;
+            }
+        }
+    } else {
+        // Counted: count, prefix sum, allocate exactly, store.
+        allocateWords(storage->counters, STRATA_COUNTER_WORDS, 0);
+        allocateWords(storage->counts, pixels, 0);
+        allocateWords(storage->offsets, pixels, 0);
+        if (upstream) copyBuffer(upstream->counts, storage->counts, pixels * 4);
+        timers_.end();
+        timers_.begin("count");
+        draw(true);
+        timers_.end();
+        timers_.begin("prefixSum");
+        storage->bind();
+        prefixSumProgram_.use();
+        prefixSumProgram_.set("count", static_cast<unsigned>(pixels));
+        prefixSumProgram_.dispatch(glm::uvec3(1, 1, 1));
+        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+        const auto counters = readCounters(storage->counters);
+        storage->capacity = counters[STRATA_COUNTER_FRAGMENTS];
+        checkBytes(std::size_t(storage->capacity) * 8);
+        storage->storage.allocate(std::max<std::size_t>(storage->capacity, 1) * 8);
+        timers_.end();
+        if (upstream) {
+            timers_.begin("relocate");
+            // Move the upstream runs to the front of the new runs; offsets then point past them.
+            storage->bind();
+            upstream->counts.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_ABUFFER_UPSTREAM_COUNTS);
+            upstream->offsets.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_ABUFFER_UPSTREAM_OFFSETS);
+            upstream->storage.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_ABUFFER_UPSTREAM_FRAGMENTS);
+            relocateProgram_.use();
+            relocateProgram_.set("count", static_cast<unsigned>(pixels));
+            relocateProgram_.dispatchCovering(glm::uvec3(static_cast<unsigned>(pixels), 1, 1));
+            glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+            timers_.end();
+        }
+        timers_.begin("store");
+        framebuffer.bind();
+        draw(false);
+        storage->fragments = storage->capacity;
+        storage->allocated = storage->capacity;
+    }
+    glDepthMask(GL_TRUE);
+    stats["retries"] = stats.value("retries", 0) + retries;
+    return storage;
+}
+
+void FragmentCollector::process() {
+    gl::Context::shared().makeCurrent();
+    const Camera& camera = camera_.get();
+    camera.validate("FragmentCollector '" + identifier() + "'");
+    const glm::ivec2 size = size_.get();
+    const ABufferLayout layout = layoutFromName(layout_.get());
+    const auto allMeshes = meshes_.getData();
+    const auto appendTo = append_.getData();
+    if (appendTo) {
+        if (appendTo->size != size || !(appendTo->camera == camera)) {
+            throw Error("FragmentCollector: the fragment list to append to was captured with "
+                        "another camera or size (" + std::to_string(appendTo->size.x) + "x" +
+                        std::to_string(appendTo->size.y) + "); link the cameras and sizes");
+        }
+        if (appendTo->abuffer && appendTo->abuffer->layout != layout) {
+            throw Error("FragmentCollector: cannot append to a '" +
+                        std::string(layoutName(appendTo->abuffer->layout)) + "' A-buffer with layout '" +
+                        layout_.get() + "'; use the same layout");
+        }
+        if (appendTo->abuffer && (appendTo->abuffer->pageSize != pageSize_.get() ||
+                                  appendTo->abuffer->maxDepth != maxDepth_.get())) {
+            throw Error("FragmentCollector: cannot append to an A-buffer with another pageSize or "
+                        "maxDepth; link those properties");
+        }
+    }
+    std::vector<std::shared_ptr<const Mesh>> opaque, transparent;
+    std::size_t triangles = 0;
+    for (const auto& mesh : allMeshes) {
+        triangles += mesh->triangles.size();
+        if (mesh->isOpaque()) {
+            opaque.push_back(mesh);
+        } else if (mesh->opacity > 0.0f) {
+            transparent.push_back(mesh);
+        }
+    }
+
+    // Forget GPU copies of meshes that are no longer among the inputs.
+    std::erase_if(gpuMeshes_, [&](const auto& gpu) {
+        const auto source = gpu->source.lock();
+        return !source || std::find(allMeshes.begin(), allMeshes.end(), source) == allMeshes.end();
+    });
+
+    auto list = std::make_shared<FragmentList>();
+    list->camera = camera;
+    list->size = size;
+    list->overflow = overflow_.get() == "mark" ? OverflowPolicy::Mark : OverflowPolicy::Nearest;
+    const glm::dvec4 mark = markColor_.get();
+    list->markColor = glm::vec4(glm::dvec3(mark) * mark.a, mark.a);
+    list->opaqueColor = std::make_shared<gl::Texture2D>(size.x, size.y, GL_RGBA32F);
+    list->opaqueDepth = std::make_shared<gl::Texture2D>(size.x, size.y, GL_R32F);
+    list->depthBuffer = std::make_shared<gl::Texture2D>(size.x, size.y, GL_DEPTH_COMPONENT32F);
+
+    timers_.begin("opaque");
+    gl::Framebuffer framebuffer;
+    framebuffer.attachColor(*list->opaqueColor, 0);
+    framebuffer.attachColor(*list->opaqueDepth, 1);
+    framebuffer.attachDepth(*list->depthBuffer);
+    framebuffer.checkComplete();
+    framebuffer.bind();
+    if (appendTo) {
+        for (auto [from, to] : {std::pair{appendTo->opaqueColor.get(), list->opaqueColor.get()},
+                                std::pair{appendTo->opaqueDepth.get(), list->opaqueDepth.get()},
+                                std::pair{appendTo->depthBuffer.get(), list->depthBuffer.get()}}) {
+            glCopyImageSubData(from->id(), GL_TEXTURE_2D, 0, 0, 0, 0, to->id(), GL_TEXTURE_2D, 0, 0,
+                               0, 0, size.x, size.y, 1);
+        }
+    } else {
+        framebuffer.clearColor(0, glm::vec4(0.0f));
+        framebuffer.clearColor(1, glm::vec4(std::numeric_limits<float>::infinity()));
+        framebuffer.clearDepth(1.0f);
+    }
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_BLEND);
+    drawMeshes(opaqueProgram_, opaque, camera, size);
+    glDisable(GL_DEPTH_TEST);
+    timers_.end();
+
+    Json stats = Json::object();
+    stats["layout"] = layout_.get();
+    stats["meshes"] = allMeshes.size();
+    stats["transparentMeshes"] = transparent.size();
+    stats["triangles"] = triangles;
+    const ABufferStorage* upstream = appendTo ? appendTo->abuffer.get() : nullptr;
+    if (!transparent.empty() || upstream) {
+        timers_.begin("capture");
+        list->abuffer = capture(layout, transparent, *list, upstream, stats);
+        timers_.end();
+        const ABufferStorage& a = *list->abuffer;
+        stats["storedLayout"] = std::string(layoutName(a.layout));
+        stats["fragments"] = a.fragments;
+        stats["bytesAllocated"] = a.bytesAllocated();
+        stats["bytesUsed"] = a.bytesUsed();
+        stats["bytesPerPixel"] = double(a.bytesAllocated()) / (double(size.x) * size.y);
+    } else {
+        stats["fragments"] = 0;
+        stats["bytesAllocated"] = 0;
+        stats["retries"] = 0;
+    }
+    gl::Framebuffer::bindDefault();
+    for (const auto& [pass, ms] : timers_.collect()) stats["gpuMilliseconds"][pass] = ms;
+    statistics_ = stats;
+    list->statistics = stats;
+    fragments_.setData(std::move(list));
+}
+
+}  // namespace strata

@@ -1,0 +1,173 @@
+#include "hybrid_compositor.h"
+
+#include <algorithm>
+
+#include "gl/context.h"
+#include "glsl/util/bindings.h"
+
+namespace strata {
+
+const ProcessorInfo& HybridCompositor::processorInfo() {
+    static const ProcessorInfo info{
+        "HybridCompositor", "Hybrid Compositor", "Rendering",
+        "The resolve pass: sorts each pixel's fragments by depth and composites them front to "
+        "back over the opaque surfaces and the background; outputs the image and the depth "
+        "complexity."};
+    return info;
+}
+
+HybridCompositor::HybridCompositor(std::string identifier)
+    : Processor(std::move(identifier)),
+      background_("background", "Background", {0.0, 0.0, 0.0, 1.0},
+                  "Colour behind everything (linear RGB and alpha, not premultiplied)"),
+      maxFragments_("maxFragments", "Max fragments per pixel", 128, 1, 1024,
+                    "Fragments per pixel the resolve sorts; beyond that the capture's overflow "
+                    "policy applies (nearest or mark)",
+                    InvalidationLevel::Resources),
+      sort_("sort", "Sort", true,
+            "Sort fragments by depth; off only to measure what sorting costs (wrong image)",
+            InvalidationLevel::Resources),
+      insertionSortMax_("insertionSortMax", "Insertion sort up to", 16, 1, 1024,
+                        "Lists up to this length use insertion sort, longer ones shell sort",
+                        InvalidationLevel::Resources),
+      terminationOpacity_("terminationOpacity", "Termination opacity", 0.998, 0.5, 1.0,
+                          "Stop compositing a pixel once it is this opaque (1: never stop early; "
+                          "the colour error is at most 1 minus this)"),
+      depthOpacity_("depthOpacity", "Depth opacity", 0.99, 0.0, 1.0,
+                    "The output depth is where the accumulated opacity reaches this"),
+      fragments_("fragments", "The capture pass's output"),
+      image_("image", "Colour (premultiplied, linear) and ray depth"),
+      depthComplexity_("depthComplexity",
+                       "Fragments per pixel: black (none) to red (the most); raw counts as depth") {
+    addProperty(background_);
+    addProperty(maxFragments_);
+    addProperty(sort_);
+    addProperty(insertionSortMax_);
+    addProperty(terminationOpacity_);
+    addProperty(depthOpacity_);
+    addPort(fragments_);
+    addPort(image_);
+    addPort(depthComplexity_);
+}
+
+HybridCompositor::~HybridCompositor() = default;
+
+void HybridCompositor::initializeResources() {
+    gl::Context::shared();
+    programs_.clear();
+    if (!empty_) {
+        empty_ = std::make_unique<ABufferStorage>();
+        for (gl::Buffer* b : {&empty_->heads, &empty_->counts, &empty_->offsets, &empty_->storage,
+                              &empty_->pages}) {
+            b->allocate(16);
+            b->clear(0);
+        }
+    }
+}
+
+const gl::Program& HybridCompositor::resolveProgram(const FragmentList& list) {
+    const ABufferStorage* a = list.abuffer.get();
+    const ABufferLayout layout = a ? a->layout : ABufferLayout::LinkedList;
+    const std::vector<gl::ShaderDefine> defines = {
+        {"STRATA_LAYOUT", std::to_string(static_cast<int>(layout))},
+        {"STRATA_PAGE_SIZE", std::to_string(a ? a->pageSize : 1)},
+        {"STRATA_MAX_DEPTH", std::to_string(a ? a->maxDepth : 1)},
+        {"STRATA_MAX_FRAGMENTS", std::to_string(maxFragments_.get())},
+        {"STRATA_OVERFLOW", std::to_string(static_cast<int>(list.overflow))},
+        {"STRATA_SORT", sort_.get() ? "1" : "0"},
+        {"STRATA_INSERTION_SORT_MAX", std::to_string(insertionSortMax_.get())}};
+    std::string key;
+    for (const auto& d : defines) key += d.name + "=" + d.value + ";";
+    auto it = programs_.find(key);
+    if (it == programs_.end()) {
+        it = programs_.emplace(key, gl::Program::compute("abuffer/resolve.comp", defines)).first;
+    }
+    return it->second;
+}
+
+void HybridCompositor::process() {
+    gl::Context::shared().makeCurrent();
+    const FragmentList& list = *fragments_.getData();
+    const glm::ivec2 size = list.size;
+    const std::size_t pixels = static_cast<std::size_t>(size.x) * size.y;
+    const ABufferStorage* abuffer = list.abuffer.get();
+
+    gl::Texture2D color(size.x, size.y, GL_RGBA32F);
+    gl::Texture2D depth(size.x, size.y, GL_R32F);
+    gl::Texture2D complexity(size.x, size.y, GL_R32UI);
+    list.opaqueColor->bindImage(STRATA_IMAGE_OPAQUE_COLOR, GL_READ_ONLY);
+    list.opaqueDepth->bindImage(STRATA_IMAGE_OPAQUE_DEPTH, GL_READ_ONLY);
+    color.bindImage(STRATA_IMAGE_OUT_COLOR, GL_WRITE_ONLY);
+    depth.bindImage(STRATA_IMAGE_OUT_DEPTH, GL_WRITE_ONLY);
+    complexity.bindImage(STRATA_IMAGE_OUT_COMPLEXITY, GL_WRITE_ONLY);
+
+    // The resolve counts overflowing pixels in its own counters, so the capture's stay as
+    // they were (an appending collector may read them).
+    gl::Buffer counters;
+    counters.allocate(STRATA_COUNTER_WORDS * 4);
+    counters.clear(0);
+    if (abuffer) {
+        abuffer->bind();
+    } else {
+        empty_->bind();
+    }
+    counters.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_ABUFFER_COUNTERS);
+
+    const gl::Program& program = resolveProgram(list);
+    const glm::dvec4 bg = background_.get();
+    timers_.begin("resolve");
+    program.use();
+    program.set("abufferSize", size);
+    program.set("abufferCapacity", abuffer ? abuffer->capacity : 0u);
+    program.set("keepLimit", abuffer && abuffer->perPixelLimit ? abuffer->perPixelLimit
+                                                               : static_cast<unsigned>(maxFragments_.get()));
+    program.set("hasFragments", abuffer ? 1 : 0);
+    program.set("background", glm::vec4(glm::dvec3(bg) * bg.a, bg.a));
+    program.set("markColor", list.markColor);
+    program.set("terminationOpacity", static_cast<float>(terminationOpacity_.get()));
+    program.set("depthOpacity", static_cast<float>(depthOpacity_.get()));
+    program.dispatchCovering(glm::uvec3(size.x, size.y, 1));
+    glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    timers_.end();
+
+    // GL's row 0 is the bottom row; Image's is the top.
+    auto image = std::make_shared<Image>(size.x, size.y);
+    auto complexityImage = std::make_shared<Image>(size.x, size.y);
+    const auto colors = color.download<glm::vec4>(GL_RGBA, GL_FLOAT);
+    const auto depths = depth.download<float>(GL_RED, GL_FLOAT);
+    const auto counts = complexity.download<std::uint32_t>(GL_RED_INTEGER, GL_UNSIGNED_INT);
+    std::uint32_t maxCount = 0;
+    std::uint64_t totalCount = 0, coveredPixels = 0;
+    for (std::uint32_t c : counts) {
+        maxCount = std::max(maxCount, c);
+        totalCount += c;
+        coveredPixels += c > 0 ? 1 : 0;
+    }
+    for (int y = 0; y < size.y; ++y) {
+        for (int x = 0; x < size.x; ++x) {
+            const std::size_t src = static_cast<std::size_t>(size.y - 1 - y) * size.x + x;
+            const std::size_t dst = static_cast<std::size_t>(y) * size.x + x;
+            image->color[dst] = colors[src];
+            image->depth[dst] = depths[src];
+            const float t = maxCount ? float(counts[src]) / float(maxCount) : 0.0f;
+            complexityImage->color[dst] = glm::vec4(t, 0.0f, 0.0f, 1.0f);
+            complexityImage->depth[dst] = float(counts[src]);
+        }
+    }
+    std::uint32_t words[STRATA_COUNTER_WORDS];
+    counters.download(words, sizeof(words));
+
+    statistics_ = Json::object();
+    statistics_["size"] = {size.x, size.y};
+    statistics_["fragments"] = totalCount;
+    statistics_["maxDepthComplexity"] = maxCount;
+    statistics_["meanDepthComplexity"] = pixels ? double(totalCount) / double(pixels) : 0.0;
+    statistics_["meanDepthComplexityCovered"] =
+        coveredPixels ? double(totalCount) / double(coveredPixels) : 0.0;
+    statistics_["overflowPixels"] = words[STRATA_COUNTER_OVERFLOW_PIXELS];
+    for (const auto& [pass, ms] : timers_.collect()) statistics_["gpuMilliseconds"][pass] = ms;
+    image_.setData(std::move(image));
+    depthComplexity_.setData(std::move(complexityImage));
+}
+
+}  // namespace strata

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages Strata needs to build, run and test. Idempotent: installs only
+# what is missing, and says what it installs.
+set -euo pipefail
+
+packages=(
+    cmake ninja-build g++ pkg-config ccache git
+    libglm-dev libepoxy-dev libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0 libglfw3-dev
+    libopenimageio-dev openimageio-tools libopenexr-dev
+    libvtk9-dev
+    nlohmann-json3-dev libcli11-dev libtbb-dev
+    libgtest-dev libgmock-dev libbenchmark-dev
+    xvfb xauth mesa-utils
+)
+
+missing=()
+for p in "${packages[@]}"; do
+    if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+        missing+=("$p")
+    fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+    echo "setup: all ${#packages[@]} packages already installed"
+    exit 0
+fi
+
+echo "setup: installing ${missing[*]}"
+sudo_cmd=()
+if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -q
+"${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
+echo "setup: done"

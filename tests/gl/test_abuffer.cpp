@@ -1,0 +1,459 @@
+// The A-buffer on analytic scenes: screen-filling quads at known depths and opacities, seen by an
+// orthographic camera along -z, so every pixel's fragment list is known exactly. The GPU image
+// is compared with the double-precision reference compositor (algorithm/reference_compositor)
+// fed the same 8-bit-quantised colours the A-buffer stores; what remains is float rounding in
+// the front-to-back sums, hence the 2e-5 tolerance.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+
+#include "algorithm/reference_compositor.h"
+#include "glsl/mesh/shading_constants.h"
+#include "processors/rendering/fragment_collector.h"
+#include "processors/rendering/hybrid_compositor.h"
+#include "render_fixture.h"
+
+namespace strata {
+namespace {
+
+using test::ImageCapture;
+using test::MeshInput;
+
+constexpr double kTolerance = 2e-5;
+constexpr double kEyeZ = 10.0;
+
+struct QuadSpec {
+    double z;
+    glm::dvec3 color;
+    double opacity;
+};
+
+// Colour the shader produces for a surface facing the eye (N.V = 1), clamped for storage.
+glm::dvec3 facingColor(glm::dvec3 c) {
+    return glm::clamp(c * (STRATA_SHADING_AMBIENT + STRATA_SHADING_DIFFUSE) +
+                          glm::dvec3(STRATA_SHADING_SPECULAR),
+                      0.0, 1.0);
+}
+
+std::shared_ptr<Mesh> quadMesh(const std::vector<QuadSpec>& quads, float opacity) {
+    // Several quads in one mesh share the mesh's opacity; colours go per vertex.
+    auto mesh = std::make_shared<Mesh>();
+    for (const auto& q : quads) {
+        const auto base = static_cast<unsigned>(mesh->positions.size());
+        const float z = static_cast<float>(q.z);
+        for (glm::vec2 c : {glm::vec2(-50, -50), glm::vec2(50, -50), glm::vec2(50, 50), glm::vec2(-50, 50)}) {
+            mesh->positions.emplace_back(c, z);
+            mesh->normals.emplace_back(0, 0, 1);
+            mesh->colors.emplace_back(glm::vec3(q.color), 1.0f);
+        }
+        mesh->triangles.push_back({base, base + 1, base + 2});
+        mesh->triangles.push_back({base, base + 2, base + 3});
+    }
+    mesh->opacity = opacity;
+    return mesh;
+}
+
+struct Config {
+    std::string layout = "linkedList";
+    int pageSize = 8;
+    int maxDepth = 64;
+    std::string overflow = "nearest";
+    int maxFragments = 128;
+    double fragmentsPerPixel = 4.0;
+    glm::ivec2 size{8, 6};
+    glm::dvec4 background{0.0, 0.0, 0.0, 0.0};
+};
+
+// One mesh per quad (so each has its own opacity), in the given order.
+class QuadScene {
+public:
+    explicit QuadScene(const Config& config) {
+        collect_ = &network_.emplace<FragmentCollector>("collect");
+        compose_ = &network_.emplace<HybridCompositor>("compose");
+        capture_ = &network_.emplace<ImageCapture>("capture");
+        complexity_ = &network_.emplace<ImageCapture>("complexity");
+        network_.connect("collect.fragments", "compose.fragments");
+        network_.connect("compose.image", "capture.image");
+        network_.connect("compose.depthComplexity", "complexity.image");
+        configure(config);
+    }
+
+    void configure(const Config& c) {
+        set(*collect_, "layout", c.layout);
+        set(*collect_, "pageSize", c.pageSize);
+        set(*collect_, "maxDepth", c.maxDepth);
+        set(*collect_, "overflow", c.overflow);
+        set(*collect_, "fragmentsPerPixel", c.fragmentsPerPixel);
+        set(*compose_, "maxFragments", c.maxFragments);
+        set(*compose_, "terminationOpacity", 1.0);
+        set(*compose_, "background", Json::array({c.background.r, c.background.g, c.background.b,
+                                                  c.background.a}));
+        collect_->size().set(c.size);
+        Camera camera;
+        camera.projection = Camera::Projection::Orthographic;
+        camera.from = {0, 0, kEyeZ};
+        camera.height = 4.0;
+        collect_->camera().set(camera);
+    }
+
+    void setQuads(const std::vector<QuadSpec>& quads) {
+        while (inputs_.size() < quads.size()) {
+            auto& input = network_.emplace<MeshInput>("q" + std::to_string(inputs_.size()));
+            network_.connect(input.outport("mesh")->path(), "collect.meshes");
+            inputs_.push_back(&input);
+        }
+        for (std::size_t i = 0; i < inputs_.size(); ++i) {
+            inputs_[i]->set(i < quads.size() ? quadMesh({quads[i]}, float(quads[i].opacity))
+                                             : quadMesh({}, 0.0f));
+        }
+    }
+
+    void setMesh(std::shared_ptr<const Mesh> mesh) {
+        if (inputs_.empty()) setQuads({{0, {0, 0, 0}, 0.5}});
+        inputs_[0]->set(std::move(mesh));
+        for (std::size_t i = 1; i < inputs_.size(); ++i) inputs_[i]->set(quadMesh({}, 0.0f));
+    }
+
+    const Image& render() {
+        network_.compile().run();
+        return *capture_->image;
+    }
+    const Image& complexity() const { return *complexity_->image; }
+    Json collectorStats() const { return collect_->statistics(); }
+    Json compositorStats() const { return compose_->statistics(); }
+    Network& network() { return network_; }
+
+    template <typename T>
+    static void set(Processor& p, const char* name, const T& value) {
+        p.property(name)->setJson(Json(value), name);
+    }
+
+private:
+    Network network_;
+    FragmentCollector* collect_;
+    HybridCompositor* compose_;
+    ImageCapture* capture_;
+    ImageCapture* complexity_;
+    std::vector<MeshInput*> inputs_;
+};
+
+std::vector<ReferenceFragment> referenceFragments(const std::vector<QuadSpec>& quads,
+                                                  glm::dvec4& opaqueColor, double& opaqueDepth) {
+    std::vector<ReferenceFragment> fragments;
+    opaqueColor = glm::dvec4(0.0);
+    opaqueDepth = INFINITY;
+    for (const auto& q : quads) {
+        const double depth = kEyeZ - q.z;
+        if (q.opacity >= 1.0) {
+            if (depth < opaqueDepth) {
+                opaqueDepth = depth;
+                // The pre-pass keeps float colour, not clamped or quantised.
+                opaqueColor = glm::dvec4(q.color * (STRATA_SHADING_AMBIENT + STRATA_SHADING_DIFFUSE) +
+                                             glm::dvec3(STRATA_SHADING_SPECULAR),
+                                         1.0);
+            }
+        } else if (q.opacity > 0.0) {
+            fragments.push_back({depth, facingColor(q.color), q.opacity});
+        }
+    }
+    return fragments;
+}
+
+// 8-bit storage rounds to the nearest step, but a value exactly half-way may round either way
+// (GLSL leaves it to the driver), so test data must stay clear of half steps.
+bool nearHalfStep(double v) {
+    const double scaled = v * 255.0;
+    return std::abs(scaled - std::floor(scaled) - 0.5) < 1e-3;
+}
+
+glm::dvec4 reference(const std::vector<QuadSpec>& quads, const glm::dvec4& background,
+                     std::size_t limit = 1u << 30) {
+    glm::dvec4 opaqueColor;
+    double opaqueDepth;
+    auto fragments = referenceFragments(quads, opaqueColor, opaqueDepth);
+    for (const auto& f : fragments) {
+        for (double v : {f.color.r, f.color.g, f.color.b, f.alpha}) {
+            EXPECT_FALSE(nearHalfStep(v)) << "test data " << v << " sits on a half step";
+        }
+    }
+    const glm::dvec4 bg(glm::dvec3(background) * background.a, background.a);
+    return compositeReferenceNearest(fragments, limit, opaqueColor, opaqueDepth, bg, true);
+}
+
+void expectUniform(const Image& image, const glm::dvec4& expected, double tolerance,
+                   const std::string& what) {
+    for (int y = 0; y < image.height; ++y) {
+        for (int x = 0; x < image.width; ++x) {
+            const glm::vec4 c = image.at(x, y);
+            for (int k = 0; k < 4; ++k) {
+                ASSERT_NEAR(c[k], expected[k], tolerance)
+                    << what << ": pixel " << x << "," << y << " channel " << k;
+            }
+        }
+    }
+}
+
+const std::vector<QuadSpec> kThree = {
+    {1.0, {0.2, 0.4, 0.6}, 0.52}, {-1.0, {0.7, 0.1, 0.3}, 0.32}, {0.0, {0.1, 0.6, 0.2}, 0.6}};
+const std::vector<QuadSpec> kWithOpaque = {{2.0, {0.2, 0.4, 0.6}, 0.4},
+                                           {0.0, {0.5, 0.3, 0.1}, 1.0},  // hides what is behind
+                                           {-1.0, {0.7, 0.1, 0.3}, 0.72},
+                                           {1.0, {0.1, 0.6, 0.2}, 0.25}};
+const std::vector<QuadSpec> kZeroAndOne = {
+    {1.5, {0.9, 0.9, 0.9}, 0.0}, {1.0, {0.3, 0.2, 0.1}, 0.45}, {-2.0, {0.1, 0.2, 0.7}, 1.0}};
+
+struct LayoutCase {
+    const char* name;
+    Config config;
+};
+
+std::vector<LayoutCase> layoutCases() {
+    std::vector<LayoutCase> cases;
+    cases.push_back({"linkedList", Config{}});
+    for (int page : {1, 2, 4, 8, 16}) {
+        Config c;
+        c.layout = "pagedList";
+        c.pageSize = page;
+        cases.push_back({page == 1 ? "paged1" : page == 2 ? "paged2" : page == 4 ? "paged4"
+                                               : page == 8 ? "paged8" : "paged16", c});
+    }
+    Config layered;
+    layered.layout = "layered";
+    layered.maxDepth = 16;
+    cases.push_back({"layered", layered});
+    Config counted;
+    counted.layout = "counted";
+    cases.push_back({"counted", counted});
+    return cases;
+}
+
+void PrintTo(const LayoutCase& c, std::ostream* out) { *out << c.name; }
+
+class EveryLayout : public ::testing::TestWithParam<LayoutCase> {};
+
+TEST_P(EveryLayout, MatchesReference) {
+    QuadScene scene(GetParam().config);
+    for (const auto* quads : {&kThree, &kWithOpaque, &kZeroAndOne}) {
+        scene.setQuads(*quads);
+        expectUniform(scene.render(), reference(*quads, GetParam().config.background), kTolerance,
+                      GetParam().name);
+    }
+}
+
+TEST_P(EveryLayout, EveryDrawOrderGivesTheSameImage) {
+    QuadScene scene(GetParam().config);
+    std::vector<QuadSpec> quads = kWithOpaque;
+    std::vector<int> order(quads.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::vector<glm::vec4> first;
+    do {
+        std::vector<QuadSpec> permuted;
+        for (int i : order) permuted.push_back(quads[static_cast<std::size_t>(i)]);
+        scene.setQuads(permuted);
+        const Image& image = scene.render();
+        if (first.empty()) {
+            first = image.color;
+        } else {
+            ASSERT_EQ(image.color, first) << "order differs";  // bit for bit
+        }
+    } while (std::next_permutation(order.begin(), order.end()));
+}
+
+TEST_P(EveryLayout, CoplanarFragmentsAreDeterministic) {
+    QuadScene scene(GetParam().config);
+    const QuadSpec a{0.0, {0.8, 0.1, 0.1}, 0.52}, b{0.0, {0.1, 0.1, 0.8}, 0.52};
+    scene.setQuads({a, b});
+    const std::vector<glm::vec4> ab = scene.render().color;
+    scene.setQuads({b, a});
+    EXPECT_EQ(scene.render().color, ab);
+    expectUniform(scene.render(), reference({a, b}, GetParam().config.background), kTolerance,
+                  "coplanar");
+}
+
+TEST_P(EveryLayout, ManyOverlappingTrianglesInOneDrawCall) {
+    // 150 screen-filling quads in one mesh: every pixel receives 150 fragments from a single
+    // draw, concurrently. The paged list's lock-free page allocation must neither lose nor
+    // duplicate one; the depth complexity proves the count and the colour the contents.
+    Config config = GetParam().config;
+    config.maxFragments = 256;
+    config.maxDepth = std::max(config.maxDepth, 160);
+    config.size = {16, 16};
+    QuadScene scene(config);
+    std::vector<QuadSpec> quads;
+    for (int i = 0; i < 150; ++i) {
+        glm::dvec3 color(0.1 + 0.005 * i, 0.52, 0.9 - 0.005 * i);
+        for (int k = 0; k < 3; ++k) {
+            while (nearHalfStep(facingColor(color)[k])) color[k] += 0.001;
+        }
+        quads.push_back({-3.0 + 6.0 * i / 150.0, color, 0.04});
+    }
+    // Shuffle deterministically so the draw order is not the depth order.
+    std::uint32_t seed = 7;
+    for (std::size_t i = quads.size(); i > 1; --i) {
+        seed = seed * 1664525u + 1013904223u;
+        std::swap(quads[i - 1], quads[seed % i]);
+    }
+    scene.setMesh(quadMesh(quads, 0.04f));
+    const Image& image = scene.render();
+    for (const float count : scene.complexity().depth) ASSERT_EQ(count, 150.0f);
+    expectUniform(image, reference(quads, config.background), 1e-4, GetParam().name);
+    EXPECT_EQ(scene.compositorStats()["overflowPixels"], 0);
+}
+
+TEST_P(EveryLayout, OddSizesAndResize) {
+    QuadScene scene(GetParam().config);
+    scene.setQuads(kThree);
+    for (glm::ivec2 size : {glm::ivec2(1, 1), glm::ivec2(7, 13), glm::ivec2(33, 5), glm::ivec2(16, 16)}) {
+        Config c = GetParam().config;
+        c.size = size;
+        scene.configure(c);
+        const Image& image = scene.render();
+        ASSERT_EQ(image.width, size.x);
+        ASSERT_EQ(image.height, size.y);
+        expectUniform(image, reference(kThree, c.background), kTolerance,
+                      std::to_string(size.x) + "x" + std::to_string(size.y));
+    }
+}
+
+TEST_P(EveryLayout, AppendingGivesTheSameImageAsOneCapture) {
+    QuadScene whole(GetParam().config);
+    whole.setQuads(kWithOpaque);
+    const std::vector<glm::vec4> expected = whole.render().color;
+
+    // Two collectors: the second appends the last two quads to the first's fragment list.
+    Network& n = whole.network();
+    auto& second = n.emplace<FragmentCollector>("collect2");
+    for (const char* p : {"layout", "pageSize", "maxDepth", "overflow", "camera", "size"}) {
+        n.link(std::string("collect.") + p, std::string("collect2.") + p);
+    }
+    n.disconnect(n.outport("q2.mesh"), n.inport("collect.meshes"));
+    n.disconnect(n.outport("q3.mesh"), n.inport("collect.meshes"));
+    n.connect("q2.mesh", "collect2.meshes");
+    n.connect("q3.mesh", "collect2.meshes");
+    n.disconnect(n.outport("collect.fragments"), n.inport("compose.fragments"));
+    n.connect("collect.fragments", "collect2.append");
+    n.connect("collect2.fragments", "compose.fragments");
+    (void)second;
+    const Image& image = whole.render();
+    for (std::size_t i = 0; i < expected.size(); ++i) {
+        for (int k = 0; k < 4; ++k) ASSERT_NEAR(image.color[i][k], expected[i][k], kTolerance);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Layouts, EveryLayout, ::testing::ValuesIn(layoutCases()),
+                         [](const auto& row) { return std::string(row.param.name); });
+
+std::vector<QuadSpec> eightQuads() {
+    std::vector<QuadSpec> quads;
+    for (int i = 0; i < 8; ++i) {
+        quads.push_back({2.0 - 0.5 * i, {0.02 + 0.11 * i, 0.3, 0.81 - 0.1 * i}, 0.31 + 0.05 * i});
+    }
+    return quads;
+}
+
+TEST(ABufferOverflow, GlobalBufferStartsTinyAndGrows) {
+    for (const char* layout : {"linkedList", "pagedList"}) {
+        Config c;
+        c.layout = layout;
+        c.fragmentsPerPixel = 0.0;  // 64 nodes or pages to start with
+        c.size = {32, 32};
+        QuadScene scene(c);
+        const auto quads = eightQuads();
+        scene.setQuads(quads);
+        expectUniform(scene.render(), reference(quads, c.background), kTolerance, layout);
+        EXPECT_GE(scene.collectorStats()["retries"].get<int>(), 1) << layout;
+        // The next frame fits at once.
+        scene.setQuads(kThree);
+        scene.render();
+        EXPECT_EQ(scene.collectorStats()["retries"].get<int>(), 0) << layout;
+    }
+}
+
+TEST(ABufferOverflow, LayeredMaxDepthNearestKeepsTheNearestAndTheCoverage) {
+    Config c;
+    c.layout = "layered";
+    c.maxDepth = 3;
+    QuadScene scene(c);
+    const auto quads = eightQuads();
+    scene.setQuads(quads);
+    const Image& image = scene.render();
+    const glm::dvec4 expected = reference(quads, c.background, 3);
+    // The tail's colour is an approximation computed in float from a sum of logs: 1e-4.
+    expectUniform(image, expected, 1e-4, "layered nearest");
+    // Coverage is exact: 1 - prod(1 - a) over all eight.
+    double transmittance = 1.0;
+    for (const auto& q : quads) transmittance *= 1.0 - quantizeUnorm8({0, 0, 0, q.opacity}).a;
+    EXPECT_NEAR(image.at(0, 0).a, 1.0 - transmittance, 1e-5);
+    EXPECT_EQ(scene.collectorStats()["fallback"], "linkedList");
+    EXPECT_EQ(scene.compositorStats()["overflowPixels"], c.size.x * c.size.y);
+    // And it is not the exact answer: the policy is visible in the numbers, not hidden.
+    EXPECT_GT(glm::length(glm::dvec4(image.at(0, 0)) - reference(quads, c.background)), 1e-4);
+}
+
+TEST(ABufferOverflow, LayeredMaxDepthMarkPaintsTheMarkColour) {
+    Config c;
+    c.layout = "layered";
+    c.maxDepth = 3;
+    c.overflow = "mark";
+    QuadScene scene(c);
+    scene.setQuads(eightQuads());
+    expectUniform(scene.render(), {1.0, 0.0, 1.0, 1.0}, 0.0, "mark");
+    EXPECT_EQ(scene.compositorStats()["overflowPixels"], c.size.x * c.size.y);
+    // Complexity still reports every fragment.
+    EXPECT_EQ(scene.complexity().depth[0], 8.0f);
+}
+
+TEST(ABufferOverflow, ResolveLimitNearestAndMark) {
+    for (const char* layout : {"linkedList", "pagedList", "counted"}) {
+        Config c;
+        c.layout = layout;
+        c.maxFragments = 4;
+        QuadScene scene(c);
+        const auto quads = eightQuads();
+        scene.setQuads(quads);
+        expectUniform(scene.render(), reference(quads, c.background, 4), 1e-4, layout);
+        EXPECT_EQ(scene.compositorStats()["overflowPixels"], c.size.x * c.size.y);
+        c.overflow = "mark";
+        scene.configure(c);
+        expectUniform(scene.render(), {1.0, 0.0, 1.0, 1.0}, 0.0, layout);
+    }
+}
+
+TEST(ABufferOverflow, NoOverflowMeansNoMarkedPixels) {
+    Config c;
+    c.overflow = "mark";
+    QuadScene scene(c);
+    scene.setQuads(kThree);
+    expectUniform(scene.render(), reference(kThree, c.background), kTolerance, "no overflow");
+    EXPECT_EQ(scene.compositorStats()["overflowPixels"], 0);
+}
+
+TEST(ABuffer, AllOpaqueSceneAllocatesNoABuffer) {
+    QuadScene scene(Config{});
+    scene.setQuads({{0.0, {0.5, 0.5, 0.5}, 1.0}});
+    scene.render();
+    EXPECT_EQ(scene.collectorStats()["bytesAllocated"], 0);
+    EXPECT_EQ(scene.compositorStats()["fragments"], 0);
+}
+
+TEST(ABuffer, StatisticsCountFragmentsAndBytes) {
+    Config c;
+    c.layout = "counted";
+    QuadScene scene(c);
+    scene.setQuads(kThree);
+    scene.render();
+    const Json collector = scene.collectorStats();
+    const Json compositor = scene.compositorStats();
+    EXPECT_EQ(collector["fragments"], 3 * 8 * 6);
+    EXPECT_EQ(compositor["fragments"], 3 * 8 * 6);
+    EXPECT_EQ(compositor["maxDepthComplexity"], 3);
+    EXPECT_DOUBLE_EQ(compositor["meanDepthComplexity"].get<double>(), 3.0);
+    // Counted memory is exact: 8 bytes per fragment plus two words per pixel.
+    EXPECT_EQ(collector["bytesUsed"], 3 * 8 * 6 * 8 + 2 * 4 * 8 * 6);
+    EXPECT_TRUE(collector["gpuMilliseconds"].contains("store"));
+}
+
+}  // namespace
+}  // namespace strata

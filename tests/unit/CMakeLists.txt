@@ -1,0 +1,14 @@
+add_executable(strata_unit_tests
+    test_network.cpp
+    test_properties.cpp
+    test_workspace.cpp
+    test_all_processors.cpp
+    test_cli.cpp
+)
+target_link_libraries(strata_unit_tests PRIVATE strata_hybrid strata_warnings GTest::gtest_main)
+target_compile_definitions(strata_unit_tests PRIVATE
+    STRATA_EXECUTABLE="$<TARGET_FILE:strata>"
+    STRATA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(strata_unit_tests strata)
+gtest_discover_tests(strata_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+add_subdirectory(io)
