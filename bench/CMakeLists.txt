@@ -5,3 +5,6 @@ target_link_libraries(strata_bench_engine PRIVATE strata_core strata_warnings be
 
 add_executable(strata_bench_context bench_context.cpp)
 target_link_libraries(strata_bench_context PRIVATE strata_hybrid strata_warnings benchmark::benchmark)
+
+add_executable(strata_bench_abuffer bench_abuffer.cpp)
+target_link_libraries(strata_bench_abuffer PRIVATE strata_hybrid strata_algorithm strata_warnings)

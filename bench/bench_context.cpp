@@ -24,7 +24,16 @@ void BM_ResolveShaderCompile(benchmark::State& state) {
     registerHybridModule(factory);  // adds glsl/ to the shader path
     auto context = gl::Context::createHeadless();
     for (auto _ : state) {
-        benchmark::DoNotOptimize(gl::Program::compute("abuffer/resolve.comp").id());
+        // The paged-list variant of the resolve, as a default FragmentCollector needs it.
+        benchmark::DoNotOptimize(gl::Program::compute("abuffer/resolve.comp",
+                                                      {{"STRATA_LAYOUT", "1"},
+                                                       {"STRATA_PAGE_SIZE", "8"},
+                                                       {"STRATA_MAX_DEPTH", "64"},
+                                                       {"STRATA_MAX_FRAGMENTS", "128"},
+                                                       {"STRATA_OVERFLOW", "0"},
+                                                       {"STRATA_SORT", "1"},
+                                                       {"STRATA_INSERTION_SORT_MAX", "16"}})
+                                     .id());
     }
 }
 BENCHMARK(BM_ResolveShaderCompile)->Unit(benchmark::kMillisecond)->Iterations(5);

@@ -1,5 +1,6 @@
 add_library(strata_algorithm
     reference_compositor.cpp
+    primitives.cpp
 )
 target_include_directories(strata_algorithm PUBLIC ${PROJECT_SOURCE_DIR}/modules)
 target_link_libraries(strata_algorithm PUBLIC strata_data glm::glm PRIVATE strata_warnings)

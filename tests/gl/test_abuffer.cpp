@@ -371,6 +371,27 @@ TEST(ABufferOverflow, GlobalBufferStartsTinyAndGrows) {
     }
 }
 
+TEST(ABufferOverflow, OversizedBufferShrinksAfterSeveralFrames) {
+    Config c;
+    c.fragmentsPerPixel = 64.0;  // far more than the three fragments per pixel used
+    QuadScene scene(c);
+    scene.setQuads(kThree);
+    auto& collect = *static_cast<FragmentCollector*>(scene.network().find("collect"));
+    std::size_t before = 0;
+    int shrunkAt = -1;
+    for (int frame = 0; frame < 12 && shrunkAt < 0; ++frame) {
+        collect.invalidate(InvalidationLevel::Output);
+        scene.render();
+        if (frame == 0) before = scene.collectorStats()["bytesAllocated"].get<std::size_t>();
+        if (scene.collectorStats().value("shrunk", false)) shrunkAt = frame;
+    }
+    // Hysteresis: not at once, but after eight frames in a row that used under a quarter.
+    EXPECT_EQ(shrunkAt, 7);
+    collect.invalidate(InvalidationLevel::Output);
+    expectUniform(scene.render(), reference(kThree, c.background), kTolerance, "after shrink");
+    EXPECT_LT(scene.collectorStats()["bytesAllocated"].get<std::size_t>(), before / 4);
+}
+
 TEST(ABufferOverflow, LayeredMaxDepthNearestKeepsTheNearestAndTheCoverage) {
     Config c;
     c.layout = "layered";
