@@ -3,3 +3,4 @@ include(GoogleTest)
 
 add_subdirectory(unit)
 add_subdirectory(gl)
+add_subdirectory(regression)
