@@ -77,8 +77,7 @@ void gatherPixel(ivec2 pixel) {
     }
 #elif STRATA_LAYOUT == STRATA_LAYOUT_LAYERED
     uint n = min(counts[p], uint(STRATA_MAX_DEPTH));
-    uint layerStride = uint(abufferSize.x * abufferSize.y);
-    for (uint i = 0u; i < n; ++i) gather(layers[i * layerStride + p]);
+    for (uint i = 0u; i < n; ++i) gather(imageLoad(layers, ivec3(pixel, int(i))).xy);
     // Fragments the layers had no room for are counted (the capture re-renders such frames
     // into a list, so this only happens when told not to).
     total += counts[p] - n;

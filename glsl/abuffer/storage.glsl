@@ -86,9 +86,10 @@ void storeFragment(ivec2 pixel, uvec2 f) {
 #error "STRATA_MAX_DEPTH must be defined"
 #endif
 layout(std430, binding = STRATA_BINDING_ABUFFER_COUNTS) coherent buffer Counts { uint counts[]; };
-// Layer-major: layer k holds one fragment per pixel at [k * pixels + pixel], the memory order
-// of a layered 2D texture.
-layout(std430, binding = STRATA_BINDING_ABUFFER_FRAGMENTS) buffer Layers { uvec2 layers[]; };
+// The paper's layered 2D texture: layer k holds the k-th fragment of every pixel. A texture
+// array (rather than a storage buffer) also escapes the storage-block size limit, which
+// 800 x 800 x 128 layers x 8 bytes would exceed on many drivers.
+layout(binding = STRATA_IMAGE_ABUFFER_LAYERS, rg32ui) uniform coherent uimage2DArray layers;
 
 void storeFragment(ivec2 pixel, uvec2 f) {
     uint p = pixelIndex(pixel);
@@ -97,7 +98,7 @@ void storeFragment(ivec2 pixel, uvec2 f) {
         atomicAdd(counters[STRATA_COUNTER_DROPPED], 1u);
         return;
     }
-    layers[slot * uint(abufferSize.x * abufferSize.y) + p] = f;
+    imageStore(layers, ivec3(pixel, int(slot)), uvec4(f, 0u, 0u));
 }
 
 #elif STRATA_LAYOUT == STRATA_LAYOUT_COUNTED

@@ -20,6 +20,7 @@
 #define STRATA_IMAGE_OUT_COLOR 2     // rgba32f: the composited image (premultiplied)
 #define STRATA_IMAGE_OUT_DEPTH 3     // r32f: ray depth of the first opaque surface
 #define STRATA_IMAGE_OUT_COMPLEXITY 4  // r32ui: fragments per pixel
+#define STRATA_IMAGE_ABUFFER_LAYERS 5  // rg32ui 2D array: the layered A-buffer's layers
 
 // A-buffer storage (glsl/abuffer/storage.glsl): shader storage blocks.
 #define STRATA_BINDING_ABUFFER_COUNTERS 0  // uint[STRATA_COUNTER_WORDS]
@@ -32,5 +33,15 @@
 #define STRATA_BINDING_ABUFFER_UPSTREAM_COUNTS 6
 #define STRATA_BINDING_ABUFFER_UPSTREAM_OFFSETS 7
 #define STRATA_BINDING_ABUFFER_UPSTREAM_FRAGMENTS 8
+
+// 3D LIC (glsl/lic/lic.comp): texture units and image unit.
+#define STRATA_TEXTURE_LIC_VECTORS 0  // rgb32f: vectors / top speed
+#define STRATA_TEXTURE_LIC_NOISE 1    // r32f: the noise volume
+#define STRATA_IMAGE_LIC_OUTPUT 0     // rg32f: LIC intensity, speed
+
+// Electrostatic potential (glsl/molecule/potential.comp): shader storage blocks.
+#define STRATA_BINDING_POTENTIAL_ATOMS 0   // PotentialAtom per atom, sorted by cell
+#define STRATA_BINDING_POTENTIAL_CELLS 1   // uvec2 per cell: first atom, atom count
+#define STRATA_BINDING_POTENTIAL_VALUES 2  // float per voxel, x fastest
 
 #endif  // STRATA_GLSL_UTIL_BINDINGS_H

@@ -25,8 +25,10 @@ ABufferLayout layoutFromName(const std::string& name) {
 }
 
 std::size_t ABufferStorage::bytesAllocated() const {
+    const std::size_t layerBytes =
+        layers ? std::size_t(layers->width()) * layers->height() * layers->depth() * 8 : 0;
     return counters.size() + heads.size() + counts.size() + offsets.size() + storage.size() +
-           pages.size();
+           pages.size() + layerBytes;
 }
 
 std::size_t ABufferStorage::bytesUsed() const {
@@ -48,6 +50,7 @@ void ABufferStorage::bind() const {
     if (offsets.size()) offsets.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_ABUFFER_OFFSETS);
     if (storage.size()) storage.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_ABUFFER_FRAGMENTS);
     if (pages.size()) pages.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_ABUFFER_PAGES);
+    if (layers) layers->bindImage(STRATA_IMAGE_ABUFFER_LAYERS, GL_READ_WRITE);
 }
 
 }  // namespace strata

@@ -29,7 +29,7 @@ enum class OverflowPolicy { Nearest = STRATA_OVERFLOW_NEAREST, Mark = STRATA_OVE
 //   layout      heads   counts  offsets  fragments                 pages
 //   linkedList  yes     -       -        12-byte nodes, capacity   -
 //   pagedList   yes     -       -        capacity pages x size     fill + next per page
-//   layered     -       yes     -        maxDepth layers x pixels  -
+//   layered     -       yes     -        (RG32UI 2D array texture, maxDepth layers)
 //   counted     -       yes     yes      exactly the fragments     -
 struct ABufferStorage {
     ABufferLayout layout = ABufferLayout::LinkedList;
@@ -49,6 +49,7 @@ struct ABufferStorage {
     gl::Buffer offsets;
     gl::Buffer storage;
     gl::Buffer pages;
+    std::shared_ptr<gl::Texture3D> layers;  // layered: an RG32UI 2D array, one layer per slot
 
     // Bytes of GPU memory these buffers hold, and the part the stored fragments need.
     std::size_t bytesAllocated() const;

@@ -402,23 +402,27 @@ void Texture2D::generateMipmaps() {
 
 // ---- Texture3D -------------------------------------------------------------------------------
 
-Texture3D::Texture3D(int width, int height, int depth, GLenum internalFormat, int levels)
+Texture3D::Texture3D(int width, int height, int depth, GLenum internalFormat, int levels,
+                     GLenum target)
     : width_(width),
       height_(height),
       depth_(depth),
       levels_(levels),
-      internalFormat_(internalFormat) {
+      internalFormat_(internalFormat),
+      target_(target) {
     if (width <= 0 || height <= 0 || depth <= 0 || levels <= 0) {
         throw Error("Texture3D: invalid size " + sizeText(width, height, depth) + " with " +
                     std::to_string(levels) + " levels");
     }
-    id_ = UniqueName<DeleteTexture>(createTexture(GL_TEXTURE_3D));
+    id_ = UniqueName<DeleteTexture>(createTexture(target));
     glTextureStorage3D(id_.get(), levels, internalFormat, width, height, depth);
     if (!hasStorage(id_.get(), width)) {
         GLint maxSize = 0;
-        glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &maxSize);
+        glGetIntegerv(target == GL_TEXTURE_3D ? GL_MAX_3D_TEXTURE_SIZE : GL_MAX_ARRAY_TEXTURE_LAYERS,
+                      &maxSize);
         throw Error("Texture3D: cannot allocate " + sizeText(width, height, depth) + " " +
-                    glEnumName(internalFormat) + " (GL_MAX_3D_TEXTURE_SIZE " +
+                    glEnumName(internalFormat) +
+                    (target == GL_TEXTURE_3D ? " (GL_MAX_3D_TEXTURE_SIZE " : " (GL_MAX_ARRAY_TEXTURE_LAYERS ") +
                     std::to_string(maxSize) + ")");
     }
     const GLenum filter = isIntegerFormat(internalFormat) ? GL_NEAREST : GL_LINEAR;

@@ -122,14 +122,17 @@ class Texture3D {
 public:
     Texture3D() = default;
     // Immutable storage; linear filtering (nearest for integer formats) and clamp-to-edge,
-    // because 3D textures here are volumes sampled along rays.
-    Texture3D(int width, int height, int depth, GLenum internalFormat, int levels = 1);
+    // because 3D textures here are volumes sampled along rays. `target` GL_TEXTURE_2D_ARRAY
+    // makes a layered 2D texture (depth = layers) instead, as the layered A-buffer uses.
+    Texture3D(int width, int height, int depth, GLenum internalFormat, int levels = 1,
+              GLenum target = GL_TEXTURE_3D);
 
     int width() const { return width_; }
     int height() const { return height_; }
     int depth() const { return depth_; }
     int levels() const { return levels_; }
     GLenum internalFormat() const { return internalFormat_; }
+    GLenum target() const { return target_; }
     GLuint id() const { return id_.get(); }
 
     void upload(GLenum format, GLenum type, const void* data);
@@ -161,6 +164,7 @@ private:
     UniqueName<DeleteTexture> id_;
     int width_ = 0, height_ = 0, depth_ = 0, levels_ = 0;
     GLenum internalFormat_ = 0;
+    GLenum target_ = GL_TEXTURE_3D;
 };
 
 class Renderbuffer {

@@ -214,7 +214,8 @@ std::shared_ptr<ABufferStorage> FragmentCollector::capture(
         program.set("abufferCapacity", storage->capacity);
         storage->bind();
         drawMeshes(program, meshes, list.camera, size);
-        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT |
+                        GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     };
 
     int retries = 0;
@@ -281,13 +282,20 @@ std::shared_ptr<ABufferStorage> FragmentCollector::capture(
         }
     } else if (layout == ABufferLayout::Layered) {
         storage->capacity = static_cast<std::uint32_t>(pixels * std::size_t(storage->maxDepth));
-        checkBytes(std::size_t(storage->capacity) * 8);
+        if (storage->maxDepth > caps.maxArrayTextureLayers) {
+            throw Error("FragmentCollector: maxDepth " + std::to_string(storage->maxDepth) +
+                        " is more than the GPU's " + std::to_string(caps.maxArrayTextureLayers) +
+                        " texture array layers");
+        }
         allocateWords(storage->counters, STRATA_COUNTER_WORDS, 0);
         allocateWords(storage->counts, pixels, 0);
-        storage->storage.allocate(std::size_t(storage->capacity) * 8);
+        storage->layers = std::make_shared<gl::Texture3D>(size.x, size.y, storage->maxDepth, GL_RG32UI,
+                                                          1, GL_TEXTURE_2D_ARRAY);
         if (upstream) {
             copyBuffer(upstream->counts, storage->counts, pixels * 4);
-            copyBuffer(upstream->storage, storage->storage, std::size_t(storage->capacity) * 8);
+            glCopyImageSubData(upstream->layers->id(), GL_TEXTURE_2D_ARRAY, 0, 0, 0, 0,
+                               storage->layers->id(), GL_TEXTURE_2D_ARRAY, 0, 0, 0, 0, size.x,
+                               size.y, storage->maxDepth);
         }
         draw(false);
         const auto counters = readCounters(storage->counters);
