@@ -4,12 +4,14 @@
 #include <filesystem>
 #include <iostream>
 #include <regex>
+#include <unistd.h>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/network.h"
 #include "core/processor_factory.h"
 #include "core/workspace.h"
+#include "data/data_properties.h"
 #include "gl/capabilities.h"
 #include "gl/context.h"
 #include "hybrid/hybrid_module.h"
@@ -82,6 +84,78 @@ Json glInfoJson() {
     return j;
 }
 
+// The cameras of an animation: N frames orbiting the first FragmentCollector's camera about its
+// target, or a workspace camera path with its keyframes interpolated linearly.
+std::vector<Camera> animationCameras(Network& network, const RunOptions& options,
+                                     Property*& cameraProperty) {
+    std::vector<Camera> cameras;
+    if (options.orbit > 0) {
+        for (const auto& p : network.processors()) {
+            if (p->info().identifier == "FragmentCollector") {
+                cameraProperty = p->property("camera");
+                break;
+            }
+        }
+        if (!cameraProperty) throw Error(options.workspace + ": --orbit needs a FragmentCollector");
+        const Camera base = static_cast<CameraProperty*>(cameraProperty)->get();
+        for (int i = 0; i < options.orbit; ++i) {
+            Camera c = base;
+            c.orbit(360.0 * i / options.orbit, 0.0);
+            cameras.push_back(c);
+        }
+        return cameras;
+    }
+    const Json& paths = network.cameraPaths();
+    if (!paths.contains(options.path)) {
+        std::vector<std::string> names;
+        for (auto it = paths.begin(); it != paths.end(); ++it) names.push_back(it.key());
+        throw UsageError("--path '" + options.path + "': the workspace has no such camera path" +
+                         (names.empty() ? std::string(" (it has none)")
+                                        : " (paths: " + joinList(names) + ")"));
+    }
+    const Json& path = paths[options.path];
+    const std::string where = options.workspace + ": cameraPaths." + options.path;
+    cameraProperty = &network.property(path["camera"].get<std::string>());
+    if (cameraProperty->typeName() != "camera") {
+        throw Error(where + ".camera: '" + path["camera"].get<std::string>() + "' is a " +
+                    cameraProperty->typeName() + " property, not a camera");
+    }
+    std::vector<Camera> keys;
+    for (std::size_t i = 0; i < path["keyframes"].size(); ++i) {
+        const std::string at = where + ".keyframes[" + std::to_string(i) + "]";
+        keys.push_back(PropertyTraits<Camera>::fromJson(path["keyframes"][i], at));
+        keys.back().validate(at);
+    }
+    const int frames = path["frames"].get<int>();
+    for (int i = 0; i < frames; ++i) {
+        const double t = frames > 1 ? double(i) / (frames - 1) * double(keys.size() - 1) : 0.0;
+        const std::size_t k = std::min(static_cast<std::size_t>(t), keys.size() - 1);
+        const std::size_t k1 = std::min(k + 1, keys.size() - 1);
+        const double f = t - double(k);
+        Camera c = keys[k];
+        c.from = glm::mix(keys[k].from, keys[k1].from, f);
+        c.to = glm::mix(keys[k].to, keys[k1].to, f);
+        c.up = glm::normalize(glm::mix(keys[k].up, keys[k1].up, f));
+        c.fovY = glm::mix(keys[k].fovY, keys[k1].fovY, f);
+        c.height = glm::mix(keys[k].height, keys[k1].height, f);
+        cameras.push_back(c);
+    }
+    return cameras;
+}
+
+// One line per frame into a pipe or file; a bar that redraws itself on a terminal.
+void showProgress(int done, int total, double milliseconds) {
+    if (isatty(fileno(stderr))) {
+        const int width = 30;
+        const int filled = total ? done * width / total : width;
+        std::fprintf(stderr, "\r[%s%s] %d/%d frames, %.0f ms/frame", std::string(filled, '#').c_str(),
+                     std::string(width - filled, '.').c_str(), done, total, milliseconds);
+        if (done == total) std::fprintf(stderr, "\n");
+    } else {
+        std::fprintf(stderr, "frame %d/%d (%.0f ms)\n", done, total, milliseconds);
+    }
+}
+
 }  // namespace
 
 int run(const RunOptions& options) {
@@ -111,7 +185,40 @@ int run(const RunOptions& options) {
     if (plan.order().empty()) {
         throw Error(options.workspace + ": nothing to run: the workspace has no ImageWriter");
     }
-    const RunStatistics stats = plan.run();
+    if (options.orbit > 0 && !options.path.empty()) {
+        throw UsageError("--orbit and --path cannot be used together");
+    }
+    RunStatistics stats;
+    if (options.orbit > 0 || !options.path.empty()) {
+        Property* cameraProperty = nullptr;
+        const std::vector<Camera> cameras = animationCameras(network, options, cameraProperty);
+        Json frames = Json::array();
+        for (std::size_t i = 0; i < cameras.size(); ++i) {
+            cameraProperty->setJson(PropertyTraits<Camera>::toJson(cameras[i]), "camera");
+            for (const auto& p : network.processors()) {
+                if (p->info().identifier == "ImageWriter") {
+                    p->property("frame")->setJson(static_cast<int>(i), "frame");
+                }
+            }
+            stats = plan.run();
+            frames.push_back(stats.toJson());
+            showProgress(static_cast<int>(i + 1), static_cast<int>(cameras.size()), stats.milliseconds);
+            for (const auto& record : stats.ran) {
+                if (record.statistics.contains("file")) {
+                    std::cout << "wrote " << record.statistics["file"].get<std::string>() << "\n";
+                }
+            }
+        }
+        if (!options.statsFile.empty()) {
+            Json j;
+            j["workspace"] = options.workspace;
+            if (gl::Context::hasShared()) j["gl"] = glInfoJson();
+            j["frames"] = std::move(frames);
+            writeTextFileAtomically(options.statsFile, formatJson(j));
+        }
+        return 0;
+    }
+    stats = plan.run();
     for (const auto& record : stats.ran) {
         if (record.statistics.contains("file")) {
             std::cout << "wrote " << record.statistics["file"].get<std::string>() << "\n";

@@ -11,6 +11,8 @@ struct RunOptions {
     std::vector<std::string> assignments;   // "id.property=value"
     std::string size;                       // "WxH", empty: keep
     std::string statsFile;                  // empty: none
+    int orbit = 0;                          // > 0: that many frames around the scene
+    std::string path;                       // a camera path of the workspace, by name
 };
 
 // Each returns the process exit code; runtime errors are thrown as strata::Error (exit 1),

@@ -1,11 +1,12 @@
-// strata: the command line. run renders a workspace headless, validate checks one, info lists
-// the OpenGL context and every processor. Exit codes: 0 success, 1 runtime error, 2 usage error.
+// strata: the command line. run renders a workspace headless, view opens a window on it,
+// validate checks one, info lists the OpenGL context and every processor. Exit codes: 0 success, 1 runtime error, 2 usage error.
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
 
 #include "commands.h"
+#include "viewer.h"
 #include "core/error.h"
 
 int main(int argc, char** argv) {
@@ -22,10 +23,22 @@ int main(int argc, char** argv) {
                     "Override a property: ID.PROPERTY=VALUE (VALUE as JSON, else a string)");
     run->add_option("--size", runOptions.size, "Image size WIDTHxHEIGHT for every FragmentCollector");
     run->add_option("--stats", runOptions.statsFile, "Write run statistics as JSON to this file");
+    run->add_option("--orbit", runOptions.orbit,
+                    "Render N frames orbiting the camera about its target (files <id>_0000.png ...)")
+        ->check(CLI::Range(1, 100000));
+    run->add_option("--path", runOptions.path, "Render the workspace's camera path of this name");
 
     std::string validateWorkspace;
     auto* validate = app.add_subcommand("validate", "Check a workspace without rendering it");
     validate->add_option("workspace", validateWorkspace, "Workspace file (.json)")->required();
+
+    strata::cli::ViewOptions viewOptions;
+    auto* view = app.add_subcommand("view", "Open a window on the workspace's compositor output");
+    view->add_option("workspace", viewOptions.workspace, "Workspace file (.json)")->required();
+    view->add_option("--size", viewOptions.size, "Window and image size WIDTHxHEIGHT");
+    view->add_option("--script", viewOptions.script,
+                     "Run a JSON list of steps (orbit, zoom, pan, key, screenshot, frames), then exit");
+    view->add_flag("--hidden", viewOptions.hidden, "Do not show the window (with --script)");
 
     bool infoJson = false;
     auto* info = app.add_subcommand("info", "Show the OpenGL context and every processor");
@@ -48,6 +61,7 @@ int main(int argc, char** argv) {
         if (*run) return strata::cli::run(runOptions);
         if (*validate) return strata::cli::validate(validateWorkspace);
         if (*info) return strata::cli::info(infoJson);
+        if (*view) return strata::cli::view(viewOptions);
     } catch (const strata::UsageError& e) {
         std::fprintf(stderr, "strata: usage error: %s\n", e.what());
         return 2;

@@ -80,6 +80,11 @@ public:
     void setEditorPosition(const std::string& identifier, glm::dvec2 position);
     const std::map<std::string, glm::dvec2>& editorPositions() const { return editorPositions_; }
 
+    // Named camera paths (workspace key "cameraPaths"), kept as JSON: the engine does not
+    // interpret them; `strata run --path NAME` does.
+    void setCameraPaths(Json paths) { cameraPaths_ = std::move(paths); }
+    const Json& cameraPaths() const { return cameraPaths_; }
+
     // Increases with every structural edit (add, remove, connect, disconnect).
     std::uint64_t revision() const { return revision_; }
 
@@ -96,6 +101,7 @@ private:
     std::vector<Connection> connections_;
     std::vector<PropertyLink> links_;
     std::map<std::string, glm::dvec2> editorPositions_;
+    Json cameraPaths_ = Json::object();
     SearchPath searchPath_;
     std::uint64_t revision_ = 0;
 };

@@ -52,7 +52,7 @@ public:
 
     void load(const Json& root) {
         if (!root.is_object()) fail("", "expected a JSON object at the top level");
-        expectKeys(root, "", {"strata", "processors", "connections", "links", "editor"});
+        expectKeys(root, "", {"strata", "processors", "connections", "links", "cameraPaths", "editor"});
         const Json& version = member(root, "strata", "", &Json::is_number_integer,
                                      "the format version, an integer");
         if (version.get<std::int64_t>() != Workspace::kVersion) {
@@ -83,6 +83,9 @@ public:
                     fail(at, stripPrefix(e.what()));
                 }
             }
+        }
+        if (root.contains("cameraPaths")) {
+            loadCameraPaths(member(root, "cameraPaths", "", &Json::is_object, "an object"));
         }
         if (root.contains("editor")) loadEditor(member(root, "editor", "", &Json::is_object, "an object"));
     }
@@ -136,6 +139,29 @@ private:
                 fail(at, stripPrefix(e.what()));
             }
         }
+    }
+
+    // {"name": {"camera": "proc.camera", "frames": N, "keyframes": [camera, ...]}}: the shape is
+    // checked here; the keyframes are read as cameras when a path is played.
+    void loadCameraPaths(const Json& paths) {
+        for (auto it = paths.begin(); it != paths.end(); ++it) {
+            const std::string at = "cameraPaths." + it.key();
+            if (!it->is_object()) fail(at, "expected an object, got " + describeJsonValue(*it));
+            expectKeys(*it, at, {"camera", "frames", "keyframes"});
+            const std::string camera = member(*it, "camera", at, &Json::is_string, "a string").get<std::string>();
+            try {
+                network_.property(camera);
+            } catch (const Error& e) {
+                fail(at + ".camera", stripPrefix(e.what()));
+            }
+            const Json& frames = member(*it, "frames", at, &Json::is_number_integer, "an integer");
+            if (frames.get<std::int64_t>() < 1 || frames.get<std::int64_t>() > 100000) {
+                fail(at + ".frames", frames.dump() + " is out of range [1, 100000]");
+            }
+            const Json& keyframes = member(*it, "keyframes", at, &Json::is_array, "an array");
+            if (keyframes.empty()) fail(at + ".keyframes", "needs at least one camera");
+        }
+        network_.setCameraPaths(paths);
     }
 
     void loadEditor(const Json& editor) {
@@ -214,6 +240,7 @@ Json Workspace::toJson(const Network& network) {
     Json links = Json::array();
     for (const auto& l : network.links()) links.push_back({l.from->path(), l.to->path()});
     root["links"] = std::move(links);
+    if (!network.cameraPaths().empty()) root["cameraPaths"] = network.cameraPaths();
     if (!network.editorPositions().empty()) {
         Json positions = Json::object();
         // In processor order, so a saved file reads like the network.

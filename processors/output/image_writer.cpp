@@ -1,5 +1,6 @@
 #include "image_writer.h"
 
+#include <cstdio>
 #include <filesystem>
 
 #include "io/image_io.h"
@@ -19,16 +20,24 @@ ImageWriter::ImageWriter(std::string identifier)
               "png: 8-bit sRGB with alpha; exr: linear float RGBA plus depth (Z)"),
       directory_("directory", "Directory", "out",
                  "Output folder (created if missing); `strata run --output` overrides it"),
+      frame_("frame", "Frame", -1, -1, 9999999,
+             "Frame number of an animation: writes <id>_<frame, 4 digits>.<format>; -1 for none"),
       image_("image", "The image to write") {
     addProperty(format_);
     addProperty(directory_);
+    addProperty(frame_);
     addPort(image_);
 }
 
 std::string ImageWriter::outputPath() const {
     const ImageFormat format = imageFormatFromName(format_.get());
-    return (std::filesystem::path(directory_.get()) / (identifier() + imageFormatExtension(format)))
-        .string();
+    std::string name = identifier();
+    if (frame_.get() >= 0) {
+        char number[16];
+        std::snprintf(number, sizeof number, "_%04d", frame_.get());
+        name += number;
+    }
+    return (std::filesystem::path(directory_.get()) / (name + imageFormatExtension(format))).string();
 }
 
 void ImageWriter::process() {

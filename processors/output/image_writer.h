@@ -5,7 +5,8 @@
 
 namespace strata {
 
-// Writes its image to `<directory>/<processor id>.<format>`: PNG (8-bit sRGB, straight alpha)
+// Writes its image to `<directory>/<processor id>.<format>` (or `<id>_<frame>.<format>` with
+// a frame number, for camera paths): PNG (8-bit sRGB, straight alpha)
 // or EXR (linear float, premultiplied, with the depth as channel Z). The file is written to a
 // temporary name and renamed, so it is never seen half-written.
 class ImageWriter : public Processor {
@@ -23,6 +24,7 @@ public:
 private:
     OptionProperty format_;
     StringProperty directory_;
+    IntProperty frame_;
     ImageInport image_;
     std::string written_;
 };

@@ -30,6 +30,7 @@ const char* kWorkspace = R"({
   ],
   "connections": [["a.out", "f.in"], ["f.out", "sink.in"], ["b.out", "sink.in"]],
   "links": [["a.value", "b.value"]],
+  "cameraPaths": {"spin": {"camera": "a.value", "frames": 10, "keyframes": [{"from": [0, 0, 5]}]}},
   "editor": {"positions": {"a": [0, 0], "sink": [10.5, 120]}}
 })";
 
@@ -119,7 +120,7 @@ INSTANTIATE_TEST_SUITE_P(
                      "w.json: strata: unsupported format version 7 (this is version 1)"},
         BadWorkspace{"UnknownTopLevelKey", R"({"strata": 1, "procesors": []})",
                      "w.json: unknown key 'procesors' (did you mean: processors?) (allowed: "
-                     "strata, processors, connections, links, editor)"},
+                     "strata, processors, connections, links, cameraPaths, editor)"},
         BadWorkspace{"UnknownType", with(R"({"id": "a", "type": "NumberSorce"})"),
                      "w.json: processors.a.type: unknown processor type 'NumberSorce' (did you "
                      "mean: NumberSource?)"},
@@ -157,6 +158,15 @@ INSTANTIATE_TEST_SUITE_P(
                           R"(, "links": [["a.variant", "f.offset"]])"),
                      "w.json: links[0]: cannot link 'a.variant' (int) to 'f.offset' (float): "
                      "property types differ"},
+        BadWorkspace{"CameraPathUnknownProperty",
+                     with(R"({"id": "a", "type": "NumberSource"})",
+                          R"(, "cameraPaths": {"p": {"camera": "a.cam", "frames": 2, "keyframes": [{}]}})"),
+                     "w.json: cameraPaths.p.camera: NumberSource 'a' has no property 'cam' (properties: "
+                     "value, variant)"},
+        BadWorkspace{"CameraPathNoKeyframes",
+                     with(R"({"id": "a", "type": "NumberSource"})",
+                          R"(, "cameraPaths": {"p": {"camera": "a.value", "frames": 2, "keyframes": []}})"),
+                     "w.json: cameraPaths.p.keyframes: needs at least one camera"},
         BadWorkspace{"EditorUnknownProcessor",
                      with(R"({"id": "a", "type": "NumberSource"})",
                           R"(, "editor": {"positions": {"b": [0, 0]}})"),

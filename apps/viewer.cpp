@@ -1,0 +1,285 @@
+#include "viewer.h"
+
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include "core/error.h"
+#include "core/network.h"
+#include "core/processor_factory.h"
+#include "core/workspace.h"
+#include "data/data_properties.h"
+#include "gl/context.h"
+#include "gl/objects.h"
+#include "gl/shader.h"
+#include "hybrid/hybrid_module.h"
+#include "io/image_io.h"
+#include "io/srgb.h"
+#include "ports/image_port.h"
+
+namespace strata::cli {
+namespace {
+
+class Viewer {
+public:
+    Viewer(const ViewOptions& options, ProcessorFactory& factory) : options_(options) {
+        Workspace::load(network_, factory, options.workspace);
+        for (const auto& p : network_.processors()) {
+            if (!collector_ && p->info().identifier == "FragmentCollector") collector_ = p.get();
+            if (!compositor_ && p->info().identifier == "HybridCompositor") compositor_ = p.get();
+        }
+        if (!collector_ || !compositor_) {
+            throw Error(options.workspace +
+                        ": strata view needs a FragmentCollector and a HybridCompositor");
+        }
+        if (!options.size.empty()) {
+            static const std::regex pattern(R"((\d{1,5})x(\d{1,5}))");
+            std::smatch m;
+            if (!std::regex_match(options.size, m, pattern)) {
+                throw UsageError("--size '" + options.size + "': expected WIDTHxHEIGHT");
+            }
+            collector_->property("size")->setJson(Json::array({std::stoi(m[1]), std::stoi(m[2])}),
+                                                  "--size");
+        }
+        camera_ = static_cast<CameraProperty*>(collector_->property("camera"));
+        home_ = camera_->get();
+        const Json size = collector_->property("size")->toJson();
+        width_ = size[0].get<int>();
+        height_ = size[1].get<int>();
+
+        gl::Context::setShared(gl::Context::createWindow(width_, height_, "Strata", !options.hidden));
+        window_ = gl::Context::shared().window();
+        glfwSetWindowUserPointer(window_, this);
+        glfwSetKeyCallback(window_, [](GLFWwindow* w, int key, int, int action, int mods) {
+            if (action != GLFW_RELEASE) static_cast<Viewer*>(glfwGetWindowUserPointer(w))->key(key, mods);
+        });
+        glfwSetCursorPosCallback(window_, [](GLFWwindow* w, double x, double y) {
+            static_cast<Viewer*>(glfwGetWindowUserPointer(w))->drag(x, y);
+        });
+        glfwSetScrollCallback(window_, [](GLFWwindow* w, double, double dy) {
+            static_cast<Viewer*>(glfwGetWindowUserPointer(w))->zoom(std::pow(0.9, dy));
+        });
+        display_ = gl::Program::graphics("util/fullscreen.vert", "util/display.frag");
+        plan_ = std::make_unique<ExecutionPlan>(network_.compile({compositor_->identifier()}));
+    }
+
+    int run() {
+        if (!options_.script.empty()) return runScript();
+        while (!glfwWindowShouldClose(window_)) {
+            frame();
+            glfwWaitEventsTimeout(0.05);
+        }
+        return 0;
+    }
+
+private:
+    void frame() {
+        if (!collector_->isValid() || !compositor_->isValid() || !shown_) {
+            const auto start = std::chrono::steady_clock::now();
+            plan_->run();
+            frameMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        }
+        const auto* port = static_cast<const ImageOutport*>(
+            compositor_->outport(showComplexity_ ? "depthComplexity" : "image"));
+        const Image& image = *port->getData();
+        if (!texture_ || texture_->width() != image.width || texture_->height() != image.height) {
+            texture_ = std::make_unique<gl::Texture2D>(image.width, image.height, GL_RGBA32F);
+        }
+        texture_->upload(GL_RGBA, GL_FLOAT, image.color.data());
+        gl::Framebuffer::bindDefault();
+        int fbWidth = 0, fbHeight = 0;
+        glfwGetFramebufferSize(window_, &fbWidth, &fbHeight);
+        glViewport(0, 0, fbWidth, fbHeight);
+        glDisable(GL_DEPTH_TEST);
+        texture_->bindTexture(0);
+        display_.use();
+        gl::VertexArray empty;
+        empty.bind();
+        glDrawArrays(GL_TRIANGLES, 0, 3);
+        if (!pendingScreenshot_.empty()) {
+            screenshot(pendingScreenshot_);
+            pendingScreenshot_.clear();
+        }
+        gl::Context::shared().swapBuffers();
+        shown_ = true;
+        char title[256];
+        std::snprintf(title, sizeof title, "Strata — %s — %.1f ms (%.1f fps) — %s%s",
+                      std::filesystem::path(options_.workspace).filename().c_str(), frameMs_,
+                      frameMs_ > 0 ? 1000.0 / frameMs_ : 0.0,
+                      collector_->property("layout")->toJson().get<std::string>().c_str(),
+                      showComplexity_ ? " — depth complexity" : "");
+        glfwSetWindowTitle(window_, title);
+    }
+
+    void orbit(double azimuth, double elevation) {
+        Camera c = camera_->get();
+        c.orbit(azimuth, elevation);
+        camera_->set(c);
+    }
+    void zoom(double factor) {
+        Camera c = camera_->get();
+        c.zoom(factor);
+        camera_->set(c);
+    }
+    void pan(double dx, double dy) {
+        Camera c = camera_->get();
+        c.pan(dx, dy);
+        camera_->set(c);
+    }
+
+    void drag(double x, double y) {
+        const double dx = x - lastX_, dy = y - lastY_;
+        lastX_ = x;
+        lastY_ = y;
+        const bool left = glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS;
+        const bool right = glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS ||
+                           glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_MIDDLE) == GLFW_PRESS;
+        const bool shift = glfwGetKey(window_, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS;
+        if (left && !shift) orbit(-dx * 0.4, -dy * 0.4);
+        if (right || (left && shift)) pan(-dx / height_, dy / height_);
+    }
+
+    void key(int key, int mods) {
+        switch (key) {
+            case GLFW_KEY_LEFT: orbit(-5, 0); break;
+            case GLFW_KEY_RIGHT: orbit(5, 0); break;
+            case GLFW_KEY_UP: orbit(0, 5); break;
+            case GLFW_KEY_DOWN: orbit(0, -5); break;
+            case GLFW_KEY_EQUAL:
+            case GLFW_KEY_KP_ADD: zoom(0.9); break;
+            case GLFW_KEY_MINUS:
+            case GLFW_KEY_KP_SUBTRACT: zoom(1.0 / 0.9); break;
+            case GLFW_KEY_R: camera_->set(home_); break;
+            case GLFW_KEY_C: showComplexity_ = !showComplexity_; break;
+            case GLFW_KEY_L: nextLayout(); break;
+            case GLFW_KEY_S:
+                pendingScreenshot_ = "strata_screenshot_" + std::to_string(screenshots_++) + ".png";
+                break;
+            case GLFW_KEY_Q:
+            case GLFW_KEY_ESCAPE: glfwSetWindowShouldClose(window_, GLFW_TRUE); break;
+            default: break;
+        }
+        (void)mods;
+    }
+
+    void nextLayout() {
+        auto* layout = static_cast<OptionProperty*>(collector_->property("layout"));
+        const auto& options = layout->options();
+        const auto it = std::find(options.begin(), options.end(), layout->get());
+        layout->set(it + 1 == options.end() ? options.front() : *(it + 1));
+    }
+
+    // What the window shows: the back buffer just drawn, read before the swap (front buffers
+    // cannot be read back on every platform).
+    void screenshot(const std::string& path) {
+        int w = 0, h = 0;
+        glfwGetFramebufferSize(window_, &w, &h);
+        std::vector<std::uint8_t> pixels(static_cast<std::size_t>(w) * h * 4);
+        gl::Framebuffer::bindDefault();
+        glReadBuffer(GL_BACK);
+        glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, pixels.data());
+        Image image(w, h);
+        for (int y = 0; y < h; ++y) {
+            for (int x = 0; x < w; ++x) {
+                const std::uint8_t* p = &pixels[(static_cast<std::size_t>(h - 1 - y) * w + x) * 4];
+                image.at(x, y) = glm::vec4(srgbToLinear(p[0] / 255.0f), srgbToLinear(p[1] / 255.0f),
+                                           srgbToLinear(p[2] / 255.0f), 1.0f);
+            }
+        }
+        writeImage(image, path, ImageFormat::Png, "strata view");
+        std::printf("wrote %s\n", path.c_str());
+    }
+
+    // A JSON list of steps, one frame each: {"orbit": [azimuth, elevation]}, {"zoom": f},
+    // {"pan": [dx, dy]}, {"key": "c"}, {"screenshot": "file.png"}, {"frames": n}.
+    int runScript() {
+        std::ifstream in(options_.script);
+        if (!in) throw Error(options_.script + ": cannot open viewer script");
+        Json steps = Json::parse(in, nullptr, false);
+        if (steps.is_discarded() || !steps.is_array()) {
+            throw Error(options_.script + ": expected a JSON array of steps");
+        }
+        frame();
+        for (std::size_t i = 0; i < steps.size(); ++i) {
+            const Json& step = steps[i];
+            const std::string at = options_.script + ": [" + std::to_string(i) + "]";
+            if (!step.is_object() || step.size() != 1) throw Error(at + ": expected an object with one key");
+            const std::string what = step.begin().key();
+            const Json& value = step.begin().value();
+            if (what == "orbit") {
+                const auto v = PropertyTraits<glm::dvec2>::fromJson(value, at + ".orbit");
+                orbit(v.x, v.y);
+            } else if (what == "zoom") {
+                zoom(PropertyTraits<double>::fromJson(value, at + ".zoom"));
+            } else if (what == "pan") {
+                const auto v = PropertyTraits<glm::dvec2>::fromJson(value, at + ".pan");
+                pan(v.x, v.y);
+            } else if (what == "key") {
+                const std::string k = PropertyTraits<std::string>::fromJson(value, at + ".key");
+                if (k == "c") showComplexity_ = !showComplexity_;
+                else if (k == "l") nextLayout();
+                else if (k == "r") camera_->set(home_);
+                else throw Error(at + ".key: '" + k + "' is not one of c, l, r");
+            } else if (what == "screenshot") {
+                pendingScreenshot_ = PropertyTraits<std::string>::fromJson(value, at + ".screenshot");
+                frame();
+                continue;
+            } else if (what == "frames") {
+                const int n = PropertyTraits<int>::fromJson(value, at + ".frames");
+                for (int f = 1; f < n; ++f) {
+                    collector_->invalidate(InvalidationLevel::Output);
+                    frame();
+                    std::printf("frame %.1f ms\n", frameMs_);
+                }
+            } else {
+                throw Error(at + ": unknown step '" + what + "' (steps: orbit, zoom, pan, key, screenshot, frames)");
+            }
+            glfwPollEvents();
+            frame();
+        }
+        return 0;
+    }
+
+    ViewOptions options_;
+    Network network_;
+    Processor* collector_ = nullptr;
+    Processor* compositor_ = nullptr;
+    CameraProperty* camera_ = nullptr;
+    Camera home_;
+    std::unique_ptr<ExecutionPlan> plan_;
+    GLFWwindow* window_ = nullptr;
+    gl::Program display_;
+    std::unique_ptr<gl::Texture2D> texture_;
+    int width_ = 0, height_ = 0;
+    double lastX_ = 0, lastY_ = 0;
+    double frameMs_ = 0;
+    bool showComplexity_ = false;
+    bool shown_ = false;
+    int screenshots_ = 0;
+    std::string pendingScreenshot_;  // taken by the next frame, before its swap
+};
+
+}  // namespace
+
+int view(const ViewOptions& options) {
+    ProcessorFactory factory;
+    registerHybridModule(factory);
+    if (!std::filesystem::is_regular_file(options.workspace)) {
+        throw Error(options.workspace + ": workspace file not found");
+    }
+    int code = 0;
+    {
+        Viewer viewer(options, factory);
+        code = viewer.run();
+    }
+    // The window context goes with the viewer's GL objects released first.
+    gl::Context::setShared(nullptr);
+    return code;
+}
+
+}  // namespace strata::cli

@@ -1,0 +1,137 @@
+// The viewer opens a real GLFW window under Xvfb, renders the workspace, follows a scripted
+// camera path and writes screenshots read back from the window; the test checks what they show.
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sys/wait.h>
+
+#include "io/image_io.h"
+
+namespace strata {
+namespace {
+
+namespace fs = std::filesystem;
+
+int runCommand(const std::string& command, std::string& output) {
+    FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+    if (!pipe) return -1;
+    char buffer[4096];
+    while (std::fgets(buffer, sizeof buffer, pipe)) output += buffer;
+    const int status = pclose(pipe);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+double meanDifference(const Image& a, const Image& b) {
+    double sum = 0;
+    for (std::size_t i = 0; i < a.color.size(); ++i) {
+        sum += glm::length(glm::vec3(a.color[i]) - glm::vec3(b.color[i]));
+    }
+    return sum / double(a.color.size());
+}
+
+TEST(Viewer, OpensRendersFollowsAScriptAndCloses) {
+    if (std::system("command -v xvfb-run > /dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run missing";
+    const fs::path dir = fs::temp_directory_path() / "strata_viewer_test";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    std::ofstream(dir / "script.json") << R"([
+        {"screenshot": ")" << (dir / "start.png").string() << R"("},
+        {"orbit": [40, 0]},
+        {"screenshot": ")" << (dir / "orbited.png").string() << R"("},
+        {"key": "c"},
+        {"screenshot": ")" << (dir / "complexity.png").string() << R"("}
+    ])";
+    std::string output;
+    const int code = runCommand(
+        "xvfb-run -a -s '-screen 0 640x480x24' " + std::string(STRATA_EXECUTABLE) + " view " +
+            STRATA_SOURCE_DIR "/tests/regression/cases/transparent_vessel/workspace.json --script " +
+            (dir / "script.json").string(),
+        output);
+    ASSERT_EQ(code, 0) << output;
+
+    const Image start = readImage((dir / "start.png").string());
+    const Image orbited = readImage((dir / "orbited.png").string());
+    const Image complexity = readImage((dir / "complexity.png").string());
+    ASSERT_EQ(start.width, 160);  // the workspace's FragmentCollector size
+    ASSERT_EQ(start.height, 120);
+    // The window shows the scene, not a cleared screen: the vessel's red stands out from the
+    // dark blue-grey background somewhere.
+    bool red = false;
+    for (const auto& c : start.color) red = red || (c.r > 0.2f && c.r > 2.0f * c.b);
+    EXPECT_TRUE(red);
+    // Orbiting moved the camera; the complexity view is another picture.
+    EXPECT_GT(meanDifference(start, orbited), 0.01);
+    EXPECT_GT(meanDifference(orbited, complexity), 0.01);
+    fs::remove_all(dir);
+}
+
+TEST(Viewer, BadScriptIsAClearError) {
+    if (std::system("command -v xvfb-run > /dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run missing";
+    const fs::path script = fs::temp_directory_path() / "strata_viewer_bad_script.json";
+    std::ofstream(script) << R"([{"spin": 3}])";
+    std::string output;
+    const int code = runCommand(
+        "xvfb-run -a " + std::string(STRATA_EXECUTABLE) + " view " STRATA_SOURCE_DIR
+        "/tests/regression/cases/mesh_opaque/workspace.json --hidden --script " + script.string(),
+        output);
+    EXPECT_EQ(code, 1);
+    EXPECT_NE(output.find(script.string() + ": [0]: unknown step 'spin'"), std::string::npos) << output;
+    fs::remove(script);
+}
+
+// Batch camera paths through `strata run`: numbered frames, each a different view.
+TEST(RunAnimation, OrbitAndCameraPathWriteNumberedFrames) {
+    const fs::path dir = fs::temp_directory_path() / "strata_animation_test";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const std::string source = STRATA_SOURCE_DIR "/tests/regression/cases/mesh_opaque/workspace.json";
+    std::ifstream in(source);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    // Add a camera path and point the mesh at the project's data folder.
+    text.replace(text.rfind("\"links\": []"), 12,
+                 R"("links": [], "cameraPaths": {"turn": {"camera": "collect.camera", "frames": 3,
+                   "keyframes": [{"from": [137.5, -45, 75], "to": [137.5, 104, 23], "up": [0, 0, 1]},
+                                 {"from": [260, 104, 60], "to": [137.5, 104, 23], "up": [0, 0, 1]}]}})");
+    std::ofstream(dir / "w.json") << text;
+
+    std::string output;
+    ASSERT_EQ(runCommand(std::string(STRATA_EXECUTABLE) + " run " + (dir / "w.json").string() +
+                             " --orbit 4 --output " + (dir / "orbit").string(),
+                         output),
+              0)
+        << output;
+    EXPECT_NE(output.find("frame 4/4"), std::string::npos) << output;
+    std::vector<Image> frames;
+    for (int i = 0; i < 4; ++i) {
+        const fs::path file = dir / "orbit" / ("image_000" + std::to_string(i) + ".png");
+        ASSERT_TRUE(fs::exists(file)) << file;
+        frames.push_back(readImage(file.string()));
+    }
+    EXPECT_GT(meanDifference(frames[0], frames[1]), 0.005);
+
+    output.clear();
+    ASSERT_EQ(runCommand(std::string(STRATA_EXECUTABLE) + " run " + (dir / "w.json").string() +
+                             " --path turn --output " + (dir / "path").string(),
+                         output),
+              0)
+        << output;
+    EXPECT_TRUE(fs::exists(dir / "path" / "image_0002.png"));
+    EXPECT_FALSE(fs::exists(dir / "path" / "image_0003.png"));
+
+    output.clear();
+    EXPECT_EQ(runCommand(std::string(STRATA_EXECUTABLE) + " run " + (dir / "w.json").string() +
+                             " --path spin",
+                         output),
+              2);
+    EXPECT_NE(output.find("--path 'spin': the workspace has no such camera path (paths: turn)"),
+              std::string::npos)
+        << output;
+    fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace strata
