@@ -221,16 +221,20 @@ std::shared_ptr<ABufferStorage> FragmentCollector::capture(
     int retries = 0;
     if (layout == ABufferLayout::LinkedList || layout == ABufferLayout::PagedList) {
         const bool paged = layout == ABufferLayout::PagedList;
-        const std::size_t unitBytes = paged ? std::size_t(storage->pageSize) * 8 + 8 : 12;
         const std::uint32_t upstreamUnits = upstream ? upstream->allocated : 0;
         if (capacity_ == 0) {
             const double perPixel = fragmentsPerPixel_.get() / (paged ? storage->pageSize : 1);
             capacity_ = static_cast<std::uint32_t>(std::ceil(perPixel * double(pixels))) + 64;
         }
         std::uint32_t needed = 0;
+        // The fragment buffer is the largest: its size decides what fits in one storage block.
+        const std::size_t storageUnitBytes = paged ? std::size_t(storage->pageSize) * 8 : 12;
+        const auto maxUnits = static_cast<std::uint32_t>(std::min<std::size_t>(
+            std::size_t(caps.maxShaderStorageBlockSize) / storageUnitBytes,
+            std::numeric_limits<std::uint32_t>::max()));
         for (int attempt = 0;; ++attempt) {
             storage->capacity = std::max(capacity_, upstreamUnits + 64);
-            checkBytes(std::size_t(storage->capacity) * unitBytes);
+            checkBytes(std::size_t(storage->capacity) * storageUnitBytes);
             allocateWords(storage->counters, STRATA_COUNTER_WORDS, 0);
             allocateWords(storage->heads, pixels, STRATA_ABUFFER_END);
             storage->storage.allocate(std::size_t(storage->capacity) * (paged ? std::size_t(storage->pageSize) * 8 : 12));
@@ -248,14 +252,25 @@ std::shared_ptr<ABufferStorage> FragmentCollector::capture(
             const auto counters = readCounters(storage->counters);
             needed = counters[STRATA_COUNTER_FRAGMENTS];
             if (counters[STRATA_COUNTER_DROPPED] == 0) break;
-            if (attempt == kMaxRetries) {
+            if (attempt == kMaxRetries || storage->capacity >= maxUnits) {
                 throw Error("FragmentCollector: " + std::to_string(counters[STRATA_COUNTER_DROPPED]) +
-                            " fragments still found no room after " + std::to_string(kMaxRetries) +
-                            " larger retries");
+                            " fragments found no room in " + std::to_string(storage->capacity) +
+                            (paged ? " pages" : " nodes") + " after " + std::to_string(attempt) +
+                            " larger retries (the GPU's largest storage block holds " +
+                            std::to_string(maxUnits) + "); use a smaller image or the counted layout");
             }
-            // The counter kept counting past the end: it says what this frame needs.
-            capacity_ = static_cast<std::uint32_t>(std::min<double>(
-                std::ceil(double(needed) * 1.25) + 64, double(std::numeric_limits<std::uint32_t>::max())));
+            // What this frame needs. Linked list: the node counter kept counting past the end,
+            // so it is the exact fragment count. Paged list: every dropped fragment bumped the
+            // page counter once, so count pages for the dropped fragments instead, plus one
+            // partial last page per pixel at worst.
+            const std::uint32_t dropped = counters[STRATA_COUNTER_DROPPED];
+            const double estimate =
+                paged ? double(storage->capacity) + std::ceil(double(dropped) / storage->pageSize) +
+                            std::min<double>(double(pixels), double(dropped))
+                      : double(needed);
+            // Headroom, but never past what one storage block holds: the true need may still fit.
+            capacity_ = static_cast<std::uint32_t>(
+                std::min<double>(std::ceil(estimate * 1.25) + 64, double(maxUnits)));
             ++retries;
         }
         storage->allocated = needed;
