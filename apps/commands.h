@@ -13,6 +13,7 @@ struct RunOptions {
     std::string statsFile;                  // empty: none
     int orbit = 0;                          // > 0: that many frames around the scene
     std::string path;                       // a camera path of the workspace, by name
+    bool interactive = false;               // the path is camera motion: early discarding applies
 };
 
 // Each returns the process exit code; runtime errors are thrown as strata::Error (exit 1),
@@ -20,5 +21,7 @@ struct RunOptions {
 int run(const RunOptions& options);
 int validate(const std::string& workspace);
 int info(bool json);
+// The processor reference as Markdown (docs/processors.md is this output).
+int reference();
 
 }  // namespace strata::cli

@@ -27,6 +27,8 @@ int main(int argc, char** argv) {
                     "Render N frames orbiting the camera about its target (files <id>_0000.png ...)")
         ->check(CLI::Range(1, 100000));
     run->add_option("--path", runOptions.path, "Render the workspace's camera path of this name");
+    run->add_flag("--interactive", runOptions.interactive,
+                  "Treat the --orbit/--path frames as camera motion (early fragment discarding applies)");
 
     std::string validateWorkspace;
     auto* validate = app.add_subcommand("validate", "Check a workspace without rendering it");
@@ -40,9 +42,11 @@ int main(int argc, char** argv) {
                      "Run a JSON list of steps (orbit, zoom, pan, key, screenshot, frames), then exit");
     view->add_flag("--hidden", viewOptions.hidden, "Do not show the window (with --script)");
 
-    bool infoJson = false;
+    bool infoJson = false, infoMarkdown = false;
     auto* info = app.add_subcommand("info", "Show the OpenGL context and every processor");
     info->add_flag("--json", infoJson, "Machine-readable output");
+    info->add_flag("--markdown", infoMarkdown,
+                   "The processor reference as Markdown (docs/processors.md), without OpenGL");
 
     try {
         app.parse(argc, argv);
@@ -60,7 +64,7 @@ int main(int argc, char** argv) {
     try {
         if (*run) return strata::cli::run(runOptions);
         if (*validate) return strata::cli::validate(validateWorkspace);
-        if (*info) return strata::cli::info(infoJson);
+        if (*info) return infoMarkdown ? strata::cli::reference() : strata::cli::info(infoJson);
         if (*view) return strata::cli::view(viewOptions);
     } catch (const strata::UsageError& e) {
         std::fprintf(stderr, "strata: usage error: %s\n", e.what());

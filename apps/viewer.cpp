@@ -61,6 +61,10 @@ public:
         glfwSetCursorPosCallback(window_, [](GLFWwindow* w, double x, double y) {
             static_cast<Viewer*>(glfwGetWindowUserPointer(w))->drag(x, y);
         });
+        glfwSetMouseButtonCallback(window_, [](GLFWwindow* w, int, int action, int) {
+            // The camera stops when the buttons are released: render a complete frame.
+            if (action == GLFW_RELEASE) static_cast<Viewer*>(glfwGetWindowUserPointer(w))->setMoving(false);
+        });
         glfwSetScrollCallback(window_, [](GLFWwindow* w, double, double dy) {
             static_cast<Viewer*>(glfwGetWindowUserPointer(w))->zoom(std::pow(0.9, dy));
         });
@@ -108,11 +112,12 @@ private:
         gl::Context::shared().swapBuffers();
         shown_ = true;
         char title[256];
-        std::snprintf(title, sizeof title, "Strata — %s — %.1f ms (%.1f fps) — %s%s",
+        const bool efd = collector_->property("earlyDiscard")->toJson().get<bool>();
+        std::snprintf(title, sizeof title, "Strata — %s — %.1f ms (%.1f fps) — %s%s%s",
                       std::filesystem::path(options_.workspace).filename().c_str(), frameMs_,
                       frameMs_ > 0 ? 1000.0 / frameMs_ : 0.0,
                       collector_->property("layout")->toJson().get<std::string>().c_str(),
-                      showComplexity_ ? " — depth complexity" : "");
+                      efd ? " — early discard" : "", showComplexity_ ? " — depth complexity" : "");
         glfwSetWindowTitle(window_, title);
     }
 
@@ -140,8 +145,16 @@ private:
         const bool right = glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS ||
                            glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_MIDDLE) == GLFW_PRESS;
         const bool shift = glfwGetKey(window_, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS;
+        if (left || right) setMoving(true);
         if (left && !shift) orbit(-dx * 0.4, -dy * 0.4);
         if (right || (left && shift)) pan(-dx / height_, dy / height_);
+    }
+
+    // Early fragment discarding applies only while the camera moves.
+    void setMoving(bool moving) { collector_->property("cameraMoving")->setJson(moving, "cameraMoving"); }
+    void toggleEarlyDiscard() {
+        Property* p = collector_->property("earlyDiscard");
+        p->setJson(!p->toJson().get<bool>(), "earlyDiscard");
     }
 
     void key(int key, int mods) {
@@ -157,6 +170,7 @@ private:
             case GLFW_KEY_R: camera_->set(home_); break;
             case GLFW_KEY_C: showComplexity_ = !showComplexity_; break;
             case GLFW_KEY_L: nextLayout(); break;
+            case GLFW_KEY_E: toggleEarlyDiscard(); break;
             case GLFW_KEY_S:
                 pendingScreenshot_ = "strata_screenshot_" + std::to_string(screenshots_++) + ".png";
                 break;
@@ -224,11 +238,14 @@ private:
                 if (k == "c") showComplexity_ = !showComplexity_;
                 else if (k == "l") nextLayout();
                 else if (k == "r") camera_->set(home_);
-                else throw Error(at + ".key: '" + k + "' is not one of c, l, r");
+                else if (k == "e") toggleEarlyDiscard();
+                else throw Error(at + ".key: '" + k + "' is not one of c, e, l, r");
             } else if (what == "screenshot") {
                 pendingScreenshot_ = PropertyTraits<std::string>::fromJson(value, at + ".screenshot");
                 frame();
                 continue;
+            } else if (what == "moving") {
+                setMoving(PropertyTraits<bool>::fromJson(value, at + ".moving"));
             } else if (what == "frames") {
                 const int n = PropertyTraits<int>::fromJson(value, at + ".frames");
                 for (int f = 1; f < n; ++f) {
@@ -237,7 +254,7 @@ private:
                     std::printf("frame %.1f ms\n", frameMs_);
                 }
             } else {
-                throw Error(at + ": unknown step '" + what + "' (steps: orbit, zoom, pan, key, screenshot, frames)");
+                throw Error(at + ": unknown step '" + what + "' (steps: orbit, zoom, pan, key, moving, screenshot, frames)");
             }
             glfwPollEvents();
             frame();

@@ -8,3 +8,19 @@ target_link_libraries(strata_bench_context PRIVATE strata_hybrid strata_warnings
 
 add_executable(strata_bench_abuffer bench_abuffer.cpp)
 target_link_libraries(strata_bench_abuffer PRIVATE strata_hybrid strata_algorithm strata_warnings)
+
+add_executable(strata_bench_flow bench_flow.cpp)
+target_link_libraries(strata_bench_flow PRIVATE strata_hybrid strata_algorithm strata_warnings ${VTK_LIBRARIES})
+vtk_module_autoinit(TARGETS strata_bench_flow MODULES ${VTK_LIBRARIES})
+target_compile_definitions(strata_bench_flow PRIVATE STRATA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(strata_bench_molecule bench_molecule.cpp)
+target_link_libraries(strata_bench_molecule PRIVATE strata_hybrid strata_algorithm strata_warnings)
+target_compile_definitions(strata_bench_molecule PRIVATE STRATA_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+
+add_executable(strata_bench_early_discard bench_early_discard.cpp)
+target_link_libraries(strata_bench_early_discard PRIVATE strata_hybrid strata_algorithm strata_warnings)
+
+add_executable(strata_bench_volume bench_volume.cpp)
+target_link_libraries(strata_bench_volume PRIVATE strata_hybrid strata_algorithm strata_warnings)
+target_compile_definitions(strata_bench_volume PRIVATE STRATA_PROJECT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

@@ -178,7 +178,8 @@ void rasterComparison(const Options& o) {
 void sortCost(const Options& o) {
     // N screen-filling quads: every pixel holds exactly N fragments. Resolve time with sorting
     // off, insertion sort only, and shell sort only.
-    const int size = std::min(o.size, 400);
+    // 320x320: 128 fragments a pixel still fit one storage block (105 MB) on llvmpipe.
+    const int size = std::min(o.size, 320);
     std::printf("\n### What sorting costs (%dx%d, N screen-filling quads, resolve pass only)\n\n", size, size);
     std::printf("| depth complexity N | sort off ms | insertion ms | shell ms | insertion / off | shell / insertion |\n|---|---|---|---|---|---|\n");
     Series off{"sort off", {}, {}}, insertion{"insertion sort", {}, {}}, shellSeries{"shell sort", {}, {}};

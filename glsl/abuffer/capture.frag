@@ -13,10 +13,31 @@ in vec3 posWorld;
 in vec3 normalWorld;
 in vec4 baseColor;
 
+#ifdef STRATA_EARLY_DISCARD
+// Early fragment discarding (the paper's heuristic, only while the camera moves): the previous
+// frame's depth at which each pixel became opaque enough, and 1 + margin. The margin is
+// relative to the ray depth, so it means the same whatever the near and far planes.
+layout(binding = STRATA_IMAGE_EARLY_DISCARD_DEPTH, r32f) uniform readonly image2D discardDepth;
+layout(std430, binding = STRATA_BINDING_EARLY_DISCARD_COUNTS) buffer DiscardCounts {
+    uint discardCounts[];
+};
+uniform float discardScale;
+#endif
+
 void main() {
     float alpha = baseColor.a;
     // Fully transparent fragments contribute nothing; storing them would only cost memory.
     if (alpha <= 0.0) return;
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    float t = rayDepth(posWorld);
+#ifdef STRATA_EARLY_DISCARD
+    if (t > imageLoad(discardDepth, pixel).r * discardScale) {
+        // Per-pixel counters: cheap (little contention) and they give both statistics, the
+        // fragments discarded and the pixels affected.
+        atomicAdd(discardCounts[pixelIndex(pixel)], 1u);
+        return;
+    }
+#endif
     vec3 color = shadeHeadlight(baseColor.rgb, normalWorld, toEye(posWorld));
-    storeFragment(ivec2(gl_FragCoord.xy), packFragment(color, alpha, rayDepth(posWorld)));
+    storeFragment(pixel, packFragment(color, alpha, t));
 }

@@ -7,7 +7,8 @@
 // Variants (defines from C++): STRATA_LAYOUT (and its PAGE_SIZE / MAX_DEPTH),
 // STRATA_MAX_FRAGMENTS (the local array), STRATA_OVERFLOW (policy past that array),
 // STRATA_SORT (0 only to measure what sorting costs), STRATA_INSERTION_SORT_MAX (lists up to
-// this length use insertion sort, longer ones shell sort).
+// this length use insertion sort, longer ones shell sort), STRATA_VOLUMES (volumes ray cast
+// and merged with the fragments, glsl/raycast/merge.glsl; 0: none, and no ray-casting code).
 
 #include "abuffer/storage.glsl"
 #include "util/bindings.h"
@@ -126,6 +127,13 @@ void sortKept() {
 #endif
 }
 
+#ifndef STRATA_VOLUMES
+#define STRATA_VOLUMES 0
+#endif
+#if STRATA_VOLUMES > 0
+#include "raycast/merge.glsl"
+#endif
+
 void main() {
     ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
     if (any(greaterThanEqual(pixel, abufferSize))) return;
@@ -140,6 +148,9 @@ void main() {
     vec4 sum = vec4(0.0);  // premultiplied, front to back
     float depth = opaqueT;
     bool depthFound = false;
+#if STRATA_VOLUMES > 0
+    compositeWithVolumes(pixel, opaqueT, sum, depth, depthFound);
+#else
     for (uint i = 0u; i < keptCount && sum.a < terminationOpacity; ++i) {
         float t = fragmentDepth(kept[i]);
         // An appended capture's opaque surfaces may hide fragments stored before them.
@@ -152,6 +163,7 @@ void main() {
             depthFound = true;
         }
     }
+#endif
     if (tailAlphaSum > 0.0 && sum.a < terminationOpacity) {
         float a = 1.0 - exp(-tailOpticalDepth);
         float w = (1.0 - sum.a) * a;

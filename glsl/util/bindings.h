@@ -21,6 +21,7 @@
 #define STRATA_IMAGE_OUT_DEPTH 3     // r32f: ray depth of the first opaque surface
 #define STRATA_IMAGE_OUT_COMPLEXITY 4  // r32ui: fragments per pixel
 #define STRATA_IMAGE_ABUFFER_LAYERS 5  // rg32ui 2D array: the layered A-buffer's layers
+#define STRATA_IMAGE_EARLY_DISCARD_DEPTH 6  // r32f: last frame's opaque-enough depth (capture)
 
 // A-buffer storage (glsl/abuffer/storage.glsl): shader storage blocks.
 #define STRATA_BINDING_ABUFFER_COUNTERS 0  // uint[STRATA_COUNTER_WORDS]
@@ -29,13 +30,14 @@
 #define STRATA_BINDING_ABUFFER_OFFSETS 3   // uint per pixel: end of the pixel's run (counted)
 #define STRATA_BINDING_ABUFFER_FRAGMENTS 4 // the fragments
 #define STRATA_BINDING_ABUFFER_PAGES 5     // uvec2 per page: fill count, next page (paged)
+#define STRATA_BINDING_EARLY_DISCARD_COUNTS 9  // uint per pixel: fragments discarded
 // Appending to a counted A-buffer (glsl/abuffer/relocate.comp): the upstream capture.
 #define STRATA_BINDING_ABUFFER_UPSTREAM_COUNTS 6
 #define STRATA_BINDING_ABUFFER_UPSTREAM_OFFSETS 7
 #define STRATA_BINDING_ABUFFER_UPSTREAM_FRAGMENTS 8
 
 // 3D LIC (glsl/lic/lic.comp): texture units and image unit.
-#define STRATA_TEXTURE_LIC_VECTORS 0  // rgb32f: vectors / top speed
+#define STRATA_TEXTURE_LIC_VECTORS 0  // rgba32f: index-space vectors / top speed (w unused)
 #define STRATA_TEXTURE_LIC_NOISE 1    // r32f: the noise volume
 #define STRATA_IMAGE_LIC_OUTPUT 0     // rg32f: LIC intensity, speed
 
@@ -43,5 +45,12 @@
 #define STRATA_BINDING_POTENTIAL_ATOMS 0   // PotentialAtom per atom, sorted by cell
 #define STRATA_BINDING_POTENTIAL_CELLS 1   // uvec2 per cell: first atom, atom count
 #define STRATA_BINDING_POTENTIAL_VALUES 2  // float per voxel, x fastest
+
+// Volume ray casting in the resolve pass (glsl/raycast/volumes.glsl).
+#define STRATA_TEXTURE_TRANSFER_FUNCTIONS 0  // rgba32f 2D: one row per volume
+#define STRATA_TEXTURE_VOLUMES 1             // r32f (rg32f with NaN voxels) 3D: units 1 to 8
+#define STRATA_UNIFORMS_VOLUMES 0            // uniform block: VolumeParams per volume
+#define STRATA_BINDING_VOLUME_OCCUPANCY 12   // uint bits: non-empty bricks of every volume
+#define STRATA_BINDING_VOLUME_STATS 13       // uint[STRATA_VOLUME_STAT_WORDS]
 
 #endif  // STRATA_GLSL_UTIL_BINDINGS_H

@@ -1,6 +1,11 @@
 add_library(strata_algorithm
     reference_compositor.cpp
+    noise.cpp
+    lic.cpp
+    streamlines.cpp
     primitives.cpp
+    ribbon.cpp
+    electrostatics.cpp
 )
 target_include_directories(strata_algorithm PUBLIC ${PROJECT_SOURCE_DIR}/modules)
 target_link_libraries(strata_algorithm PUBLIC strata_data glm::glm PRIVATE strata_warnings)

@@ -130,6 +130,29 @@ struct PropertyTraits<glm::vec<N, S, glm::defaultp>> {
     }
 };
 
+// A list of numbers, e.g. several iso values: JSON [0.5, 1, 2]. Each element must be a finite
+// number; messages name the element ("p.isoValues[1]: expected a number, got ...").
+template <>
+struct PropertyTraits<std::vector<double>> {
+    static std::string typeName() { return "floatList"; }
+    static Json toJson(const std::vector<double>& v) {
+        Json j = Json::array();
+        for (double x : v) j.push_back(x);
+        return j;
+    }
+    static std::vector<double> fromJson(const Json& j, const std::string& where) {
+        if (!j.is_array()) {
+            throw Error(where + ": expected an array of numbers, got " + describeJsonValue(j));
+        }
+        std::vector<double> v;
+        v.reserve(j.size());
+        for (std::size_t i = 0; i < j.size(); ++i) {
+            v.push_back(PropertyTraits<double>::fromJson(j[i], where + "[" + std::to_string(i) + "]"));
+        }
+        return v;
+    }
+};
+
 // A property holding a value of type T with a default.
 template <typename T>
 class ValueProperty : public Property {
@@ -234,9 +257,11 @@ using StringProperty = ValueProperty<std::string>;
 using IntProperty = RangedProperty<int>;
 using FloatProperty = RangedProperty<double>;
 using IntVec2Property = RangedProperty<glm::ivec2>;
+using IntVec3Property = RangedProperty<glm::ivec3>;
 using FloatVec2Property = RangedProperty<glm::dvec2>;
 using FloatVec3Property = RangedProperty<glm::dvec3>;
 using FloatVec4Property = RangedProperty<glm::dvec4>;
+using FloatListProperty = ValueProperty<std::vector<double>>;
 
 // A colour: RGB components in [0, 1].
 class ColorProperty : public FloatVec3Property {

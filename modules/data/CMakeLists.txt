@@ -6,6 +6,7 @@ add_library(strata_data
     camera.cpp
     transfer_function.cpp
     data_properties.cpp
+    molecule.cpp
 )
 target_include_directories(strata_data PUBLIC ${PROJECT_SOURCE_DIR}/modules)
 target_link_libraries(strata_data PUBLIC strata_core strata_gl glm::glm PRIVATE strata_warnings)

@@ -58,6 +58,14 @@ struct ABufferStorage {
     void bind() const;
 };
 
+// Feedback from one frame's resolve to the next frame's capture (early fragment discarding):
+// the compositor copies in the depth at which each pixel became opaque enough; while the camera
+// moves, the collector discards fragments farther than that depth plus a margin.
+struct EarlyDiscardState {
+    std::shared_ptr<gl::Texture2D> depth;  // R32F ray depth, the capture's size
+    bool valid = false;                    // a resolve wrote it since it was (re)made
+};
+
 // What the capture pass (FragmentCollector) hands to the resolve pass (HybridCompositor). It
 // lives on the GPU and records the camera and image size it was captured with, so the
 // compositor casts rays with exactly that camera.
@@ -81,6 +89,9 @@ struct FragmentList {
     // Transparent fragments; null when every mesh was opaque (the resolve then skips the
     // A-buffer entirely).
     std::shared_ptr<const ABufferStorage> abuffer;
+    // Set when the collector's earlyDiscard is on: the compositor writes this frame's depths
+    // into it for the next frame. Shared, mutable state between the two, on purpose.
+    std::shared_ptr<EarlyDiscardState> earlyDiscard;
     OverflowPolicy overflow = OverflowPolicy::Nearest;
     glm::vec4 markColor{1.0f, 0.0f, 1.0f, 1.0f};
 

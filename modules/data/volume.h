@@ -2,11 +2,13 @@
 
 #include <cstdint>
 #include <glm/glm.hpp>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "mesh.h"
+#include "volume_style.h"
 
 namespace strata {
 
@@ -34,6 +36,8 @@ struct Volume {
     glm::dvec2 valueRange{0.0, 0.0};
     // Voxels holding NaN or Inf in any component; the renderer treats them as empty.
     std::size_t nonFiniteCount = 0;
+    // How the ray caster shows it (set by VolumeAppearance); null: the renderer's defaults.
+    std::shared_ptr<const VolumeStyle> style;
 
     std::size_t voxelCount() const {
         return static_cast<std::size_t>(dimensions.x) * static_cast<std::size_t>(dimensions.y) *

@@ -5,16 +5,25 @@ add_library(strata_hybrid
     ${PROJECT_SOURCE_DIR}/processors/mesh/mesh_appearance.cpp
     ${PROJECT_SOURCE_DIR}/processors/geometry/bounding_box_mesh.cpp
     ${PROJECT_SOURCE_DIR}/processors/geometry/iso_surface.cpp
+    ${PROJECT_SOURCE_DIR}/processors/flow/noise_volume.cpp
+    ${PROJECT_SOURCE_DIR}/processors/flow/lic_volume.cpp
+    ${PROJECT_SOURCE_DIR}/processors/flow/stream_tubes.cpp
     ${PROJECT_SOURCE_DIR}/processors/rendering/fragment_collector.cpp
     ${PROJECT_SOURCE_DIR}/processors/rendering/hybrid_compositor.cpp
+    ${PROJECT_SOURCE_DIR}/processors/volume/volume_appearance.cpp
+    ${PROJECT_SOURCE_DIR}/processors/volume/volume_raycaster.cpp
     ${PROJECT_SOURCE_DIR}/processors/output/image_writer.cpp
     ${PROJECT_SOURCE_DIR}/processors/output/mesh_writer.cpp
+    ${PROJECT_SOURCE_DIR}/processors/molecule/molecule_source.cpp
+    ${PROJECT_SOURCE_DIR}/processors/molecule/licorice_mesh.cpp
+    ${PROJECT_SOURCE_DIR}/processors/molecule/ribbon_mesh.cpp
+    ${PROJECT_SOURCE_DIR}/processors/molecule/charge_volume.cpp
 )
 # Processors and ports are included as "processors/..." and "ports/..."; shader constants shared
 # with GLSL as "glsl/...".
 target_include_directories(strata_hybrid PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/modules)
 target_link_libraries(strata_hybrid
-    PUBLIC strata_core strata_data strata_gl strata_io
+    PUBLIC strata_core strata_data strata_gl strata_io strata_algorithm
     PRIVATE strata_warnings ${VTK_LIBRARIES})
 vtk_module_autoinit(TARGETS strata_hybrid MODULES ${VTK_LIBRARIES})
 target_compile_definitions(strata_hybrid PRIVATE STRATA_GLSL_DIR="${STRATA_GLSL_DIR}")

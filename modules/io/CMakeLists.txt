@@ -8,9 +8,21 @@ add_library(strata_io
     ply_check.cpp
     obj_reader.cpp
     vtk_mesh_writer.cpp
+    text_scanner.cpp
+    volume_reader.cpp
+    opendx_reader.cpp
+    cube_reader.cpp
+    nrrd_reader.cpp
+    pdb_reader.cpp
 )
 target_include_directories(strata_io PUBLIC ${PROJECT_SOURCE_DIR}/modules)
 target_link_libraries(strata_io
     PUBLIC strata_data
     PRIVATE strata_warnings OpenImageIO::OpenImageIO OpenEXR::OpenEXR ${VTK_LIBRARIES})
 vtk_module_autoinit(TARGETS strata_io MODULES ${VTK_LIBRARIES})
+# gzip-encoded NRRD data (nrrd_reader.cpp); without zlib only raw and text NRRD data are read.
+find_package(ZLIB)
+if(ZLIB_FOUND)
+    target_link_libraries(strata_io PRIVATE ZLIB::ZLIB)
+    target_compile_definitions(strata_io PRIVATE STRATA_HAVE_ZLIB)
+endif()

@@ -60,6 +60,16 @@ FragmentCollector::FragmentCollector(std::string identifier)
       fragmentsPerPixel_("fragmentsPerPixel", "Initial fragments per pixel", 4.0, 0.0, 1024.0,
                          "First size of the global fragment buffer, as fragments per pixel; it "
                          "grows (re-rendering the frame) when a frame needs more"),
+      earlyDiscard_("earlyDiscard", "Early fragment discarding", false,
+                    "While the camera moves, skip fragments behind the depth at which the previous "
+                    "frame became opaque enough (plus the margin)",
+                    InvalidationLevel::Resources),
+      discardMargin_("discardMargin", "Discard margin", 0.05, 0.0, 10.0,
+                     "Fraction of the ray depth kept behind the previous frame's opaque depth "
+                     "(0.05: 5 %, as in the paper)"),
+      cameraMoving_("cameraMoving", "Camera moving", false,
+                    "Set while the camera moves (by the viewer, or strata run --interactive); "
+                    "early discarding only applies then"),
       meshes_("meshes", "Meshes to render, opaque or transparent"),
       append_("append", "A fragment list to add these meshes to (same camera, size and layout)",
               true),
@@ -72,6 +82,9 @@ FragmentCollector::FragmentCollector(std::string identifier)
     addProperty(overflow_);
     addProperty(markColor_);
     addProperty(fragmentsPerPixel_);
+    addProperty(earlyDiscard_);
+    addProperty(discardMargin_);
+    addProperty(cameraMoving_);
     addPort(meshes_);
     addPort(append_);
     addPort(fragments_);
@@ -94,12 +107,14 @@ void FragmentCollector::initializeResources() {
     lowUseFrames_ = 0;
 }
 
-const gl::Program& FragmentCollector::captureProgram(ABufferLayout layout, bool countPass) {
+const gl::Program& FragmentCollector::captureProgram(ABufferLayout layout, bool countPass,
+                                                    bool earlyDiscard) {
     std::vector<gl::ShaderDefine> defines = {
         {"STRATA_LAYOUT", std::to_string(static_cast<int>(layout))},
         {"STRATA_PAGE_SIZE", std::to_string(pageSize_.get())},
         {"STRATA_MAX_DEPTH", std::to_string(maxDepth_.get())}};
     if (countPass) defines.push_back({"STRATA_COUNT_PASS", "1"});
+    if (earlyDiscard) defines.push_back({"STRATA_EARLY_DISCARD", "1"});
     std::string key;
     for (const auto& d : defines) key += d.name + "=" + d.value + ";";
     auto it = capturePrograms_.find(key);
@@ -208,11 +223,18 @@ std::shared_ptr<ABufferStorage> FragmentCollector::capture(
     glDisable(GL_BLEND);
 
     auto draw = [&](bool countPass) {
-        const gl::Program& program = captureProgram(layout, countPass);
+        const gl::Program& program = captureProgram(layout, countPass, discarding_);
         program.use();
         program.set("abufferSize", size);
         program.set("abufferCapacity", storage->capacity);
         storage->bind();
+        if (discarding_) {
+            // Cleared for every pass, so the counts are those of the last (storing) pass.
+            discardCounts_.clear(0);
+            discardCounts_.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_EARLY_DISCARD_COUNTS);
+            discardState_->depth->bindImage(STRATA_IMAGE_EARLY_DISCARD_DEPTH, GL_READ_ONLY);
+            program.set("discardScale", static_cast<float>(1.0 + discardMargin_.get()));
+        }
         drawMeshes(program, meshes, list.camera, size);
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT |
                         GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
@@ -463,6 +485,20 @@ void FragmentCollector::process() {
     glDisable(GL_DEPTH_TEST);
     timers_.end();
 
+    // Early discarding needs last frame's depths at this size; a new size starts over.
+    if (earlyDiscard_.get()) {
+        if (!discardState_ || discardState_->depth->width() != size.x ||
+            discardState_->depth->height() != size.y) {
+            discardState_ = std::make_shared<EarlyDiscardState>();
+            discardState_->depth = std::make_shared<gl::Texture2D>(size.x, size.y, GL_R32F);
+            discardCounts_.allocate(static_cast<std::size_t>(size.x) * size.y * 4);
+        }
+        list->earlyDiscard = discardState_;
+    } else {
+        discardState_.reset();
+    }
+    discarding_ = discardState_ && discardState_->valid && cameraMoving_.get();
+
     Json stats = Json::object();
     stats["layout"] = layout_.get();
     stats["meshes"] = allMeshes.size();
@@ -483,6 +519,19 @@ void FragmentCollector::process() {
         stats["fragments"] = 0;
         stats["bytesAllocated"] = 0;
         stats["retries"] = 0;
+    }
+    if (earlyDiscard_.get()) {
+        stats["earlyDiscard"] = discarding_ ? "active" : "idle";
+        if (discarding_ && list->abuffer) {
+            const auto counts = discardCounts_.download<std::uint32_t>();
+            std::uint64_t discarded = 0, affected = 0;
+            for (std::uint32_t c : counts) {
+                discarded += c;
+                affected += c > 0 ? 1 : 0;
+            }
+            stats["discardedFragments"] = discarded;
+            stats["discardPixels"] = affected;
+        }
     }
     gl::Framebuffer::bindDefault();
     for (const auto& [pass, ms] : timers_.collect()) stats["gpuMilliseconds"][pass] = ms;

@@ -24,6 +24,10 @@ namespace strata {
 // a while of using much less; a layered A-buffer whose per-pixel depth overflows re-captures
 // the frame into a linked list under the `nearest` policy. Nothing overflows silently: every
 // retry, fallback and dropped fragment is in the statistics.
+//
+// Early fragment discarding (property earlyDiscard, the paper's heuristic): while cameraMoving
+// is on, fragments farther than the previous frame's opaque-enough depth times (1 + margin) are
+// not stored. When the camera stops (cameraMoving off) the next frame is complete again.
 class FragmentCollector : public Processor {
 public:
     explicit FragmentCollector(std::string identifier);
@@ -46,7 +50,7 @@ private:
     struct GpuMesh;
     struct Pass;
     const GpuMesh& upload(const std::shared_ptr<const Mesh>& mesh);
-    const gl::Program& captureProgram(ABufferLayout layout, bool countPass);
+    const gl::Program& captureProgram(ABufferLayout layout, bool countPass, bool earlyDiscard);
     void drawMeshes(const gl::Program& program, const std::vector<std::shared_ptr<const Mesh>>& meshes,
                     const Camera& camera, glm::ivec2 size);
     std::shared_ptr<ABufferStorage> capture(ABufferLayout layout,
@@ -62,6 +66,9 @@ private:
     OptionProperty overflow_;
     ColorAlphaProperty markColor_;
     FloatProperty fragmentsPerPixel_;
+    BoolProperty earlyDiscard_;
+    FloatProperty discardMargin_;
+    BoolProperty cameraMoving_;
     MeshMultiInport meshes_;
     FragmentListInport append_;
     FragmentListOutport fragments_;
@@ -77,6 +84,9 @@ private:
     // consecutive frames that used less than a quarter of it (shrink hysteresis).
     std::uint32_t capacity_ = 0;
     int lowUseFrames_ = 0;
+    std::shared_ptr<EarlyDiscardState> discardState_;
+    bool discarding_ = false;  // this frame discards (earlyDiscard on, camera moving, depths known)
+    gl::Buffer discardCounts_;
     Json statistics_ = Json::object();
 };
 

@@ -10,9 +10,9 @@ namespace strata {
 const ProcessorInfo& HybridCompositor::processorInfo() {
     static const ProcessorInfo info{
         "HybridCompositor", "Hybrid Compositor", "Rendering",
-        "The resolve pass: sorts each pixel's fragments by depth and composites them front to "
-        "back over the opaque surfaces and the background; outputs the image and the depth "
-        "complexity."};
+        "The resolve pass: sorts each pixel's fragments by depth, ray casts the volumes and "
+        "merges their samples with the fragments front to back, over the opaque surfaces and the "
+        "background; outputs the image and the depth complexity."};
     return info;
 }
 
@@ -35,7 +35,21 @@ HybridCompositor::HybridCompositor(std::string identifier)
                           "the colour error is at most 1 minus this)"),
       depthOpacity_("depthOpacity", "Depth opacity", 0.99, 0.0, 1.0,
                     "The output depth is where the accumulated opacity reaches this"),
+      jitter_("jitter", "Jitter", false,
+              "Shift each pixel's ray steps by a random fraction of a step: noise instead of "
+              "banding at low sampling rates"),
+      jitterSeed_("jitterSeed", "Jitter seed", 1, 0, 1 << 30,
+                  "Seed of the per-pixel jitter (the same seed gives the same image)"),
+      stepSplitting_("stepSplitting", "Step splitting", true,
+                     "A fragment inside a ray step splits the step, so the image does not "
+                     "depend on where fragments fall on the step grid; off only to measure it",
+                     InvalidationLevel::Resources),
+      emptySpaceSkipping_("emptySpaceSkipping", "Empty-space skipping", true,
+                          "Skip ray steps in bricks of 4^3 voxels whose values all map to "
+                          "opacity 0 (the image does not change)",
+                          InvalidationLevel::Resources),
       fragments_("fragments", "The capture pass's output"),
+      volumes_("volumes", "Volumes to ray cast (styled by VolumeAppearance), any order"),
       image_("image", "Colour (premultiplied, linear) and ray depth"),
       depthComplexity_("depthComplexity",
                        "Fragments per pixel: black (none) to red (the most); raw counts as depth") {
@@ -45,7 +59,12 @@ HybridCompositor::HybridCompositor(std::string identifier)
     addProperty(insertionSortMax_);
     addProperty(terminationOpacity_);
     addProperty(depthOpacity_);
+    addProperty(jitter_);
+    addProperty(jitterSeed_);
+    addProperty(stepSplitting_);
+    addProperty(emptySpaceSkipping_);
     addPort(fragments_);
+    addPort(volumes_);
     addPort(image_);
     addPort(depthComplexity_);
 }
@@ -65,17 +84,22 @@ void HybridCompositor::initializeResources() {
     }
 }
 
-const gl::Program& HybridCompositor::resolveProgram(const FragmentList& list) {
+const gl::Program& HybridCompositor::resolveProgram(const FragmentList& list, int volumes) {
     const ABufferStorage* a = list.abuffer.get();
     const ABufferLayout layout = a ? a->layout : ABufferLayout::LinkedList;
-    const std::vector<gl::ShaderDefine> defines = {
+    std::vector<gl::ShaderDefine> defines = {
         {"STRATA_LAYOUT", std::to_string(static_cast<int>(layout))},
         {"STRATA_PAGE_SIZE", std::to_string(a ? a->pageSize : 1)},
         {"STRATA_MAX_DEPTH", std::to_string(a ? a->maxDepth : 1)},
         {"STRATA_MAX_FRAGMENTS", std::to_string(maxFragments_.get())},
         {"STRATA_OVERFLOW", std::to_string(static_cast<int>(list.overflow))},
         {"STRATA_SORT", sort_.get() ? "1" : "0"},
-        {"STRATA_INSERTION_SORT_MAX", std::to_string(insertionSortMax_.get())}};
+        {"STRATA_INSERTION_SORT_MAX", std::to_string(insertionSortMax_.get())},
+        {"STRATA_VOLUMES", std::to_string(volumes)}};
+    if (volumes > 0) {
+        defines.push_back({"STRATA_STEP_SPLITTING", stepSplitting_.get() ? "1" : "0"});
+        defines.push_back({"STRATA_EMPTY_SPACE_SKIPPING", emptySpaceSkipping_.get() ? "1" : "0"});
+    }
     std::string key;
     for (const auto& d : defines) key += d.name + "=" + d.value + ";";
     auto it = programs_.find(key);
@@ -113,7 +137,17 @@ void HybridCompositor::process() {
     }
     counters.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_ABUFFER_COUNTERS);
 
-    const gl::Program& program = resolveProgram(list);
+    std::vector<RaycastInput> volumes;
+    for (const OutportBase* outport : volumes_.connections()) {
+        if (auto v = static_cast<const VolumeOutport*>(outport)->getData()) {
+            volumes.push_back({std::move(v), outport->path()});
+        }
+    }
+    raycaster_.prepare(volumes, "HybridCompositor '" + identifier() + "'");
+    const gl::Program& program = resolveProgram(list, raycaster_.count());
+    if (raycaster_.count() > 0) {
+        raycaster_.bind(program, list, jitter_.get(), static_cast<unsigned>(jitterSeed_.get()));
+    }
     const glm::dvec4 bg = background_.get();
     timers_.begin("resolve");
     program.use();
@@ -129,6 +163,12 @@ void HybridCompositor::process() {
     program.dispatchCovering(glm::uvec3(size.x, size.y, 1));
     glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
     timers_.end();
+    // Early fragment discarding: this frame's opaque-enough depths for the next capture.
+    if (list.earlyDiscard) {
+        glCopyImageSubData(depth.id(), GL_TEXTURE_2D, 0, 0, 0, 0, list.earlyDiscard->depth->id(),
+                           GL_TEXTURE_2D, 0, 0, 0, 0, size.x, size.y, 1);
+        list.earlyDiscard->valid = true;
+    }
 
     // GL's row 0 is the bottom row; Image's is the top.
     auto image = std::make_shared<Image>(size.x, size.y);
@@ -166,6 +206,7 @@ void HybridCompositor::process() {
         coveredPixels ? double(totalCount) / double(coveredPixels) : 0.0;
     statistics_["overflowPixels"] = words[STRATA_COUNTER_OVERFLOW_PIXELS];
     for (const auto& [pass, ms] : timers_.collect()) statistics_["gpuMilliseconds"][pass] = ms;
+    statistics_.update(raycaster_.statistics());
     image_.setData(std::move(image));
     depthComplexity_.setData(std::move(complexityImage));
 }

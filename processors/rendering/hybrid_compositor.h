@@ -7,6 +7,8 @@
 #include "gl/timer_query.h"
 #include "ports/fragment_list_port.h"
 #include "ports/image_port.h"
+#include "ports/volume_port.h"
+#include "processors/volume/volume_raycaster.h"
 
 namespace strata {
 
@@ -15,6 +17,11 @@ namespace strata {
 // back with premultiplied colour, then the opaque surface, then the background. Outputs the
 // image (colour and the ray depth where the pixel became opaque enough) and the depth
 // complexity (fragments per pixel: black -> red, raw counts in the depth channel).
+//
+// Volumes on the `volumes` inport are ray cast in the same pass and merged with the sorted
+// fragments in depth order (glsl/raycast/merge.glsl), each with its VolumeStyle (set by
+// VolumeAppearance; a white ramp over the value range without one). Without volumes the pass
+// is the shader variant without any ray-casting code.
 class HybridCompositor : public Processor {
 public:
     explicit HybridCompositor(std::string identifier);
@@ -27,7 +34,7 @@ public:
     Json statistics() const override { return statistics_; }
 
 private:
-    const gl::Program& resolveProgram(const FragmentList& list);
+    const gl::Program& resolveProgram(const FragmentList& list, int volumes);
 
     ColorAlphaProperty background_;
     IntProperty maxFragments_;
@@ -35,12 +42,18 @@ private:
     IntProperty insertionSortMax_;
     FloatProperty terminationOpacity_;
     FloatProperty depthOpacity_;
+    BoolProperty jitter_;
+    IntProperty jitterSeed_;
+    BoolProperty stepSplitting_;
+    BoolProperty emptySpaceSkipping_;
     FragmentListInport fragments_;
+    VolumeMultiInport volumes_;
     ImageOutport image_;
     ImageOutport depthComplexity_;
 
     std::map<std::string, gl::Program> programs_;
     std::unique_ptr<ABufferStorage> empty_;  // bound when a capture stored no fragments
+    VolumeRaycaster raycaster_;
     gl::GpuTimers timers_;
     Json statistics_ = Json::object();
 };

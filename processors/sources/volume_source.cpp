@@ -1,30 +1,32 @@
 #include "volume_source.h"
 
-#include "io/vtk_volume_reader.h"
+#include "io/volume_reader.h"
 
 namespace strata {
 
 const ProcessorInfo& VolumeSource::processorInfo() {
     static const ProcessorInfo info{
         "VolumeSource", "Volume Source", "Data Input",
-        "Reads a scalar or vector volume (VTK .vtk/.vti, MetaImage .mha/.mhd) and the named "
-        "point-data array; NaN/Inf voxels are counted and treated as empty."};
+        "Reads a scalar or vector volume (VTK .vtk/.vti, MetaImage .mha/.mhd, OpenDX .dx, "
+        "Gaussian .cube, NRRD .nrrd/.nhdr) and the named array; NaN/Inf voxels are counted and "
+        "treated as empty."};
     return info;
 }
 
 VolumeSource::VolumeSource(std::string identifier)
     : Processor(std::move(identifier)),
       file_("file", "File", "Volume file, relative to the workspace or on the data search path",
-            vtkVolumeExtensions()),
+            volumeExtensions()),
       field_("field", "Field", "",
-             "Point-data array to read; empty takes the active scalars (or the first array)"),
+             "Array to read (VTK point data, an OpenDX array, a cube orbital 'mo<n>'); empty "
+             "takes the active scalars or the first array"),
       volume_("volume", "The volume in world coordinates") {
     addProperty(file_);
     addProperty(field_);
     addPort(volume_);
 }
 
-void VolumeSource::process() { volume_.setData(readVtkVolume(file_.resolve(), field_.get())); }
+void VolumeSource::process() { volume_.setData(readVolume(file_.resolve(), field_.get())); }
 
 Json VolumeSource::statistics() const {
     Json j = Json::object();

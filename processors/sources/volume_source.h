@@ -5,8 +5,9 @@
 
 namespace strata {
 
-// Reads a volume from a file: VTK legacy structured points (.vtk), VTK XML image data (.vti) or
-// MetaImage (.mha/.mhd), keeping spacing, origin and orientation.
+// Reads a volume from a file: VTK legacy structured points (.vtk), VTK XML image data (.vti),
+// MetaImage (.mha/.mhd), OpenDX (.dx), Gaussian cube (.cube) or NRRD (.nrrd/.nhdr), keeping
+// spacing, origin and orientation (io/volume_reader.h).
 class VolumeSource : public Processor {
 public:
     explicit VolumeSource(std::string identifier);

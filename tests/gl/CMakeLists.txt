@@ -12,6 +12,24 @@ gtest_discover_tests(strata_gl_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gl)
 add_executable(strata_render_tests
     test_opaque_render.cpp
     test_abuffer.cpp
+    test_early_discard.cpp
 )
 target_link_libraries(strata_render_tests PRIVATE strata_hybrid strata_algorithm strata_warnings GTest::gtest_main)
 gtest_discover_tests(strata_render_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gl)
+
+# 3D LIC on the GPU against the double-precision reference, and its caching.
+add_executable(strata_lic_tests test_lic.cpp)
+target_link_libraries(strata_lic_tests PRIVATE strata_hybrid strata_algorithm strata_warnings GTest::gtest_main)
+gtest_discover_tests(strata_lic_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gl)
+
+# Volume ray casting merged with the fragments, against closed-form answers (issue 4).
+add_executable(strata_volume_tests test_volume.cpp)
+target_link_libraries(strata_volume_tests PRIVATE strata_hybrid strata_algorithm strata_warnings GTest::gtest_main)
+target_compile_definitions(strata_volume_tests PRIVATE STRATA_TEST_GLSL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/glsl")
+gtest_discover_tests(strata_volume_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gl)
+
+# ChargeVolume's compute shader against the double-precision potential reference (issue 6).
+add_executable(strata_charge_volume_tests test_charge_volume.cpp)
+target_link_libraries(strata_charge_volume_tests PRIVATE strata_hybrid strata_algorithm strata_warnings GTest::gtest_main)
+target_compile_definitions(strata_charge_volume_tests PRIVATE STRATA_TEST_PROJECT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+gtest_discover_tests(strata_charge_volume_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gl)

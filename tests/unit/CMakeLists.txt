@@ -12,3 +12,6 @@ target_compile_definitions(strata_unit_tests PRIVATE
 add_dependencies(strata_unit_tests strata)
 gtest_discover_tests(strata_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 add_subdirectory(io)
+add_subdirectory(molecule)
+add_subdirectory(io_volume)
+add_subdirectory(flow)

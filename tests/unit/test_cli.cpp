@@ -153,4 +153,14 @@ TEST_F(CliTest, InfoJsonListsEveryProcessor) {
     EXPECT_NE(r.output.find("\"HybridCompositor\""), std::string::npos);
 }
 
+TEST_F(CliTest, ProcessorReferenceInDocsIsCurrent) {
+    // docs/processors.md is generated; regenerate it with
+    //   build/apps/strata info --markdown > docs/processors.md
+    const Result r = runStrata("info --markdown");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    std::ifstream in(std::string(STRATA_SOURCE_DIR) + "/docs/processors.md");
+    const std::string docs((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(docs, r.output) << "docs/processors.md is out of date";
+}
+
 }  // namespace

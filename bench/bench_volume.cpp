@@ -1,0 +1,399 @@
+// Volume ray casting benchmarks (issue 4): what accuracy costs, where the frame time goes, and
+// what empty-space skipping and early ray termination save. Every time is the median over
+// repeated frames of GPU timer queries (capture: everything the FragmentCollector timed;
+// resolve: the compositor's pass, which sorts, ray casts and merges); ratios compare rows
+// measured in the same run.
+//
+//   strata_bench_volume [--frames N] [--svg DIR] [--only accuracy|performance|skipping]
+//                       [--accuracy-size S]
+//
+// accuracy:    an analytic scene (a slab of varying extinction between two transparent quads,
+//              a tilted transparent quad through it), orthographic, so every pixel has a
+//              closed-form answer; sweeps sampling rate, jitter, step splitting and the
+//              early-termination threshold; RMSE and max error of RGB against that answer.
+//              Writes DIR/volume_error_vs_time.svg and DIR/volume_termination.svg.
+// performance: data/carotid.vtk ray cast alone and with the transparent lumen surface
+//              (data/carotid_lumen.vtp) at 400^2 and 800^2, with the shares of capture, sort
+//              and ray marching.
+// skipping:    the sparse carotid volume with empty-space skipping off and on, and early
+//              termination off and on.
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "../tests/gl/volume_fixture.h"
+#include "core/processor_factory.h"
+#include "gl/context.h"
+#include "hybrid/hybrid_module.h"
+#include "io/volume_reader.h"
+#include "io/vtk_mesh_reader.h"
+#include "svg_plot.h"
+
+namespace strata::bench {
+namespace {
+
+using test::exactComposite;
+using test::Layer;
+using test::Medium;
+using test::VolumeScene;
+
+struct Options {
+    int frames = 5;
+    int accuracySize = 192;
+    std::string svgDir = "docs";
+    std::string only;
+};
+
+struct Measured {
+    double capture = 0, resolve = 0;
+    Json compositor;
+    Image image;
+};
+
+// Two warm-up frames (shader compiles, llvmpipe's first-dispatch code generation), then
+// `frames` measured ones; each frame re-runs capture and resolve.
+Measured measure(VolumeScene& scene, int frames) {
+    std::vector<double> capture, resolve;
+    Measured m;
+    for (int f = -2; f < frames; ++f) {
+        scene.collect().invalidate(InvalidationLevel::Output);
+        m.image = scene.render();
+        if (f < 0)
+            continue;
+        double c = 0;
+        const Json stats = scene.collect().statistics();
+        for (auto it = stats["gpuMilliseconds"].begin(); it != stats["gpuMilliseconds"].end();
+             ++it) {
+            c += it.value().get<double>();
+        }
+        capture.push_back(c);
+        m.compositor = scene.compose().statistics();
+        resolve.push_back(m.compositor["gpuMilliseconds"]["resolve"].get<double>());
+    }
+    m.capture = median(capture);
+    m.resolve = median(resolve);
+    return m;
+}
+
+// ---- accuracy ----------------------------------------------------------------------------
+
+// The ramp slab of tests/gl/test_volume.cpp: t in [6, 14], opacity per reference length
+// rising linearly with the depth into the slab from a1 (front) to a0 (back).
+struct Ramp {
+    double h = 0.5, a0 = 0.02, a1 = 0.8, scale = 0.1;
+    glm::dvec3 color{0.2, 0.5, 0.8};
+    std::shared_ptr<Volume> volume(double rate) const {
+        auto v = test::makeVolume({8, 8, 17}, {-1.75, -1.75, -4.0}, glm::dvec3(h),
+                                  [](int, int, int k) { return float(k); });
+        return test::styled(v, test::rampStyle({0.0, 16.0}, color, a0, a1, rate, scale));
+    }
+    // Optical depth from the front face (t = 6) to t.
+    double depthTo(double t) const {
+        auto F = [](double w) { return w - w * std::log(w); };
+        auto G = [&](double u) { return -F(1.0 - a0 - (a1 - a0) * u) / (a1 - a0); };
+        const double u = (14.0 - t) / 8.0;
+        return scale / h * 8.0 * (G(1.0) - G(u));
+    }
+};
+
+const glm::dvec3 kFront(0.7, 0.2, 0.1), kBack(0.1, 0.3, 0.6), kTilted(0.9, 0.8, 0.1);
+
+std::shared_ptr<Mesh> tiltedQuad() {
+    // z = 0.6 x + 0.3 y: the fragment's depth varies over the image, inside the slab.
+    auto mesh = std::make_shared<Mesh>();
+    const glm::vec3 n = glm::normalize(glm::vec3(-0.6f, -0.3f, 1.0f));
+    for (glm::vec2 c : {glm::vec2(-1.3f, -1.3f), glm::vec2(1.3f, -1.3f), glm::vec2(1.3f, 1.3f),
+                        glm::vec2(-1.3f, 1.3f)}) {
+        mesh->positions.emplace_back(c, 0.6f * c.x + 0.3f * c.y);
+        mesh->normals.push_back(n);
+    }
+    mesh->triangles = {{0, 1, 2}, {0, 2, 3}};
+    mesh->color = glm::vec3(kTilted);
+    mesh->opacity = 0.45f;
+    return mesh;
+}
+
+struct ImageError {
+    double rmse = 0, max = 0;
+};
+
+ImageError accuracyError(const Image& image, const Ramp& ramp, const Camera& camera,
+                         glm::ivec2 size, const glm::dvec4& background) {
+    const double facing = 1.0 / std::sqrt(1.0 + 0.36 + 0.09);
+    const glm::dvec4 tilted = test::storedFragment(kTilted, 0.45, facing);
+    double sum = 0;
+    ImageError e;
+    for (int y = 0; y < size.y; ++y) {
+        for (int x = 0; x < size.x; ++x) {
+            const test::Ray ray = test::pixelRay(camera, size, x, y);
+            const double tf = 10.0 - (0.6 * ray.origin.x + 0.3 * ray.origin.y);
+            const double d1 = ramp.depthTo(tf), d = ramp.depthTo(14.0);
+            // Constant colour: each part of the slab acts as a homogeneous medium with its
+            // optical depth.
+            const glm::dvec4 exact =
+                exactComposite({{6.0, tf, d1 / (tf - 6.0), ramp.color},
+                                {tf, 14.0, (d - d1) / (14.0 - tf), ramp.color}},
+                               {{5.0, test::storedFragment(kFront, 0.35)},
+                                {tf, tilted},
+                                {15.0, test::storedFragment(kBack, 0.6)}},
+                               background);
+            const glm::vec4 c = image.at(x, y);
+            for (int k = 0; k < 3; ++k) {
+                const double err = std::abs(double(c[k]) - exact[k]);
+                sum += err * err;
+                e.max = std::max(e.max, err);
+            }
+        }
+    }
+    e.rmse = std::sqrt(sum / (3.0 * size.x * size.y));
+    return e;
+}
+
+void accuracy(const Options& o) {
+    VolumeScene scene(3, 1);
+    const glm::ivec2 size(o.accuracySize, o.accuracySize);
+    const Camera camera = test::orthoCamera();
+    scene.setCamera(camera, size);
+    scene.setMesh(0, test::quadAt(5.0, kFront, 0.35));
+    scene.setMesh(1, test::quadAt(-5.0, kBack, 0.6));
+    scene.setMesh(2, tiltedQuad());
+    Ramp ramp;
+
+    std::printf(
+        "\n### Accuracy against the closed form (%dx%d, ramp slab with a tilted quad inside)\n\n",
+        size.x, size.y);
+    std::printf(
+        "| samples per voxel | jitter | step splitting | resolve ms | frame ms | steps per ray | "
+        "RMSE | max error |\n");
+    std::printf("|---|---|---|---|---|---|---|---|\n");
+    std::vector<Series> series;
+    for (bool split : {true, false}) {
+        for (bool jitter : {false, true}) {
+            Series s;
+            s.name = std::string(split ? "split" : "no split") + (jitter ? ", jitter" : "");
+            VolumeScene::set(scene.compose(), "stepSplitting", split);
+            VolumeScene::set(scene.compose(), "jitter", jitter);
+            for (double rate : {0.25, 0.5, 1.0, 2.0, 4.0, 8.0}) {
+                scene.setVolume(0, ramp.volume(rate));
+                const Measured m = measure(scene, o.frames);
+                const ImageError e = accuracyError(m.image, ramp, camera, size, scene.background());
+                const double steps = m.compositor["volumeSamples"].get<double>() /
+                                     m.compositor["volumeRays"].get<double>();
+                std::printf("| %.2f | %s | %s | %.2f | %.2f | %.1f | %.3g | %.3g |\n", rate,
+                            jitter ? "on" : "off", split ? "on" : "off", m.resolve,
+                            m.capture + m.resolve, steps, e.rmse, e.max);
+                s.x.push_back(m.resolve);
+                s.y.push_back(e.rmse);
+            }
+            series.push_back(s);
+        }
+    }
+    writeSvgPlot(o.svgDir + "/volume_error_vs_time.svg", series,
+                 {"Ray casting: RMSE against the closed form vs resolve time (llvmpipe)",
+                  "resolve ms per frame", "RMSE (RGB)", true, true});
+
+    // Early termination needs material that becomes opaque: the same slab 4x as dense.
+    ramp.scale = 0.4;
+    VolumeScene::set(scene.compose(), "stepSplitting", true);
+    VolumeScene::set(scene.compose(), "jitter", false);
+    scene.setVolume(0, ramp.volume(2.0));
+    std::printf("\n### Early termination (same scene, slab 4x as dense, 2 samples per voxel)\n\n");
+    std::printf(
+        "| termination opacity | resolve ms | steps per ray | RMSE | max error | time vs 1.0 |\n");
+    std::printf("|---|---|---|---|---|---|\n");
+    Series term;
+    term.name = "termination";
+    double first = 0;
+    for (double threshold : {1.0, 0.999, 0.99, 0.95, 0.9, 0.8}) {
+        VolumeScene::set(scene.compose(), "terminationOpacity", threshold);
+        const Measured m = measure(scene, o.frames);
+        const ImageError e = accuracyError(m.image, ramp, camera, size, scene.background());
+        if (first == 0)
+            first = m.resolve;
+        std::printf(
+            "| %.3f | %.2f | %.1f | %.3g | %.3g | %.2f |\n", threshold, m.resolve,
+            m.compositor["volumeSamples"].get<double>() / m.compositor["volumeRays"].get<double>(),
+            e.rmse, e.max, m.resolve / first);
+        term.x.push_back(m.resolve);
+        term.y.push_back(e.rmse);
+    }
+    VolumeScene::set(scene.compose(), "terminationOpacity", 1.0);
+    writeSvgPlot(o.svgDir + "/volume_termination.svg", {term},
+                 {"Early ray termination: RMSE vs resolve time (thresholds 1 to 0.8)",
+                  "resolve ms per frame", "RMSE (RGB)", true, true});
+}
+
+// ---- the carotid scenes ----------------------------------------------------------------
+
+std::shared_ptr<VolumeStyle> vesselStyle() {
+    auto s = std::make_shared<VolumeStyle>();
+    s->transferFunction.range = {0.0, 580.0};
+    s->transferFunction.points = {{0.0, {0.0, 0.0, 0.0, 0.0}},
+                                  {140.0, {0.9, 0.55, 0.4, 0.0}},
+                                  {200.0, {0.9, 0.3, 0.2, 0.15}},
+                                  {300.0, {0.95, 0.2, 0.15, 0.6}},
+                                  {580.0, {1.0, 0.9, 0.7, 0.9}}};
+    s->samplingRate = 2.0;
+    s->shading = true;
+    return s;
+}
+
+Camera carotidCamera() {
+    Camera c;
+    c.from = {230.0, -40.0, 110.0};
+    c.to = {137.5, 104.0, 23.0};
+    c.up = {0.0, 0.0, 1.0};
+    c.fovY = 35.0;
+    c.nearPlane = 1.0;
+    c.farPlane = 2000.0;
+    return c;
+}
+
+std::shared_ptr<Volume> carotid(std::shared_ptr<VolumeStyle> style) {
+    auto v = readVolume(std::string(STRATA_PROJECT_DATA_DIR) + "/carotid.vtk", "scalars");
+    v->style = std::move(style);
+    return v;
+}
+
+std::shared_ptr<Mesh> lumen() {
+    auto m = readVtkMesh(std::string(STRATA_PROJECT_DATA_DIR) + "/carotid_lumen.vtp");
+    m->color = {0.85f, 0.8f, 0.75f};
+    m->opacity = 0.4f;
+    return m;
+}
+
+void performance(const Options& o) {
+    const auto volume = carotid(vesselStyle());
+    const auto mesh = lumen();
+    std::printf(
+        "\n### Frame times on data/carotid.vtk (76x49x45, 2 samples per voxel, shading)\n\n");
+    std::printf(
+        "| size | scene | capture ms | sort ms | ray marching ms | other resolve ms | frame ms | "
+        "capture | sort | ray marching |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+    for (int s : {400, 800}) {
+        VolumeScene scene(1, 1);
+        scene.setCamera(carotidCamera(), {s, s});
+        VolumeScene::set(scene.compose(), "terminationOpacity", 0.998);
+        for (bool hybrid : {false, true}) {
+            scene.setMesh(0, hybrid ? mesh : test::quadAt(0.0, glm::dvec3(0.0), 0.0));
+            scene.setVolume(0, volume);
+            VolumeScene::set(scene.compose(), "sort", true);
+            const Measured full = measure(scene, o.frames);
+            scene.setVolume(0, nullptr);
+            const Measured noVolume = measure(scene, o.frames);
+            VolumeScene::set(scene.compose(), "sort", false);
+            const Measured noSort = measure(scene, o.frames);
+            VolumeScene::set(scene.compose(), "sort", true);
+            const double sort = std::max(0.0, noVolume.resolve - noSort.resolve);
+            const double march = std::max(0.0, full.resolve - noVolume.resolve);
+            const double other = full.resolve - sort - march;
+            const double frame = full.capture + full.resolve;
+            std::printf(
+                "| %d^2 | %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.0f %% | %.0f %% | %.0f %% |\n",
+                s, hybrid ? "hybrid (volume + lumen at 40 %)" : "volume only", full.capture, sort,
+                march, other, frame, 100 * full.capture / frame, 100 * sort / frame,
+                100 * march / frame);
+        }
+    }
+    std::printf(
+        "\nsort = resolve(no volume) - resolve(no volume, sort off); ray marching = "
+        "resolve(volume) - resolve(no volume); other = the rest of the resolve (gather, "
+        "composite).\n");
+}
+
+void skipping(const Options& o) {
+    VolumeScene scene(0, 1);
+    scene.setCamera(carotidCamera(), {400, 400});
+    std::printf(
+        "\n### Empty-space skipping and early termination (carotid, 400x400, 2 samples per "
+        "voxel)\n\n");
+    std::printf(
+        "| transfer function | variant | resolve ms | steps per ray | skipped steps per ray | "
+        "speed-up | image |\n");
+    std::printf("|---|---|---|---|---|---|---|\n");
+    auto opaqueVessel = std::make_shared<VolumeStyle>(*vesselStyle());
+    opaqueVessel->transferFunction.points = {{0.0, {0.0, 0.0, 0.0, 0.0}},
+                                             {180.0, {0.9, 0.3, 0.2, 0.0}},
+                                             {220.0, {0.9, 0.3, 0.2, 1.0}},
+                                             {580.0, {1.0, 0.9, 0.7, 1.0}}};
+    for (const auto& [name, style] :
+         {std::pair{"vessel (example)", vesselStyle()}, std::pair{"opaque vessel", opaqueVessel}}) {
+        scene.setVolume(0, carotid(style));
+        struct Variant {
+            const char* name;
+            bool skip;
+            double termination;
+        };
+        const Variant variants[] = {{"neither", false, 1.0},
+                                    {"early termination (0.998)", false, 0.998},
+                                    {"empty-space skipping", true, 1.0},
+                                    {"both", true, 0.998}};
+        double base = 0;
+        std::vector<glm::vec4> baseImage;
+        for (const Variant& v : variants) {
+            VolumeScene::set(scene.compose(), "emptySpaceSkipping", v.skip);
+            VolumeScene::set(scene.compose(), "terminationOpacity", v.termination);
+            const Measured m = measure(scene, o.frames);
+            const double rays = m.compositor["volumeRays"].get<double>();
+            if (base == 0) {
+                base = m.resolve;
+                baseImage = m.image.color;
+            }
+            double maxDiff = 0;
+            for (std::size_t i = 0; i < baseImage.size(); ++i)
+                for (int k = 0; k < 4; ++k)
+                    maxDiff =
+                        std::max(maxDiff, double(std::abs(m.image.color[i][k] - baseImage[i][k])));
+            std::printf(
+                "| %s | %s | %.1f | %.1f | %.1f | %.2f | %s |\n", name, v.name, m.resolve,
+                m.compositor["volumeSamples"].get<double>() / rays,
+                m.compositor["volumeSkippedSteps"].get<double>() / rays, base / m.resolve,
+                maxDiff == 0 ? "identical" : ("max diff " + std::to_string(maxDiff)).c_str());
+        }
+    }
+}
+
+}  // namespace
+}  // namespace strata::bench
+
+int main(int argc, char** argv) {
+    using namespace strata;
+    bench::Options o;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--frames" && i + 1 < argc) {
+            o.frames = std::atoi(argv[++i]);
+        } else if (a == "--svg" && i + 1 < argc) {
+            o.svgDir = argv[++i];
+        } else if (a == "--only" && i + 1 < argc) {
+            o.only = argv[++i];
+        } else if (a == "--accuracy-size" && i + 1 < argc) {
+            o.accuracySize = std::atoi(argv[++i]);
+        } else {
+            std::fprintf(stderr,
+                         "usage: strata_bench_volume [--frames N] [--svg DIR] "
+                         "[--only accuracy|performance|skipping] [--accuracy-size S]\n");
+            return 2;
+        }
+    }
+    try {
+        ProcessorFactory factory;
+        registerHybridModule(factory);  // shader search path
+        const auto& info = gl::Context::shared().info();
+        std::printf("renderer: %s, %s; median of %d frames\n", info.renderer.c_str(),
+                    info.version.c_str(), o.frames);
+        if (o.only.empty() || o.only == "accuracy")
+            bench::accuracy(o);
+        if (o.only.empty() || o.only == "performance")
+            bench::performance(o);
+        if (o.only.empty() || o.only == "skipping")
+            bench::skipping(o);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "strata_bench_volume: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}

@@ -1,0 +1,144 @@
+#pragma once
+
+#include <glm/glm.hpp>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "data/volume.h"
+
+// 3D line integral convolution, the double-precision reference for glsl/lic/lic.comp. The GPU
+// shader follows this file step for step (same stop rules, same sample positions, same kernel),
+// so the two differ by float rounding only.
+//
+// Spaces:
+//   vector index space  p in [0, D-1]^3 for a vector volume of D voxels per axis; streamlines
+//                       are integrated here, step lengths are in its voxels.
+//   normalised box      u = p / (D-1) in [0, 1]^3 (an axis with D = 1 maps to 0.5); the noise
+//                       volume is sampled there, its voxel j at u = j / (N-1), whatever its own
+//                       spacing or origin, so noise resolution is independent of the flow grid.
+//   output grid         voxel o of O per axis sits at p = o * (D-1) / (O-1): the output covers the
+//                       same box as the vectors (O = D gives p = o).
+
+namespace strata {
+
+enum class LicIntegrator { Euler, Rk4 };
+enum class LicKernel { Box, Hann };
+
+struct LicParameters {
+    LicIntegrator integrator = LicIntegrator::Rk4;
+    LicKernel kernel = LicKernel::Box;
+    double stepLength = 0.5;  // vector-index voxels per step (at the top index speed if not normalised)
+    int steps = 20;           // steps each way: 2 * steps + 1 samples at most
+    bool normalize = true;    // unit index speed; off: w = v_index / top |v_index|
+    double minSpeed = 0.0;    // data units; at or below it the output is empty and traces stop
+};
+
+// Kernel weight of sample s in [-steps, steps]: box 1; Hann 0.5 (1 + cos(pi s / (steps + 1))),
+// which is positive at both ends and vanishes just beyond them.
+double licKernelWeight(LicKernel kernel, int s, int steps);
+
+// A vector volume as a double-precision trilinear field in its index space (LIC integrates
+// there; stream lines use it through worldToIndex()). Vectors are world
+// vectors; integration needs them in index space, v_index = M^-1 v_world with
+// M = orientation * diag(spacing), so streamlines follow the flow in anisotropic or rotated
+// grids too. Non-finite vectors (NaN or Inf in any component) are stored as zero: no flow, so
+// traces stop there. Index vectors are divided by their largest magnitude on load (|w| <= 1),
+// which keeps squared magnitudes finite for huge inputs (1e30 and up) and is exactly what the
+// GPU is given.
+class VectorField {
+public:
+    // Throws Error "<who>: vectors '<field>' has N components, expected 3" and the like.
+    explicit VectorField(const Volume& vectors, const std::string& who = "VectorField");
+
+    glm::ivec3 dimensions() const { return dims_; }
+    // Largest finite |v_world| (data units); 0 for a field without flow.
+    double topSpeed() const { return topSpeed_; }
+    // Scaled index vectors w, one per voxel (x fastest): the GPU's upload.
+    const std::vector<glm::dvec3>& scaledVectors() const { return scaled_; }
+    // Maps w to v_world / topSpeed (entries of the order of the spacing ratios).
+    const glm::dmat3& scaledToWorld() const { return scaledToWorld_; }
+
+    // Trilinear interpolation of w at p (clamped into the grid).
+    glm::dvec3 sampleScaled(const glm::dvec3& p) const;
+    // |v_world| / topSpeed for a scaled index vector w.
+    double scaledWorldSpeed(const glm::dvec3& w) const { return glm::length(scaledToWorld_ * w); }
+    // Inside the grid's box [0, D-1]^3, widened by kDomainSlack: a position that lands on the
+    // border up to rounding (a diagonal step of sqrt(2) along a normalised (1, 1, 0)) counts
+    // as on it, and float (GPU) and double (here) agree about it.
+    bool contains(const glm::dvec3& p) const;
+    static constexpr double kDomainSlack = 1e-4;  // voxels
+    // The world vector (data units) at index position p; p must be inside.
+    glm::dvec3 sampleWorld(const glm::dvec3& p) const {
+        return scaledToWorld_ * sampleScaled(p) * topSpeed_;
+    }
+    glm::dvec3 worldToIndex(const glm::dvec3& world) const {
+        return glm::dvec3(worldToIndex_ * glm::dvec4(world, 1.0));
+    }
+    glm::dvec3 indexToWorld(const glm::dvec3& p) const {
+        return glm::dvec3(indexToWorld_ * glm::dvec4(p, 1.0));
+    }
+
+private:
+    glm::ivec3 dims_;
+    glm::dmat4 indexToWorld_{1.0};
+    glm::dmat4 worldToIndex_{1.0};
+    double topSpeed_ = 0;
+    glm::dmat3 scaledToWorld_{1.0};
+    std::vector<glm::dvec3> scaled_;
+};
+
+// A scalar volume sampled trilinearly in the normalised box [0, 1]^3 (clamped).
+class LicNoiseField {
+public:
+    explicit LicNoiseField(const Volume& noise, const std::string& who = "LicNoiseField");
+    double sample(const glm::dvec3& u) const;
+
+private:
+    glm::ivec3 dims_;
+    std::vector<double> values_;
+};
+
+// Where a trace stopped.
+enum class LicStop { Length, Domain, Stall };
+
+struct LicTrace {
+    std::vector<glm::dvec3> points;  // after the start point, in order
+    LicStop stop = LicStop::Length;
+};
+
+// The points a LIC streamline visits from `start` (vector index space), `direction` +1 forward
+// or -1 backward, at most params.steps of them. A step is not taken (and the trace stops) when
+// any of its stages falls outside the domain or stalls: world speed at or below
+// max(minSpeed, 1e-20 topSpeed), or |w| at or below 1e-20 (keeps normalisation away from
+// denormals).
+LicTrace licTrace(const VectorField& field, const LicParameters& params, glm::dvec3 start,
+                  int direction);
+
+struct LicValue {
+    double intensity = 0;  // kernel-weighted mean of the noise along the streamline
+    double speed = 0;      // |v| at the start, in data units
+};
+
+// LIC at one point in vector index space: empty ({0, speed}) where the speed is at or below
+// minSpeed, else sum(w_s n(p_s)) / sum(w_s) over the samples the traces reached.
+LicValue licAt(const VectorField& field, const LicNoiseField& noise, const LicParameters& params,
+               const glm::dvec3& p);
+
+// Output grid size for a scale factor: round((D - 1) * scale) + 1 per axis (D where D = 1).
+glm::ivec3 licOutputDimensions(glm::ivec3 vectorDimensions, double scale);
+// Vector index position of output voxel o.
+glm::dvec3 licOutputToVectorIndex(glm::ivec3 o, glm::ivec3 outputDimensions,
+                                  glm::ivec3 vectorDimensions);
+
+// The whole LIC volume on the CPU: two float32 components (intensity, speed) per voxel, in the
+// vector volume's world box (same origin and orientation; spacing scaled to the output grid).
+std::shared_ptr<Volume> licVolumeReference(const Volume& vectors, const Volume& noise,
+                                           const LicParameters& params,
+                                           glm::ivec3 outputDimensions);
+
+// The frame a LIC output of `outputDimensions` has over `vectors`: dimensions, spacing, origin,
+// orientation, two float32 components, no data yet.
+Volume licOutputFrame(const Volume& vectors, glm::ivec3 outputDimensions);
+
+}  // namespace strata

@@ -1,0 +1,644 @@
+#include "nrrd_reader.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <set>
+#include <vector>
+
+#ifdef STRATA_HAVE_ZLIB
+#include <zlib.h>
+#endif
+
+#include "core/error.h"
+#include "core/strings.h"
+#include "reader_support.h"
+#include "volume_reader.h"
+
+namespace strata {
+namespace {
+
+enum class ScalarType { Int8, UInt8, Int16, UInt16, Int32, UInt32, Int64, UInt64, Float, Double };
+
+std::size_t typeBytes(ScalarType t) {
+    switch (t) {
+        case ScalarType::Int8:
+        case ScalarType::UInt8:
+            return 1;
+        case ScalarType::Int16:
+        case ScalarType::UInt16:
+            return 2;
+        case ScalarType::Int32:
+        case ScalarType::UInt32:
+        case ScalarType::Float:
+            return 4;
+        case ScalarType::Int64:
+        case ScalarType::UInt64:
+        case ScalarType::Double:
+            return 8;
+    }
+    return 1;
+}
+
+std::optional<ScalarType> typeFromName(const std::string& name) {
+    static const std::map<std::string, ScalarType> names = {
+        {"signed char", ScalarType::Int8},
+        {"int8", ScalarType::Int8},
+        {"int8_t", ScalarType::Int8},
+        {"uchar", ScalarType::UInt8},
+        {"unsigned char", ScalarType::UInt8},
+        {"uint8", ScalarType::UInt8},
+        {"uint8_t", ScalarType::UInt8},
+        {"short", ScalarType::Int16},
+        {"short int", ScalarType::Int16},
+        {"signed short", ScalarType::Int16},
+        {"signed short int", ScalarType::Int16},
+        {"int16", ScalarType::Int16},
+        {"int16_t", ScalarType::Int16},
+        {"ushort", ScalarType::UInt16},
+        {"unsigned short", ScalarType::UInt16},
+        {"unsigned short int", ScalarType::UInt16},
+        {"uint16", ScalarType::UInt16},
+        {"uint16_t", ScalarType::UInt16},
+        {"int", ScalarType::Int32},
+        {"signed int", ScalarType::Int32},
+        {"int32", ScalarType::Int32},
+        {"int32_t", ScalarType::Int32},
+        {"uint", ScalarType::UInt32},
+        {"unsigned int", ScalarType::UInt32},
+        {"uint32", ScalarType::UInt32},
+        {"uint32_t", ScalarType::UInt32},
+        {"longlong", ScalarType::Int64},
+        {"long long", ScalarType::Int64},
+        {"long long int", ScalarType::Int64},
+        {"signed long long", ScalarType::Int64},
+        {"signed long long int", ScalarType::Int64},
+        {"int64", ScalarType::Int64},
+        {"int64_t", ScalarType::Int64},
+        {"ulonglong", ScalarType::UInt64},
+        {"unsigned long long", ScalarType::UInt64},
+        {"unsigned long long int", ScalarType::UInt64},
+        {"uint64", ScalarType::UInt64},
+        {"uint64_t", ScalarType::UInt64},
+        {"float", ScalarType::Float},
+        {"double", ScalarType::Double},
+    };
+    const auto it = names.find(name);
+    if (it == names.end())
+        return std::nullopt;
+    return it->second;
+}
+
+// Every field of the NRRD format (with its alternative spellings); those Strata does not need
+// are accepted and ignored, anything else is a typo worth an error.
+const std::set<std::string>& knownFields() {
+    static const std::set<std::string> fields = {"dimension",
+                                                 "type",
+                                                 "encoding",
+                                                 "endian",
+                                                 "content",
+                                                 "min",
+                                                 "max",
+                                                 "oldmin",
+                                                 "old min",
+                                                 "oldmax",
+                                                 "old max",
+                                                 "datafile",
+                                                 "data file",
+                                                 "lineskip",
+                                                 "line skip",
+                                                 "byteskip",
+                                                 "byte skip",
+                                                 "number",
+                                                 "sampleunits",
+                                                 "sample units",
+                                                 "sizes",
+                                                 "spacings",
+                                                 "thicknesses",
+                                                 "axismins",
+                                                 "axis mins",
+                                                 "axismaxs",
+                                                 "axis maxs",
+                                                 "centers",
+                                                 "centerings",
+                                                 "labels",
+                                                 "units",
+                                                 "kinds",
+                                                 "space",
+                                                 "space dimension",
+                                                 "space units",
+                                                 "space origin",
+                                                 "space directions",
+                                                 "measurement frame",
+                                                 "blocksize",
+                                                 "block size"};
+    return fields;
+}
+
+std::string trim(std::string_view s) {
+    const auto begin = s.find_first_not_of(" \t\r");
+    if (begin == std::string_view::npos)
+        return "";
+    const auto end = s.find_last_not_of(" \t\r");
+    return std::string(s.substr(begin, end - begin + 1));
+}
+
+struct Header {
+    std::map<std::string, std::pair<std::string, std::size_t>> fields;  // value, line
+    std::size_t dataOffset = 0;  // attached data: first byte after the blank line
+    std::size_t lines = 0;       // the blank line ending the header (attached data follows it)
+};
+
+Header parseHeader(const std::string& text, const VolumeFileContext& context, bool detached) {
+    Header header;
+    TextScanner scanner(text);
+    std::string_view line;
+    if (!scanner.nextLine(line) || line.size() != 8 || line.substr(0, 7) != "NRRD000" ||
+        line[7] < '1' || line[7] > '5') {
+        throw context.failAt(1, "not a NRRD file (it must start with NRRD0001 to NRRD0005)");
+    }
+    bool ended = false;
+    while (scanner.nextLine(line)) {
+        const std::size_t n = scanner.line();
+        if (line.empty()) {
+            ended = true;
+            break;
+        }
+        if (line.front() == '#')
+            continue;
+        if (line.find(":=") != std::string_view::npos)
+            continue;  // key/value pairs: not ours
+        const auto colon = line.find(": ");
+        if (colon == std::string_view::npos) {
+            throw context.failAt(n, "expected 'field: value', got " + quoteToken(line));
+        }
+        const std::string name = std::string(line.substr(0, colon));
+        if (!knownFields().count(name)) {
+            throw context.failAt(n, "unknown NRRD field '" + name + "'");
+        }
+        if (header.fields.count(name))
+            throw context.failAt(n, "field '" + name + "' given twice");
+        header.fields[name] = {trim(line.substr(colon + 2)), n};
+    }
+    if (!ended && !detached) {
+        throw context.fail(
+            "the header does not end with a blank line, so there is no attached "
+            "data (a detached header is named .nhdr and has 'data file')");
+    }
+    header.dataOffset = scanner.offset();
+    header.lines = scanner.line();
+    return header;
+}
+
+const std::pair<std::string, std::size_t>* find(const Header& h,
+                                                std::initializer_list<const char*> names) {
+    for (const char* name : names) {
+        const auto it = h.fields.find(name);
+        if (it != h.fields.end())
+            return &it->second;
+    }
+    return nullptr;
+}
+
+std::vector<long long> integers(const std::pair<std::string, std::size_t>& f,
+                                const std::string& what, const VolumeFileContext& context) {
+    std::vector<long long> out;
+    for (std::string_view w : splitWords(f.first)) {
+        long long v;
+        if (!parseInteger(w, v)) {
+            throw context.failAt(f.second, what + ": expected whole numbers, got " + quoteToken(w));
+        }
+        out.push_back(v);
+    }
+    return out;
+}
+
+// "(1,0,0)" -> vector; "none" -> nullopt.
+std::vector<std::optional<glm::dvec3>> directions(const std::pair<std::string, std::size_t>& f,
+                                                  const VolumeFileContext& context) {
+    std::vector<std::optional<glm::dvec3>> out;
+    const std::string& s = f.first;
+    std::size_t i = 0;
+    while (i < s.size()) {
+        if (s[i] == ' ' || s[i] == '\t') {
+            ++i;
+        } else if (s.compare(i, 4, "none") == 0) {
+            out.emplace_back(std::nullopt);
+            i += 4;
+        } else if (s[i] == '(') {
+            const std::size_t close = s.find(')', i);
+            if (close == std::string::npos) {
+                throw context.failAt(f.second, "a vector without its closing ')'");
+            }
+            std::string inner = s.substr(i + 1, close - i - 1);
+            std::replace(inner.begin(), inner.end(), ',', ' ');
+            const auto words = splitWords(inner);
+            glm::dvec3 v(0.0);
+            if (words.size() != 3) {
+                throw context.failAt(f.second,
+                                     "expected vectors of 3 numbers (space dimension 3), got " +
+                                         quoteToken(s.substr(i, close - i + 1)));
+            }
+            for (int k = 0; k < 3; ++k) {
+                if (!parseNumber(words[static_cast<std::size_t>(k)], v[k])) {
+                    throw context.failAt(f.second,
+                                         "expected a number in the vector, got " +
+                                             quoteToken(words[static_cast<std::size_t>(k)]));
+                }
+            }
+            out.emplace_back(v);
+            i = close + 1;
+        } else {
+            throw context.failAt(f.second,
+                                 "expected '(x,y,z)' or 'none', got " + quoteToken(s.substr(i)));
+        }
+    }
+    return out;
+}
+
+bool isSpatialKind(const std::string& kind) {
+    return kind == "domain" || kind == "space";
+}
+
+#ifdef STRATA_HAVE_ZLIB
+std::vector<std::uint8_t> gunzip(const std::uint8_t* data, std::size_t size, std::size_t expected,
+                                 const VolumeFileContext& context) {
+    std::vector<std::uint8_t> out(expected);
+    z_stream z{};
+    // 15 + 32: a gzip or a zlib header, detected from the data.
+    if (inflateInit2(&z, 15 + 32) != Z_OK)
+        throw context.fail("zlib failed to start");
+    z.next_in = const_cast<Bytef*>(data);
+    z.avail_in = static_cast<uInt>(std::min<std::size_t>(size, 0xFFFFFFFFu));
+    z.next_out = out.data();
+    z.avail_out = static_cast<uInt>(out.size());
+    int status = Z_OK;
+    while (z.avail_out > 0) {
+        status = inflate(&z, Z_NO_FLUSH);
+        if (status == Z_STREAM_END || status != Z_OK)
+            break;
+    }
+    const std::size_t produced = out.size() - z.avail_out;
+    const std::string message = z.msg ? z.msg : "";
+    inflateEnd(&z);
+    if (status == Z_DATA_ERROR || status == Z_NEED_DICT || status == Z_MEM_ERROR) {
+        throw context.fail("corrupt gzip data (" +
+                           (message.empty() ? std::string("zlib error") : message) + ")");
+    }
+    if (produced < expected) {
+        throw context.fail("the gzip data holds " + std::to_string(produced) + " bytes, expected " +
+                           std::to_string(expected) + " (the file is truncated)");
+    }
+    return out;
+}
+#endif
+
+template <typename T>
+T load(const std::uint8_t* p, bool swap) {
+    std::uint8_t b[sizeof(T)];
+    std::memcpy(b, p, sizeof(T));
+    if (swap)
+        std::reverse(b, b + sizeof(T));
+    T v;
+    std::memcpy(&v, b, sizeof(T));
+    return v;
+}
+
+double loadAsDouble(const std::uint8_t* p, ScalarType t, bool swap) {
+    switch (t) {
+        case ScalarType::Int8:
+            return load<std::int8_t>(p, false);
+        case ScalarType::UInt8:
+            return load<std::uint8_t>(p, false);
+        case ScalarType::Int16:
+            return load<std::int16_t>(p, swap);
+        case ScalarType::UInt16:
+            return load<std::uint16_t>(p, swap);
+        case ScalarType::Int32:
+            return load<std::int32_t>(p, swap);
+        case ScalarType::UInt32:
+            return load<std::uint32_t>(p, swap);
+        case ScalarType::Int64:
+            return static_cast<double>(load<std::int64_t>(p, swap));
+        case ScalarType::UInt64:
+            return static_cast<double>(load<std::uint64_t>(p, swap));
+        case ScalarType::Float:
+            return load<float>(p, swap);
+        case ScalarType::Double:
+            return load<double>(p, swap);
+    }
+    return 0;
+}
+
+}  // namespace
+
+bool nrrdSupportsGzip() {
+#ifdef STRATA_HAVE_ZLIB
+    return true;
+#else
+    return false;
+#endif
+}
+
+std::shared_ptr<Volume> readNrrd(const std::string& path, const std::string& field,
+                                 const std::string& who) {
+    const VolumeFileContext context{path, who};
+    std::string text;
+    try {
+        text = TextScanner::readFile(path);
+    } catch (const Error& e) {
+        throw context.fail(e.what());
+    }
+    const bool detached = lowerExtension(path) == ".nhdr";
+    const Header header = parseHeader(text, context, detached);
+    auto required = [&](const char* name) -> const std::pair<std::string, std::size_t>& {
+        const auto* f = find(header, {name});
+        if (!f)
+            throw context.fail(std::string("the header has no '") + name + "' field");
+        return *f;
+    };
+
+    const auto& typeField = required("type");
+    const auto type = typeFromName(typeField.first);
+    if (!type) {
+        throw context.failAt(typeField.second, "unknown type '" + typeField.first + "'");
+    }
+    const auto& dimensionField = required("dimension");
+    const auto dimensionValues = integers(dimensionField, "dimension", context);
+    if (dimensionValues.size() != 1 || dimensionValues[0] < 1 || dimensionValues[0] > 4) {
+        throw context.failAt(dimensionField.second,
+                             "dimension must be 1 to 4, got '" + dimensionField.first + "'");
+    }
+    const std::size_t dimension = static_cast<std::size_t>(dimensionValues[0]);
+    const auto& sizesField = required("sizes");
+    const auto sizes = integers(sizesField, "sizes", context);
+    if (sizes.size() != dimension) {
+        throw context.failAt(sizesField.second, "sizes has " + std::to_string(sizes.size()) +
+                                                    " entries, dimension is " +
+                                                    std::to_string(dimension));
+    }
+    for (long long s : sizes) {
+        if (s < 1 || s > (1 << 20)) {
+            throw context.failAt(sizesField.second, "invalid size " + std::to_string(s));
+        }
+    }
+
+    // Which axes are spatial: from the space directions ('none' marks the others), else from
+    // the kinds, else all but a leading fourth axis.
+    std::vector<bool> spatial(dimension, true);
+    std::vector<std::optional<glm::dvec3>> dirs;
+    if (const auto* f = find(header, {"space dimension"})) {
+        if (f->first != "3") {
+            throw context.failAt(f->second,
+                                 "space dimension " + f->first + " is not supported (3)");
+        }
+    }
+    if (const auto* f = find(header, {"space directions"})) {
+        dirs = directions(*f, context);
+        if (dirs.size() != dimension) {
+            throw context.failAt(f->second, "space directions has " + std::to_string(dirs.size()) +
+                                                " entries, dimension is " +
+                                                std::to_string(dimension));
+        }
+        for (std::size_t a = 0; a < dimension; ++a)
+            spatial[a] = dirs[a].has_value();
+    } else if (const auto* k = find(header, {"kinds"})) {
+        const auto words = splitWords(k->first);
+        if (words.size() != dimension) {
+            throw context.failAt(k->second, "kinds has " + std::to_string(words.size()) +
+                                                " entries, dimension is " +
+                                                std::to_string(dimension));
+        }
+        for (std::size_t a = 0; a < dimension; ++a) {
+            const std::string kind(words[a]);
+            if (kind == "time") {
+                throw context.failAt(k->second, "time axes are not supported (one volume only)");
+            }
+            spatial[a] = isSpatialKind(kind) || kind == "???" || kind == "none";
+        }
+    } else if (dimension == 4) {
+        spatial[0] = false;
+    }
+    int components = 1;
+    std::vector<std::size_t> spatialAxes;
+    for (std::size_t a = 0; a < dimension; ++a) {
+        if (spatial[a]) {
+            spatialAxes.push_back(a);
+        } else if (a == 0 && sizes[0] <= 4) {
+            components = static_cast<int>(sizes[0]);
+        } else {
+            throw context.failAt(sizesField.second,
+                                 "only the first axis may be non-spatial, with 1 to 4 components");
+        }
+    }
+    if (spatialAxes.empty() || spatialAxes.size() > 3) {
+        throw context.failAt(dimensionField.second, std::to_string(spatialAxes.size()) +
+                                                        " spatial axes (1 to 3 supported)");
+    }
+
+    auto volume = std::make_shared<Volume>();
+    volume->components = components;
+    volume->fieldName = "values";
+    selectField({"values"}, field, context);
+    glm::ivec3 dims(1);
+    glm::dmat3 axes(1.0);
+    std::optional<std::vector<double>> spacings;
+    if (const auto* f = find(header, {"spacings"})) {
+        spacings.emplace();
+        for (std::string_view w : splitWords(f->first)) {
+            double v;
+            if (!parseNumber(w, v)) {
+                throw context.failAt(f->second,
+                                     "spacings: expected numbers or nan, got " + quoteToken(w));
+            }
+            spacings->push_back(v);
+        }
+        if (spacings->size() != dimension) {
+            throw context.failAt(f->second, "spacings has " + std::to_string(spacings->size()) +
+                                                " entries, dimension is " +
+                                                std::to_string(dimension));
+        }
+    }
+    std::size_t axesLine = sizesField.second;
+    for (std::size_t s = 0; s < spatialAxes.size(); ++s) {
+        const std::size_t a = spatialAxes[s];
+        dims[static_cast<int>(s)] = static_cast<int>(sizes[a]);
+        if (!dirs.empty()) {
+            axes[static_cast<int>(s)] = *dirs[a];
+            axesLine = find(header, {"space directions"})->second;
+        } else {
+            const double spacing = spacings && std::isfinite((*spacings)[a]) ? (*spacings)[a] : 1.0;
+            glm::dvec3 axis(0.0);
+            axis[static_cast<int>(s)] = spacing;
+            axes[static_cast<int>(s)] = axis;
+        }
+    }
+    volume->dimensions = dims;
+    if (const auto* f = find(header, {"space origin"})) {
+        const auto origin = directions(*f, context);
+        if (origin.size() != 1 || !origin[0]) {
+            throw context.failAt(f->second, "expected '(x,y,z)', got '" + f->first + "'");
+        }
+        volume->origin = *origin[0];
+    }
+    setVolumeAxes(*volume, axes, context, axesLine);
+
+    const auto& encodingField = required("encoding");
+    const std::string& encoding = encodingField.first;
+    enum class Encoding { Raw, Text, Gzip } enc;
+    if (encoding == "raw") {
+        enc = Encoding::Raw;
+    } else if (encoding == "txt" || encoding == "text" || encoding == "ascii") {
+        enc = Encoding::Text;
+    } else if (encoding == "gzip" || encoding == "gz") {
+        if (!nrrdSupportsGzip()) {
+            throw context.failAt(encodingField.second,
+                                 "gzip encoding needs zlib, which this build "
+                                 "of Strata lacks (use raw or text)");
+        }
+        enc = Encoding::Gzip;
+    } else if (encoding == "bzip2" || encoding == "bz2" || encoding == "hex") {
+        throw context.failAt(encodingField.second,
+                             "encoding '" + encoding + "' is not supported (raw, text, gzip)");
+    } else {
+        throw context.failAt(encodingField.second, "unknown encoding '" + encoding + "'");
+    }
+    const std::size_t bytesPerValue = typeBytes(*type);
+    bool swap = false;
+    if (enc != Encoding::Text && bytesPerValue > 1) {
+        const auto* f = find(header, {"endian"});
+        if (!f)
+            throw context.fail("the header has no 'endian' field (needed for " + typeField.first +
+                               " " + encoding + " data)");
+        if (f->first != "little" && f->first != "big") {
+            throw context.failAt(f->second, "endian must be little or big, got '" + f->first + "'");
+        }
+        constexpr bool hostLittle = std::endian::native == std::endian::little;
+        swap = (f->first == "little") != hostLittle;
+    }
+    long long lineSkip = 0, byteSkip = 0;
+    if (const auto* f = find(header, {"line skip", "lineskip"})) {
+        const auto v = integers(*f, "line skip", context);
+        if (v.size() != 1 || v[0] < 0)
+            throw context.failAt(f->second, "line skip must be 0 or more");
+        lineSkip = v[0];
+    }
+    if (const auto* f = find(header, {"byte skip", "byteskip"})) {
+        const auto v = integers(*f, "byte skip", context);
+        if (v.size() != 1 || v[0] < -1)
+            throw context.failAt(f->second, "byte skip must be -1 or more");
+        byteSkip = v[0];
+        if (byteSkip == -1 && enc != Encoding::Raw) {
+            throw context.failAt(f->second, "byte skip -1 is only allowed for raw data");
+        }
+    }
+
+    // Where the data is: after the header, or in the file 'data file' names.
+    std::string dataText;
+    const std::string* data = &text;
+    std::size_t offset = header.dataOffset;
+    std::string dataPath = path;
+    std::size_t firstLine = header.lines + 1;
+    if (const auto* f = find(header, {"data file", "datafile"})) {
+        const std::string& name = f->first;
+        if (name.rfind("LIST", 0) == 0 || name.find('%') != std::string::npos) {
+            throw context.failAt(f->second, "data split over several files is not supported");
+        }
+        const std::filesystem::path p(name);
+        dataPath = (p.is_absolute() ? p : std::filesystem::path(path).parent_path() / p).string();
+        try {
+            dataText = TextScanner::readFile(dataPath);
+        } catch (const Error&) {
+            throw context.failAt(f->second, "cannot open the data file '" + dataPath + "'");
+        }
+        data = &dataText;
+        offset = 0;
+        firstLine = 1;
+    } else if (detached) {
+        throw context.fail("a detached header (.nhdr) needs a 'data file' field");
+    }
+    for (long long i = 0; i < lineSkip; ++i) {
+        const std::size_t end = data->find('\n', offset);
+        if (end == std::string::npos) {
+            throw context.fail("line skip " + std::to_string(lineSkip) +
+                               " runs past the end of the data");
+        }
+        offset = end + 1;
+        ++firstLine;
+    }
+
+    const std::size_t values = volume->voxelCount() * static_cast<std::size_t>(components);
+    const std::size_t expected = values * bytesPerValue;
+    std::vector<std::uint8_t> raw;
+    const std::uint8_t* bytes = nullptr;
+    if (enc == Encoding::Text) {
+        const VolumeFileContext dataContext{dataPath, who};
+        TextScanner scanner(std::string_view(*data).substr(offset), firstLine);
+        std::vector<float> floats(values);
+        readTextValues(scanner, values, floats.data(), dataContext);
+        volume->format = VoxelFormat::Float32;
+        volume->bytes.resize(values * sizeof(float));
+        std::memcpy(volume->bytes.data(), floats.data(), volume->bytes.size());
+        finishVolume(*volume, context);
+        return volume;
+    }
+    if (enc == Encoding::Raw) {
+        const std::size_t available = data->size() > offset ? data->size() - offset : 0;
+        std::size_t start = offset;
+        if (byteSkip == -1) {
+            if (available < expected) {
+                throw context.fail("the raw data holds " + std::to_string(available) +
+                                   " bytes, expected " + std::to_string(expected) +
+                                   " (the file is truncated)");
+            }
+            start = data->size() - expected;
+        } else {
+            start = offset + static_cast<std::size_t>(byteSkip);
+            const std::size_t left = data->size() > start ? data->size() - start : 0;
+            if (left < expected) {
+                throw context.fail("the raw data holds " + std::to_string(left) +
+                                   " bytes, expected " + std::to_string(expected) +
+                                   " (the file is truncated)");
+            }
+        }
+        bytes = reinterpret_cast<const std::uint8_t*>(data->data()) + start;
+    } else {
+#ifdef STRATA_HAVE_ZLIB
+        const std::size_t skip = static_cast<std::size_t>(byteSkip);
+        raw = gunzip(reinterpret_cast<const std::uint8_t*>(data->data()) + offset,
+                     data->size() - std::min(offset, data->size()), expected + skip, context);
+        bytes = raw.data() + skip;
+#endif
+    }
+
+    if (*type == ScalarType::UInt8 || *type == ScalarType::UInt16 || *type == ScalarType::Float) {
+        volume->format = *type == ScalarType::UInt8    ? VoxelFormat::UInt8
+                         : *type == ScalarType::UInt16 ? VoxelFormat::UInt16
+                                                       : VoxelFormat::Float32;
+        volume->bytes.assign(bytes, bytes + expected);
+        if (swap) {
+            for (std::size_t i = 0; i < expected; i += bytesPerValue) {
+                std::reverse(
+                    volume->bytes.begin() + static_cast<std::ptrdiff_t>(i),
+                    volume->bytes.begin() + static_cast<std::ptrdiff_t>(i + bytesPerValue));
+            }
+        }
+    } else {
+        // Signed, 32- and 64-bit integers and doubles become float32, as in the VTK reader.
+        volume->format = VoxelFormat::Float32;
+        volume->bytes.resize(values * sizeof(float));
+        for (std::size_t i = 0; i < values; ++i) {
+            const float f =
+                static_cast<float>(loadAsDouble(bytes + i * bytesPerValue, *type, swap));
+            std::memcpy(volume->bytes.data() + i * sizeof(float), &f, sizeof(float));
+        }
+    }
+    finishVolume(*volume, context);
+    return volume;
+}
+
+}  // namespace strata

@@ -1,0 +1,60 @@
+#pragma once
+
+#include <cstddef>
+#include <glm/glm.hpp>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "data/volume.h"
+#include "text_scanner.h"
+
+namespace strata {
+
+// Reads a volume from any format Strata knows, chosen by the file's extension:
+//   .vtk .vti .mha .mhd  VTK legacy structured points, VTK XML image data, MetaImage
+//                        (readVtkVolume)
+//   .dx                  OpenDX regular grids as APBS and VMD write them (readOpenDx)
+//   .cube                Gaussian cube files (readCube)
+//   .nrrd .nhdr          NRRD, attached or detached header (readNrrd)
+// `field` picks an array where the format holds several (empty: the first, or the active
+// scalars). Errors: Error "<who>: '<path>': <what>", text formats with the line number.
+std::shared_ptr<Volume> readVolume(const std::string& path, const std::string& field,
+                                   const std::string& who = "VolumeSource");
+
+// Every extension readVolume accepts, with its dot.
+std::vector<std::string> volumeExtensions();
+
+// Shared by the text-format readers (OpenDX, cube, NRRD) so that they fail alike.
+struct VolumeFileContext {
+    const std::string& path;
+    const std::string& who;
+
+    // "<who>: '<path>': <what>"
+    Error fail(const std::string& what) const;
+    // "<who>: '<path>': line <line>: <what>"
+    Error failAt(std::size_t line, const std::string& what) const;
+};
+
+// Sets spacing and orientation from the three grid axes (world step per index, as columns).
+// Throws "<who>: '<path>': line <line>: ..." for a zero-length axis or axes that span no volume.
+void setVolumeAxes(Volume& volume, const glm::dmat3& axes, const VolumeFileContext& context,
+                   std::size_t line);
+
+// Computes the statistics, checks the volume and warns once when voxels are NaN or Inf
+// (they are kept and rendered as empty).
+void finishVolume(Volume& volume, const VolumeFileContext& context);
+
+// Reads `count` numbers as float32 into `out`. Throws
+//   "<who>: '<path>': line 9: expected a number, got 'abc'" or
+//   "<who>: '<path>': line 30: the file ends after 70 of 77 values".
+void readTextValues(TextScanner& scanner, std::size_t count, float* out,
+                    const VolumeFileContext& context);
+
+// Picks `field` among `fields` (empty picks the first); throws
+// "<who>: '<path>': field 'x' not found (fields: a, b)".
+std::size_t selectField(const std::vector<std::string>& fields, const std::string& field,
+                        const VolumeFileContext& context);
+
+}  // namespace strata

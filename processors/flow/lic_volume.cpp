@@ -1,0 +1,189 @@
+#include "lic_volume.h"
+
+#include <cfloat>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include "algorithm/lic.h"
+#include "core/strings.h"
+#include "gl/context.h"
+#include "glsl/lic/lic_constants.h"
+#include "glsl/util/bindings.h"
+
+namespace strata {
+
+const ProcessorInfo& LicVolume::processorInfo() {
+    static const ProcessorInfo info{
+        "LicVolume", "LIC Volume", "Flow",
+        "3D line integral convolution of a noise volume along a vector volume (GLSL compute): "
+        "Euler or RK4, box or Hann kernel. Outputs (LIC intensity, speed) per voxel over the "
+        "vector volume's box; intensity 0 where the flow is at or below minSpeed."};
+    return info;
+}
+
+LicVolume::LicVolume(std::string identifier)
+    : Processor(std::move(identifier)),
+      integrator_("integrator", "Integrator", {"euler", "rk4"}, "rk4",
+                  "euler: first order, one vector lookup per step; rk4: fourth order, four",
+                  InvalidationLevel::Resources),
+      stepLength_("stepLength", "Step length", 0.5, 0.01, 16.0,
+                  "Step in voxels of the vector volume (with normalize off: the step at the "
+                  "field's top speed)"),
+      steps_("steps", "Steps each way", 20, 0, 1000,
+             "Streamline length: steps forward and as many backward (2 steps + 1 samples)"),
+      kernel_("kernel", "Kernel", {"box", "hann"}, "box",
+              "Convolution weights along the streamline: box (equal) or hann "
+              "(0.5 (1 + cos(pi s / (steps + 1))), smoother streaks)",
+              InvalidationLevel::Resources),
+      normalize_("normalize", "Normalize vectors", true,
+                 "On: every streamline has the same length in voxels; off: length grows with "
+                 "speed (slow flow gives short streaks)",
+                 InvalidationLevel::Resources),
+      minSpeed_("minSpeed", "Min speed", 0.0, 0.0, 1e30,
+                "Speed (data units) at or below which the output is empty (intensity 0) and "
+                "streamlines stop"),
+      scale_("scale", "Resolution scale", 1.0, 0.25, 8.0,
+             "Output voxels per vector voxel along each axis (the output covers the same box)"),
+      vectors_("vectors", "A 3-component vector volume (world vectors)"),
+      noise_("noise", "A scalar noise volume, sampled in the vector volume's normalised box"),
+      volume_("volume", "(LIC intensity, speed) per voxel, float32, over the vector volume's box") {
+    addProperty(integrator_);
+    addProperty(stepLength_);
+    addProperty(steps_);
+    addProperty(kernel_);
+    addProperty(normalize_);
+    addProperty(minSpeed_);
+    addProperty(scale_);
+    addPort(vectors_);
+    addPort(noise_);
+    addPort(volume_);
+}
+
+LicVolume::~LicVolume() = default;
+
+void LicVolume::initializeResources() {
+    gl::Context::shared().makeCurrent();
+    const std::vector<gl::ShaderDefine> defines = {
+        {"STRATA_LIC_INTEGRATOR",
+         integrator_.get() == "rk4" ? "STRATA_LIC_RK4" : "STRATA_LIC_EULER"},
+        {"STRATA_LIC_KERNEL", kernel_.get() == "hann" ? "STRATA_LIC_HANN" : "STRATA_LIC_BOX"},
+        {"STRATA_LIC_NORMALIZE", normalize_.get() ? "1" : "0"}};
+    program_ = gl::Program::compute("lic/lic.comp", defines);
+}
+
+namespace {
+
+std::string dimensionsText(glm::ivec3 d) {
+    return std::to_string(d.x) + "x" + std::to_string(d.y) + "x" + std::to_string(d.z);
+}
+
+}  // namespace
+
+void LicVolume::process() {
+    gl::Context::shared().makeCurrent();
+    const auto start = std::chrono::steady_clock::now();
+    const auto vectorVolume = vectors_.getData();
+    const auto noiseVolume = noise_.getData();
+    // The reference's field does the checks, the NaN handling and the scaling; the GPU gets
+    // exactly its scaled vectors.
+    const VectorField field(*vectorVolume, "LicVolume");
+    if (noiseVolume->components != 1) {
+        throw Error("LicVolume: noise '" + noiseVolume->fieldName + "' has " +
+                    std::to_string(noiseVolume->components) + " components, expected 1");
+    }
+    noiseVolume->validate("LicVolume");
+
+    const glm::ivec3 vectorDims = field.dimensions();
+    const glm::ivec3 noiseDims = noiseVolume->dimensions;
+    const glm::ivec3 outDims = licOutputDimensions(vectorDims, scale_.get());
+    GLint maxSize = 0;
+    glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &maxSize);
+    for (const auto& [what, dims] : {std::pair{"vectors", vectorDims}, std::pair{"noise", noiseDims},
+                                     std::pair{"output", outDims}}) {
+        if (dims.x > maxSize || dims.y > maxSize || dims.z > maxSize) {
+            throw Error(std::string("LicVolume: ") + what + " volume " + dimensionsText(dims) +
+                        " exceeds GL_MAX_3D_TEXTURE_SIZE " + std::to_string(maxSize));
+        }
+    }
+
+    // RGBA, not RGB: 16-byte texels fetch faster (30 % on llvmpipe) and every GPU has them.
+    std::vector<float> scaled(field.scaledVectors().size() * 4, 0.0f);
+    for (std::size_t i = 0; i < field.scaledVectors().size(); ++i) {
+        for (int c = 0; c < 3; ++c) scaled[i * 4 + c] = static_cast<float>(field.scaledVectors()[i][c]);
+    }
+    gl::Texture3D vectorTexture(vectorDims.x, vectorDims.y, vectorDims.z, GL_RGBA32F);
+    vectorTexture.upload(GL_RGBA, GL_FLOAT, scaled);
+
+    std::vector<float> noiseValues(noiseVolume->voxelCount());
+    for (int z = 0, i = 0; z < noiseDims.z; ++z) {
+        for (int y = 0; y < noiseDims.y; ++y) {
+            for (int x = 0; x < noiseDims.x; ++x, ++i) {
+                const double v = noiseVolume->value(x, y, z);
+                noiseValues[static_cast<std::size_t>(i)] = std::isfinite(v) ? static_cast<float>(v) : 0.0f;
+            }
+        }
+    }
+    gl::Texture3D noiseTexture(noiseDims.x, noiseDims.y, noiseDims.z, GL_R32F);
+    noiseTexture.upload(GL_RED, GL_FLOAT, noiseValues);
+
+    gl::Texture3D outTexture(outDims.x, outDims.y, outDims.z, GL_RG32F);
+
+    // The same mappings as the reference (lic.h): output -> vector index -> normalised box.
+    glm::vec3 outputToVector, outputOffset, vectorToUnit, unitOffset;
+    for (int a = 0; a < 3; ++a) {
+        const double last = vectorDims[a] - 1;
+        outputToVector[a] = outDims[a] > 1 ? static_cast<float>(last / (outDims[a] - 1)) : 0.0f;
+        outputOffset[a] = outDims[a] > 1 ? 0.0f : static_cast<float>(0.5 * last);
+        vectorToUnit[a] = vectorDims[a] > 1 ? static_cast<float>(1.0 / last) : 0.0f;
+        unitOffset[a] = vectorDims[a] > 1 ? 0.0f : 0.5f;
+    }
+    const double topSpeed = field.topSpeed();
+    const double stall = topSpeed > 0 ? std::max(minSpeed_.get() / topSpeed, 1e-20)
+                                      : static_cast<double>(FLT_MAX);
+
+    vectorTexture.bindTexture(STRATA_TEXTURE_LIC_VECTORS);
+    noiseTexture.bindTexture(STRATA_TEXTURE_LIC_NOISE);
+    outTexture.bindImage(STRATA_IMAGE_LIC_OUTPUT, GL_WRITE_ONLY);
+    program_.use();
+    program_.set("vectorDims", vectorDims);
+    program_.set("noiseDims", noiseDims);
+    program_.set("outputDims", outDims);
+    program_.set("outputToVector", outputToVector);
+    program_.set("outputOffset", outputOffset);
+    program_.set("vectorToUnit", vectorToUnit);
+    program_.set("unitOffset", unitOffset);
+    program_.set("stepLength", static_cast<float>(stepLength_.get()));
+    program_.set("steps", steps_.get());
+    program_.set("scaledToWorld", glm::mat3(field.scaledToWorld()));
+    program_.set("stallSpeed", static_cast<float>(std::min(stall, static_cast<double>(FLT_MAX))));
+    program_.set("topSpeed", static_cast<float>(std::min(topSpeed, static_cast<double>(FLT_MAX))));
+    // The result is read back right away, so waiting here costs nothing; it also makes the
+    // timer meaningful on llvmpipe, which otherwise runs the dispatch after the query ends.
+    const auto dispatchStart = std::chrono::steady_clock::now();
+    timer_.begin();
+    program_.dispatchCovering(glm::uvec3(outDims));
+    glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT);
+    glFinish();
+    timer_.end();
+    const double dispatchMilliseconds =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - dispatchStart).count();
+
+    auto out = std::make_shared<Volume>(licOutputFrame(*vectorVolume, outDims));
+    const auto values = outTexture.download<float>(GL_RG, GL_FLOAT);
+    out->bytes.resize(out->voxelCount() * 2 * sizeof(float));
+    std::memcpy(out->bytes.data(), values.data(), out->bytes.size());
+    out->updateStatistics();
+
+    statistics_ = Json::object();
+    statistics_["dimensions"] = {outDims.x, outDims.y, outDims.z};
+    statistics_["gpuMilliseconds"] = timer_.milliseconds();
+    statistics_["dispatchMilliseconds"] = dispatchMilliseconds;  // wall clock, dispatch to finish
+    statistics_["milliseconds"] =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    statistics_["topSpeed"] = topSpeed;
+    statistics_["samplesPerVoxelMax"] = 2 * steps_.get() + 1;
+    volume_.setData(std::move(out));
+}
+
+}  // namespace strata

@@ -1,0 +1,52 @@
+#pragma once
+
+#include "core/processor.h"
+#include "gl/objects.h"
+#include "gl/shader.h"
+#include "gl/timer_query.h"
+#include "ports/volume_port.h"
+
+namespace strata {
+
+// 3D line integral convolution on the GPU (glsl/lic/lic.comp, one invocation per output voxel;
+// modules/algorithm/lic.h is its double-precision reference and defines the spaces). For every
+// output voxel a streamline is traced `steps` steps forward and backward through the vector
+// volume (Euler or RK4, fixed step in vector voxels), the noise volume is sampled along it in the
+// vector volume's normalised box, and the kernel-weighted mean is stored.
+//
+// Output: two float32 components per voxel, (LIC intensity, speed in data units), over the
+// vector volume's box, so a transfer function can colour by intensity and hide still regions.
+// Where the speed is at or below `minSpeed` the intensity is 0 (empty) and traces stop there.
+// NaN/Inf vectors count as zero (no flow); huge magnitudes are scaled before they reach floats.
+//
+// The result is cached like every processor output: it is recomputed only when the vectors,
+// the noise or a LIC property change, never for a camera or transfer-function change downstream.
+class LicVolume : public Processor {
+public:
+    explicit LicVolume(std::string identifier);
+    ~LicVolume() override;
+
+    static const ProcessorInfo& processorInfo();
+    const ProcessorInfo& info() const override { return processorInfo(); }
+    void initializeResources() override;
+    void process() override;
+    Json statistics() const override { return statistics_; }
+
+private:
+    OptionProperty integrator_;
+    FloatProperty stepLength_;
+    IntProperty steps_;
+    OptionProperty kernel_;
+    BoolProperty normalize_;
+    FloatProperty minSpeed_;
+    FloatProperty scale_;
+    VolumeInport vectors_;
+    VolumeInport noise_;
+    VolumeOutport volume_;
+
+    gl::Program program_;
+    gl::TimerQuery timer_;
+    Json statistics_ = Json::object();
+};
+
+}  // namespace strata

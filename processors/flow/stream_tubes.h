@@ -1,0 +1,44 @@
+#pragma once
+
+#include "core/processor.h"
+#include "data/data_properties.h"
+#include "ports/mesh_port.h"
+#include "ports/volume_port.h"
+
+namespace strata {
+
+// Stream lines of a vector volume swept into tube meshes, coloured by speed
+// (modules/algorithm/streamlines.h). Seeds are random (seeded, reproducible) either inside the
+// mask |v| > minSpeed or on a plane; lines are integrated in world space with adaptive RK4 up to
+// `maxLength` each way and end where they leave the volume or the flow drops to minSpeed.
+// Vertex colours come from `colorMap` at the local speed (data units); the mesh scalar holds
+// the speed too, so MeshAppearance can re-map it.
+class StreamTubes : public Processor {
+public:
+    explicit StreamTubes(std::string identifier);
+
+    static const ProcessorInfo& processorInfo();
+    const ProcessorInfo& info() const override { return processorInfo(); }
+    void process() override;
+    Json statistics() const override { return statistics_; }
+
+private:
+    OptionProperty seeding_;
+    IntProperty seedCount_;
+    IntProperty seed_;
+    FloatProperty minSpeed_;
+    FloatVec3Property planePoint_;
+    FloatVec3Property planeNormal_;
+    OptionProperty direction_;
+    FloatProperty maxLength_;
+    FloatProperty tolerance_;
+    FloatProperty radius_;
+    IntProperty sides_;
+    BoolProperty caps_;
+    TransferFunctionProperty colorMap_;
+    VolumeInport vectors_;
+    MeshOutport mesh_;
+    Json statistics_ = Json::object();
+};
+
+}  // namespace strata

@@ -1,0 +1,53 @@
+#pragma once
+
+#include <map>
+
+#include "core/processor.h"
+#include "gl/shader.h"
+#include "gl/timer_query.h"
+#include "ports/molecule_port.h"
+#include "ports/volume_port.h"
+
+namespace strata {
+
+// The signed electrostatic potential of a molecule's atom charges (PQR) on a regular grid
+// around it: Coulomb in a uniform dielectric, optionally Debye-Hückel screened, clamped at the
+// atom radii so it stays finite, optionally cut off with a smooth switch (formula, units and
+// error bound in algorithm/electrostatics.h). Computed by a compute shader
+// (glsl/molecule/potential.comp, atoms in a shader storage buffer, cell lists with a cutoff) or,
+// for checking, by the double-precision CPU reference. Output: a float32 scalar volume in kT/e
+// or V whose world frame is the molecule's (Å).
+class ChargeVolume : public Processor {
+public:
+    explicit ChargeVolume(std::string identifier);
+    ~ChargeVolume() override;
+
+    static const ProcessorInfo& processorInfo();
+    const ProcessorInfo& info() const override { return processorInfo(); }
+    void initializeResources() override;
+    void process() override;
+    Json statistics() const override { return statistics_; }
+
+    // More voxels than this is an error (a 256^3 float volume is 64 MiB).
+    static constexpr std::size_t kMaxVoxels = std::size_t(256) * 256 * 256;
+
+private:
+    const gl::Program& program(bool cutoff, bool screened);
+
+    FloatProperty spacing_;
+    FloatProperty padding_;
+    FloatProperty dielectric_;
+    FloatProperty debyeLength_;
+    FloatProperty cutoff_;
+    FloatProperty minimumRadius_;
+    OptionProperty unit_;
+    OptionProperty device_;
+    MoleculeInport input_;
+    VolumeOutport volume_;
+
+    std::map<int, gl::Program> programs_;
+    gl::GpuTimers timers_;
+    Json statistics_ = Json::object();
+};
+
+}  // namespace strata

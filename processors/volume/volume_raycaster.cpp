@@ -1,0 +1,457 @@
+#include "volume_raycaster.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "core/error.h"
+#include "core/logging.h"
+#include "core/strings.h"
+#include "glsl/raycast/raycast_constants.h"
+#include "glsl/util/bindings.h"
+
+namespace strata {
+namespace {
+
+// The std140 layout of VolumeParams in glsl/raycast/volumes.glsl.
+struct VolumeParamsGpu {
+    glm::mat4 worldToIndex;
+    glm::vec4 boxMin;
+    glm::vec4 boxMax;
+    glm::vec4 invDims;
+    glm::vec4 lookup;
+    glm::uvec4 bricks;
+    glm::uvec4 flags;
+};
+static_assert(sizeof(VolumeParamsGpu) == 160, "std140 layout of VolumeParams");
+
+// FNV-1a over 64-bit words: fast enough to fingerprint a volume on a cache miss (about a
+// millisecond for a 64^3 float volume), and collisions between two real volumes are not a
+// practical concern at 64 bits.
+class Hash {
+public:
+    void add(const void* data, std::size_t bytes) {
+        const auto* p = static_cast<const std::uint8_t*>(data);
+        std::size_t i = 0;
+        for (; i + 8 <= bytes; i += 8) {
+            std::uint64_t word;
+            std::memcpy(&word, p + i, 8);
+            mix(word);
+        }
+        std::uint64_t tail = 0;
+        std::memcpy(&tail, p + i, bytes - i);
+        mix(tail ^ (static_cast<std::uint64_t>(bytes - i) << 56));
+    }
+    void add(double v) { add(&v, sizeof(v)); }
+    void add(std::uint64_t v) { mix(v); }
+    std::uint64_t value() const { return h_; }
+
+private:
+    void mix(std::uint64_t word) {
+        h_ ^= word;
+        h_ *= 0x100000001b3ull;
+        h_ ^= h_ >> 29;
+    }
+    std::uint64_t h_ = 0xcbf29ce484222325ull;
+};
+
+std::uint64_t contentHash(const Volume& v) {
+    Hash h;
+    h.add(static_cast<std::uint64_t>(v.dimensions.x));
+    h.add(static_cast<std::uint64_t>(v.dimensions.y));
+    h.add(static_cast<std::uint64_t>(v.dimensions.z));
+    h.add(static_cast<std::uint64_t>(v.components));
+    h.add(static_cast<std::uint64_t>(v.format));
+    h.add(v.bytes.data(), v.bytes.size());
+    return h.value();
+}
+
+double component(const Volume& v, std::size_t index) {
+    switch (v.format) {
+        case VoxelFormat::Float32: {
+            float f;
+            std::memcpy(&f, v.bytes.data() + index * 4, 4);
+            return f;
+        }
+        case VoxelFormat::UInt8:
+            return v.bytes[index];
+        case VoxelFormat::UInt16: {
+            std::uint16_t u;
+            std::memcpy(&u, v.bytes.data() + index * 2, 2);
+            return u;
+        }
+    }
+    return 0.0;
+}
+
+std::string volumeWho(const std::string& who, const std::string& source) {
+    return who + ": volume '" + source + "'";
+}
+
+}  // namespace
+
+void checkSampledScalar(const Volume& volume, VolumeStyle::Scalar scalar, const std::string& who) {
+    const int c = volume.components;
+    const std::string name(volumeScalarName(scalar));
+    if (c == 1 && scalar != VolumeStyle::Scalar::Value) {
+        throw Error(who + " has 1 component; scalar '" + name +
+                    "' needs a vector volume (use 'value')");
+    }
+    if (c > 1 && scalar == VolumeStyle::Scalar::Value) {
+        throw Error(who + " has " + std::to_string(c) +
+                    " components; pick the scalar to show (VolumeAppearance scalar: magnitude, "
+                    "x, y or z)");
+    }
+    const int index = scalar == VolumeStyle::Scalar::X   ? 0
+                      : scalar == VolumeStyle::Scalar::Y ? 1
+                      : scalar == VolumeStyle::Scalar::Z ? 2
+                                                         : -1;
+    if (index >= c) {
+        throw Error(who + " has " + std::to_string(c) + " components; there is no component '" +
+                    name + "'");
+    }
+}
+
+std::vector<float> sampledScalars(const Volume& volume, VolumeStyle::Scalar scalar,
+                                  const std::string& who) {
+    checkSampledScalar(volume, scalar, who);
+    const std::size_t n = volume.voxelCount();
+    const std::size_t c = static_cast<std::size_t>(volume.components);
+    std::vector<float> out(n);
+    const std::size_t pick = scalar == VolumeStyle::Scalar::Y   ? 1
+                             : scalar == VolumeStyle::Scalar::Z ? 2
+                                                                : 0;
+    for (std::size_t v = 0; v < n; ++v) {
+        if (scalar == VolumeStyle::Scalar::Magnitude) {
+            double sum = 0;
+            for (std::size_t k = 0; k < c; ++k) {
+                const double x = component(volume, v * c + k);
+                sum += x * x;
+            }
+            out[v] = static_cast<float>(std::sqrt(sum));
+        } else {
+            out[v] = static_cast<float>(component(volume, v * c + pick));
+        }
+    }
+    return out;
+}
+
+VolumeStyle defaultVolumeStyle(glm::dvec2 range) {
+    VolumeStyle style;
+    if (!(range.y > range.x))
+        range.y = range.x + 1.0;
+    style.transferFunction.range = range;
+    style.transferFunction.points = {{range.x, {1.0, 1.0, 1.0, 0.0}},
+                                     {range.y, {1.0, 1.0, 1.0, 1.0}}};
+    return style;
+}
+
+double referenceLength(const Volume& volume) {
+    const glm::dmat4 m = volume.indexToWorld();
+    return std::cbrt(std::abs(glm::determinant(glm::dmat3(m))));
+}
+
+// What stays on the GPU (and the CPU-side brick ranges) from frame to frame.
+struct VolumeRaycaster::GpuVolume {
+    std::weak_ptr<const Volume> source;
+    std::uint64_t hash = 0;
+    VolumeStyle::Scalar scalar = VolumeStyle::Scalar::Value;
+    glm::ivec3 dims{0};
+    gl::Texture3D texture;
+    bool validity = false;  // RG32F: g = 1 for finite voxels, 0 for NaN/Inf ones
+    std::size_t nonFinite = 0;
+    glm::dvec2 range{0.0};  // of the finite sampled values
+    glm::ivec3 bricks{1};
+    std::vector<float> brickMin, brickMax;  // finite values per brick; min > max: none
+    bool used = false;
+};
+
+VolumeRaycaster::VolumeRaycaster() = default;
+VolumeRaycaster::~VolumeRaycaster() = default;
+
+VolumeRaycaster::GpuVolume& VolumeRaycaster::upload(const RaycastInput& input,
+                                                    VolumeStyle::Scalar scalar,
+                                                    const std::string& who) {
+    const Volume& v = *input.volume;
+    for (auto& g : cache_) {
+        if (g->scalar == scalar && g->source.lock() == input.volume)
+            return *g;
+    }
+    const std::uint64_t hash = contentHash(v);
+    for (auto& g : cache_) {
+        if (g->scalar == scalar && g->hash == hash && g->dims == v.dimensions) {
+            g->source = input.volume;
+            return *g;
+        }
+    }
+
+    auto g = std::make_unique<GpuVolume>();
+    g->source = input.volume;
+    g->hash = hash;
+    g->scalar = scalar;
+    g->dims = v.dimensions;
+    const std::string vwho = volumeWho(who, input.source);
+    std::vector<float> values = sampledScalars(v, scalar, vwho);
+    std::vector<std::uint8_t> finite(values.size(), 1);
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (std::size_t i = 0; i < values.size(); ++i) {
+        if (!std::isfinite(values[i])) {
+            finite[i] = 0;
+            values[i] = 0.0f;
+            ++g->nonFinite;
+        } else {
+            lo = std::min(lo, double(values[i]));
+            hi = std::max(hi, double(values[i]));
+        }
+    }
+    g->range = lo <= hi ? glm::dvec2(lo, hi) : glm::dvec2(0.0);
+    if (g->nonFinite > 0) {
+        Log::warn(who, "volume '" + input.source + "': " + std::to_string(g->nonFinite) +
+                           " voxels are NaN or Inf; they are rendered as empty");
+    }
+
+    const glm::ivec3 d = v.dimensions;
+    g->validity = g->nonFinite > 0;
+    g->texture = gl::Texture3D(d.x, d.y, d.z, g->validity ? GL_RG32F : GL_R32F);
+    if (g->validity) {
+        std::vector<glm::vec2> texels(values.size());
+        for (std::size_t i = 0; i < values.size(); ++i)
+            texels[i] = {values[i], float(finite[i])};
+        g->texture.upload(GL_RG, GL_FLOAT, texels);
+    } else {
+        g->texture.upload(GL_RED, GL_FLOAT, values);
+    }
+    ++uploads_;
+
+    // Brick b of an axis covers index points [b B, (b + 1) B], so the voxels its samples
+    // interpolate are b B .. min((b + 1) B, dims - 1).
+    const int B = STRATA_BRICK_SIZE;
+    for (int a = 0; a < 3; ++a)
+        g->bricks[a] = std::max(1, (d[a] - 1 + B - 1) / B);
+    const std::size_t brickCount = std::size_t(g->bricks.x) * g->bricks.y * g->bricks.z;
+    g->brickMin.assign(brickCount, std::numeric_limits<float>::infinity());
+    g->brickMax.assign(brickCount, -std::numeric_limits<float>::infinity());
+    for (int bz = 0; bz < g->bricks.z; ++bz) {
+        for (int by = 0; by < g->bricks.y; ++by) {
+            for (int bx = 0; bx < g->bricks.x; ++bx) {
+                const std::size_t b = (std::size_t(bz) * g->bricks.y + by) * g->bricks.x + bx;
+                float mn = g->brickMin[b], mx = g->brickMax[b];
+                for (int z = bz * B; z <= std::min((bz + 1) * B, d.z - 1); ++z) {
+                    for (int y = by * B; y <= std::min((by + 1) * B, d.y - 1); ++y) {
+                        const std::size_t row = (std::size_t(z) * d.y + y) * d.x;
+                        for (int x = bx * B; x <= std::min((bx + 1) * B, d.x - 1); ++x) {
+                            if (!finite[row + x])
+                                continue;
+                            mn = std::min(mn, values[row + x]);
+                            mx = std::max(mx, values[row + x]);
+                        }
+                    }
+                }
+                g->brickMin[b] = mn;
+                g->brickMax[b] = mx;
+            }
+        }
+    }
+    cache_.push_back(std::move(g));
+    return *cache_.back();
+}
+
+void VolumeRaycaster::prepare(const std::vector<RaycastInput>& inputs, const std::string& who) {
+    frame_.clear();
+    uploads_ = 0;
+    nonFinite_ = 0;
+    for (auto& g : cache_)
+        g->used = false;
+    for (const RaycastInput& input : inputs) {
+        const Volume& v = *input.volume;
+        const std::string vwho = volumeWho(who, input.source);
+        if (v.dimensions.x < 1 || v.dimensions.y < 1 || v.dimensions.z < 1) {
+            if (warned_.insert(input.source).second) {
+                Log::warn(who, "volume '" + input.source + "' has no voxels (" +
+                                   std::to_string(v.dimensions.x) + "x" +
+                                   std::to_string(v.dimensions.y) + "x" +
+                                   std::to_string(v.dimensions.z) + "); nothing to ray cast");
+            }
+            continue;
+        }
+        v.validate(vwho);
+        const VolumeStyle::Scalar scalar = v.style ? v.style->scalar : VolumeStyle::Scalar::Value;
+        checkSampledScalar(v, scalar, vwho);
+        if (v.style) {
+            v.style->transferFunction.validate(vwho);
+            if (!(v.style->samplingRate > 0.0 && std::isfinite(v.style->samplingRate))) {
+                throw Error(vwho + ": samplingRate " + formatNumber(v.style->samplingRate) +
+                            " must be positive");
+            }
+            if (!(v.style->opacityScale >= 0.0 && std::isfinite(v.style->opacityScale))) {
+                throw Error(vwho + ": opacityScale " + formatNumber(v.style->opacityScale) +
+                            " must be 0 or more");
+            }
+        }
+        const double h = referenceLength(v);
+        if (!(h > 0.0 && std::isfinite(h))) {
+            throw Error(vwho + ": its index-to-world transform is singular (spacing " +
+                        formatNumber(v.spacing.x) + ", " + formatNumber(v.spacing.y) + ", " +
+                        formatNumber(v.spacing.z) + ")");
+        }
+        GpuVolume& g = upload(input, scalar, who);
+        g.used = true;
+        nonFinite_ += g.nonFinite;
+        FrameVolume f{&g, input.volume, v.style ? *v.style : defaultVolumeStyle(g.range),
+                      input.source, 0};
+        // The canonical order: by everything that makes the volume look as it does.
+        Hash key;
+        key.add(g.hash);
+        key.add(static_cast<std::uint64_t>(scalar));
+        key.add(f.style.samplingRate);
+        key.add(f.style.opacityScale);
+        key.add(static_cast<std::uint64_t>(f.style.shading));
+        key.add(f.style.transferFunction.range.x);
+        key.add(f.style.transferFunction.range.y);
+        for (const auto& p : f.style.transferFunction.points) {
+            key.add(p.value);
+            for (int c = 0; c < 4; ++c)
+                key.add(p.color[c]);
+        }
+        const glm::dmat4 m = v.indexToWorld();
+        for (int c = 0; c < 4; ++c)
+            for (int r = 0; r < 4; ++r)
+                key.add(m[c][r]);
+        f.orderKey = key.value();
+        frame_.push_back(std::move(f));
+    }
+    std::erase_if(cache_, [](const auto& g) { return !g->used; });
+    if (frame_.size() > STRATA_MAX_VOLUMES) {
+        throw Error(who + ": " + std::to_string(frame_.size()) + " volumes connected, at most " +
+                    std::to_string(STRATA_MAX_VOLUMES) + " are cast together");
+    }
+    std::stable_sort(frame_.begin(), frame_.end(), [](const FrameVolume& a, const FrameVolume& b) {
+        return a.orderKey < b.orderKey;
+    });
+    if (frame_.empty())
+        return;
+
+    const int n = count();
+    if (transferFunctions_.height() != n) {
+        transferFunctions_ = gl::Texture2D(STRATA_TF_WIDTH, n, GL_RGBA32F);
+        transferFunctions_.setFilter(GL_LINEAR, GL_LINEAR);
+    }
+    std::vector<glm::vec4> rows;
+    std::vector<VolumeParamsGpu> params(frame_.size());
+    std::vector<std::uint32_t> bits;
+    for (int i = 0; i < n; ++i) {
+        const FrameVolume& f = frame_[std::size_t(i)];
+        const GpuVolume& g = *f.gpu;
+        const Volume& v = *f.volume;
+        const TransferFunction& tf = f.style.transferFunction;
+        const std::vector<glm::vec4> row = tf.table(STRATA_TF_WIDTH);
+        rows.insert(rows.end(), row.begin(), row.end());
+
+        const double h = referenceLength(v);
+        VolumeParamsGpu& p = params[std::size_t(i)];
+        p.worldToIndex = glm::mat4(glm::inverse(v.indexToWorld()));
+        glm::vec3 lo(0.0f), hi;
+        for (int a = 0; a < 3; ++a) {
+            hi[a] = float(g.dims[a] - 1);
+            if (g.dims[a] == 1) {
+                lo[a] = -0.5f;
+                hi[a] = 0.5f;
+            }
+        }
+        p.boxMin = glm::vec4(lo, float(h / f.style.samplingRate));
+        p.boxMax = glm::vec4(hi, float(f.style.opacityScale / h));
+        p.invDims = glm::vec4(1.0f / glm::vec3(g.dims), (float(i) + 0.5f) / float(n));
+        p.lookup = glm::vec4(float(tf.range.x), float(1.0 / (tf.range.y - tf.range.x)), 0.0f, 0.0f);
+        p.flags = glm::uvec4(f.style.shading ? 1u : 0u, g.validity ? 1u : 0u, 0u, 0u);
+
+        // A brick is empty when every table entry its value range can reach, one entry either
+        // side for the filtering's rounding, has opacity 0.
+        std::vector<int> nonZero(STRATA_TF_WIDTH + 1, 0);
+        for (int k = 0; k < STRATA_TF_WIDTH; ++k)
+            nonZero[k + 1] = nonZero[k] + (row[std::size_t(k)].a > 0.0f);
+        auto entry = [&](double value) {
+            const double u = std::clamp((value - tf.range.x) / (tf.range.y - tf.range.x), 0.0, 1.0);
+            return u * (STRATA_TF_WIDTH - 1);
+        };
+        const std::size_t brickCount = g.brickMin.size();
+        const std::uint32_t first = static_cast<std::uint32_t>(bits.size());
+        bits.resize(bits.size() + (brickCount + 31) / 32, 0u);
+        for (std::size_t b = 0; b < brickCount; ++b) {
+            bool occupied = false;
+            if (g.brickMin[b] <= g.brickMax[b] && f.style.opacityScale > 0.0) {
+                const int k0 = std::max(0, int(std::floor(entry(g.brickMin[b]))) - 1);
+                const int k1 =
+                    std::min(STRATA_TF_WIDTH - 1, int(std::ceil(entry(g.brickMax[b]))) + 1);
+                occupied = nonZero[std::size_t(k1) + 1] - nonZero[std::size_t(k0)] > 0;
+            }
+            if (occupied)
+                bits[first + b / 32] |= 1u << (b % 32);
+        }
+        p.bricks = glm::uvec4(glm::uvec3(g.bricks), first);
+    }
+    transferFunctions_.upload(GL_RGBA, GL_FLOAT, rows);
+    params_.allocate(params);
+    if (bits.empty())
+        bits.push_back(0u);
+    occupancy_.allocate(bits);
+    if (counters_.size() == 0)
+        counters_.allocate(STRATA_VOLUME_STAT_WORDS * 4);
+}
+
+void VolumeRaycaster::bind(const gl::Program& program, const FragmentList& list, bool jitter,
+                           unsigned jitterSeed) {
+    transferFunctions_.bindTexture(STRATA_TEXTURE_TRANSFER_FUNCTIONS);
+    for (std::size_t i = 0; i < frame_.size(); ++i) {
+        frame_[i].gpu->texture.bindTexture(STRATA_TEXTURE_VOLUMES + static_cast<GLuint>(i));
+    }
+    params_.bindBase(GL_UNIFORM_BUFFER, STRATA_UNIFORMS_VOLUMES);
+    occupancy_.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_VOLUME_OCCUPANCY);
+    counters_.clear(0);
+    counters_.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_VOLUME_STATS);
+
+    // The rays of glsl/raycast/volumes.glsl, from the same camera the capture used (the same
+    // basis as glm::lookAt, the same extent as Camera::projectionMatrix).
+    const Camera& camera = list.camera;
+    const glm::dvec3 forward = camera.direction();
+    const glm::dvec3 right = glm::normalize(glm::cross(forward, camera.up));
+    const glm::dvec3 up = glm::cross(right, forward);
+    const double aspect = double(list.size.x) / double(list.size.y);
+    double halfHeight = 0.0;
+    if (camera.projection == Camera::Projection::Perspective) {
+        halfHeight = std::tan(glm::radians(camera.fovY) / 2.0);
+    } else {
+        halfHeight = camera.height / 2.0;
+    }
+    program.set("eyeWorld", glm::vec3(camera.from));
+    program.set("viewDirWorld", glm::vec3(forward));
+    program.set("orthographic", camera.projection == Camera::Projection::Orthographic ? 1 : 0);
+    program.set("imageRightWorld", glm::vec3(right * (halfHeight * aspect)));
+    program.set("imageUpWorld", glm::vec3(up * halfHeight));
+    program.set("clipDistances", glm::vec2(float(camera.nearPlane), float(camera.farPlane)));
+    program.set("jitterEnabled", jitter ? 1 : 0);
+    program.set("jitterSeed", jitterSeed);
+}
+
+Json VolumeRaycaster::statistics() const {
+    Json j = Json::object();
+    j["volumes"] = frame_.size();
+    j["volumeUploads"] = uploads_;
+    j["nonFiniteVoxels"] = nonFinite_;
+    std::size_t bytes = 0;
+    for (const auto& g : cache_)
+        bytes += g->texture.width() * std::size_t(g->texture.height()) * g->texture.depth() *
+                 (g->validity ? 8 : 4);
+    j["volumeTextureBytes"] = bytes;
+    if (!frame_.empty()) {
+        glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+        std::uint32_t words[STRATA_VOLUME_STAT_WORDS] = {};
+        counters_.download(words, sizeof(words));
+        j["volumeSamples"] = words[STRATA_VOLUME_STAT_SAMPLES];
+        j["volumeSkippedSteps"] = words[STRATA_VOLUME_STAT_SKIPPED];
+        j["volumeRays"] = words[STRATA_VOLUME_STAT_RAYS];
+    }
+    return j;
+}
+
+}  // namespace strata

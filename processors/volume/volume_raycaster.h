@@ -1,0 +1,89 @@
+#pragma once
+
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "core/json_format.h"
+#include "data/fragment_list.h"
+#include "data/volume.h"
+#include "gl/objects.h"
+#include "gl/shader.h"
+
+namespace strata {
+
+// One volume the compositor received, with the port it came from for messages ("flow.volume").
+struct RaycastInput {
+    std::shared_ptr<const Volume> volume;
+    std::string source;
+};
+
+// What the resolve pass needs to ray cast volumes (glsl/raycast/): per volume a 3D texture of
+// the sampled scalar, a transfer-function row, its parameters (index frame, box, step, lookup)
+// in a uniform block, and empty-space bricks as occupancy bits; plus the statistics counters.
+//
+// Textures are kept from frame to frame, found again by the volume object or, for a new object
+// with the same voxels (a restyled copy from VolumeAppearance), by a hash of its content; a
+// camera move or a transfer-function edit re-uploads nothing. Volumes are put in a canonical
+// order (by content), so that the image does not depend on the order of the inputs, to the bit.
+class VolumeRaycaster {
+public:
+    VolumeRaycaster();
+    ~VolumeRaycaster();
+    VolumeRaycaster(const VolumeRaycaster&) = delete;
+    VolumeRaycaster& operator=(const VolumeRaycaster&) = delete;
+
+    // Checks every volume and its style (throws Error "<who>: volume 'src': ..."), uploads what
+    // is new and fills the per-frame buffers. Volumes without voxels are skipped with a warning.
+    void prepare(const std::vector<RaycastInput>& inputs, const std::string& who);
+    // Volumes the next pass casts; 0 means the resolve pass has no ray-casting code at all.
+    int count() const { return static_cast<int>(frame_.size()); }
+    // Binds textures, the uniform block and the buffers at their STRATA_* points, clears the
+    // counters and sets the camera and jitter uniforms of `program`.
+    void bind(const gl::Program& program, const FragmentList& list, bool jitter,
+              unsigned jitterSeed);
+    // The pass's figures (samples, skipped steps, rays, uploads, non-finite voxels); reads the
+    // counters back, so call it after the pass.
+    Json statistics() const;
+
+private:
+    struct GpuVolume;
+    struct FrameVolume {
+        GpuVolume* gpu;
+        std::shared_ptr<const Volume> volume;
+        VolumeStyle style;
+        std::string source;
+        std::uint64_t orderKey;
+    };
+    GpuVolume& upload(const RaycastInput& input, VolumeStyle::Scalar scalar,
+                      const std::string& who);
+
+    std::vector<std::unique_ptr<GpuVolume>> cache_;
+    std::vector<FrameVolume> frame_;
+    gl::Texture2D transferFunctions_;
+    gl::Buffer params_;
+    gl::Buffer occupancy_;
+    gl::Buffer counters_;
+    std::set<std::string> warned_;  // sources already warned about (empty volumes)
+    int uploads_ = 0;
+    std::size_t nonFinite_ = 0;
+};
+
+// The scalar the ray caster samples, one float per voxel, x fastest: the value of a scalar
+// volume, or a vector volume's magnitude or component. Throws Error "<who>: ..." when the
+// choice does not fit the components (a vector volume needs a named derived scalar).
+std::vector<float> sampledScalars(const Volume& volume, VolumeStyle::Scalar scalar,
+                                  const std::string& who);
+// Checks the choice alone (the same messages), without computing anything.
+void checkSampledScalar(const Volume& volume, VolumeStyle::Scalar scalar, const std::string& who);
+
+// The style of a volume without one: white, transparent at the bottom of `range` and opaque
+// (per reference length) at its top, 2 samples per reference length, no shading.
+VolumeStyle defaultVolumeStyle(glm::dvec2 range);
+
+// Reference length of a volume, cbrt(|det(index -> world)|): the opacity of the transfer
+// function is the opacity of this much material.
+double referenceLength(const Volume& volume);
+
+}  // namespace strata

@@ -1,0 +1,150 @@
+// Early fragment discarding: the previous frame's opaque-enough depth lets a moving camera skip
+// fragments behind it (plus a margin). A still frame must be exactly the full frame; during
+// motion the error must stay small; the margin must mean what it says.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "algorithm/primitives.h"
+#include "processors/rendering/fragment_collector.h"
+#include "processors/rendering/hybrid_compositor.h"
+#include "render_fixture.h"
+
+namespace strata {
+namespace {
+
+using test::ImageCapture;
+using test::MeshInput;
+
+std::shared_ptr<Mesh> wall(double z, glm::vec3 color, float opacity) {
+    auto mesh = test::quad(50.0, z, color);
+    mesh->opacity = opacity;
+    return mesh;
+}
+
+struct Scene {
+    Network network;
+    FragmentCollector& collect = network.emplace<FragmentCollector>("collect");
+    HybridCompositor& compose = network.emplace<HybridCompositor>("compose");
+    ImageCapture& capture = network.emplace<ImageCapture>("capture");
+    std::vector<MeshInput*> inputs;
+
+    explicit Scene(const std::vector<std::shared_ptr<Mesh>>& meshes, const Camera& camera) {
+        network.connect("collect.fragments", "compose.fragments");
+        network.connect("compose.image", "capture.image");
+        for (std::size_t i = 0; i < meshes.size(); ++i) {
+            auto& input = network.emplace<MeshInput>("m" + std::to_string(i));
+            network.connect("m" + std::to_string(i) + ".mesh", "collect.meshes");
+            input.set(meshes[i]);
+            inputs.push_back(&input);
+        }
+        collect.size().set({24, 16});
+        collect.camera().set(camera);
+        set(collect, "layout", "linkedList");
+    }
+    static void set(Processor& p, const char* name, const Json& v) { p.property(name)->setJson(v, name); }
+    const Image& render() {
+        collect.invalidate(InvalidationLevel::Output);
+        network.compile().run();
+        return *capture.image;
+    }
+};
+
+Camera orthographicDownZ() {
+    Camera c;
+    c.projection = Camera::Projection::Orthographic;
+    c.from = {0, 0, 10};
+    c.height = 4;
+    return c;
+}
+
+// Two 0.95 walls make each pixel 0.9975 opaque at ray depth 1.5 (depthOpacity 0.99), with
+// walls behind at ray depths 2.0, 5.0 and 10.0.
+std::vector<std::shared_ptr<Mesh>> walls() {
+    return {wall(9.0, {0.9f, 0.2f, 0.1f}, 0.95f), wall(8.5, {0.2f, 0.8f, 0.1f}, 0.95f),
+            wall(8.0, {0.1f, 0.2f, 0.9f}, 0.5f), wall(5.0, {0.9f, 0.9f, 0.1f}, 0.5f),
+            wall(0.0, {0.1f, 0.9f, 0.9f}, 0.5f)};
+}
+
+TEST(EarlyDiscard, StillFrameIsBitIdenticalToDiscardingOff) {
+    Scene off(walls(), orthographicDownZ());
+    const std::vector<glm::vec4> exact = off.render().color;
+    Scene on(walls(), orthographicDownZ());
+    Scene::set(on.collect, "earlyDiscard", true);
+    on.render();  // records the depths
+    EXPECT_EQ(on.render().color, exact);  // camera not moving: a full frame
+    EXPECT_EQ(on.collect.statistics()["earlyDiscard"], "idle");
+    // Moving, then stopping again: the still frame is complete again.
+    Scene::set(on.collect, "cameraMoving", true);
+    on.render();
+    EXPECT_EQ(on.collect.statistics()["earlyDiscard"], "active");
+    Scene::set(on.collect, "cameraMoving", false);
+    EXPECT_EQ(on.render().color, exact);
+}
+
+TEST(EarlyDiscard, MarginMeansAFractionOfTheRayDepth) {
+    // Opaque enough at t = 1.5; walls behind at t = 2, 5 and 10. Kept while t <= 1.5 (1 + m).
+    struct Row {
+        double margin;
+        int discardedPerPixel;
+    };
+    for (const Row row : {Row{0.0, 3}, Row{0.05, 3}, Row{0.4, 2}, Row{1.0, 2}, Row{2.5, 1}, Row{6.0, 0}}) {
+        Scene s(walls(), orthographicDownZ());
+        Scene::set(s.collect, "earlyDiscard", true);
+        Scene::set(s.collect, "discardMargin", row.margin);
+        s.render();
+        Scene::set(s.collect, "cameraMoving", true);
+        s.render();
+        const Json stats = s.collect.statistics();
+        EXPECT_EQ(stats["discardedFragments"], row.discardedPerPixel * 24 * 16) << "margin " << row.margin;
+        EXPECT_EQ(stats["discardPixels"], row.discardedPerPixel ? 24 * 16 : 0) << "margin " << row.margin;
+    }
+}
+
+TEST(EarlyDiscard, ErrorDuringMotionIsBounded) {
+    // Five nested spheres at opacity 0.6, orbited 3 degrees a frame: each discarding frame is
+    // compared with the full frame from the same camera.
+    std::vector<std::shared_ptr<Mesh>> shells;
+    for (int i = 0; i < 5; ++i) {
+        auto m = std::make_shared<Mesh>(uvSphere({0.3 * i, 0, 0}, 1.0 + 0.2 * i, 48, 24));
+        m->color = {0.2f + 0.15f * i, 0.5f, 0.8f - 0.15f * i};
+        m->opacity = 0.6f;
+        shells.push_back(m);
+    }
+    Camera camera;
+    camera.from = {0, -1, 6};
+    Scene efd(shells, camera), exact(shells, camera);
+    Scene::set(efd.collect, "earlyDiscard", true);
+    Scene::set(efd.collect, "discardMargin", 0.05);
+    efd.collect.size().set({64, 64});
+    exact.collect.size().set({64, 64});
+    efd.render();
+    Scene::set(efd.collect, "cameraMoving", true);
+    double worstRmse = 0;
+    std::uint64_t discarded = 0;
+    for (int frame = 1; frame <= 6; ++frame) {
+        camera.orbit(3.0, 0.0);
+        efd.collect.camera().set(camera);
+        exact.collect.camera().set(camera);
+        const Image& a = efd.render();
+        const Image& b = exact.render();
+        double sum = 0;
+        for (std::size_t i = 0; i < a.color.size(); ++i) {
+            const glm::vec3 d = glm::vec3(a.color[i]) - glm::vec3(b.color[i]);
+            sum += glm::dot(d, d) / 3.0;
+        }
+        worstRmse = std::max(worstRmse, std::sqrt(sum / double(a.color.size())));
+        discarded += efd.collect.statistics()["discardedFragments"].get<std::uint64_t>();
+    }
+    std::printf("early discard: worst RMSE %.5f over 6 frames, %llu fragments discarded\n", worstRmse,
+                static_cast<unsigned long long>(discarded));
+    EXPECT_GT(discarded, 1000u);  // it did discard
+    // Behind a pixel that is 0.99 opaque at most 1 % of the colour can hide; silhouettes that
+    // moved by a pixel add a little more. Measured: see docs/early_discard.md.
+    EXPECT_LT(worstRmse, 0.02);
+}
+
+}  // namespace
+}  // namespace strata

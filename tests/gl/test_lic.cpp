@@ -1,0 +1,351 @@
+// LicVolume on the GPU (glsl/lic/lic.comp) against the double-precision reference
+// (modules/algorithm/lic.h): the same field, noise and parameters, compared voxel by voxel with
+// stated tolerances; the hard inputs (zero vectors, critical points, flow leaving the domain,
+// NaN/Inf, huge magnitudes); and the engine's caching of the LIC volume.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "../unit/flow/flow_test_support.h"
+#include "algorithm/lic.h"
+#include "algorithm/noise.h"
+#include "processors/flow/lic_volume.h"
+#include "processors/flow/noise_volume.h"
+#include "processors/flow/stream_tubes.h"
+#include "processors/geometry/iso_surface.h"
+#include "processors/mesh/mesh_appearance.h"
+#include "processors/rendering/fragment_collector.h"
+#include "processors/rendering/hybrid_compositor.h"
+#include "processors/volume/volume_appearance.h"
+#include "render_fixture.h"
+
+namespace strata {
+namespace {
+
+using test::makeScalarVolume;
+using test::makeVectorVolume;
+
+std::shared_ptr<Volume> whiteNoiseVolume(glm::ivec3 dims, std::uint64_t seed = 11) {
+    const NoiseGrid g = whiteNoise(dims, seed);
+    return makeScalarVolume(dims, [&](glm::dvec3 p) { return g.values[g.index(int(p.x), int(p.y), int(p.z))]; });
+}
+
+struct LicNetwork {
+    Network network;
+    test::VolumeInput* vectors;
+    test::VolumeInput* noise;
+    LicVolume* lic;
+    test::Capture<Volume>* capture;
+    LicNetwork() {
+        vectors = &network.emplace<test::VolumeInput>("vectors");
+        noise = &network.emplace<test::VolumeInput>("noise");
+        lic = &network.emplace<LicVolume>("lic");
+        capture = &network.emplace<test::Capture<Volume>>("capture");
+        network.connect("vectors.volume", "lic.vectors");
+        network.connect("noise.volume", "lic.noise");
+        network.connect("lic.volume", "capture.input");
+    }
+    void set(const LicParameters& p, double scale = 1.0) {
+        lic->property("integrator")->setJson(p.integrator == LicIntegrator::Rk4 ? "rk4" : "euler", "t");
+        lic->property("kernel")->setJson(p.kernel == LicKernel::Hann ? "hann" : "box", "t");
+        lic->property("stepLength")->setJson(p.stepLength, "t");
+        lic->property("steps")->setJson(p.steps, "t");
+        lic->property("normalize")->setJson(p.normalize, "t");
+        lic->property("minSpeed")->setJson(p.minSpeed, "t");
+        lic->property("scale")->setJson(scale, "t");
+    }
+    const Volume& run(std::shared_ptr<const Volume> v, std::shared_ptr<const Volume> n) {
+        vectors->set(std::move(v));
+        noise->set(std::move(n));
+        network.compile().run();
+        return *capture->data;
+    }
+};
+
+struct Difference {
+    double maxIntensity = 0;
+    double maxSpeedRelative = 0;
+    std::size_t nonFinite = 0;
+};
+
+// Compares every voxel; the first one past a tolerance is reported with its index and values.
+Difference compare(const Volume& gpu, const Volume& cpu, double intensityTolerance,
+                   double speedTolerance) {
+    EXPECT_EQ(gpu.dimensions, cpu.dimensions);
+    EXPECT_EQ(gpu.components, 2);
+    Difference d;
+    bool reported = false;
+    for (int z = 0; z < cpu.dimensions.z; ++z) {
+        for (int y = 0; y < cpu.dimensions.y; ++y) {
+            for (int x = 0; x < cpu.dimensions.x; ++x) {
+                const double gi = gpu.value(x, y, z, 0), ci = cpu.value(x, y, z, 0);
+                const double gs = gpu.value(x, y, z, 1), cs = cpu.value(x, y, z, 1);
+                if (!std::isfinite(gi) || !std::isfinite(gs)) ++d.nonFinite;
+                const double di = std::abs(gi - ci);
+                const double ds = std::abs(gs - cs) / std::max(std::abs(cs), 1e-30);
+                d.maxIntensity = std::max(d.maxIntensity, di);
+                d.maxSpeedRelative = std::max(d.maxSpeedRelative, std::abs(gs - cs) <= 1e-30 ? 0.0 : ds);
+                if (!reported && (!(di <= intensityTolerance) || !(std::abs(gs - cs) <= speedTolerance * std::abs(cs) + 1e-30))) {
+                    ADD_FAILURE() << "voxel (" << x << ", " << y << ", " << z << "): GPU (" << gi << ", " << gs
+                                  << "), CPU (" << ci << ", " << cs << ")";
+                    reported = true;
+                }
+            }
+        }
+    }
+    return d;
+}
+
+// A curved, non-linear 3D flow with varying speed and a critical line at the centre axis.
+glm::dvec3 swirl(glm::dvec3 p) {
+    const glm::dvec3 c(11.5);
+    return {-(p.y - c.y) + 0.3 * std::sin(p.z / 3), (p.x - c.x) + 0.2 * std::cos(p.x / 4),
+            1.5 * std::sin(p.y / 5)};
+}
+
+struct GpuCase {
+    const char* name;
+    LicIntegrator integrator;
+    LicKernel kernel;
+    bool normalize;
+    double scale;
+};
+
+class LicGpu : public ::testing::TestWithParam<GpuCase> {};
+
+// Tolerance: the GPU integrates in float. Positions (up to 23 voxels) carry relative rounding
+// of 6e-8 per operation, white noise changes by at most about 1 per noise voxel, and an
+// intensity is a mean of up to 41 such samples; on llvmpipe the largest difference seen over
+// these variants is 1.5e-6. 2e-5 leaves an order of magnitude for other drivers' rounding
+// (fused multiply-adds) without letting a wrong sample through (one sample of 41 off by 0.1
+// moves the mean by 2.4e-3). Speeds: float interpolation, relative 1e-5 (seen: 5.2e-7).
+constexpr double kIntensityTolerance = 2e-5;
+constexpr double kSpeedTolerance = 1e-5;
+
+TEST_P(LicGpu, MatchesTheCpuReference) {
+    const GpuCase& c = GetParam();
+    const auto vectors = makeVectorVolume({24, 24, 24}, swirl);
+    const auto noise = whiteNoiseVolume({20, 20, 20});
+    LicParameters params;
+    params.integrator = c.integrator;
+    params.kernel = c.kernel;
+    params.normalize = c.normalize;
+    params.stepLength = 0.5;
+    params.steps = 20;
+    LicNetwork net;
+    net.set(params, c.scale);
+    const Volume& gpu = net.run(vectors, noise);
+    const auto cpu = licVolumeReference(*vectors, *noise, params,
+                                       licOutputDimensions(vectors->dimensions, c.scale));
+    const Difference d = compare(gpu, *cpu, kIntensityTolerance, kSpeedTolerance);
+    EXPECT_EQ(d.nonFinite, 0u);
+    std::printf("[ %s ] max |intensity difference| %.3g, max relative speed difference %.3g\n", c.name,
+                d.maxIntensity, d.maxSpeedRelative);
+    // The timings are reported (not judged: llvmpipe's GPU timer reads 0 for compute).
+    EXPECT_GE(net.lic->statistics()["gpuMilliseconds"].get<double>(), 0.0);
+    EXPECT_GT(net.lic->statistics()["dispatchMilliseconds"].get<double>(), 0.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Variants, LicGpu,
+    ::testing::Values(GpuCase{"Rk4Box", LicIntegrator::Rk4, LicKernel::Box, true, 1.0},
+                      GpuCase{"EulerBox", LicIntegrator::Euler, LicKernel::Box, true, 1.0},
+                      GpuCase{"Rk4Hann", LicIntegrator::Rk4, LicKernel::Hann, true, 1.0},
+                      GpuCase{"EulerHannUnnormalized", LicIntegrator::Euler, LicKernel::Hann, false, 1.0},
+                      GpuCase{"Rk4Scaled", LicIntegrator::Rk4, LicKernel::Box, true, 1.5}),
+    [](const auto& row) { return std::string(row.param.name); });
+
+TEST(LicGpuUniform, EqualsTheOneDimensionalBoxFilter) {
+    // Uniform flow along +x, unit steps: samples on grid points, the LIC is the truncated box
+    // filter of the noise along x (computed here from the noise values directly).
+    const auto vectors = makeVectorVolume({16, 6, 5}, [](glm::dvec3) { return glm::dvec3(0.7, 0, 0); });
+    const auto noise = whiteNoiseVolume({16, 6, 5});
+    LicParameters params;
+    params.stepLength = 1.0;
+    params.steps = 5;
+    LicNetwork net;
+    net.set(params);
+    const Volume& gpu = net.run(vectors, noise);
+    for (int z = 0; z < 5; ++z) {
+        for (int y = 0; y < 6; ++y) {
+            for (int x = 0; x < 16; ++x) {
+                double sum = 0;
+                int n = 0;
+                for (int s = -5; s <= 5; ++s) {
+                    if (x + s < 0 || x + s > 15) continue;
+                    sum += noise->value(x + s, y, z);
+                    ++n;
+                }
+                // float sums of up to 11 values in [0, 1).
+                ASSERT_NEAR(gpu.value(x, y, z, 0), sum / n, 1e-6) << x << " " << y << " " << z;
+            }
+        }
+    }
+}
+
+struct HardCase {
+    const char* name;
+    std::function<glm::dvec3(glm::dvec3)> field;
+};
+
+class LicGpuHardInputs : public ::testing::TestWithParam<HardCase> {};
+
+TEST_P(LicGpuHardInputs, FiniteAndEqualToTheReference) {
+    const auto vectors = makeVectorVolume({16, 16, 8}, GetParam().field);
+    const auto noise = whiteNoiseVolume({16, 16, 8}, 5);
+    LicParameters params;
+    params.steps = 15;
+    LicNetwork net;
+    net.set(params);
+    const Volume& gpu = net.run(vectors, noise);
+    const auto cpu = licVolumeReference(*vectors, *noise, params, vectors->dimensions);
+    const Difference d = compare(gpu, *cpu, kIntensityTolerance, kSpeedTolerance);
+    EXPECT_EQ(d.nonFinite, 0u);
+    EXPECT_EQ(gpu.nonFiniteCount, 0u);
+}
+
+const double kNan = std::numeric_limits<double>::quiet_NaN();
+const double kInf = std::numeric_limits<double>::infinity();
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, LicGpuHardInputs,
+    ::testing::Values(
+        HardCase{"ZeroVectors", [](glm::dvec3) { return glm::dvec3(0.0); }},
+        // Rotation about (7.5, 7.5): the critical line falls between voxels; and about (7, 7):
+        // exactly on voxels.
+        HardCase{"CriticalLineBetweenVoxels", [](glm::dvec3 p) { return glm::dvec3(-(p.y - 7.5), p.x - 7.5, 0); }},
+        HardCase{"CriticalLineOnVoxels", [](glm::dvec3 p) { return glm::dvec3(-(p.y - 7), p.x - 7, 0); }},
+        // A source: every trace leaves the domain.
+        HardCase{"LeavingTheDomain", [](glm::dvec3 p) { return p - glm::dvec3(7.5, 7.5, 3.5); }},
+        HardCase{"NanAndInfVectors", [](glm::dvec3 p) {
+            if (p.x == 4 && p.y == 5) return glm::dvec3(kNan, 0, 0);
+            if (p.x == 10 && p.z == 2) return glm::dvec3(1, kInf, 0);
+            if (p.y == 12) return glm::dvec3(-kInf, 0, 0);
+            return glm::dvec3(1, 0.4, 0.1);
+        }},
+        // Components up to 2e38 (|v|^2 overflows a float) and down to 1e-30.
+        HardCase{"HugeMagnitudes", [](glm::dvec3 p) { return glm::dvec3(-(p.y - 7.5), p.x - 7.5, 1) * 2.5e37; }},
+        HardCase{"TinyMagnitudes", [](glm::dvec3 p) { return glm::dvec3(-(p.y - 7.5), p.x - 7.5, 1) * 1e-30; }}),
+    [](const auto& row) { return std::string(row.param.name); });
+
+TEST(LicGpuMinSpeed, SlowRegionsAreEmpty) {
+    // Speed = x along +x; minSpeed 3.5: voxels x <= 3 are empty, traces stop before x = 3.5.
+    const auto vectors = makeVectorVolume({10, 3, 3}, [](glm::dvec3 p) { return glm::dvec3(p.x, 0, 0); });
+    const auto noise = whiteNoiseVolume({10, 3, 3});
+    LicParameters params;
+    params.stepLength = 1.0;
+    params.steps = 4;
+    params.minSpeed = 3.5;
+    LicNetwork net;
+    net.set(params);
+    const Volume& gpu = net.run(vectors, noise);
+    const auto cpu = licVolumeReference(*vectors, *noise, params, vectors->dimensions);
+    compare(gpu, *cpu, 1e-6, kSpeedTolerance);
+    for (int x = 0; x <= 3; ++x) EXPECT_EQ(gpu.value(x, 1, 1, 0), 0.0) << x;
+    EXPECT_FLOAT_EQ(float(gpu.value(3, 1, 1, 1)), 3.0f);
+}
+
+TEST(LicGpuErrors, WrongComponentCountsAreNamed) {
+    LicNetwork net;
+    const auto scalar = makeScalarVolume({4, 4, 4}, [](glm::dvec3) { return 1.0; });
+    const auto vectors = makeVectorVolume({4, 4, 4}, [](glm::dvec3) { return glm::dvec3(1.0); });
+    const auto message = [&](std::shared_ptr<const Volume> v, std::shared_ptr<const Volume> n) {
+        try {
+            net.run(std::move(v), std::move(n));
+        } catch (const Error& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    EXPECT_EQ(message(scalar, scalar),
+              "processor 'lic' (LicVolume) failed: LicVolume: vectors 'test' has 1 components, expected 3");
+    EXPECT_EQ(message(vectors, vectors),
+              "processor 'lic' (LicVolume) failed: LicVolume: noise 'test' has 3 components, expected 1");
+}
+
+// The LIC volume is upstream of everything that depends on the camera or on colours, so the
+// engine must not recompute it when only those change.
+TEST(LicCaching, CameraAndTransferFunctionChangesDoNotRecomputeTheLic) {
+    Network network;
+    auto& vectors = network.emplace<test::VolumeInput>("vectors");
+    auto& noise = network.emplace<NoiseVolume>("noise");
+    auto& lic = network.emplace<LicVolume>("lic");
+    auto& iso = network.emplace<IsoSurface>("iso");
+    auto& look = network.emplace<MeshAppearance>("look");
+    auto& licLook = network.emplace<VolumeAppearance>("licLook");
+    auto& tubes = network.emplace<StreamTubes>("tubes");
+    auto& collect = network.emplace<FragmentCollector>("collect");
+    network.emplace<HybridCompositor>("compose");
+    network.emplace<test::ImageCapture>("capture");
+    network.connect("vectors.volume", "lic.vectors");
+    network.connect("noise.volume", "lic.noise");
+    network.connect("lic.volume", "iso.volume");
+    network.connect("iso.mesh", "look.input");
+    network.connect("look.output", "collect.meshes");
+    network.connect("vectors.volume", "tubes.vectors");
+    network.connect("tubes.mesh", "collect.meshes");
+    network.connect("collect.fragments", "compose.fragments");
+    network.connect("lic.volume", "licLook.input");
+    network.connect("licLook.output", "compose.volumes");
+    network.connect("compose.image", "capture.image");
+    vectors.set(makeVectorVolume({16, 16, 8}, [](glm::dvec3 p) { return glm::dvec3(-(p.y - 7.5), p.x - 7.5, 0.5); }));
+    noise.property("dimensions")->setJson(Json::array({16, 16, 16}), "t");
+    iso.property("isoValue")->setJson(0.5, "t");
+    look.property("opacity")->setJson(0.4, "t");
+    licLook.property("scalar")->setJson("x", "t");  // component 0: the LIC intensity
+    tubes.property("seeds")->setJson(5, "t");
+    collect.size().set({32, 32});
+    Camera camera;
+    camera.from = {7.5, 7.5, 40};
+    camera.to = {7.5, 7.5, 3.5};
+    collect.camera().set(camera);
+
+    const RunStatistics first = network.compile().run();
+    for (const char* id : {"vectors", "noise", "lic", "iso", "look", "licLook", "tubes", "collect", "compose"}) {
+        EXPECT_TRUE(first.didRun(id)) << id;
+    }
+    EXPECT_TRUE(network.compile().run().ran.empty());  // nothing changed, nothing runs
+
+    camera.from = {30, 7.5, 30};
+    collect.camera().set(camera);
+    RunStatistics s = network.compile().run();
+    EXPECT_FALSE(s.didRun("lic"));
+    EXPECT_FALSE(s.didRun("noise"));
+    EXPECT_FALSE(s.didRun("tubes"));
+    EXPECT_TRUE(s.didRun("collect"));
+    EXPECT_TRUE(s.didRun("compose"));
+
+    // The ray-cast LIC volume's transfer function.
+    licLook.property("transferFunction")->setJson(
+        Json{{"range", {0, 1}}, {"points", {{0, 0, 0, 0, 0}, {1, 1, 0.8, 0.2, 0.6}}}}, "t");
+    s = network.compile().run();
+    EXPECT_FALSE(s.didRun("lic"));
+    EXPECT_TRUE(s.didRun("licLook"));
+    EXPECT_TRUE(s.didRun("compose"));
+    EXPECT_FALSE(s.didRun("collect"));
+
+    // A mesh colour map downstream of the LIC's iso-surface.
+    look.property("scalarMap")->setJson(Json{{"range", {0, 1}}, {"points", {{0, 1, 0, 0, 1}, {1, 0, 0, 1, 1}}}}, "t");
+    s = network.compile().run();
+    EXPECT_FALSE(s.didRun("lic"));
+    EXPECT_FALSE(s.didRun("iso"));
+    EXPECT_TRUE(s.didRun("look"));
+
+    tubes.property("colorMap")->setJson(Json{{"range", {0, 10}}, {"points", {{0, 1, 1, 0, 1}}}}, "t");
+    s = network.compile().run();
+    EXPECT_FALSE(s.didRun("lic"));
+    EXPECT_TRUE(s.didRun("tubes"));
+
+    // A LIC property does recompute the LIC (and what follows), but not the noise.
+    lic.property("steps")->setJson(10, "t");
+    s = network.compile().run();
+    EXPECT_TRUE(s.didRun("lic"));
+    EXPECT_TRUE(s.didRun("iso"));
+    EXPECT_FALSE(s.didRun("noise"));
+}
+
+}  // namespace
+}  // namespace strata
