@@ -2,9 +2,9 @@
 // resolve) of a moving camera with discarding off and on, by image size, mesh opacity and
 // margin, with the image error (RMSE, max) against the exact frame from the same camera.
 //
-//   strata_bench_early_discard [--frames N] [WORKSPACE...]
+//   strata_bench_early_discard [--frames N] [--shells] [WORKSPACE...]
 //
-// Without workspaces it uses six nested spheres; with them, each workspace's first
+// Without workspaces (or with --shells) it uses six nested spheres; with them, each workspace's first
 // FragmentCollector camera is orbited and every MeshAppearance's opacity is set to the row's.
 
 #include <cmath>
@@ -183,15 +183,18 @@ void table2(Scene& s, int frames, bool synthetic) {
 int main(int argc, char** argv) {
     using namespace strata;
     int frames = 10;
+    bool withShells = false;
     std::vector<std::string> workspaces;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--frames" && i + 1 < argc) {
             frames = std::atoi(argv[++i]);
+        } else if (a == "--shells") {
+            withShells = true;
         } else if (!a.empty() && a[0] != '-') {
             workspaces.push_back(a);
         } else {
-            std::fprintf(stderr, "usage: strata_bench_early_discard [--frames N] [WORKSPACE...]\n");
+            std::fprintf(stderr, "usage: strata_bench_early_discard [--frames N] [--shells] [WORKSPACE...]\n");
             return 2;
         }
     }
@@ -200,7 +203,7 @@ int main(int argc, char** argv) {
         registerHybridModule(factory);
         const auto& info = gl::Context::shared().info();
         std::printf("renderer: %s, %s\n", info.renderer.c_str(), info.version.c_str());
-        if (workspaces.empty()) {
+        if (workspaces.empty() || withShells) {
             bench::Scene s = bench::shells();
             bench::table2(s, frames, true);
         }
