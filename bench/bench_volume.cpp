@@ -264,94 +264,168 @@ std::shared_ptr<Mesh> lumen() {
     return m;
 }
 
+// One capture feeding several compositors, each with its own settings: every frame runs all of
+// them back to back, so the variants share the machine's load (it is shared with other
+// builds) and their ratios are measured in the same time window.
+class Variants {
+public:
+    explicit Variants(int count) {
+        collect_ = &network_.emplace<FragmentCollector>("collect");
+        mesh_ = &network_.emplace<test::MeshInput>("mesh");
+        volume_ = &network_.emplace<test::VolumeInput>("volume");
+        network_.connect("mesh.mesh", "collect.meshes");
+        mesh_->set(test::quadAt(0.0, glm::dvec3(0.0), 0.0));
+        for (int i = 0; i < count; ++i) {
+            const std::string c = "compose" + std::to_string(i), k = "capture" + std::to_string(i);
+            compose_.push_back(&network_.emplace<HybridCompositor>(c));
+            network_.emplace<test::ImageCapture>(k);
+            network_.connect("collect.fragments", c + ".fragments");
+            network_.connect(c + ".image", k + ".image");
+        }
+    }
+    void setMesh(std::shared_ptr<const Mesh> m) { mesh_->set(std::move(m)); }
+    void setVolume(std::shared_ptr<const Volume> v) { volume_->set(std::move(v)); }
+    void castVolume(int i) {
+        network_.connect("volume.volume", "compose" + std::to_string(i) + ".volumes");
+    }
+    HybridCompositor& compose(int i) { return *compose_[std::size_t(i)]; }
+    FragmentCollector& collect() { return *collect_; }
+    void set(int i, const char* name, const Json& value) {
+        VolumeScene::set(compose(i), name, value);
+    }
+
+    // Per variant: the median capture and resolve times, the last statistics and image.
+    std::vector<Measured> run(int frames) {
+        const ExecutionPlan plan = network_.compile();
+        std::vector<std::vector<double>> resolve(compose_.size());
+        std::vector<double> capture;
+        std::vector<Measured> out(compose_.size());
+        for (int f = -2; f < frames; ++f) {
+            collect_->invalidate(InvalidationLevel::Output);
+            plan.run();
+            if (f < 0)
+                continue;
+            double c = 0;
+            const Json stats = collect_->statistics();
+            for (auto it = stats["gpuMilliseconds"].begin(); it != stats["gpuMilliseconds"].end();
+                 ++it) {
+                c += it.value().get<double>();
+            }
+            capture.push_back(c);
+            for (std::size_t i = 0; i < compose_.size(); ++i) {
+                out[i].compositor = compose_[i]->statistics();
+                resolve[i].push_back(out[i].compositor["gpuMilliseconds"]["resolve"].get<double>());
+            }
+        }
+        for (std::size_t i = 0; i < compose_.size(); ++i) {
+            out[i].capture = median(capture);
+            out[i].resolve = median(resolve[i]);
+            const auto* capturer =
+                static_cast<test::ImageCapture*>(&network_.get("capture" + std::to_string(i)));
+            out[i].image = *capturer->image;
+        }
+        return out;
+    }
+
+private:
+    Network network_;
+    FragmentCollector* collect_;
+    test::MeshInput* mesh_;
+    test::VolumeInput* volume_;
+    std::vector<HybridCompositor*> compose_;
+};
+
 void performance(const Options& o) {
     const auto volume = carotid(vesselStyle());
     const auto mesh = lumen();
     std::printf(
         "\n### Frame times on data/carotid.vtk (76x49x45, 2 samples per voxel, shading)\n\n");
     std::printf(
-        "| size | scene | capture ms | sort ms | ray marching ms | other resolve ms | frame ms | "
-        "capture | sort | ray marching |\n");
+        "| size | scene | capture ms | sort ms | ray marching ms | other resolve ms | frame ms "
+        "| capture | sort | ray marching |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
     for (int s : {400, 800}) {
-        VolumeScene scene(1, 1);
-        scene.setCamera(carotidCamera(), {s, s});
-        VolumeScene::set(scene.compose(), "terminationOpacity", 0.998);
         for (bool hybrid : {false, true}) {
-            scene.setMesh(0, hybrid ? mesh : test::quadAt(0.0, glm::dvec3(0.0), 0.0));
-            scene.setVolume(0, volume);
-            VolumeScene::set(scene.compose(), "sort", true);
-            const Measured full = measure(scene, o.frames);
-            scene.setVolume(0, nullptr);
-            const Measured noVolume = measure(scene, o.frames);
-            VolumeScene::set(scene.compose(), "sort", false);
-            const Measured noSort = measure(scene, o.frames);
-            VolumeScene::set(scene.compose(), "sort", true);
-            const double sort = std::max(0.0, noVolume.resolve - noSort.resolve);
-            const double march = std::max(0.0, full.resolve - noVolume.resolve);
-            const double other = full.resolve - sort - march;
-            const double frame = full.capture + full.resolve;
-            std::printf(
-                "| %d^2 | %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.0f %% | %.0f %% | %.0f %% |\n",
-                s, hybrid ? "hybrid (volume + lumen at 40 %)" : "volume only", full.capture, sort,
-                march, other, frame, 100 * full.capture / frame, 100 * sort / frame,
-                100 * march / frame);
+            // 0: the frame; 1: without the volume; 2: without the volume and unsorted.
+            Variants v(3);
+            v.collect().size().set({s, s});
+            v.collect().camera().set(carotidCamera());
+            v.setVolume(volume);
+            v.castVolume(0);
+            v.set(2, "sort", false);
+            if (hybrid)
+                v.setMesh(mesh);
+            const auto m = v.run(o.frames);
+            const double sort = hybrid ? std::max(0.0, m[1].resolve - m[2].resolve) : 0.0;
+            const double march = std::max(0.0, m[0].resolve - m[1].resolve);
+            const double other = m[0].resolve - sort - march;
+            const double frame = m[0].capture + m[0].resolve;
+            std::printf("| %d^2 | %s | %.1f | %s | %.1f | %.1f | %.1f | %.0f %% | %s | %.0f %% |\n",
+                        s, hybrid ? "hybrid (volume + lumen at 40 %)" : "volume only", m[0].capture,
+                        hybrid ? std::to_string(int(std::lround(sort))).c_str() : "-", march, other,
+                        frame, 100 * m[0].capture / frame,
+                        hybrid
+                            ? (std::to_string(int(std::lround(100 * sort / frame))) + " %").c_str()
+                            : "-",
+                        100 * march / frame);
         }
     }
     std::printf(
         "\nsort = resolve(no volume) - resolve(no volume, sort off); ray marching = "
         "resolve(volume) - resolve(no volume); other = the rest of the resolve (gather, "
-        "composite).\n");
+        "composite); all three compositors read the same capture in every frame.\n");
 }
 
 void skipping(const Options& o) {
-    VolumeScene scene(0, 1);
-    scene.setCamera(carotidCamera(), {400, 400});
     std::printf(
         "\n### Empty-space skipping and early termination (carotid, 400x400, 2 samples per "
         "voxel)\n\n");
     std::printf(
-        "| transfer function | variant | resolve ms | steps per ray | skipped steps per ray | "
-        "speed-up | image |\n");
+        "| transfer function | variant | resolve ms | steps per ray | skipped steps per ray "
+        "| speed-up | image |\n");
     std::printf("|---|---|---|---|---|---|---|\n");
     auto opaqueVessel = std::make_shared<VolumeStyle>(*vesselStyle());
     opaqueVessel->transferFunction.points = {{0.0, {0.0, 0.0, 0.0, 0.0}},
                                              {180.0, {0.9, 0.3, 0.2, 0.0}},
                                              {220.0, {0.9, 0.3, 0.2, 1.0}},
                                              {580.0, {1.0, 0.9, 0.7, 1.0}}};
+    struct Variant {
+        const char* name;
+        bool skip;
+        double termination;
+    };
+    const Variant variants[] = {{"neither", false, 1.0},
+                                {"early termination (0.998)", false, 0.998},
+                                {"empty-space skipping", true, 1.0},
+                                {"both", true, 0.998}};
     for (const auto& [name, style] :
          {std::pair{"vessel (example)", vesselStyle()}, std::pair{"opaque vessel", opaqueVessel}}) {
-        scene.setVolume(0, carotid(style));
-        struct Variant {
-            const char* name;
-            bool skip;
-            double termination;
-        };
-        const Variant variants[] = {{"neither", false, 1.0},
-                                    {"early termination (0.998)", false, 0.998},
-                                    {"empty-space skipping", true, 1.0},
-                                    {"both", true, 0.998}};
-        double base = 0;
-        std::vector<glm::vec4> baseImage;
-        for (const Variant& v : variants) {
-            VolumeScene::set(scene.compose(), "emptySpaceSkipping", v.skip);
-            VolumeScene::set(scene.compose(), "terminationOpacity", v.termination);
-            const Measured m = measure(scene, o.frames);
-            const double rays = m.compositor["volumeRays"].get<double>();
-            if (base == 0) {
-                base = m.resolve;
-                baseImage = m.image.color;
-            }
+        Variants v(4);
+        v.collect().size().set({400, 400});
+        v.collect().camera().set(carotidCamera());
+        v.setVolume(carotid(style));
+        for (int i = 0; i < 4; ++i) {
+            v.castVolume(i);
+            v.set(i, "emptySpaceSkipping", variants[i].skip);
+            v.set(i, "terminationOpacity", variants[i].termination);
+        }
+        const auto m = v.run(o.frames);
+        for (int i = 0; i < 4; ++i) {
+            const double rays = m[std::size_t(i)].compositor["volumeRays"].get<double>();
             double maxDiff = 0;
-            for (std::size_t i = 0; i < baseImage.size(); ++i)
+            for (std::size_t p = 0; p < m[0].image.color.size(); ++p)
                 for (int k = 0; k < 4; ++k)
                     maxDiff =
-                        std::max(maxDiff, double(std::abs(m.image.color[i][k] - baseImage[i][k])));
-            std::printf(
-                "| %s | %s | %.1f | %.1f | %.1f | %.2f | %s |\n", name, v.name, m.resolve,
-                m.compositor["volumeSamples"].get<double>() / rays,
-                m.compositor["volumeSkippedSteps"].get<double>() / rays, base / m.resolve,
-                maxDiff == 0 ? "identical" : ("max diff " + std::to_string(maxDiff)).c_str());
+                        std::max(maxDiff, double(std::abs(m[std::size_t(i)].image.color[p][k] -
+                                                          m[0].image.color[p][k])));
+            char diff[64];
+            std::snprintf(diff, sizeof diff, "max diff %.2g", maxDiff);
+            std::printf("| %s | %s | %.1f | %.1f | %.1f | %.2f | %s |\n", name, variants[i].name,
+                        m[std::size_t(i)].resolve,
+                        m[std::size_t(i)].compositor["volumeSamples"].get<double>() / rays,
+                        m[std::size_t(i)].compositor["volumeSkippedSteps"].get<double>() / rays,
+                        m[0].resolve / m[std::size_t(i)].resolve,
+                        maxDiff == 0 ? "identical" : diff);
         }
     }
 }

@@ -1,8 +1,8 @@
 #include "lic.h"
 
 #include <algorithm>
-#include <cmath>
 #include <cfloat>
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <numbers>
@@ -44,14 +44,16 @@ T trilinear(const glm::ivec3& dims, const glm::dvec3& p, Get get) {
 // |v| without overflow or underflow in the squares.
 double safeLength(const glm::dvec3& v) {
     const double m = std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
-    if (!(m > 0) || !std::isfinite(m)) return m > 0 ? m : 0.0;
+    if (!(m > 0) || !std::isfinite(m))
+        return m > 0 ? m : 0.0;
     return m * glm::length(v / m);
 }
 
 }  // namespace
 
 double licKernelWeight(LicKernel kernel, int s, int steps) {
-    if (kernel == LicKernel::Box) return 1.0;
+    if (kernel == LicKernel::Box)
+        return 1.0;
     return 0.5 * (1.0 + std::cos(std::numbers::pi * s / (steps + 1)));
 }
 
@@ -85,7 +87,8 @@ VectorField::VectorField(const Volume& vectors, const std::string& who)
         }
     }
     if (topIndexSpeed > 0) {
-        for (glm::dvec3& w : scaled_) w /= topIndexSpeed;
+        for (glm::dvec3& w : scaled_)
+            w /= topIndexSpeed;
         scaledToWorld_ = indexToWorld * (topIndexSpeed / topSpeed_);
     }
 }
@@ -105,8 +108,8 @@ bool VectorField::contains(const glm::dvec3& p) const {
 LicNoiseField::LicNoiseField(const Volume& noise, const std::string& who)
     : dims_(noise.dimensions) {
     if (noise.components != 1) {
-        throw Error(who + ": noise '" + noise.fieldName + "' has " + std::to_string(noise.components) +
-                    " components, expected 1");
+        throw Error(who + ": noise '" + noise.fieldName + "' has " +
+                    std::to_string(noise.components) + " components, expected 1");
     }
     noise.validate(who);
     values_.resize(noise.voxelCount());
@@ -133,23 +136,25 @@ namespace {
 // The integrand: the scaled index vector, normalised if asked. False where the flow stalls.
 bool direction(const VectorField& field, const LicParameters& params, double stallSpeed,
                const glm::dvec3& p, glm::dvec3& out) {
-    if (!field.contains(p)) return false;
+    if (!field.contains(p))
+        return false;
     const glm::dvec3 w = field.sampleScaled(p);
     const double length = glm::length(w);  // |w| <= 1 here, so the squares cannot overflow
-    if (!(field.scaledWorldSpeed(w) > stallSpeed) || !(length > kTinySpeed)) return false;
+    if (!(field.scaledWorldSpeed(w) > stallSpeed) || !(length > kTinySpeed))
+        return false;
     out = params.normalize ? w / length : w;
     return true;
 }
 
 double stallSpeedOf(const VectorField& field, const LicParameters& params) {
-    if (!(field.topSpeed() > 0)) return std::numeric_limits<double>::infinity();
+    if (!(field.topSpeed() > 0))
+        return std::numeric_limits<double>::infinity();
     return std::max(params.minSpeed / field.topSpeed(), kTinySpeed);
 }
 
 }  // namespace
 
-LicTrace licTrace(const VectorField& field, const LicParameters& params, glm::dvec3 p,
-                  int sign) {
+LicTrace licTrace(const VectorField& field, const LicParameters& params, glm::dvec3 p, int sign) {
     LicTrace trace;
     trace.points.reserve(static_cast<std::size_t>(std::max(params.steps, 0)));
     const double stall = stallSpeedOf(field, params);
@@ -188,7 +193,8 @@ LicTrace licTrace(const VectorField& field, const LicParameters& params, glm::dv
 LicValue licAt(const VectorField& field, const LicNoiseField& noise, const LicParameters& params,
                const glm::dvec3& p) {
     LicValue value;
-    if (!field.contains(p)) return value;
+    if (!field.contains(p))
+        return value;
     const glm::dvec3 w = field.sampleScaled(p);
     const double scaledSpeed = field.scaledWorldSpeed(w);
     value.speed = scaledSpeed * field.topSpeed();
@@ -210,7 +216,8 @@ LicValue licAt(const VectorField& field, const LicNoiseField& noise, const LicPa
     for (int sign : {1, -1}) {
         const LicTrace trace = licTrace(field, params, p, sign);
         for (std::size_t i = 0; i < trace.points.size(); ++i) {
-            const double weight = licKernelWeight(params.kernel, static_cast<int>(i) + 1, params.steps);
+            const double weight =
+                licKernelWeight(params.kernel, static_cast<int>(i) + 1, params.steps);
             sum += weight * noiseAt(trace.points[i]);
             weightSum += weight;
         }
@@ -249,11 +256,13 @@ Volume licOutputFrame(const Volume& vectors, glm::ivec3 outputDimensions) {
     out.fieldName = "lic";
     for (int a = 0; a < 3; ++a) {
         const double last = vectors.dimensions[a] - 1;
-        out.spacing[a] = outputDimensions[a] > 1 ? vectors.spacing[a] * last / (outputDimensions[a] - 1)
-                                                 : vectors.spacing[a];
+        out.spacing[a] = outputDimensions[a] > 1
+                             ? vectors.spacing[a] * last / (outputDimensions[a] - 1)
+                             : vectors.spacing[a];
     }
     // A single output sample on an axis sits at the middle of the vector box.
-    const glm::dvec3 p0 = licOutputToVectorIndex(glm::ivec3(0), outputDimensions, vectors.dimensions);
+    const glm::dvec3 p0 =
+        licOutputToVectorIndex(glm::ivec3(0), outputDimensions, vectors.dimensions);
     out.origin = glm::dvec3(vectors.indexToWorld() * glm::dvec4(p0, 1.0));
     return out;
 }
@@ -273,7 +282,8 @@ std::shared_ptr<Volume> licVolumeReference(const Volume& vectors, const Volume& 
                     licOutputToVectorIndex({x, y, z}, outputDimensions, vectors.dimensions);
                 const LicValue v = licAt(field, noiseField, params, p);
                 values[i] = static_cast<float>(v.intensity);
-                // Speeds past the float range (|v| of float vectors can reach sqrt(3) FLT_MAX) saturate.
+                // Speeds past the float range (|v| of float vectors can reach sqrt(3) FLT_MAX)
+                // saturate.
                 values[i + 1] = static_cast<float>(std::min(v.speed, static_cast<double>(FLT_MAX)));
             }
         }

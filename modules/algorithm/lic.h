@@ -28,10 +28,11 @@ enum class LicKernel { Box, Hann };
 struct LicParameters {
     LicIntegrator integrator = LicIntegrator::Rk4;
     LicKernel kernel = LicKernel::Box;
-    double stepLength = 0.5;  // vector-index voxels per step (at the top index speed if not normalised)
-    int steps = 20;           // steps each way: 2 * steps + 1 samples at most
-    bool normalize = true;    // unit index speed; off: w = v_index / top |v_index|
-    double minSpeed = 0.0;    // data units; at or below it the output is empty and traces stop
+    double stepLength =
+        0.5;         // vector-index voxels per step (at the top index speed if not normalised)
+    int steps = 20;  // steps each way: 2 * steps + 1 samples at most
+    bool normalize = true;  // unit index speed; off: w = v_index / top |v_index|
+    double minSpeed = 0.0;  // data units; at or below it the output is empty and traces stop
 };
 
 // Kernel weight of sample s in [-steps, steps]: box 1; Hann 0.5 (1 + cos(pi s / (steps + 1))),

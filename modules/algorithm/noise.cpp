@@ -71,7 +71,8 @@ NoiseGrid haltonNoise(glm::ivec3 dimensions, int pointCount, double splatRadius,
                 for (int x = lo.x; x <= hi.x; ++x) {
                     const glm::dvec3 d = glm::dvec3(x, y, z) - c;
                     const double q = glm::dot(d, d) / (r * r);
-                    if (q >= 1.0) continue;
+                    if (q >= 1.0)
+                        continue;
                     const float w = static_cast<float>((1.0 - q) * (1.0 - q));
                     float& v = grid.values[grid.index(x, y, z)];
                     v = std::max(v, w);
@@ -83,7 +84,8 @@ NoiseGrid haltonNoise(glm::ivec3 dimensions, int pointCount, double splatRadius,
 }
 
 void gaussianBlur(NoiseGrid& grid, double sigma) {
-    if (!(sigma > 0.0)) return;
+    if (!(sigma > 0.0))
+        return;
     const int radius = static_cast<int>(std::ceil(3.0 * sigma));
     std::vector<double> kernel(static_cast<std::size_t>(2 * radius + 1));
     double sum = 0;
@@ -92,7 +94,8 @@ void gaussianBlur(NoiseGrid& grid, double sigma) {
         kernel[static_cast<std::size_t>(i + radius)] = w;
         sum += w;
     }
-    for (double& w : kernel) w /= sum;
+    for (double& w : kernel)
+        w /= sum;
 
     const glm::ivec3 dims = grid.dimensions;
     std::vector<double> line;

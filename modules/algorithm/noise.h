@@ -61,7 +61,8 @@ NoiseGrid whiteNoise(glm::ivec3 dimensions, std::uint64_t seed);
 // Each point is a soft blob of radius `splatRadius` voxels with the compact profile
 // (1 - (d / r)^2)^2; overlapping blobs take the maximum, so values stay in [0, 1].
 // The unit cube maps onto the grid corners: point p lands at voxel coordinates p * (dims - 1).
-NoiseGrid haltonNoise(glm::ivec3 dimensions, int pointCount, double splatRadius, std::uint64_t seed);
+NoiseGrid haltonNoise(glm::ivec3 dimensions, int pointCount, double splatRadius,
+                      std::uint64_t seed);
 
 // Separable Gaussian blur with standard deviation `sigma` voxels (kernel radius ceil(3 sigma),
 // weights normalised to sum 1, clamp-to-edge at the borders so a constant stays constant).

@@ -12,10 +12,14 @@ namespace strata {
 
 std::string toString(StreamlineStop stop) {
     switch (stop) {
-        case StreamlineStop::Length: return "length";
-        case StreamlineStop::Domain: return "domain";
-        case StreamlineStop::Stall: return "stall";
-        case StreamlineStop::MaxSteps: return "maxSteps";
+        case StreamlineStop::Length:
+            return "length";
+        case StreamlineStop::Domain:
+            return "domain";
+        case StreamlineStop::Stall:
+            return "stall";
+        case StreamlineStop::MaxSteps:
+            return "maxSteps";
     }
     return "?";
 }
@@ -25,14 +29,16 @@ namespace {
 // |v| without overflow in the squares (vectors of 1e200 and up).
 double safeLength(const glm::dvec3& v) {
     const double m = std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
-    if (!(m > 0) || !std::isfinite(m)) return m > 0 ? m : 0.0;
+    if (!(m > 0) || !std::isfinite(m))
+        return m > 0 ? m : 0.0;
     return m * glm::length(v / m);
 }
 
 // Speed at a world point, or a negative number outside the domain.
 double speedAt(const VectorField& field, const glm::dvec3& xWorld) {
     const glm::dvec3 p = field.worldToIndex(xWorld);
-    if (!field.contains(p)) return -1.0;
+    if (!field.contains(p))
+        return -1.0;
     return safeLength(field.sampleWorld(p));
 }
 
@@ -59,9 +65,12 @@ bool directionAt(const VectorField& field, double minSpeed, const glm::dvec3& x,
 bool rk4Step(const VectorField& field, double minSpeed, const glm::dvec3& x, const glm::dvec3& k1,
              double h, glm::dvec3& out, StreamlineStop& stop) {
     glm::dvec3 k2, k3, k4;
-    if (!directionAt(field, minSpeed, x + 0.5 * h * k1, k2, stop)) return false;
-    if (!directionAt(field, minSpeed, x + 0.5 * h * k2, k3, stop)) return false;
-    if (!directionAt(field, minSpeed, x + h * k3, k4, stop)) return false;
+    if (!directionAt(field, minSpeed, x + 0.5 * h * k1, k2, stop))
+        return false;
+    if (!directionAt(field, minSpeed, x + 0.5 * h * k2, k3, stop))
+        return false;
+    if (!directionAt(field, minSpeed, x + h * k3, k4, stop))
+        return false;
     out = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     // The end point must be inside too: the next step starts there.
     if (!field.contains(field.worldToIndex(out))) {
@@ -97,10 +106,11 @@ HalfLine traceHalf(const VectorField& field, const StreamlineParameters& params,
         }
         h = std::min(h, params.maxLength - line.length);
         glm::dvec3 whole, middle, halves, k1Middle;
-        const bool ok = rk4Step(field, params.minSpeed, x, k1, sign * h, whole, why) &&
-                        rk4Step(field, params.minSpeed, x, k1, sign * 0.5 * h, middle, why) &&
-                        directionAt(field, params.minSpeed, middle, k1Middle, why) &&
-                        rk4Step(field, params.minSpeed, middle, k1Middle, sign * 0.5 * h, halves, why);
+        const bool ok =
+            rk4Step(field, params.minSpeed, x, k1, sign * h, whole, why) &&
+            rk4Step(field, params.minSpeed, x, k1, sign * 0.5 * h, middle, why) &&
+            directionAt(field, params.minSpeed, middle, k1Middle, why) &&
+            rk4Step(field, params.minSpeed, middle, k1Middle, sign * 0.5 * h, halves, why);
         const bool canShrink = h > params.minStep * (1.0 + 1e-9);
         if (!ok) {
             // Approach the border (or the still region) in ever smaller steps.
@@ -113,7 +123,8 @@ HalfLine traceHalf(const VectorField& field, const StreamlineParameters& params,
         }
         const double error = glm::length(halves - whole) / 15.0;
         if (error > params.tolerance && canShrink) {
-            h = std::max(params.minStep, h * std::max(0.1, 0.9 * std::pow(params.tolerance / error, 0.25)));
+            h = std::max(params.minStep,
+                         h * std::max(0.1, 0.9 * std::pow(params.tolerance / error, 0.25)));
             continue;
         }
         x = halves;
@@ -139,8 +150,10 @@ Streamline traceStreamline(const VectorField& field, const StreamlineParameters&
         return line;
     }
     HalfLine backward, forward;
-    if (direction != StreamlineDirection::Forward) backward = traceHalf(field, params, seed, -1.0);
-    if (direction != StreamlineDirection::Backward) forward = traceHalf(field, params, seed, 1.0);
+    if (direction != StreamlineDirection::Forward)
+        backward = traceHalf(field, params, seed, -1.0);
+    if (direction != StreamlineDirection::Backward)
+        forward = traceHalf(field, params, seed, 1.0);
     line.points.assign(backward.points.rbegin(), backward.points.rend());
     line.speeds.assign(backward.speeds.rbegin(), backward.speeds.rend());
     line.seedIndex = line.points.size();
@@ -149,8 +162,10 @@ Streamline traceStreamline(const VectorField& field, const StreamlineParameters&
     line.points.insert(line.points.end(), forward.points.begin(), forward.points.end());
     line.speeds.insert(line.speeds.end(), forward.speeds.begin(), forward.speeds.end());
     line.length = backward.length + forward.length;
-    line.backwardStop = direction == StreamlineDirection::Forward ? StreamlineStop::Length : backward.stop;
-    line.forwardStop = direction == StreamlineDirection::Backward ? StreamlineStop::Length : forward.stop;
+    line.backwardStop =
+        direction == StreamlineDirection::Forward ? StreamlineStop::Length : backward.stop;
+    line.forwardStop =
+        direction == StreamlineDirection::Backward ? StreamlineStop::Length : forward.stop;
     return line;
 }
 
@@ -161,7 +176,8 @@ std::vector<glm::dvec3> seedsInMask(const VectorField& field, int count, double 
     for (int z = 0; z < dims.z; ++z) {
         for (int y = 0; y < dims.y; ++y) {
             for (int x = 0; x < dims.x; ++x) {
-                if (safeLength(field.sampleWorld(glm::dvec3(x, y, z))) > minSpeed) mask.emplace_back(x, y, z);
+                if (safeLength(field.sampleWorld(glm::dvec3(x, y, z))) > minSpeed)
+                    mask.emplace_back(x, y, z);
             }
         }
     }
@@ -177,7 +193,8 @@ std::vector<glm::dvec3> seedsInMask(const VectorField& field, int count, double 
         glm::dvec3 p = glm::dvec3(voxel) +
                        glm::dvec3(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
         p = glm::clamp(p, glm::dvec3(0.0), last);
-        if (safeLength(field.sampleWorld(p)) > minSpeed) seeds.push_back(field.indexToWorld(p));
+        if (safeLength(field.sampleWorld(p)) > minSpeed)
+            seeds.push_back(field.indexToWorld(p));
     }
     return seeds;
 }
@@ -186,7 +203,8 @@ std::vector<glm::dvec3> seedsOnPlane(const VectorField& field, const glm::dvec3&
                                      const glm::dvec3& normal, int count, double minSpeed,
                                      SplitMix64& rng, const std::string& who) {
     const double normalLength = glm::length(normal);
-    if (!(normalLength > 0)) throw Error(who + ": the seed plane's normal is zero");
+    if (!(normalLength > 0))
+        throw Error(who + ": the seed plane's normal is zero");
     const glm::dvec3 n = normal / normalLength;
     // Any unit vector not parallel to n, then an orthonormal basis (u, v) of the plane.
     const glm::dvec3 helper = std::abs(n.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
@@ -195,11 +213,11 @@ std::vector<glm::dvec3> seedsOnPlane(const VectorField& field, const glm::dvec3&
 
     const glm::dvec3 last = glm::dvec3(field.dimensions() - 1);
     double below = std::numeric_limits<double>::infinity(), above = -below;
-    glm::dvec2 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+    glm::dvec2 lo(std::numeric_limits<double>::infinity()),
+        hi(-std::numeric_limits<double>::infinity());
     for (int corner = 0; corner < 8; ++corner) {
-        const glm::dvec3 c = field.indexToWorld(glm::dvec3((corner & 1) ? last.x : 0,
-                                                           (corner & 2) ? last.y : 0,
-                                                           (corner & 4) ? last.z : 0));
+        const glm::dvec3 c = field.indexToWorld(glm::dvec3(
+            (corner & 1) ? last.x : 0, (corner & 2) ? last.y : 0, (corner & 4) ? last.z : 0));
         const double d = glm::dot(c - point, n);
         below = std::min(below, d);
         above = std::max(above, d);
@@ -219,7 +237,8 @@ std::vector<glm::dvec3> seedsOnPlane(const VectorField& field, const glm::dvec3&
         const double b = lo.y + (hi.y - lo.y) * rng.uniform();
         const glm::dvec3 x = point + a * u + b * v;
         const double speed = speedAt(field, x);
-        if (speed > minSpeed && speed > 0) seeds.push_back(x);
+        if (speed > minSpeed && speed > 0)
+            seeds.push_back(x);
     }
     return seeds;
 }
@@ -236,12 +255,14 @@ Mesh sweepTubes(const std::vector<Streamline>& lines, const TubeParameters& para
         points.clear();
         speeds.clear();
         for (std::size_t i = 0; i < line.points.size(); ++i) {
-            if (!points.empty() && glm::length(line.points[i] - points.back()) <= 1e-9 * r) continue;
+            if (!points.empty() && glm::length(line.points[i] - points.back()) <= 1e-9 * r)
+                continue;
             points.push_back(line.points[i]);
             speeds.push_back(line.speeds[i]);
         }
         const std::size_t n = points.size();
-        if (n < 2) continue;
+        if (n < 2)
+            continue;
         tangents.resize(n);
         for (std::size_t i = 0; i < n; ++i) {
             const glm::dvec3 d = points[std::min(i + 1, n - 1)] - points[i == 0 ? 0 : i - 1];
@@ -279,7 +300,8 @@ Mesh sweepTubes(const std::vector<Streamline>& lines, const TubeParameters& para
             }
         }
         const auto ring = [&](std::size_t i, int k) {
-            return ringStart + static_cast<unsigned>(i * sides + static_cast<std::size_t>((k + sides) % sides));
+            return ringStart +
+                   static_cast<unsigned>(i * sides + static_cast<std::size_t>((k + sides) % sides));
         };
         for (std::size_t i = 0; i + 1 < n; ++i) {
             for (int k = 0; k < sides; ++k) {
@@ -296,7 +318,8 @@ Mesh sweepTubes(const std::vector<Streamline>& lines, const TubeParameters& para
                 const glm::vec4 c = color(speeds[end]);
                 mesh.positions.emplace_back(points[end]);
                 for (int k = 0; k < sides; ++k) {
-                    const glm::vec3 rim = mesh.positions[ring(end, k)];  // copy: push_back may reallocate
+                    const glm::vec3 rim =
+                        mesh.positions[ring(end, k)];  // copy: push_back may reallocate
                     mesh.positions.push_back(rim);
                 }
                 for (int k = 0; k <= sides; ++k) {

@@ -21,13 +21,13 @@
 namespace strata {
 
 struct StreamlineParameters {
-    double maxLength = 100.0;   // arc length per direction, world units
-    double tolerance = 1e-3;    // local error per step, world units
-    double initialStep = 0.5;   // world units
-    double minStep = 1e-3;      // world units; also how close a line gets to the domain border
-    double maxStep = 1.0;       // world units
-    double minSpeed = 0.0;      // data units; lines end where |v| is at or below it
-    int maxSteps = 100000;      // per direction, a safety net
+    double maxLength = 100.0;  // arc length per direction, world units
+    double tolerance = 1e-3;   // local error per step, world units
+    double initialStep = 0.5;  // world units
+    double minStep = 1e-3;     // world units; also how close a line gets to the domain border
+    double maxStep = 1.0;      // world units
+    double minSpeed = 0.0;     // data units; lines end where |v| is at or below it
+    int maxSteps = 100000;     // per direction, a safety net
 };
 
 enum class StreamlineStop { Length, Domain, Stall, MaxSteps };

@@ -49,12 +49,7 @@ long long wholeNumber(double v, std::size_t line, const std::string& what,
 std::shared_ptr<Volume> readCube(const std::string& path, const std::string& field,
                                  const std::string& who) {
     const VolumeFileContext context{path, who};
-    std::string text;
-    try {
-        text = TextScanner::readFile(path);
-    } catch (const Error& e) {
-        throw context.fail(e.what());
-    }
+    const std::string text = context.readText();
     TextScanner scanner(text);
     std::string_view comment;
     for (int i = 0; i < 2; ++i) {

@@ -347,12 +347,7 @@ bool nrrdSupportsGzip() {
 std::shared_ptr<Volume> readNrrd(const std::string& path, const std::string& field,
                                  const std::string& who) {
     const VolumeFileContext context{path, who};
-    std::string text;
-    try {
-        text = TextScanner::readFile(path);
-    } catch (const Error& e) {
-        throw context.fail(e.what());
-    }
+    const std::string text = context.readText();
     const bool detached = lowerExtension(path) == ".nhdr";
     const Header header = parseHeader(text, context, detached);
     auto required = [&](const char* name) -> const std::pair<std::string, std::size_t>& {

@@ -265,12 +265,7 @@ private:
 std::shared_ptr<Volume> readOpenDx(const std::string& path, const std::string& field,
                                    const std::string& who) {
     const VolumeFileContext context{path, who};
-    std::string text;
-    try {
-        text = TextScanner::readFile(path);
-    } catch (const Error& e) {
-        throw context.fail(e.what());
-    }
+    const std::string text = context.readText();
     DxParser parser(text, context);
     parser.parse();
     return parser.volume(field);

@@ -21,6 +21,14 @@ Error VolumeFileContext::failAt(std::size_t line, const std::string& what) const
     return fail("line " + std::to_string(line) + ": " + what);
 }
 
+std::string VolumeFileContext::readText() const {
+    try {
+        return TextScanner::readFile(path);
+    } catch (const Error& e) {
+        throw fail(e.what());
+    }
+}
+
 void setVolumeAxes(Volume& volume, const glm::dmat3& axes, const VolumeFileContext& context,
                    std::size_t line) {
     for (int c = 0; c < 3; ++c) {

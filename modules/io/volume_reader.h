@@ -35,6 +35,8 @@ struct VolumeFileContext {
     Error fail(const std::string& what) const;
     // "<who>: '<path>': line <line>: <what>"
     Error failAt(std::size_t line, const std::string& what) const;
+    // The whole file; throws "<who>: '<path>': cannot open the file".
+    std::string readText() const;
 };
 
 // Sets spacing and orientation from the three grid axes (world step per index, as columns).

@@ -99,8 +99,8 @@ void LicVolume::process() {
     const glm::ivec3 outDims = licOutputDimensions(vectorDims, scale_.get());
     GLint maxSize = 0;
     glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &maxSize);
-    for (const auto& [what, dims] : {std::pair{"vectors", vectorDims}, std::pair{"noise", noiseDims},
-                                     std::pair{"output", outDims}}) {
+    for (const auto& [what, dims] : {std::pair{"vectors", vectorDims},
+                                     std::pair{"noise", noiseDims}, std::pair{"output", outDims}}) {
         if (dims.x > maxSize || dims.y > maxSize || dims.z > maxSize) {
             throw Error(std::string("LicVolume: ") + what + " volume " + dimensionsText(dims) +
                         " exceeds GL_MAX_3D_TEXTURE_SIZE " + std::to_string(maxSize));
@@ -110,7 +110,8 @@ void LicVolume::process() {
     // RGBA, not RGB: 16-byte texels fetch faster (30 % on llvmpipe) and every GPU has them.
     std::vector<float> scaled(field.scaledVectors().size() * 4, 0.0f);
     for (std::size_t i = 0; i < field.scaledVectors().size(); ++i) {
-        for (int c = 0; c < 3; ++c) scaled[i * 4 + c] = static_cast<float>(field.scaledVectors()[i][c]);
+        for (int c = 0; c < 3; ++c)
+            scaled[i * 4 + c] = static_cast<float>(field.scaledVectors()[i][c]);
     }
     gl::Texture3D vectorTexture(vectorDims.x, vectorDims.y, vectorDims.z, GL_RGBA32F);
     vectorTexture.upload(GL_RGBA, GL_FLOAT, scaled);
@@ -120,7 +121,8 @@ void LicVolume::process() {
         for (int y = 0; y < noiseDims.y; ++y) {
             for (int x = 0; x < noiseDims.x; ++x, ++i) {
                 const double v = noiseVolume->value(x, y, z);
-                noiseValues[static_cast<std::size_t>(i)] = std::isfinite(v) ? static_cast<float>(v) : 0.0f;
+                noiseValues[static_cast<std::size_t>(i)] =
+                    std::isfinite(v) ? static_cast<float>(v) : 0.0f;
             }
         }
     }
@@ -139,8 +141,8 @@ void LicVolume::process() {
         unitOffset[a] = vectorDims[a] > 1 ? 0.0f : 0.5f;
     }
     const double topSpeed = field.topSpeed();
-    const double stall = topSpeed > 0 ? std::max(minSpeed_.get() / topSpeed, 1e-20)
-                                      : static_cast<double>(FLT_MAX);
+    const double stall =
+        topSpeed > 0 ? std::max(minSpeed_.get() / topSpeed, 1e-20) : static_cast<double>(FLT_MAX);
 
     vectorTexture.bindTexture(STRATA_TEXTURE_LIC_VECTORS);
     noiseTexture.bindTexture(STRATA_TEXTURE_LIC_NOISE);
@@ -167,7 +169,8 @@ void LicVolume::process() {
     glFinish();
     timer_.end();
     const double dispatchMilliseconds =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - dispatchStart).count();
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - dispatchStart)
+            .count();
 
     auto out = std::make_shared<Volume>(licOutputFrame(*vectorVolume, outDims));
     const auto values = outTexture.download<float>(GL_RG, GL_FLOAT);

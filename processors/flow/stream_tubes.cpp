@@ -1,5 +1,6 @@
 #include "stream_tubes.h"
 
+#include <algorithm>
 #include <chrono>
 #include <climits>
 #include <map>
@@ -20,7 +21,8 @@ const ProcessorInfo& StreamTubes::processorInfo() {
 static TransferFunction speedRamp() {
     TransferFunction tf;
     tf.range = {0.0, 1.0};
-    tf.points = {{0.0, {0.15, 0.25, 0.9, 1.0}}, {0.5, {0.9, 0.9, 0.9, 1.0}}, {1.0, {0.9, 0.15, 0.1, 1.0}}};
+    tf.points = {
+        {0.0, {0.15, 0.25, 0.9, 1.0}}, {0.5, {0.9, 0.9, 0.9, 1.0}}, {1.0, {0.9, 0.15, 0.1, 1.0}}};
     return tf;
 }
 
@@ -93,9 +95,10 @@ void StreamTubes::process() {
     params.maxStep = 1.0 * voxel;
     params.initialStep = 0.5 * voxel;
     params.minSpeed = minSpeed_.get();
-    const StreamlineDirection direction = direction_.get() == "forward"    ? StreamlineDirection::Forward
-                                          : direction_.get() == "backward" ? StreamlineDirection::Backward
-                                                                           : StreamlineDirection::Both;
+    const StreamlineDirection direction =
+        direction_.get() == "forward"    ? StreamlineDirection::Forward
+        : direction_.get() == "backward" ? StreamlineDirection::Backward
+                                         : StreamlineDirection::Both;
     std::vector<Streamline> lines;
     lines.reserve(seeds.size());
     std::map<std::string, int> stops;
@@ -104,8 +107,10 @@ void StreamTubes::process() {
     for (const glm::dvec3& s : seeds) {
         lines.push_back(traceStreamline(field, params, s, direction));
         const Streamline& line = lines.back();
-        if (direction != StreamlineDirection::Forward) ++stops[toString(line.backwardStop)];
-        if (direction != StreamlineDirection::Backward) ++stops[toString(line.forwardStop)];
+        if (direction != StreamlineDirection::Forward)
+            ++stops[toString(line.backwardStop)];
+        if (direction != StreamlineDirection::Backward)
+            ++stops[toString(line.forwardStop)];
         totalLength += line.length;
         points += line.points.size();
     }
@@ -122,7 +127,8 @@ void StreamTubes::process() {
     statistics_["seedsRequested"] = seedCount_.get();
     statistics_["seedsPlaced"] = seeds.size();
     statistics_["linePoints"] = points;
-    statistics_["meanLength"] = seeds.empty() ? 0.0 : totalLength / static_cast<double>(seeds.size());
+    statistics_["meanLength"] =
+        seeds.empty() ? 0.0 : totalLength / static_cast<double>(seeds.size());
     statistics_["stops"] = stops;
     statistics_["triangles"] = mesh->triangles.size();
     statistics_["milliseconds"] =

@@ -2,8 +2,8 @@
 
 #include <vtkCellArray.h>
 #include <vtkDataArray.h>
-#include <vtkFlyingEdges3D.h>
 #include <vtkFloatArray.h>
+#include <vtkFlyingEdges3D.h>
 #include <vtkImageData.h>
 #include <vtkPointData.h>
 #include <vtkPolyData.h>
@@ -16,7 +16,6 @@
 #include <cmath>
 #include <cstring>
 
-#include "core/strings.h"
 #include "io/vtk_messages.h"
 
 namespace strata {
@@ -37,8 +36,9 @@ IsoSurface::IsoSurface(std::string identifier)
                      "the surface's iso value)"),
       component_("component", "Component", 0, 0, 3,
                  "Which component of a multi-component volume (LIC: 0 intensity, 1 speed)"),
-      normals_("normals", "Normals", {"gradient", "triangles"}, "gradient",
-               "gradient: from the volume gradient (smooth); triangles: area-weighted face normals"),
+      normals_(
+          "normals", "Normals", {"gradient", "triangles"}, "gradient",
+          "gradient: from the volume gradient (smooth); triangles: area-weighted face normals"),
       volume_("volume", "A scalar volume"),
       mesh_("mesh", "The iso-surface in world coordinates") {
     addProperty(isoValue_);
@@ -50,7 +50,8 @@ IsoSurface::IsoSurface(std::string identifier)
 }
 
 struct IsoSurface::ImageCache {
-    std::weak_ptr<const Volume> volume;
+    // Owned, not weak: the image may read the volume's bytes in place.
+    std::shared_ptr<const Volume> volume;
     int component = -1;
     double lowestIso = 0;
     vtkSmartPointer<vtkImageData> image;
@@ -61,7 +62,9 @@ IsoSurface::~IsoSurface() = default;
 namespace {
 
 // Whether the volume must be copied (one component of several, or NaN/Inf to replace).
-bool needsCopy(const Volume& volume) { return volume.components != 1 || volume.nonFiniteCount != 0; }
+bool needsCopy(const Volume& volume) {
+    return volume.components != 1 || volume.nonFiniteCount != 0;
+}
 
 // The volume's samples as VTK image data on the unit index grid (origin 0, spacing 1): the
 // world transform, which may be oblique, is applied to the result instead. A single-component
@@ -108,15 +111,17 @@ vtkSmartPointer<vtkImageData> toIndexSpaceImage(const Volume& volume, int compon
                 for (int x = 0; x < volume.dimensions.x; ++x, ++i) {
                     const double v = volume.value(x, y, z, component);
                     out[i] = static_cast<float>(v);
-                    if (std::isfinite(v)) lowest = std::min(lowest, v);
+                    if (std::isfinite(v))
+                        lowest = std::min(lowest, v);
                 }
             }
         }
         // Strictly below every finite value and every iso value, and still a finite float.
-        const float empty =
-            static_cast<float>(std::max(lowest - std::max(1.0, std::abs(lowest)), -static_cast<double>(FLT_MAX)));
+        const float empty = static_cast<float>(
+            std::max(lowest - std::max(1.0, std::abs(lowest)), -static_cast<double>(FLT_MAX)));
         for (vtkIdType k = 0; k < count; ++k) {
-            if (!std::isfinite(out[k])) out[k] = empty;
+            if (!std::isfinite(out[k]))
+                out[k] = empty;
         }
         array = floats;
     }
@@ -141,18 +146,20 @@ const float* floatTriples(vtkDataArray* array, std::vector<float>& storage) {
     for (vtkIdType i = 0; i < array->GetNumberOfTuples(); ++i) {
         double t[3];
         array->GetTuple(i, t);
-        for (int c = 0; c < 3; ++c) storage[static_cast<std::size_t>(i) * 3 + c] = static_cast<float>(t[c]);
+        for (int c = 0; c < 3; ++c)
+            storage[static_cast<std::size_t>(i) * 3 + c] = static_cast<float>(t[c]);
     }
     return storage.data();
 }
 
 template <typename Ids>
-void appendTriangles(const Ids* ids, vtkIdType triangles, const std::vector<unsigned>* representative,
-                     Mesh& mesh, Conversion& stats) {
+void appendTriangles(const Ids* ids, vtkIdType triangles,
+                     const std::vector<unsigned>* representative, Mesh& mesh, Conversion& stats) {
     mesh.triangles.reserve(static_cast<std::size_t>(triangles));
     if (!representative) {
         for (vtkIdType t = 0; t < triangles; ++t) {
-            mesh.triangles.emplace_back(static_cast<unsigned>(ids[3 * t]), static_cast<unsigned>(ids[3 * t + 1]),
+            mesh.triangles.emplace_back(static_cast<unsigned>(ids[3 * t]),
+                                        static_cast<unsigned>(ids[3 * t + 1]),
                                         static_cast<unsigned>(ids[3 * t + 2]));
         }
         return;
@@ -175,7 +182,8 @@ Conversion convert(vtkPolyData& surface, const Volume& volume, const std::vector
                    bool gradientNormals, Mesh& mesh) {
     Conversion stats;
     const vtkIdType pointCount = surface.GetNumberOfPoints();
-    if (pointCount == 0) return stats;
+    if (pointCount == 0)
+        return stats;
     const auto n = static_cast<std::size_t>(pointCount);
     std::vector<float> pointStorage, normalStorage;
     const float* points = floatTriples(surface.GetPoints()->GetData(), pointStorage);
@@ -193,17 +201,20 @@ Conversion convert(vtkPolyData& surface, const Volume& volume, const std::vector
     // reserve + push_back rather than resize: resize would zero the arrays first, a second
     // pass over memory that costs as much as the conversion itself.
     mesh.positions.reserve(n);
-    if (normals) mesh.normals.reserve(n);
+    if (normals)
+        mesh.normals.reserve(n);
     if (scalars) {
         mesh.scalars.resize(n);
-        for (std::size_t i = 0; i < n; ++i) mesh.scalars[i] = static_cast<float>(scalars->GetTuple1(static_cast<vtkIdType>(i)));
+        for (std::size_t i = 0; i < n; ++i)
+            mesh.scalars[i] = static_cast<float>(scalars->GetTuple1(static_cast<vtkIdType>(i)));
     }
     // One thread: splitting this loop over std::threads was slower on two cores, where
     // VTK's TBB workers still spin after flying edges (measured in bench_flow).
     // Axis-aligned with equal spacing (the common case): a scale and a shift, and normals keep
     // their direction; in float, which is what the mesh stores anyway.
     const bool uniformScale = volume.orientation == glm::dmat3(1.0) &&
-                              volume.spacing.x == volume.spacing.y && volume.spacing.y == volume.spacing.z;
+                              volume.spacing.x == volume.spacing.y &&
+                              volume.spacing.y == volume.spacing.z;
     const float scale = static_cast<float>(volume.spacing.x);
     const glm::vec3 originF(origin);
     // Vertices exactly on a grid point (an iso value equal to the sample there) may come once
@@ -224,7 +235,8 @@ Conversion convert(vtkPolyData& surface, const Volume& volume, const std::vector
         }
         if (normals) {
             const glm::vec3 nIndex(normals[3 * i], normals[3 * i + 1], normals[3 * i + 2]);
-            const glm::vec3 world = uniformScale ? nIndex : glm::vec3(normalMatrix * glm::dvec3(nIndex));
+            const glm::vec3 world =
+                uniformScale ? nIndex : glm::vec3(normalMatrix * glm::dvec3(nIndex));
             const float length2 = glm::dot(world, world);
             const bool usable = length2 > 0 && std::isfinite(length2);
             stats.degenerateNormal = stats.degenerateNormal || !usable;
@@ -236,10 +248,12 @@ Conversion convert(vtkPolyData& surface, const Volume& volume, const std::vector
     std::vector<unsigned> representative;
     std::sort(onGrid.begin(), onGrid.end());
     for (std::size_t k = 1; k < onGrid.size(); ++k) {
-        if (onGrid[k].first != onGrid[k - 1].first) continue;
+        if (onGrid[k].first != onGrid[k - 1].first)
+            continue;
         if (representative.empty()) {
             representative.resize(n);
-            for (std::size_t v = 0; v < n; ++v) representative[v] = static_cast<unsigned>(v);
+            for (std::size_t v = 0; v < n; ++v)
+                representative[v] = static_cast<unsigned>(v);
         }
         // Sorted by (key, vertex): the run's first entry has the smallest vertex id.
         representative[onGrid[k].second] = representative[onGrid[k - 1].second];
@@ -256,13 +270,17 @@ Conversion convert(vtkPolyData& surface, const Volume& volume, const std::vector
             }
             representative[i] = kept;
             mesh.positions[kept] = mesh.positions[i];
-            if (normals) mesh.normals[kept] = mesh.normals[i];
-            if (!mesh.scalars.empty()) mesh.scalars[kept] = mesh.scalars[i];
+            if (normals)
+                mesh.normals[kept] = mesh.normals[i];
+            if (!mesh.scalars.empty())
+                mesh.scalars[kept] = mesh.scalars[i];
             ++kept;
         }
         mesh.positions.resize(kept);
-        if (normals) mesh.normals.resize(kept);
-        if (!mesh.scalars.empty()) mesh.scalars.resize(kept);
+        if (normals)
+            mesh.normals.resize(kept);
+        if (!mesh.scalars.empty())
+            mesh.scalars.resize(kept);
     }
 
     vtkCellArray* polys = surface.GetPolys();
@@ -271,16 +289,19 @@ Conversion convert(vtkPolyData& surface, const Volume& volume, const std::vector
     if (polys->GetNumberOfConnectivityIds() == 3 * cells) {
         // Triangles only (what flying edges makes): the connectivity is a flat id list.
         if (polys->IsStorage64Bit()) {
-            appendTriangles(polys->GetConnectivityArray64()->GetPointer(0), cells, remap, mesh, stats);
+            appendTriangles(polys->GetConnectivityArray64()->GetPointer(0), cells, remap, mesh,
+                            stats);
         } else {
-            appendTriangles(polys->GetConnectivityArray32()->GetPointer(0), cells, remap, mesh, stats);
+            appendTriangles(polys->GetConnectivityArray32()->GetPointer(0), cells, remap, mesh,
+                            stats);
         }
     } else {
         std::vector<vtkIdType> ids;
         const vtkIdType* cell = nullptr;
         vtkIdType count = 0;
         for (polys->InitTraversal(); polys->GetNextCell(count, cell);) {
-            if (count == 3) ids.insert(ids.end(), cell, cell + 3);
+            if (count == 3)
+                ids.insert(ids.end(), cell, cell + 3);
         }
         appendTriangles(ids.data(), static_cast<vtkIdType>(ids.size() / 3), remap, mesh, stats);
     }
@@ -313,9 +334,10 @@ void IsoSurface::process() {
 
     VtkMessageCapture vtkMessages;
     auto flyingEdges = vtkSmartPointer<vtkFlyingEdges3D>::New();
-    if (!cache_) cache_ = std::make_unique<ImageCache>();
+    if (!cache_)
+        cache_ = std::make_unique<ImageCache>();
     const double lowestIso = needsCopy(*volume) ? values.front() : 0.0;
-    if (cache_->volume.lock() != volume || cache_->component != component ||
+    if (cache_->volume != volume || cache_->component != component ||
         cache_->lowestIso != lowestIso) {
         cache_->image = toIndexSpaceImage(*volume, component, values.front());
         cache_->volume = volume;
@@ -324,7 +346,8 @@ void IsoSurface::process() {
     }
     flyingEdges->SetInputData(cache_->image);
     flyingEdges->SetNumberOfContours(static_cast<int>(values.size()));
-    for (std::size_t i = 0; i < values.size(); ++i) flyingEdges->SetValue(static_cast<int>(i), values[i]);
+    for (std::size_t i = 0; i < values.size(); ++i)
+        flyingEdges->SetValue(static_cast<int>(i), values[i]);
     const bool gradientNormals = normals_.get() == "gradient";
     flyingEdges->SetComputeNormals(gradientNormals);
     flyingEdges->SetComputeGradients(false);
@@ -345,7 +368,8 @@ void IsoSurface::process() {
         Mesh faces = *mesh;
         faces.computeNormals();
         for (std::size_t i = 0; i < mesh->normals.size(); ++i) {
-            if (mesh->normals[i] == glm::vec3(0.0f)) mesh->normals[i] = faces.normals[i];
+            if (mesh->normals[i] == glm::vec3(0.0f))
+                mesh->normals[i] = faces.normals[i];
         }
     }
     mesh_.setData(std::move(mesh));

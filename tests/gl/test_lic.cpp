@@ -12,6 +12,7 @@
 #include "../unit/flow/flow_test_support.h"
 #include "algorithm/lic.h"
 #include "algorithm/noise.h"
+#include "gl/context.h"
 #include "processors/flow/lic_volume.h"
 #include "processors/flow/noise_volume.h"
 #include "processors/flow/stream_tubes.h"
@@ -30,7 +31,8 @@ using test::makeVectorVolume;
 
 std::shared_ptr<Volume> whiteNoiseVolume(glm::ivec3 dims, std::uint64_t seed = 11) {
     const NoiseGrid g = whiteNoise(dims, seed);
-    return makeScalarVolume(dims, [&](glm::dvec3 p) { return g.values[g.index(int(p.x), int(p.y), int(p.z))]; });
+    return makeScalarVolume(
+        dims, [&](glm::dvec3 p) { return g.values[g.index(int(p.x), int(p.y), int(p.z))]; });
 }
 
 struct LicNetwork {
@@ -49,7 +51,8 @@ struct LicNetwork {
         network.connect("lic.volume", "capture.input");
     }
     void set(const LicParameters& p, double scale = 1.0) {
-        lic->property("integrator")->setJson(p.integrator == LicIntegrator::Rk4 ? "rk4" : "euler", "t");
+        lic->property("integrator")
+            ->setJson(p.integrator == LicIntegrator::Rk4 ? "rk4" : "euler", "t");
         lic->property("kernel")->setJson(p.kernel == LicKernel::Hann ? "hann" : "box", "t");
         lic->property("stepLength")->setJson(p.stepLength, "t");
         lic->property("steps")->setJson(p.steps, "t");
@@ -83,14 +86,17 @@ Difference compare(const Volume& gpu, const Volume& cpu, double intensityToleran
             for (int x = 0; x < cpu.dimensions.x; ++x) {
                 const double gi = gpu.value(x, y, z, 0), ci = cpu.value(x, y, z, 0);
                 const double gs = gpu.value(x, y, z, 1), cs = cpu.value(x, y, z, 1);
-                if (!std::isfinite(gi) || !std::isfinite(gs)) ++d.nonFinite;
+                if (!std::isfinite(gi) || !std::isfinite(gs))
+                    ++d.nonFinite;
                 const double di = std::abs(gi - ci);
                 const double ds = std::abs(gs - cs) / std::max(std::abs(cs), 1e-30);
                 d.maxIntensity = std::max(d.maxIntensity, di);
-                d.maxSpeedRelative = std::max(d.maxSpeedRelative, std::abs(gs - cs) <= 1e-30 ? 0.0 : ds);
-                if (!reported && (!(di <= intensityTolerance) || !(std::abs(gs - cs) <= speedTolerance * std::abs(cs) + 1e-30))) {
-                    ADD_FAILURE() << "voxel (" << x << ", " << y << ", " << z << "): GPU (" << gi << ", " << gs
-                                  << "), CPU (" << ci << ", " << cs << ")";
+                d.maxSpeedRelative =
+                    std::max(d.maxSpeedRelative, std::abs(gs - cs) <= 1e-30 ? 0.0 : ds);
+                if (!reported && (!(di <= intensityTolerance) ||
+                                  !(std::abs(gs - cs) <= speedTolerance * std::abs(cs) + 1e-30))) {
+                    ADD_FAILURE() << "voxel (" << x << ", " << y << ", " << z << "): GPU (" << gi
+                                  << ", " << gs << "), CPU (" << ci << ", " << cs << ")";
                     reported = true;
                 }
             }
@@ -139,11 +145,11 @@ TEST_P(LicGpu, MatchesTheCpuReference) {
     net.set(params, c.scale);
     const Volume& gpu = net.run(vectors, noise);
     const auto cpu = licVolumeReference(*vectors, *noise, params,
-                                       licOutputDimensions(vectors->dimensions, c.scale));
+                                        licOutputDimensions(vectors->dimensions, c.scale));
     const Difference d = compare(gpu, *cpu, kIntensityTolerance, kSpeedTolerance);
     EXPECT_EQ(d.nonFinite, 0u);
-    std::printf("[ %s ] max |intensity difference| %.3g, max relative speed difference %.3g\n", c.name,
-                d.maxIntensity, d.maxSpeedRelative);
+    std::printf("[ %s ] max |intensity difference| %.3g, max relative speed difference %.3g\n",
+                c.name, d.maxIntensity, d.maxSpeedRelative);
     // The timings are reported (not judged: llvmpipe's GPU timer reads 0 for compute).
     EXPECT_GE(net.lic->statistics()["gpuMilliseconds"].get<double>(), 0.0);
     EXPECT_GT(net.lic->statistics()["dispatchMilliseconds"].get<double>(), 0.0);
@@ -154,14 +160,16 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(GpuCase{"Rk4Box", LicIntegrator::Rk4, LicKernel::Box, true, 1.0},
                       GpuCase{"EulerBox", LicIntegrator::Euler, LicKernel::Box, true, 1.0},
                       GpuCase{"Rk4Hann", LicIntegrator::Rk4, LicKernel::Hann, true, 1.0},
-                      GpuCase{"EulerHannUnnormalized", LicIntegrator::Euler, LicKernel::Hann, false, 1.0},
+                      GpuCase{"EulerHannUnnormalized", LicIntegrator::Euler, LicKernel::Hann, false,
+                              1.0},
                       GpuCase{"Rk4Scaled", LicIntegrator::Rk4, LicKernel::Box, true, 1.5}),
     [](const auto& row) { return std::string(row.param.name); });
 
 TEST(LicGpuUniform, EqualsTheOneDimensionalBoxFilter) {
     // Uniform flow along +x, unit steps: samples on grid points, the LIC is the truncated box
     // filter of the noise along x (computed here from the noise values directly).
-    const auto vectors = makeVectorVolume({16, 6, 5}, [](glm::dvec3) { return glm::dvec3(0.7, 0, 0); });
+    const auto vectors =
+        makeVectorVolume({16, 6, 5}, [](glm::dvec3) { return glm::dvec3(0.7, 0, 0); });
     const auto noise = whiteNoiseVolume({16, 6, 5});
     LicParameters params;
     params.stepLength = 1.0;
@@ -175,7 +183,8 @@ TEST(LicGpuUniform, EqualsTheOneDimensionalBoxFilter) {
                 double sum = 0;
                 int n = 0;
                 for (int s = -5; s <= 5; ++s) {
-                    if (x + s < 0 || x + s > 15) continue;
+                    if (x + s < 0 || x + s > 15)
+                        continue;
                     sum += noise->value(x + s, y, z);
                     ++n;
                 }
@@ -216,24 +225,33 @@ INSTANTIATE_TEST_SUITE_P(
         HardCase{"ZeroVectors", [](glm::dvec3) { return glm::dvec3(0.0); }},
         // Rotation about (7.5, 7.5): the critical line falls between voxels; and about (7, 7):
         // exactly on voxels.
-        HardCase{"CriticalLineBetweenVoxels", [](glm::dvec3 p) { return glm::dvec3(-(p.y - 7.5), p.x - 7.5, 0); }},
-        HardCase{"CriticalLineOnVoxels", [](glm::dvec3 p) { return glm::dvec3(-(p.y - 7), p.x - 7, 0); }},
+        HardCase{"CriticalLineBetweenVoxels",
+                 [](glm::dvec3 p) { return glm::dvec3(-(p.y - 7.5), p.x - 7.5, 0); }},
+        HardCase{"CriticalLineOnVoxels",
+                 [](glm::dvec3 p) { return glm::dvec3(-(p.y - 7), p.x - 7, 0); }},
         // A source: every trace leaves the domain.
         HardCase{"LeavingTheDomain", [](glm::dvec3 p) { return p - glm::dvec3(7.5, 7.5, 3.5); }},
-        HardCase{"NanAndInfVectors", [](glm::dvec3 p) {
-            if (p.x == 4 && p.y == 5) return glm::dvec3(kNan, 0, 0);
-            if (p.x == 10 && p.z == 2) return glm::dvec3(1, kInf, 0);
-            if (p.y == 12) return glm::dvec3(-kInf, 0, 0);
-            return glm::dvec3(1, 0.4, 0.1);
-        }},
+        HardCase{"NanAndInfVectors",
+                 [](glm::dvec3 p) {
+                     if (p.x == 4 && p.y == 5)
+                         return glm::dvec3(kNan, 0, 0);
+                     if (p.x == 10 && p.z == 2)
+                         return glm::dvec3(1, kInf, 0);
+                     if (p.y == 12)
+                         return glm::dvec3(-kInf, 0, 0);
+                     return glm::dvec3(1, 0.4, 0.1);
+                 }},
         // Components up to 2e38 (|v|^2 overflows a float) and down to 1e-30.
-        HardCase{"HugeMagnitudes", [](glm::dvec3 p) { return glm::dvec3(-(p.y - 7.5), p.x - 7.5, 1) * 2.5e37; }},
-        HardCase{"TinyMagnitudes", [](glm::dvec3 p) { return glm::dvec3(-(p.y - 7.5), p.x - 7.5, 1) * 1e-30; }}),
+        HardCase{"HugeMagnitudes",
+                 [](glm::dvec3 p) { return glm::dvec3(-(p.y - 7.5), p.x - 7.5, 1) * 2.5e37; }},
+        HardCase{"TinyMagnitudes",
+                 [](glm::dvec3 p) { return glm::dvec3(-(p.y - 7.5), p.x - 7.5, 1) * 1e-30; }}),
     [](const auto& row) { return std::string(row.param.name); });
 
 TEST(LicGpuMinSpeed, SlowRegionsAreEmpty) {
     // Speed = x along +x; minSpeed 3.5: voxels x <= 3 are empty, traces stop before x = 3.5.
-    const auto vectors = makeVectorVolume({10, 3, 3}, [](glm::dvec3 p) { return glm::dvec3(p.x, 0, 0); });
+    const auto vectors =
+        makeVectorVolume({10, 3, 3}, [](glm::dvec3 p) { return glm::dvec3(p.x, 0, 0); });
     const auto noise = whiteNoiseVolume({10, 3, 3});
     LicParameters params;
     params.stepLength = 1.0;
@@ -244,7 +262,8 @@ TEST(LicGpuMinSpeed, SlowRegionsAreEmpty) {
     const Volume& gpu = net.run(vectors, noise);
     const auto cpu = licVolumeReference(*vectors, *noise, params, vectors->dimensions);
     compare(gpu, *cpu, 1e-6, kSpeedTolerance);
-    for (int x = 0; x <= 3; ++x) EXPECT_EQ(gpu.value(x, 1, 1, 0), 0.0) << x;
+    for (int x = 0; x <= 3; ++x)
+        EXPECT_EQ(gpu.value(x, 1, 1, 0), 0.0) << x;
     EXPECT_FLOAT_EQ(float(gpu.value(3, 1, 1, 1)), 3.0f);
 }
 
@@ -261,9 +280,54 @@ TEST(LicGpuErrors, WrongComponentCountsAreNamed) {
         return std::string("no error");
     };
     EXPECT_EQ(message(scalar, scalar),
-              "processor 'lic' (LicVolume) failed: LicVolume: vectors 'test' has 1 components, expected 3");
-    EXPECT_EQ(message(vectors, vectors),
-              "processor 'lic' (LicVolume) failed: LicVolume: noise 'test' has 3 components, expected 1");
+              "processor 'lic' (LicVolume) failed: LicVolume: vectors 'test' has 1 components, "
+              "expected 3");
+    EXPECT_EQ(
+        message(vectors, vectors),
+        "processor 'lic' (LicVolume) failed: LicVolume: noise 'test' has 3 components, expected 1");
+}
+
+TEST(LicGpuErrors, OutputLargerThanTheDriverAllowsIsNamed) {
+    // Vectors half the driver's 3D texture limit long, at scale 4: the output would be twice
+    // the limit.
+    gl::Context::shared().makeCurrent();
+    GLint limit = 0;
+    glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &limit);
+    const int n = limit / 2 + 1;
+    LicNetwork net;
+    net.set(LicParameters{}, 4.0);
+    const auto vectors =
+        makeVectorVolume({n, 2, 2}, [](glm::dvec3) { return glm::dvec3(1, 0, 0); });
+    try {
+        net.run(vectors, whiteNoiseVolume({4, 4, 4}));
+        FAIL() << "expected an error";
+    } catch (const Error& e) {
+        EXPECT_EQ(std::string(e.what()),
+                  "processor 'lic' (LicVolume) failed: LicVolume: output volume " +
+                      std::to_string(4 * (n - 1) + 1) + "x5x5 exceeds GL_MAX_3D_TEXTURE_SIZE " +
+                      std::to_string(limit));
+    }
+}
+
+TEST(LicGpuNoise, NonFiniteNoiseCountsAsZero) {
+    const auto vectors =
+        makeVectorVolume({12, 6, 6}, [](glm::dvec3) { return glm::dvec3(1, 0.2, 0); });
+    const auto clean = whiteNoiseVolume({12, 6, 6});
+    const auto zeroed = makeScalarVolume({12, 6, 6}, [&](glm::dvec3 p) {
+        return p.x == 5 && p.y == 3 ? 0.0 : clean->value(int(p.x), int(p.y), int(p.z));
+    });
+    const auto bad = makeScalarVolume({12, 6, 6}, [&](glm::dvec3 p) {
+        return p.x == 5 && p.y == 3 ? std::numeric_limits<double>::quiet_NaN()
+                                    : clean->value(int(p.x), int(p.y), int(p.z));
+    });
+    LicNetwork net;
+    net.set(LicParameters{});
+    const std::vector<std::uint8_t> expected = net.run(vectors, zeroed).bytes;
+    const Volume& gpu = net.run(vectors, bad);
+    EXPECT_EQ(gpu.nonFiniteCount, 0u);
+    EXPECT_EQ(gpu.bytes, expected);
+    compare(gpu, *licVolumeReference(*vectors, *bad, LicParameters{}, vectors->dimensions),
+            kIntensityTolerance, kSpeedTolerance);
 }
 
 // The LIC volume is upstream of everything that depends on the camera or on colours, so the
@@ -291,7 +355,8 @@ TEST(LicCaching, CameraAndTransferFunctionChangesDoNotRecomputeTheLic) {
     network.connect("lic.volume", "licLook.input");
     network.connect("licLook.output", "compose.volumes");
     network.connect("compose.image", "capture.image");
-    vectors.set(makeVectorVolume({16, 16, 8}, [](glm::dvec3 p) { return glm::dvec3(-(p.y - 7.5), p.x - 7.5, 0.5); }));
+    vectors.set(makeVectorVolume(
+        {16, 16, 8}, [](glm::dvec3 p) { return glm::dvec3(-(p.y - 7.5), p.x - 7.5, 0.5); }));
     noise.property("dimensions")->setJson(Json::array({16, 16, 16}), "t");
     iso.property("isoValue")->setJson(0.5, "t");
     look.property("opacity")->setJson(0.4, "t");
@@ -304,7 +369,8 @@ TEST(LicCaching, CameraAndTransferFunctionChangesDoNotRecomputeTheLic) {
     collect.camera().set(camera);
 
     const RunStatistics first = network.compile().run();
-    for (const char* id : {"vectors", "noise", "lic", "iso", "look", "licLook", "tubes", "collect", "compose"}) {
+    for (const char* id :
+         {"vectors", "noise", "lic", "iso", "look", "licLook", "tubes", "collect", "compose"}) {
         EXPECT_TRUE(first.didRun(id)) << id;
     }
     EXPECT_TRUE(network.compile().run().ran.empty());  // nothing changed, nothing runs
@@ -319,8 +385,9 @@ TEST(LicCaching, CameraAndTransferFunctionChangesDoNotRecomputeTheLic) {
     EXPECT_TRUE(s.didRun("compose"));
 
     // The ray-cast LIC volume's transfer function.
-    licLook.property("transferFunction")->setJson(
-        Json{{"range", {0, 1}}, {"points", {{0, 0, 0, 0, 0}, {1, 1, 0.8, 0.2, 0.6}}}}, "t");
+    licLook.property("transferFunction")
+        ->setJson(Json{{"range", {0, 1}}, {"points", {{0, 0, 0, 0, 0}, {1, 1, 0.8, 0.2, 0.6}}}},
+                  "t");
     s = network.compile().run();
     EXPECT_FALSE(s.didRun("lic"));
     EXPECT_TRUE(s.didRun("licLook"));
@@ -328,13 +395,15 @@ TEST(LicCaching, CameraAndTransferFunctionChangesDoNotRecomputeTheLic) {
     EXPECT_FALSE(s.didRun("collect"));
 
     // A mesh colour map downstream of the LIC's iso-surface.
-    look.property("scalarMap")->setJson(Json{{"range", {0, 1}}, {"points", {{0, 1, 0, 0, 1}, {1, 0, 0, 1, 1}}}}, "t");
+    look.property("scalarMap")
+        ->setJson(Json{{"range", {0, 1}}, {"points", {{0, 1, 0, 0, 1}, {1, 0, 0, 1, 1}}}}, "t");
     s = network.compile().run();
     EXPECT_FALSE(s.didRun("lic"));
     EXPECT_FALSE(s.didRun("iso"));
     EXPECT_TRUE(s.didRun("look"));
 
-    tubes.property("colorMap")->setJson(Json{{"range", {0, 10}}, {"points", {{0, 1, 1, 0, 1}}}}, "t");
+    tubes.property("colorMap")
+        ->setJson(Json{{"range", {0, 10}}, {"points", {{0, 1, 1, 0, 1}}}}, "t");
     s = network.compile().run();
     EXPECT_FALSE(s.didRun("lic"));
     EXPECT_TRUE(s.didRun("tubes"));

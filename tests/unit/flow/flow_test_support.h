@@ -37,7 +37,8 @@ inline std::shared_ptr<Volume> makeVolume(glm::ivec3 dims, int components,
         for (int y = 0; y < dims.y; ++y) {
             for (int x = 0; x < dims.x; ++x) {
                 const glm::dvec4 value = f(glm::dvec3(x, y, z));
-                for (int c = 0; c < components; ++c) values.push_back(static_cast<float>(value[c]));
+                for (int c = 0; c < components; ++c)
+                    values.push_back(static_cast<float>(value[c]));
             }
         }
     }
@@ -70,9 +71,9 @@ inline std::shared_ptr<Volume> makeVectorVolume(glm::ivec3 dims,
 // caps and welded iso vertices repeat positions with other normals).
 struct EdgeCounts {
     std::size_t edges = 0;
-    std::size_t notShared = 0;        // edges without exactly two triangles
-    std::size_t notOpposite = 0;      // directed edges used twice: inconsistent orientation
-    std::size_t degenerate = 0;       // triangles with repeated welded vertices
+    std::size_t notShared = 0;    // edges without exactly two triangles
+    std::size_t notOpposite = 0;  // directed edges used twice: inconsistent orientation
+    std::size_t degenerate = 0;   // triangles with repeated welded vertices
 };
 
 inline EdgeCounts countEdges(const Mesh& mesh) {
@@ -80,7 +81,8 @@ inline EdgeCounts countEdges(const Mesh& mesh) {
     std::vector<unsigned> weld(mesh.positions.size());
     for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
         const auto& p = mesh.positions[i];
-        weld[i] = ids.emplace(std::make_tuple(p.x, p.y, p.z), static_cast<unsigned>(ids.size())).first->second;
+        weld[i] = ids.emplace(std::make_tuple(p.x, p.y, p.z), static_cast<unsigned>(ids.size()))
+                      .first->second;
     }
     std::map<std::pair<unsigned, unsigned>, int> undirected, directed;
     EdgeCounts counts;
@@ -97,8 +99,10 @@ inline EdgeCounts countEdges(const Mesh& mesh) {
         }
     }
     counts.edges = undirected.size();
-    for (const auto& [edge, n] : undirected) counts.notShared += n != 2 ? 1 : 0;
-    for (const auto& [edge, n] : directed) counts.notOpposite += n != 1 ? 1 : 0;
+    for (const auto& [edge, n] : undirected)
+        counts.notShared += n != 2 ? 1 : 0;
+    for (const auto& [edge, n] : directed)
+        counts.notOpposite += n != 1 ? 1 : 0;
     return counts;
 }
 
@@ -120,7 +124,8 @@ public:
         addPort(volume_);
     }
     static const ProcessorInfo& processorInfo() {
-        static const ProcessorInfo info{"VolumeInput", "Volume Input", "Test", "A volume from code"};
+        static const ProcessorInfo info{"VolumeInput", "Volume Input", "Test",
+                                        "A volume from code"};
         return info;
     }
     const ProcessorInfo& info() const override { return processorInfo(); }
@@ -139,7 +144,9 @@ private:
 template <typename T>
 class Capture : public Processor {
 public:
-    explicit Capture(std::string id) : Processor(std::move(id)), input_("input") { addPort(input_); }
+    explicit Capture(std::string id) : Processor(std::move(id)), input_("input") {
+        addPort(input_);
+    }
     static const ProcessorInfo& processorInfo() {
         static const ProcessorInfo info{"Capture", "Capture", "Test", "Keeps its input"};
         return info;

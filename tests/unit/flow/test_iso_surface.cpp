@@ -6,8 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <vtkCellArray.h>
-#include <vtkFlyingEdges3D.h>
 #include <vtkFloatArray.h>
+#include <vtkFlyingEdges3D.h>
 #include <vtkImageData.h>
 #include <vtkPointData.h>
 #include <vtkPolyData.h>
@@ -43,7 +43,8 @@ struct IsoNetwork {
                         std::vector<double> more = {}) {
         input->set(std::move(volume));
         iso->property("isoValue")->setJson(isoValue, "t");
-        iso->property("moreIsoValues")->setJson(PropertyTraits<std::vector<double>>::toJson(more), "t");
+        iso->property("moreIsoValues")
+            ->setJson(PropertyTraits<std::vector<double>>::toJson(more), "t");
         network.compile().run();
         return *capture->data;
     }
@@ -53,14 +54,17 @@ void expectUnitFiniteNormals(const Mesh& mesh) {
     ASSERT_EQ(mesh.normals.size(), mesh.positions.size());
     for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
         ASSERT_TRUE(std::isfinite(mesh.positions[i].x) && std::isfinite(mesh.positions[i].y) &&
-                    std::isfinite(mesh.positions[i].z)) << i;
+                    std::isfinite(mesh.positions[i].z))
+            << i;
         ASSERT_NEAR(glm::length(mesh.normals[i]), 1.0f, 1e-5f) << i;
     }
 }
 
 // Distance from a centre that avoids the grid's symmetry, so no sample equals the radius.
-std::shared_ptr<Volume> sphere(glm::ivec3 dims, glm::dvec3 centre, glm::dvec3 spacing = glm::dvec3(1.0)) {
-    return makeScalarVolume(dims, [=](glm::dvec3 p) { return glm::length(p - centre); }, spacing);
+std::shared_ptr<Volume> sphere(glm::ivec3 dims, glm::dvec3 centre,
+                               glm::dvec3 spacing = glm::dvec3(1.0)) {
+    return makeScalarVolume(
+        dims, [=](glm::dvec3 p) { return glm::length(p - centre); }, spacing);
 }
 
 TEST(IsoSurfaceProcessor, SphereIsClosedAndItsAreaApproaches4PiR2) {
@@ -90,12 +94,14 @@ TEST(IsoSurfaceProcessor, SphereIsClosedAndItsAreaApproaches4PiR2) {
         for (const glm::vec3& p : mesh.positions) {
             // Every vertex interpolates the distance linearly along a cell edge: off by at most
             // the sagitta (cell / 2)^2 / (2 r).
-            ASSERT_NEAR(glm::length(glm::dvec3(p) - glm::dvec3(19.5, 19.3, 19.7)), r, 0.25 / (2 * r) + 1e-5);
+            ASSERT_NEAR(glm::length(glm::dvec3(p) - glm::dvec3(19.5, 19.3, 19.7)), r,
+                        0.25 / (2 * r) + 1e-5);
         }
     }
     ASSERT_EQ(areaErrors.size(), 2u);
     EXPECT_GT(areaErrors[0], 0.0);
-    EXPECT_NEAR(areaErrors[0] / areaErrors[1], std::pow(12.3 / 6.3, 2), 0.25 * std::pow(12.3 / 6.3, 2));
+    EXPECT_NEAR(areaErrors[0] / areaErrors[1], std::pow(12.3 / 6.3, 2),
+                0.25 * std::pow(12.3 / 6.3, 2));
 }
 
 TEST(IsoSurfaceProcessor, GradientNormalsAgreeWithTheWinding) {
@@ -113,12 +119,15 @@ TEST(IsoSurfaceProcessor, IsoValueOnGridValuesGivesTheExactPlane) {
     // f = x, iso 3: every vertex lies exactly on x = 3 (grid points), the plane is the full
     // (ny - 1) x (nz - 1) rectangle.
     IsoNetwork net;
-    const Mesh& mesh = net.extract(makeScalarVolume({8, 5, 6}, [](glm::dvec3 p) { return p.x; }), 3.0);
+    const Mesh& mesh =
+        net.extract(makeScalarVolume({8, 5, 6}, [](glm::dvec3 p) { return p.x; }), 3.0);
     ASSERT_FALSE(mesh.triangles.empty());
-    for (const glm::vec3& p : mesh.positions) ASSERT_EQ(p.x, 3.0f);
+    for (const glm::vec3& p : mesh.positions)
+        ASSERT_EQ(p.x, 3.0f);
     EXPECT_NEAR(test::areaAndVolume(mesh).first, 4.0 * 5.0, 1e-5);
     expectUnitFiniteNormals(mesh);
-    for (const glm::vec3& n : mesh.normals) EXPECT_NEAR(std::abs(n.x), 1.0f, 1e-6f);
+    for (const glm::vec3& n : mesh.normals)
+        EXPECT_NEAR(std::abs(n.x), 1.0f, 1e-6f);
 }
 
 TEST(IsoSurfaceProcessor, SphereThroughGridPointsStaysClosedAfterWelding) {
@@ -128,7 +137,8 @@ TEST(IsoSurfaceProcessor, SphereThroughGridPointsStaysClosedAfterWelding) {
     IsoNetwork net;
     const glm::dvec3 c(16, 16, 16);
     const Mesh& mesh = net.extract(
-        makeScalarVolume({33, 33, 33}, [&](glm::dvec3 p) { return glm::dot(p - c, p - c); }), 100.0);
+        makeScalarVolume({33, 33, 33}, [&](glm::dvec3 p) { return glm::dot(p - c, p - c); }),
+        100.0);
     EXPECT_GT(net.iso->statistics()["weldedVertices"].get<int>(), 0);
     const test::EdgeCounts edges = test::countEdges(mesh);
     EXPECT_EQ(edges.degenerate, 0u);
@@ -142,23 +152,28 @@ TEST(IsoSurfaceProcessor, FlatRegions) {
     IsoNetwork net;
     // f = clamp(x, 2, 5). iso 5: the plateau x >= 5 holds the iso value, the surface is its
     // boundary plane x = 5. iso 2: nothing is below 2, so there is no surface at all.
-    const auto ramp = makeScalarVolume({9, 4, 4}, [](glm::dvec3 p) { return std::clamp(p.x, 2.0, 5.0); });
+    const auto ramp =
+        makeScalarVolume({9, 4, 4}, [](glm::dvec3 p) { return std::clamp(p.x, 2.0, 5.0); });
     const Mesh& plane = net.extract(ramp, 5.0);
     ASSERT_FALSE(plane.triangles.empty());
-    for (const glm::vec3& p : plane.positions) ASSERT_EQ(p.x, 5.0f);
+    for (const glm::vec3& p : plane.positions)
+        ASSERT_EQ(p.x, 5.0f);
     expectUnitFiniteNormals(plane);
     EXPECT_TRUE(net.extract(ramp, 2.0).triangles.empty());
 
     // A ridge f = -|x - 4| with iso 0 on it: both sides of x = 4 cut there, the central gradient
     // is exactly 0, and the surface is two coincident sheets. Normals must still be unit.
-    const Mesh& ridge = net.extract(makeScalarVolume({9, 4, 4}, [](glm::dvec3 p) { return -std::abs(p.x - 4); }), 0.0);
+    const Mesh& ridge = net.extract(
+        makeScalarVolume({9, 4, 4}, [](glm::dvec3 p) { return -std::abs(p.x - 4); }), 0.0);
     expectUnitFiniteNormals(ridge);
-    for (const glm::vec3& p : ridge.positions) ASSERT_EQ(p.x, 4.0f);
+    for (const glm::vec3& p : ridge.positions)
+        ASSERT_EQ(p.x, 4.0f);
 
     // A single sample equal to the iso value in a sea below it: the surface shrinks to that
     // point, all its triangles are zero-area and dropped.
     const Mesh& point = net.extract(
-        makeScalarVolume({5, 5, 5}, [](glm::dvec3 p) { return p == glm::dvec3(2) ? 1.0 : 0.0; }), 1.0);
+        makeScalarVolume({5, 5, 5}, [](glm::dvec3 p) { return p == glm::dvec3(2) ? 1.0 : 0.0; }),
+        1.0);
     EXPECT_TRUE(point.triangles.empty());
     EXPECT_GT(net.iso->statistics()["droppedTriangles"].get<int>(), 0);
 }
@@ -194,9 +209,8 @@ TEST(IsoSurfaceProcessor, SeveralIsoValuesInOneMesh) {
 TEST(IsoSurfaceProcessor, ComponentOfAMultiComponentVolume) {
     IsoNetwork net;
     const glm::dvec3 c(9.4, 9.6, 9.3);
-    const auto two = test::makeVolume({20, 20, 20}, 2, [&](glm::dvec3 p) {
-        return glm::dvec4(0.5, glm::length(p - c), 0, 0);
-    });
+    const auto two = test::makeVolume(
+        {20, 20, 20}, 2, [&](glm::dvec3 p) { return glm::dvec4(0.5, glm::length(p - c), 0, 0); });
     const std::vector<glm::vec3> scalarMesh = net.extract(sphere({20, 20, 20}, c), 6.1).positions;
     net.iso->property("component")->setJson(1, "t");
     EXPECT_EQ(net.extract(two, 6.1).positions, scalarMesh);
@@ -205,7 +219,8 @@ TEST(IsoSurfaceProcessor, ComponentOfAMultiComponentVolume) {
         net.extract(two, 6.1);
         FAIL() << "expected an error";
     } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("IsoSurface: component 2 of volume 'test', which has 2 components"),
+        EXPECT_NE(std::string(e.what()).find(
+                      "IsoSurface: component 2 of volume 'test', which has 2 components"),
                   std::string::npos)
             << e.what();
     }
@@ -215,12 +230,15 @@ TEST(IsoSurfaceProcessor, NonFiniteVoxelsCountAsEmpty) {
     IsoNetwork net;
     const glm::dvec3 c(9.5, 9.5, 9.5);
     const double nan = std::numeric_limits<double>::quiet_NaN();
-    const auto clean = makeScalarVolume({20, 20, 20}, [&](glm::dvec3 p) { return 10.0 - glm::length(p - c); });
+    const auto clean =
+        makeScalarVolume({20, 20, 20}, [&](glm::dvec3 p) { return 10.0 - glm::length(p - c); });
     // NaN and Inf outside the ball (where f < 4 anyway) change nothing; one inside opens a
     // small cavity around it, which must be closed and finite too.
     const auto outside = makeScalarVolume({20, 20, 20}, [&](glm::dvec3 p) {
-        if (p == glm::dvec3(1, 1, 1)) return nan;
-        if (p == glm::dvec3(18, 2, 3)) return std::numeric_limits<double>::infinity();
+        if (p == glm::dvec3(1, 1, 1))
+            return nan;
+        if (p == glm::dvec3(18, 2, 3))
+            return std::numeric_limits<double>::infinity();
         return 10.0 - glm::length(p - c);
     });
     ASSERT_EQ(outside->nonFiniteCount, 2u);
@@ -241,8 +259,8 @@ TEST(IsoSurfaceProcessor, KeepsTheVolumesWorldTransform) {
     const std::vector<glm::vec3> index = net.extract(sphere({16, 16, 16}, c), 5.2).positions;
     // Oblique: rotated 30 degrees about z, anisotropic spacing, moved.
     const double a = std::numbers::pi / 6;
-    const glm::dmat3 rotation(glm::dvec3(std::cos(a), std::sin(a), 0), glm::dvec3(-std::sin(a), std::cos(a), 0),
-                              glm::dvec3(0, 0, 1));
+    const glm::dmat3 rotation(glm::dvec3(std::cos(a), std::sin(a), 0),
+                              glm::dvec3(-std::sin(a), std::cos(a), 0), glm::dvec3(0, 0, 1));
     auto world = sphere({16, 16, 16}, c);
     auto moved = std::make_shared<Volume>(*world);
     moved->spacing = {0.5, 2.0, 1.5};
@@ -289,7 +307,9 @@ TEST(IsoSurfaceProcessor, MatchesADirectFlyingEdgesCall) {
         direct->GetPointData()->GetNormals()->GetTuple(i, n);
         const auto k = static_cast<std::size_t>(i);
         ASSERT_EQ(mesh.positions[k], glm::vec3(glm::dvec3(p[0], p[1], p[2]))) << i;
-        ASSERT_NEAR(glm::length(glm::dvec3(mesh.normals[k]) - glm::dvec3(n[0], n[1], n[2])), 0.0, 1e-6) << i;
+        ASSERT_NEAR(glm::length(glm::dvec3(mesh.normals[k]) - glm::dvec3(n[0], n[1], n[2])), 0.0,
+                    1e-6)
+            << i;
     }
 }
 
@@ -314,7 +334,8 @@ TEST(FloatListProperty, JsonRoundTripAndMessages) {
         return std::string("no error");
     };
     EXPECT_EQ(message(1.5), "p.isoValues: expected an array of numbers, got number 1.5");
-    EXPECT_EQ(message(Json::parse("[1, \"x\"]")), "p.isoValues[1]: expected a number, got string \"x\"");
+    EXPECT_EQ(message(Json::parse("[1, \"x\"]")),
+              "p.isoValues[1]: expected a number, got string \"x\"");
     EXPECT_EQ(list.get(), (std::vector<double>{1.5, 2.0}));  // a failed set changes nothing
 }
 

@@ -23,18 +23,20 @@ using test::makeVectorVolume;
 // A white-noise volume of the given size as a Volume.
 std::shared_ptr<Volume> noiseVolume(glm::ivec3 dims, std::uint64_t seed = 3) {
     const NoiseGrid g = whiteNoise(dims, seed);
-    return makeScalarVolume(dims, [&](glm::dvec3 p) {
-        return g.values[g.index(int(p.x), int(p.y), int(p.z))];
-    });
+    return makeScalarVolume(
+        dims, [&](glm::dvec3 p) { return g.values[g.index(int(p.x), int(p.y), int(p.z))]; });
 }
 
-float floatAt(const Volume& v, int x, int y, int z, int c) { return float(v.value(x, y, z, c)); }
+float floatAt(const Volume& v, int x, int y, int z, int c) {
+    return float(v.value(x, y, z, c));
+}
 
 // Solid-body rotation about the z axis through (16, 16): v = (-(y - 16), x - 16, 0). It is
 // linear, so trilinear interpolation reproduces it exactly and the only error is the
 // integrator's.
 std::shared_ptr<Volume> rotation(glm::ivec3 dims = {33, 33, 5}) {
-    return makeVectorVolume(dims, [](glm::dvec3 p) { return glm::dvec3(-(p.y - 16), p.x - 16, 0); });
+    return makeVectorVolume(dims,
+                            [](glm::dvec3 p) { return glm::dvec3(-(p.y - 16), p.x - 16, 0); });
 }
 
 double endPointError(const VectorField& field, LicIntegrator integrator, bool normalize, double h,
@@ -70,10 +72,12 @@ TEST_P(LicConvergence, EndPointErrorOnExactCirclesHasTheIntegratorsOrder) {
     const VectorField field(*rotation());
     // Arc 8 voxels (one radian at r = 8 when normalised); steps 1, 1/2, 1/4, 1/8 voxel.
     std::vector<double> errors;
-    for (double h : {1.0, 0.5, 0.25, 0.125}) errors.push_back(endPointError(field, c.integrator, c.normalize, h, 8.0));
-    std::printf("[ %s ] end-point errors for h = 1, 1/2, 1/4, 1/8: %.3g %.3g %.3g %.3g; orders", c.name, errors[0],
-                errors[1], errors[2], errors[3]);
-    for (std::size_t i = 0; i + 1 < errors.size(); ++i) std::printf(" %.3f", std::log2(errors[i] / errors[i + 1]));
+    for (double h : {1.0, 0.5, 0.25, 0.125})
+        errors.push_back(endPointError(field, c.integrator, c.normalize, h, 8.0));
+    std::printf("[ %s ] end-point errors for h = 1, 1/2, 1/4, 1/8: %.3g %.3g %.3g %.3g; orders",
+                c.name, errors[0], errors[1], errors[2], errors[3]);
+    for (std::size_t i = 0; i + 1 < errors.size(); ++i)
+        std::printf(" %.3f", std::log2(errors[i] / errors[i + 1]));
     std::printf("\n");
     for (std::size_t i = 0; i + 1 < errors.size(); ++i) {
         const double observed = std::log2(errors[i] / errors[i + 1]);
@@ -102,7 +106,8 @@ double filteredAlongX(const Volume& noise, int x, int y, int z, int steps, LicKe
     double sum = 0, weights = 0;
     const int last = (noise.dimensions.x - 1) / stride;
     for (int s = -steps; s <= steps; ++s) {
-        if (x + s < 0 || x + s > last) continue;
+        if (x + s < 0 || x + s > last)
+            continue;
         const double w = licKernelWeight(kernel, std::abs(s), steps);
         sum += w * noise.value((x + s) * stride, y * stride, z * stride);
         weights += w;
@@ -119,7 +124,8 @@ struct UniformCase {
 class LicUniform : public ::testing::TestWithParam<UniformCase> {};
 
 TEST_P(LicUniform, EqualsTheOneDimensionalFilterOfTheNoise) {
-    const auto vectors = makeVectorVolume({16, 6, 5}, [](glm::dvec3) { return glm::dvec3(2.5, 0, 0); });
+    const auto vectors =
+        makeVectorVolume({16, 6, 5}, [](glm::dvec3) { return glm::dvec3(2.5, 0, 0); });
     const auto noise = noiseVolume({16, 6, 5});
     LicParameters params;
     params.integrator = GetParam().integrator;
@@ -148,7 +154,8 @@ INSTANTIATE_TEST_SUITE_P(
     [](const auto& row) { return std::string(row.param.name); });
 
 TEST(LicReference, DiagonalFlowFiltersAlongTheDiagonal) {
-    const auto vectors = makeVectorVolume({12, 12, 3}, [](glm::dvec3) { return glm::dvec3(1, 1, 0); });
+    const auto vectors =
+        makeVectorVolume({12, 12, 3}, [](glm::dvec3) { return glm::dvec3(1, 1, 0); });
     const auto noise = noiseVolume({12, 12, 3});
     LicParameters params;
     params.stepLength = std::sqrt(2.0);  // one voxel diagonal: every sample on a grid point
@@ -160,7 +167,8 @@ TEST(LicReference, DiagonalFlowFiltersAlongTheDiagonal) {
             double sum = 0;
             int count = 0;
             for (int s = -3; s <= 3; ++s) {
-                if (x + s < 0 || x + s > 11 || y + s < 0 || y + s > 11) continue;
+                if (x + s < 0 || x + s > 11 || y + s < 0 || y + s > 11)
+                    continue;
                 sum += noise->value(x + s, y + s, 1);
                 ++count;
             }
@@ -174,8 +182,9 @@ TEST(LicReference, DiagonalFlowFiltersAlongTheDiagonal) {
 TEST(LicReference, NoiseIsSampledInTheVectorVolumesNormalisedBox) {
     // Vectors 9^3 (8 cells per axis), noise 17^3 (16 cells): vector index p is noise index 2p,
     // whatever the noise volume's own spacing and origin.
-    const auto vectors = makeVectorVolume({9, 9, 9}, [](glm::dvec3) { return glm::dvec3(1, 0, 0); },
-                                          glm::dvec3(0.7), glm::dvec3(5, 6, 7));
+    const auto vectors = makeVectorVolume(
+        {9, 9, 9}, [](glm::dvec3) { return glm::dvec3(1, 0, 0); }, glm::dvec3(0.7),
+        glm::dvec3(5, 6, 7));
     const NoiseGrid g = whiteNoise({17, 17, 17}, 9);
     const auto noise = makeScalarVolume(
         {17, 17, 17}, [&](glm::dvec3 p) { return g.values[g.index(int(p.x), int(p.y), int(p.z))]; },
@@ -187,7 +196,8 @@ TEST(LicReference, NoiseIsSampledInTheVectorVolumesNormalisedBox) {
     for (int z = 0; z < 9; ++z) {
         for (int y = 0; y < 9; ++y) {
             for (int x = 0; x < 9; ++x) {
-                ASSERT_NEAR(lic->value(x, y, z, 0), filteredAlongX(*noise, x, y, z, 2, LicKernel::Box, 2), 1e-6)
+                ASSERT_NEAR(lic->value(x, y, z, 0),
+                            filteredAlongX(*noise, x, y, z, 2, LicKernel::Box, 2), 1e-6)
                     << x << " " << y << " " << z;
             }
         }
@@ -199,8 +209,9 @@ TEST(LicReference, NoiseIsSampledInTheVectorVolumesNormalisedBox) {
 }
 
 TEST(LicReference, OutputResolutionScalesOverTheSameBox) {
-    const auto vectors = makeVectorVolume({9, 5, 3}, [](glm::dvec3) { return glm::dvec3(1, 0, 0); },
-                                          glm::dvec3(2.0, 1.0, 0.5), glm::dvec3(1, 2, 3));
+    const auto vectors = makeVectorVolume(
+        {9, 5, 3}, [](glm::dvec3) { return glm::dvec3(1, 0, 0); }, glm::dvec3(2.0, 1.0, 0.5),
+        glm::dvec3(1, 2, 3));
     const glm::ivec3 dims = licOutputDimensions(vectors->dimensions, 2.0);
     EXPECT_EQ(dims, glm::ivec3(17, 9, 5));
     const Volume frame = licOutputFrame(*vectors, dims);
@@ -213,7 +224,7 @@ TEST(LicReference, OutputResolutionScalesOverTheSameBox) {
 TEST(LicReference, HannWeights) {
     EXPECT_EQ(licKernelWeight(LicKernel::Hann, 0, 9), 1.0);
     EXPECT_NEAR(licKernelWeight(LicKernel::Hann, 5, 9), 0.5, 1e-15);  // cos(pi/2) = 0
-    EXPECT_GT(licKernelWeight(LicKernel::Hann, 9, 9), 0.0);  // positive at the ends
+    EXPECT_GT(licKernelWeight(LicKernel::Hann, 9, 9), 0.0);           // positive at the ends
     EXPECT_EQ(licKernelWeight(LicKernel::Box, 7, 9), 1.0);
 }
 
@@ -223,7 +234,8 @@ void expectAllFinite(const Volume& lic) {
         for (int y = 0; y < lic.dimensions.y; ++y) {
             for (int x = 0; x < lic.dimensions.x; ++x) {
                 for (int c = 0; c < 2; ++c) {
-                    ASSERT_TRUE(std::isfinite(lic.value(x, y, z, c))) << x << " " << y << " " << z << " c" << c;
+                    ASSERT_TRUE(std::isfinite(lic.value(x, y, z, c)))
+                        << x << " " << y << " " << z << " c" << c;
                 }
             }
         }
@@ -254,7 +266,8 @@ TEST(LicReference, CriticalPointIsEmptyAndItsNeighboursAreDefined) {
     EXPECT_EQ(trace.stop, LicStop::Length);
     // RK4 on a circle shrinks the radius by a factor 1 - (h/r)^6 / 144 per step: 30 steps of
     // h/r = 0.5 lose about 0.2 %.
-    for (const glm::dvec3& p : trace.points) EXPECT_NEAR(glm::length(glm::dvec2(p) - glm::dvec2(16, 16)), 1.0, 5e-3);
+    for (const glm::dvec3& p : trace.points)
+        EXPECT_NEAR(glm::length(glm::dvec2(p) - glm::dvec2(16, 16)), 1.0, 5e-3);
     const double intensity = lic->value(17, 16, 1, 0);
     EXPECT_GT(intensity, 0.0);
     EXPECT_LT(intensity, 1.0);
@@ -262,7 +275,8 @@ TEST(LicReference, CriticalPointIsEmptyAndItsNeighboursAreDefined) {
 
 TEST(LicReference, FlowLeavingTheDomainStopsTheTraceAtTheBorder) {
     // A source: v = p - centre points out of the box everywhere.
-    const auto vectors = makeVectorVolume({9, 9, 9}, [](glm::dvec3 p) { return p - glm::dvec3(4); });
+    const auto vectors =
+        makeVectorVolume({9, 9, 9}, [](glm::dvec3 p) { return p - glm::dvec3(4); });
     LicParameters params;
     params.stepLength = 1.0;
     params.steps = 10;
@@ -275,22 +289,27 @@ TEST(LicReference, FlowLeavingTheDomainStopsTheTraceAtTheBorder) {
     // Backward runs into the source at the centre, where v = 0: a stall.
     const LicTrace backward = licTrace(field, params, {6, 4, 4}, -1);
     EXPECT_EQ(backward.stop, LicStop::Stall);
-    expectAllFinite(*licVolumeReference(*vectors, *noiseVolume({9, 9, 9}), params, vectors->dimensions));
+    expectAllFinite(
+        *licVolumeReference(*vectors, *noiseVolume({9, 9, 9}), params, vectors->dimensions));
 }
 
 TEST(LicReference, NonFiniteVectorsBehaveExactlyLikeZeroVectors) {
     // Two bad voxels in a uniform oblique flow, one with a finite component beside the bad one.
     const auto flow = [](glm::dvec3 p, double bad) {
-        if (p.x == 5 && p.y == 4) return glm::dvec3(bad, 0, 0);
-        if (p.x == 2 && p.y == 6) return glm::dvec3(0, bad, 1);
+        if (p.x == 5 && p.y == 4)
+            return glm::dvec3(bad, 0, 0);
+        if (p.x == 2 && p.y == 6)
+            return glm::dvec3(0, bad, 1);
         return glm::dvec3(1, 0.3, 0);
     };
     const auto noise = noiseVolume({10, 10, 3});
     LicParameters params;
     params.steps = 8;
-    for (double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
-                       -std::numeric_limits<double>::infinity()}) {
-        const auto vectors = makeVectorVolume({10, 10, 3}, [&](glm::dvec3 p) { return flow(p, bad); });
+    for (double bad :
+         {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+          -std::numeric_limits<double>::infinity()}) {
+        const auto vectors =
+            makeVectorVolume({10, 10, 3}, [&](glm::dvec3 p) { return flow(p, bad); });
         ASSERT_EQ(vectors->nonFiniteCount, 6u);  // two voxels on each of the 3 slices
         const auto lic = licVolumeReference(*vectors, *noise, params, vectors->dimensions);
         expectAllFinite(*lic);
@@ -314,7 +333,8 @@ TEST(LicReference, HugeAndTinyMagnitudesGiveTheSameStreaks) {
     const auto reference = licVolumeReference(*base, *noise, params, base->dimensions);
     // 2e38: every component fits a float but |v|^2 would overflow one (FLT_MAX is 3.4e38).
     for (double scale : {1e-30, 1e30, 2e38}) {
-        const auto vectors = makeVectorVolume({17, 17, 4}, [&](glm::dvec3 p) { return flow(p) * scale; });
+        const auto vectors =
+            makeVectorVolume({17, 17, 4}, [&](glm::dvec3 p) { return flow(p) * scale; });
         ASSERT_EQ(vectors->nonFiniteCount, 0u);
         const auto lic = licVolumeReference(*vectors, *noise, params, vectors->dimensions);
         expectAllFinite(*lic);
@@ -335,18 +355,21 @@ TEST(LicReference, HugeAndTinyMagnitudesGiveTheSameStreaks) {
 
 TEST(LicReference, SlowRegionsAreEmptyAndStopTheTraces) {
     // Uniform flow along x whose speed ramps with x: below minSpeed 3 for x < 3.
-    const auto vectors = makeVectorVolume({10, 3, 3}, [](glm::dvec3 p) { return glm::dvec3(p.x, 0, 0); });
+    const auto vectors =
+        makeVectorVolume({10, 3, 3}, [](glm::dvec3 p) { return glm::dvec3(p.x, 0, 0); });
     const auto noise = noiseVolume({10, 3, 3});
     LicParameters params;
     params.stepLength = 1.0;
     params.steps = 4;
     params.minSpeed = 3.0;
     const auto lic = licVolumeReference(*vectors, *noise, params, vectors->dimensions);
-    for (int x = 0; x <= 3; ++x) EXPECT_EQ(lic->value(x, 1, 1, 0), 0.0) << x;  // at or below
+    for (int x = 0; x <= 3; ++x)
+        EXPECT_EQ(lic->value(x, 1, 1, 0), 0.0) << x;   // at or below
     EXPECT_FLOAT_EQ(floatAt(*lic, 2, 1, 1, 1), 2.0f);  // the speed is still there
     // From x = 5 backward: 4, then the stage at 3 stalls: samples 4..9 (forward to the border).
     double sum = 0;
-    for (int x = 4; x <= 9; ++x) sum += noise->value(x, 1, 1);
+    for (int x = 4; x <= 9; ++x)
+        sum += noise->value(x, 1, 1);
     EXPECT_NEAR(lic->value(5, 1, 1, 0), sum / 6, 1e-6);
 }
 
@@ -355,10 +378,13 @@ TEST(LicReference, AnisotropicSpacingFollowsTheWorldFlow) {
     // circle, an ellipse in index space. Integrating index positions with world vectors would
     // leave the circle by several voxels.
     const glm::dvec3 spacing(2.0, 1.0, 1.0);
-    const auto vectors = makeVectorVolume({17, 33, 3}, [&](glm::dvec3 p) {
-        const glm::dvec3 world = p * spacing;
-        return glm::dvec3(-(world.y - 16), world.x - 16, 0);
-    }, spacing);
+    const auto vectors = makeVectorVolume(
+        {17, 33, 3},
+        [&](glm::dvec3 p) {
+            const glm::dvec3 world = p * spacing;
+            return glm::dvec3(-(world.y - 16), world.x - 16, 0);
+        },
+        spacing);
     const VectorField field(*vectors);
     LicParameters params;
     params.stepLength = 0.25;

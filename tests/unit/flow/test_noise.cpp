@@ -5,9 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <numeric>
 
 #include "algorithm/noise.h"
+#include "flow_test_support.h"
+#include "processors/flow/noise_volume.h"
 
 namespace strata {
 namespace {
@@ -31,7 +34,8 @@ TEST(SplitMix64, BelowStaysInRangeAndHitsEveryValue) {
         ++hits[v];
     }
     // Each bin expects 1000; 5 sigma of a binomial(5000, 0.2) is about 140.
-    for (int h : hits) EXPECT_NEAR(h, 1000, 140);
+    for (int h : hits)
+        EXPECT_NEAR(h, 1000, 140);
 }
 
 TEST(Halton, FirstPointsInBases235) {
@@ -80,7 +84,8 @@ TEST(WhiteNoise, UniformAndUncorrelated) {
         ASSERT_LT(g.values[i], 1.0f);
         sum += g.values[i];
         sumSquares += double(g.values[i]) * g.values[i];
-        if (i + 1 < g.values.size()) neighbour += (g.values[i] - 0.5) * (g.values[i + 1] - 0.5);
+        if (i + 1 < g.values.size())
+            neighbour += (g.values[i] - 0.5) * (g.values[i + 1] - 0.5);
     }
     const double mean = sum / n, variance = sumSquares / n - mean * mean;
     // Uniform [0, 1): mean 1/2 with standard error sqrt(1/12 / n) = 0.0016 here; variance 1/12;
@@ -109,7 +114,8 @@ TEST(HaltonNoise, BlobsSitOnTheHaltonPoints) {
     EXPECT_EQ(g.values[g.index(0, 0, 32)], 0.0f);
     // The blob is compact: nothing at distance >= r from every point. Count non-zero voxels:
     // a ball of radius 1.5 holds at most 4/3 pi 1.5^3 + surface terms < 33 lattice points.
-    const auto nonZero = std::count_if(g.values.begin(), g.values.end(), [](float v) { return v > 0; });
+    const auto nonZero =
+        std::count_if(g.values.begin(), g.values.end(), [](float v) { return v > 0; });
     EXPECT_GT(nonZero, 3);
     EXPECT_LE(nonZero, 3 * 33);
 }
@@ -125,7 +131,8 @@ TEST(GaussianBlur, ConstantStaysConstantAndImpulseBecomesGaussian) {
     constant.dimensions = {9, 10, 11};
     constant.values.assign(990, 0.375f);
     gaussianBlur(constant, 1.3);
-    for (float v : constant.values) ASSERT_EQ(v, 0.375f);
+    for (float v : constant.values)
+        ASSERT_EQ(v, 0.375f);
 
     NoiseGrid impulse;
     impulse.dimensions = {21, 21, 21};
@@ -136,7 +143,8 @@ TEST(GaussianBlur, ConstantStaysConstantAndImpulseBecomesGaussian) {
     // Separable kernel: value = g(dx) g(dy) g(dz) with the discrete normalised 1D kernel.
     const int radius = static_cast<int>(std::ceil(3 * sigma));
     double norm = 0;
-    for (int i = -radius; i <= radius; ++i) norm += std::exp(-0.5 * i * i / (sigma * sigma));
+    for (int i = -radius; i <= radius; ++i)
+        norm += std::exp(-0.5 * i * i / (sigma * sigma));
     const auto g = [&](int d) {
         return std::abs(d) > radius ? 0.0 : std::exp(-0.5 * d * d / (sigma * sigma)) / norm;
     };
@@ -146,13 +154,54 @@ TEST(GaussianBlur, ConstantStaysConstantAndImpulseBecomesGaussian) {
             for (int x = 0; x < 21; ++x) {
                 const double expected = g(x - 10) * g(y - 10) * g(z - 10);
                 // float storage after each of the three passes: relative 1e-6.
-                ASSERT_NEAR(impulse.values[impulse.index(x, y, z)], expected, 1e-6 * g(0) * g(0) * g(0))
+                ASSERT_NEAR(impulse.values[impulse.index(x, y, z)], expected,
+                            1e-6 * g(0) * g(0) * g(0))
                     << x << " " << y << " " << z;
                 total += impulse.values[impulse.index(x, y, z)];
             }
         }
     }
     EXPECT_NEAR(total, 1.0, 1e-5);
+}
+
+// The processor: the generators' values in a float32 volume whose corner samples span the box.
+TEST(NoiseVolumeProcessor, OutputsTheGeneratorsValuesOverTheBox) {
+    Network network;
+    auto& noise = network.emplace<NoiseVolume>("noise");
+    auto& capture = network.emplace<test::Capture<Volume>>("capture");
+    network.connect("noise.volume", "capture.input");
+    noise.property("type")->setJson("white", "t");
+    noise.property("dimensions")->setJson(Json::array({5, 4, 1}), "t");
+    noise.property("seed")->setJson(9, "t");
+    noise.property("origin")->setJson(Json::array({1, 2, 3}), "t");
+    noise.property("size")->setJson(Json::array({2, 3, 4}), "t");
+    network.compile().run();
+    const Volume& v = *capture.data;
+    v.validate("test");
+    EXPECT_EQ(v.components, 1);
+    EXPECT_EQ(v.format, VoxelFormat::Float32);
+    EXPECT_EQ(v.origin, glm::dvec3(1, 2, 3));
+    // size / (dimensions - 1); an axis of one sample gets the whole size.
+    EXPECT_EQ(v.spacing, glm::dvec3(0.5, 1.0, 4.0));
+    EXPECT_EQ(v.worldBounds().max, glm::dvec3(3, 5, 3));
+    const NoiseGrid expected = whiteNoise({5, 4, 1}, 9);
+    for (int y = 0; y < 4; ++y) {
+        for (int x = 0; x < 5; ++x) EXPECT_EQ(float(v.value(x, y, 0)), expected.values[expected.index(x, y, 0)]);
+    }
+
+    noise.property("type")->setJson("halton", "t");
+    noise.property("dimensions")->setJson(Json::array({16, 16, 16}), "t");
+    noise.property("points")->setJson(40, "t");
+    noise.property("splatRadius")->setJson(2.0, "t");
+    noise.property("blur")->setJson(0.8, "t");
+    network.compile().run();
+    NoiseGrid halton = haltonNoise({16, 16, 16}, 40, 2.0, 9);
+    gaussianBlur(halton, 0.8);
+    std::vector<float> values(capture.data->voxelCount());
+    std::memcpy(values.data(), capture.data->bytes.data(), capture.data->bytes.size());
+    EXPECT_EQ(values, halton.values);
+    EXPECT_GT(capture.data->valueRange.y, 0.0);
+    EXPECT_LE(capture.data->valueRange.y, 1.0);
 }
 
 }  // namespace

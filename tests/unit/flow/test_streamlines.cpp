@@ -18,7 +18,8 @@ using test::makeVectorVolume;
 
 // Solid-body rotation about the z axis through world (16, 16) on a grid with spacing 1.
 std::shared_ptr<Volume> rotation() {
-    return makeVectorVolume({33, 33, 5}, [](glm::dvec3 p) { return glm::dvec3(-(p.y - 16), p.x - 16, 0); });
+    return makeVectorVolume({33, 33, 5},
+                            [](glm::dvec3 p) { return glm::dvec3(-(p.y - 16), p.x - 16, 0); });
 }
 
 double worstRadiusError(const Streamline& line, double r) {
@@ -36,7 +37,8 @@ TEST(Streamlines, AdaptiveRk4FollowsTheExactCircle) {
     params.tolerance = 1e-6;
     params.minStep = 1e-3;
     params.maxStep = 8.0;  // let the tolerance, not the step limit, decide
-    const Streamline line = traceStreamline(field, params, {24, 16, 2}, StreamlineDirection::Forward);
+    const Streamline line =
+        traceStreamline(field, params, {24, 16, 2}, StreamlineDirection::Forward);
     EXPECT_EQ(line.forwardStop, StreamlineStop::Length);
     EXPECT_NEAR(line.length, params.maxLength, 1e-9);  // the last step is cut to end exactly
     // Tens of steps of local error <= 1e-6 each: the turn closes within 1e-4 (trilinear
@@ -44,11 +46,13 @@ TEST(Streamlines, AdaptiveRk4FollowsTheExactCircle) {
     EXPECT_LT(worstRadiusError(line, 8.0), 1e-4);
     EXPECT_LT(glm::length(line.points.back() - glm::dvec3(24, 16, 2)), 1e-4);
     // Speeds along the line are |v| = r.
-    for (double s : line.speeds) EXPECT_NEAR(s, 8.0, 1e-3);
+    for (double s : line.speeds)
+        EXPECT_NEAR(s, 8.0, 1e-3);
 
     // A looser tolerance takes fewer steps and is less accurate, but still within it per step.
     params.tolerance = 1e-3;
-    const Streamline loose = traceStreamline(field, params, {24, 16, 2}, StreamlineDirection::Forward);
+    const Streamline loose =
+        traceStreamline(field, params, {24, 16, 2}, StreamlineDirection::Forward);
     EXPECT_LT(loose.points.size(), line.points.size());
     EXPECT_GT(worstRadiusError(loose, 8.0), worstRadiusError(line, 8.0));
     EXPECT_LT(worstRadiusError(loose, 8.0), 0.05);
@@ -69,7 +73,8 @@ TEST(Streamlines, BothDirectionsMeetAtTheSeed) {
 
 TEST(Streamlines, StopRules) {
     // Uniform flow along +x: a forward line ends within minStep of the border x = 9.
-    const VectorField uniform(*makeVectorVolume({10, 4, 4}, [](glm::dvec3) { return glm::dvec3(3, 0, 0); }));
+    const VectorField uniform(
+        *makeVectorVolume({10, 4, 4}, [](glm::dvec3) { return glm::dvec3(3, 0, 0); }));
     StreamlineParameters params;
     params.maxLength = 100;
     params.minStep = 1e-3;
@@ -80,15 +85,15 @@ TEST(Streamlines, StopRules) {
     EXPECT_NEAR(line.length, line.points.back().x - 2.0, 1e-9);
 
     // Flow slowing to zero at x = 5: with minSpeed 0.5 the line stalls just before x = 4.5.
-    const VectorField slowing(*makeVectorVolume({10, 4, 4}, [](glm::dvec3 p) {
-        return glm::dvec3(std::max(0.0, 5.0 - p.x), 0, 0);
-    }));
+    const VectorField slowing(*makeVectorVolume(
+        {10, 4, 4}, [](glm::dvec3 p) { return glm::dvec3(std::max(0.0, 5.0 - p.x), 0, 0); }));
     params.minSpeed = 0.5;
     line = traceStreamline(slowing, params, {1, 1.5, 1.5}, StreamlineDirection::Forward);
     EXPECT_EQ(line.forwardStop, StreamlineStop::Stall);
     EXPECT_GT(line.points.back().x, 4.5 - 2 * params.minStep);
     EXPECT_LT(line.points.back().x, 4.5);
-    for (double s : line.speeds) EXPECT_GT(s, 0.5 - 1e-9);
+    for (double s : line.speeds)
+        EXPECT_GT(s, 0.5 - 1e-9);
 
     // The safety net.
     params.minSpeed = 0;
@@ -98,9 +103,11 @@ TEST(Streamlines, StopRules) {
     EXPECT_EQ(line.points.size(), 4u);  // the seed and three steps
 
     // A seed outside gives no line; a seed in still flow gives just the seed.
-    EXPECT_TRUE(traceStreamline(uniform, params, {-3, 0, 0}, StreamlineDirection::Both).points.empty());
+    EXPECT_TRUE(
+        traceStreamline(uniform, params, {-3, 0, 0}, StreamlineDirection::Both).points.empty());
     params.minSpeed = 0.5;
-    EXPECT_EQ(traceStreamline(slowing, params, {7, 1, 1}, StreamlineDirection::Both).points.size(), 1u);
+    EXPECT_EQ(traceStreamline(slowing, params, {7, 1, 1}, StreamlineDirection::Both).points.size(),
+              1u);
 }
 
 TEST(Streamlines, ZeroNanAndHugeVectorsEndLinesCleanly) {
@@ -113,7 +120,8 @@ TEST(Streamlines, ZeroNanAndHugeVectorsEndLinesCleanly) {
     }));
     StreamlineParameters params;
     params.maxLength = 100;
-    const Streamline line = traceStreamline(field, params, {1, 1.5, 1.5}, StreamlineDirection::Forward);
+    const Streamline line =
+        traceStreamline(field, params, {1, 1.5, 1.5}, StreamlineDirection::Forward);
     EXPECT_EQ(line.forwardStop, StreamlineStop::Stall);
     EXPECT_LT(line.points.back().x, 5.0);
     EXPECT_GT(line.points.back().x, 5.0 - params.minStep);
@@ -125,9 +133,8 @@ TEST(Streamlines, ZeroNanAndHugeVectorsEndLinesCleanly) {
 
 TEST(Seeding, MaskSeedsAreReproducibleAndInsideTheFlow) {
     // Flow only where x < 8 (of 0..15): the mask is half the box.
-    const VectorField field(*makeVectorVolume({16, 8, 8}, [](glm::dvec3 p) {
-        return p.x < 8 ? glm::dvec3(0, 1, 0) : glm::dvec3(0.0);
-    }));
+    const VectorField field(*makeVectorVolume(
+        {16, 8, 8}, [](glm::dvec3 p) { return p.x < 8 ? glm::dvec3(0, 1, 0) : glm::dvec3(0.0); }));
     SplitMix64 a(5), b(5), c(6);
     const auto seeds = seedsInMask(field, 400, 0.0, a, "T");
     ASSERT_EQ(seeds.size(), 400u);
@@ -152,8 +159,9 @@ TEST(Seeding, MaskSeedsAreReproducibleAndInsideTheFlow) {
 }
 
 TEST(Seeding, PlaneSeedsLieOnThePlaneInsideTheVolume) {
-    const VectorField field(*makeVectorVolume({10, 10, 10}, [](glm::dvec3) { return glm::dvec3(0, 0, 1); },
-                                              glm::dvec3(0.5), glm::dvec3(100, 0, 0)));
+    const VectorField field(*makeVectorVolume(
+        {10, 10, 10}, [](glm::dvec3) { return glm::dvec3(0, 0, 1); }, glm::dvec3(0.5),
+        glm::dvec3(100, 0, 0)));
     SplitMix64 rng(2);
     const glm::dvec3 point(102, 2, 2), normal(1, 1, 0);
     const auto seeds = seedsOnPlane(field, point, normal, 300, 0.0, rng, "T");
@@ -166,8 +174,9 @@ TEST(Seeding, PlaneSeedsLieOnThePlaneInsideTheVolume) {
         seedsOnPlane(field, {0, 0, 0}, {1, 0, 0}, 10, 0.0, rng, "StreamTubes");
         FAIL() << "expected an error";
     } catch (const Error& e) {
-        EXPECT_STREQ(e.what(), "StreamTubes: the seed plane through (0, 0, 0) with normal (1, 0, 0) "
-                               "does not cut the volume");
+        EXPECT_STREQ(e.what(),
+                     "StreamTubes: the seed plane through (0, 0, 0) with normal (1, 0, 0) "
+                     "does not cut the volume");
     }
     try {
         seedsOnPlane(field, point, {0, 0, 0}, 10, 0.0, rng, "StreamTubes");
@@ -199,7 +208,7 @@ TEST(Tubes, StraightTubeIsAClosedPrismOfTheRightSize) {
     // positions round at 1e-7 relative.
     const auto [area, volume] = test::areaAndVolume(mesh);
     const double section = 3.0 * 0.25 * std::sin(2 * std::numbers::pi / 6);
-    EXPECT_NEAR(volume, section * 10.0, 1e-5);  // positive: the normals point out
+    EXPECT_NEAR(volume, section * 10.0, 1e-5);              // positive: the normals point out
     EXPECT_NEAR(area, 2 * section + 6 * 0.5 * 10.0, 1e-5);  // side of a hexagon = r
     for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
         const glm::dvec3 p(mesh.positions[i]);
@@ -211,7 +220,8 @@ TEST(Tubes, StraightTubeIsAClosedPrismOfTheRightSize) {
     }
     // Without caps: open at both ends (each end ring's edges belong to one triangle).
     params.caps = false;
-    const Mesh open = sweepTubes({polyline({{0, 0, 0}, {10, 0, 0}})}, params, [](double) { return glm::vec4(1); });
+    const Mesh open = sweepTubes({polyline({{0, 0, 0}, {10, 0, 0}})}, params,
+                                 [](double) { return glm::vec4(1); });
     EXPECT_EQ(test::countEdges(open).notShared, 12u);
 }
 
@@ -230,7 +240,8 @@ TEST(Tubes, PlanarCurveDoesNotTwist) {
     const Mesh mesh = sweepTubes({polyline(arc)}, params, [](double) { return glm::vec4(1); });
     ASSERT_EQ(mesh.positions.size(), 41u * 8u);
     for (int i = 0; i <= 40; ++i) {
-        EXPECT_NEAR(std::abs(mesh.positions[static_cast<std::size_t>(i) * 8].z), 0.2, 1e-6) << "ring " << i;
+        EXPECT_NEAR(std::abs(mesh.positions[static_cast<std::size_t>(i) * 8].z), 0.2, 1e-6)
+            << "ring " << i;
     }
 }
 
@@ -277,8 +288,8 @@ TEST(StreamTubesProcessor, ReproducibleColouredTubes) {
     net.input->set(rotation());
     net.tubes->property("seeds")->setJson(20, "t");
     net.tubes->property("maxLength")->setJson(6.0, "t");
-    net.tubes->property("colorMap")->setJson(
-        Json{{"range", {0, 20}}, {"points", {{0, 0, 0, 1, 1}, {20, 1, 0, 0, 1}}}}, "t");
+    net.tubes->property("colorMap")
+        ->setJson(Json{{"range", {0, 20}}, {"points", {{0, 0, 0, 1, 1}, {20, 1, 0, 0, 1}}}}, "t");
     const Mesh first = net.run();
     first.validate("test");
     EXPECT_FALSE(first.triangles.empty());
@@ -322,8 +333,9 @@ TEST(StreamTubesProcessor, PlaneSeedingAndErrors) {
         net.run();
         FAIL() << "expected an error";
     } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("StreamTubes: vectors 'test' has 1 components, expected 3"),
-                  std::string::npos)
+        EXPECT_NE(
+            std::string(e.what()).find("StreamTubes: vectors 'test' has 1 components, expected 3"),
+            std::string::npos)
             << e.what();
     }
 }
