@@ -5,6 +5,7 @@
 #include "core/processor.h"
 #include "ports/image_port.h"
 #include "ports/mesh_port.h"
+#include "ports/volume_port.h"
 
 namespace strata::test {
 
@@ -26,6 +27,29 @@ public:
 private:
     MeshOutport mesh_;
     std::shared_ptr<const Mesh> pending_;
+};
+
+// Feeds a volume made in code into a network.
+class VolumeInput : public Processor {
+public:
+    explicit VolumeInput(std::string id) : Processor(std::move(id)), volume_("volume") {
+        addPort(volume_);
+    }
+    static const ProcessorInfo& processorInfo() {
+        static const ProcessorInfo info{"VolumeInput", "Volume Input", "Test",
+                                        "A volume from code"};
+        return info;
+    }
+    const ProcessorInfo& info() const override { return processorInfo(); }
+    void set(std::shared_ptr<const Volume> volume) {
+        pending_ = std::move(volume);
+        invalidate(InvalidationLevel::Output);
+    }
+    void process() override { volume_.setData(pending_); }
+
+private:
+    VolumeOutport volume_;
+    std::shared_ptr<const Volume> pending_;
 };
 
 // Captures the compositor's image.

@@ -20,29 +20,6 @@
 
 namespace strata::test {
 
-// Feeds a volume made in code into a network.
-class VolumeInput : public Processor {
-public:
-    explicit VolumeInput(std::string id) : Processor(std::move(id)), volume_("volume") {
-        addPort(volume_);
-    }
-    static const ProcessorInfo& processorInfo() {
-        static const ProcessorInfo info{"VolumeInput", "Volume Input", "Test",
-                                        "A volume from code"};
-        return info;
-    }
-    const ProcessorInfo& info() const override { return processorInfo(); }
-    void set(std::shared_ptr<const Volume> volume) {
-        pending_ = std::move(volume);
-        invalidate(InvalidationLevel::Output);
-    }
-    void process() override { volume_.setData(pending_); }
-
-private:
-    VolumeOutport volume_;
-    std::shared_ptr<const Volume> pending_;
-};
-
 // A float volume with `value(i, j, k)` per voxel; world = origin + index * spacing.
 inline std::shared_ptr<Volume> makeVolume(glm::ivec3 dims, glm::dvec3 origin, glm::dvec3 spacing,
                                           const std::function<float(int, int, int)>& value) {

@@ -13,6 +13,7 @@
 #include "data/volume.h"
 #include "ports/mesh_port.h"
 #include "ports/volume_port.h"
+#include "../../gl/render_fixture.h"  // MeshInput, VolumeInput
 
 namespace strata::test {
 
@@ -116,29 +117,6 @@ inline std::pair<double, double> areaAndVolume(const Mesh& mesh) {
     }
     return {area, volume};
 }
-
-// Feeds a volume made in code into a network.
-class VolumeInput : public Processor {
-public:
-    explicit VolumeInput(std::string id) : Processor(std::move(id)), volume_("volume") {
-        addPort(volume_);
-    }
-    static const ProcessorInfo& processorInfo() {
-        static const ProcessorInfo info{"VolumeInput", "Volume Input", "Test",
-                                        "A volume from code"};
-        return info;
-    }
-    const ProcessorInfo& info() const override { return processorInfo(); }
-    void set(std::shared_ptr<const Volume> volume) {
-        pending_ = std::move(volume);
-        invalidate(InvalidationLevel::Output);
-    }
-    void process() override { volume_.setData(pending_); }
-
-private:
-    VolumeOutport volume_;
-    std::shared_ptr<const Volume> pending_;
-};
 
 // Keeps the data that reaches it.
 template <typename T>
