@@ -25,33 +25,6 @@ ProcessorFactory makeFactory() {
     return factory;
 }
 
-// "id.property=value": value is JSON if it parses as JSON, else taken as a string, so both
-// --set look.opacity=0.4 and --set src.file=heart.vtk work.
-void applyAssignment(Network& network, const std::string& assignment) {
-    const auto equals = assignment.find('=');
-    if (equals == std::string::npos) {
-        throw UsageError("--set '" + assignment + "': expected ID.PROPERTY=VALUE");
-    }
-    const std::string path = assignment.substr(0, equals);
-    const std::string text = assignment.substr(equals + 1);
-    Property* property = nullptr;
-    try {
-        property = &network.property(path);
-    } catch (const Error& e) {
-        throw UsageError(std::string("--set ") + path + ": " +
-                         (std::string(e.what()).rfind("network: ", 0) == 0
-                              ? std::string(e.what()).substr(9)
-                              : std::string(e.what())));
-    }
-    Json value = Json::parse(text, nullptr, false);
-    if (value.is_discarded()) value = text;
-    try {
-        property->setJson(value, "--set " + path);
-    } catch (const Error& e) {
-        throw UsageError(e.what());
-    }
-}
-
 glm::ivec2 parseSize(const std::string& text) {
     static const std::regex pattern(R"((\d{1,5})x(\d{1,5}))");
     std::smatch match;
@@ -164,7 +137,7 @@ int run(const RunOptions& options) {
     const ProcessorFactory factory = makeFactory();
     Network network;
     loadWorkspace(network, factory, options.workspace);
-    for (const auto& assignment : options.assignments) applyAssignment(network, assignment);
+    for (const auto& assignment : options.assignments) Workspace::applyAssignment(network, assignment);
     if (!options.size.empty()) {
         const glm::ivec2 size = parseSize(options.size);
         for (const auto& p : network.processors()) {

@@ -258,6 +258,8 @@ private:
             }
             glfwPollEvents();
             frame();
+            // Camera steps report the frame they cost (bench/viewer_fps.sh reads these lines).
+            if (what == "orbit" || what == "zoom" || what == "pan") std::printf("frame %.1f ms\n", frameMs_);
         }
         return 0;
     }

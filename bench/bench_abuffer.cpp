@@ -16,7 +16,7 @@
 #include "gl/context.h"
 #include "hybrid/hybrid_module.h"
 #include "../tests/gl/render_fixture.h"
-#include "svg_plot.h"
+#include "plot.h"
 
 namespace strata::bench {
 namespace {
@@ -220,7 +220,7 @@ void sortCost(const Options& o) {
         shellSeries.y.push_back(t[2]);
     }
     if (!o.svgDir.empty()) {
-        writeSvgPlot(o.svgDir + "/abuffer_sort_cost.svg", {off, insertion, shellSeries},
+        writePlot(o.svgDir + "/abuffer_sort_cost.svg", {off, insertion, shellSeries},
                      {"Resolve time against depth complexity (" + std::to_string(size) + "x" +
                           std::to_string(size) + ", llvmpipe)",
                       "fragments per pixel", "resolve GPU ms", true, true});

@@ -29,7 +29,7 @@
 #include "hybrid/hybrid_module.h"
 #include "io/volume_reader.h"
 #include "io/vtk_mesh_reader.h"
-#include "svg_plot.h"
+#include "plot.h"
 
 namespace strata::bench {
 namespace {
@@ -190,7 +190,7 @@ void accuracy(const Options& o) {
             series.push_back(s);
         }
     }
-    writeSvgPlot(o.svgDir + "/volume_error_vs_time.svg", series,
+    writePlot(o.svgDir + "/volume_error_vs_time.svg", series,
                  {"Ray casting: RMSE against the closed form vs resolve time (llvmpipe)",
                   "resolve ms per frame", "RMSE (RGB)", true, true});
 
@@ -220,7 +220,7 @@ void accuracy(const Options& o) {
         term.y.push_back(e.rmse);
     }
     VolumeScene::set(scene.compose(), "terminationOpacity", 1.0);
-    writeSvgPlot(o.svgDir + "/volume_termination.svg", {term},
+    writePlot(o.svgDir + "/volume_termination.svg", {term},
                  {"Early ray termination: RMSE vs resolve time (thresholds 1 to 0.8)",
                   "resolve ms per frame", "RMSE (RGB)", true, true});
 }

@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
     cmake ninja-build g++ pkg-config ccache git
     libglm-dev libepoxy-dev libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0 libglfw3-dev
-    libopenimageio-dev openimageio-tools libopenexr-dev
+    libopenimageio-dev openimageio-tools libopenexr-dev fonts-dejavu-core
     libvtk9-dev
     nlohmann-json3-dev libcli11-dev libtbb-dev
     libgtest-dev libgmock-dev libbenchmark-dev

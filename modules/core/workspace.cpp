@@ -261,4 +261,29 @@ void Workspace::save(const Network& network, const std::filesystem::path& file) 
     writeTextFileAtomically(file, toString(network));
 }
 
+void Workspace::applyAssignment(Network& network, const std::string& assignment) {
+    const auto equals = assignment.find('=');
+    if (equals == std::string::npos) {
+        throw UsageError("--set '" + assignment + "': expected ID.PROPERTY=VALUE");
+    }
+    const std::string path = assignment.substr(0, equals);
+    const std::string text = assignment.substr(equals + 1);
+    Property* property = nullptr;
+    try {
+        property = &network.property(path);
+    } catch (const Error& e) {
+        throw UsageError(std::string("--set ") + path + ": " +
+                         (std::string(e.what()).rfind("network: ", 0) == 0
+                              ? std::string(e.what()).substr(9)
+                              : std::string(e.what())));
+    }
+    Json value = Json::parse(text, nullptr, false);
+    if (value.is_discarded()) value = text;
+    try {
+        property->setJson(value, "--set " + path);
+    } catch (const Error& e) {
+        throw UsageError(e.what());
+    }
+}
+
 }  // namespace strata

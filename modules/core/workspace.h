@@ -34,6 +34,11 @@ public:
                                const std::string& text, const std::string& sourceName,
                                const std::filesystem::path& directory);
 
+    // Applies "ID.PROPERTY=VALUE" (the command line's --set): VALUE is JSON if it parses as
+    // JSON, else taken as a string, so both look.opacity=0.4 and src.file=heart.vtk work.
+    // Throws UsageError naming the assignment, the property and the offending value.
+    static void applyAssignment(Network& network, const std::string& assignment);
+
     static Json toJson(const Network& network);
     static std::string toString(const Network& network);
     // Atomic: a temporary file renamed over `file`.

@@ -201,4 +201,30 @@ void Program::dispatchCovering(glm::uvec3 invocations) const {
     dispatch((invocations + workGroupSize_ - 1u) / workGroupSize_);
 }
 
+ProgramCache ProgramCache::compute(std::string path) {
+    ProgramCache cache;
+    cache.path_ = std::move(path);
+    return cache;
+}
+
+ProgramCache ProgramCache::graphics(std::string vertexPath, std::string fragmentPath) {
+    ProgramCache cache;
+    cache.vertexPath_ = std::move(vertexPath);
+    cache.path_ = std::move(fragmentPath);
+    return cache;
+}
+
+const Program& ProgramCache::get(const std::vector<ShaderDefine>& defines) {
+    if (path_.empty()) throw Error("ProgramCache: no shader given");
+    std::string key;
+    for (const auto& d : defines) key += d.name + "=" + d.value + ";";
+    auto it = programs_.find(key);
+    if (it == programs_.end()) {
+        Program program = vertexPath_.empty() ? Program::compute(path_, defines)
+                                              : Program::graphics(vertexPath_, path_, defines);
+        it = programs_.emplace(std::move(key), std::move(program)).first;
+    }
+    return it->second;
+}
+
 }  // namespace strata::gl

@@ -4,6 +4,7 @@
 
 #include <glm/glm.hpp>
 
+#include <map>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -76,6 +77,23 @@ private:
     glm::uvec3 workGroupSize_{0};  // zero for graphics programs
     glm::uvec3 maxWorkGroupCount_{0};
     mutable std::unordered_map<std::string, GLint, StringHash, std::equal_to<>> locations_;
+};
+
+// The compiled variants of one program, keyed by their defines: a processor switching options
+// back and forth compiles each variant once. Empty paths make an empty cache (get() throws).
+class ProgramCache {
+public:
+    ProgramCache() = default;
+    static ProgramCache compute(std::string path);
+    static ProgramCache graphics(std::string vertexPath, std::string fragmentPath);
+
+    // The variant with these defines (in this order), compiled on first use.
+    const Program& get(const std::vector<ShaderDefine>& defines);
+    std::size_t size() const { return programs_.size(); }
+
+private:
+    std::string vertexPath_, path_;  // path_: the compute or fragment shader
+    std::map<std::string, Program> programs_;
 };
 
 }  // namespace strata::gl

@@ -118,21 +118,12 @@ ChargeVolume::ChargeVolume(std::string identifier)
 ChargeVolume::~ChargeVolume() = default;
 
 void ChargeVolume::initializeResources() {
-    programs_.clear();
+    programs_ = gl::ProgramCache::compute("molecule/potential.comp");
 }
 
 const gl::Program& ChargeVolume::program(bool cutoff, bool screened) {
-    const int key = (cutoff ? 1 : 0) | (screened ? 2 : 0);
-    auto it = programs_.find(key);
-    if (it == programs_.end()) {
-        it = programs_
-                 .emplace(key, gl::Program::compute(
-                                   "molecule/potential.comp",
-                                   {{"STRATA_POTENTIAL_CUTOFF", cutoff ? "1" : "0"},
-                                    {"STRATA_POTENTIAL_SCREENED", screened ? "1" : "0"}}))
-                 .first;
-    }
-    return it->second;
+    return programs_.get({{"STRATA_POTENTIAL_CUTOFF", cutoff ? "1" : "0"},
+                          {"STRATA_POTENTIAL_SCREENED", screened ? "1" : "0"}});
 }
 
 void ChargeVolume::process() {

@@ -45,7 +45,7 @@ private:
     MoleculeInport input_;
     VolumeOutport volume_;
 
-    std::map<int, gl::Program> programs_;
+    gl::ProgramCache programs_;
     gl::GpuTimers timers_;
     Json statistics_ = Json::object();
 };

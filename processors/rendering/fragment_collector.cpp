@@ -70,6 +70,10 @@ FragmentCollector::FragmentCollector(std::string identifier)
       cameraMoving_("cameraMoving", "Camera moving", false,
                     "Set while the camera moves (by the viewer, or strata run --interactive); "
                     "early discarding only applies then"),
+      opaqueMeshes_("opaqueMeshes", "Opaque meshes", {"prePass", "fragments"}, "prePass",
+                    "prePass: opaque meshes are drawn with a depth test first, so nothing behind "
+                    "them is ever stored; fragments: they are stored in the A-buffer like "
+                    "transparent ones (the paper's setup; more memory and sorting, same image)"),
       meshes_("meshes", "Meshes to render, opaque or transparent"),
       append_("append", "A fragment list to add these meshes to (same camera, size and layout)",
               true),
@@ -85,6 +89,7 @@ FragmentCollector::FragmentCollector(std::string identifier)
     addProperty(earlyDiscard_);
     addProperty(discardMargin_);
     addProperty(cameraMoving_);
+    addProperty(opaqueMeshes_);
     addPort(meshes_);
     addPort(append_);
     addPort(fragments_);
@@ -102,7 +107,7 @@ void FragmentCollector::initializeResources() {
     opaqueProgram_ = gl::Program::graphics("mesh/mesh.vert", "mesh/opaque.frag");
     prefixSumProgram_ = gl::Program::compute("abuffer/prefix_sum.comp");
     relocateProgram_ = gl::Program::compute("abuffer/relocate.comp");
-    capturePrograms_.clear();
+    capturePrograms_ = gl::ProgramCache::graphics("mesh/mesh.vert", "abuffer/capture.frag");
     capacity_ = 0;
     lowUseFrames_ = 0;
 }
@@ -115,15 +120,7 @@ const gl::Program& FragmentCollector::captureProgram(ABufferLayout layout, bool 
         {"STRATA_MAX_DEPTH", std::to_string(maxDepth_.get())}};
     if (countPass) defines.push_back({"STRATA_COUNT_PASS", "1"});
     if (earlyDiscard) defines.push_back({"STRATA_EARLY_DISCARD", "1"});
-    std::string key;
-    for (const auto& d : defines) key += d.name + "=" + d.value + ";";
-    auto it = capturePrograms_.find(key);
-    if (it == capturePrograms_.end()) {
-        it = capturePrograms_
-                 .emplace(key, gl::Program::graphics("mesh/mesh.vert", "abuffer/capture.frag", defines))
-                 .first;
-    }
-    return it->second;
+    return capturePrograms_.get(defines);
 }
 
 const FragmentCollector::GpuMesh& FragmentCollector::upload(const std::shared_ptr<const Mesh>& mesh) {
@@ -431,10 +428,11 @@ void FragmentCollector::process() {
         }
     }
     std::vector<std::shared_ptr<const Mesh>> opaque, transparent;
+    const bool prePass = opaqueMeshes_.get() == "prePass";
     std::size_t triangles = 0;
     for (const auto& mesh : allMeshes) {
         triangles += mesh->triangles.size();
-        if (mesh->isOpaque()) {
+        if (mesh->isOpaque() && prePass) {
             opaque.push_back(mesh);
         } else if (mesh->opacity > 0.0f) {
             transparent.push_back(mesh);
@@ -502,7 +500,8 @@ void FragmentCollector::process() {
     Json stats = Json::object();
     stats["layout"] = layout_.get();
     stats["meshes"] = allMeshes.size();
-    stats["transparentMeshes"] = transparent.size();
+    stats["transparentMeshes"] = transparent.size();  // stored as fragments
+    stats["prePassMeshes"] = opaque.size();
     stats["triangles"] = triangles;
     const ABufferStorage* upstream = appendTo ? appendTo->abuffer.get() : nullptr;
     if (!transparent.empty() || upstream) {

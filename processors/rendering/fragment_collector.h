@@ -18,7 +18,7 @@ namespace strata {
 // records both, so that everything downstream renders with exactly this camera.
 //
 // Opaque meshes (opacity 1) are drawn first into a depth pre-pass (Blinn-Phong headlight
-// shading); transparent ones are then shaded and stored as fragments (colour, opacity, ray
+// shading; with opaqueMeshes = fragments they are stored like transparent ones); transparent ones are then shaded and stored as fragments (colour, opacity, ray
 // depth) in one of four layouts, and fragments behind opaque surfaces are never stored. Global
 // buffers grow (and re-render) when a frame needs more than they hold, and shrink again after
 // a while of using much less; a layered A-buffer whose per-pixel depth overflows re-captures
@@ -69,12 +69,13 @@ private:
     BoolProperty earlyDiscard_;
     FloatProperty discardMargin_;
     BoolProperty cameraMoving_;
+    OptionProperty opaqueMeshes_;
     MeshMultiInport meshes_;
     FragmentListInport append_;
     FragmentListOutport fragments_;
 
     gl::Program opaqueProgram_;
-    std::map<std::string, gl::Program> capturePrograms_;
+    gl::ProgramCache capturePrograms_;
     gl::Program prefixSumProgram_;
     gl::Program relocateProgram_;
     std::vector<std::unique_ptr<GpuMesh>> gpuMeshes_;

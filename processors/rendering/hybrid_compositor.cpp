@@ -73,7 +73,7 @@ HybridCompositor::~HybridCompositor() = default;
 
 void HybridCompositor::initializeResources() {
     gl::Context::shared();
-    programs_.clear();
+    programs_ = gl::ProgramCache::compute("abuffer/resolve.comp");
     if (!empty_) {
         empty_ = std::make_unique<ABufferStorage>();
         for (gl::Buffer* b : {&empty_->heads, &empty_->counts, &empty_->offsets, &empty_->storage,
@@ -100,13 +100,7 @@ const gl::Program& HybridCompositor::resolveProgram(const FragmentList& list, in
         defines.push_back({"STRATA_STEP_SPLITTING", stepSplitting_.get() ? "1" : "0"});
         defines.push_back({"STRATA_EMPTY_SPACE_SKIPPING", emptySpaceSkipping_.get() ? "1" : "0"});
     }
-    std::string key;
-    for (const auto& d : defines) key += d.name + "=" + d.value + ";";
-    auto it = programs_.find(key);
-    if (it == programs_.end()) {
-        it = programs_.emplace(key, gl::Program::compute("abuffer/resolve.comp", defines)).first;
-    }
-    return it->second;
+    return programs_.get(defines);
 }
 
 void HybridCompositor::process() {

@@ -51,7 +51,7 @@ private:
     ImageOutport image_;
     ImageOutport depthComplexity_;
 
-    std::map<std::string, gl::Program> programs_;
+    gl::ProgramCache programs_;
     std::unique_ptr<ABufferStorage> empty_;  // bound when a capture stored no fragments
     VolumeRaycaster raycaster_;
     gl::GpuTimers timers_;

@@ -146,5 +146,52 @@ TEST(EarlyDiscard, ErrorDuringMotionIsBounded) {
     EXPECT_LT(worstRmse, 0.02);
 }
 
+// opaqueMeshes = fragments stores opaque meshes in the A-buffer (the paper's setup) instead of
+// the depth pre-pass: the image must not change, only what is stored.
+TEST(EarlyDiscard, OpaqueMeshesAsFragmentsGiveThePrePassImage) {
+    auto scene = [] {
+        return std::vector<std::shared_ptr<Mesh>>{wall(9.0, {0.9f, 0.2f, 0.1f}, 0.4f),
+                                                  wall(6.0, {0.2f, 0.8f, 0.1f}, 1.0f),
+                                                  wall(3.0, {0.1f, 0.2f, 0.9f}, 0.5f)};
+    };
+    Scene prePass(scene(), orthographicDownZ());
+    const Image exact = prePass.render();
+    EXPECT_EQ(prePass.compose.statistics()["fragments"], 24 * 16);  // only the wall in front
+    Scene stored(scene(), orthographicDownZ());
+    Scene::set(stored.collect, "opaqueMeshes", "fragments");
+    const Image& image = stored.render();
+    EXPECT_EQ(stored.compose.statistics()["fragments"], 3 * 24 * 16);  // everything
+    EXPECT_EQ(stored.collect.statistics()["prePassMeshes"], 0);
+    // A stored fragment keeps its colour in 8 bits a channel (docs/abuffer.md), the pre-pass in
+    // floats: half a step, 0.5 / 255, is the most they can differ.
+    for (std::size_t i = 0; i < exact.color.size(); ++i) {
+        for (int k = 0; k < 4; ++k) ASSERT_NEAR(image.color[i][k], exact.color[i][k], 0.5 / 255 + 1e-6) << i;
+    }
+}
+
+// With opaque meshes stored as fragments, early discarding drops everything behind them while
+// the camera moves, and the image stays that of the still frame (nothing behind shows through).
+TEST(EarlyDiscard, DiscardsBehindOpaqueFragments) {
+    auto scene = [] {
+        return std::vector<std::shared_ptr<Mesh>>{wall(9.0, {0.9f, 0.2f, 0.1f}, 0.4f),
+                                                  wall(8.0, {0.2f, 0.8f, 0.1f}, 1.0f),
+                                                  wall(5.0, {0.1f, 0.2f, 0.9f}, 0.5f),
+                                                  wall(2.0, {0.9f, 0.9f, 0.1f}, 0.5f)};
+    };
+    Scene s(scene(), orthographicDownZ());
+    Scene::set(s.collect, "opaqueMeshes", "fragments");
+    Scene::set(s.collect, "earlyDiscard", true);
+    Scene::set(s.collect, "discardMargin", 0.05);
+    const Image still = s.render();
+    Scene::set(s.collect, "cameraMoving", true);
+    const Image& moving = s.render();
+    // Opaque at ray depth 2 (the opaque wall); the walls at 5 and 8 lie beyond 2 x 1.05.
+    EXPECT_EQ(s.collect.statistics()["discardedFragments"], 2 * 24 * 16);
+    EXPECT_EQ(s.compose.statistics()["fragments"], 2 * 24 * 16);
+    for (std::size_t i = 0; i < still.color.size(); ++i) {
+        for (int k = 0; k < 4; ++k) ASSERT_NEAR(moving.color[i][k], still.color[i][k], 1e-6) << i;
+    }
+}
+
 }  // namespace
 }  // namespace strata
