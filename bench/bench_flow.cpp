@@ -34,6 +34,8 @@
 #include <sstream>
 #include <string>
 
+#include "../tests/gl/render_fixture.h"
+#include "../tests/gl/volume_fixture.h"
 #include "algorithm/lic.h"
 #include "algorithm/noise.h"
 #include "core/network.h"
@@ -72,28 +74,6 @@ double median(std::vector<double> v) {
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-// Feeds a volume made in code into a network.
-class VolumeFeed : public Processor {
-public:
-    explicit VolumeFeed(std::string id) : Processor(std::move(id)), volume_("volume") {
-        addPort(volume_);
-    }
-    static const ProcessorInfo& processorInfo() {
-        static const ProcessorInfo info{"VolumeFeed", "Volume Feed", "Bench", "A volume from code"};
-        return info;
-    }
-    const ProcessorInfo& info() const override { return processorInfo(); }
-    void set(std::shared_ptr<const Volume> v) {
-        pending_ = std::move(v);
-        invalidate(InvalidationLevel::Output);
-    }
-    void process() override { volume_.setData(pending_); }
-
-private:
-    VolumeOutport volume_;
-    std::shared_ptr<const Volume> pending_;
-};
-
 class VolumeKeep : public Processor {
 public:
     explicit VolumeKeep(std::string id) : Processor(std::move(id)), input_("input") {
@@ -110,26 +90,6 @@ public:
 private:
     VolumeInport input_;
 };
-
-std::shared_ptr<Volume> floatVolume(glm::ivec3 dims, int components,
-                                    const std::function<void(glm::ivec3, float*)>& f) {
-    auto v = std::make_shared<Volume>();
-    v->dimensions = dims;
-    v->components = components;
-    v->fieldName = "bench";
-    std::vector<float> values(v->voxelCount() * static_cast<std::size_t>(components));
-    std::size_t i = 0;
-    for (int z = 0; z < dims.z; ++z) {
-        for (int y = 0; y < dims.y; ++y) {
-            for (int x = 0; x < dims.x; ++x, i += static_cast<std::size_t>(components))
-                f({x, y, z}, &values[i]);
-        }
-    }
-    v->bytes.resize(values.size() * sizeof(float));
-    std::memcpy(v->bytes.data(), values.data(), v->bytes.size());
-    v->updateStatistics();
-    return v;
-}
 
 // --- grid ---------------------------------------------------------------------------------
 
@@ -224,13 +184,13 @@ void writeSvg(const std::string& path, const std::vector<GridRow>& rows) {
 void runGrid(const Options& o) {
     const int n = o.size;
     const double c = 0.5 * (n - 1);
-    const auto vectors = floatVolume({n, n, n}, 3, [&](glm::ivec3 p, float* v) {
+    const auto vectors = test::makeFieldVolume({n, n, n}, 3, [&](glm::ivec3 p, float* v) {
         v[0] = static_cast<float>(-(p.y - c));
         v[1] = static_cast<float>(p.x - c);
         v[2] = 0.0f;
     });
     const NoiseGrid grid = whiteNoise({n, n, n}, 2017);
-    const auto noise = floatVolume(
+    const auto noise = test::makeFieldVolume(
         {n, n, n}, 1, [&](glm::ivec3 p, float* v) { *v = grid.values[grid.index(p.x, p.y, p.z)]; });
     const LicNoiseField noiseField(*noise);
     const VectorField field(*vectors);
@@ -250,8 +210,8 @@ void runGrid(const Options& o) {
     // One LicVolume per integrator, so that switching configurations never rebuilds a shader
     // (llvmpipe compiles a program at its first dispatch, which would land in the timing).
     Network network;
-    auto& v = network.emplace<VolumeFeed>("vectors");
-    auto& nz = network.emplace<VolumeFeed>("noise");
+    auto& v = network.emplace<test::VolumeInput>("vectors");
+    auto& nz = network.emplace<test::VolumeInput>("noise");
     v.set(vectors);
     nz.set(noise);
     struct Variant {
@@ -477,13 +437,13 @@ void runCpu(const Options& o) {
     const int n = o.size;
     const double c = 0.5 * (n - 1);
     // A helical flow with varying speed (rotation plus an axial component).
-    const auto vectors = floatVolume({n, n, n}, 3, [&](glm::ivec3 p, float* v) {
+    const auto vectors = test::makeFieldVolume({n, n, n}, 3, [&](glm::ivec3 p, float* v) {
         v[0] = static_cast<float>(-(p.y - c));
         v[1] = static_cast<float>(p.x - c);
         v[2] = static_cast<float>(0.3 * c * std::sin(p.x * 0.05));
     });
     const NoiseGrid grid = haltonNoise({n, n, n}, 20000, 1.5, 1);
-    const auto noise = floatVolume(
+    const auto noise = test::makeFieldVolume(
         {n, n, n}, 1, [&](glm::ivec3 p, float* v) { *v = grid.values[grid.index(p.x, p.y, p.z)]; });
     LicParameters params;
     params.integrator = LicIntegrator::Rk4;
@@ -491,8 +451,8 @@ void runCpu(const Options& o) {
     params.stepLength = 0.5;
 
     Network network;
-    auto& v = network.emplace<VolumeFeed>("vectors");
-    auto& nz = network.emplace<VolumeFeed>("noise");
+    auto& v = network.emplace<test::VolumeInput>("vectors");
+    auto& nz = network.emplace<test::VolumeInput>("noise");
     auto& lic = network.emplace<LicVolume>("lic");
     auto& keep = network.emplace<VolumeKeep>("keep");
     network.connect("vectors.volume", "lic.vectors");
@@ -567,7 +527,7 @@ void runIso(const Options& o) {
     const int n = o.size;
     // A gyroid: surface everywhere, the worst case for the per-vertex conversion.
     const double k = 2 * std::numbers::pi / 32;
-    const auto gyroid = floatVolume({n, n, n}, 1, [&](glm::ivec3 p, float* v) {
+    const auto gyroid = test::makeFieldVolume({n, n, n}, 1, [&](glm::ivec3 p, float* v) {
         *v = static_cast<float>(std::sin(k * p.x) * std::cos(k * p.y) +
                                 std::sin(k * p.y) * std::cos(k * p.z) +
                                 std::sin(k * p.z) * std::cos(k * p.x));
@@ -578,7 +538,7 @@ void runIso(const Options& o) {
     cases.push_back({"gyroid " + std::to_string(n) + "^3, iso 0 (exact grid values)", gyroid, 0.0});
     const double cc = 0.5 * (n - 1);
     cases.push_back({"sphere " + std::to_string(n) + "^3, r = " + std::to_string(n / 3),
-                     floatVolume({n, n, n}, 1,
+                     test::makeFieldVolume({n, n, n}, 1,
                                  [&](glm::ivec3 p, float* v) {
                                      *v = static_cast<float>(glm::length(
                                          glm::dvec3(p) - glm::dvec3(cc + 0.1, cc - 0.2, cc + 0.3)));
@@ -603,7 +563,7 @@ void runIso(const Options& o) {
         image->GetPointData()->SetScalars(array);
 
         Network network;
-        auto& feed = network.emplace<VolumeFeed>("v");
+        auto& feed = network.emplace<test::VolumeInput>("v");
         auto& iso = network.emplace<IsoSurface>("iso");
         network.connect("v.volume", "iso.volume");
         feed.set(c.volume);

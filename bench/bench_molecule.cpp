@@ -55,32 +55,10 @@ double msSince(Clock::time_point start) {
     return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
-class MoleculeInput : public Processor {
-public:
-    explicit MoleculeInput(std::string id) : Processor(std::move(id)), molecule_("molecule") {
-        addPort(molecule_);
-    }
-    static const ProcessorInfo& processorInfo() {
-        static const ProcessorInfo info{"MoleculeInput", "Molecule Input", "Bench",
-                                        "A molecule from code"};
-        return info;
-    }
-    const ProcessorInfo& info() const override { return processorInfo(); }
-    void set(std::shared_ptr<const Molecule> m) {
-        pending_ = std::move(m);
-        invalidate(InvalidationLevel::Output);
-    }
-    void process() override { molecule_.setData(pending_); }
-
-private:
-    MoleculeOutport molecule_;
-    std::shared_ptr<const Molecule> pending_;
-};
-
 void potentialTable(const Options& o) {
     const auto molecule = readMolecule(o.data + "/hca-bind_hca.pqr").molecule;
     Network network;
-    auto& input = network.emplace<MoleculeInput>("in");
+    auto& input = network.emplace<test::MoleculeInput>("in");
     auto& charge = network.emplace<ChargeVolume>("charge");
     network.connect("in.molecule", "charge.input");
     input.set(molecule);

@@ -3,11 +3,22 @@
 #include <string>
 #include <vector>
 
+#include "core/error.h"
+
 class vtkFieldData;
 
 namespace strata {
 
 // Shared checks of the VTK-based readers, so that volume and mesh readers fail alike.
+
+// The file a reader is reading and who reads it, for messages "<who>: '<path>': <what>".
+struct FileSource {
+    const std::string& path;
+    const std::string& who;
+
+    Error fail(const std::string& what) const { return Error(who + ": '" + path + "': " + what); }
+    Error cannotRead(const std::string& what) const { return fail("cannot read: " + what); }
+};
 
 // The extension in lower case, with its dot (".vtk"); empty when there is none.
 std::string lowerExtension(const std::string& path);

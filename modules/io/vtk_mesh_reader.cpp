@@ -36,13 +36,7 @@
 namespace strata {
 namespace {
 
-struct Source {
-    const std::string& path;
-    const std::string& who;
-
-    Error fail(const std::string& what) const { return Error(who + ": '" + path + "': " + what); }
-    Error cannotRead(const std::string& what) const { return fail("cannot read: " + what); }
-};
+using Source = FileSource;
 
 // vtkSTLReader reads as many triangles of a binary STL as the file holds and reports nothing
 // when it is shorter than its header says.
@@ -81,8 +75,7 @@ void throwOnMessages(const Source& source, const VtkMessageCapture& capture) {
     if (capture.empty()) {
         return;
     }
-    if (capture.contains("Error reading binary data") ||
-        capture.contains("Error reading ascii data")) {
+    if (capture.reportsTruncatedFile()) {
         throw source.cannotRead("the file ends early (" + capture.summary() + ")");
     }
     throw source.cannotRead(capture.summary());
@@ -161,15 +154,7 @@ RawSurface readSurface(const Source& source, const std::string& ext, VtkMessageC
                 "not a legacy VTK data file (it must start with '# vtk DataFile Version')");
         }
         capture.clear();
-        // Without these the reader keeps only the first array of each attribute type.
-        reader->ReadAllScalarsOn();
-        reader->ReadAllVectorsOn();
-        reader->ReadAllNormalsOn();
-        reader->ReadAllTensorsOn();
-        reader->ReadAllColorScalarsOn();
-        reader->ReadAllTCoordsOn();
-        reader->ReadAllFieldsOn();
-        reader->Update();
+        readLegacyFile(*reader);
         // vtkDataReader reports a file that ends early only as a warning.
         throwOnMessages(source, capture);
         vtkDataSet* data = reader->GetOutput();

@@ -1,5 +1,6 @@
 #include "vtk_messages.h"
 
+#include <vtkDataReader.h>
 #include <vtkLogger.h>
 #include <vtkObject.h>
 #include <vtkObjectFactory.h>
@@ -170,6 +171,21 @@ std::string VtkMessageCapture::summary() const {
         out += " (and " + std::to_string(distinct.size() - kMaxShown) + " more)";
     }
     return out;
+}
+
+bool VtkMessageCapture::reportsTruncatedFile() const {
+    return contains("Error reading binary data") || contains("Error reading ascii data");
+}
+
+void readLegacyFile(vtkDataReader& reader) {
+    reader.ReadAllScalarsOn();
+    reader.ReadAllVectorsOn();
+    reader.ReadAllNormalsOn();
+    reader.ReadAllTensorsOn();
+    reader.ReadAllColorScalarsOn();
+    reader.ReadAllTCoordsOn();
+    reader.ReadAllFieldsOn();
+    reader.Update();
 }
 
 }  // namespace strata

@@ -3,6 +3,8 @@
 #include <string>
 #include <vector>
 
+class vtkDataReader;
+
 namespace strata {
 
 // VTK reports trouble by printing to its global output window (and to stderr through vtkLogger)
@@ -24,6 +26,8 @@ public:
     const std::vector<std::string>& warnings() const { return warnings_; }
     bool empty() const { return errors_.empty() && warnings_.empty(); }
     bool contains(const std::string& fragment) const;
+    // vtkDataReader's way of saying that a legacy file ends early.
+    bool reportsTruncatedFile() const;
     void clear();
 
     // The messages as one line for an error message: errors first, duplicates and pipeline
@@ -39,5 +43,9 @@ private:
     std::vector<std::string> errors_;
     std::vector<std::string> warnings_;
 };
+
+// Reads a legacy VTK file with every array of each attribute type (by default vtkDataReader
+// keeps only the first); problems arrive in the current VtkMessageCapture.
+void readLegacyFile(vtkDataReader& reader);
 
 }  // namespace strata

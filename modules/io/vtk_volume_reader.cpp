@@ -32,13 +32,7 @@
 namespace strata {
 namespace {
 
-struct Source {
-    const std::string& path;
-    const std::string& who;
-
-    Error fail(const std::string& what) const { return Error(who + ": '" + path + "': " + what); }
-    Error cannotRead(const std::string& what) const { return fail("cannot read: " + what); }
-};
+using Source = FileSource;
 
 // Warnings that did not stop the read are passed on, not dropped.
 void logWarnings(const Source& source, const VtkMessageCapture& capture) {
@@ -98,20 +92,11 @@ vtkSmartPointer<vtkImageData> readLegacy(const Source& source, VtkMessageCapture
                                 ", not image data (DATASET STRUCTURED_POINTS)");
     }
     capture.clear();
-    // Without these the reader keeps only the first array of each attribute type.
-    reader->ReadAllScalarsOn();
-    reader->ReadAllVectorsOn();
-    reader->ReadAllNormalsOn();
-    reader->ReadAllTensorsOn();
-    reader->ReadAllColorScalarsOn();
-    reader->ReadAllTCoordsOn();
-    reader->ReadAllFieldsOn();
-    reader->Update();
+    readLegacyFile(*reader);
     vtkSmartPointer<vtkImageData> image = reader->GetOutput();
     // A warning here is never harmless: it is how vtkDataReader reports a file that ends early.
     if (!capture.empty()) {
-        if (capture.contains("Error reading binary data") ||
-            capture.contains("Error reading ascii data")) {
+        if (capture.reportsTruncatedFile()) {
             throw truncatedLegacyError(source, image, image ? voxelsOf(image) : 0);
         }
         throw source.cannotRead(capture.summary());

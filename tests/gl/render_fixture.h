@@ -5,52 +5,43 @@
 #include "core/processor.h"
 #include "ports/image_port.h"
 #include "ports/mesh_port.h"
+#include "ports/molecule_port.h"
 #include "ports/volume_port.h"
 
 namespace strata::test {
 
-// Feeds a mesh made in code into a network.
-class MeshInput : public Processor {
+// Feeds data made in code (a mesh, a volume, a molecule) into a network through an outport
+// named after it ("mesh", "volume", "molecule").
+template <typename Data, typename Outport>
+class DataInput : public Processor {
 public:
-    explicit MeshInput(std::string id) : Processor(std::move(id)), mesh_("mesh") { addPort(mesh_); }
+    explicit DataInput(std::string id) : Processor(std::move(id)), port_(portName()) { addPort(port_); }
     static const ProcessorInfo& processorInfo() {
-        static const ProcessorInfo info{"MeshInput", "Mesh Input", "Test", "A mesh from code"};
+        static const ProcessorInfo info{name() + "Input", name() + " Input", "Test",
+                                        "A " + portName() + " from code"};
         return info;
     }
     const ProcessorInfo& info() const override { return processorInfo(); }
-    void set(std::shared_ptr<const Mesh> mesh) {
-        pending_ = std::move(mesh);
+    void set(std::shared_ptr<const Data> data) {
+        pending_ = std::move(data);
         invalidate(InvalidationLevel::Output);
     }
-    void process() override { mesh_.setData(pending_); }
+    void process() override { port_.setData(pending_); }
 
 private:
-    MeshOutport mesh_;
-    std::shared_ptr<const Mesh> pending_;
+    static std::string name() { return std::string(Data::kDataTypeName); }
+    static std::string portName() {
+        std::string n = name();
+        n[0] = static_cast<char>(n[0] - 'A' + 'a');
+        return n;
+    }
+    Outport port_;
+    std::shared_ptr<const Data> pending_;
 };
 
-// Feeds a volume made in code into a network.
-class VolumeInput : public Processor {
-public:
-    explicit VolumeInput(std::string id) : Processor(std::move(id)), volume_("volume") {
-        addPort(volume_);
-    }
-    static const ProcessorInfo& processorInfo() {
-        static const ProcessorInfo info{"VolumeInput", "Volume Input", "Test",
-                                        "A volume from code"};
-        return info;
-    }
-    const ProcessorInfo& info() const override { return processorInfo(); }
-    void set(std::shared_ptr<const Volume> volume) {
-        pending_ = std::move(volume);
-        invalidate(InvalidationLevel::Output);
-    }
-    void process() override { volume_.setData(pending_); }
-
-private:
-    VolumeOutport volume_;
-    std::shared_ptr<const Volume> pending_;
-};
+using MeshInput = DataInput<Mesh, MeshOutport>;
+using VolumeInput = DataInput<Volume, VolumeOutport>;
+using MoleculeInput = DataInput<Molecule, MoleculeOutport>;
 
 // Captures the compositor's image.
 class ImageCapture : public Processor {

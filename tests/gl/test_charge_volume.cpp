@@ -21,6 +21,7 @@
 #include "io/pdb_reader.h"
 #include "ports/molecule_port.h"
 #include "processors/molecule/charge_volume.h"
+#include "render_fixture.h"
 
 namespace strata {
 namespace {
@@ -36,28 +37,6 @@ double switchSlope(double r, double cutoff) {
     const double x = (r - start) / (cutoff - start);
     return 30.0 * x * x * (1.0 - x) * (1.0 - x) / (cutoff - start);
 }
-
-class MoleculeInput : public Processor {
-public:
-    explicit MoleculeInput(std::string id) : Processor(std::move(id)), molecule_("molecule") {
-        addPort(molecule_);
-    }
-    static const ProcessorInfo& processorInfo() {
-        static const ProcessorInfo info{"MoleculeInput", "Molecule Input", "Test",
-                                        "A molecule from code"};
-        return info;
-    }
-    const ProcessorInfo& info() const override { return processorInfo(); }
-    void set(std::shared_ptr<const Molecule> molecule) {
-        pending_ = std::move(molecule);
-        invalidate(InvalidationLevel::Output);
-    }
-    void process() override { molecule_.setData(pending_); }
-
-private:
-    MoleculeOutport molecule_;
-    std::shared_ptr<const Molecule> pending_;
-};
 
 // Random charges in a box [0, extent]^3 with atom 0 at the origin, so that with a padding of a
 // whole number of spacings a voxel sits exactly on an atom centre.
@@ -93,7 +72,7 @@ struct Case {
 class ChargeVolumeGpu : public ::testing::Test {
 protected:
     ChargeVolumeGpu() {
-        input_ = &network_.emplace<MoleculeInput>("in");
+        input_ = &network_.emplace<test::MoleculeInput>("in");
         charge_ = &network_.emplace<ChargeVolume>("charge");
         network_.connect("in.molecule", "charge.input");
     }
@@ -163,7 +142,7 @@ protected:
     }
 
     Network network_;
-    MoleculeInput* input_ = nullptr;
+    test::MoleculeInput* input_ = nullptr;
     ChargeVolume* charge_ = nullptr;
 };
 

@@ -37,6 +37,24 @@ inline std::shared_ptr<Volume> makeVolume(glm::ivec3 dims, glm::dvec3 origin, gl
     return v;
 }
 
+// A float volume of `components` per voxel at unit spacing: f(voxel, out) writes one voxel's
+// components (vector fields, noise).
+inline std::shared_ptr<Volume> makeFieldVolume(glm::ivec3 dims, int components,
+                                               const std::function<void(glm::ivec3, float*)>& f) {
+    auto v = std::make_shared<Volume>();
+    v->dimensions = dims;
+    v->components = components;
+    v->fieldName = "generated";
+    v->bytes.resize(v->voxelCount() * static_cast<std::size_t>(components) * sizeof(float));
+    float* out = reinterpret_cast<float*>(v->bytes.data());
+    for (int z = 0; z < dims.z; ++z)
+        for (int y = 0; y < dims.y; ++y)
+            for (int x = 0; x < dims.x; ++x, out += components)
+                f({x, y, z}, out);
+    v->updateStatistics();
+    return v;
+}
+
 // A style whose transfer function is linear from (range.x: c, alphaLow) to (range.y: c, alphaHigh).
 inline std::shared_ptr<VolumeStyle> rampStyle(glm::dvec2 range, glm::dvec3 color, double alphaLow,
                                               double alphaHigh, double samplingRate,

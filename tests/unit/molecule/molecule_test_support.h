@@ -11,6 +11,7 @@
 #include <numeric>
 #include <string>
 
+#include "../../gl/render_fixture.h"
 #include "../io/io_test_support.h"
 #include "core/processor.h"
 #include "data/mesh.h"
@@ -57,29 +58,6 @@ inline std::filesystem::path proteinFile(const std::string& name) {
         return project;
     return sharedFile("protein/" + name);
 }
-
-// Feeds a molecule made in code into a network.
-class MoleculeInput : public Processor {
-public:
-    explicit MoleculeInput(std::string id) : Processor(std::move(id)), molecule_("molecule") {
-        addPort(molecule_);
-    }
-    static const ProcessorInfo& processorInfo() {
-        static const ProcessorInfo info{"MoleculeInput", "Molecule Input", "Test",
-                                        "A molecule from code"};
-        return info;
-    }
-    const ProcessorInfo& info() const override { return processorInfo(); }
-    void set(std::shared_ptr<const Molecule> molecule) {
-        pending_ = std::move(molecule);
-        invalidate(InvalidationLevel::Output);
-    }
-    void process() override { molecule_.setData(pending_); }
-
-private:
-    MoleculeOutport molecule_;
-    std::shared_ptr<const Molecule> pending_;
-};
 
 // What a closed, outward-facing mesh must satisfy, counted.
 struct SurfaceCheck {
