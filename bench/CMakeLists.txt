@@ -28,3 +28,7 @@ target_link_libraries(strata_bench_results PRIVATE strata_bench_plot strata_hybr
 add_executable(strata_bench_volume bench_volume.cpp)
 target_link_libraries(strata_bench_volume PRIVATE strata_bench_plot strata_hybrid strata_algorithm strata_warnings)
 target_compile_definitions(strata_bench_volume PRIVATE STRATA_PROJECT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+
+add_executable(strata_bench_accuracy bench_accuracy.cpp)
+target_link_libraries(strata_bench_accuracy PRIVATE strata_bench_plot strata_hybrid strata_algorithm strata_warnings)
+target_compile_definitions(strata_bench_accuracy PRIVATE STRATA_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
