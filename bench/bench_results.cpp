@@ -9,12 +9,15 @@
 //
 // Every frame time is the median over N frames of an orbiting camera (2 degrees a frame, after
 // two still warm-up frames) of the GPU timer queries the FragmentCollector (capture) and the
-// HybridCompositor (resolve: sort, ray casting, compositing) report. Ratios compare rows measured
-// in the same run. Image errors are RMSE and max over linear premultiplied RGB.
+// HybridCompositor (resolve: sort, ray casting, compositing) report. The rows of a table (or of a
+// group in Table 2) are measured together: each row has its own copy of the scene, and frame
+// after frame every row renders the same camera, in a rotating order, so that ratios between rows
+// do not depend on how loaded the machine was while one of them ran. Image errors are RMSE and
+// max over linear premultiplied RGB, over all N frames.
 //
 // Table 1 stores every mesh as fragments (opaqueMeshes = fragments, as the paper did) and compares
 // layered maxDepth 64/128, paged lists 8/2/1 and our linked list and counted layouts; the error is
-// that of each row's last frame against the counted layout's (exact storage).
+// that against the counted layout's frames (exact storage).
 //
 // Table 2 sets every MeshAppearance's opacity to the row's, orbits with cameraMoving on, and
 // compares each discarding row's frames with its group's baseline (discarding off, same cameras).
@@ -26,6 +29,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
+#include <map>
 #include <string>
 
 #include "algorithm/primitives.h"
@@ -127,65 +132,74 @@ double gpuMs(const Processor* p) {
 struct Run {
     double captureMs = 0, resolveMs = 0, ms = 0;  // medians
     double discarded = 0, fragments = 0, depthComplexity = 0;  // means per frame
-    std::vector<std::vector<glm::vec4>> images;  // every frame (or only the last)
+    double rmse = 0, maxError = 0;  // against the reference row's frames
 };
 
-// Two still warm-up frames (shader variants, buffer growth, the depths discarding starts from),
-// then `frames` frames orbiting 2 degrees each, with cameraMoving on when `moving`.
-Run orbit(Scene& s, int frames, bool moving, bool keepAll) {
-    auto* camera = static_cast<CameraProperty*>(s.collect->property("camera"));
-    const Camera start = camera->get();
-    set(s.collect, "cameraMoving", false);
-    const ExecutionPlan plan = s.network->compile({s.compose->identifier()});
-    for (int w = 0; w < 2; ++w) {
-        s.collect->invalidate(InvalidationLevel::Output);
-        plan.run();
+// Renders the rows of one group in lockstep: each row has its own copy of the scene; every frame
+// each row renders the same camera (orbited 2 degrees a frame, after two still warm-up frames
+// for shader variants, buffer growth and the depths discarding starts from), the rows taking
+// turns in a rotating order, so that the machine's load falls on all of them alike. `moving`
+// rows render with cameraMoving on. Errors compare each row's frames with row `reference`'s.
+// With `lastImages`, keeps every row's last frame.
+std::vector<Run> orbitTogether(std::vector<Scene>& rows, const std::vector<bool>& moving, int frames,
+                               std::size_t reference, std::vector<std::vector<glm::vec4>>* lastImages = nullptr) {
+    const std::size_t n = rows.size();
+    std::vector<std::unique_ptr<ExecutionPlan>> plans;
+    std::vector<Camera> starts;
+    for (std::size_t r = 0; r < n; ++r) {
+        Scene& s = rows[r];
+        set(s.collect, "cameraMoving", false);
+        plans.push_back(std::make_unique<ExecutionPlan>(s.network->compile({s.compose->identifier()})));
+        starts.push_back(static_cast<CameraProperty*>(s.collect->property("camera"))->get());
+        for (int w = 0; w < 2; ++w) {
+            s.collect->invalidate(InvalidationLevel::Output);
+            plans[r]->run();
+        }
+        set(s.collect, "cameraMoving", bool(moving[r]));
     }
-    set(s.collect, "cameraMoving", moving);
-    auto* imagePort = static_cast<const ImageOutport*>(s.compose->outport("image"));
-    std::vector<double> capture, resolve, total;
-    Run r;
-    Camera c = start;
+    std::vector<std::vector<double>> capture(n), resolve(n), total(n);
+    std::vector<double> squares(n, 0.0), samples(n, 0.0);
+    std::vector<Run> runs(n);
     for (int f = 0; f < frames; ++f) {
-        c.orbit(2.0, 0.0);
-        camera->set(c);
-        plan.run();
-        capture.push_back(gpuMs(s.collect));
-        resolve.push_back(gpuMs(s.compose));
-        total.push_back(capture.back() + resolve.back());
-        const Json cs = s.collect->statistics(), rs = s.compose->statistics();
-        r.discarded += cs.value("discardedFragments", 0.0) / frames;
-        r.fragments += rs.value("fragments", 0.0) / frames;
-        r.depthComplexity += rs.value("meanDepthComplexityCovered", 0.0) / frames;
-        if (keepAll || f + 1 == frames) r.images.push_back(imagePort->getData()->color);
-    }
-    r.captureMs = median(capture);
-    r.resolveMs = median(resolve);
-    r.ms = median(total);
-    camera->set(start);
-    set(s.collect, "cameraMoving", false);
-    return r;
-}
-
-struct ImageError {
-    double rmse = 0, max = 0;
-};
-
-ImageError compare(const std::vector<std::vector<glm::vec4>>& a, const std::vector<std::vector<glm::vec4>>& b) {
-    double sum = 0, n = 0;
-    ImageError e;
-    for (std::size_t f = 0; f < std::min(a.size(), b.size()); ++f) {
-        for (std::size_t i = 0; i < std::min(a[f].size(), b[f].size()); ++i) {
-            for (int k = 0; k < 3; ++k) {
-                const double d = double(a[f][i][k]) - double(b[f][i][k]);
-                sum += d * d;
-                n += 1;
-                e.max = std::max(e.max, std::abs(d));
+        for (std::size_t k = 0; k < n; ++k) {
+            const std::size_t r = (k + std::size_t(f)) % n;
+            Scene& s = rows[r];
+            Camera c = starts[r];
+            c.orbit(2.0 * (f + 1), 0.0);
+            static_cast<CameraProperty*>(s.collect->property("camera"))->set(c);
+            plans[r]->run();
+            capture[r].push_back(gpuMs(s.collect));
+            resolve[r].push_back(gpuMs(s.compose));
+            total[r].push_back(capture[r].back() + resolve[r].back());
+            const Json cs = s.collect->statistics(), rs = s.compose->statistics();
+            runs[r].discarded += cs.value("discardedFragments", 0.0) / frames;
+            runs[r].fragments += rs.value("fragments", 0.0) / frames;
+            runs[r].depthComplexity += rs.value("meanDepthComplexityCovered", 0.0) / frames;
+        }
+        auto image = [&](std::size_t r) -> const std::vector<glm::vec4>& {
+            return static_cast<const ImageOutport*>(rows[r].compose->outport("image"))->getData()->color;
+        };
+        const auto& exact = image(reference);
+        for (std::size_t r = 0; r < n; ++r) {
+            const auto& mine = image(r);
+            for (std::size_t i = 0; i < std::min(mine.size(), exact.size()); ++i) {
+                for (int c = 0; c < 3; ++c) {
+                    const double d = double(mine[i][c]) - double(exact[i][c]);
+                    squares[r] += d * d;
+                    samples[r] += 1;
+                    runs[r].maxError = std::max(runs[r].maxError, std::abs(d));
+                }
             }
+            if (lastImages && f + 1 == frames) lastImages->push_back(mine);
         }
     }
-    e.rmse = n > 0 ? std::sqrt(sum / n) : 0;
-    return e;
+    for (std::size_t r = 0; r < n; ++r) {
+        runs[r].captureMs = median(capture[r]);
+        runs[r].resolveMs = median(resolve[r]);
+        runs[r].ms = median(total[r]);
+        runs[r].rmse = samples[r] > 0 ? std::sqrt(squares[r] / samples[r]) : 0.0;
+    }
+    return runs;
 }
 
 std::string fmt(const char* format, double v) {
@@ -196,7 +210,9 @@ std::string fmt(const char* format, double v) {
 
 // ---- Table 1 -----------------------------------------------------------------------------
 
-void table1(Scene& s, const Options& o, int size) {
+using SceneMaker = std::function<Scene()>;
+
+void table1(const SceneMaker& make, const Options& o, int size) {
     struct Row {
         const char* layout;
         int maxDepth, pageSize;
@@ -211,42 +227,37 @@ void table1(Scene& s, const Options& o, int size) {
                         {"pagedList", 128, 1, 14, "Linked Lists, 128, page 1"},
                         {"linkedList", 128, 1, 0, "-"},
                         {"counted", 128, 1, 0, "-"}};
-    set(s.collect, "size", Json::array({size, size}));
-    set(s.collect, "opaqueMeshes", "fragments");
-    set(s.collect, "earlyDiscard", false);
-    std::vector<Run> runs;
+    const std::size_t n = std::size(rows);
+    std::vector<Scene> scenes;
     for (const Row& row : rows) {
+        Scene s = make();
+        set(s.collect, "size", Json::array({size, size}));
+        set(s.collect, "opaqueMeshes", "fragments");
         set(s.collect, "layout", row.layout);
         set(s.collect, "maxDepth", row.maxDepth);
         set(s.collect, "pageSize", row.pageSize);
         set(s.compose, "maxFragments", row.maxDepth);
-        runs.push_back(orbit(s, o.frames, false, false));
-        std::fprintf(stderr, "  table 1 %s: %s %d/%d: %.1f ms\n", s.label.c_str(), row.layout, row.maxDepth,
-                     row.pageSize, runs.back().ms);
+        scenes.push_back(std::move(s));
     }
-    set(s.collect, "layout", "pagedList");
-    set(s.collect, "maxDepth", 64);
-    set(s.collect, "pageSize", 8);
-    set(s.compose, "maxFragments", 128);
-    set(s.collect, "opaqueMeshes", "prePass");
+    const std::string label = scenes[0].label;
+    std::fprintf(stderr, "  table 1 %s at %d^2 ...\n", label.c_str(), size);
+    const std::vector<Run> runs = orbitTogether(scenes, std::vector<bool>(n, false), o.frames, n - 1);
 
-    std::printf("\n#### Table 1, %s, %d x %d: %.1f fragments per covered pixel\n\n", s.label.c_str(), size, size,
+    std::printf("\n#### Table 1, %s, %d x %d: %.1f fragments per covered pixel\n\n", label.c_str(), size, size,
                 runs.back().depthComplexity);
     std::printf("| layout | max depth | page | capture ms | resolve ms | frame ms | speed vs row 1 | "
                 "paper (FPS) | paper speed vs row 1 | max error vs counted |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
     Series ours{"Strata (llvmpipe)", {}, {}}, paper{"paper (GTX 580)", {}, {}};
-    for (std::size_t i = 0; i < runs.size(); ++i) {
+    for (std::size_t i = 0; i < n; ++i) {
         const Row& row = rows[i];
         const Run& r = runs[i];
-        const ImageError e = compare(r.images, runs.back().images);
-        const bool list = std::string(row.layout) != "layered";
         std::printf("| %s | %d | %s | %.1f | %.1f | %.1f | %.2f | %s | %s | %s |\n", row.layout, row.maxDepth,
-                    list && std::string(row.layout) == "pagedList" ? std::to_string(row.pageSize).c_str() : "-",
+                    std::string(row.layout) == "pagedList" ? std::to_string(row.pageSize).c_str() : "-",
                     r.captureMs, r.resolveMs, r.ms, runs[0].ms / r.ms,
                     row.paperFps > 0 ? (fmt("~%.0f", row.paperFps) + " (" + row.paperName + ")").c_str() : "-",
                     row.paperFps > 0 ? fmt("%.2f", row.paperFps / rows[0].paperFps).c_str() : "-",
-                    fmt("%.2g", e.max).c_str());
+                    fmt("%.2g", r.maxError).c_str());
         ours.x.push_back(double(i + 1));
         ours.y.push_back(runs[0].ms / r.ms);
         if (row.paperFps > 0) {
@@ -256,8 +267,8 @@ void table1(Scene& s, const Options& o, int size) {
     }
     std::fflush(stdout);
     if (!o.docsDir.empty()) {
-        writePlots(o.docsDir + "/results_" + s.label + "_table1", {ours, paper},
-                   {"Table 1, " + s.label + " " + std::to_string(size) + "^2: speed relative to row 1",
+        writePlots(o.docsDir + "/results_" + label + "_table1", {ours, paper},
+                   {"Table 1, " + label + " " + std::to_string(size) + "^2: speed relative to row 1",
                     "row (1-2 layered 64/128, 3-6 paged 8/8/2/1, 7 linked, 8 counted)", "speed vs row 1"});
     }
 }
@@ -288,83 +299,87 @@ void writeEfdImage(const std::string& path, int size, const std::vector<glm::vec
     writeImage(out, path, ImageFormat::Png, "strata_bench_results");
 }
 
-void table2(Scene& s, const Options& o) {
+void table2(const SceneMaker& make, const Options& o) {
     struct Row {
-        int size;
         double opacity;
         bool efd;
         double margin;
         const char* opaque;  // opaqueMeshes
-        double paperFps;     // 0: not in the paper
+        int paperColumn;     // index into the paper's row for this size, -1: not in the paper
     };
-    std::vector<Row> rows;
-    const double paper[2][5] = {{30, 35, 44, 46, 43}, {24, 32, 41, 40, 39}};
+    // Two groups per size; the first row of each is its baseline (discarding off), whose frames
+    // are the exact ones. The paper has no opacity-1 row without discarding: its speed-ups are
+    // against its opacity-0.2 row without discarding at the same size.
+    const std::vector<std::vector<Row>> groups = {
+        {{0.2, false, 0, "fragments", 0}, {0.2, true, 0.05, "fragments", 1}},
+        {{1.0, false, 0, "fragments", -1},
+         {1.0, true, 0.0, "fragments", 2},
+         {1.0, true, 0.05, "fragments", 3},
+         {1.0, true, 0.10, "fragments", 4},
+         {1.0, false, 0, "prePass", -1}}};
+    const double paperFps[2][5] = {{30, 35, 44, 46, 43}, {24, 32, 41, 40, 39}};
+    std::string label, description;
+    std::map<std::string, Series> speedups;
+    bool header = false;
     for (int size : o.sizes) {
         const int p = size == 400 ? 0 : size == 800 ? 1 : -1;
-        auto fps = [&](int k) { return p < 0 ? 0.0 : paper[p][k]; };
-        rows.push_back({size, 0.2, false, 0, "fragments", fps(0)});
-        rows.push_back({size, 0.2, true, 0.05, "fragments", fps(1)});
-        rows.push_back({size, 1.0, false, 0, "fragments", 0});
-        rows.push_back({size, 1.0, true, 0.0, "fragments", fps(2)});
-        rows.push_back({size, 1.0, true, 0.05, "fragments", fps(3)});
-        rows.push_back({size, 1.0, true, 0.10, "fragments", fps(4)});
-        rows.push_back({size, 1.0, false, 0, "prePass", 0});
-    }
-    std::printf("\n#### Table 2, %s (%s)\n\n", s.label.c_str(), s.description.c_str());
-    std::printf("| size | opacity | opaque meshes | EFD | margin | fragments per covered pixel | capture ms | "
-                "resolve ms | frame ms | speed-up | discarded per frame | RMSE | max error | paper FPS | "
-                "paper speed-up |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-    Run baseline;
-    double paperBaseline = 0;
-    std::map<std::string, Series> speedups;
-    for (const Row& row : rows) {
-        set(s.collect, "size", Json::array({row.size, row.size}));
-        set(s.collect, "opaqueMeshes", row.opaque);
-        set(s.collect, "earlyDiscard", row.efd);
-        set(s.collect, "discardMargin", row.margin);
-        setOpacity(s, row.opacity);
-        Run r = orbit(s, o.frames, row.efd, true);
-        const bool isBaseline = !row.efd && std::string(row.opaque) == "fragments";
-        ImageError e;
-        if (isBaseline) {
-            baseline = std::move(r);
-            // The paper has no opacity-1 row without discarding: its speed-ups are against
-            // the opacity-0.2 row without discarding at the same size.
-            if (row.paperFps > 0) paperBaseline = row.paperFps;
-        } else {
-            e = compare(r.images, baseline.images);
-        }
-        const Run& shown = isBaseline ? baseline : r;
-        std::fprintf(stderr, "  table 2 %s: %d %.1f %s %s %.2f: %.1f ms\n", s.label.c_str(), row.size, row.opacity,
-                     row.opaque, row.efd ? "efd" : "-", row.margin, shown.ms);
-        const bool paperRow = row.paperFps > 0;
-        std::printf("| %d² | %.1f | %s | %s | %s | %.1f | %.1f | %.1f | %.1f | %.2f | %.0f | %s | %s | %s | %s |\n",
-                    row.size, row.opacity, row.opaque, row.efd ? "yes" : "no",
-                    row.efd ? fmt("%.0f %%", row.margin * 100).c_str() : "-", shown.depthComplexity,
-                    shown.captureMs, shown.resolveMs, shown.ms, baseline.ms / shown.ms, shown.discarded,
-                    isBaseline ? "-" : fmt("%.5f", e.rmse).c_str(), isBaseline ? "-" : fmt("%.4f", e.max).c_str(),
-                    paperRow ? fmt("~%.0f", row.paperFps).c_str() : "-",
-                    paperRow && paperBaseline > 0 ? fmt("%.2f", row.paperFps / paperBaseline).c_str() : "-");
-        std::fflush(stdout);
-        if (row.efd) {
-            auto& series = speedups[std::to_string(row.size) + "^2, opacity " + fmt("%.1f", row.opacity)];
-            series.name = std::to_string(row.size) + "^2, opacity " + fmt("%.1f", row.opacity);
-            series.x.push_back(row.margin * 100);
-            series.y.push_back(baseline.ms / r.ms);
-        }
-        if (!o.docsDir.empty() && row.efd && row.size == 800 && row.opacity >= 1.0 && row.margin == 0.05) {
-            writeEfdImage(o.docsDir + "/results_" + s.label + "_efd.png", row.size, baseline.images.back(),
-                          r.images.back());
+        for (const auto& group : groups) {
+            std::vector<Scene> scenes;
+            std::vector<bool> moving;
+            for (const Row& row : group) {
+                Scene s = make();
+                set(s.collect, "size", Json::array({size, size}));
+                set(s.collect, "opaqueMeshes", row.opaque);
+                set(s.collect, "earlyDiscard", row.efd);
+                set(s.collect, "discardMargin", row.margin);
+                setOpacity(s, row.opacity);
+                scenes.push_back(std::move(s));
+                moving.push_back(row.efd);
+            }
+            label = scenes[0].label;
+            description = scenes[0].description;
+            if (!header) {
+                std::printf("\n#### Table 2, %s (%s)\n\n", label.c_str(), description.c_str());
+                std::printf("| size | opacity | opaque meshes | EFD | margin | fragments per covered pixel | "
+                            "capture ms | resolve ms | frame ms | speed-up | discarded per frame | RMSE | "
+                            "max error | paper FPS | paper speed-up |\n");
+                std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+                header = true;
+            }
+            std::fprintf(stderr, "  table 2 %s at %d^2, opacity %.1f ...\n", label.c_str(), size, group[0].opacity);
+            std::vector<std::vector<glm::vec4>> last;
+            const std::vector<Run> runs = orbitTogether(scenes, moving, o.frames, 0, &last);
+            for (std::size_t i = 0; i < group.size(); ++i) {
+                const Row& row = group[i];
+                const Run& r = runs[i];
+                const bool paperRow = p >= 0 && row.paperColumn >= 0;
+                const double paperBase = p >= 0 ? paperFps[p][0] : 0;
+                std::printf("| %d² | %.1f | %s | %s | %s | %.1f | %.1f | %.1f | %.1f | %.2f | %.0f | %s | %s | %s | %s |\n",
+                            size, row.opacity, row.opaque, row.efd ? "yes" : "no",
+                            row.efd ? fmt("%.0f %%", row.margin * 100).c_str() : "-", r.depthComplexity,
+                            r.captureMs, r.resolveMs, r.ms, runs[0].ms / r.ms, r.discarded,
+                            i == 0 ? "-" : fmt("%.5f", r.rmse).c_str(), i == 0 ? "-" : fmt("%.4f", r.maxError).c_str(),
+                            paperRow ? fmt("~%.0f", paperFps[p][row.paperColumn]).c_str() : "-",
+                            paperRow ? fmt("%.2f", paperFps[p][row.paperColumn] / paperBase).c_str() : "-");
+                if (row.efd) {
+                    const std::string name = std::to_string(size) + "^2, opacity " + fmt("%.1f", row.opacity);
+                    speedups[name].name = name;
+                    speedups[name].x.push_back(row.margin * 100);
+                    speedups[name].y.push_back(runs[0].ms / r.ms);
+                }
+                if (!o.docsDir.empty() && row.efd && size == o.sizes.back() && row.opacity >= 1.0 &&
+                    row.margin == 0.05) {
+                    writeEfdImage(o.docsDir + "/results_" + label + "_efd.png", size, last[0], last[i]);
+                }
+            }
+            std::fflush(stdout);
         }
     }
-    set(s.collect, "opaqueMeshes", "prePass");
-    set(s.collect, "earlyDiscard", false);
     if (!o.docsDir.empty()) {
         std::vector<Series> series;
         for (auto& [name, sr] : speedups) series.push_back(sr);
-        writePlots(o.docsDir + "/results_" + s.label + "_table2", series,
-                   {"Table 2, " + s.label + ": early fragment discarding", "margin (%)",
+        writePlots(o.docsDir + "/results_" + label + "_table2", series,
+                   {"Table 2, " + label + ": early fragment discarding", "margin (%)",
                     "speed-up vs discarding off"});
     }
 }
@@ -440,18 +455,19 @@ int main(int argc, char** argv) {
         registerHybridModule(factory);
         const auto& info = gl::Context::shared().info();
         std::printf("renderer: %s, %s; %d frames a row\n", info.renderer.c_str(), info.version.c_str(), o.frames);
-        auto runScene = [&](bench::Scene& s) {
-            if (o.only.empty() || o.only == "table1") bench::table1(s, o, o.sizes.back());
-            if (o.only.empty() || o.only == "table2") bench::table2(s, o);
+        auto runScene = [&](const bench::SceneMaker& make) {
+            if (o.only.empty() || o.only == "table1") bench::table1(make, o, o.sizes.back());
+            if (o.only.empty() || o.only == "table2") bench::table2(make, o);
         };
         if (jobs.empty() || withShells) {
-            bench::Scene s = bench::shells();
-            bench::setOpacity(s, 0.6);
-            runScene(s);
+            runScene([] {
+                bench::Scene s = bench::shells();
+                bench::setOpacity(s, 0.6);
+                return s;
+            });
         }
         for (const auto& job : jobs) {
-            bench::Scene s = bench::fromWorkspace(job.file, job.label, job.assignments, factory);
-            runScene(s);
+            runScene([&] { return bench::fromWorkspace(job.file, job.label, job.assignments, factory); });
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "strata_bench_results: %s\n", e.what());
