@@ -103,10 +103,8 @@ Scene fromWorkspace(const std::string& file, const std::string& label,
     return s;
 }
 
-// Mesh opacity of every appearance (workspaces) or every sphere (shells); < 0 leaves the
-// workspace's own opacities.
+// Mesh opacity of every appearance (workspaces) or every sphere (shells).
 void setOpacity(Scene& s, double opacity) {
-    if (opacity < 0) return;
     if (!s.inputs.empty()) {
         for (int i = 0; i < 6; ++i) {
             auto m = std::make_shared<Mesh>(uvSphere({0.25 * i, 0, 0}, 1.0 + 0.2 * i, 128, 64));
@@ -131,7 +129,7 @@ double gpuMs(const Processor* p) {
 
 struct Run {
     double captureMs = 0, resolveMs = 0, ms = 0;  // medians
-    double discarded = 0, fragments = 0, depthComplexity = 0;  // means per frame
+    double discarded = 0, depthComplexity = 0;  // means per frame
     double rmse = 0, maxError = 0;  // against the reference row's frames
 };
 
@@ -173,7 +171,6 @@ std::vector<Run> orbitTogether(std::vector<Scene>& rows, const std::vector<bool>
             total[r].push_back(capture[r].back() + resolve[r].back());
             const Json cs = s.collect->statistics(), rs = s.compose->statistics();
             runs[r].discarded += cs.value("discardedFragments", 0.0) / frames;
-            runs[r].fragments += rs.value("fragments", 0.0) / frames;
             runs[r].depthComplexity += rs.value("meanDepthComplexityCovered", 0.0) / frames;
         }
         auto image = [&](std::size_t r) -> const std::vector<glm::vec4>& {

@@ -1,6 +1,5 @@
 #pragma once
 
-#include <map>
 
 #include "core/processor.h"
 #include "gl/shader.h"

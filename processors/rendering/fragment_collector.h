@@ -1,6 +1,5 @@
 #pragma once
 
-#include <map>
 #include <memory>
 #include <vector>
 
@@ -18,8 +17,9 @@ namespace strata {
 // records both, so that everything downstream renders with exactly this camera.
 //
 // Opaque meshes (opacity 1) are drawn first into a depth pre-pass (Blinn-Phong headlight
-// shading; with opaqueMeshes = fragments they are stored like transparent ones); transparent ones are then shaded and stored as fragments (colour, opacity, ray
-// depth) in one of four layouts, and fragments behind opaque surfaces are never stored. Global
+// shading); transparent ones are then shaded and stored as fragments (colour, opacity, ray
+// depth) in one of four layouts, and fragments behind opaque surfaces are never stored. With
+// opaqueMeshes = fragments, opaque meshes are stored like transparent ones instead. Global
 // buffers grow (and re-render) when a frame needs more than they hold, and shrink again after
 // a while of using much less; a layered A-buffer whose per-pixel depth overflows re-captures
 // the frame into a linked list under the `nearest` policy. Nothing overflows silently: every

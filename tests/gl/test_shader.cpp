@@ -263,6 +263,27 @@ TEST_F(GlShaderTest, DefinesReachTheShader) {
     EXPECT_EQ(runOnce(plain, 2), (std::vector<std::uint32_t>{42u, 2u}));
 }
 
+TEST_F(GlShaderTest, ProgramCacheCompilesEachVariantOnce) {
+    ProgramCache cache = ProgramCache::compute("test/defines.comp");
+    const Program& a = cache.get({{"STRATA_TEST_VALUE", "7u"}});
+    const Program& b = cache.get({{"STRATA_TEST_VALUE", "8u"}, {"STRATA_TEST_FLAG", ""}});
+    EXPECT_EQ(cache.size(), 2u);
+    EXPECT_EQ(&cache.get({{"STRATA_TEST_VALUE", "7u"}}), &a);  // the same program, not a new one
+    EXPECT_EQ(cache.size(), 2u);
+    EXPECT_EQ(runOnce(a, 2), (std::vector<std::uint32_t>{7u, 2u}));
+    EXPECT_EQ(runOnce(b, 2), (std::vector<std::uint32_t>{8u, 1u}));
+}
+
+TEST_F(GlShaderTest, EmptyProgramCacheSaysSo) {
+    ProgramCache empty;
+    try {
+        empty.get({});
+        FAIL() << "an empty cache compiled something";
+    } catch (const Error& e) {
+        EXPECT_STREQ(e.what(), "ProgramCache: no shader given");
+    }
+}
+
 TEST_F(GlShaderTest, ProjectShadersAreOnTheDefaultPath) {
     EXPECT_NO_THROW(Program::compute("test/project_include.comp"));
 }
