@@ -62,11 +62,8 @@ public:
             Frame frame;
             frame.collector = collect_->statistics();
             frame.compositor = compose_->statistics();
-            for (auto it = frame.collector["gpuMilliseconds"].begin();
-                 it != frame.collector["gpuMilliseconds"].end(); ++it) {
-                frame.capture += it.value().get<double>();
-                if (it.key() == "opaque") frame.opaque = it.value().get<double>();
-            }
+            frame.capture = totalGpuMilliseconds(frame.collector);
+            frame.opaque = frame.collector["gpuMilliseconds"].value("opaque", 0.0);
             frame.resolve = frame.compositor["gpuMilliseconds"]["resolve"].get<double>();
             if (f >= 0) out.push_back(frame);
         }

@@ -192,10 +192,7 @@ public:
         Frame f;
         f.collector = collect_->statistics();
         f.compositor = compose_->statistics();
-        for (auto it = f.collector["gpuMilliseconds"].begin();
-             it != f.collector["gpuMilliseconds"].end(); ++it) {
-            f.capture += it.value().get<double>();
-        }
+        f.capture = totalGpuMilliseconds(f.collector);
         f.resolve = f.compositor["gpuMilliseconds"].value("resolve", 0.0);
         return f;
     }

@@ -117,16 +117,6 @@ void setOpacity(Scene& s, double opacity) {
     for (Processor* a : s.appearances) set(a, "opacity", opacity);
 }
 
-double gpuMs(const Processor* p) {
-    double ms = 0;
-    const Json st = p->statistics();
-    if (!st.contains("gpuMilliseconds")) return 0;
-    for (auto it = st["gpuMilliseconds"].begin(); it != st["gpuMilliseconds"].end(); ++it) {
-        ms += it.value().get<double>();
-    }
-    return ms;
-}
-
 struct Run {
     double captureMs = 0, resolveMs = 0, ms = 0;  // medians
     double discarded = 0, depthComplexity = 0;  // means per frame
@@ -166,8 +156,8 @@ std::vector<Run> orbitTogether(std::vector<Scene>& rows, const std::vector<bool>
             c.orbit(2.0 * (f + 1), 0.0);
             static_cast<CameraProperty*>(s.collect->property("camera"))->set(c);
             plans[r]->run();
-            capture[r].push_back(gpuMs(s.collect));
-            resolve[r].push_back(gpuMs(s.compose));
+            capture[r].push_back(totalGpuMilliseconds(s.collect->statistics()));
+            resolve[r].push_back(totalGpuMilliseconds(s.compose->statistics()));
             total[r].push_back(capture[r].back() + resolve[r].back());
             const Json cs = s.collect->statistics(), rs = s.compose->statistics();
             runs[r].discarded += cs.value("discardedFragments", 0.0) / frames;

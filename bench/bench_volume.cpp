@@ -63,13 +63,7 @@ Measured measure(VolumeScene& scene, int frames) {
         m.image = scene.render();
         if (f < 0)
             continue;
-        double c = 0;
-        const Json stats = scene.collect().statistics();
-        for (auto it = stats["gpuMilliseconds"].begin(); it != stats["gpuMilliseconds"].end();
-             ++it) {
-            c += it.value().get<double>();
-        }
-        capture.push_back(c);
+        capture.push_back(totalGpuMilliseconds(scene.collect().statistics()));
         m.compositor = scene.compose().statistics();
         resolve.push_back(m.compositor["gpuMilliseconds"]["resolve"].get<double>());
     }
@@ -270,13 +264,7 @@ public:
             plan.run();
             if (f < 0)
                 continue;
-            double c = 0;
-            const Json stats = collect_->statistics();
-            for (auto it = stats["gpuMilliseconds"].begin(); it != stats["gpuMilliseconds"].end();
-                 ++it) {
-                c += it.value().get<double>();
-            }
-            capture.push_back(c);
+            capture.push_back(totalGpuMilliseconds(collect_->statistics()));
             for (std::size_t i = 0; i < compose_.size(); ++i) {
                 out[i].compositor = compose_[i]->statistics();
                 resolve[i].push_back(out[i].compositor["gpuMilliseconds"]["resolve"].get<double>());

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/atomic_file.h"
+#include "core/json_format.h"
 #include "io/image_io.h"
 #include "io/srgb.h"
 
@@ -253,6 +254,16 @@ inline void writePlot(const std::string& path, const std::vector<Series>& series
 inline void writePlots(const std::string& base, const std::vector<Series>& series, const PlotOptions& options) {
     writePlot(base + ".svg", series, options);
     writePlot(base + ".png", series, options);
+}
+
+// The sum of a processor's per-pass GPU times (its statistics()["gpuMilliseconds"]); 0 when it
+// timed nothing.
+inline double totalGpuMilliseconds(const Json& statistics) {
+    double ms = 0;
+    const auto passes = statistics.find("gpuMilliseconds");
+    if (passes == statistics.end()) return 0;
+    for (const auto& [pass, value] : passes->items()) ms += value.get<double>();
+    return ms;
 }
 
 inline double median(std::vector<double> v) {
