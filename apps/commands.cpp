@@ -1,14 +1,15 @@
 #include "commands.h"
 
+#include <unistd.h>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <regex>
-#include <unistd.h>
 
-#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/network.h"
+#include "core/output_file.h"
 #include "core/processor_factory.h"
 #include "core/workspace.h"
 #include "data/data_properties.h"
@@ -69,7 +70,8 @@ std::vector<Camera> animationCameras(Network& network, const RunOptions& options
                 break;
             }
         }
-        if (!cameraProperty) throw Error(options.workspace + ": --orbit needs a FragmentCollector");
+        if (!cameraProperty)
+            throw Error(options.workspace + ": --orbit needs a FragmentCollector");
         const Camera base = static_cast<CameraProperty*>(cameraProperty)->get();
         for (int i = 0; i < options.orbit; ++i) {
             Camera c = base;
@@ -81,10 +83,11 @@ std::vector<Camera> animationCameras(Network& network, const RunOptions& options
     const Json& paths = network.cameraPaths();
     if (!paths.contains(options.path)) {
         std::vector<std::string> names;
-        for (auto it = paths.begin(); it != paths.end(); ++it) names.push_back(it.key());
-        throw UsageError("--path '" + options.path + "': the workspace has no such camera path" +
-                         (names.empty() ? std::string(" (it has none)")
-                                        : " (paths: " + joinList(names) + ")"));
+        for (auto it = paths.begin(); it != paths.end(); ++it)
+            names.push_back(it.key());
+        throw UsageError(
+            "--path '" + options.path + "': the workspace has no such camera path" +
+            (names.empty() ? std::string(" (it has none)") : " (paths: " + joinList(names) + ")"));
     }
     const Json& path = paths[options.path];
     const std::string where = options.workspace + ": cameraPaths." + options.path;
@@ -116,14 +119,26 @@ std::vector<Camera> animationCameras(Network& network, const RunOptions& options
     return cameras;
 }
 
+// Resident memory of this process (/proc/self/statm), for the per-frame statistics: a long
+// batch must not grow.
+std::uint64_t residentBytes() {
+    std::ifstream statm("/proc/self/statm");
+    std::uint64_t pages = 0, resident = 0;
+    if (!(statm >> pages >> resident))
+        return 0;
+    return resident * static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
+}
+
 // One line per frame into a pipe or file; a bar that redraws itself on a terminal.
 void showProgress(int done, int total, double milliseconds) {
     if (isatty(fileno(stderr))) {
         const int width = 30;
         const int filled = total ? done * width / total : width;
-        std::fprintf(stderr, "\r[%s%s] %d/%d frames, %.0f ms/frame", std::string(filled, '#').c_str(),
-                     std::string(width - filled, '.').c_str(), done, total, milliseconds);
-        if (done == total) std::fprintf(stderr, "\n");
+        std::fprintf(stderr, "\r[%s%s] %d/%d frames, %.0f ms/frame",
+                     std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(),
+                     done, total, milliseconds);
+        if (done == total)
+            std::fprintf(stderr, "\n");
     } else {
         std::fprintf(stderr, "frame %d/%d (%.0f ms)\n", done, total, milliseconds);
     }
@@ -137,7 +152,8 @@ int run(const RunOptions& options) {
     const ProcessorFactory factory = makeFactory();
     Network network;
     loadWorkspace(network, factory, options.workspace);
-    for (const auto& assignment : options.assignments) Workspace::applyAssignment(network, assignment);
+    for (const auto& assignment : options.assignments)
+        Workspace::applyAssignment(network, assignment);
     if (!options.size.empty()) {
         const glm::ivec2 size = parseSize(options.size);
         for (const auto& p : network.processors()) {
@@ -146,12 +162,14 @@ int run(const RunOptions& options) {
             }
         }
     }
-    if (!options.outputDirectory.empty()) {
-        for (const auto& p : network.processors()) {
-            if (p->info().identifier == "ImageWriter") {
-                p->property("directory")->setJson(options.outputDirectory, "--output");
-            }
-        }
+    if (options.outputDirectory.empty()) {
+        throw UsageError("--output: the folder name is empty");
+    }
+    network.outputPlaces().setDirectory(options.outputDirectory);
+    for (const auto& folder : options.writable) {
+        if (folder.empty())
+            throw UsageError("--allow-write: the folder name is empty");
+        network.outputPlaces().allow(folder);
     }
 
     const ExecutionPlan plan = network.compile();
@@ -185,7 +203,9 @@ int run(const RunOptions& options) {
             }
             stats = plan.run();
             frames.push_back(stats.toJson());
-            showProgress(static_cast<int>(i + 1), static_cast<int>(cameras.size()), stats.milliseconds);
+            frames.back()["residentBytes"] = residentBytes();
+            showProgress(static_cast<int>(i + 1), static_cast<int>(cameras.size()),
+                         stats.milliseconds);
             for (const auto& record : stats.ran) {
                 if (record.statistics.contains("file")) {
                     std::cout << "wrote " << record.statistics["file"].get<std::string>() << "\n";
@@ -195,9 +215,10 @@ int run(const RunOptions& options) {
         if (!options.statsFile.empty()) {
             Json j;
             j["workspace"] = options.workspace;
-            if (gl::Context::hasShared()) j["gl"] = glInfoJson();
+            if (gl::Context::hasShared())
+                j["gl"] = glInfoJson();
             j["frames"] = std::move(frames);
-            writeTextFileAtomically(options.statsFile, formatJson(j));
+            writeOutputFile(options.statsFile, formatJson(j));
         }
         return 0;
     }
@@ -210,9 +231,10 @@ int run(const RunOptions& options) {
     if (!options.statsFile.empty()) {
         Json j;
         j["workspace"] = options.workspace;
-        if (gl::Context::hasShared()) j["gl"] = glInfoJson();
+        if (gl::Context::hasShared())
+            j["gl"] = glInfoJson();
         j["run"] = stats.toJson();
-        writeTextFileAtomically(options.statsFile, formatJson(j));
+        writeOutputFile(options.statsFile, formatJson(j));
     }
     return 0;
 }
@@ -233,7 +255,8 @@ int validate(const std::string& workspace) {
     std::size_t unused = network.processors().size() - plan.order().size();
     std::cout << workspace << ": valid (" << network.processors().size() << " processors, "
               << network.connections().size() << " connections";
-    if (unused > 0) std::cout << "; " << unused << " feed no ImageWriter and would not run";
+    if (unused > 0)
+        std::cout << "; " << unused << " feed no ImageWriter and would not run";
     std::cout << ")\n";
     return 0;
 }
@@ -274,41 +297,48 @@ Json processorsJson(const ProcessorFactory& factory) {
 int reference() {
     const ProcessorFactory factory = makeFactory();
     const Json processors = processorsJson(factory);
-    std::cout << "# Processor reference\n\n"
-                 "Generated by `strata info --markdown` from the registered processors; a test keeps "
-                 "this page equal to that output.\n";
+    std::cout
+        << "# Processor reference\n\n"
+           "Generated by `strata info --markdown` from the registered processors; a test keeps "
+           "this page equal to that output.\n";
     std::string category;
     for (const auto& p : processors) {
         std::cout << "\n## " << p["type"].get<std::string>() << "\n\n"
-                  << "*" << p["category"].get<std::string>() << "* — " << p["help"].get<std::string>()
-                  << "\n\n";
+                  << "*" << p["category"].get<std::string>() << "* — "
+                  << p["help"].get<std::string>() << "\n\n";
         if (p.contains("inports") || p.contains("outports")) {
             std::cout << "| port | direction | data | notes |\n|---|---|---|---|\n";
             for (const auto& in : p.value("inports", Json::array())) {
                 std::cout << "| `" << in["id"].get<std::string>() << "` | in | "
-                          << in["type"].get<std::string>() << (in["multi"].get<bool>() ? " (many)" : "")
-                          << " | " << (in["optional"].get<bool>() ? "optional. " : "")
+                          << in["type"].get<std::string>()
+                          << (in["multi"].get<bool>() ? " (many)" : "") << " | "
+                          << (in["optional"].get<bool>() ? "optional. " : "")
                           << in["help"].get<std::string>() << " |\n";
             }
             for (const auto& out : p.value("outports", Json::array())) {
                 std::cout << "| `" << out["id"].get<std::string>() << "` | out | "
-                          << out["type"].get<std::string>() << " | " << out["help"].get<std::string>()
-                          << " |\n";
+                          << out["type"].get<std::string>() << " | "
+                          << out["help"].get<std::string>() << " |\n";
             }
             std::cout << "\n";
         }
         if (p.contains("properties")) {
-            std::cout << "| property | type | default | range or options | help |\n|---|---|---|---|---|\n";
+            std::cout << "| property | type | default | range or options | help "
+                         "|\n|---|---|---|---|---|\n";
             for (const auto& prop : p["properties"]) {
                 std::string range;
-                if (prop.contains("min")) range = jsonText(prop["min"]) + " … " + jsonText(prop["max"]);
-                if (prop.contains("options")) range = joinList(prop["options"].get<std::vector<std::string>>(), ", ");
+                if (prop.contains("min"))
+                    range = jsonText(prop["min"]) + " … " + jsonText(prop["max"]);
+                if (prop.contains("options"))
+                    range = joinList(prop["options"].get<std::vector<std::string>>(), ", ");
                 std::string def = jsonText(prop["default"]);
-                if (def.size() > 60) def = def.substr(0, 57) + "...";
+                if (def.size() > 60)
+                    def = def.substr(0, 57) + "...";
                 std::cout << "| `" << prop["identifier"].get<std::string>() << "` | "
-                          << prop["type"].get<std::string>() << " | `" << def << "` | " << range << " | "
-                          << prop["help"].get<std::string>()
-                          << (prop["invalidates"] == "resources" ? " (rebuilds shaders)" : "") << " |\n";
+                          << prop["type"].get<std::string>() << " | `" << def << "` | " << range
+                          << " | " << prop["help"].get<std::string>()
+                          << (prop["invalidates"] == "resources" ? " (rebuilds shaders)" : "")
+                          << " |\n";
             }
         }
     }
@@ -324,16 +354,16 @@ int info(bool json) {
     try {
         glJson = glInfoJson();
         const gl::Capabilities caps = gl::queryCapabilities();
-        glJson["capabilities"] = {{"computeShaders", caps.computeShaders},
-                                  {"shaderStorageBuffers", caps.shaderStorageBuffers},
-                                  {"imageLoadStore", caps.imageLoadStore},
-                                  {"atomicCounters", caps.atomicCounters},
-                                  {"timerQueries", caps.timerQueries},
-                                  {"maxTextureSize", caps.maxTextureSize},
-                                  {"max3DTextureSize", caps.max3DTextureSize},
-                                  {"maxShaderStorageBlockSize", caps.maxShaderStorageBlockSize},
-                                  {"maxComputeWorkGroupInvocations",
-                                   caps.maxComputeWorkGroupInvocations}};
+        glJson["capabilities"] = {
+            {"computeShaders", caps.computeShaders},
+            {"shaderStorageBuffers", caps.shaderStorageBuffers},
+            {"imageLoadStore", caps.imageLoadStore},
+            {"atomicCounters", caps.atomicCounters},
+            {"timerQueries", caps.timerQueries},
+            {"maxTextureSize", caps.maxTextureSize},
+            {"max3DTextureSize", caps.max3DTextureSize},
+            {"maxShaderStorageBlockSize", caps.maxShaderStorageBlockSize},
+            {"maxComputeWorkGroupInvocations", caps.maxComputeWorkGroupInvocations}};
     } catch (const Error& e) {
         glError = e.what();
     }
@@ -356,7 +386,8 @@ int info(bool json) {
                       << "  renderer  " << glJson["renderer"].get<std::string>() << "\n"
                       << "  version   " << glJson["version"].get<std::string>() << "\n"
                       << "  GLSL      " << glJson["glsl"].get<std::string>() << "\n";
-            for (auto it = glJson["capabilities"].begin(); it != glJson["capabilities"].end(); ++it) {
+            for (auto it = glJson["capabilities"].begin(); it != glJson["capabilities"].end();
+                 ++it) {
                 std::cout << "  " << it.key() << " " << it.value().dump() << "\n";
             }
         } else {
@@ -383,13 +414,16 @@ int info(bool json) {
                     std::cout << " [" << prop["min"].dump() << ", " << prop["max"].dump() << "]";
                 }
                 if (prop.contains("options")) {
-                    std::cout << " {" << joinList(prop["options"].get<std::vector<std::string>>(), "|") << "}";
+                    std::cout << " {"
+                              << joinList(prop["options"].get<std::vector<std::string>>(), "|")
+                              << "}";
                 }
                 std::cout << "\n        " << prop["help"].get<std::string>() << "\n";
             }
         }
     }
-    if (!glError.empty()) throw Error(glError);
+    if (!glError.empty())
+        throw Error(glError);
     return 0;
 }
 

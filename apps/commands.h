@@ -7,13 +7,14 @@ namespace strata::cli {
 
 struct RunOptions {
     std::string workspace;
-    std::string outputDirectory;            // empty: keep each ImageWriter's directory
-    std::vector<std::string> assignments;   // "id.property=value"
-    std::string size;                       // "WxH", empty: keep
-    std::string statsFile;                  // empty: none
-    int orbit = 0;                          // > 0: that many frames around the scene
-    std::string path;                       // a camera path of the workspace, by name
-    bool interactive = false;               // the path is camera motion: early discarding applies
+    std::string outputDirectory = "out";   // where writers write (relative names inside it)
+    std::vector<std::string> writable;     // further folders writers may write into
+    std::vector<std::string> assignments;  // "id.property=value"
+    std::string size;                      // "WxH", empty: keep
+    std::string statsFile;                 // empty: none
+    int orbit = 0;                         // > 0: that many frames around the scene
+    std::string path;                      // a camera path of the workspace, by name
+    bool interactive = false;              // the path is camera motion: early discarding applies
 };
 
 // Each returns the process exit code; runtime errors are thrown as strata::Error (exit 1),

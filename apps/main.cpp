@@ -1,13 +1,15 @@
 // strata: the command line. run renders a workspace headless, view opens a window on it,
-// validate checks one, info lists the OpenGL context and every processor. Exit codes: 0 success, 1 runtime error, 2 usage error.
+// validate checks one, info lists the OpenGL context and every processor. Exit codes: 0 success, 1
+// runtime error, 2 usage error.
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
 
 #include "commands.h"
-#include "viewer.h"
 #include "core/error.h"
+#include "core/strings.h"
+#include "viewer.h"
 
 int main(int argc, char** argv) {
     CLI::App app{"Strata: hybrid data rendering of transparent meshes, volumes and 3D LIC"};
@@ -17,18 +19,25 @@ int main(int argc, char** argv) {
     strata::cli::RunOptions runOptions;
     auto* run = app.add_subcommand("run", "Run a workspace headless and write its images");
     run->add_option("workspace", runOptions.workspace, "Workspace file (.json)")->required();
-    run->add_option("-o,--output", runOptions.outputDirectory,
-                    "Folder for the images (each ImageWriter writes <folder>/<id>.<format>)");
+    run->add_option(
+           "-o,--output", runOptions.outputDirectory,
+           "Output folder: every writer writes inside it (ImageWriter: <folder>/<id>.<format>)")
+        ->default_str("out");
+    run->add_option("--allow-write", runOptions.writable,
+                    "A further folder the workspace's writers may write into (repeatable)");
     run->add_option("--set", runOptions.assignments,
                     "Override a property: ID.PROPERTY=VALUE (VALUE as JSON, else a string)");
-    run->add_option("--size", runOptions.size, "Image size WIDTHxHEIGHT for every FragmentCollector");
+    run->add_option("--size", runOptions.size,
+                    "Image size WIDTHxHEIGHT for every FragmentCollector");
     run->add_option("--stats", runOptions.statsFile, "Write run statistics as JSON to this file");
-    run->add_option("--orbit", runOptions.orbit,
-                    "Render N frames orbiting the camera about its target (files <id>_0000.png ...)")
+    run->add_option(
+           "--orbit", runOptions.orbit,
+           "Render N frames orbiting the camera about its target (files <id>_0000.png ...)")
         ->check(CLI::Range(1, 100000));
     run->add_option("--path", runOptions.path, "Render the workspace's camera path of this name");
-    run->add_flag("--interactive", runOptions.interactive,
-                  "Treat the --orbit/--path frames as camera motion (early fragment discarding applies)");
+    run->add_flag(
+        "--interactive", runOptions.interactive,
+        "Treat the --orbit/--path frames as camera motion (early fragment discarding applies)");
 
     std::string validateWorkspace;
     auto* validate = app.add_subcommand("validate", "Check a workspace without rendering it");
@@ -38,8 +47,9 @@ int main(int argc, char** argv) {
     auto* view = app.add_subcommand("view", "Open a window on the workspace's compositor output");
     view->add_option("workspace", viewOptions.workspace, "Workspace file (.json)")->required();
     view->add_option("--size", viewOptions.size, "Window and image size WIDTHxHEIGHT");
-    view->add_option("--script", viewOptions.script,
-                     "Run a JSON list of steps (orbit, zoom, pan, key, screenshot, frames), then exit");
+    view->add_option(
+        "--script", viewOptions.script,
+        "Run a JSON list of steps (orbit, zoom, pan, key, screenshot, frames), then exit");
     view->add_flag("--hidden", viewOptions.hidden, "Do not show the window (with --script)");
 
     bool infoJson = false, infoMarkdown = false;
@@ -62,15 +72,19 @@ int main(int argc, char** argv) {
     }
 
     try {
-        if (*run) return strata::cli::run(runOptions);
-        if (*validate) return strata::cli::validate(validateWorkspace);
-        if (*info) return infoMarkdown ? strata::cli::reference() : strata::cli::info(infoJson);
-        if (*view) return strata::cli::view(viewOptions);
+        if (*run)
+            return strata::cli::run(runOptions);
+        if (*validate)
+            return strata::cli::validate(validateWorkspace);
+        if (*info)
+            return infoMarkdown ? strata::cli::reference() : strata::cli::info(infoJson);
+        if (*view)
+            return strata::cli::view(viewOptions);
     } catch (const strata::UsageError& e) {
-        std::fprintf(stderr, "strata: usage error: %s\n", e.what());
+        std::fprintf(stderr, "strata: usage error: %s\n", strata::oneLine(e.what()).c_str());
         return 2;
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "strata: error: %s\n", e.what());
+        std::fprintf(stderr, "strata: error: %s\n", strata::oneLine(e.what()).c_str());
         return 1;
     } catch (...) {
         std::fprintf(stderr, "strata: error: unknown failure\n");

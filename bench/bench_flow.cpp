@@ -393,7 +393,7 @@ void runFig5(const Options& o) {
                  {"near", 1.0},
                  {"far", 2000.0}});
         set(compose, "background", Json::array({0.0, 0.0, 0.0, 1.0}));
-        set(writer, "directory", o.docs);
+        network.outputPlaces().setDirectory(o.docs);
 
         network.compile({"keep"}).run();
         const Volume& licVolume = *keep.data;
@@ -537,13 +537,14 @@ void runIso(const Options& o) {
     cases.push_back({"gyroid " + std::to_string(n) + "^3, iso 0.3", gyroid, 0.3});
     cases.push_back({"gyroid " + std::to_string(n) + "^3, iso 0 (exact grid values)", gyroid, 0.0});
     const double cc = 0.5 * (n - 1);
-    cases.push_back({"sphere " + std::to_string(n) + "^3, r = " + std::to_string(n / 3),
-                     test::makeFieldVolume({n, n, n}, 1,
-                                 [&](glm::ivec3 p, float* v) {
-                                     *v = static_cast<float>(glm::length(
-                                         glm::dvec3(p) - glm::dvec3(cc + 0.1, cc - 0.2, cc + 0.3)));
-                                 }),
-                     n / 3.0});
+    cases.push_back(
+        {"sphere " + std::to_string(n) + "^3, r = " + std::to_string(n / 3),
+         test::makeFieldVolume({n, n, n}, 1,
+                               [&](glm::ivec3 p, float* v) {
+                                   *v = static_cast<float>(glm::length(
+                                       glm::dvec3(p) - glm::dvec3(cc + 0.1, cc - 0.2, cc + 0.3)));
+                               }),
+         n / 3.0});
     std::printf(
         "| volume | triangles | vtkFlyingEdges3D direct (ms) | IsoSurface::process (ms) | ratio "
         "|\n|---|---|---|---|---|\n");

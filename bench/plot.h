@@ -1,7 +1,7 @@
 #pragma once
 // Line plots of benchmark results, so each benchmark writes its own figures for docs/ without a
 // plotting toolchain. Linear or log10 axes, one polyline with markers per series. One layout, two
-// back ends: SVG (text) and PNG (drawn with OpenImageIO, written atomically through writeImage).
+// back ends: SVG (text) and PNG (drawn with OpenImageIO, written through writeImage).
 //
 //   writePlot("docs/x.svg", series, options);   // or "docs/x.png"; writePlots("docs/x", ...) both
 
@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "core/atomic_file.h"
 #include "core/json_format.h"
+#include "core/output_file.h"
 #include "io/image_io.h"
 #include "io/srgb.h"
 
@@ -40,9 +40,9 @@ struct Rgb {
 };
 
 inline Rgb seriesColor(std::size_t k) {
-    static const Rgb colors[] = {{0.84f, 0.15f, 0.16f}, {0.12f, 0.47f, 0.71f}, {0.17f, 0.63f, 0.17f},
-                                 {1.00f, 0.50f, 0.05f}, {0.58f, 0.40f, 0.74f}, {0.55f, 0.34f, 0.29f},
-                                 {0.89f, 0.47f, 0.76f}, {0.50f, 0.50f, 0.50f}};
+    static const Rgb colors[] = {
+        {0.84f, 0.15f, 0.16f}, {0.12f, 0.47f, 0.71f}, {0.17f, 0.63f, 0.17f}, {1.00f, 0.50f, 0.05f},
+        {0.58f, 0.40f, 0.74f}, {0.55f, 0.34f, 0.29f}, {0.89f, 0.47f, 0.76f}, {0.50f, 0.50f, 0.50f}};
     return colors[k % 8];
 }
 
@@ -69,11 +69,12 @@ class SvgCanvas : public Canvas {
 public:
     SvgCanvas(double w, double h) {
         out_ << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h
-             << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' fill='white'/>\n";
+             << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' "
+                "fill='white'/>\n";
     }
     void line(double x0, double y0, double x1, double y1, Rgb c, double width) override {
-        out_ << "<line x1='" << x0 << "' y1='" << y0 << "' x2='" << x1 << "' y2='" << y1 << "' stroke='"
-             << hex(c) << "' stroke-width='" << width << "'/>\n";
+        out_ << "<line x1='" << x0 << "' y1='" << y0 << "' x2='" << x1 << "' y2='" << y1
+             << "' stroke='" << hex(c) << "' stroke-width='" << width << "'/>\n";
     }
     void rect(double x, double y, double w, double h, Rgb c) override {
         out_ << "<rect x='" << x << "' y='" << y << "' width='" << w << "' height='" << h
@@ -82,8 +83,11 @@ public:
     void dot(double x, double y, Rgb c) override {
         out_ << "<circle cx='" << x << "' cy='" << y << "' r='3' fill='" << hex(c) << "'/>\n";
     }
-    void text(double x, double y, const std::string& s, Align align, double size, bool vertical) override {
-        const char* anchor = align == Align::Left ? "start" : align == Align::Center ? "middle" : "end";
+    void text(double x, double y, const std::string& s, Align align, double size,
+              bool vertical) override {
+        const char* anchor = align == Align::Left     ? "start"
+                             : align == Align::Center ? "middle"
+                                                      : "end";
         out_ << "<text font-size='" << size << "' text-anchor='" << anchor << "' ";
         if (vertical) {
             out_ << "transform='translate(" << x << "," << y << ") rotate(-90)'>";
@@ -91,15 +95,18 @@ public:
             out_ << "x='" << x << "' y='" << y << "'>";
         }
         for (char ch : s) {
-            if (ch == '<') out_ << "&lt;";
-            else if (ch == '&') out_ << "&amp;";
-            else out_ << ch;
+            if (ch == '<')
+                out_ << "&lt;";
+            else if (ch == '&')
+                out_ << "&amp;";
+            else
+                out_ << ch;
         }
         out_ << "</text>\n";
     }
     void save(const std::string& path) {
         out_ << "</svg>\n";
-        writeTextFileAtomically(path, out_.str());
+        writeOutputFile(path, out_.str());
     }
 
 private:
@@ -129,14 +136,16 @@ public:
     void rect(double x, double y, double w, double h, Rgb c) override {
         const float col[] = {c.r, c.g, c.b};
         OIIO::ImageBufAlgo::render_box(buf_, int(std::lround(x)), int(std::lround(y)),
-                                       int(std::lround(x + w)), int(std::lround(y + h)), col, false);
+                                       int(std::lround(x + w)), int(std::lround(y + h)), col,
+                                       false);
     }
     void dot(double x, double y, Rgb c) override {
         const float col[] = {c.r, c.g, c.b};
         const int cx = int(std::lround(x)), cy = int(std::lround(y));
         OIIO::ImageBufAlgo::render_box(buf_, cx - 2, cy - 2, cx + 2, cy + 2, col, true);
     }
-    void text(double x, double y, const std::string& s, Align align, double size, bool vertical) override {
+    void text(double x, double y, const std::string& s, Align align, double size,
+              bool vertical) override {
         if (vertical) {
             // OpenImageIO draws horizontal text only: the y label goes above the axis instead.
             return;
@@ -176,17 +185,22 @@ inline void drawPlot(Canvas& canvas, bool verticalLabels, const std::vector<Seri
     double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
     for (const auto& s : series) {
         for (std::size_t i = 0; i < s.x.size(); ++i) {
-            if (!usable(s, i)) continue;
+            if (!usable(s, i))
+                continue;
             x0 = std::min(x0, tx(s.x[i]));
             x1 = std::max(x1, tx(s.x[i]));
             y0 = std::min(y0, ty(s.y[i]));
             y1 = std::max(y1, ty(s.y[i]));
         }
     }
-    if (!std::isfinite(x0)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
-    if (!options.logY) y0 = std::min(y0, 0.0);
-    if (!(x1 > x0)) x1 = x0 + 1;
-    if (!(y1 > y0)) y1 = y0 + 1;
+    if (!std::isfinite(x0))
+        x0 = 0, x1 = 1, y0 = 0, y1 = 1;
+    if (!options.logY)
+        y0 = std::min(y0, 0.0);
+    if (!(x1 > x0))
+        x1 = x0 + 1;
+    if (!(y1 > y0))
+        y1 = y0 + 1;
     const double plotW = width - left - right, plotH = height - top - bottom;
     auto px = [&](double v) { return left + (tx(v) - x0) / (x1 - x0) * plotW; };
     auto py = [&](double v) { return top + plotH - (ty(v) - y0) / (y1 - y0) * plotH; };
@@ -195,7 +209,8 @@ inline void drawPlot(Canvas& canvas, bool verticalLabels, const std::vector<Seri
     canvas.text(left, 22, options.title, Align::Left, 14);
     for (int i = 0; i <= 4; ++i) {
         const double fx = x0 + (x1 - x0) * i / 4, fy = y0 + (y1 - y0) * i / 4;
-        const double vx = options.logX ? std::pow(10, fx) : fx, vy = options.logY ? std::pow(10, fy) : fy;
+        const double vx = options.logX ? std::pow(10, fx) : fx,
+                     vy = options.logY ? std::pow(10, fy) : fy;
         char bx[32], by[32];
         std::snprintf(bx, sizeof bx, "%.3g", vx);
         std::snprintf(by, sizeof by, "%.3g", vy);
@@ -206,7 +221,8 @@ inline void drawPlot(Canvas& canvas, bool verticalLabels, const std::vector<Seri
         canvas.text(left - 6, gy + 4, by, Align::Right, 12);
     }
     canvas.rect(left, top, plotW, plotH, black);
-    canvas.text(left + plotW / 2, height - 16, options.xLabel + (options.logX ? " (log)" : ""), Align::Center, 12);
+    canvas.text(left + plotW / 2, height - 16, options.xLabel + (options.logX ? " (log)" : ""),
+                Align::Center, 12);
     const std::string yLabel = options.yLabel + (options.logY ? " (log)" : "");
     if (verticalLabels) {
         canvas.text(18, top + plotH / 2, yLabel, Align::Center, 12, true);
@@ -219,13 +235,16 @@ inline void drawPlot(Canvas& canvas, bool verticalLabels, const std::vector<Seri
         bool have = false;
         double lx = 0, ly = 0;
         for (std::size_t i = 0; i < s.x.size(); ++i) {
-            if (!usable(s, i)) continue;
+            if (!usable(s, i))
+                continue;
             const double x = px(s.x[i]), y = py(s.y[i]);
-            if (have) canvas.line(lx, ly, x, y, c, 2);
+            if (have)
+                canvas.line(lx, ly, x, y, c, 2);
             lx = x, ly = y, have = true;
         }
         for (std::size_t i = 0; i < s.x.size(); ++i) {
-            if (usable(s, i)) canvas.dot(px(s.x[i]), py(s.y[i]), c);
+            if (usable(s, i))
+                canvas.dot(px(s.x[i]), py(s.y[i]), c);
         }
         const double legendY = top + 16 + 18.0 * static_cast<double>(k);
         canvas.line(width - right + 12, legendY, width - right + 36, legendY, c, 2);
@@ -236,7 +255,8 @@ inline void drawPlot(Canvas& canvas, bool verticalLabels, const std::vector<Seri
 }  // namespace detail
 
 // Writes an SVG or a PNG, chosen by the path's extension (".svg" or ".png").
-inline void writePlot(const std::string& path, const std::vector<Series>& series, const PlotOptions& options) {
+inline void writePlot(const std::string& path, const std::vector<Series>& series,
+                      const PlotOptions& options) {
     const double width = 740, height = 440;
     const bool png = path.size() > 4 && path.compare(path.size() - 4, 4, ".png") == 0;
     if (png) {
@@ -251,7 +271,8 @@ inline void writePlot(const std::string& path, const std::vector<Series>& series
 }
 
 // Writes `base`.svg and `base`.png.
-inline void writePlots(const std::string& base, const std::vector<Series>& series, const PlotOptions& options) {
+inline void writePlots(const std::string& base, const std::vector<Series>& series,
+                       const PlotOptions& options) {
     writePlot(base + ".svg", series, options);
     writePlot(base + ".png", series, options);
 }
@@ -261,13 +282,16 @@ inline void writePlots(const std::string& base, const std::vector<Series>& serie
 inline double totalGpuMilliseconds(const Json& statistics) {
     double ms = 0;
     const auto passes = statistics.find("gpuMilliseconds");
-    if (passes == statistics.end()) return 0;
-    for (const auto& [pass, value] : passes->items()) ms += value.get<double>();
+    if (passes == statistics.end())
+        return 0;
+    for (const auto& [pass, value] : passes->items())
+        ms += value.get<double>();
     return ms;
 }
 
 inline double median(std::vector<double> v) {
-    if (v.empty()) return 0;
+    if (v.empty())
+        return 0;
     std::sort(v.begin(), v.end());
     const std::size_t n = v.size();
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);

@@ -1,7 +1,8 @@
 add_library(strata_core
     logging.cpp
     strings.cpp
-    atomic_file.cpp
+    limits.cpp
+    output_file.cpp
     json_format.cpp
     property.cpp
     port.cpp

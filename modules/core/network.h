@@ -10,6 +10,7 @@
 #include <glm/vec2.hpp>
 
 #include "execution_plan.h"
+#include "output_file.h"
 #include "processor.h"
 #include "search_path.h"
 
@@ -40,6 +41,9 @@ public:
     // Takes ownership. Throws Error if the identifier is taken or not a valid name
     // (letters, digits, '_' and '-', not starting with a digit or '-').
     Processor& add(std::unique_ptr<Processor> processor);
+    // Throws Error "network: invalid processor identifier ..." unless `id` is one (up to 128
+    // letters, digits, '_' and '-', not starting with a digit or '-').
+    static void checkIdentifier(const std::string& id);
     template <typename P, typename... Args>
     P& emplace(std::string identifier, Args&&... args) {
         auto processor = std::make_unique<P>(std::move(identifier), std::forward<Args>(args)...);
@@ -75,6 +79,9 @@ public:
 
     SearchPath& searchPath() { return searchPath_; }
     const SearchPath& searchPath() const { return searchPath_; }
+    // Where this network's writers may write (see OutputPlaces).
+    OutputPlaces& outputPlaces() { return outputPlaces_; }
+    const OutputPlaces& outputPlaces() const { return outputPlaces_; }
 
     // Node-editor positions, kept so workspaces round-trip; the engine ignores them.
     void setEditorPosition(const std::string& identifier, glm::dvec2 position);
@@ -103,6 +110,7 @@ private:
     std::map<std::string, glm::dvec2> editorPositions_;
     Json cameraPaths_ = Json::object();
     SearchPath searchPath_;
+    OutputPlaces outputPlaces_;
     std::uint64_t revision_ = 0;
 };
 

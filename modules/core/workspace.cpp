@@ -3,9 +3,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "atomic_file.h"
 #include "error.h"
 #include "network.h"
+#include "output_file.h"
 #include "processor_factory.h"
 #include "strings.h"
 
@@ -36,14 +36,17 @@ public:
                        bool (Json::*isType)() const noexcept, const char* expected) const {
         auto it = object.find(key);
         const std::string at = where.empty() ? key : where + "." + key;
-        if (it == object.end()) fail(where, "missing '" + key + "' (" + expected + ")");
-        if (!((*it).*isType)()) fail(at, std::string("expected ") + expected + ", got " +
-                                             describeJsonValue(*it));
+        if (it == object.end())
+            fail(where, "missing '" + key + "' (" + expected + ")");
+        if (!((*it).*isType)())
+            fail(at, std::string("expected ") + expected + ", got " + describeJsonValue(*it));
         return *it;
     }
 
-    std::pair<std::string, std::string> endpointPair(const Json& entry, const std::string& at) const {
-        if (!entry.is_array() || entry.size() != 2 || !entry[0].is_string() || !entry[1].is_string()) {
+    std::pair<std::string, std::string> endpointPair(const Json& entry,
+                                                     const std::string& at) const {
+        if (!entry.is_array() || entry.size() != 2 || !entry[0].is_string() ||
+            !entry[1].is_string()) {
             fail(at, "expected [\"processor.name\", \"processor.name\"], got " +
                          describeJsonValue(entry));
         }
@@ -51,10 +54,12 @@ public:
     }
 
     void load(const Json& root) {
-        if (!root.is_object()) fail("", "expected a JSON object at the top level");
-        expectKeys(root, "", {"strata", "processors", "connections", "links", "cameraPaths", "editor"});
-        const Json& version = member(root, "strata", "", &Json::is_number_integer,
-                                     "the format version, an integer");
+        if (!root.is_object())
+            fail("", "expected a JSON object at the top level");
+        expectKeys(root, "",
+                   {"strata", "processors", "connections", "links", "cameraPaths", "editor"});
+        const Json& version =
+            member(root, "strata", "", &Json::is_number_integer, "the format version, an integer");
         if (version.get<std::int64_t>() != Workspace::kVersion) {
             fail("strata", "unsupported format version " + version.dump() + " (this is version " +
                                std::to_string(Workspace::kVersion) + ")");
@@ -87,7 +92,8 @@ public:
         if (root.contains("cameraPaths")) {
             loadCameraPaths(member(root, "cameraPaths", "", &Json::is_object, "an object"));
         }
-        if (root.contains("editor")) loadEditor(member(root, "editor", "", &Json::is_object, "an object"));
+        if (root.contains("editor"))
+            loadEditor(member(root, "editor", "", &Json::is_object, "an object"));
     }
 
 private:
@@ -100,13 +106,21 @@ private:
         for (std::size_t i = 0; i < processors.size(); ++i) {
             const Json& entry = processors[i];
             std::string at = "processors[" + std::to_string(i) + "]";
-            if (!entry.is_object()) fail(at, "expected an object, got " + describeJsonValue(entry));
+            if (!entry.is_object())
+                fail(at, "expected an object, got " + describeJsonValue(entry));
             expectKeys(entry, at, {"id", "type", "properties"});
-            const std::string id = member(entry, "id", at, &Json::is_string, "a string").get<std::string>();
+            const std::string id =
+                member(entry, "id", at, &Json::is_string, "a string").get<std::string>();
             const std::string type =
                 member(entry, "type", at, &Json::is_string, "a string").get<std::string>();
+            try {
+                Network::checkIdentifier(id);  // before the id becomes part of a message's path
+            } catch (const Error& e) {
+                fail(at + ".id", stripPrefix(e.what()));
+            }
             at = "processors." + id;
-            if (network_.find(id)) fail(at, "duplicate processor id '" + id + "'");
+            if (network_.find(id))
+                fail(at, "duplicate processor id '" + id + "'");
             std::unique_ptr<Processor> processor;
             try {
                 processor = factory_.create(type, id);
@@ -121,7 +135,8 @@ private:
                     Property* property = processor->property(it.key());
                     if (!property) {
                         std::vector<std::string> names;
-                        for (const Property* p : processor->properties()) names.push_back(p->identifier());
+                        for (const Property* p : processor->properties())
+                            names.push_back(p->identifier());
                         fail(at + ".properties", type + " has no property '" + it.key() + "'" +
                                                      didYouMean(it.key(), names) +
                                                      " (properties: " + joinList(names) + ")");
@@ -146,9 +161,11 @@ private:
     void loadCameraPaths(const Json& paths) {
         for (auto it = paths.begin(); it != paths.end(); ++it) {
             const std::string at = "cameraPaths." + it.key();
-            if (!it->is_object()) fail(at, "expected an object, got " + describeJsonValue(*it));
+            if (!it->is_object())
+                fail(at, "expected an object, got " + describeJsonValue(*it));
             expectKeys(*it, at, {"camera", "frames", "keyframes"});
-            const std::string camera = member(*it, "camera", at, &Json::is_string, "a string").get<std::string>();
+            const std::string camera =
+                member(*it, "camera", at, &Json::is_string, "a string").get<std::string>();
             try {
                 network_.property(camera);
             } catch (const Error& e) {
@@ -159,18 +176,22 @@ private:
                 fail(at + ".frames", frames.dump() + " is out of range [1, 100000]");
             }
             const Json& keyframes = member(*it, "keyframes", at, &Json::is_array, "an array");
-            if (keyframes.empty()) fail(at + ".keyframes", "needs at least one camera");
+            if (keyframes.empty())
+                fail(at + ".keyframes", "needs at least one camera");
         }
         network_.setCameraPaths(paths);
     }
 
     void loadEditor(const Json& editor) {
         expectKeys(editor, "editor", {"positions"});
-        if (!editor.contains("positions")) return;
-        const Json& positions = member(editor, "positions", "editor", &Json::is_object, "an object");
+        if (!editor.contains("positions"))
+            return;
+        const Json& positions =
+            member(editor, "positions", "editor", &Json::is_object, "an object");
         for (auto it = positions.begin(); it != positions.end(); ++it) {
             const std::string at = "editor.positions." + it.key();
-            if (!network_.find(it.key())) fail(at, "no processor named '" + it.key() + "'");
+            if (!network_.find(it.key()))
+                fail(at, "no processor named '" + it.key() + "'");
             network_.setEditorPosition(it.key(), PropertyTraits<glm::dvec2>::fromJson(*it, at));
         }
     }
@@ -185,7 +206,8 @@ private:
 void Workspace::load(Network& network, const ProcessorFactory& factory,
                      const std::filesystem::path& file) {
     std::ifstream in(file, std::ios::binary);
-    if (!in) throw Error(file.string() + ": cannot open workspace file");
+    if (!in)
+        throw Error(file.string() + ": cannot open workspace file");
     std::stringstream text;
     text << in.rdbuf();
     const std::filesystem::path directory = file.parent_path().empty()
@@ -200,20 +222,7 @@ void Workspace::loadFromString(Network& network, const ProcessorFactory& factory
     if (!network.processors().empty()) {
         throw Error(sourceName + ": a workspace can only be loaded into an empty network");
     }
-    Json root;
-    try {
-        root = Json::parse(text);
-    } catch (const Json::parse_error& e) {
-        // nlohmann's byte is one past the offending character.
-        const std::size_t at = e.byte > 0 ? e.byte - 1 : 0;
-        std::string reason = e.what();
-        if (auto pos = reason.find("parse error"); pos != std::string::npos) {
-            if (auto colon = reason.find(": ", pos); colon != std::string::npos) {
-                reason = reason.substr(colon + 2);
-            }
-        }
-        throw Error(sourceName + ": malformed JSON at " + lineColumn(text, at) + ": " + reason);
-    }
+    const Json root = parseJsonDocument(text, sourceName);
     network.searchPath().setWorkspaceDirectory(directory);
     Loader(network, factory, sourceName).load(root);
 }
@@ -228,19 +237,24 @@ Json Workspace::toJson(const Network& network) {
         entry["type"] = p->info().identifier;
         Json properties = Json::object();
         for (const Property* property : p->properties()) {
-            if (!property->isDefault()) properties[property->identifier()] = property->toJson();
+            if (!property->isDefault())
+                properties[property->identifier()] = property->toJson();
         }
-        if (!properties.empty()) entry["properties"] = std::move(properties);
+        if (!properties.empty())
+            entry["properties"] = std::move(properties);
         processors.push_back(std::move(entry));
     }
     root["processors"] = std::move(processors);
     Json connections = Json::array();
-    for (const auto& c : network.connections()) connections.push_back({c.from->path(), c.to->path()});
+    for (const auto& c : network.connections())
+        connections.push_back({c.from->path(), c.to->path()});
     root["connections"] = std::move(connections);
     Json links = Json::array();
-    for (const auto& l : network.links()) links.push_back({l.from->path(), l.to->path()});
+    for (const auto& l : network.links())
+        links.push_back({l.from->path(), l.to->path()});
     root["links"] = std::move(links);
-    if (!network.cameraPaths().empty()) root["cameraPaths"] = network.cameraPaths();
+    if (!network.cameraPaths().empty())
+        root["cameraPaths"] = network.cameraPaths();
     if (!network.editorPositions().empty()) {
         Json positions = Json::object();
         // In processor order, so a saved file reads like the network.
@@ -255,10 +269,12 @@ Json Workspace::toJson(const Network& network) {
     return root;
 }
 
-std::string Workspace::toString(const Network& network) { return formatJson(toJson(network)); }
+std::string Workspace::toString(const Network& network) {
+    return formatJson(toJson(network));
+}
 
 void Workspace::save(const Network& network, const std::filesystem::path& file) {
-    writeTextFileAtomically(file, toString(network));
+    writeOutputFile(file, toString(network));
 }
 
 void Workspace::applyAssignment(Network& network, const std::string& assignment) {
@@ -277,8 +293,16 @@ void Workspace::applyAssignment(Network& network, const std::string& assignment)
                               ? std::string(e.what()).substr(9)
                               : std::string(e.what())));
     }
-    Json value = Json::parse(text, nullptr, false);
-    if (value.is_discarded()) value = text;
+    // JSON when it is JSON (checked like a workspace: no duplicate keys, no 1e999, bounded
+    // depth), else the text as a string.
+    Json value = text;
+    if (Json::accept(text)) {
+        try {
+            value = parseJsonDocument(text, "--set " + path);
+        } catch (const Error& e) {
+            throw UsageError(e.what());
+        }
+    }
     try {
         property->setJson(value, "--set " + path);
     } catch (const Error& e) {

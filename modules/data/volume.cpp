@@ -10,18 +10,24 @@ namespace strata {
 
 std::string_view voxelFormatName(VoxelFormat format) {
     switch (format) {
-        case VoxelFormat::Float32: return "float32";
-        case VoxelFormat::UInt8: return "uint8";
-        case VoxelFormat::UInt16: return "uint16";
+        case VoxelFormat::Float32:
+            return "float32";
+        case VoxelFormat::UInt8:
+            return "uint8";
+        case VoxelFormat::UInt16:
+            return "uint16";
     }
     return "?";
 }
 
 std::size_t voxelFormatBytes(VoxelFormat format) {
     switch (format) {
-        case VoxelFormat::Float32: return 4;
-        case VoxelFormat::UInt8: return 1;
-        case VoxelFormat::UInt16: return 2;
+        case VoxelFormat::Float32:
+            return 4;
+        case VoxelFormat::UInt8:
+            return 1;
+        case VoxelFormat::UInt16:
+            return 2;
     }
     return 0;
 }
@@ -35,7 +41,8 @@ double Volume::value(int i, int j, int k, int c) const {
             std::memcpy(&v, bytes.data() + index * 4, 4);
             return v;
         }
-        case VoxelFormat::UInt8: return bytes[index];
+        case VoxelFormat::UInt8:
+            return bytes[index];
         case VoxelFormat::UInt16: {
             std::uint16_t v;
             std::memcpy(&v, bytes.data() + index * 2, 2);
@@ -66,10 +73,29 @@ Bounds Volume::worldBounds() const {
     return b;
 }
 
+std::optional<std::uint64_t> Volume::expectedBytes() const {
+    if (dimensions.x < 1 || dimensions.y < 1 || dimensions.z < 1 || components < 1) {
+        return std::nullopt;
+    }
+    std::uint64_t total = voxelFormatBytes(format);
+    for (const std::uint64_t factor : {std::uint64_t(dimensions.x), std::uint64_t(dimensions.y),
+                                       std::uint64_t(dimensions.z), std::uint64_t(components)}) {
+        if (__builtin_mul_overflow(total, factor, &total)) {
+            return std::nullopt;
+        }
+    }
+    return total;
+}
+
 void Volume::updateStatistics() {
     double lo = std::numeric_limits<double>::infinity();
     double hi = -std::numeric_limits<double>::infinity();
     nonFiniteCount = 0;
+    valueRange = glm::dvec2(0.0);
+    const auto expected = expectedBytes();
+    if (!expected || *expected == 0 || bytes.size() != *expected) {
+        return;
+    }
     const std::size_t n = voxelCount();
     const std::size_t bytesPerValue = voxelFormatBytes(format);
     for (std::size_t v = 0; v < n; ++v) {
@@ -114,10 +140,15 @@ void Volume::validate(const std::string& who) const {
         throw Error(who + ": invalid volume: " + std::to_string(components) +
                     " components (1 to 4 allowed)");
     }
-    const std::size_t expected = voxelCount() * components * voxelFormatBytes(format);
-    if (bytes.size() != expected) {
-        throw Error(who + ": invalid volume: " + std::to_string(bytes.size()) + " bytes, expected " +
-                    std::to_string(expected));
+    const auto expected = expectedBytes();
+    if (!expected) {
+        throw Error(who + ": invalid volume: " + std::to_string(dimensions.x) + "x" +
+                    std::to_string(dimensions.y) + "x" + std::to_string(dimensions.z) + " x " +
+                    std::to_string(components) + " components is more than 2^64 bytes");
+    }
+    if (bytes.size() != *expected) {
+        throw Error(who + ": invalid volume: " + std::to_string(bytes.size()) +
+                    " bytes, expected " + std::to_string(*expected));
     }
 }
 

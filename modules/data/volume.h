@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <glm/glm.hpp>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -50,7 +51,12 @@ struct Volume {
     // The world-space box of the grid's sample positions (corners at index 0 and dims-1).
     Bounds worldBounds() const;
 
-    // Recomputes valueRange and nonFiniteCount from the data.
+    // The bytes the dimensions, components and format call for; nullopt when a dimension or the
+    // component count is below 1 or the product does not fit in 64 bits.
+    std::optional<std::uint64_t> expectedBytes() const;
+    // Recomputes valueRange and nonFiniteCount from the data. A volume whose bytes do not match
+    // expectedBytes() (no data yet, or a reader's bug) gets empty statistics without a byte
+    // being read; validate() says what is wrong with it.
     void updateStatistics();
     // Throws Error (prefixed with `who`) if the byte count does not match the dimensions.
     void validate(const std::string& who) const;

@@ -6,6 +6,9 @@ add_library(strata_io
     reader_support.cpp
     metaimage_header.cpp
     ply_check.cpp
+    legacy_vtk_check.cpp
+    vtk_xml_check.cpp
+    mapped_file.cpp
     obj_reader.cpp
     vtk_mesh_writer.cpp
     text_scanner.cpp

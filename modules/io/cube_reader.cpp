@@ -1,11 +1,14 @@
 #include "cube_reader.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <vector>
 
 #include "core/error.h"
+#include "core/limits.h"
+#include "reader_support.h"
 #include "volume_reader.h"
 
 namespace strata {
@@ -44,10 +47,8 @@ long long wholeNumber(double v, std::size_t line, const std::string& what,
     return static_cast<long long>(v);
 }
 
-}  // namespace
-
-std::shared_ptr<Volume> readCube(const std::string& path, const std::string& field,
-                                 const std::string& who) {
+std::shared_ptr<Volume> readCubeFile(const std::string& path, const std::string& field,
+                                     const std::string& who) {
     const VolumeFileContext context{path, who};
     const std::string text = context.readText();
     TextScanner scanner(text);
@@ -100,6 +101,26 @@ std::shared_ptr<Volume> readCube(const std::string& path, const std::string& fie
         lineNumbers(scanner, 5, 5, "Z charge x y z (atom " + std::to_string(i + 1) + ")", context);
     }
 
+    // The values the header claims, checked against the rest of the file (a value takes at
+    // least one character) and the allocation limit before anything is allocated for them.
+    auto checkClaim = [&](long long perPointCount) {
+        SizeClaim claim;
+        claim.times(static_cast<std::uint64_t>(n.x))
+            .times(static_cast<std::uint64_t>(n.y))
+            .times(static_cast<std::uint64_t>(n.z), "points");
+        if (perPointCount != 1) {
+            claim.times(static_cast<std::uint64_t>(perPointCount), "values per point");
+        }
+        const std::size_t left = text.size() - std::min(scanner.offset(), text.size());
+        if (claim.overflows()) {
+            throw context.failAt(axisLine,
+                                 "header claims " + claim.text() + ", which overflows 64 bits");
+        }
+        checkTextClaim(scanner, claim.value(), left, context);
+        SizeClaim bytes = claim;
+        checkAllocation(bytes.times(sizeof(float), "bytes"), context);
+    };
+
     std::vector<std::string> fields;
     if (atoms < 0) {
         // Orbital cubes list their orbitals after the atoms: the count, then the numbers.
@@ -119,10 +140,12 @@ std::shared_ptr<Volume> readCube(const std::string& path, const std::string& fie
             fields.push_back("mo" + std::to_string(mo));
         }
         perPoint = count;
+        checkClaim(perPoint);
     } else {
         if (perPoint < 1) {
             throw context.failAt(headLine, "invalid values per point " + std::to_string(perPoint));
         }
+        checkClaim(perPoint);
         for (long long i = 0; i < perPoint; ++i) {
             fields.push_back(perPoint == 1 ? "values" : "values" + std::to_string(i + 1));
         }
@@ -161,6 +184,13 @@ std::shared_ptr<Volume> readCube(const std::string& path, const std::string& fie
     std::memcpy(volume->bytes.data(), voxels.data(), volume->bytes.size());
     finishVolume(*volume, context);
     return volume;
+}
+
+}  // namespace
+
+std::shared_ptr<Volume> readCube(const std::string& path, const std::string& field,
+                                 const std::string& who) {
+    return guardAllocations(path, who, [&] { return readCubeFile(path, field, who); });
 }
 
 }  // namespace strata

@@ -1,5 +1,6 @@
 #include "image_io.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -10,8 +11,9 @@
 #include <limits>
 #include <vector>
 
-#include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/limits.h"
+#include "core/output_file.h"
 #include "srgb.h"
 
 namespace strata {
@@ -77,8 +79,9 @@ std::vector<float> encodeExr(const Image& image) {
     return values;
 }
 
-void writeWithOiio(const Image& image, const std::string& path, ImageFormat format,
-                   const std::filesystem::path& temporary) {
+// Encodes the whole file in memory (OIIO's IOVecOutput), so that writeOutputFile sees every
+// byte: OpenImageIO's own file output does not report a full disk for every format.
+std::string encodeWithOiio(const Image& image, const std::string& path, ImageFormat format) {
     auto fail = [&](const std::string& reason) {
         return Error("cannot write '" + path + "': " + trimmed(reason));
     };
@@ -101,7 +104,13 @@ void writeWithOiio(const Image& image, const std::string& path, ImageFormat form
         spec.z_channel = 4;
         spec.attribute("oiio:ColorSpace", "Linear");
     }
-    if (!out->open(temporary.string(), spec)) {
+    std::vector<unsigned char> buffer;
+    OIIO::Filesystem::IOVecOutput memory(buffer);
+    if (!out->set_ioproxy(&memory)) {
+        throw fail("OpenImageIO cannot encode " + std::string(png ? "PNG" : "EXR") +
+                   " into memory: " + out->geterror());
+    }
+    if (!out->open(path, spec)) {
         throw fail(out->geterror());
     }
     bool written = false;
@@ -118,6 +127,7 @@ void writeWithOiio(const Image& image, const std::string& path, ImageFormat form
     if (!out->close()) {
         throw fail(out->geterror());
     }
+    return std::string(buffer.begin(), buffer.end());
 }
 
 int channelIndex(const OIIO::ImageSpec& spec, const char* name) {
@@ -156,9 +166,7 @@ void writeImage(const Image& image, const std::string& path, ImageFormat format,
                 const std::string& who) {
     try {
         checkImage(image, path);
-        writeFileAtomically(path, [&](const std::filesystem::path& temporary) {
-            writeWithOiio(image, path, format, temporary);
-        });
+        writeOutputFile(path, encodeWithOiio(image, path, format));
     } catch (const Error& e) {
         throw Error(who + ": " + e.what());
     }
@@ -186,6 +194,16 @@ Image readImage(const std::string& path, const std::string& who) {
                    std::to_string(spec.height) + "x" + std::to_string(spec.depth));
     }
     const int nchannels = spec.nchannels;
+    if (nchannels < 1)
+        throw fail("the image has no channels");
+    // The header's size before anything is allocated (a hostile header claims any size).
+    SizeClaim claim;
+    claim.times(static_cast<std::uint64_t>(spec.width))
+        .times(static_cast<std::uint64_t>(spec.height), "pixels")
+        .times(static_cast<std::uint64_t>(nchannels), "channels")
+        .times(sizeof(float), "bytes");
+    if (auto problem = allocationProblem(claim))
+        throw fail(*problem);
     std::vector<float> values(static_cast<std::size_t>(spec.width) * spec.height * nchannels);
     if (!in->read_image(0, 0, 0, nchannels, OIIO::TypeDesc::FLOAT, values.data())) {
         throw fail(in->geterror());

@@ -18,8 +18,9 @@ std::string imageFormatExtension(ImageFormat format);
 //    clamped to [0, 1] and sRGB-encoded; alpha stored linearly. Depth is not stored.
 //  - EXR: 32-bit float R, G, B, A (premultiplied, the OpenEXR convention) and Z = Image::depth
 //    (+inf where nothing was hit). Values round-trip exactly.
-// The file appears atomically (temporary file in the same directory, then rename): an error
-// never leaves a partial or temporary file. Errors: "<who>: cannot write '<path>': <reason>".
+// The file is encoded in memory and written by writeOutputFile: it appears whole or not at
+// all, a full disk is an error, and a device or FIFO target is written, never replaced. Errors:
+// "<who>: cannot write '<path>': <reason>".
 void writeImage(const Image& image, const std::string& path, ImageFormat format,
                 const std::string& who = "ImageWriter");
 

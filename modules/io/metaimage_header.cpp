@@ -2,12 +2,22 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <string_view>
+#include <vector>
 
 #include "core/error.h"
+#include "core/limits.h"
+#include "mapped_file.h"
+#include "reader_support.h"
+
+#ifdef STRATA_HAVE_ZLIB
+#include <zlib.h>
+#endif
 
 namespace strata {
 namespace {
@@ -57,16 +67,69 @@ std::optional<long long> elementBytes(const std::string& type) {
     return it->second;
 }
 
+// DimSize and ElementNumberOfChannels end up in VTK's int extents and component counts.
+constexpr double kMaxCount = 2147483647.0;
+// Byte offsets and sizes fit in a signed 64-bit file offset (2^62 keeps the casts exact).
+constexpr double kMaxBytes = 4611686018427387904.0;
+
+// Walks a zlib stream without keeping its output: it must end cleanly (Z_STREAM_END) after
+// `expected` bytes (at most that many, when the element size is not known exactly).
+void checkCompressedStream(std::string_view data, std::uint64_t expected, bool exact,
+                           const std::string& where) {
+#ifdef STRATA_HAVE_ZLIB
+    z_stream z{};
+    if (inflateInit(&z) != Z_OK)
+        throw Error("zlib failed to start");
+    std::vector<unsigned char> window(std::size_t(1) << 16);
+    z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data()));
+    z.avail_in = static_cast<uInt>(std::min<std::size_t>(data.size(), 0xffffffffu));
+    std::uint64_t produced = 0;
+    int status = Z_OK;
+    while (status == Z_OK && produced <= expected) {
+        z.next_out = window.data();
+        z.avail_out = static_cast<uInt>(window.size());
+        status = inflate(&z, Z_NO_FLUSH);
+        produced += window.size() - z.avail_out;
+    }
+    const std::string message = z.msg ? z.msg : "";
+    inflateEnd(&z);
+    if (status != Z_STREAM_END && produced <= expected) {
+        throw Error("the compressed voxel data" + where + " is corrupt or cut short (" +
+                    (message.empty() ? "the zlib stream does not end" : "zlib: " + message) +
+                    " after " + std::to_string(produced) + " of " + std::to_string(expected) +
+                    " bytes)");
+    }
+    if (produced > expected || (exact && produced != expected)) {
+        throw Error("the compressed voxel data" + where + " inflates to " +
+                    (produced > expected ? "more than " : "") + std::to_string(produced) +
+                    " bytes, but the header claims " + std::to_string(expected));
+    }
+#else
+    (void)data;
+    (void)expected;
+    (void)exact;
+    (void)where;
+#endif
+}
+
 }  // namespace
 
 MetaImageHeader parseMetaImageHeader(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
+    if (const auto problem = notARegularFile(path)) {
+        throw Error(*problem);
+    }
+    std::ifstream file(path, std::ios::binary);
+    if (!file) {
         throw Error("cannot open the file");
     }
     // The header is text lines "Key = Value" ending with ElementDataFile; for .mha the voxels
-    // follow right after that line. A real header is a few hundred bytes.
+    // follow right after that line. A real header is a few hundred bytes; only so much is read,
+    // so that a file without line ends is not read whole as one line.
     constexpr std::size_t kMaxHeaderBytes = 1 << 16;
+    std::string head(kMaxHeaderBytes, '\0');
+    file.read(head.data(), static_cast<std::streamsize>(head.size()));
+    head.resize(static_cast<std::size_t>(file.gcount()));
+    std::istringstream in(head);
     std::map<std::string, std::string> fields;
     std::string line;
     int lineNumber = 0;
@@ -116,7 +179,8 @@ MetaImageHeader parseMetaImageHeader(const std::string& path) {
     }
     header.dimensionCount = static_cast<int>(ndims[0]);
     for (double d : numbers("DimSize", require("DimSize"))) {
-        if (d < 1 || d != static_cast<double>(static_cast<long long>(d))) {
+        // VTK's extents are int; the range check also keeps the cast below defined.
+        if (!(d >= 1 && d <= kMaxCount) || d != std::floor(d)) {
             throw Error("MetaImage DimSize = " + require("DimSize") +
                         ": expected positive integers");
         }
@@ -130,7 +194,7 @@ MetaImageHeader parseMetaImageHeader(const std::string& path) {
     header.dataFile = require("ElementDataFile");
     if (const auto it = fields.find("ElementNumberOfChannels"); it != fields.end()) {
         const auto c = numbers(it->first, it->second);
-        if (c.size() != 1 || c[0] < 1) {
+        if (c.size() != 1 || !(c[0] >= 1 && c[0] <= kMaxCount) || c[0] != std::floor(c[0])) {
             throw Error("MetaImage ElementNumberOfChannels = " + it->second);
         }
         header.channels = static_cast<int>(c[0]);
@@ -144,12 +208,19 @@ MetaImageHeader parseMetaImageHeader(const std::string& path) {
     if (const auto it = fields.find("CompressedDataSize"); it != fields.end()) {
         const auto s = numbers(it->first, it->second);
         if (s.size() == 1 && s[0] > 0) {
+            if (!(s[0] <= kMaxBytes)) {
+                throw Error("MetaImage CompressedDataSize = " + it->second + " is too large");
+            }
             header.compressedSize = static_cast<long long>(s[0]);
         }
     }
     if (const auto it = fields.find("HeaderSize"); it != fields.end()) {
         const auto s = numbers(it->first, it->second);
         if (s.size() == 1) {
+            if (!(s[0] >= -1 && s[0] <= kMaxBytes) || s[0] != std::floor(s[0])) {
+                throw Error("MetaImage HeaderSize = " + it->second +
+                            ": expected -1 (the data ends the file) or a byte count");
+            }
             header.headerSize = static_cast<long long>(s[0]);
         }
     }
@@ -180,48 +251,91 @@ MetaImageHeader parseMetaImageHeader(const std::string& path) {
 
 void checkMetaImageData(const std::string& path, const MetaImageHeader& header) {
     namespace fs = std::filesystem;
-    // LIST and file-name patterns spread the slices over several files, and ASCII data has no
-    // fixed size; metaio checks those itself.
-    if (!header.binary || header.dataFile == "LIST" ||
+    if (header.dataFile == "LIST" || header.dataFile.rfind("LIST ", 0) == 0 ||
         header.dataFile.find_first_of(" %") != std::string::npos) {
-        return;
+        throw Error("data split over several files (ElementDataFile = " + header.dataFile +
+                    ") is not supported");
     }
+    // What VTK will allocate for the voxels; types whose size metaio leaves to the platform
+    // (MET_LONG) are counted as 8 bytes, the most they take.
+    SizeClaim claim;
+    for (std::size_t d = 0; d < header.dimensions.size(); ++d) {
+        claim.times(static_cast<std::uint64_t>(header.dimensions[d]),
+                    d + 1 == header.dimensions.size() ? "voxels" : "");
+    }
+    if (header.channels > 1) {
+        claim.times(static_cast<std::uint64_t>(header.channels), "channels");
+    }
+    const auto bytes = elementBytes(header.elementType);
+    claim.times(static_cast<std::uint64_t>(bytes.value_or(8)), "bytes");
+    if (const auto problem = allocationProblem(claim)) {
+        throw Error(*problem);
+    }
+
     const bool local = header.dataFile == "LOCAL";
     const fs::path dataPath =
         local ? fs::path(path) : fs::path(path).parent_path() / header.dataFile;
+    // Checked before metaio opens it: a FIFO would block and /dev/zero never end.
+    if (const auto problem = notARegularFile(dataPath.string())) {
+        if (*problem == "file not found") {
+            throw Error("data file '" + header.dataFile + "' (ElementDataFile) not found");
+        }
+        throw Error("data file '" + header.dataFile + "' (ElementDataFile) is " + *problem);
+    }
     std::error_code ec;
-    if (!fs::is_regular_file(dataPath, ec)) {
-        throw Error("data file '" + header.dataFile + "' (ElementDataFile) not found");
-    }
     const auto fileBytes = static_cast<long long>(fs::file_size(dataPath, ec));
-    if (header.headerSize < 0) {
-        return;
+    long long available = fileBytes;
+    if (header.headerSize > 0) {
+        available -= header.headerSize;
     }
-    long long available = fileBytes - header.headerSize;
     if (local) {
         available -= static_cast<long long>(header.localDataOffset);
     }
+    available = std::max(available, 0LL);
     const std::string where = local ? "" : " in '" + header.dataFile + "'";
+    const std::uint64_t values = claim.value() / static_cast<std::uint64_t>(bytes.value_or(8));
     if (header.compressed) {
         if (header.compressedSize && available < *header.compressedSize) {
             throw Error("expected " + std::to_string(*header.compressedSize) +
                         " bytes of compressed voxel data" + where + ", found " +
-                        std::to_string(std::max(available, 0LL)) + ": the file ends early");
+                        std::to_string(available) + ": the file ends early");
+        }
+        // zlib data grows at most 1032 times (deflate's largest ratio).
+        constexpr std::uint64_t kDeflateMaxRatio = 1032;
+        const std::uint64_t compressed =
+            static_cast<std::uint64_t>(header.compressedSize.value_or(available));
+        const auto largest = checkedMultiply(compressed, kDeflateMaxRatio);
+        if (largest && claim.value() > *largest) {
+            throw Error("header claims " + claim.describe() + ", more than " +
+                        std::to_string(kDeflateMaxRatio) + " times the " +
+                        std::to_string(compressed) + " bytes of compressed voxel data" + where +
+                        " (deflate's largest ratio)");
+        }
+        // metaio inflates until the stream ends and loops forever on a corrupt one: the
+        // stream is walked here first (without storing it).
+        const auto offset = static_cast<std::size_t>(fileBytes - available);
+        const MappedFile file(dataPath.string());
+        const std::string_view data = file.bytes().substr(std::min(offset, file.bytes().size()));
+        checkCompressedStream(data.substr(0, static_cast<std::size_t>(compressed)), claim.value(),
+                              bytes.has_value(), where);
+        return;
+    }
+    if (!header.binary) {
+        // Text voxels take at least one character each.
+        if (values > static_cast<std::uint64_t>(available)) {
+            throw Error("header claims " + std::to_string(values) + " values as text" + where +
+                        ", but the data holds only " + std::to_string(available) +
+                        " bytes (each value needs at least one)");
         }
         return;
     }
-    const auto bytes = elementBytes(header.elementType);
     if (!bytes) {
         return;
     }
-    long long expected = *bytes * header.channels;
-    for (long long d : header.dimensions) {
-        expected *= d;
-    }
+    const auto expected = static_cast<long long>(claim.value());
     if (available < expected) {
         throw Error("expected " + std::to_string(expected) + " bytes of voxel data" + where +
-                    ", found " + std::to_string(std::max(available, 0LL)) +
-                    ": the file ends early");
+                    ", found " + std::to_string(available) + ": the file ends early");
     }
 }
 

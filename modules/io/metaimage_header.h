@@ -33,7 +33,9 @@ struct MetaImageHeader {
 // and the file name.
 MetaImageHeader parseMetaImageHeader(const std::string& path);
 
-// Checks that the voxel data the header announces is all there. Throws Error("<what>").
+// Checks that the voxel data the header announces is all there and can be allocated (core/
+// limits.h), and that the data file is a regular file; LIST and file-name patterns (data over
+// several files) are refused. Throws Error("<what>").
 void checkMetaImageData(const std::string& path, const MetaImageHeader& header);
 
 }  // namespace strata

@@ -15,6 +15,7 @@
 #endif
 
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/strings.h"
 #include "reader_support.h"
 #include "volume_reader.h"
@@ -264,39 +265,6 @@ bool isSpatialKind(const std::string& kind) {
     return kind == "domain" || kind == "space";
 }
 
-#ifdef STRATA_HAVE_ZLIB
-std::vector<std::uint8_t> gunzip(const std::uint8_t* data, std::size_t size, std::size_t expected,
-                                 const VolumeFileContext& context) {
-    std::vector<std::uint8_t> out(expected);
-    z_stream z{};
-    // 15 + 32: a gzip or a zlib header, detected from the data.
-    if (inflateInit2(&z, 15 + 32) != Z_OK)
-        throw context.fail("zlib failed to start");
-    z.next_in = const_cast<Bytef*>(data);
-    z.avail_in = static_cast<uInt>(std::min<std::size_t>(size, 0xFFFFFFFFu));
-    z.next_out = out.data();
-    z.avail_out = static_cast<uInt>(out.size());
-    int status = Z_OK;
-    while (z.avail_out > 0) {
-        status = inflate(&z, Z_NO_FLUSH);
-        if (status == Z_STREAM_END || status != Z_OK)
-            break;
-    }
-    const std::size_t produced = out.size() - z.avail_out;
-    const std::string message = z.msg ? z.msg : "";
-    inflateEnd(&z);
-    if (status == Z_DATA_ERROR || status == Z_NEED_DICT || status == Z_MEM_ERROR) {
-        throw context.fail("corrupt gzip data (" +
-                           (message.empty() ? std::string("zlib error") : message) + ")");
-    }
-    if (produced < expected) {
-        throw context.fail("the gzip data holds " + std::to_string(produced) + " bytes, expected " +
-                           std::to_string(expected) + " (the file is truncated)");
-    }
-    return out;
-}
-#endif
-
 template <typename T>
 T load(const std::uint8_t* p, bool swap) {
     std::uint8_t b[sizeof(T)];
@@ -344,8 +312,10 @@ bool nrrdSupportsGzip() {
 #endif
 }
 
-std::shared_ptr<Volume> readNrrd(const std::string& path, const std::string& field,
-                                 const std::string& who) {
+namespace {
+
+std::shared_ptr<Volume> readNrrdFile(const std::string& path, const std::string& field,
+                                     const std::string& who) {
     const VolumeFileContext context{path, who};
     const std::string text = context.readText();
     const bool detached = lowerExtension(path) == ".nhdr";
@@ -545,10 +515,18 @@ std::shared_ptr<Volume> readNrrd(const std::string& path, const std::string& fie
         }
         const std::filesystem::path p(name);
         dataPath = (p.is_absolute() ? p : std::filesystem::path(path).parent_path() / p).string();
+        // Checked before it is opened: a FIFO would block and /dev/zero never end.
+        if (const auto problem = notARegularFile(dataPath)) {
+            if (*problem == "file not found") {
+                throw context.failAt(f->second, "cannot open the data file '" + dataPath + "'");
+            }
+            throw context.failAt(f->second, "the data file '" + dataPath + "' is " + *problem);
+        }
         try {
             dataText = TextScanner::readFile(dataPath);
-        } catch (const Error&) {
-            throw context.failAt(f->second, "cannot open the data file '" + dataPath + "'");
+        } catch (const Error& e) {
+            throw context.failAt(f->second,
+                                 "cannot read the data file '" + dataPath + "': " + e.what());
         }
         data = &dataText;
         offset = 0;
@@ -566,13 +544,32 @@ std::shared_ptr<Volume> readNrrd(const std::string& path, const std::string& fie
         ++firstLine;
     }
 
-    const std::size_t values = volume->voxelCount() * static_cast<std::size_t>(components);
-    const std::size_t expected = values * bytesPerValue;
+    // Each size is at most 2^20, but their product times the value size can still pass 2^64:
+    // every size below is computed from checked claims, never by wrapping multiplication.
+    SizeClaim valueClaim;
+    for (std::size_t a = 0; a < dimension; ++a) {
+        valueClaim.times(static_cast<std::uint64_t>(sizes[a]), a + 1 == dimension ? "values" : "");
+    }
+    SizeClaim fileBytes = valueClaim;
+    fileBytes.times(bytesPerValue, "bytes");
+    const bool keepsType =
+        *type == ScalarType::UInt8 || *type == ScalarType::UInt16 || *type == ScalarType::Float;
+    SizeClaim memoryBytes = valueClaim;
+    memoryBytes.times(enc == Encoding::Text || !keepsType ? sizeof(float) : bytesPerValue, "bytes");
+    if (fileBytes.overflows()) {
+        throw context.failAt(sizesField.second, *allocationProblem(fileBytes));
+    }
+    const std::size_t values = static_cast<std::size_t>(valueClaim.value());
+    const std::size_t expected = static_cast<std::size_t>(fileBytes.value());
+    const std::size_t available = data->size() > offset ? data->size() - offset : 0;
     std::vector<std::uint8_t> raw;
     const std::uint8_t* bytes = nullptr;
     if (enc == Encoding::Text) {
         const VolumeFileContext dataContext{dataPath, who};
         TextScanner scanner(std::string_view(*data).substr(offset), firstLine);
+        // A claim beyond the data's length fails before anything is allocated for it.
+        checkTextClaim(scanner, values, available, dataContext);
+        checkAllocation(memoryBytes, context);
         std::vector<float> floats(values);
         readTextValues(scanner, values, floats.data(), dataContext);
         volume->format = VoxelFormat::Float32;
@@ -582,7 +579,6 @@ std::shared_ptr<Volume> readNrrd(const std::string& path, const std::string& fie
         return volume;
     }
     if (enc == Encoding::Raw) {
-        const std::size_t available = data->size() > offset ? data->size() - offset : 0;
         std::size_t start = offset;
         if (byteSkip == -1) {
             if (available < expected) {
@@ -592,25 +588,51 @@ std::shared_ptr<Volume> readNrrd(const std::string& path, const std::string& fie
             }
             start = data->size() - expected;
         } else {
-            start = offset + static_cast<std::size_t>(byteSkip);
-            const std::size_t left = data->size() > start ? data->size() - start : 0;
+            const std::size_t skip = static_cast<std::size_t>(byteSkip);
+            const std::size_t left = available > skip ? available - skip : 0;
             if (left < expected) {
                 throw context.fail("the raw data holds " + std::to_string(left) +
                                    " bytes, expected " + std::to_string(expected) +
                                    " (the file is truncated)");
             }
+            start = offset + skip;
         }
+        checkAllocation(memoryBytes, context);
         bytes = reinterpret_cast<const std::uint8_t*>(data->data()) + start;
     } else {
 #ifdef STRATA_HAVE_ZLIB
         const std::size_t skip = static_cast<std::size_t>(byteSkip);
-        raw = gunzip(reinterpret_cast<const std::uint8_t*>(data->data()) + offset,
-                     data->size() - std::min(offset, data->size()), expected + skip, context);
+        const auto inflated = checkedAdd(expected, skip);
+        if (!inflated) {
+            throw context.fail("byte skip " + std::to_string(skip) + " is too large");
+        }
+        // Deflate turns at most 2 bits into 258 bytes, so gzip data cannot grow more than 1032
+        // times: a claim beyond that is refused before the buffer is allocated.
+        constexpr std::uint64_t kDeflateMaxRatio = 1032;
+        const auto largest = checkedMultiply(available, kDeflateMaxRatio);
+        if (largest && *inflated > *largest) {
+            throw context.fail("header claims " + fileBytes.describe() + ", more than " +
+                               std::to_string(kDeflateMaxRatio) + " times the " +
+                               std::to_string(available) +
+                               " bytes of gzip data (deflate's largest ratio)");
+        }
+        if (skip == 0) {
+            checkAllocation(fileBytes, context);
+        } else {
+            checkAllocation(SizeClaim().times(*inflated, "bytes (data and byte skip)"), context);
+        }
+        checkAllocation(memoryBytes, context);
+        try {
+            raw = inflateExactly(reinterpret_cast<const std::uint8_t*>(data->data()) + offset,
+                                 available, *inflated, "gzip");
+        } catch (const Error& e) {
+            throw context.fail(e.what());
+        }
         bytes = raw.data() + skip;
 #endif
     }
 
-    if (*type == ScalarType::UInt8 || *type == ScalarType::UInt16 || *type == ScalarType::Float) {
+    if (keepsType) {
         volume->format = *type == ScalarType::UInt8    ? VoxelFormat::UInt8
                          : *type == ScalarType::UInt16 ? VoxelFormat::UInt16
                                                        : VoxelFormat::Float32;
@@ -634,6 +656,13 @@ std::shared_ptr<Volume> readNrrd(const std::string& path, const std::string& fie
     }
     finishVolume(*volume, context);
     return volume;
+}
+
+}  // namespace
+
+std::shared_ptr<Volume> readNrrd(const std::string& path, const std::string& field,
+                                 const std::string& who) {
+    return guardAllocations(path, who, [&] { return readNrrdFile(path, field, who); });
 }
 
 }  // namespace strata

@@ -28,7 +28,11 @@ namespace strata {
 // "values"; `field` must be empty or that.
 //
 // Errors give the header line ("line 4: unknown type 'flaot'"); data shorter than the header
-// announces is an error ("the raw data holds 1000 bytes, expected 4096").
+// announces is an error ("the raw data holds 1000 bytes, expected 4096"). Sizes are checked
+// before anything is allocated for them (core/limits.h): multiplied without overflow, against
+// the data (raw: the exact bytes; text: a byte per value; gzip: 1032 times its bytes) and the
+// allocation limit. A data file must be a regular file ("the data file '/dev/zero' is not a
+// regular file (a character device)").
 std::shared_ptr<Volume> readNrrd(const std::string& path, const std::string& field,
                                  const std::string& who = "VolumeSource");
 

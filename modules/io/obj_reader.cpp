@@ -1,11 +1,11 @@
 #include "obj_reader.h"
 
 #include <charconv>
-#include <fstream>
 #include <sstream>
 #include <unordered_map>
 
 #include "core/error.h"
+#include "text_scanner.h"
 
 namespace strata {
 namespace {
@@ -53,10 +53,9 @@ long long resolveIndex(const std::string& text, std::size_t definedSoFar, int li
 }  // namespace
 
 ObjData readObjFile(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        throw Error("cannot open the file");
-    }
+    // OBJ has no counts to check; what it makes is proportional to its length, which the
+    // allocation limit bounds (TextScanner::readFile also refuses anything but a regular file).
+    std::istringstream in(TextScanner::readFile(path));
     std::vector<glm::vec3> positions, normals, colors;
     std::vector<Face> faces;
     std::size_t lineCount = 0, pointCount = 0;

@@ -1,11 +1,14 @@
 #include "opendx_reader.h"
 
+#include <algorithm>
 #include <cstring>
 #include <optional>
 #include <vector>
 
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/strings.h"
+#include "reader_support.h"
 #include "volume_reader.h"
 
 namespace strata {
@@ -33,7 +36,7 @@ bool isNumber(std::string_view word) {
 class DxParser {
 public:
     DxParser(const std::string& text, const VolumeFileContext& context)
-        : scanner_(text), context_(context) {}
+        : scanner_(text), textSize_(text.size()), context_(context) {}
 
     void parse() {
         std::string_view line;
@@ -100,6 +103,14 @@ public:
                       deltaLine_);
         // The file lists the last index fastest; Volume keeps x fastest.
         const std::size_t c = static_cast<std::size_t>(array.components);
+        const std::size_t expected = static_cast<std::size_t>(n.x) * n.y * n.z * c;
+        if (array.values.size() != expected) {
+            throw context_.fail("array '" + array.name + "' holds " +
+                                std::to_string(array.values.size()) + " values, but the grid (" +
+                                std::to_string(n.x) + " x " + std::to_string(n.y) + " x " +
+                                std::to_string(n.z) + " points x " + std::to_string(c) +
+                                " components) needs " + std::to_string(expected));
+        }
         std::vector<float> voxels(array.values.size());
         std::size_t from = 0;
         for (int i = 0; i < n.x; ++i) {
@@ -246,12 +257,24 @@ private:
                           std::to_string(counts_->x) + "x" + std::to_string(counts_->y) + "x" +
                           std::to_string(counts_->z) + " grid (" + std::to_string(voxels) + ")");
         }
-        a.values.resize(static_cast<std::size_t>(items) * static_cast<std::size_t>(a.components));
+        // Checked against the rest of the file (a value takes at least one character) and the
+        // allocation limit before anything is allocated for the values.
+        SizeClaim claim;
+        claim.times(static_cast<std::uint64_t>(items), "items");
+        if (a.components > 1) {
+            claim.times(static_cast<std::uint64_t>(a.components), "components");
+        }
+        const std::size_t left = textSize_ - std::min(scanner_.offset(), textSize_);
+        checkTextClaim(scanner_, claim.value(), left, context_);
+        SizeClaim bytes = claim;
+        checkAllocation(bytes.times(sizeof(float), "bytes"), context_);
+        a.values.resize(static_cast<std::size_t>(claim.value()));
         readTextValues(scanner_, a.values.size(), a.values.data(), context_);
         arrays_.push_back(std::move(a));
     }
 
     TextScanner scanner_;
+    std::size_t textSize_;
     const VolumeFileContext& context_;
     std::optional<glm::ivec3> counts_;
     std::optional<glm::dvec3> origin_;
@@ -264,11 +287,13 @@ private:
 
 std::shared_ptr<Volume> readOpenDx(const std::string& path, const std::string& field,
                                    const std::string& who) {
-    const VolumeFileContext context{path, who};
-    const std::string text = context.readText();
-    DxParser parser(text, context);
-    parser.parse();
-    return parser.volume(field);
+    return guardAllocations(path, who, [&] {
+        const VolumeFileContext context{path, who};
+        const std::string text = context.readText();
+        DxParser parser(text, context);
+        parser.parse();
+        return parser.volume(field);
+    });
 }
 
 }  // namespace strata

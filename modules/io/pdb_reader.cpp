@@ -4,15 +4,14 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <optional>
-#include <sstream>
 #include <tuple>
 
 #include "core/error.h"
 #include "core/logging.h"
 #include "reader_support.h"
+#include "text_scanner.h"
 
 namespace strata {
 namespace {
@@ -359,14 +358,19 @@ MoleculeReadResult parseMolecule(std::string_view text, MoleculeFormat format,
 MoleculeReadResult readMolecule(const std::string& path, const MoleculeReadOptions& options,
                                 const std::string& who) {
     checkReadableFile(path, moleculeExtensions(), who);
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    if (!in && !in.eof())
-        throw Error(who + ": '" + path + "': read error");
-    const MoleculeFormat format =
-        lowerExtension(path) == ".pqr" ? MoleculeFormat::Pqr : MoleculeFormat::Pdb;
-    return parseMolecule(text.str(), format, path, options, who);
+    return guardAllocations(path, who, [&] {
+        // A regular file no larger than the allocation limit; the atoms it makes are
+        // proportional to its length.
+        std::string text;
+        try {
+            text = TextScanner::readFile(path);
+        } catch (const Error& e) {
+            throw Error(who + ": '" + path + "': " + e.what());
+        }
+        const MoleculeFormat format =
+            lowerExtension(path) == ".pqr" ? MoleculeFormat::Pqr : MoleculeFormat::Pdb;
+        return parseMolecule(text, format, path, options, who);
+    });
 }
 
 }  // namespace strata

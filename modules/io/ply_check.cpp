@@ -3,15 +3,17 @@
 #include <algorithm>
 #include <bit>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <map>
 #include <optional>
 #include <sstream>
+#include <string_view>
 #include <vector>
 
 #include "core/error.h"
+#include "core/limits.h"
+#include "text_scanner.h"
 
 namespace strata {
 namespace {
@@ -119,13 +121,64 @@ private:
     bool swap_;
 };
 
+// ASCII PLY as vtkPLYReader reads it: one element per line, its values the words of that
+// line. VTK reads words past the end of a short line, a line without a line end (the last
+// one, cut) or longer than its 4096-byte buffer, and then frees garbage; such lines are errors
+// here.
 class AsciiCursor {
 public:
-    AsciiCursor(const std::string& data, std::size_t offset) : in_(data.substr(offset)) {}
-    bool read(double& value) { return static_cast<bool>(in_ >> value); }
+    AsciiCursor(const std::string& data, std::size_t offset) : data_(data), pos_(offset) {}
+
+    // Moves to the next element's line. Empty: the line is there; else what is wrong with it
+    // ("the file ends" also when it ends inside the line: the element is not all there).
+    std::string startElement() {
+        words_.clear();
+        next_ = 0;
+        if (pos_ >= data_.size()) {
+            return "the file ends";
+        }
+        const std::size_t end = data_.find('\n', pos_);
+        if (end == std::string::npos) {
+            return "the file ends";  // inside the element's line
+        }
+        // vtkPLY's get_words reads lines with fgets into 4096 bytes, the last two its own.
+        constexpr std::size_t kLongestLine = 4094;
+        if (end + 1 - pos_ > kLongestLine) {
+            return "its line is longer than " + std::to_string(kLongestLine) + " characters";
+        }
+        // fgets stops a C string at a NUL byte: VTK would see a short line.
+        if (std::memchr(data_.data() + pos_, '\0', end - pos_) != nullptr) {
+            return "its line contains a NUL byte";
+        }
+        std::size_t i = pos_;
+        while (i < end) {
+            while (i < end && (data_[i] == ' ' || data_[i] == '\t' || data_[i] == '\r'))
+                ++i;
+            const std::size_t begin = i;
+            while (i < end && data_[i] != ' ' && data_[i] != '\t' && data_[i] != '\r')
+                ++i;
+            if (i > begin)
+                words_.emplace_back(data_.data() + begin, i - begin);
+        }
+        pos_ = end + 1;
+        return {};
+    }
+
+    // The next value on the element's line; false when the line has no more.
+    bool read(double& value) {
+        if (next_ >= words_.size())
+            return false;
+        const std::string word(words_[next_++]);
+        char* end = nullptr;
+        value = std::strtod(word.c_str(), &end);
+        return end && *end == '\0';
+    }
 
 private:
-    std::istringstream in_;
+    const std::string& data_;
+    std::size_t pos_;
+    std::vector<std::string_view> words_;
+    std::size_t next_ = 0;
 };
 
 std::string plural(long long n, const std::string& name) {
@@ -135,12 +188,8 @@ std::string plural(long long n, const std::string& name) {
 }  // namespace
 
 void checkPlyFile(const std::string& path) {
-    std::ifstream file(path, std::ios::binary);
-    if (!file) {
-        throw Error("cannot open the file");
-    }
-    const std::string data((std::istreambuf_iterator<char>(file)),
-                           std::istreambuf_iterator<char>());
+    // Regular files only, and no larger than the allocation limit (TextScanner::readFile).
+    const std::string data = TextScanner::readFile(path);
 
     std::istringstream header(data);
     std::string line;
@@ -179,7 +228,9 @@ void checkPlyFile(const std::string& path) {
             }
         } else if (keyword == "element") {
             Element element;
-            if (!(words >> element.name >> element.count) || element.count < 0) {
+            std::string extra;
+            if (!(words >> element.name >> element.count) || element.count < 0 ||
+                (words >> extra)) {
                 throw Error("PLY header: malformed line '" + line + "'");
             }
             elements.push_back(element);
@@ -237,8 +288,52 @@ void checkPlyFile(const std::string& path) {
     if (vertexCount < 0) {
         throw Error("PLY file has no 'vertex' element");
     }
+    // vtkPLYReader reads every face through its vertex index list, uninitialised when the
+    // element has none (and then frees a garbage pointer).
+    for (const auto& element : elements) {
+        if (element.name != "face" || element.count == 0) {
+            continue;
+        }
+        if (std::none_of(element.properties.begin(), element.properties.end(),
+                         [&](const Property& p) { return isFaceIndexList(element, p); })) {
+            throw Error("PLY 'face' element has no 'vertex_indices' list");
+        }
+    }
+    // Every element takes at least its fixed-size properties (binary; a list at least its
+    // count) or one character per property (ASCII): the counts the header claims must fit in
+    // the rest of the file before any element is walked.
+    const std::uint64_t body = data.size() - std::min(bodyOffset, data.size());
+    std::uint64_t needed = 0;
+    for (const auto& element : elements) {
+        std::uint64_t perElement = 0;
+        for (const auto& p : element.properties) {
+            perElement += encoding == Encoding::Ascii ? 1
+                          : p.isList                  ? p.countType.bytes
+                                                      : p.valueType.bytes;
+        }
+        SizeClaim claim;
+        claim.times(static_cast<std::uint64_t>(element.count), "'" + element.name + "' elements")
+            .times(perElement, "bytes");
+        const auto total = claim.overflows() ? std::nullopt : checkedAdd(needed, claim.value());
+        if (!total || *total > body) {
+            throw Error("header claims " + claim.describe() + " (at least), the file holds " +
+                        std::to_string(body) + " bytes after the header");
+        }
+        needed = *total;
+    }
 
     BinaryCursor binary(data, bodyOffset, encoding == Encoding::BigEndian);
+    // vtkPLYReader frees the property arrays of every element, uninitialised where an element
+    // has none, and reads its faces from the 'face' element whether there is one or not.
+    for (const auto& element : elements) {
+        if (element.count > 0 && element.properties.empty()) {
+            throw Error("PLY element '" + element.name + "' has no properties");
+        }
+    }
+    if (std::none_of(elements.begin(), elements.end(),
+                     [](const Element& e) { return e.name == "face"; })) {
+        throw Error("PLY file has no 'face' element (Strata reads triangle meshes)");
+    }
     AsciiCursor ascii(data, encoding == Encoding::Ascii ? bodyOffset : data.size());
     auto readValue = [&](const ScalarType& type, double& value) {
         return encoding == Encoding::Ascii ? ascii.read(value) : binary.read(type, value);
@@ -257,8 +352,24 @@ void checkPlyFile(const std::string& path) {
     };
     for (const auto& element : elements) {
         for (long long e = 0; e < element.count; ++e) {
+            if (encoding == Encoding::Ascii) {
+                const std::string problem = ascii.startElement();
+                if (problem == "the file ends") {
+                    throw Error("expected " + plural(element.count, element.name) +
+                                ", the file ends in element " + std::to_string(e + 1));
+                }
+                if (!problem.empty()) {
+                    throw Error("'" + element.name + "' element " + std::to_string(e + 1) + ": " +
+                                problem);
+                }
+            }
             for (const auto& property : element.properties) {
                 auto endsEarly = [&] {
+                    if (encoding == Encoding::Ascii) {
+                        return Error("'" + element.name + "' element " + std::to_string(e + 1) +
+                                     ": its line holds too few values (or one that is not a "
+                                     "number)");
+                    }
                     return Error("expected " + plural(element.count, element.name) +
                                  ", the file ends in element " + std::to_string(e + 1));
                 };

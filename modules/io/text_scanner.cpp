@@ -1,19 +1,58 @@
 #include "text_scanner.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <charconv>
+#include <cstdint>
 #include <cstdlib>
-#include <fstream>
-#include <iterator>
+#include <cstring>
 
 #include "core/error.h"
+#include "core/limits.h"
+#include "reader_support.h"
 
 namespace strata {
 
 std::string TextScanner::readFile(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in)
+    if (const auto problem = notARegularFile(path)) {
+        throw Error(*problem);
+    }
+    // O_NONBLOCK: should the path have become a FIFO since the check, opening it must not wait
+    // for a writer; fstat then refuses it.
+    const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0)
         throw Error("cannot open the file");
-    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    struct FdCloser {
+        int fd;
+        ~FdCloser() { ::close(fd); }
+    } closer{fd};
+    struct stat info {};
+    if (::fstat(fd, &info) != 0 || !S_ISREG(info.st_mode))
+        throw Error("cannot open the file (not a regular file)");
+    const auto size = static_cast<std::uint64_t>(info.st_size);
+    const std::uint64_t limit = allocationLimitBytes();
+    if (size > limit) {
+        throw Error("the file holds " + formatBytes(size) + ", more than the allocation limit of " +
+                    formatBytes(limit) + "; set STRATA_MAX_ALLOCATION to raise it");
+    }
+    // Exactly the size stat gave: a file that grows while it is read is not read without end.
+    std::string text(static_cast<std::size_t>(size), '\0');
+    std::size_t done = 0;
+    while (done < text.size()) {
+        const ssize_t got = ::read(fd, text.data() + done, text.size() - done);
+        if (got < 0 && errno == EINTR)
+            continue;
+        if (got < 0)
+            throw Error(std::string("read error (") + std::strerror(errno) + ")");
+        if (got == 0)
+            break;
+        done += static_cast<std::size_t>(got);
+    }
+    text.resize(done);
+    return text;
 }
 
 void TextScanner::skipBlanks() {

@@ -12,7 +12,9 @@ namespace strata {
 //   "VolumeSource: 'esp.dx': line 12: expected a number, got 'abc'".
 class TextScanner {
 public:
-    // Reads the whole file; throws Error("cannot open the file") when it cannot.
+    // Reads the whole file; throws Error("<what>") without a prefix when it cannot: "file not
+    // found", "not a regular file (a FIFO)", "cannot open the file", or a file larger than the
+    // allocation limit (core/limits.h).
     static std::string readFile(const std::string& path);
 
     // `text` must outlive the scanner; its first line is line `firstLine` (text cut from the

@@ -49,8 +49,8 @@ void setVolumeAxes(Volume& volume, const glm::dmat3& axes, const VolumeFileConte
 }
 
 void finishVolume(Volume& volume, const VolumeFileContext& context) {
-    volume.updateStatistics();
     volume.validate(context.who);
+    volume.updateStatistics();
     if (volume.nonFiniteCount > 0) {
         Log::warn(context.who, "'" + context.path + "': " + std::to_string(volume.nonFiniteCount) +
                                    " voxels are NaN or Inf; they are treated as empty");
@@ -71,8 +71,20 @@ void readTextValues(TextScanner& scanner, std::size_t count, float* out,
             throw context.failAt(scanner.line(), "expected a number, got " + quoteToken(token));
         }
         // Beyond float's range a value becomes +-Inf and is then counted as non-finite.
-        out[i] = static_cast<float>(value);
+        if (out)
+            out[i] = static_cast<float>(value);
     }
+}
+
+void checkTextClaim(TextScanner scanner, std::uint64_t values, std::size_t bytesLeft,
+                    const VolumeFileContext& context) {
+    if (values <= bytesLeft) {
+        return;
+    }
+    readTextValues(scanner, static_cast<std::size_t>(values), nullptr, context);
+    // Unreachable: fewer bytes than values cannot hold them all.
+    throw context.fail("header claims " + std::to_string(values) + " values, the text holds " +
+                       std::to_string(bytesLeft) + " bytes");
 }
 
 std::size_t selectField(const std::vector<std::string>& fields, const std::string& field,
@@ -97,13 +109,15 @@ std::shared_ptr<Volume> readVolume(const std::string& path, const std::string& f
                                    const std::string& who) {
     checkReadableFile(path, volumeExtensions(), who);
     const std::string ext = lowerExtension(path);
-    if (ext == ".dx")
-        return readOpenDx(path, field, who);
-    if (ext == ".cube")
-        return readCube(path, field, who);
-    if (ext == ".nrrd" || ext == ".nhdr")
-        return readNrrd(path, field, who);
-    return readVtkVolume(path, field, who);
+    return guardAllocations(path, who, [&] {
+        if (ext == ".dx")
+            return readOpenDx(path, field, who);
+        if (ext == ".cube")
+            return readCube(path, field, who);
+        if (ext == ".nrrd" || ext == ".nhdr")
+            return readNrrd(path, field, who);
+        return readVtkVolume(path, field, who);
+    });
 }
 
 }  // namespace strata

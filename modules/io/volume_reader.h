@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <glm/glm.hpp>
 #include <memory>
 #include <string>
@@ -44,14 +45,20 @@ struct VolumeFileContext {
 void setVolumeAxes(Volume& volume, const glm::dmat3& axes, const VolumeFileContext& context,
                    std::size_t line);
 
-// Computes the statistics, checks the volume and warns once when voxels are NaN or Inf
+// Checks the volume, computes the statistics and warns once when voxels are NaN or Inf
 // (they are kept and rendered as empty).
 void finishVolume(Volume& volume, const VolumeFileContext& context);
 
-// Reads `count` numbers as float32 into `out`. Throws
+// Reads `count` numbers as float32 into `out` (null: checks them without storing them). Throws
 //   "<who>: '<path>': line 9: expected a number, got 'abc'" or
 //   "<who>: '<path>': line 30: the file ends after 70 of 77 values".
 void readTextValues(TextScanner& scanner, std::size_t count, float* out,
+                    const VolumeFileContext& context);
+
+// Text values take at least one character each: when a header claims more values than the
+// rest of the text has bytes, walks them without storing (which throws readTextValues' "line
+// N: the file ends after k of <claim> values"), so that nothing is allocated for the claim.
+void checkTextClaim(TextScanner scanner, std::uint64_t values, std::size_t bytesLeft,
                     const VolumeFileContext& context);
 
 // Picks `field` among `fields` (empty picks the first); throws

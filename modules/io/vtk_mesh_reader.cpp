@@ -27,11 +27,13 @@
 
 #include "core/error.h"
 #include "core/logging.h"
+#include "legacy_vtk_check.h"
 #include "obj_reader.h"
 #include "ply_check.h"
 #include "reader_support.h"
 #include "srgb.h"
 #include "vtk_messages.h"
+#include "vtk_xml_check.h"
 
 namespace strata {
 namespace {
@@ -139,6 +141,11 @@ RawSurface readSurface(const Source& source, const std::string& ext, VtkMessageC
         if (!reader->CanReadFile(source.path.c_str())) {
             throw source.cannotRead("not a VTK XML polydata file (<VTKFile type=\"PolyData\">)");
         }
+        try {
+            checkVtkXmlFile(source.path);
+        } catch (const Error& e) {
+            throw source.cannotRead(e.what());
+        }
         capture.clear();
         reader->SetFileName(source.path.c_str());
         reader->Update();
@@ -152,6 +159,19 @@ RawSurface readSurface(const Source& source, const std::string& ext, VtkMessageC
         if (reader->ReadOutputType() < 0) {
             throw source.cannotRead(
                 "not a legacy VTK data file (it must start with '# vtk DataFile Version')");
+        }
+        // VTK 9.1 reads past a short array and builds cells from whatever it got: a polydata
+        // file cut inside POLYGONS crashes it. The check walks the file first.
+        LegacyVtkSummary summary;
+        try {
+            summary = checkLegacyVtkFile(source.path);
+        } catch (const Error& e) {
+            throw source.cannotRead(e.what());
+        }
+        if (summary.dataset == "STRUCTURED_POINTS") {
+            throw source.cannotRead(
+                "the file holds image data (STRUCTURED_POINTS), not a surface; "
+                "read it as a volume");
         }
         capture.clear();
         readLegacyFile(*reader);
@@ -283,6 +303,9 @@ std::string ignoredCells(std::size_t lines, std::size_t vertices) {
     return text;
 }
 
+std::shared_ptr<Mesh> readMeshFile(const std::string& path, const std::string& scalarField,
+                                   const std::string& who);
+
 }  // namespace
 
 std::vector<std::string> vtkMeshExtensions() {
@@ -292,6 +315,13 @@ std::vector<std::string> vtkMeshExtensions() {
 std::shared_ptr<Mesh> readVtkMesh(const std::string& path, const std::string& scalarField,
                                   const std::string& who) {
     checkReadableFile(path, vtkMeshExtensions(), who);
+    return guardAllocations(path, who, [&] { return readMeshFile(path, scalarField, who); });
+}
+
+namespace {
+
+std::shared_ptr<Mesh> readMeshFile(const std::string& path, const std::string& scalarField,
+                                   const std::string& who) {
     const Source source{path, who};
     VtkMessageCapture capture;
     RawSurface raw = readSurface(source, lowerExtension(path), capture);
@@ -401,5 +431,7 @@ std::shared_ptr<Mesh> readVtkMesh(const std::string& path, const std::string& sc
     mesh->validate(who);
     return mesh;
 }
+
+}  // namespace
 
 }  // namespace strata

@@ -22,7 +22,9 @@ namespace strata {
 //
 // Every problem throws Error "<who>: '<path>': <what>": file not found, unsupported extension,
 // truncated or corrupt file ("cannot read: ..."), "contains no triangles", unknown scalar
-// field (lists the fields).
+// field (lists the fields). Legacy .vtk and PLY files are walked before VTK reads them and
+// .vtp headers checked (legacy_vtk_check.h, ply_check.h, vtk_xml_check.h), so that counts the
+// data cannot back, or that exceed the allocation limit (core/limits.h), fail first.
 std::shared_ptr<Mesh> readVtkMesh(const std::string& path, const std::string& scalarField = "",
                                   const std::string& who = "MeshSource");
 

@@ -2,20 +2,21 @@
 
 #include <vtkCellArray.h>
 #include <vtkFloatArray.h>
-#include <vtkPLYWriter.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
-#include <vtkSTLWriter.h>
 #include <vtkSmartPointer.h>
 #include <vtkUnsignedCharArray.h>
 #include <vtkXMLPolyDataWriter.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 
-#include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/output_file.h"
 #include "io/srgb.h"
 #include "io/vtk_messages.h"
 
@@ -73,42 +74,127 @@ static vtkSmartPointer<vtkPolyData> toPolyData(const Mesh& mesh) {
     return poly;
 }
 
+// Little-endian binary encoders for STL and PLY. Written here rather than with vtkSTLWriter and
+// vtkPLYWriter: vtkSTLWriter can only write to a file (which would bypass writeOutputFile's
+// checks), and VTK 9.1's vtkPLYWriter returns an empty string with WriteToOutputString on.
+// Both formats are this short.
+class LittleEndian {
+public:
+    explicit LittleEndian(std::string& bytes) : bytes_(bytes) {}
+    void u8(std::uint8_t v) { bytes_.push_back(static_cast<char>(v)); }
+    void u32(std::uint32_t v) {
+        for (int i = 0; i < 4; ++i)
+            u8(static_cast<std::uint8_t>((v >> (8 * i)) & 0xff));
+    }
+    void f32(float f) {
+        std::uint32_t v;
+        std::memcpy(&v, &f, 4);
+        u32(v);
+    }
+    void vec3(const glm::vec3& v) {
+        f32(v.x);
+        f32(v.y);
+        f32(v.z);
+    }
+
+private:
+    std::string& bytes_;
+};
+
+// An 80-byte header, the triangle count, then per triangle its unit normal, three corners and
+// a zero attribute word.
+static std::string encodeBinaryStl(const Mesh& mesh) {
+    std::string bytes(80, '\0');
+    const std::string header = "binary STL written by Strata";
+    bytes.replace(0, header.size(), header);
+    bytes.reserve(bytes.size() + 4 + mesh.triangles.size() * 50);
+    LittleEndian out(bytes);
+    out.u32(static_cast<std::uint32_t>(mesh.triangles.size()));
+    for (const auto& t : mesh.triangles) {
+        const glm::vec3 a = mesh.positions[t.x], b = mesh.positions[t.y], c = mesh.positions[t.z];
+        const glm::vec3 n = glm::cross(b - a, c - a);
+        const float length = glm::length(n);
+        out.vec3(length > 0.0f ? n / length : glm::vec3(0.0f));
+        out.vec3(a);
+        out.vec3(b);
+        out.vec3(c);
+        out.u8(0);
+        out.u8(0);
+    }
+    return bytes;
+}
+
+// Vertices with normals (and 8-bit sRGB colours with alpha when the mesh has colours), then
+// triangles as lists; the names vtkPLYReader and other tools read.
+static std::string encodeBinaryPly(const Mesh& mesh) {
+    const bool colors = !mesh.colors.empty();
+    std::string bytes = "ply\nformat binary_little_endian 1.0\ncomment written by Strata\n";
+    bytes += "element vertex " + std::to_string(mesh.positions.size()) + "\n";
+    bytes += "property float x\nproperty float y\nproperty float z\n";
+    bytes += "property float nx\nproperty float ny\nproperty float nz\n";
+    if (colors) {
+        bytes +=
+            "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty uchar alpha\n";
+    }
+    bytes += "element face " + std::to_string(mesh.triangles.size()) + "\n";
+    bytes += "property list uchar int vertex_indices\nend_header\n";
+    LittleEndian out(bytes);
+    auto byte = [](float unit) {
+        return static_cast<std::uint8_t>(std::round(glm::clamp(unit, 0.0f, 1.0f) * 255.0f));
+    };
+    for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
+        out.vec3(mesh.positions[i]);
+        out.vec3(i < mesh.normals.size() ? mesh.normals[i] : glm::vec3(0.0f));
+        if (colors) {
+            const glm::vec4 c = glm::clamp(mesh.colors[i], 0.0f, 1.0f);
+            out.u8(byte(linearToSrgb(c.r)));
+            out.u8(byte(linearToSrgb(c.g)));
+            out.u8(byte(linearToSrgb(c.b)));
+            out.u8(byte(c.a));
+        }
+    }
+    for (const auto& t : mesh.triangles) {
+        out.u8(3);
+        out.u32(static_cast<std::uint32_t>(t.x));
+        out.u32(static_cast<std::uint32_t>(t.y));
+        out.u32(static_cast<std::uint32_t>(t.z));
+    }
+    return bytes;
+}
+
 void writeVtkMesh(const Mesh& mesh, const std::string& path, const std::string& who) {
     mesh.validate(who);
     std::string extension = std::filesystem::path(path).extension().string();
     std::transform(extension.begin(), extension.end(), extension.begin(), ::tolower);
-    const auto poly = toPolyData(mesh);
-    writeFileAtomically(path, [&](const std::filesystem::path& temporary) {
+    std::string bytes;
+    if (extension == ".stl") {
+        bytes = encodeBinaryStl(mesh);
+    } else if (extension == ".ply") {
+        bytes = encodeBinaryPly(mesh);
+    } else if (extension == ".vtp") {
+        // VTK's XML writer encodes into a string, so writeOutputFile sees every byte.
         VtkMessageCapture messages;
-        int ok = 0;
-        if (extension == ".vtp") {
-            auto writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
-            writer->SetFileName(temporary.c_str());
-            writer->SetInputData(poly);
-            writer->SetDataModeToBinary();
-            writer->SetCompressorTypeToZLib();
-            ok = writer->Write();
-        } else if (extension == ".stl") {
-            auto writer = vtkSmartPointer<vtkSTLWriter>::New();
-            writer->SetFileName(temporary.c_str());
-            writer->SetInputData(poly);
-            writer->SetFileTypeToBinary();
-            ok = writer->Write();
-        } else if (extension == ".ply") {
-            auto writer = vtkSmartPointer<vtkPLYWriter>::New();
-            writer->SetFileName(temporary.c_str());
-            writer->SetInputData(poly);
-            writer->SetFileTypeToBinary();
-            ok = writer->Write();
-        } else {
-            throw Error(who + ": cannot write '" + path + "': unsupported extension '" + extension +
-                        "' (supported: .vtp, .stl, .ply)");
+        auto writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
+        writer->WriteToOutputStringOn();
+        writer->SetInputData(toPolyData(mesh));
+        writer->SetDataModeToBinary();
+        writer->SetCompressorTypeToZLib();
+        const int ok = writer->Write();
+        bytes = writer->GetOutputString();
+        if (ok != 1 || bytes.empty()) {
+            throw Error(
+                who + ": cannot write '" + path + "': " +
+                (messages.empty() ? std::string("the VTK writer failed") : messages.summary()));
         }
-        if (ok != 1 || !std::filesystem::exists(temporary)) {
-            throw Error(who + ": cannot write '" + path + "': " +
-                        (messages.empty() ? std::string("the VTK writer failed") : messages.summary()));
-        }
-    });
+    } else {
+        throw Error(who + ": cannot write '" + path + "': unsupported extension '" + extension +
+                    "' (supported: .vtp, .stl, .ply)");
+    }
+    try {
+        writeOutputFile(path, bytes);
+    } catch (const Error& e) {
+        throw Error(who + ": " + e.what());
+    }
 }
 
 }  // namespace strata

@@ -24,10 +24,13 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/logging.h"
+#include "legacy_vtk_check.h"
 #include "metaimage_header.h"
 #include "reader_support.h"
 #include "vtk_messages.h"
+#include "vtk_xml_check.h"
 
 namespace strata {
 namespace {
@@ -91,6 +94,13 @@ vtkSmartPointer<vtkImageData> readLegacy(const Source& source, VtkMessageCapture
                                 vtkDataObjectTypes::GetClassNameFromTypeId(type) +
                                 ", not image data (DATASET STRUCTURED_POINTS)");
     }
+    // VTK reads past a short array and trusts the header's sizes; the check reads the file
+    // first (legacy_vtk_check.h).
+    try {
+        checkLegacyVtkFile(source.path);
+    } catch (const Error& e) {
+        throw source.cannotRead(e.what());
+    }
     capture.clear();
     readLegacyFile(*reader);
     vtkSmartPointer<vtkImageData> image = reader->GetOutput();
@@ -108,6 +118,11 @@ vtkSmartPointer<vtkImageData> readXml(const Source& source, VtkMessageCapture& c
     vtkNew<vtkXMLImageDataReader> reader;
     if (!reader->CanReadFile(source.path.c_str())) {
         throw source.cannotRead("not a VTK XML image data file (<VTKFile type=\"ImageData\">)");
+    }
+    try {
+        checkVtkXmlFile(source.path);
+    } catch (const Error& e) {
+        throw source.cannotRead(e.what());
     }
     capture.clear();
     reader->SetFileName(source.path.c_str());
@@ -298,15 +313,27 @@ std::shared_ptr<Volume> toVolume(const Source& source, vtkImageData* image,
         glm::dvec3(image->GetOrigin()[0], image->GetOrigin()[1], image->GetOrigin()[2]) +
         volume->orientation * (glm::dvec3(extent[0], extent[2], extent[4]) * volume->spacing);
 
+    SizeClaim claim;
+    claim.times(static_cast<std::uint64_t>(dims.x))
+        .times(static_cast<std::uint64_t>(dims.y))
+        .times(static_cast<std::uint64_t>(dims.z), "voxels");
+    if (components > 1) {
+        claim.times(static_cast<std::uint64_t>(components), "components");
+    }
+    claim.times(4, "bytes");
+    checkAllocation(claim, source);
     copyVoxels(array, *volume);
-    volume->updateStatistics();
     volume->validate(source.who);
+    volume->updateStatistics();
     if (volume->nonFiniteCount > 0) {
         Log::warn(source.who, "'" + source.path + "': " + std::to_string(volume->nonFiniteCount) +
                                   " voxels are NaN or Inf; they are treated as empty");
     }
     return volume;
 }
+
+std::shared_ptr<Volume> readVtkVolumeFile(const std::string& path, const std::string& field,
+                                          const std::string& who);
 
 }  // namespace
 
@@ -317,6 +344,13 @@ std::vector<std::string> vtkVolumeExtensions() {
 std::shared_ptr<Volume> readVtkVolume(const std::string& path, const std::string& field,
                                       const std::string& who) {
     checkReadableFile(path, vtkVolumeExtensions(), who);
+    return guardAllocations(path, who, [&] { return readVtkVolumeFile(path, field, who); });
+}
+
+namespace {
+
+std::shared_ptr<Volume> readVtkVolumeFile(const std::string& path, const std::string& field,
+                                          const std::string& who) {
     const Source source{path, who};
     const std::string ext = lowerExtension(path);
     VtkMessageCapture capture;
@@ -331,5 +365,7 @@ std::shared_ptr<Volume> readVtkVolume(const std::string& path, const std::string
     }
     return toVolume(source, image, field, headerOrientation);
 }
+
+}  // namespace
 
 }  // namespace strata

@@ -21,7 +21,10 @@ namespace strata {
 //
 // Every problem throws Error "<who>: '<path>': <what>": file not found, unsupported extension,
 // unknown field (lists the fields), unsupported type or component count, and files VTK cannot
-// read completely ("cannot read: ..."); a truncated file never yields a Volume.
+// read completely ("cannot read: ..."); a truncated file never yields a Volume. Legacy files,
+// .vti headers and MetaImage headers are checked before VTK reads them (legacy_vtk_check.h,
+// vtk_xml_check.h, metaimage_header.h): sizes the file cannot back or that exceed the
+// allocation limit (core/limits.h) fail first.
 std::shared_ptr<Volume> readVtkVolume(const std::string& path, const std::string& field,
                                       const std::string& who = "VolumeSource");
 

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "core/network.h"
 #include "io/image_io.h"
 
 namespace strata {
@@ -10,7 +11,8 @@ namespace strata {
 const ProcessorInfo& ImageWriter::processorInfo() {
     static const ProcessorInfo info{
         "ImageWriter", "Image Writer", "Data Output",
-        "Writes an image to <directory>/<id>.png (8-bit sRGB) or .exr (float colour and depth)."};
+        "Writes an image to <output folder>/<directory>/<id>.png (8-bit sRGB) or .exr (float "
+        "colour and depth)."};
     return info;
 }
 
@@ -18,8 +20,9 @@ ImageWriter::ImageWriter(std::string identifier)
     : Processor(std::move(identifier)),
       format_("format", "Format", {"png", "exr"}, "png",
               "png: 8-bit sRGB with alpha; exr: linear float RGBA plus depth (Z)"),
-      directory_("directory", "Directory", "out",
-                 "Output folder (created if missing); `strata run --output` overrides it"),
+      directory_("directory", "Directory", ".",
+                 "Folder inside the output folder (`strata run --output`, default out/), created "
+                 "if missing; names outside the output folder are refused"),
       frame_("frame", "Frame", -1, -1, 9999999,
              "Frame number of an animation: writes <id>_<frame, 4 digits>.<format>; -1 for none"),
       image_("image", "The image to write") {
@@ -37,24 +40,31 @@ std::string ImageWriter::outputPath() const {
         std::snprintf(number, sizeof number, "_%04d", frame_.get());
         name += number;
     }
-    return (std::filesystem::path(directory_.get()) / (name + imageFormatExtension(format))).string();
+    const OutputPlaces fallback;
+    const OutputPlaces& places = network() ? network()->outputPlaces() : fallback;
+    const std::string who = "ImageWriter '" + identifier() + "'";
+    const std::filesystem::path folder = places.resolve(directory_.get(), who + ": directory");
+    return places.resolve((folder / (name + imageFormatExtension(format))).string(), who).string();
 }
 
 void ImageWriter::process() {
     const std::string path = outputPath();
+    const std::filesystem::path folder = std::filesystem::path(path).parent_path();
     std::error_code ec;
-    std::filesystem::create_directories(directory_.get(), ec);
+    std::filesystem::create_directories(folder, ec);
     if (ec) {
-        throw Error("ImageWriter: cannot create directory '" + directory_.get() + "': " +
-                    ec.message());
+        throw Error("ImageWriter '" + identifier() + "': cannot create folder '" + folder.string() +
+                    "': " + ec.message());
     }
-    writeImage(*image_.getData(), path, imageFormatFromName(format_.get()));
+    writeImage(*image_.getData(), path, imageFormatFromName(format_.get()),
+               "ImageWriter '" + identifier() + "'");
     written_ = path;
 }
 
 Json ImageWriter::statistics() const {
     Json j = Json::object();
-    if (!written_.empty()) j["file"] = written_;
+    if (!written_.empty())
+        j["file"] = written_;
     return j;
 }
 

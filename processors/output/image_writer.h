@@ -5,10 +5,11 @@
 
 namespace strata {
 
-// Writes its image to `<directory>/<processor id>.<format>` (or `<id>_<frame>.<format>` with
-// a frame number, for camera paths): PNG (8-bit sRGB, straight alpha)
-// or EXR (linear float, premultiplied, with the depth as channel Z). The file is written to a
-// temporary name and renamed, so it is never seen half-written.
+// Writes its image to `<output folder>/<directory>/<processor id>.<format>` (or
+// `<id>_<frame>.<format>` with a frame number, for camera paths): PNG (8-bit sRGB, straight
+// alpha) or EXR (linear float, premultiplied, with the depth as channel Z). The output folder is
+// the network's (OutputPlaces); a directory leading outside it is refused. The file is written
+// by writeOutputFile, so it is never seen half-written.
 class ImageWriter : public Processor {
 public:
     explicit ImageWriter(std::string identifier);
@@ -18,7 +19,8 @@ public:
     void process() override;
     Json statistics() const override;
 
-    // The file the next process() writes.
+    // The file the next process() writes (absolute); throws Error when it would lie outside the
+    // network's output places.
     std::string outputPath() const;
 
 private:

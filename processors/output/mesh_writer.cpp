@@ -10,32 +10,40 @@ namespace strata {
 const ProcessorInfo& MeshWriter::processorInfo() {
     static const ProcessorInfo info{
         "MeshWriter", "Mesh Writer", "Data Output",
-        "Saves a mesh as .vtp, .stl or .ply; relative names are relative to the workspace."};
+        "Saves a mesh as .vtp, .stl or .ply inside the output folder (`strata run --output`)."};
     return info;
 }
 
 MeshWriter::MeshWriter(std::string identifier)
     : Processor(std::move(identifier)),
-      file_("file", "File", "mesh.vtp",
-            "Output file (.vtp, .stl or .ply), relative to the workspace's folder"),
+      file_(
+          "file", "File", "mesh.vtp",
+          "Output file (.vtp, .stl or .ply), relative to the output folder; names outside it (and "
+          "the folders allowed with --allow-write) are refused"),
       mesh_("mesh", "The mesh to save") {
     addProperty(file_);
     addPort(mesh_);
 }
 
 void MeshWriter::process() {
-    std::filesystem::path path(file_.get());
-    if (path.is_relative() && network() && !network()->searchPath().workspaceDirectory().empty()) {
-        path = network()->searchPath().workspaceDirectory() / path;
+    const OutputPlaces fallback;
+    const OutputPlaces& places = network() ? network()->outputPlaces() : fallback;
+    const std::string who = "MeshWriter '" + identifier() + "'";
+    const std::filesystem::path path = places.resolve(file_.get(), who + ": file");
+    std::error_code ec;
+    std::filesystem::create_directories(path.parent_path(), ec);
+    if (ec) {
+        throw Error(who + ": cannot create folder '" + path.parent_path().string() +
+                    "': " + ec.message());
     }
-    path = path.lexically_normal();
-    writeVtkMesh(*mesh_.getData(), path.string());
+    writeVtkMesh(*mesh_.getData(), path.string(), who);
     written_ = path.string();
 }
 
 Json MeshWriter::statistics() const {
     Json j = Json::object();
-    if (!written_.empty()) j["file"] = written_;
+    if (!written_.empty())
+        j["file"] = written_;
     return j;
 }
 

@@ -5,8 +5,9 @@
 
 namespace strata {
 
-// Saves a mesh (.vtp, .stl or .ply). A relative file name is taken relative to the workspace's
-// folder, so a workspace can write next to its data.
+// Saves a mesh (.vtp, .stl or .ply). A relative file name is taken relative to the network's
+// output folder; a name leading outside the network's output places is refused, so a
+// workspace writes only where its user said (`strata run --output`, `--allow-write`).
 class MeshWriter : public Processor {
 public:
     explicit MeshWriter(std::string identifier);

@@ -38,10 +38,8 @@ const ProcessorInfo& FragmentCollector::processorInfo() {
 
 FragmentCollector::FragmentCollector(std::string identifier)
     : Processor(std::move(identifier)),
-      size_("size", "Image size", {512, 512}, {1, 1}, {16384, 16384},
-            "Width and height in pixels"),
-      camera_("camera", "Camera", Camera{},
-              "The camera the scene is captured (and ray cast) with"),
+      size_("size", "Image size", {512, 512}, {1, 1}, {16384, 16384}, "Width and height in pixels"),
+      camera_("camera", "Camera", Camera{}, "The camera the scene is captured (and ray cast) with"),
       layout_("layout", "Layout", {"linkedList", "pagedList", "layered", "counted"}, "pagedList",
               "linkedList: single fragments; pagedList: linked pages of pageSize fragments; "
               "layered: maxDepth layers per pixel; counted: count pass + prefix sum, exact memory",
@@ -113,19 +111,23 @@ void FragmentCollector::initializeResources() {
 }
 
 const gl::Program& FragmentCollector::captureProgram(ABufferLayout layout, bool countPass,
-                                                    bool earlyDiscard) {
+                                                     bool earlyDiscard) {
     std::vector<gl::ShaderDefine> defines = {
         {"STRATA_LAYOUT", std::to_string(static_cast<int>(layout))},
         {"STRATA_PAGE_SIZE", std::to_string(pageSize_.get())},
         {"STRATA_MAX_DEPTH", std::to_string(maxDepth_.get())}};
-    if (countPass) defines.push_back({"STRATA_COUNT_PASS", "1"});
-    if (earlyDiscard) defines.push_back({"STRATA_EARLY_DISCARD", "1"});
+    if (countPass)
+        defines.push_back({"STRATA_COUNT_PASS", "1"});
+    if (earlyDiscard)
+        defines.push_back({"STRATA_EARLY_DISCARD", "1"});
     return capturePrograms_.get(defines);
 }
 
-const FragmentCollector::GpuMesh& FragmentCollector::upload(const std::shared_ptr<const Mesh>& mesh) {
+const FragmentCollector::GpuMesh& FragmentCollector::upload(
+    const std::shared_ptr<const Mesh>& mesh) {
     for (const auto& gpu : gpuMeshes_) {
-        if (gpu->source.lock() == mesh) return *gpu;
+        if (gpu->source.lock() == mesh)
+            return *gpu;
     }
     mesh->validate("FragmentCollector '" + identifier() + "'");
     auto gpu = std::make_unique<GpuMesh>();
@@ -135,8 +137,10 @@ const FragmentCollector::GpuMesh& FragmentCollector::upload(const std::shared_pt
         vertices[i] = {mesh->positions[i], mesh->normals[i],
                        mesh->colors.empty() ? glm::vec4(mesh->color, 1.0f) : mesh->colors[i]};
     }
-    if (!vertices.empty()) gpu->vertices.allocate(vertices);
-    if (!mesh->triangles.empty()) gpu->indices.allocate(mesh->triangles);
+    if (!vertices.empty())
+        gpu->vertices.allocate(vertices);
+    if (!mesh->triangles.empty())
+        gpu->indices.allocate(mesh->triangles);
     gpu->indexCount = static_cast<GLsizei>(mesh->triangles.size() * 3);
     if (gpu->indexCount > 0) {
         gpu->layout.setVertexBuffer(0, gpu->vertices, 0, sizeof(Vertex));
@@ -160,7 +164,8 @@ void FragmentCollector::drawMeshes(const gl::Program& program,
     program.set("orthographic", camera.projection == Camera::Projection::Orthographic ? 1 : 0);
     for (const auto& mesh : meshes) {
         const GpuMesh& gpu = upload(mesh);
-        if (gpu.indexCount == 0) continue;
+        if (gpu.indexCount == 0)
+            continue;
         program.set("materialColor", glm::vec4(mesh->color, mesh->opacity));
         program.set("useVertexColors", mesh->colors.empty() ? 0 : 1);
         gpu.layout.bind();
@@ -183,7 +188,8 @@ void allocateWords(gl::Buffer& buffer, std::size_t words, std::uint32_t value) {
 }
 
 void copyBuffer(const gl::Buffer& from, gl::Buffer& to, std::size_t bytes) {
-    if (bytes > 0) glCopyNamedBufferSubData(from.id(), to.id(), 0, 0, static_cast<GLsizeiptr>(bytes));
+    if (bytes > 0)
+        glCopyNamedBufferSubData(from.id(), to.id(), 0, 0, static_cast<GLsizeiptr>(bytes));
 }
 
 }  // namespace
@@ -196,9 +202,11 @@ std::shared_ptr<ABufferStorage> FragmentCollector::capture(
     const gl::Capabilities caps = gl::queryCapabilities();
     auto checkBytes = [&](std::size_t bytes) {
         if (bytes > static_cast<std::size_t>(caps.maxShaderStorageBlockSize)) {
-            throw Error("FragmentCollector: the " + std::string(layoutName(layout)) + " A-buffer needs " +
-                        std::to_string(bytes) + " bytes, more than the GPU's largest storage "
-                        "block (" + std::to_string(caps.maxShaderStorageBlockSize) +
+            throw Error("FragmentCollector: the " + std::string(layoutName(layout)) +
+                        " A-buffer needs " + std::to_string(bytes) +
+                        " bytes, more than the GPU's largest storage "
+                        "block (" +
+                        std::to_string(caps.maxShaderStorageBlockSize) +
                         " bytes); use a smaller image, maxDepth or another layout");
         }
     };
@@ -248,45 +256,51 @@ std::shared_ptr<ABufferStorage> FragmentCollector::capture(
         std::uint32_t needed = 0;
         // The fragment buffer is the largest: its size decides what fits in one storage block.
         const std::size_t storageUnitBytes = paged ? std::size_t(storage->pageSize) * 8 : 12;
-        const auto maxUnits = static_cast<std::uint32_t>(std::min<std::size_t>(
-            std::size_t(caps.maxShaderStorageBlockSize) / storageUnitBytes,
-            std::numeric_limits<std::uint32_t>::max()));
+        const auto maxUnits = static_cast<std::uint32_t>(
+            std::min<std::size_t>(std::size_t(caps.maxShaderStorageBlockSize) / storageUnitBytes,
+                                  std::numeric_limits<std::uint32_t>::max()));
         for (int attempt = 0;; ++attempt) {
             storage->capacity = std::max(capacity_, upstreamUnits + 64);
             checkBytes(std::size_t(storage->capacity) * storageUnitBytes);
             allocateWords(storage->counters, STRATA_COUNTER_WORDS, 0);
             allocateWords(storage->heads, pixels, STRATA_ABUFFER_END);
-            storage->storage.allocate(std::size_t(storage->capacity) * (paged ? std::size_t(storage->pageSize) * 8 : 12));
-            if (paged) allocateWords(storage->pages, std::size_t(storage->capacity) * 2, 0);
+            storage->storage.allocate(std::size_t(storage->capacity) *
+                                      (paged ? std::size_t(storage->pageSize) * 8 : 12));
+            if (paged)
+                allocateWords(storage->pages, std::size_t(storage->capacity) * 2, 0);
             if (upstream) {
                 // Continue the upstream lists: same heads, same nodes or pages, same counter.
                 copyBuffer(upstream->heads, storage->heads, pixels * 4);
-                copyBuffer(upstream->storage, storage->storage,
-                           std::size_t(upstreamUnits) * (paged ? std::size_t(storage->pageSize) * 8 : 12));
-                if (paged) copyBuffer(upstream->pages, storage->pages, std::size_t(upstreamUnits) * 8);
+                copyBuffer(
+                    upstream->storage, storage->storage,
+                    std::size_t(upstreamUnits) * (paged ? std::size_t(storage->pageSize) * 8 : 12));
+                if (paged)
+                    copyBuffer(upstream->pages, storage->pages, std::size_t(upstreamUnits) * 8);
                 const std::uint32_t words[STRATA_COUNTER_WORDS] = {upstreamUnits, 0, 0, 0};
                 storage->counters.upload(words, sizeof(words));
             }
             draw(false);
             const auto counters = readCounters(storage->counters);
             needed = counters[STRATA_COUNTER_FRAGMENTS];
-            if (counters[STRATA_COUNTER_DROPPED] == 0) break;
+            if (counters[STRATA_COUNTER_DROPPED] == 0)
+                break;
             if (attempt == kMaxRetries || storage->capacity >= maxUnits) {
-                throw Error("FragmentCollector: " + std::to_string(counters[STRATA_COUNTER_DROPPED]) +
-                            " fragments found no room in " + std::to_string(storage->capacity) +
-                            (paged ? " pages" : " nodes") + " after " + std::to_string(attempt) +
-                            " larger retries (the GPU's largest storage block holds " +
-                            std::to_string(maxUnits) + "); use a smaller image or the counted layout");
+                throw Error(
+                    "FragmentCollector: " + std::to_string(counters[STRATA_COUNTER_DROPPED]) +
+                    " fragments found no room in " + std::to_string(storage->capacity) +
+                    (paged ? " pages" : " nodes") + " after " + std::to_string(attempt) +
+                    " larger retries (the GPU's largest storage block holds " +
+                    std::to_string(maxUnits) + "); use a smaller image or the counted layout");
             }
             // What this frame needs. Linked list: the node counter kept counting past the end,
             // so it is the exact fragment count. Paged list: every dropped fragment bumped the
             // page counter once, so count pages for the dropped fragments instead, plus one
             // partial last page per pixel at worst.
             const std::uint32_t dropped = counters[STRATA_COUNTER_DROPPED];
-            const double estimate =
-                paged ? double(storage->capacity) + std::ceil(double(dropped) / storage->pageSize) +
-                            std::min<double>(double(pixels), double(dropped))
-                      : double(needed);
+            const double estimate = paged ? double(storage->capacity) +
+                                                std::ceil(double(dropped) / storage->pageSize) +
+                                                std::min<double>(double(pixels), double(dropped))
+                                          : double(needed);
             // Headroom, but never past what one storage block holds: the true need may still fit.
             capacity_ = static_cast<std::uint32_t>(
                 std::min<double>(std::ceil(estimate * 1.25) + 64, double(maxUnits)));
@@ -298,7 +312,8 @@ std::shared_ptr<ABufferStorage> FragmentCollector::capture(
             const auto pageWords = storage->pages.download<std::uint32_t>();
             std::uint64_t stored = 0;
             for (std::uint32_t page = 0; page < needed; ++page) {
-                stored += std::min<std::uint32_t>(pageWords[2 * page], std::uint32_t(storage->pageSize));
+                stored +=
+                    std::min<std::uint32_t>(pageWords[2 * page], std::uint32_t(storage->pageSize));
             }
             storage->fragments = stored;
         } else {
@@ -323,8 +338,8 @@ std::shared_ptr<ABufferStorage> FragmentCollector::capture(
         }
         allocateWords(storage->counters, STRATA_COUNTER_WORDS, 0);
         allocateWords(storage->counts, pixels, 0);
-        storage->layers = std::make_shared<gl::Texture3D>(size.x, size.y, storage->maxDepth, GL_RG32UI,
-                                                          1, GL_TEXTURE_2D_ARRAY);
+        storage->layers = std::make_shared<gl::Texture3D>(size.x, size.y, storage->maxDepth,
+                                                          GL_RG32UI, 1, GL_TEXTURE_2D_ARRAY);
         if (upstream) {
             copyBuffer(upstream->counts, storage->counts, pixels * 4);
             glCopyImageSubData(upstream->layers->id(), GL_TEXTURE_2D_ARRAY, 0, 0, 0, 0,
@@ -362,7 +377,8 @@ std::shared_ptr<ABufferStorage> FragmentCollector::capture(
         allocateWords(storage->counters, STRATA_COUNTER_WORDS, 0);
         allocateWords(storage->counts, pixels, 0);
         allocateWords(storage->offsets, pixels, 0);
-        if (upstream) copyBuffer(upstream->counts, storage->counts, pixels * 4);
+        if (upstream)
+            copyBuffer(upstream->counts, storage->counts, pixels * 4);
         timers_.end();
         timers_.begin("count");
         draw(true);
@@ -382,9 +398,12 @@ std::shared_ptr<ABufferStorage> FragmentCollector::capture(
             timers_.begin("relocate");
             // Move the upstream runs to the front of the new runs; offsets then point past them.
             storage->bind();
-            upstream->counts.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_ABUFFER_UPSTREAM_COUNTS);
-            upstream->offsets.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_ABUFFER_UPSTREAM_OFFSETS);
-            upstream->storage.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_ABUFFER_UPSTREAM_FRAGMENTS);
+            upstream->counts.bindBase(GL_SHADER_STORAGE_BUFFER,
+                                      STRATA_BINDING_ABUFFER_UPSTREAM_COUNTS);
+            upstream->offsets.bindBase(GL_SHADER_STORAGE_BUFFER,
+                                       STRATA_BINDING_ABUFFER_UPSTREAM_OFFSETS);
+            upstream->storage.bindBase(GL_SHADER_STORAGE_BUFFER,
+                                       STRATA_BINDING_ABUFFER_UPSTREAM_FRAGMENTS);
             relocateProgram_.use();
             relocateProgram_.set("count", static_cast<unsigned>(pixels));
             relocateProgram_.dispatchCovering(glm::uvec3(static_cast<unsigned>(pixels), 1, 1));
@@ -402,6 +421,20 @@ std::shared_ptr<ABufferStorage> FragmentCollector::capture(
     return storage;
 }
 
+// The texture kept in `kept` when it has this size and nobody but the collector and its last
+// output (which this frame replaces) holds it; a new one otherwise. Creating and deleting the
+// targets every frame made resident memory grow over long orbits (issue 17). A texture still
+// held elsewhere (a downstream processor keeping last frame's list) is left alone.
+std::shared_ptr<gl::Texture2D> FragmentCollector::reusableTarget(
+    std::shared_ptr<gl::Texture2D>& kept, glm::ivec2 size, GLenum format) {
+    const long holders = fragments_.getData() ? 2 : 1;
+    if (!kept || kept->width() != size.x || kept->height() != size.y ||
+        kept.use_count() > holders) {
+        kept = std::make_shared<gl::Texture2D>(size.x, size.y, format);
+    }
+    return kept;
+}
+
 void FragmentCollector::process() {
     gl::Context::shared().makeCurrent();
     const Camera& camera = camera_.get();
@@ -412,19 +445,22 @@ void FragmentCollector::process() {
     const auto appendTo = append_.getData();
     if (appendTo) {
         if (appendTo->size != size || !(appendTo->camera == camera)) {
-            throw Error("FragmentCollector: the fragment list to append to was captured with "
-                        "another camera or size (" + std::to_string(appendTo->size.x) + "x" +
-                        std::to_string(appendTo->size.y) + "); link the cameras and sizes");
+            throw Error(
+                "FragmentCollector: the fragment list to append to was captured with "
+                "another camera or size (" +
+                std::to_string(appendTo->size.x) + "x" + std::to_string(appendTo->size.y) +
+                "); link the cameras and sizes");
         }
         if (appendTo->abuffer && appendTo->abuffer->layout != layout) {
             throw Error("FragmentCollector: cannot append to a '" +
-                        std::string(layoutName(appendTo->abuffer->layout)) + "' A-buffer with layout '" +
-                        layout_.get() + "'; use the same layout");
+                        std::string(layoutName(appendTo->abuffer->layout)) +
+                        "' A-buffer with layout '" + layout_.get() + "'; use the same layout");
         }
         if (appendTo->abuffer && (appendTo->abuffer->pageSize != pageSize_.get() ||
                                   appendTo->abuffer->maxDepth != maxDepth_.get())) {
-            throw Error("FragmentCollector: cannot append to an A-buffer with another pageSize or "
-                        "maxDepth; link those properties");
+            throw Error(
+                "FragmentCollector: cannot append to an A-buffer with another pageSize or "
+                "maxDepth; link those properties");
         }
     }
     std::vector<std::shared_ptr<const Mesh>> opaque, transparent;
@@ -451,9 +487,9 @@ void FragmentCollector::process() {
     list->overflow = overflow_.get() == "mark" ? OverflowPolicy::Mark : OverflowPolicy::Nearest;
     const glm::dvec4 mark = markColor_.get();
     list->markColor = glm::vec4(glm::dvec3(mark) * mark.a, mark.a);
-    list->opaqueColor = std::make_shared<gl::Texture2D>(size.x, size.y, GL_RGBA32F);
-    list->opaqueDepth = std::make_shared<gl::Texture2D>(size.x, size.y, GL_R32F);
-    list->depthBuffer = std::make_shared<gl::Texture2D>(size.x, size.y, GL_DEPTH_COMPONENT32F);
+    list->opaqueColor = reusableTarget(opaqueColor_, size, GL_RGBA32F);
+    list->opaqueDepth = reusableTarget(opaqueDepth_, size, GL_R32F);
+    list->depthBuffer = reusableTarget(depthBuffer_, size, GL_DEPTH_COMPONENT32F);
 
     timers_.begin("opaque");
     gl::Framebuffer framebuffer;
@@ -533,7 +569,8 @@ void FragmentCollector::process() {
         }
     }
     gl::Framebuffer::bindDefault();
-    for (const auto& [pass, ms] : timers_.collect()) stats["gpuMilliseconds"][pass] = ms;
+    for (const auto& [pass, ms] : timers_.collect())
+        stats["gpuMilliseconds"][pass] = ms;
     statistics_ = stats;
     list->statistics = stats;
     fragments_.setData(std::move(list));

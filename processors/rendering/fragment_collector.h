@@ -50,13 +50,16 @@ private:
     struct GpuMesh;
     struct Pass;
     const GpuMesh& upload(const std::shared_ptr<const Mesh>& mesh);
+    std::shared_ptr<gl::Texture2D> reusableTarget(std::shared_ptr<gl::Texture2D>& kept,
+                                                  glm::ivec2 size, GLenum format);
     const gl::Program& captureProgram(ABufferLayout layout, bool countPass, bool earlyDiscard);
-    void drawMeshes(const gl::Program& program, const std::vector<std::shared_ptr<const Mesh>>& meshes,
-                    const Camera& camera, glm::ivec2 size);
+    void drawMeshes(const gl::Program& program,
+                    const std::vector<std::shared_ptr<const Mesh>>& meshes, const Camera& camera,
+                    glm::ivec2 size);
     std::shared_ptr<ABufferStorage> capture(ABufferLayout layout,
                                             const std::vector<std::shared_ptr<const Mesh>>& meshes,
-                                            const FragmentList& list, const ABufferStorage* upstream,
-                                            Json& stats);
+                                            const FragmentList& list,
+                                            const ABufferStorage* upstream, Json& stats);
 
     IntVec2Property size_;
     CameraProperty camera_;
@@ -86,6 +89,9 @@ private:
     std::uint32_t capacity_ = 0;
     int lowUseFrames_ = 0;
     std::shared_ptr<EarlyDiscardState> discardState_;
+    // The opaque pass's targets, handed on in the FragmentList and reused by the next frame when
+    // nothing but this collector and its last output holds them (see reusableTarget).
+    std::shared_ptr<gl::Texture2D> opaqueColor_, opaqueDepth_, depthBuffer_;
     bool discarding_ = false;  // this frame discards (earlyDiscard on, camera moving, depths known)
     gl::Buffer discardCounts_;
     Json statistics_ = Json::object();

@@ -110,9 +110,17 @@ void HybridCompositor::process() {
     const std::size_t pixels = static_cast<std::size_t>(size.x) * size.y;
     const ABufferStorage* abuffer = list.abuffer.get();
 
-    gl::Texture2D color(size.x, size.y, GL_RGBA32F);
-    gl::Texture2D depth(size.x, size.y, GL_R32F);
-    gl::Texture2D complexity(size.x, size.y, GL_R32UI);
+    if (targets_.size != size) {
+        targets_.color = gl::Texture2D(size.x, size.y, GL_RGBA32F);
+        targets_.depth = gl::Texture2D(size.x, size.y, GL_R32F);
+        targets_.complexity = gl::Texture2D(size.x, size.y, GL_R32UI);
+        targets_.counters.allocate(STRATA_COUNTER_WORDS * 4);
+        targets_.size = size;
+    }
+    // The resolve writes every pixel of all three, so nothing of the last frame shows through.
+    gl::Texture2D& color = targets_.color;
+    gl::Texture2D& depth = targets_.depth;
+    gl::Texture2D& complexity = targets_.complexity;
     list.opaqueColor->bindImage(STRATA_IMAGE_OPAQUE_COLOR, GL_READ_ONLY);
     list.opaqueDepth->bindImage(STRATA_IMAGE_OPAQUE_DEPTH, GL_READ_ONLY);
     color.bindImage(STRATA_IMAGE_OUT_COLOR, GL_WRITE_ONLY);
@@ -121,8 +129,7 @@ void HybridCompositor::process() {
 
     // The resolve counts overflowing pixels in its own counters, so the capture's stay as
     // they were (an appending collector may read them).
-    gl::Buffer counters;
-    counters.allocate(STRATA_COUNTER_WORDS * 4);
+    gl::Buffer& counters = targets_.counters;
     counters.clear(0);
     if (abuffer) {
         abuffer->bind();
@@ -147,8 +154,9 @@ void HybridCompositor::process() {
     program.use();
     program.set("abufferSize", size);
     program.set("abufferCapacity", abuffer ? abuffer->capacity : 0u);
-    program.set("keepLimit", abuffer && abuffer->perPixelLimit ? abuffer->perPixelLimit
-                                                               : static_cast<unsigned>(maxFragments_.get()));
+    program.set("keepLimit", abuffer && abuffer->perPixelLimit
+                                 ? abuffer->perPixelLimit
+                                 : static_cast<unsigned>(maxFragments_.get()));
     program.set("hasFragments", abuffer ? 1 : 0);
     program.set("background", glm::vec4(glm::dvec3(bg) * bg.a, bg.a));
     program.set("markColor", list.markColor);
@@ -199,7 +207,8 @@ void HybridCompositor::process() {
     statistics_["meanDepthComplexityCovered"] =
         coveredPixels ? double(totalCount) / double(coveredPixels) : 0.0;
     statistics_["overflowPixels"] = words[STRATA_COUNTER_OVERFLOW_PIXELS];
-    for (const auto& [pass, ms] : timers_.collect()) statistics_["gpuMilliseconds"][pass] = ms;
+    for (const auto& [pass, ms] : timers_.collect())
+        statistics_["gpuMilliseconds"][pass] = ms;
     statistics_.update(raycaster_.statistics());
     image_.setData(std::move(image));
     depthComplexity_.setData(std::move(complexityImage));

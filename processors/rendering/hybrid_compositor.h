@@ -1,6 +1,5 @@
 #pragma once
 
-
 #include "core/processor.h"
 #include "gl/shader.h"
 #include "gl/timer_query.h"
@@ -52,6 +51,15 @@ private:
 
     gl::ProgramCache programs_;
     std::unique_ptr<ABufferStorage> empty_;  // bound when a capture stored no fragments
+    // The resolve's outputs on the GPU, kept from frame to frame and made anew only when the
+    // image size changes: creating and deleting them each frame made the driver's memory grow
+    // without bound over a long orbit (issue 17).
+    struct Targets {
+        glm::ivec2 size{0, 0};
+        gl::Texture2D color, depth, complexity;
+        gl::Buffer counters;
+    };
+    Targets targets_;
     VolumeRaycaster raycaster_;
     gl::GpuTimers timers_;
     Json statistics_ = Json::object();

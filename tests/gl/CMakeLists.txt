@@ -33,3 +33,13 @@ add_executable(strata_charge_volume_tests test_charge_volume.cpp)
 target_link_libraries(strata_charge_volume_tests PRIVATE strata_hybrid strata_algorithm strata_warnings GTest::gtest_main)
 target_compile_definitions(strata_charge_volume_tests PRIVATE STRATA_TEST_PROJECT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 gtest_discover_tests(strata_charge_volume_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gl)
+
+# `strata run` on real scenes under hostile conditions: a full disk, a long orbit's memory.
+add_executable(strata_cli_render_tests test_cli_render.cpp)
+target_link_libraries(strata_cli_render_tests PRIVATE strata_core strata_warnings GTest::gtest_main)
+target_include_directories(strata_cli_render_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(strata_cli_render_tests PRIVATE
+    STRATA_EXECUTABLE="$<TARGET_FILE:strata>"
+    STRATA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(strata_cli_render_tests strata)
+gtest_discover_tests(strata_cli_render_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gl)

@@ -26,7 +26,8 @@ namespace fs = std::filesystem;
 std::vector<std::string> caseNames() {
     std::vector<std::string> names;
     for (const auto& entry : fs::directory_iterator(STRATA_REGRESSION_DIR)) {
-        if (fs::exists(entry.path() / "workspace.json")) names.push_back(entry.path().filename());
+        if (fs::exists(entry.path() / "workspace.json"))
+            names.push_back(entry.path().filename());
     }
     std::sort(names.begin(), names.end());
     return names;
@@ -53,10 +54,10 @@ TEST_P(Regression, MatchesReference) {
     const fs::path out = fs::temp_directory_path() / ("strata_regression_" + GetParam());
     fs::remove_all(out);
     fs::create_directories(out);
+    network.outputPlaces().setDirectory(out);
     std::vector<std::string> writers;
     for (const auto& p : network.processors()) {
         if (p->info().identifier == "ImageWriter") {
-            p->property("directory")->setJson(out.string(), "directory");
             writers.push_back(p->identifier());
         }
     }
@@ -73,8 +74,8 @@ TEST_P(Regression, MatchesReference) {
             fs::copy_file(rendered, reference, fs::copy_options::overwrite_existing);
             continue;
         }
-        ASSERT_TRUE(fs::exists(reference)) << "no reference " << reference
-                                           << " (run with STRATA_UPDATE_REFERENCES=1)";
+        ASSERT_TRUE(fs::exists(reference))
+            << "no reference " << reference << " (run with STRATA_UPDATE_REFERENCES=1)";
         const Image a = readImage(rendered.string());
         const Image b = readImage(reference.string());
         ASSERT_EQ(a.width, b.width);
@@ -82,7 +83,8 @@ TEST_P(Regression, MatchesReference) {
         // Compare in the file's own 8-bit sRGB steps, where a difference of 1 is one grey level.
         auto encode = [](float linear) {
             const float c = std::clamp(linear, 0.0f, 1.0f);
-            const float srgb = c <= 0.0031308f ? c * 12.92f : 1.055f * std::pow(c, 1 / 2.4f) - 0.055f;
+            const float srgb =
+                c <= 0.0031308f ? c * 12.92f : 1.055f * std::pow(c, 1 / 2.4f) - 0.055f;
             return std::round(srgb * 255.0f);
         };
         double maxDiff = 0, sum = 0;

@@ -4,8 +4,10 @@ add_executable(strata_unit_tests
     test_workspace.cpp
     test_all_processors.cpp
     test_cli.cpp
+    test_output_file.cpp
 )
 target_link_libraries(strata_unit_tests PRIVATE strata_hybrid strata_warnings GTest::gtest_main)
+target_include_directories(strata_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(strata_unit_tests PRIVATE
     STRATA_EXECUTABLE="$<TARGET_FILE:strata>"
     STRATA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

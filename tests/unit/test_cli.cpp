@@ -3,39 +3,28 @@
 
 #include <gtest/gtest.h>
 
+#include "cli_support.h"
+
+#include <sys/stat.h>
+#include <sys/wait.h>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sys/wait.h>
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-    int exitCode;
-    std::string output;  // stdout and stderr together
-};
-
-Result runStrata(const std::string& arguments, const std::string& environment = "") {
-    const std::string command =
-        environment + " " + std::string(STRATA_EXECUTABLE) + " " + arguments + " 2>&1";
-    Result r{-1, ""};
-    FILE* pipe = popen(command.c_str(), "r");
-    if (!pipe) return r;
-    std::array<char, 4096> buffer;
-    while (std::fgets(buffer.data(), buffer.size(), pipe)) r.output += buffer.data();
-    const int status = pclose(pipe);
-    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-}
+using Result = strata::test::CliResult;
+using strata::test::runStrata;
 
 class CliTest : public ::testing::Test {
 protected:
     void SetUp() override {
         dir_ = fs::temp_directory_path() /
-               ("strata_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+               ("strata_cli_" +
+                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
         fs::remove_all(dir_);
         fs::create_directories(dir_);
     }
@@ -70,8 +59,8 @@ TEST_F(CliTest, NoSubcommandIsAUsageError) {
 TEST_F(CliTest, MissingWorkspace) {
     const Result r = runStrata("validate " + (dir_ / "nope.json").string());
     EXPECT_EQ(r.exitCode, 1);
-    EXPECT_EQ(r.output, "strata: error: " + (dir_ / "nope.json").string() +
-                            ": workspace file not found\n");
+    EXPECT_EQ(r.output,
+              "strata: error: " + (dir_ / "nope.json").string() + ": workspace file not found\n");
 }
 
 TEST_F(CliTest, MalformedJsonNamesLineAndColumn) {
@@ -92,8 +81,9 @@ TEST_F(CliTest, ValidateReportsAMissingDataFileWithTheSearchPath) {
 }
 
 TEST_F(CliTest, ValidateAcceptsAGoodWorkspace) {
-    std::ofstream(dir_ / "tri.stl") << "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
-                                       "vertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
+    std::ofstream(dir_ / "tri.stl")
+        << "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
+           "vertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
     std::string text = kMeshWorkspace;
     text.replace(text.find("missing.stl"), 11, "tri.stl");
     const Result r = runStrata("validate " + write("w.json", text));
@@ -114,8 +104,10 @@ TEST_F(CliTest, SetOutOfRangeIsAUsageError) {
     const Result r =
         runStrata("run " + write("w.json", kMeshWorkspace) + " --set compose.background=[2,0,0,1]");
     EXPECT_EQ(r.exitCode, 2);
-    EXPECT_NE(r.output.find("--set compose.background: [2, 0, 0, 1] is out of range [0, 1] for each component"),
-              std::string::npos)
+    EXPECT_NE(
+        r.output.find(
+            "--set compose.background: [2, 0, 0, 1] is out of range [0, 1] for each component"),
+        std::string::npos)
         << r.output;
 }
 
@@ -134,8 +126,8 @@ TEST_F(CliTest, BadGlPlatformVariable) {
 }
 
 TEST_F(CliTest, RuntimeErrorNamesTheProcessorAndLeavesNoOutput) {
-    const Result r =
-        runStrata("run " + write("w.json", kMeshWorkspace) + " --output " + (dir_ / "out").string());
+    const Result r = runStrata("run " + write("w.json", kMeshWorkspace) + " --output " +
+                               (dir_ / "out").string());
     EXPECT_EQ(r.exitCode, 1);
     EXPECT_NE(r.output.find("processor 'mesh' (MeshSource) failed: MeshSource: file "
                             "'missing.stl' not found"),
@@ -161,6 +153,140 @@ TEST_F(CliTest, ProcessorReferenceInDocsIsCurrent) {
     std::ifstream in(std::string(STRATA_SOURCE_DIR) + "/docs/processors.md");
     const std::string docs((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     EXPECT_EQ(docs, r.output) << "docs/processors.md is out of date";
+}
+
+// ---- Hostile workspaces and arguments (issue 17) ------------------------------------------
+
+// A triangle as OBJ text and a workspace that saves it with a MeshWriter named `file`: runs
+// without OpenGL.
+std::string meshWriterWorkspace(const std::string& file) {
+    return R"({"strata": 1, "processors": [
+      {"id": "mesh", "type": "MeshSource", "properties": {"file": "tri.obj"}},
+      {"id": "save", "type": "MeshWriter", "properties": {"file": ")" +
+           file + R"("}}],
+      "connections": [["mesh.mesh", "save.mesh"]]})";
+}
+
+TEST_F(CliTest, MeshWriterCannotWriteOutsideTheOutputFolder) {
+    write("tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    fs::create_directories(dir_ / "outside");
+    for (const std::string& name :
+         {(dir_ / "outside" / "abs.stl").string(), std::string("../outside/rel.stl"),
+          std::string("../../../../../../../../tmp/deep.ply")}) {
+        const Result r = runStrata("run " + write("w.json", meshWriterWorkspace(name)) +
+                                   " --output " + (dir_ / "out").string());
+        EXPECT_EQ(r.exitCode, 1) << name << ": " << r.output;
+        EXPECT_NE(r.output.find("MeshWriter 'save': file: '" + name +
+                                "' is outside the output folder '" + (dir_ / "out").string() + "'"),
+                  std::string::npos)
+            << r.output;
+        EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+    }
+    EXPECT_TRUE(fs::is_empty(dir_ / "outside"));
+    EXPECT_FALSE(fs::exists("/tmp/deep.ply"));
+}
+
+TEST_F(CliTest, MeshWriterWritesInsideTheOutputFolderAndAllowedFolders) {
+    write("tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    Result r = runStrata("run " + write("w.json", meshWriterWorkspace("meshes/tri.stl")) +
+                         " --output " + (dir_ / "out").string());
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    // Binary STL: 80-byte header, a count and 50 bytes for the one triangle.
+    EXPECT_EQ(fs::file_size(dir_ / "out" / "meshes" / "tri.stl"), 134u);
+    const std::string elsewhere = (dir_ / "elsewhere" / "tri.ply").string();
+    r = runStrata("run " + write("w2.json", meshWriterWorkspace(elsewhere)) + " --output " +
+                  (dir_ / "out").string() + " --allow-write " + (dir_ / "elsewhere").string());
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_TRUE(fs::is_regular_file(elsewhere));
+}
+
+TEST_F(CliTest, EmptyOutputFolderIsAUsageError) {
+    write("tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    const Result r =
+        runStrata("run " + write("w.json", meshWriterWorkspace("tri.stl")) + " --output ''");
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+    EXPECT_EQ(r.output, "strata: usage error: --output: the folder name is empty\n");
+}
+
+TEST_F(CliTest, StatsToADeviceKeepsTheDevice) {
+    write("tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    const fs::path fifo = dir_ / "stats.fifo";
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    // Nobody reads the FIFO: a clear error, no hang, and the FIFO is still one.
+    Result r = runStrata("run " + write("w.json", meshWriterWorkspace("tri.stl")) + " --output " +
+                         (dir_ / "out").string() + " --stats " + fifo.string());
+    EXPECT_EQ(r.exitCode, 1) << r.output;
+    EXPECT_NE(r.output.find("cannot write '" + fifo.string() +
+                            "': it is a FIFO that no process is reading"),
+              std::string::npos)
+        << r.output;
+    EXPECT_TRUE(fs::is_fifo(fifo));
+    r = runStrata("run " + (dir_ / "w.json").string() + " --output " + (dir_ / "out").string() +
+                  " --stats /dev/null");
+    EXPECT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_TRUE(fs::is_character_file("/dev/null"));
+}
+
+TEST_F(CliTest, DuplicateKeysAreErrors) {
+    const std::string file = write("dup.json", R"({"strata": 1, "processors": [
+      {"id": "a", "type": "MeshSource", "properties": {"file": "x.stl", "file": "y.stl"}}]})");
+    const Result r = runStrata("validate " + file);
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_EQ(r.output, "strata: error: " + file +
+                            ": processors[0].properties: duplicate key \"file\" (each key may "
+                            "appear once in an object)\n");
+}
+
+TEST_F(CliTest, NumberOverflowNamesTheFileAndLine) {
+    const std::string file = write("big.json", "{\"strata\": 1,\n \"processors\": [1e999]}");
+    const Result r = runStrata("validate " + file);
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_NE(r.output.find("strata: error: " + file + ": malformed JSON at line 2, column"),
+              std::string::npos)
+        << r.output;
+    EXPECT_NE(r.output.find("number overflow parsing '1e999'"), std::string::npos) << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+}
+
+TEST_F(CliTest, DeepNestingIsRefusedWithoutCrashing) {
+    const std::string file =
+        write("deep.json", "{\"strata\": 1, \"processors\": " + std::string(100000, '[') +
+                               std::string(100000, ']') + "}");
+    const Result r = runStrata("validate " + file);
+    EXPECT_EQ(r.exitCode, 1) << r.output.substr(0, 300);
+    EXPECT_NE(r.output.find(": nested deeper than 64 levels"), std::string::npos)
+        << r.output.substr(0, 300);
+    // The same through --set.
+    const std::string ok =
+        write("ok.json", R"({"strata": 1, "processors": [{"id": "a", "type": "MeshSource"}]})");
+    const Result s = runStrata("run " + ok + " '--set=a.file=" + std::string(5000, '[') +
+                               std::string(5000, ']') + "'");
+    EXPECT_EQ(s.exitCode, 2) << s.output.substr(0, 300);
+    EXPECT_NE(s.output.find("nested deeper than 64 levels"), std::string::npos)
+        << s.output.substr(0, 300);
+}
+
+TEST_F(CliTest, NewlineInAnIdStaysOnOneLine) {
+    const std::string file =
+        write("nl.json", R"({"strata": 1, "processors": [{"id": "a\nb", "type": "MeshSource"}]})");
+    const Result r = runStrata("validate " + file);
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_EQ(r.output,
+              "strata: error: " + file +
+                  ": processors[0].id: invalid processor identifier \"a\\nb\" (use up to 128 "
+                  "letters, digits, '_' and '-', not starting with a digit or '-')\n");
+}
+
+TEST_F(CliTest, OverlongIdIsRefusedClearly) {
+    const std::string id(245, 'a');
+    const std::string file = write("long.json", R"({"strata": 1, "processors": [{"id": ")" + id +
+                                                    R"(", "type": "ImageWriter"}]})");
+    const Result r = runStrata("validate " + file);
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_NE(r.output.find("processors[0].id: invalid processor identifier \"aaaa"),
+              std::string::npos)
+        << r.output;
+    EXPECT_NE(r.output.find("(245 bytes) (use up to 128 letters"), std::string::npos) << r.output;
 }
 
 }  // namespace

@@ -101,7 +101,9 @@ struct BadWorkspace {
 
 class WorkspaceErrors : public ::testing::TestWithParam<BadWorkspace> {};
 
-TEST_P(WorkspaceErrors, MessageText) { EXPECT_EQ(errorOf(GetParam().text), GetParam().message); }
+TEST_P(WorkspaceErrors, MessageText) {
+    EXPECT_EQ(errorOf(GetParam().text), GetParam().message);
+}
 
 std::string with(const std::string& processors, const std::string& rest = "") {
     return R"({"strata": 1, "processors": [)" + processors + "]" + rest + "}";
@@ -112,7 +114,7 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         BadWorkspace{"MalformedJson", "{\n  \"strata\": 1,\n  \"processors\": [,]\n}",
                      "w.json: malformed JSON at line 3, column 18: syntax error while parsing "
-                     "value - unexpected ','; expected '[', '{', or a literal"},
+                     "value - unexpected ','; expected '[', '{', or a literal (in processors)"},
         BadWorkspace{"NotAnObject", "[1]", "w.json: expected a JSON object at the top level"},
         BadWorkspace{"MissingVersion", R"({"processors": []})",
                      "w.json: missing 'strata' (the format version, an integer)"},
@@ -149,24 +151,28 @@ INSTANTIATE_TEST_SUITE_P(
                           R"(, "connections": [["a.output", "s.in"]])"),
                      "w.json: connections[0]: NumberSource 'a' has no outport 'output' "
                      "(outports: out)"},
-        BadWorkspace{"BadConnectionShape",
-                     with(R"({"id": "a", "type": "NumberSource"})", R"(, "connections": [["a.out"]])"),
-                     "w.json: connections[0]: expected [\"processor.name\", \"processor.name\"], "
-                     "got array [\"a.out\"]"},
-        BadWorkspace{"BadLink",
-                     with(R"({"id": "a", "type": "NumberSource"}, {"id": "f", "type": "AddFilter"})",
-                          R"(, "links": [["a.variant", "f.offset"]])"),
-                     "w.json: links[0]: cannot link 'a.variant' (int) to 'f.offset' (float): "
-                     "property types differ"},
-        BadWorkspace{"CameraPathUnknownProperty",
-                     with(R"({"id": "a", "type": "NumberSource"})",
-                          R"(, "cameraPaths": {"p": {"camera": "a.cam", "frames": 2, "keyframes": [{}]}})"),
-                     "w.json: cameraPaths.p.camera: NumberSource 'a' has no property 'cam' (properties: "
-                     "value, variant)"},
-        BadWorkspace{"CameraPathNoKeyframes",
-                     with(R"({"id": "a", "type": "NumberSource"})",
-                          R"(, "cameraPaths": {"p": {"camera": "a.value", "frames": 2, "keyframes": []}})"),
-                     "w.json: cameraPaths.p.keyframes: needs at least one camera"},
+        BadWorkspace{
+            "BadConnectionShape",
+            with(R"({"id": "a", "type": "NumberSource"})", R"(, "connections": [["a.out"]])"),
+            "w.json: connections[0]: expected [\"processor.name\", \"processor.name\"], "
+            "got array [\"a.out\"]"},
+        BadWorkspace{
+            "BadLink",
+            with(R"({"id": "a", "type": "NumberSource"}, {"id": "f", "type": "AddFilter"})",
+                 R"(, "links": [["a.variant", "f.offset"]])"),
+            "w.json: links[0]: cannot link 'a.variant' (int) to 'f.offset' (float): "
+            "property types differ"},
+        BadWorkspace{
+            "CameraPathUnknownProperty",
+            with(R"({"id": "a", "type": "NumberSource"})",
+                 R"(, "cameraPaths": {"p": {"camera": "a.cam", "frames": 2, "keyframes": [{}]}})"),
+            "w.json: cameraPaths.p.camera: NumberSource 'a' has no property 'cam' (properties: "
+            "value, variant)"},
+        BadWorkspace{
+            "CameraPathNoKeyframes",
+            with(R"({"id": "a", "type": "NumberSource"})",
+                 R"(, "cameraPaths": {"p": {"camera": "a.value", "frames": 2, "keyframes": []}})"),
+            "w.json: cameraPaths.p.keyframes: needs at least one camera"},
         BadWorkspace{"EditorUnknownProcessor",
                      with(R"({"id": "a", "type": "NumberSource"})",
                           R"(, "editor": {"positions": {"b": [0, 0]}})"),

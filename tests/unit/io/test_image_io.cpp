@@ -134,7 +134,7 @@ TEST(ImageIo, MissingDirectoryLeavesNothing) {
     TempDir dir;
     const std::string path = (dir.path() / "missing" / "x.png").string();
     EXPECT_EQ(errorMessage([&] { writeImage(gradientImage(), path, ImageFormat::Png); }),
-              "ImageWriter: cannot write '" + path + "': directory '" +
+              "ImageWriter: cannot write '" + path + "': folder '" +
                   (dir.path() / "missing").string() + "' does not exist");
     EXPECT_TRUE(filesIn(dir).empty());
 }
@@ -183,6 +183,19 @@ TEST(ImageIo, ReadErrors) {
     const std::string message = errorMessage([&] { readImage(garbage, "reference"); });
     EXPECT_EQ(message.rfind("reference: cannot read '" + garbage + "': ", 0), 0u) << message;
     EXPECT_GT(message.size(), ("reference: cannot read '" + garbage + "': ").size());
+}
+
+TEST(ImageIo, HugeImageIsRefusedBeforeReading) {
+    TempDir dir;
+    const std::string path = dir.file("big.png");
+    writeImage(gradientImage(), path, ImageFormat::Png);
+    const test::ScopedEnv limit("STRATA_MAX_ALLOCATION", "16");
+    const std::string message = errorMessage([&] { readImage(path); });
+    EXPECT_NE(message.find("ImageReader: cannot read '" + path + "': header claims "),
+              std::string::npos)
+        << message;
+    EXPECT_NE(message.find("more than the allocation limit of 16 bytes"), std::string::npos)
+        << message;
 }
 
 }  // namespace

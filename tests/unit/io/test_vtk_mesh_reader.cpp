@@ -397,16 +397,18 @@ TEST_F(QuietMeshFailure, TruncatedVtpAndLegacy) {
     const std::string vtk = dir_.file("cut.vtk");
     writeLegacyPoly(vtk, makeSheet(20));
     test::cutFileToHalf(vtk);
-    // Half of the file ends inside the points.
-    EXPECT_EQ(failWith(vtk),
-              prefix(vtk) + "cannot read: the file ends early (Error reading binary data!)");
+    // 441 points (5292 bytes), 401 offsets (3208 bytes), then 1600 point ids: half the file
+    // ends inside the ids. The check before VTK (legacy_vtk_check.h) names them and their size.
+    EXPECT_EQ(failWith(vtk), prefix(vtk) +
+                                 "cannot read: expected 1600 point ids of POLYGONS (12800 bytes), "
+                                 "the file ends early (2077 bytes left)");
 
-    // Cut inside the polygons, vtkDataReader reports what it was reading.
+    // Cut inside the polygons of the box, the check names the block it was reading.
     writeLegacyPoly(vtk, makeBox());
     test::cutFileToHalf(vtk);
     const std::string legacyMessage = failWith(vtk);
-    EXPECT_EQ(legacyMessage.rfind(prefix(vtk) + "cannot read: ", 0), 0u) << legacyMessage;
-    EXPECT_NE(legacyMessage.find("Error reading polygons"), std::string::npos) << legacyMessage;
+    EXPECT_EQ(legacyMessage.rfind(prefix(vtk) + "cannot read: expected ", 0), 0u) << legacyMessage;
+    EXPECT_NE(legacyMessage.find("POLYGONS"), std::string::npos) << legacyMessage;
 
     const std::string header = dir_.file("header.ply");
     writePly(header, true);

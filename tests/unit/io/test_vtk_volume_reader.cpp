@@ -372,11 +372,12 @@ TEST_F(QuietFailure, TruncatedLegacyBinary) {
     const std::string path = dir_.file("cut.vtk");
     writeLegacy(makeGrid(), path, true);
     test::cutFileToHalf(path);
-    // Half the file ends inside the vectors (the scalars come first and take 240 of ~1250 bytes).
+    // Half the file ends inside the vectors (the scalars come first and take 240 of ~1250 bytes);
+    // the check before VTK (legacy_vtk_check.h) says how many bytes the vectors need.
     const std::string expected =
         "VolumeSource: '" + path +
-        "': cannot read: expected 60 values of 'vectors' (3 components each), "
-        "the file ends early";
+        "': cannot read: expected 60 values of 'vectors' (3 components each, 720 bytes), "
+        "the file ends early (142 bytes left)";
     EXPECT_EQ(failWith(path, "vectors"), expected);
     // The scalars before the cut are intact, but a cut file is never half-used.
     EXPECT_EQ(failWith(path, "scalars"), expected);
@@ -386,10 +387,9 @@ TEST_F(QuietFailure, TruncatedLegacyAscii) {
     const std::string path = dir_.file("cut.vtk");
     writeLegacy(makeGrid(), path, false);
     test::cutFileToHalf(path);
-    EXPECT_EQ(failWith(path),
-              "VolumeSource: '" + path +
-                  "': cannot read: expected 60 values of 'vectors' (3 components each), "
-                  "the file ends early");
+    EXPECT_EQ(failWith(path), "VolumeSource: '" + path +
+                                  "': cannot read: expected 60 values of 'vectors' (3 components "
+                                  "each), the file ends early (20 bytes left)");
 }
 
 TEST_F(QuietFailure, TruncatedVti) {

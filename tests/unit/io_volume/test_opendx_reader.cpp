@@ -205,7 +205,7 @@ TEST(OpenDxReader, UnknownFieldListsTheArrays) {
 
 TEST(OpenDxReader, MissingFile) {
     EXPECT_EQ(errorMessage([] { readOpenDx("/nonexistent/a.dx", ""); }),
-              "VolumeSource: '/nonexistent/a.dx': cannot open the file");
+              "VolumeSource: '/nonexistent/a.dx': file not found");
 }
 
 // data/esp.dx: NGL's example electrostatic potential (MIT, see data/SOURCES.md). The figures

@@ -1,0 +1,20 @@
+#pragma once
+
+#include <string>
+
+namespace strata {
+
+// Reads the XML header of a VTK XML file (.vti ImageData, .vtp PolyData) up to its appended
+// data, without decoding any array, and throws Error("<what>") when an array it declares cannot
+// be allocated (core/limits.h) or cannot be in the file: more bytes than the file holds (raw or
+// base64 data), than 1032 times the file (zlib or LZ4 compressed: deflate's largest ratio), or
+// more ASCII values than the file has bytes. Sizes come from WholeExtent and the pieces'
+// Extent (.vti) or NumberOfPoints, NumberOfVerts, NumberOfLines, NumberOfStrips and
+// NumberOfPolys (.vtp), with each DataArray's type and NumberOfComponents:
+//   "PointData array 'scalars': header claims 100000 x 100000 x 100000 points x 4 bytes =
+//    4e15 bytes, the file holds only 1234 bytes"
+// VTK allocates what the header claims before it reads the data, so a hostile header would
+// otherwise end in std::bad_alloc. A header it cannot make sense of is left to VTK.
+void checkVtkXmlFile(const std::string& path);
+
+}  // namespace strata

@@ -1,0 +1,101 @@
+// `strata run` on real scenes under hostile conditions (issue 17): a full disk during the image
+// write, and a long orbit whose resident memory must stay flat.
+
+#include <gtest/gtest.h>
+
+#include "cli_support.h"
+
+#include <sys/mount.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/json_format.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+using Result = strata::test::CliResult;
+using strata::test::runStrata;
+
+std::string readFile(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+class CliRenderTest : public ::testing::Test {
+protected:
+    void SetUp() override {
+        dir_ = fs::temp_directory_path() /
+               ("strata_cli_render_" +
+                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+        fs::remove_all(dir_);
+        fs::create_directories(dir_ / "out");
+    }
+    void TearDown() override {
+        ::umount((dir_ / "out").c_str());
+        fs::remove_all(dir_);
+    }
+    std::string workspace(const std::string& name) const {
+        return std::string(STRATA_SOURCE_DIR) + "/workspaces/" + name;
+    }
+    fs::path dir_;
+};
+
+TEST_F(CliRenderTest, FullDiskFailsTheRunAndKeepsThePreviousImage) {
+    if (::geteuid() != 0)
+        GTEST_SKIP() << "mounting a small tmpfs needs root";
+    const fs::path out = dir_ / "out";
+    if (::mount("tmpfs", out.c_str(), "tmpfs", 0, "size=32k") != 0) {
+        GTEST_SKIP() << "cannot mount a tmpfs here: " << std::strerror(errno);
+    }
+    const fs::path image = out / "mesh_opaque.exr";
+    std::ofstream(image) << "the previous image";
+    // 600 x 400 pixels of float RGBA and depth are far more than 32 KB, even compressed.
+    const Result r =
+        runStrata("run " + workspace("examples/mesh_opaque.json") +
+                  " --size 600x400 --set mesh_opaque.format=exr --output " + out.string());
+    EXPECT_EQ(r.exitCode, 1) << r.output;
+    EXPECT_NE(r.output.find("cannot write '" + image.string() + "': No space left on device"),
+              std::string::npos)
+        << r.output;
+    EXPECT_TRUE(readFile(image) == "the previous image") << "the previous image was replaced";
+    for (const auto& entry : fs::directory_iterator(out)) {
+        EXPECT_EQ(entry.path(), image) << "left behind: " << entry.path();
+    }
+}
+
+TEST_F(CliRenderTest, LongOrbitKeepsMemoryFlat) {
+    // 40 frames of the heart (volume LIC, translucent vessel). While the compositor and the
+    // collector made their GPU targets anew each frame, resident memory grew with the frame
+    // count (measured at this size: 36 MB from frame 5 to 40 with both, 22 MB with the
+    // collector's alone); kept targets measured 0.4 MB. The margin is the allocator's and the
+    // driver's noise, well below either growth.
+    const int frames = 40;
+    const fs::path stats = dir_ / "stats.json";
+    const Result r = runStrata("run " + workspace("heart.json") + " --size 320x240 --orbit " +
+                               std::to_string(frames) + " --output " + (dir_ / "out").string() +
+                               " --stats " + stats.string());
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    const strata::Json j = strata::Json::parse(readFile(stats));
+    ASSERT_EQ(j["frames"].size(), static_cast<std::size_t>(frames));
+    const double fifth = j["frames"][4]["residentBytes"].get<double>();
+    const double last = j["frames"][frames - 1]["residentBytes"].get<double>();
+    ASSERT_GT(fifth, 0.0);
+    const double marginBytes = 8.0 * 1024 * 1024;
+    EXPECT_LE(last, fifth + marginBytes)
+        << "resident memory after frame 5: " << fifth / 1048576 << " MB, after frame " << frames
+        << ": " << last / 1048576 << " MB";
+}
+
+}  // namespace
