@@ -12,6 +12,15 @@ endif()
 option(STRATA_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(STRATA_BUILD_TESTS "Build the test suite" ON)
 option(STRATA_BUILD_BENCH "Build the benchmarks" ON)
+# The fuzz targets (fuzz/). In a normal build each one links a replay driver and runs as a ctest
+# test (label fuzz) over its seeds, its regression inputs and mutations of them.
+option(STRATA_BUILD_FUZZ "Build the fuzz targets with their replay driver (ctest label fuzz)" ON)
+# AddressSanitizer and UndefinedBehaviorSanitizer on the project's own targets
+# (scripts/sanitize.sh builds build-asan/ with it). Third-party libraries stay uninstrumented.
+option(STRATA_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+# libFuzzer builds (scripts/fuzz.sh builds build-fuzz/ with it): clang only; the project's
+# libraries get coverage instrumentation and ASan/UBSan, the fuzz targets link libFuzzer's main.
+option(STRATA_FUZZ "Build the fuzz targets for libFuzzer (clang)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -30,6 +39,25 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
 endif()
 if(STRATA_WERROR)
     target_compile_options(strata_warnings INTERFACE -Werror)
+endif()
+
+if(STRATA_FUZZ AND NOT (CMAKE_CXX_COMPILER_ID STREQUAL "Clang"
+                        AND CMAKE_C_COMPILER_ID STREQUAL "Clang"))
+    message(FATAL_ERROR "STRATA_FUZZ needs clang (libFuzzer): configure with "
+                        "-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++")
+endif()
+# Directory-wide, so every target of this project gets them (imported targets do not), compile
+# and link.
+if(STRATA_SANITIZE OR STRATA_FUZZ)
+    set(STRATA_SANITIZER_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer
+                               -fno-sanitize-recover=undefined)
+    add_compile_options(${STRATA_SANITIZER_FLAGS})
+    add_link_options(${STRATA_SANITIZER_FLAGS})
+endif()
+if(STRATA_FUZZ)
+    # Coverage instrumentation without libFuzzer's main(); fuzz/ links its targets with
+    # -fsanitize=fuzzer.
+    add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 find_package(glm REQUIRED)
@@ -76,4 +104,7 @@ if(STRATA_BUILD_TESTS)
 endif()
 if(STRATA_BUILD_BENCH)
     add_subdirectory(bench)
+endif()
+if(STRATA_BUILD_FUZZ OR STRATA_FUZZ)
+    add_subdirectory(fuzz)
 endif()

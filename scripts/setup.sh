@@ -11,6 +11,8 @@ packages=(
     nlohmann-json3-dev libcli11-dev libtbb-dev
     libgtest-dev libgmock-dev libbenchmark-dev
     xvfb xauth mesa-utils
+    # scripts/fuzz.sh: clang and its runtimes (libFuzzer, ASan, UBSan for clang).
+    clang libclang-rt-14-dev
 )
 
 missing=()

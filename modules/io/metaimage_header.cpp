@@ -207,12 +207,15 @@ MetaImageHeader parseMetaImageHeader(const std::string& path) {
     }
     if (const auto it = fields.find("CompressedDataSize"); it != fields.end()) {
         const auto s = numbers(it->first, it->second);
-        if (s.size() == 1 && s[0] > 0) {
-            if (!(s[0] <= kMaxBytes)) {
-                throw Error("MetaImage CompressedDataSize = " + it->second + " is too large");
-            }
-            header.compressedSize = static_cast<long long>(s[0]);
+        // metaio allocates what this says, (size_t)-1 for -1: only a positive whole size is read.
+        if (s.size() != 1 || !(s[0] > 0) || s[0] != std::floor(s[0])) {
+            throw Error("MetaImage CompressedDataSize = " + it->second +
+                        " (expected a positive number of bytes)");
         }
+        if (!(s[0] <= kMaxBytes)) {
+            throw Error("MetaImage CompressedDataSize = " + it->second + " is too large");
+        }
+        header.compressedSize = static_cast<long long>(s[0]);
     }
     if (const auto it = fields.find("HeaderSize"); it != fields.end()) {
         const auto s = numbers(it->first, it->second);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -13,6 +14,7 @@
 
 #include "core/error.h"
 #include "core/limits.h"
+#include "core/strings.h"
 #include "text_scanner.h"
 
 namespace strata {
@@ -146,9 +148,19 @@ public:
         if (end + 1 - pos_ > kLongestLine) {
             return "its line is longer than " + std::to_string(kLongestLine) + " characters";
         }
-        // fgets stops a C string at a NUL byte: VTK would see a short line.
+        // fgets stops a C string at a NUL byte: VTK would see a short line. VTK splits words
+        // at spaces and tabs only, so other control characters and bytes beyond ASCII are
+        // refused rather than guessed at (a trailing '\r' of a CRLF line end is fine).
         if (std::memchr(data_.data() + pos_, '\0', end - pos_) != nullptr) {
             return "its line contains a NUL byte";
+        }
+        const std::size_t last = end > pos_ && data_[end - 1] == '\r' ? end - 1 : end;
+        for (std::size_t k = pos_; k < last; ++k) {
+            const auto u = static_cast<unsigned char>(data_[k]);
+            if ((u < 0x20 && u != '\t') || u >= 0x7f) {
+                return "its line holds the byte " + std::to_string(u) +
+                       " (only printable ASCII and tabs)";
+            }
         }
         std::size_t i = pos_;
         while (i < end) {
@@ -207,6 +219,19 @@ void checkPlyFile(const std::string& path) {
         if (!line.empty() && line.back() == '\r') {
             line.pop_back();
         }
+        // VTK splits header lines at spaces and tabs only; any other control character or a
+        // byte beyond ASCII makes it read the header differently from this check (a vertical
+        // tab before end_header made it parse the binary body as header and free garbage).
+        if (const auto bad = std::find_if(line.begin(), line.end(),
+                                          [](char c) {
+                                              const auto u = static_cast<unsigned char>(c);
+                                              return (u < 0x20 && c != '\t') || u >= 0x7f;
+                                          });
+            bad != line.end()) {
+            throw Error("PLY header: a line holds the byte " +
+                        std::to_string(static_cast<unsigned char>(*bad)) +
+                        " (only printable ASCII and tabs)");
+        }
         std::istringstream words(line);
         std::string keyword;
         words >> keyword;
@@ -215,6 +240,9 @@ void checkPlyFile(const std::string& path) {
             break;
         }
         if (keyword == "format") {
+            if (encoding) {
+                throw Error("PLY header: a second format line");
+            }
             std::string name;
             words >> name;
             if (name == "ascii") {
@@ -399,10 +427,12 @@ void checkPlyFile(const std::string& path) {
                     if (!readValue(property.valueType, index)) {
                         throw endsEarly();
                     }
-                    if (index < 0 || index >= static_cast<double>(vertexCount)) {
+                    // Written so that NaN fails too; the index is shown as read (a huge or
+                    // fractional one does not fit an integer).
+                    if (!(index >= 0 && index < static_cast<double>(vertexCount)) ||
+                        index != std::floor(index)) {
                         throw Error("face " + std::to_string(e + 1) + " refers to vertex " +
-                                    std::to_string(static_cast<long long>(index)) + " of " +
-                                    std::to_string(vertexCount));
+                                    formatNumber(index) + " of " + std::to_string(vertexCount));
                     }
                 }
             }

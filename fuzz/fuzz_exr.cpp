@@ -1,0 +1,15 @@
+// OpenEXR images through readImage (OpenImageIO).
+// Input: the bytes of a .exr file.
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "fuzz_support.h"
+#include "io/image_io.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    const std::string path = strata::fuzz::writeInput(data, size, ".exr");
+    strata::fuzz::readExpectingErrors([&] { strata::readImage(path); });
+    return 0;
+}

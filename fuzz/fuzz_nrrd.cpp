@@ -1,0 +1,15 @@
+// NRRD volumes (attached header; raw, text and gzip data) through readVolume.
+// Input: the bytes of a .nrrd file.
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "fuzz_support.h"
+#include "io/volume_reader.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    const std::string path = strata::fuzz::writeInput(data, size, ".nrrd");
+    strata::fuzz::readExpectingErrors([&] { strata::readVolume(path, ""); });
+    return 0;
+}

@@ -1,0 +1,15 @@
+// Legacy VTK meshes (polydata and grids) through readVtkMesh.
+// Input: the bytes of a .vtk file.
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "fuzz_support.h"
+#include "io/vtk_mesh_reader.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    const std::string path = strata::fuzz::writeInput(data, size, ".vtk");
+    strata::fuzz::readExpectingErrors([&] { strata::readVtkMesh(path); });
+    return 0;
+}

@@ -1,0 +1,15 @@
+// Legacy VTK structured points through readVolume (VTK legacy reader and Strata's checks).
+// Input: the bytes of a .vtk file.
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "fuzz_support.h"
+#include "io/volume_reader.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    const std::string path = strata::fuzz::writeInput(data, size, ".vtk");
+    strata::fuzz::readExpectingErrors([&] { strata::readVolume(path, ""); });
+    return 0;
+}
