@@ -76,6 +76,10 @@ TEST_F(CliRenderTest, FullDiskFailsTheRunAndKeepsThePreviousImage) {
 }
 
 TEST_F(CliRenderTest, LongOrbitKeepsMemoryFlat) {
+#if defined(__SANITIZE_ADDRESS__)
+    GTEST_SKIP() << "resident memory under AddressSanitizer (quarantine, shadow memory) says "
+                    "nothing about Strata's";
+#endif
     // 40 frames of the heart (volume LIC, translucent vessel). While the compositor and the
     // collector made their GPU targets anew each frame, resident memory grew with the frame
     // count (measured at this size: 36 MB from frame 5 to 40 with both, 22 MB with the
