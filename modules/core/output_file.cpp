@@ -14,6 +14,7 @@
 #include <set>
 
 #include "error.h"
+#include "network.h"
 
 namespace strata {
 namespace fs = std::filesystem;
@@ -282,7 +283,20 @@ void writeOutputFile(const fs::path& target, std::string_view bytes) {
     writeRegular(target, bytes);
 }
 
+void createFoldersFor(const fs::path& target, const std::string& who) {
+    const fs::path folder = target.parent_path();
+    std::error_code ec;
+    fs::create_directories(folder, ec);
+    if (ec)
+        throw Error(who + ": cannot create folder '" + folder.string() + "': " + ec.message());
+}
+
 OutputPlaces::OutputPlaces() : directory_("out") {}
+
+const OutputPlaces& OutputPlaces::of(const Network* network) {
+    static const OutputPlaces defaults;
+    return network ? network->outputPlaces() : defaults;
+}
 
 void OutputPlaces::setDirectory(fs::path directory) {
     if (directory.empty())

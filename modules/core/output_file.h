@@ -7,6 +7,8 @@
 
 namespace strata {
 
+class Network;
+
 // The one way Strata writes a file: images, statistics, workspaces, meshes, volumes. Every file
 // format is encoded into memory first, so this is the only place that talks to the file system
 // and every failure (a full disk, a missing folder, a read-only file system) is seen here.
@@ -26,6 +28,10 @@ namespace strata {
 // Throws Error "cannot write '<target>': <the system's reason>".
 void writeOutputFile(const std::filesystem::path& target, std::string_view bytes);
 
+// Creates the folders leading to `target` (a writer's sub-folders of the output folder); throws
+// Error "<who>: cannot create folder '<folder>': <the system's reason>".
+void createFoldersFor(const std::filesystem::path& target, const std::string& who);
+
 // The folders a network's writers may write into: the output folder, against which relative
 // names are resolved, and further folders the user named (`strata run --allow-write DIR`).
 // A name that leads outside all of them (an absolute path elsewhere, `../x`, a symbolic link
@@ -33,6 +39,9 @@ void writeOutputFile(const std::filesystem::path& target, std::string_view bytes
 class OutputPlaces {
 public:
     OutputPlaces();  // the output folder "out" in the current folder
+
+    // The places of `network`, or the default ones for a processor outside any network.
+    static const OutputPlaces& of(const Network* network);
 
     void setDirectory(std::filesystem::path directory);
     const std::filesystem::path& directory() const { return directory_; }

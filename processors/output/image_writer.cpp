@@ -40,8 +40,7 @@ std::string ImageWriter::outputPath() const {
         std::snprintf(number, sizeof number, "_%04d", frame_.get());
         name += number;
     }
-    const OutputPlaces fallback;
-    const OutputPlaces& places = network() ? network()->outputPlaces() : fallback;
+    const OutputPlaces& places = OutputPlaces::of(network());
     const std::string who = "ImageWriter '" + identifier() + "'";
     const std::filesystem::path folder = places.resolve(directory_.get(), who + ": directory");
     return places.resolve((folder / (name + imageFormatExtension(format))).string(), who).string();
@@ -49,15 +48,9 @@ std::string ImageWriter::outputPath() const {
 
 void ImageWriter::process() {
     const std::string path = outputPath();
-    const std::filesystem::path folder = std::filesystem::path(path).parent_path();
-    std::error_code ec;
-    std::filesystem::create_directories(folder, ec);
-    if (ec) {
-        throw Error("ImageWriter '" + identifier() + "': cannot create folder '" + folder.string() +
-                    "': " + ec.message());
-    }
-    writeImage(*image_.getData(), path, imageFormatFromName(format_.get()),
-               "ImageWriter '" + identifier() + "'");
+    const std::string who = "ImageWriter '" + identifier() + "'";
+    createFoldersFor(path, who);
+    writeImage(*image_.getData(), path, imageFormatFromName(format_.get()), who);
     written_ = path;
 }
 

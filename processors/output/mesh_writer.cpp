@@ -26,16 +26,10 @@ MeshWriter::MeshWriter(std::string identifier)
 }
 
 void MeshWriter::process() {
-    const OutputPlaces fallback;
-    const OutputPlaces& places = network() ? network()->outputPlaces() : fallback;
     const std::string who = "MeshWriter '" + identifier() + "'";
-    const std::filesystem::path path = places.resolve(file_.get(), who + ": file");
-    std::error_code ec;
-    std::filesystem::create_directories(path.parent_path(), ec);
-    if (ec) {
-        throw Error(who + ": cannot create folder '" + path.parent_path().string() +
-                    "': " + ec.message());
-    }
+    const std::filesystem::path path =
+        OutputPlaces::of(network()).resolve(file_.get(), who + ": file");
+    createFoldersFor(path, who);
     writeVtkMesh(*mesh_.getData(), path.string(), who);
     written_ = path.string();
 }
