@@ -33,6 +33,9 @@ class TagReader {
 public:
     explicit TagReader(std::string_view text) : text_(text) {}
 
+    // Just past the last tag read (its '>').
+    std::size_t position() const { return pos_; }
+
     bool next(Tag& tag) {
         while (true) {
             const std::size_t open = text_.find('<', pos_);
@@ -161,6 +164,102 @@ struct TupleCount {
     bool known = false;
 };
 
+// Where a binary DataArray's bytes are: inline base64 text, or an offset into <AppendedData>.
+struct BinaryArray {
+    std::string section;          // "PointData array 'density'", for messages
+    bool appended = false;        // else inline base64 (format="binary")
+    std::uint64_t offset = 0;     // appended: from the first byte of the appended data
+    std::size_t inlineBegin = 0;  // inline: the first byte after the tag
+};
+
+bool isBase64(char c) {
+    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '+' ||
+           c == '/';
+}
+
+int base64Value(char c) {
+    if (c >= 'A' && c <= 'Z')
+        return c - 'A';
+    if (c >= 'a' && c <= 'z')
+        return c - 'a' + 26;
+    if (c >= '0' && c <= '9')
+        return c - '0' + 52;
+    return c == '+' ? 62 : 63;
+}
+
+// Reads the header in front of a binary array: raw bytes of the file, or bytes decoded from
+// base64 text (whitespace skipped, as vtkBase64InputStream does). Hand-written: the header is
+// a few words, and VTK's own decoder would read it only after the allocation this guards.
+class ArrayBytes {
+public:
+    ArrayBytes(std::string_view text, std::size_t begin, bool base64)
+        : text_(text), pos_(std::min(begin, text.size())), base64_(base64) {}
+
+    // Reads n bytes (the caller has checked that n is at most left()); false when the data
+    // end first.
+    bool read(std::size_t n, std::vector<unsigned char>& out) {
+        out.clear();
+        if (!base64_) {
+            if (text_.size() - pos_ < n)
+                return false;
+            out.assign(text_.begin() + static_cast<std::ptrdiff_t>(pos_),
+                       text_.begin() + static_cast<std::ptrdiff_t>(pos_ + n));
+            pos_ += n;
+            return true;
+        }
+        while (out.size() < n) {
+            int quantum[4] = {0, 0, 0, 0};
+            int got = 0;
+            while (got < 4 && pos_ < text_.size()) {
+                const char c = text_[pos_];
+                if (isSpace(c)) {
+                    ++pos_;
+                } else if (isBase64(c)) {
+                    quantum[got++] = base64Value(c);
+                    ++pos_;
+                } else {
+                    break;  // '=' padding, '<' or anything else ends the quantum
+                }
+            }
+            if (got < 2)
+                return false;
+            while (pos_ < text_.size() && text_[pos_] == '=')
+                ++pos_;
+            const unsigned char bytes[3] = {
+                static_cast<unsigned char>(quantum[0] << 2 | quantum[1] >> 4),
+                static_cast<unsigned char>((quantum[1] & 15) << 4 | quantum[2] >> 2),
+                static_cast<unsigned char>((quantum[2] & 3) << 6 | quantum[3])};
+            for (int k = 0; k < got - 1 && out.size() < n; ++k)
+                out.push_back(bytes[k]);
+            if (got < 4 && out.size() < n)
+                return false;
+        }
+        return true;
+    }
+
+    // The most bytes the rest of the file can hold from here: raw bytes, or what base64 text
+    // of that length decodes to.
+    std::uint64_t left() const {
+        const std::uint64_t chars = text_.size() - pos_;
+        return base64_ ? chars / 4 * 3 + 2 : chars;
+    }
+
+private:
+    std::string_view text_;
+    std::size_t pos_;
+    bool base64_;
+};
+
+// Word `index` of `size` bytes in the given byte order.
+std::uint64_t word(const std::vector<unsigned char>& bytes, std::size_t index, std::size_t size,
+                   bool bigEndian) {
+    std::uint64_t v = 0;
+    for (std::size_t k = 0; k < size; ++k) {
+        v = v << 8 | bytes[index * size + (bigEndian ? k : size - 1 - k)];
+    }
+    return v;
+}
+
 class Checker {
 public:
     Checker(std::string_view text, std::uint64_t fileBytes) : text_(text), fileBytes_(fileBytes) {}
@@ -176,18 +275,150 @@ public:
                 continue;
             }
             visit(tag, stack);
-            if (tag.name == "AppendedData")
-                return;
+            if (tag.name == "DataArray") {
+                record(tag, stack, reader.position());
+            }
+            if (tag.name == "AppendedData") {
+                appended(tag, reader.position());
+                break;
+            }
             if (!tag.selfClosing)
                 stack.push_back(tag.name);
+        }
+        for (const BinaryArray& a : arrays_) {
+            if (!a.appended) {
+                blocks(a, ArrayBytes(text_, a.inlineBegin, true));
+            }
         }
     }
 
 private:
+    // Where the array's data are for VTK: inline base64 (format="binary") or an offset into
+    // <AppendedData> (format="appended"). ASCII arrays have no header.
+    void record(const Tag& tag, const std::vector<std::string>& stack, std::size_t end) {
+        const auto formatIt = tag.attributes.find("format");
+        if (formatIt == tag.attributes.end() ||
+            (formatIt->second != "binary" && formatIt->second != "appended")) {
+            return;
+        }
+        BinaryArray a;
+        const auto nameIt = tag.attributes.find("Name");
+        a.section = (stack.empty() ? std::string() : stack.back() + " ") + "array" +
+                    (nameIt == tag.attributes.end() ? std::string() : " '" + nameIt->second + "'");
+        if (formatIt->second == "binary") {
+            if (tag.selfClosing)
+                return;  // no data: VTK reports it
+            a.inlineBegin = end;
+        } else {
+            const auto offset = count(tag, "offset");
+            if (!offset)
+                return;  // VTK reports the missing offset
+            a.appended = true;
+            a.offset = *offset;
+        }
+        arrays_.push_back(a);
+    }
+
+    // <AppendedData encoding="raw|base64">, whitespace, '_', then the data; offsets count from
+    // the byte after '_' (characters of base64 text when so encoded). Without the '_', VTK
+    // takes the first byte after the whitespace for the data's first
+    // (vtkXMLDataParser::FindAppendedDataPosition), and so does this.
+    void appended(const Tag& tag, std::size_t end) {
+        const auto encodingIt = tag.attributes.find("encoding");
+        const bool base64 = encodingIt != tag.attributes.end() && encodingIt->second == "base64";
+        std::size_t start = end;
+        while (start < text_.size() && isSpace(text_[start]))
+            ++start;
+        if (start < text_.size() && text_[start] == '_')
+            ++start;
+        for (const BinaryArray& a : arrays_) {
+            if (!a.appended)
+                continue;
+            const auto at = checkedAdd(std::uint64_t{start}, a.offset);
+            if (!at || *at > text_.size()) {
+                throw Error(a.section + ": offset=\"" + std::to_string(a.offset) +
+                            "\" is past the end of the file (" +
+                            std::to_string(text_.size() - start) + " bytes of appended data)");
+            }
+            blocks(a, ArrayBytes(text_, static_cast<std::size_t>(*at), base64));
+        }
+    }
+
+    // The header in front of a binary array, in header_type words of the file's byte order:
+    // uncompressed, the byte count; compressed, [blocks, block size, last block size, then the
+    // compressed size of each block]. VTK allocates the size table and each block's buffers
+    // from these words before it reads anything else, so they must fit in the file first.
+    void blocks(const BinaryArray& a, ArrayBytes bytes) {
+        const std::size_t w = headerWord_;
+        std::vector<unsigned char> header;
+        auto fileHolds = [](std::uint64_t left) {
+            return ", the file holds only " + std::to_string(left) + " bytes after it";
+        };
+        if (compressor_.empty()) {
+            if (!bytes.read(w, header))
+                throw Error(a.section + ": the file ends inside its size header");
+            const std::uint64_t size = word(header, 0, w, bigEndian_);
+            if (size > bytes.left()) {
+                throw Error(a.section + ": its header claims " + std::to_string(size) + " bytes" +
+                            fileHolds(bytes.left()));
+            }
+            return;
+        }
+        if (!bytes.read(3 * w, header))
+            throw Error(a.section + ": the file ends inside its compression header");
+        const std::uint64_t blockCount = word(header, 0, w, bigEndian_);
+        const std::uint64_t blockSize = word(header, 1, w, bigEndian_);
+        const std::uint64_t lastSize = word(header, 2, w, bigEndian_);
+        if (blockCount > bytes.left() / w) {
+            throw Error(a.section + ": its compression header claims " +
+                        std::to_string(blockCount) + " blocks" + fileHolds(bytes.left()));
+        }
+        if (blockCount == 0)
+            return;
+        if (lastSize > blockSize) {
+            throw Error(a.section + ": its last block (" + std::to_string(lastSize) +
+                        " bytes) is larger than a block (" + std::to_string(blockSize) + ")");
+        }
+        SizeClaim block;
+        block.times(blockSize, "bytes per block");
+        if (const auto problem = allocationProblem(block)) {
+            throw Error(a.section + ": its compression " + *problem);
+        }
+        if (!bytes.read(static_cast<std::size_t>(blockCount) * w, header))
+            throw Error(a.section + ": the file ends inside its compression header");
+        std::uint64_t compressed = 0;
+        for (std::uint64_t b = 0; b < blockCount; ++b) {
+            const std::uint64_t size = word(header, static_cast<std::size_t>(b), w, bigEndian_);
+            const auto sum = checkedAdd(compressed, size);
+            if (!sum || *sum > bytes.left()) {
+                throw Error(a.section + ": its compressed blocks add up to more than the " +
+                            std::to_string(bytes.left()) + " bytes the file holds after them");
+            }
+            compressed = *sum;
+            // zlib and LZ4 inflate at most 1032 times (deflate's largest ratio; LZ4's is
+            // lower); LZMA has no such bound and is left to the allocation limit.
+            const std::uint64_t inflated =
+                b + 1 == blockCount && lastSize > 0 ? lastSize : blockSize;
+            if (boundedRatio() && size < inflated / 1032 + (inflated % 1032 != 0 ? 1 : 0)) {
+                throw Error(a.section + ": block " + std::to_string(b + 1) + " claims " +
+                            std::to_string(inflated) + " bytes inflated from " +
+                            std::to_string(size) + " (at most 1032 times as many)");
+            }
+        }
+    }
+
+    bool boundedRatio() const {
+        return compressor_ == "vtkZLibDataCompressor" || compressor_ == "vtkLZ4DataCompressor";
+    }
+
     void visit(const Tag& tag, const std::vector<std::string>& stack) {
         if (tag.name == "VTKFile") {
             const auto it = tag.attributes.find("compressor");
             compressor_ = it == tag.attributes.end() ? "" : it->second;
+            const auto typeIt = tag.attributes.find("header_type");
+            headerWord_ = typeIt != tag.attributes.end() && typeIt->second == "UInt64" ? 8 : 4;
+            const auto orderIt = tag.attributes.find("byte_order");
+            bigEndian_ = orderIt != tag.attributes.end() && orderIt->second == "BigEndian";
         } else if (tag.name == "ImageData") {
             if (const auto n = extentPoints(tag, "WholeExtent")) {
                 setGrid(*n);
@@ -303,6 +534,9 @@ private:
     std::string_view text_;
     std::uint64_t fileBytes_;
     std::string compressor_;
+    std::size_t headerWord_ = 4;  // header_type UInt32 (the default) or UInt64
+    bool bigEndian_ = false;
+    std::vector<BinaryArray> arrays_;
     TupleCount points_;
     TupleCount cells_;
 };

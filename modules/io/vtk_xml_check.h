@@ -13,8 +13,16 @@ namespace strata {
 // NumberOfPolys (.vtp), with each DataArray's type and NumberOfComponents:
 //   "PointData array 'scalars': header claims 100000 x 100000 x 100000 points x 4 bytes =
 //    4e15 bytes, the file holds only 1234 bytes"
-// VTK allocates what the header claims before it reads the data, so a hostile header would
-// otherwise end in std::bad_alloc. A header it cannot make sense of is left to VTK.
+// Then it reads the header in front of each binary array (inline base64 or appended, raw or
+// base64), in the file's header_type and byte order: the byte count of uncompressed data must
+// fit in the file; of compressed data, the block table must fit in the file, the compressed
+// blocks must add up to no more than the file holds, a block must pass the allocation limit,
+// and a zlib or LZ4 block cannot inflate more than 1032 times:
+//   "PointData array 'density': its compression header claims 103079215105 blocks, the file
+//    holds only 54 bytes after it"
+// VTK allocates what these headers claim before it reads the data, so a hostile header would
+// otherwise end in std::bad_alloc or an allocation that takes the machine's memory. A header it
+// cannot make sense of is left to VTK.
 void checkVtkXmlFile(const std::string& path);
 
 }  // namespace strata

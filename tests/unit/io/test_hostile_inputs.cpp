@@ -616,6 +616,141 @@ TEST(HostileVtkXml, HugePolyData) {
                                     std::to_string(text.size()) + " bytes");
 }
 
+// A 4 x 3 x 2 grid of floats 0..23, written by VTK's own writer in the given mode.
+vtkSmartPointer<vtkImageData> smallGrid() {
+    auto image = vtkSmartPointer<vtkImageData>::New();
+    image->SetDimensions(4, 3, 2);
+    vtkNew<vtkFloatArray> scalars;
+    scalars->SetName("scalars");
+    scalars->SetNumberOfTuples(24);
+    for (int i = 0; i < 24; ++i) {
+        scalars->SetValue(i, static_cast<float>(i));
+    }
+    image->GetPointData()->SetScalars(scalars);
+    return image;
+}
+
+struct XmlMode {
+    int dataMode;    // vtkXMLWriter::Ascii, Binary, Appended
+    int compressor;  // vtkXMLWriter::NONE, ZLIB, LZ4, LZMA
+    bool header64;
+    bool bigEndian;
+    bool base64Appended;
+};
+
+void writeVtiMode(const std::string& path, const XmlMode& m, int blockSize = 32) {
+    vtkNew<vtkXMLImageDataWriter> writer;
+    writer->SetInputData(smallGrid());
+    writer->SetFileName(path.c_str());
+    writer->SetDataMode(m.dataMode);
+    writer->SetCompressorType(m.compressor);
+    writer->SetBlockSize(blockSize);  // 96 bytes of data: several blocks, a partial last one
+    if (m.header64) {
+        writer->SetHeaderTypeToUInt64();
+    } else {
+        writer->SetHeaderTypeToUInt32();
+    }
+    if (m.bigEndian) {
+        writer->SetByteOrderToBigEndian();
+    } else {
+        writer->SetByteOrderToLittleEndian();
+    }
+    writer->SetEncodeAppendedData(m.base64Appended);
+    ASSERT_EQ(writer->Write(), 1);
+}
+
+// The block-header check must not refuse any file VTK writes: every data mode, compressor,
+// header word size, byte order and appended encoding, with several blocks per array.
+TEST(HostileVtkXml, EveryWriterModeReadsBack) {
+    TempDir dir;
+    int cases = 0;
+    for (int mode : {vtkXMLWriter::Ascii, vtkXMLWriter::Binary, vtkXMLWriter::Appended}) {
+        for (int compressor :
+             {vtkXMLWriter::NONE, vtkXMLWriter::ZLIB, vtkXMLWriter::LZ4, vtkXMLWriter::LZMA}) {
+            for (bool header64 : {false, true}) {
+                for (bool bigEndian : {false, true}) {
+                    for (bool base64 : {false, true}) {
+                        if (base64 && mode != vtkXMLWriter::Appended) {
+                            continue;
+                        }
+                        const XmlMode m{mode, compressor, header64, bigEndian, base64};
+                        const std::string path =
+                            dir.file("mode" + std::to_string(cases++) + ".vti");
+                        writeVtiMode(path, m);
+                        const auto volume = readVolume(path, "");
+                        ASSERT_EQ(volume->dimensions, glm::ivec3(4, 3, 2)) << path;
+                        EXPECT_EQ(volume->value(3, 2, 1), 23.0f) << path;
+                        EXPECT_EQ(volume->value(1, 1, 0), 5.0f) << path;
+                    }
+                }
+            }
+        }
+    }
+    EXPECT_EQ(cases, 64);
+}
+
+// Replaces the header word `index` (UInt32, little-endian) of the first appended array.
+std::string withHeaderWord(std::string text, int index, std::uint32_t value) {
+    const auto data = text.find('_', text.find("<AppendedData")) + 1;
+    std::memcpy(text.data() + data + 4 * index, &value, 4);
+    return text;
+}
+
+// VTK allocates the compression header's block table and each block's buffers from the words
+// in front of the data before it reads anything else (fuzz/regressions/vti, vtp): they must
+// fit in the file and under the allocation limit first.
+TEST(HostileVtkXml, CompressionHeaders) {
+    TempDir dir;
+    ScopedEnv env("STRATA_MAX_ALLOCATION", "1G");
+    const std::string real = dir.file("real.vti");
+    // 96 bytes in blocks of 32: [3, 32, 0, c1, c2, c3].
+    writeVtiMode(real, {vtkXMLWriter::Appended, vtkXMLWriter::ZLIB, false, false, false});
+    const std::string text = readFile(real);
+    const auto after = [&](const std::string& edited) {
+        const auto data = edited.find('_', edited.find("<AppendedData")) + 1;
+        return std::to_string(edited.size() - data - 12);
+    };
+    const std::string prefix = "cannot read: PointData array 'scalars': ";
+    auto check = [&](const std::string& name, const std::string& edited,
+                     const std::string& expected) {
+        const std::string path = dir.file(name);
+        writeText(path, edited);
+        EXPECT_EQ(readError(path), "VolumeSource: '" + path + "': " + prefix + expected);
+    };
+    std::string e = withHeaderWord(text, 0, 0x40000000u);
+    check("blocks.vti", e,
+          "its compression header claims 1073741824 blocks, the file holds only " + after(e) +
+              " bytes after it");
+    check("last.vti", withHeaderWord(text, 2, 33),
+          "its last block (33 bytes) is larger than a block (32)");
+    e = withHeaderWord(withHeaderWord(text, 1, 0xF0000000u), 2, 0);
+    check("block_size.vti", e,
+          "its compression header claims 4026531840 bytes per block = 4.03e9 bytes, " + kLimit1G);
+    e = withHeaderWord(text, 3, 0x10000000u);
+    check("sizes.vti", e,
+          "its compressed blocks add up to more than the " +
+              std::to_string(std::stoull(after(e)) - 12) + " bytes the file holds after them");
+    e = withHeaderWord(withHeaderWord(text, 1, 40000), 2, 0);
+    check("ratio.vti", withHeaderWord(e, 3, 1),
+          "block 1 claims 40000 bytes inflated from 1 (at most 1032 times as many)");
+
+    // Uncompressed: one word, the byte count.
+    const std::string rawPath = dir.file("raw.vti");
+    writeVtiMode(rawPath, {vtkXMLWriter::Appended, vtkXMLWriter::NONE, false, false, false});
+    const std::string raw = readFile(rawPath);
+    e = withHeaderWord(raw, 0, 0x7FFFFFFFu);
+    const auto rawData = e.find('_', e.find("<AppendedData")) + 1;
+    check("raw_size.vti", e,
+          "its header claims 2147483647 bytes, the file holds only " +
+              std::to_string(e.size() - rawData - 4) + " bytes after it");
+    std::string offset = raw;
+    offset.replace(offset.find("offset=\"0\""), 10, "offset=\"99999\"");
+    check("offset.vti", offset,
+          "offset=\"99999\" is past the end of the file (" +
+              std::to_string(offset.size() - (offset.find('_', offset.find("<AppendedData")) + 1)) +
+              " bytes of appended data)");
+}
+
 // The header holds no connectivity size: VTK takes it from the last offset, which can claim
 // anything. The read must still end in an Error.
 TEST(HostileVtkXml, OffsetsClaimingAHugeConnectivity) {
