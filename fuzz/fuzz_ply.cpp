@@ -1,5 +1,5 @@
-// PLY meshes through readVtkMesh: Strata's pre-check (ply_check), then VTK's PLY reader, which the
-// pre-check exists to protect: a crash inside VTK here means the check let a bad file through.
+// PLY meshes through readVtkMesh and Strata's own PLY reader (ply_reader), which replaced
+// vtkPLYReader after this target found it crashing on malformed files.
 // Input: the bytes of a .ply file.
 
 #include <cstddef>

@@ -5,7 +5,7 @@ add_library(strata_io
     vtk_messages.cpp
     reader_support.cpp
     metaimage_header.cpp
-    ply_check.cpp
+    ply_reader.cpp
     legacy_vtk_check.cpp
     vtk_xml_check.cpp
     mapped_file.cpp

@@ -8,7 +8,6 @@
 #include <vtkFloatArray.h>
 #include <vtkImageData.h>
 #include <vtkNew.h>
-#include <vtkPLYReader.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
@@ -29,7 +28,7 @@
 #include "core/logging.h"
 #include "legacy_vtk_check.h"
 #include "obj_reader.h"
-#include "ply_check.h"
+#include "ply_reader.h"
 #include "reader_support.h"
 #include "srgb.h"
 #include "vtk_messages.h"
@@ -201,17 +200,12 @@ RawSurface readSurface(const Source& source, const std::string& ext, VtkMessageC
         throwOnMessages(source, capture);
         raw.poly = reader->GetOutput();
     } else if (ext == ".ply") {
+        // Strata's own reader (ply_reader.h): VTK's crashes on malformed files.
         try {
-            checkPlyFile(source.path);
+            raw.poly = readPlyFile(source.path);
         } catch (const Error& e) {
             throw source.cannotRead(e.what());
         }
-        capture.clear();
-        vtkNew<vtkPLYReader> reader;
-        reader->SetFileName(source.path.c_str());
-        reader->Update();
-        throwOnMessages(source, capture);
-        raw.poly = reader->GetOutput();
     } else {
         ObjData obj;
         try {

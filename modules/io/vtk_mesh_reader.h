@@ -22,9 +22,10 @@ namespace strata {
 //
 // Every problem throws Error "<who>: '<path>': <what>": file not found, unsupported extension,
 // truncated or corrupt file ("cannot read: ..."), "contains no triangles", unknown scalar
-// field (lists the fields). Legacy .vtk and PLY files are walked before VTK reads them and
-// .vtp headers checked (legacy_vtk_check.h, ply_check.h, vtk_xml_check.h), so that counts the
-// data cannot back, or that exceed the allocation limit (core/limits.h), fail first.
+// field (lists the fields). Legacy .vtk files are walked before VTK reads them and .vtp headers
+// checked (legacy_vtk_check.h, vtk_xml_check.h); PLY and OBJ files are read by Strata's own
+// parsers (ply_reader.h, obj_reader.h). Counts the data cannot back, or that exceed the
+// allocation limit (core/limits.h), fail before anything is allocated for them.
 std::shared_ptr<Mesh> readVtkMesh(const std::string& path, const std::string& scalarField = "",
                                   const std::string& who = "MeshSource");
 

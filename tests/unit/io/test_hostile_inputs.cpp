@@ -1004,7 +1004,8 @@ TEST(HostileMesh, HugePly) {
                   "1.2e13 bytes (at least), the file holds 24 bytes after the header");
 }
 
-// Shapes the fuzzer found that crash VTK 9.1's PLY reader (fuzz/regressions/ply/).
+// Shapes the fuzzer found that crashed VTK 9.1's PLY reader (fuzz/regressions/ply/), which
+// Strata's own reader (ply_reader.h) replaced: each must still end in a clear error.
 TEST(HostileMesh, PlyShapesThatCrashVtk) {
     TempDir dir;
     const std::string header =
@@ -1025,7 +1026,7 @@ TEST(HostileMesh, PlyShapesThatCrashVtk) {
          "PLY header: malformed line 'element face 6ces'"},
         {"nul.ply",
          header + faces + "end_header\n0 0 0\n1 0 0\n0 1 " + std::string(1, '\0') + "0\n3 0 1 2\n",
-         "its line contains a NUL byte"},
+         "'vertex' element 3: 'z' is '\\x000', not a number"},
     };
     for (const auto& c : cases) {
         const std::string path = dir.file(c.name);

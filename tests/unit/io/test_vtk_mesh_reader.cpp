@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <set>
 #include <sstream>
 
 #include "io_test_support.h"
@@ -340,6 +341,118 @@ TEST(VtkMeshReader, VertexColoursBecomeLinear) {
     }
 }
 
+// A PLY with what files in the wild carry: a UTF-8 comment, normals, colours with alpha, a
+// scalar property, a quad, an element Strata does not use (with a list), double positions.
+// The same mesh in ASCII and in both byte orders must read the same.
+std::string plyFile(const std::string& format) {
+    std::string header = "ply\nformat " + format +
+                         " 1.0\ncomment Gemessen in Zürich\nelement vertex 4\n"
+                         "property double x\nproperty double y\nproperty double z\n"
+                         "property float nx\nproperty float ny\nproperty float nz\n"
+                         "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+                         "property uchar alpha\nproperty float quality\n"
+                         "element edge 1\nproperty list uchar int vertex_pair\n"
+                         "element face 1\nproperty list uchar uint vertex_indices\n"
+                         "end_header\n";
+    const double xyz[4][3] = {{0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {0, 1, 0}};
+    const unsigned char rgba[4][4] = {
+        {255, 0, 0, 255}, {0, 255, 0, 128}, {0, 0, 255, 0}, {255, 255, 255, 255}};
+    if (format == "ascii") {
+        std::ostringstream body;
+        for (int v = 0; v < 4; ++v) {
+            body << xyz[v][0] << ' ' << xyz[v][1] << ' ' << xyz[v][2] << " 0 0 1";
+            for (int c = 0; c < 4; ++c) {
+                body << ' ' << int(rgba[v][c]);
+            }
+            body << ' ' << 0.5 * v << "\n";
+        }
+        body << "\n2 0 2\n4\t0 1 2 3\r\n";
+        return header + body.str();
+    }
+    const bool big = format == "binary_big_endian";
+    std::string body;
+    auto put = [&](const void* value, std::size_t size) {
+        std::string bytes(static_cast<const char*>(value), size);
+        if (big) {
+            std::reverse(bytes.begin(), bytes.end());  // the test machine is little-endian
+        }
+        body += bytes;
+    };
+    for (int v = 0; v < 4; ++v) {
+        for (double c : xyz[v]) {
+            put(&c, 8);
+        }
+        for (float n : {0.0f, 0.0f, 1.0f}) {
+            put(&n, 4);
+        }
+        put(rgba[v], 1), put(rgba[v] + 1, 1), put(rgba[v] + 2, 1), put(rgba[v] + 3, 1);
+        const float quality = 0.5f * static_cast<float>(v);
+        put(&quality, 4);
+    }
+    const unsigned char two = 2, four = 4;
+    put(&two, 1);
+    for (std::int32_t i : {0, 2}) {
+        put(&i, 4);
+    }
+    put(&four, 1);
+    for (std::uint32_t i : {0u, 1u, 2u, 3u}) {
+        put(&i, 4);
+    }
+    return header + body;
+}
+
+TEST(VtkMeshReader, PlyInEveryEncoding) {
+    TempDir dir;
+    for (const std::string format : {"ascii", "binary_little_endian", "binary_big_endian"}) {
+        SCOPED_TRACE(format);
+        const std::string path = dir.file(format + ".ply");
+        test::writeText(path, plyFile(format));
+        const auto mesh = readVtkMesh(path, "quality");
+        ASSERT_EQ(mesh->positions.size(), 4u);
+        ASSERT_EQ(mesh->triangles.size(), 2u);  // the quad
+        EXPECT_EQ(mesh->positions[2], glm::vec3(2, 1, 0));
+        for (const auto& n : mesh->normals) {
+            EXPECT_EQ(n, glm::vec3(0, 0, 1));
+        }
+        ASSERT_EQ(mesh->colors.size(), 4u);
+        EXPECT_EQ(mesh->colors[0], glm::vec4(1, 0, 0, 1));
+        EXPECT_EQ(mesh->colors[1], glm::vec4(0, 1, 0, 128.0f / 255.0f));
+        EXPECT_EQ(mesh->colors[2], glm::vec4(0, 0, 1, 0));
+        ASSERT_EQ(mesh->scalars.size(), 4u);
+        EXPECT_EQ(mesh->scalars[3], 1.5f);
+        std::set<unsigned> used;
+        for (const auto& t : mesh->triangles) {
+            used.insert({t.x, t.y, t.z});
+        }
+        EXPECT_EQ(used, (std::set<unsigned>{0, 1, 2, 3}));
+    }
+}
+
+TEST(VtkMeshReader, PlyValuesThatAreWrong) {
+    TempDir dir;
+    const std::string head =
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+    const struct {
+        std::string body, problem;
+    } cases[] = {
+        {"0 0 0\n1 0 zero\n0 1 0\n3 0 1 2\n", "'vertex' element 2: 'z' is 'zero', not a number"},
+        {"0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n", "'vertex' element 2: 'y' is nan"},
+        {"0 0 0\n1 0\n0 1 0\n3 0 1 2\n", "'vertex' element 2: its line ends before 'z'"},
+        {"0 0 0\n1 0 0\n0 1 0\n3 0 1\n",
+         "'face' element 1: its line ends before value 3 of 'vertex_indices'"},
+        {"0 0 0\n1 0 0\n0 1 0\n2.5 0 1\n", "'face' element 1: invalid list length 2.5"},
+        {"0 0 0\n1 0 0\n0 1 0\n", "expected 1 'face' element, the file ends in element 1"},
+    };
+    int n = 0;
+    for (const auto& c : cases) {
+        const std::string path = dir.file("bad" + std::to_string(n++) + ".ply");
+        test::writeText(path, head + c.body);
+        EXPECT_EQ(errorMessage([&] { readVtkMesh(path); }),
+                  "MeshSource: '" + path + "': cannot read: " + c.problem);
+    }
+}
+
 TEST(VtkMeshReader, MissingFileAndUnsupportedExtension) {
     TempDir dir;
     const std::string missing = dir.file("x.stl");
@@ -376,7 +489,7 @@ TEST_F(QuietMeshFailure, TruncatedBinaryStl) {
 }
 
 TEST_F(QuietMeshFailure, TruncatedPly) {
-    // VTK 9.1's own PLY reader aborts the process on these; the reader must catch them first.
+    // VTK 9.1's PLY reader aborted the process on these; Strata's must name where they end.
     for (bool binary : {true, false}) {
         const std::string path = dir_.file(binary ? "cut.ply" : "cut_ascii.ply");
         writePly(path, binary, makeSheet(20));
