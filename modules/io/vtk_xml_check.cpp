@@ -294,18 +294,19 @@ public:
 
 private:
     // Where the array's data are for VTK: inline base64 (format="binary") or an offset into
-    // <AppendedData> (format="appended"). ASCII arrays have no header.
+    // <AppendedData> (format="appended", or any other format or none with an offset, which
+    // VTK reads as appended too). ASCII arrays have no header.
     void record(const Tag& tag, const std::vector<std::string>& stack, std::size_t end) {
         const auto formatIt = tag.attributes.find("format");
-        if (formatIt == tag.attributes.end() ||
-            (formatIt->second != "binary" && formatIt->second != "appended")) {
+        const std::string format = formatIt == tag.attributes.end() ? "" : formatIt->second;
+        if (format == "ascii" || (format != "binary" && !tag.attributes.contains("offset"))) {
             return;
         }
         BinaryArray a;
         const auto nameIt = tag.attributes.find("Name");
         a.section = (stack.empty() ? std::string() : stack.back() + " ") + "array" +
                     (nameIt == tag.attributes.end() ? std::string() : " '" + nameIt->second + "'");
-        if (formatIt->second == "binary") {
+        if (format == "binary") {
             if (tag.selfClosing)
                 return;  // no data: VTK reports it
             a.inlineBegin = end;
