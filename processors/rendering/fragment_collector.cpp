@@ -108,6 +108,7 @@ void FragmentCollector::initializeResources() {
     capturePrograms_ = gl::ProgramCache::graphics("mesh/mesh.vert", "abuffer/capture.frag");
     capacity_ = 0;
     lowUseFrames_ = 0;
+    keptStorage_ = {};
 }
 
 const gl::Program& FragmentCollector::captureProgram(ABufferLayout layout, bool countPass,
@@ -141,6 +142,7 @@ const FragmentCollector::GpuMesh& FragmentCollector::upload(
         gpu->vertices.allocate(vertices);
     if (!mesh->triangles.empty())
         gpu->indices.allocate(mesh->triangles);
+    bytesAllocatedThisFrame_ += gpu->vertices.size() + gpu->indices.size();
     gpu->indexCount = static_cast<GLsizei>(mesh->triangles.size() * 3);
     if (gpu->indexCount > 0) {
         gpu->layout.setVertexBuffer(0, gpu->vertices, 0, sizeof(Vertex));
@@ -182,17 +184,51 @@ std::array<std::uint32_t, STRATA_COUNTER_WORDS> readCounters(const gl::Buffer& c
     return words;
 }
 
-void allocateWords(gl::Buffer& buffer, std::size_t words, std::uint32_t value) {
-    buffer.allocate(std::max<std::size_t>(words, 1) * 4);
-    buffer.clear(value);
-}
-
 void copyBuffer(const gl::Buffer& from, gl::Buffer& to, std::size_t bytes) {
     if (bytes > 0)
         glCopyNamedBufferSubData(from.id(), to.id(), 0, 0, static_cast<GLsizeiptr>(bytes));
 }
 
 }  // namespace
+
+// Buffers keep their size from frame to frame: (re)allocated only when the size they need
+// changes, so that a camera move allocates nothing (issue 11). Every allocation is counted in
+// the frame's bytesAllocatedThisFrame.
+void FragmentCollector::ensureBytes(gl::Buffer& buffer, std::size_t bytes) {
+    if (buffer.size() != bytes) {
+        buffer.allocate(bytes);
+        bytesAllocatedThisFrame_ += bytes;
+    }
+}
+
+void FragmentCollector::ensureWords(gl::Buffer& buffer, std::size_t words, std::uint32_t value) {
+    ensureBytes(buffer, std::max<std::size_t>(words, 1) * 4);
+    buffer.clear(value);
+}
+
+// Last frame's storage of this layout when it has this frame's shape and nobody but this
+// collector and its last output holds it (a downstream processor keeping last frame's list
+// keeps its storage too); a new one otherwise. Its buffers keep their sizes.
+std::shared_ptr<ABufferStorage> FragmentCollector::reusableStorage(ABufferLayout layout,
+                                                                   glm::ivec2 size) {
+    auto& kept = keptStorage_[static_cast<std::size_t>(layout)];
+    const auto output = fragments_.getData();
+    const long holders = 1 + (output && output->abuffer == kept ? 1 : 0);
+    if (!kept || kept->size != size || kept->pageSize != pageSize_.get() ||
+        kept->maxDepth != maxDepth_.get() || kept.use_count() > holders) {
+        kept = std::make_shared<ABufferStorage>();
+    }
+    ABufferStorage& storage = *kept;
+    storage.layout = layout;
+    storage.pageSize = pageSize_.get();
+    storage.maxDepth = maxDepth_.get();
+    storage.size = size;
+    storage.capacity = 0;
+    storage.allocated = 0;
+    storage.fragments = 0;
+    storage.perPixelLimit = 0;
+    return kept;
+}
 
 std::shared_ptr<ABufferStorage> FragmentCollector::capture(
     ABufferLayout layout, const std::vector<std::shared_ptr<const Mesh>>& meshes,
@@ -211,11 +247,7 @@ std::shared_ptr<ABufferStorage> FragmentCollector::capture(
         }
     };
 
-    auto storage = std::make_shared<ABufferStorage>();
-    storage->layout = layout;
-    storage->pageSize = pageSize_.get();
-    storage->maxDepth = maxDepth_.get();
-    storage->size = size;
+    const auto storage = reusableStorage(layout, size);
 
     gl::Framebuffer framebuffer;
     framebuffer.attachDepth(*list.depthBuffer);
@@ -262,12 +294,11 @@ std::shared_ptr<ABufferStorage> FragmentCollector::capture(
         for (int attempt = 0;; ++attempt) {
             storage->capacity = std::max(capacity_, upstreamUnits + 64);
             checkBytes(std::size_t(storage->capacity) * storageUnitBytes);
-            allocateWords(storage->counters, STRATA_COUNTER_WORDS, 0);
-            allocateWords(storage->heads, pixels, STRATA_ABUFFER_END);
-            storage->storage.allocate(std::size_t(storage->capacity) *
-                                      (paged ? std::size_t(storage->pageSize) * 8 : 12));
+            ensureWords(storage->counters, STRATA_COUNTER_WORDS, 0);
+            ensureWords(storage->heads, pixels, STRATA_ABUFFER_END);
+            ensureBytes(storage->storage, std::size_t(storage->capacity) * storageUnitBytes);
             if (paged)
-                allocateWords(storage->pages, std::size_t(storage->capacity) * 2, 0);
+                ensureWords(storage->pages, std::size_t(storage->capacity) * 2, 0);
             if (upstream) {
                 // Continue the upstream lists: same heads, same nodes or pages, same counter.
                 copyBuffer(upstream->heads, storage->heads, pixels * 4);
@@ -336,10 +367,14 @@ std::shared_ptr<ABufferStorage> FragmentCollector::capture(
                         " is more than the GPU's " + std::to_string(caps.maxArrayTextureLayers) +
                         " texture array layers");
         }
-        allocateWords(storage->counters, STRATA_COUNTER_WORDS, 0);
-        allocateWords(storage->counts, pixels, 0);
-        storage->layers = std::make_shared<gl::Texture3D>(size.x, size.y, storage->maxDepth,
-                                                          GL_RG32UI, 1, GL_TEXTURE_2D_ARRAY);
+        ensureWords(storage->counters, STRATA_COUNTER_WORDS, 0);
+        ensureWords(storage->counts, pixels, 0);
+        // Slots past a pixel's count are never read, so the layers need no clearing.
+        if (!storage->layers) {
+            storage->layers = std::make_shared<gl::Texture3D>(size.x, size.y, storage->maxDepth,
+                                                              GL_RG32UI, 1, GL_TEXTURE_2D_ARRAY);
+            bytesAllocatedThisFrame_ += std::size_t(storage->capacity) * 8;
+        }
         if (upstream) {
             copyBuffer(upstream->counts, storage->counts, pixels * 4);
             glCopyImageSubData(upstream->layers->id(), GL_TEXTURE_2D_ARRAY, 0, 0, 0, 0,
@@ -374,9 +409,9 @@ std::shared_ptr<ABufferStorage> FragmentCollector::capture(
         }
     } else {
         // Counted: count, prefix sum, allocate exactly, store.
-        allocateWords(storage->counters, STRATA_COUNTER_WORDS, 0);
-        allocateWords(storage->counts, pixels, 0);
-        allocateWords(storage->offsets, pixels, 0);
+        ensureWords(storage->counters, STRATA_COUNTER_WORDS, 0);
+        ensureWords(storage->counts, pixels, 0);
+        ensureWords(storage->offsets, pixels, 0);
         if (upstream)
             copyBuffer(upstream->counts, storage->counts, pixels * 4);
         timers_.end();
@@ -392,7 +427,14 @@ std::shared_ptr<ABufferStorage> FragmentCollector::capture(
         const auto counters = readCounters(storage->counters);
         storage->capacity = counters[STRATA_COUNTER_FRAGMENTS];
         checkBytes(std::size_t(storage->capacity) * 8);
-        storage->storage.allocate(std::max<std::size_t>(storage->capacity, 1) * 8);
+        // Exact counts change from frame to frame: grow with a quarter of headroom, shrink
+        // only below a quarter, so that an orbit keeps one allocation.
+        const std::size_t needed = std::max<std::size_t>(storage->capacity, 1) * 8;
+        const std::size_t held = storage->storage.size();
+        if (held < needed || held / 4 > needed) {
+            const std::size_t largest = static_cast<std::size_t>(caps.maxShaderStorageBlockSize);
+            ensureBytes(storage->storage, std::min(needed + needed / 4, std::max(largest, needed)));
+        }
         timers_.end();
         if (upstream) {
             timers_.begin("relocate");
@@ -431,12 +473,14 @@ std::shared_ptr<gl::Texture2D> FragmentCollector::reusableTarget(
     if (!kept || kept->width() != size.x || kept->height() != size.y ||
         kept.use_count() > holders) {
         kept = std::make_shared<gl::Texture2D>(size.x, size.y, format);
+        bytesAllocatedThisFrame_ += std::size_t(size.x) * size.y * (format == GL_RGBA32F ? 16 : 4);
     }
     return kept;
 }
 
 void FragmentCollector::process() {
     gl::Context::shared().makeCurrent();
+    bytesAllocatedThisFrame_ = 0;
     const Camera& camera = camera_.get();
     camera.validate("FragmentCollector '" + identifier() + "'");
     const glm::ivec2 size = size_.get();
@@ -526,6 +570,7 @@ void FragmentCollector::process() {
             discardState_ = std::make_shared<EarlyDiscardState>();
             discardState_->depth = std::make_shared<gl::Texture2D>(size.x, size.y, GL_R32F);
             discardCounts_.allocate(static_cast<std::size_t>(size.x) * size.y * 4);
+            bytesAllocatedThisFrame_ += discardCounts_.size() + std::size_t(size.x) * size.y * 4;
         }
         list->earlyDiscard = discardState_;
     } else {
@@ -569,6 +614,7 @@ void FragmentCollector::process() {
         }
     }
     gl::Framebuffer::bindDefault();
+    stats["bytesAllocatedThisFrame"] = bytesAllocatedThisFrame_;
     for (const auto& [pass, ms] : timers_.collect())
         stats["gpuMilliseconds"][pass] = ms;
     statistics_ = stats;

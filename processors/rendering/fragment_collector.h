@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -52,6 +53,9 @@ private:
     const GpuMesh& upload(const std::shared_ptr<const Mesh>& mesh);
     std::shared_ptr<gl::Texture2D> reusableTarget(std::shared_ptr<gl::Texture2D>& kept,
                                                   glm::ivec2 size, GLenum format);
+    std::shared_ptr<ABufferStorage> reusableStorage(ABufferLayout layout, glm::ivec2 size);
+    void ensureBytes(gl::Buffer& buffer, std::size_t bytes);
+    void ensureWords(gl::Buffer& buffer, std::size_t words, std::uint32_t value);
     const gl::Program& captureProgram(ABufferLayout layout, bool countPass, bool earlyDiscard);
     void drawMeshes(const gl::Program& program,
                     const std::vector<std::shared_ptr<const Mesh>>& meshes, const Camera& camera,
@@ -92,6 +96,10 @@ private:
     // The opaque pass's targets, handed on in the FragmentList and reused by the next frame when
     // nothing but this collector and its last output holds them (see reusableTarget).
     std::shared_ptr<gl::Texture2D> opaqueColor_, opaqueDepth_, depthBuffer_;
+    // Last frame's A-buffer storage per layout (the layered fallback keeps a linked list too),
+    // reused while it fits (see reusableStorage), and the GPU bytes this frame allocated.
+    std::array<std::shared_ptr<ABufferStorage>, 4> keptStorage_;
+    std::size_t bytesAllocatedThisFrame_ = 0;
     bool discarding_ = false;  // this frame discards (earlyDiscard on, camera moving, depths known)
     gl::Buffer discardCounts_;
     Json statistics_ = Json::object();

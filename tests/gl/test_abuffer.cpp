@@ -32,9 +32,9 @@ struct QuadSpec {
 
 // Colour the shader produces for a surface facing the eye (N.V = 1), clamped for storage.
 glm::dvec3 facingColor(glm::dvec3 c) {
-    return glm::clamp(c * (STRATA_SHADING_AMBIENT + STRATA_SHADING_DIFFUSE) +
-                          glm::dvec3(STRATA_SHADING_SPECULAR),
-                      0.0, 1.0);
+    return glm::clamp(
+        c * (STRATA_SHADING_AMBIENT + STRATA_SHADING_DIFFUSE) + glm::dvec3(STRATA_SHADING_SPECULAR),
+        0.0, 1.0);
 }
 
 std::shared_ptr<Mesh> quadMesh(const std::vector<QuadSpec>& quads, float opacity) {
@@ -43,7 +43,8 @@ std::shared_ptr<Mesh> quadMesh(const std::vector<QuadSpec>& quads, float opacity
     for (const auto& q : quads) {
         const auto base = static_cast<unsigned>(mesh->positions.size());
         const float z = static_cast<float>(q.z);
-        for (glm::vec2 c : {glm::vec2(-50, -50), glm::vec2(50, -50), glm::vec2(50, 50), glm::vec2(-50, 50)}) {
+        for (glm::vec2 c :
+             {glm::vec2(-50, -50), glm::vec2(50, -50), glm::vec2(50, 50), glm::vec2(-50, 50)}) {
             mesh->positions.emplace_back(c, z);
             mesh->normals.emplace_back(0, 0, 1);
             mesh->colors.emplace_back(glm::vec3(q.color), 1.0f);
@@ -88,8 +89,8 @@ public:
         set(*collect_, "fragmentsPerPixel", c.fragmentsPerPixel);
         set(*compose_, "maxFragments", c.maxFragments);
         set(*compose_, "terminationOpacity", 1.0);
-        set(*compose_, "background", Json::array({c.background.r, c.background.g, c.background.b,
-                                                  c.background.a}));
+        set(*compose_, "background",
+            Json::array({c.background.r, c.background.g, c.background.b, c.background.a}));
         collect_->size().set(c.size);
         Camera camera;
         camera.projection = Camera::Projection::Orthographic;
@@ -111,9 +112,11 @@ public:
     }
 
     void setMesh(std::shared_ptr<const Mesh> mesh) {
-        if (inputs_.empty()) setQuads({{0, {0, 0, 0}, 0.5}});
+        if (inputs_.empty())
+            setQuads({{0, {0, 0, 0}, 0.5}});
         inputs_[0]->set(std::move(mesh));
-        for (std::size_t i = 1; i < inputs_.size(); ++i) inputs_[i]->set(quadMesh({}, 0.0f));
+        for (std::size_t i = 1; i < inputs_.size(); ++i)
+            inputs_[i]->set(quadMesh({}, 0.0f));
     }
 
     const Image& render() {
@@ -150,9 +153,10 @@ std::vector<ReferenceFragment> referenceFragments(const std::vector<QuadSpec>& q
             if (depth < opaqueDepth) {
                 opaqueDepth = depth;
                 // The pre-pass keeps float colour, not clamped or quantised.
-                opaqueColor = glm::dvec4(q.color * (STRATA_SHADING_AMBIENT + STRATA_SHADING_DIFFUSE) +
-                                             glm::dvec3(STRATA_SHADING_SPECULAR),
-                                         1.0);
+                opaqueColor =
+                    glm::dvec4(q.color * (STRATA_SHADING_AMBIENT + STRATA_SHADING_DIFFUSE) +
+                                   glm::dvec3(STRATA_SHADING_SPECULAR),
+                               1.0);
             }
         } else if (q.opacity > 0.0) {
             fragments.push_back({depth, facingColor(q.color), q.opacity});
@@ -216,8 +220,12 @@ std::vector<LayoutCase> layoutCases() {
         Config c;
         c.layout = "pagedList";
         c.pageSize = page;
-        cases.push_back({page == 1 ? "paged1" : page == 2 ? "paged2" : page == 4 ? "paged4"
-                                               : page == 8 ? "paged8" : "paged16", c});
+        cases.push_back({page == 1   ? "paged1"
+                         : page == 2 ? "paged2"
+                         : page == 4 ? "paged4"
+                         : page == 8 ? "paged8"
+                                     : "paged16",
+                         c});
     }
     Config layered;
     layered.layout = "layered";
@@ -229,7 +237,9 @@ std::vector<LayoutCase> layoutCases() {
     return cases;
 }
 
-void PrintTo(const LayoutCase& c, std::ostream* out) { *out << c.name; }
+void PrintTo(const LayoutCase& c, std::ostream* out) {
+    *out << c.name;
+}
 
 class EveryLayout : public ::testing::TestWithParam<LayoutCase> {};
 
@@ -250,7 +260,8 @@ TEST_P(EveryLayout, EveryDrawOrderGivesTheSameImage) {
     std::vector<glm::vec4> first;
     do {
         std::vector<QuadSpec> permuted;
-        for (int i : order) permuted.push_back(quads[static_cast<std::size_t>(i)]);
+        for (int i : order)
+            permuted.push_back(quads[static_cast<std::size_t>(i)]);
         scene.setQuads(permuted);
         const Image& image = scene.render();
         if (first.empty()) {
@@ -285,7 +296,8 @@ TEST_P(EveryLayout, ManyOverlappingTrianglesInOneDrawCall) {
     for (int i = 0; i < 150; ++i) {
         glm::dvec3 color(0.1 + 0.005 * i, 0.52, 0.9 - 0.005 * i);
         for (int k = 0; k < 3; ++k) {
-            while (nearHalfStep(facingColor(color)[k])) color[k] += 0.001;
+            while (nearHalfStep(facingColor(color)[k]))
+                color[k] += 0.001;
         }
         quads.push_back({-3.0 + 6.0 * i / 150.0, color, 0.04});
     }
@@ -297,7 +309,8 @@ TEST_P(EveryLayout, ManyOverlappingTrianglesInOneDrawCall) {
     }
     scene.setMesh(quadMesh(quads, 0.04f));
     const Image& image = scene.render();
-    for (const float count : scene.complexity().depth) ASSERT_EQ(count, 150.0f);
+    for (const float count : scene.complexity().depth)
+        ASSERT_EQ(count, 150.0f);
     expectUniform(image, reference(quads, config.background), 1e-4, GetParam().name);
     EXPECT_EQ(scene.compositorStats()["overflowPixels"], 0);
 }
@@ -305,7 +318,8 @@ TEST_P(EveryLayout, ManyOverlappingTrianglesInOneDrawCall) {
 TEST_P(EveryLayout, OddSizesAndResize) {
     QuadScene scene(GetParam().config);
     scene.setQuads(kThree);
-    for (glm::ivec2 size : {glm::ivec2(1, 1), glm::ivec2(7, 13), glm::ivec2(33, 5), glm::ivec2(16, 16)}) {
+    for (glm::ivec2 size :
+         {glm::ivec2(1, 1), glm::ivec2(7, 13), glm::ivec2(33, 5), glm::ivec2(16, 16)}) {
         Config c = GetParam().config;
         c.size = size;
         scene.configure(c);
@@ -338,8 +352,60 @@ TEST_P(EveryLayout, AppendingGivesTheSameImageAsOneCapture) {
     (void)second;
     const Image& image = whole.render();
     for (std::size_t i = 0; i < expected.size(); ++i) {
-        for (int k = 0; k < 4; ++k) ASSERT_NEAR(image.color[i][k], expected[i][k], kTolerance);
+        for (int k = 0; k < 4; ++k)
+            ASSERT_NEAR(image.color[i][k], expected[i][k], kTolerance);
     }
+}
+
+// A camera move reuses last frame's storage (issue 11): after the first frame nothing is
+// allocated and nothing re-rendered, though the fragment count changes from frame to frame
+// (a small quad moves across the image), and each frame is the image a fresh collector gives.
+TEST_P(EveryLayout, CameraMovesAllocateNothingAfterTheFirstFrame) {
+    const Config config = GetParam().config;
+    // Three quads over the whole view and a small one (2 x 2 of the 5.3 x 4 view) in one mesh.
+    std::vector<QuadSpec> quads = kThree;
+    quads.push_back({0.5, {0.3, 0.5, 0.7}, 0.42});
+    auto small = quadMesh(quads, 0.42f);
+    for (std::size_t v = small->positions.size() - 4; v < small->positions.size(); ++v) {
+        auto& p = small->positions[v];
+        p = glm::vec3(glm::vec2(p) / 50.0f, p.z);
+    }
+    auto frameCamera = [](int frame) {
+        Camera camera;
+        camera.projection = Camera::Projection::Orthographic;
+        camera.height = 4.0;
+        camera.from = {0.4 * frame, 0.1 * frame, kEyeZ};
+        camera.to = {0.4 * frame, 0.1 * frame, 0.0};
+        return camera;
+    };
+    QuadScene scene(config);
+    scene.setMesh(small);
+    auto& collect = *static_cast<FragmentCollector*>(scene.network().find("collect"));
+    std::uint64_t firstFragments = 0, lastFragments = 0;
+    for (int frame = 0; frame < 6; ++frame) {
+        collect.camera().set(frameCamera(frame));
+        const Image image = scene.render();
+        const Json stats = scene.collectorStats();
+        (frame == 0 ? firstFragments : lastFragments) = stats["fragments"].get<std::uint64_t>();
+        if (frame == 0) {
+            EXPECT_GT(stats["bytesAllocatedThisFrame"].get<std::size_t>(), 0u);
+        } else {
+            EXPECT_EQ(stats["bytesAllocatedThisFrame"].get<std::size_t>(), 0u) << "frame " << frame;
+        }
+        EXPECT_EQ(stats["retries"].get<int>(), 0) << "frame " << frame;
+
+        QuadScene fresh(config);
+        fresh.setMesh(small);
+        static_cast<FragmentCollector*>(fresh.network().find("collect"))
+            ->camera()
+            .set(frameCamera(frame));
+        const Image& expected = fresh.render();
+        ASSERT_EQ(image.color.size(), expected.color.size());
+        for (std::size_t i = 0; i < image.color.size(); ++i) {
+            ASSERT_EQ(image.color[i], expected.color[i]) << "frame " << frame << " pixel " << i;
+        }
+    }
+    EXPECT_NE(firstFragments, lastFragments);  // the small quad left part of the view
 }
 
 INSTANTIATE_TEST_SUITE_P(Layouts, EveryLayout, ::testing::ValuesIn(layoutCases()),
@@ -382,8 +448,10 @@ TEST(ABufferOverflow, OversizedBufferShrinksAfterSeveralFrames) {
     for (int frame = 0; frame < 12 && shrunkAt < 0; ++frame) {
         collect.invalidate(InvalidationLevel::Output);
         scene.render();
-        if (frame == 0) before = scene.collectorStats()["bytesAllocated"].get<std::size_t>();
-        if (scene.collectorStats().value("shrunk", false)) shrunkAt = frame;
+        if (frame == 0)
+            before = scene.collectorStats()["bytesAllocated"].get<std::size_t>();
+        if (scene.collectorStats().value("shrunk", false))
+            shrunkAt = frame;
     }
     // Hysteresis: not at once, but after eight frames in a row that used under a quarter.
     EXPECT_EQ(shrunkAt, 7);
@@ -405,7 +473,8 @@ TEST(ABufferOverflow, LayeredMaxDepthNearestKeepsTheNearestAndTheCoverage) {
     expectUniform(image, expected, 1e-4, "layered nearest");
     // Coverage is exact: 1 - prod(1 - a) over all eight.
     double transmittance = 1.0;
-    for (const auto& q : quads) transmittance *= 1.0 - quantizeUnorm8({0, 0, 0, q.opacity}).a;
+    for (const auto& q : quads)
+        transmittance *= 1.0 - quantizeUnorm8({0, 0, 0, q.opacity}).a;
     EXPECT_NEAR(image.at(0, 0).a, 1.0 - transmittance, 1e-5);
     EXPECT_EQ(scene.collectorStats()["fallback"], "linkedList");
     EXPECT_EQ(scene.compositorStats()["overflowPixels"], c.size.x * c.size.y);
