@@ -102,10 +102,15 @@ void FragmentCollector::initializeResources() {
         throw Error("FragmentCollector: pageSize " + std::to_string(pageSize) +
                     " is not one of 1, 2, 4, 8, 16");
     }
-    opaqueProgram_ = gl::Program::graphics("mesh/mesh.vert", "mesh/opaque.frag");
-    prefixSumProgram_ = gl::Program::compute("abuffer/prefix_sum.comp");
-    relocateProgram_ = gl::Program::compute("abuffer/relocate.comp");
-    capturePrograms_ = gl::ProgramCache::graphics("mesh/mesh.vert", "abuffer/capture.frag");
+    // Compiled once for the life of the processor: a layout, page size or maxDepth change
+    // picks another capture variant from the cache, and switching back compiles nothing.
+    if (!programsReady_) {
+        opaqueProgram_ = gl::Program::graphics("mesh/mesh.vert", "mesh/opaque.frag");
+        prefixSumProgram_ = gl::Program::compute("abuffer/prefix_sum.comp");
+        relocateProgram_ = gl::Program::compute("abuffer/relocate.comp");
+        capturePrograms_ = gl::ProgramCache::graphics("mesh/mesh.vert", "abuffer/capture.frag");
+        programsReady_ = true;
+    }
     capacity_ = 0;
     lowUseFrames_ = 0;
     keptStorage_ = {};
@@ -615,6 +620,7 @@ void FragmentCollector::process() {
     }
     gl::Framebuffer::bindDefault();
     stats["bytesAllocatedThisFrame"] = bytesAllocatedThisFrame_;
+    stats["shaderVariants"] = capturePrograms_.size();
     for (const auto& [pass, ms] : timers_.collect())
         stats["gpuMilliseconds"][pass] = ms;
     statistics_ = stats;

@@ -100,6 +100,7 @@ private:
     // reused while it fits (see reusableStorage), and the GPU bytes this frame allocated.
     std::array<std::shared_ptr<ABufferStorage>, 4> keptStorage_;
     std::size_t bytesAllocatedThisFrame_ = 0;
+    bool programsReady_ = false;
     bool discarding_ = false;  // this frame discards (earlyDiscard on, camera moving, depths known)
     gl::Buffer discardCounts_;
     Json statistics_ = Json::object();

@@ -73,7 +73,11 @@ HybridCompositor::~HybridCompositor() = default;
 
 void HybridCompositor::initializeResources() {
     gl::Context::shared();
-    programs_ = gl::ProgramCache::compute("abuffer/resolve.comp");
+    // Made once: a property change that asks for new resources (sort, maxFragments, ...) picks
+    // another variant from the cache, and switching back compiles nothing (issue 11).
+    if (programs_.size() == 0) {
+        programs_ = gl::ProgramCache::compute("abuffer/resolve.comp");
+    }
     if (!empty_) {
         empty_ = std::make_unique<ABufferStorage>();
         for (gl::Buffer* b : {&empty_->heads, &empty_->counts, &empty_->offsets, &empty_->storage,
@@ -207,6 +211,7 @@ void HybridCompositor::process() {
     statistics_["meanDepthComplexityCovered"] =
         coveredPixels ? double(totalCount) / double(coveredPixels) : 0.0;
     statistics_["overflowPixels"] = words[STRATA_COUNTER_OVERFLOW_PIXELS];
+    statistics_["shaderVariants"] = programs_.size();
     for (const auto& [pass, ms] : timers_.collect())
         statistics_["gpuMilliseconds"][pass] = ms;
     statistics_.update(raycaster_.statistics());

@@ -520,6 +520,29 @@ TEST(ABufferOverflow, NoOverflowMeansNoMarkedPixels) {
     EXPECT_EQ(scene.compositorStats()["overflowPixels"], 0);
 }
 
+// Shader variants are compiled once for the life of a processor (issue 11): a second round of
+// the same property changes (sort, layout) finds every variant it needs in the caches.
+TEST(ABuffer, SwitchingBackCompilesNothing) {
+    QuadScene scene(Config{});
+    scene.setQuads(kThree);
+    auto& network = scene.network();
+    auto round = [&] {
+        for (const char* layout : {"linkedList", "counted", "pagedList"}) {
+            for (bool sort : {true, false}) {
+                QuadScene::set(*network.find("collect"), "layout", layout);
+                QuadScene::set(*network.find("compose"), "sort", sort);
+                scene.render();
+            }
+        }
+        return std::pair{scene.collectorStats()["shaderVariants"].get<std::size_t>(),
+                         scene.compositorStats()["shaderVariants"].get<std::size_t>()};
+    };
+    const auto first = round();
+    EXPECT_EQ(first.first, 4u);   // linked, counted (count and store passes), paged
+    EXPECT_EQ(first.second, 6u);  // three layouts, sorted and not
+    EXPECT_EQ(round(), first);
+}
+
 TEST(ABuffer, AllOpaqueSceneAllocatesNoABuffer) {
     QuadScene scene(Config{});
     scene.setQuads({{0.0, {0.5, 0.5, 0.5}, 1.0}});
