@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "core/strings.h"
+#include "data/camera_frame.h"
 #include "gl/capabilities.h"
 #include "gl/context.h"
 #include "glsl/util/bindings.h"
@@ -163,12 +164,8 @@ const FragmentCollector::GpuMesh& FragmentCollector::upload(
 void FragmentCollector::drawMeshes(const gl::Program& program,
                                    const std::vector<std::shared_ptr<const Mesh>>& meshes,
                                    const Camera& camera, glm::ivec2 size) {
-    const double aspect = static_cast<double>(size.x) / size.y;
     program.use();
-    program.set("worldToClip", glm::mat4(camera.projectionMatrix(aspect) * camera.viewMatrix()));
-    program.set("eyeWorld", glm::vec3(camera.from));
-    program.set("viewDirWorld", glm::vec3(camera.direction()));
-    program.set("orthographic", camera.projection == Camera::Projection::Orthographic ? 1 : 0);
+    CameraFrame::of(camera, size).setUniforms(program);
     for (const auto& mesh : meshes) {
         const GpuMesh& gpu = upload(mesh);
         if (gpu.indexCount == 0)

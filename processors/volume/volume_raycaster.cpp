@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/logging.h"
 #include "core/strings.h"
+#include "data/camera_frame.h"
 #include "glsl/raycast/raycast_constants.h"
 #include "glsl/util/bindings.h"
 
@@ -410,25 +411,8 @@ void VolumeRaycaster::bind(const gl::Program& program, const FragmentList& list,
     counters_.clear(0);
     counters_.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_VOLUME_STATS);
 
-    // The rays of glsl/raycast/volumes.glsl, from the same camera the capture used (the same
-    // basis as glm::lookAt, the same extent as Camera::projectionMatrix).
-    const Camera& camera = list.camera;
-    const glm::dvec3 forward = camera.direction();
-    const glm::dvec3 right = glm::normalize(glm::cross(forward, camera.up));
-    const glm::dvec3 up = glm::cross(right, forward);
-    const double aspect = double(list.size.x) / double(list.size.y);
-    double halfHeight = 0.0;
-    if (camera.projection == Camera::Projection::Perspective) {
-        halfHeight = std::tan(glm::radians(camera.fovY) / 2.0);
-    } else {
-        halfHeight = camera.height / 2.0;
-    }
-    program.set("eyeWorld", glm::vec3(camera.from));
-    program.set("viewDirWorld", glm::vec3(forward));
-    program.set("orthographic", camera.projection == Camera::Projection::Orthographic ? 1 : 0);
-    program.set("imageRightWorld", glm::vec3(right * (halfHeight * aspect)));
-    program.set("imageUpWorld", glm::vec3(up * halfHeight));
-    program.set("clipDistances", glm::vec2(float(camera.nearPlane), float(camera.farPlane)));
+    // The rays of glsl/raycast/volumes.glsl, from the same camera frame the capture used.
+    CameraFrame::of(list.camera, list.size).setUniforms(program);
     program.set("jitterEnabled", jitter ? 1 : 0);
     program.set("jitterSeed", jitterSeed);
 }
