@@ -8,12 +8,14 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <vector>
 
 #include "core/error.h"
 #include "core/limits.h"
 #include "core/output_file.h"
+#include "exr_check.h"
 #include "srgb.h"
 
 namespace strata {
@@ -130,6 +132,22 @@ std::string encodeWithOiio(const Image& image, const std::string& path, ImageFor
     return std::string(buffer.begin(), buffer.end());
 }
 
+// A .exr name (any case) or the OpenEXR magic number: OpenImageIO picks its reader by the name
+// and, when that one refuses the file, tries the others, so an EXR named .png reaches OpenEXR
+// too.
+bool looksLikeExr(const std::string& path) {
+    std::string extension = std::filesystem::path(path).extension().string();
+    std::transform(extension.begin(), extension.end(), extension.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (extension == ".exr") {
+        return true;
+    }
+    char magic[4] = {};
+    std::ifstream in(path, std::ios::binary);
+    return in.read(magic, sizeof magic) && magic[0] == 0x76 && magic[1] == 0x2f &&
+           magic[2] == 0x31 && magic[3] == 0x01;
+}
+
 int channelIndex(const OIIO::ImageSpec& spec, const char* name) {
     for (int c = 0; c < spec.nchannels; ++c) {
         if (spec.channelnames[c] == name) {
@@ -179,6 +197,15 @@ Image readImage(const std::string& path, const std::string& who) {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) {
         throw fail("file not found");
+    }
+    // OpenEXR allocates what a header claims before it finds that the file does not hold it:
+    // the header is walked first (exr_check.h).
+    if (looksLikeExr(path)) {
+        try {
+            checkExrFile(path);
+        } catch (const Error& e) {
+            throw fail(e.what());
+        }
     }
     // Straight-alpha files (PNG) are returned as stored, so the sRGB decoding below sees the
     // file's values rather than OIIO's premultiplication of encoded values.
