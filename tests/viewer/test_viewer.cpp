@@ -3,11 +3,16 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sys/wait.h>
+
+#if defined(__SANITIZE_ADDRESS__)
+#include <dlfcn.h>
+extern "C" void __asan_init();
+#endif
 
 #include "io/image_io.h"
 
@@ -18,11 +23,31 @@ namespace fs = std::filesystem;
 
 int runCommand(const std::string& command, std::string& output) {
     FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-    if (!pipe) return -1;
+    if (!pipe)
+        return -1;
     char buffer[4096];
-    while (std::fgets(buffer, sizeof buffer, pipe)) output += buffer;
+    while (std::fgets(buffer, sizeof buffer, pipe))
+        output += buffer;
     const int status = pclose(pipe);
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// What goes in front of `strata view` in the command. Under AddressSanitizer: Mesa's
+// swrast_dri.so, which GLX loads for the window and unloads when GLFW terminates, before
+// LeakSanitizer looks at the heap; two blocks of 56 bytes the driver still points to from its
+// own data then look leaked, from "<unknown module>" (the sanitizer run of issue 17). With the
+// driver preloaded it stays mapped, those blocks stay reachable, and LeakSanitizer still checks
+// everything Strata allocates (docs/reliability.md). The ASan runtime must come first.
+std::string viewerPrefix() {
+#if defined(__SANITIZE_ADDRESS__)
+    const char* driver = "/usr/lib/x86_64-linux-gnu/dri/swrast_dri.so";
+    Dl_info asan{};
+    if (fs::exists(driver) && dladdr(reinterpret_cast<void*>(&__asan_init), &asan) &&
+        asan.dli_fname) {
+        return std::string("env LD_PRELOAD=") + asan.dli_fname + ":" + driver + " ";
+    }
+#endif
+    return "";
 }
 
 double meanDifference(const Image& a, const Image& b) {
@@ -34,23 +59,29 @@ double meanDifference(const Image& a, const Image& b) {
 }
 
 TEST(Viewer, OpensRendersFollowsAScriptAndCloses) {
-    if (std::system("command -v xvfb-run > /dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run missing";
+    if (std::system("command -v xvfb-run > /dev/null 2>&1") != 0)
+        GTEST_SKIP() << "xvfb-run missing";
     const fs::path dir = fs::temp_directory_path() / "strata_viewer_test";
     fs::remove_all(dir);
     fs::create_directories(dir);
     std::ofstream(dir / "script.json") << R"([
-        {"screenshot": ")" << (dir / "start.png").string() << R"("},
+        {"screenshot": ")" << (dir / "start.png").string()
+                                       << R"("},
         {"orbit": [40, 0]},
-        {"screenshot": ")" << (dir / "orbited.png").string() << R"("},
+        {"screenshot": ")" << (dir / "orbited.png").string()
+                                       << R"("},
         {"key": "c"},
-        {"screenshot": ")" << (dir / "complexity.png").string() << R"("}
+        {"screenshot": ")" << (dir / "complexity.png").string()
+                                       << R"("}
     ])";
     std::string output;
-    const int code = runCommand(
-        "xvfb-run -a -s '-screen 0 640x480x24' " + std::string(STRATA_EXECUTABLE) + " view " +
-            STRATA_SOURCE_DIR "/tests/regression/cases/transparent_vessel/workspace.json --script " +
-            (dir / "script.json").string(),
-        output);
+    const int code =
+        runCommand("xvfb-run -a -s '-screen 0 640x480x24' " + viewerPrefix() +
+                       std::string(STRATA_EXECUTABLE) + " view " +
+                       STRATA_SOURCE_DIR
+                       "/tests/regression/cases/transparent_vessel/workspace.json --script " +
+                       (dir / "script.json").string(),
+                   output);
     ASSERT_EQ(code, 0) << output;
 
     const Image start = readImage((dir / "start.png").string());
@@ -61,7 +92,8 @@ TEST(Viewer, OpensRendersFollowsAScriptAndCloses) {
     // The window shows the scene, not a cleared screen: the vessel's red stands out from the
     // dark blue-grey background somewhere.
     bool red = false;
-    for (const auto& c : start.color) red = red || (c.r > 0.2f && c.r > 2.0f * c.b);
+    for (const auto& c : start.color)
+        red = red || (c.r > 0.2f && c.r > 2.0f * c.b);
     EXPECT_TRUE(red);
     // Orbiting moved the camera; the complexity view is another picture.
     EXPECT_GT(meanDifference(start, orbited), 0.01);
@@ -70,16 +102,20 @@ TEST(Viewer, OpensRendersFollowsAScriptAndCloses) {
 }
 
 TEST(Viewer, BadScriptIsAClearError) {
-    if (std::system("command -v xvfb-run > /dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run missing";
+    if (std::system("command -v xvfb-run > /dev/null 2>&1") != 0)
+        GTEST_SKIP() << "xvfb-run missing";
     const fs::path script = fs::temp_directory_path() / "strata_viewer_bad_script.json";
     std::ofstream(script) << R"([{"spin": 3}])";
     std::string output;
-    const int code = runCommand(
-        "xvfb-run -a " + std::string(STRATA_EXECUTABLE) + " view " STRATA_SOURCE_DIR
-        "/tests/regression/cases/mesh_opaque/workspace.json --hidden --script " + script.string(),
-        output);
+    const int code =
+        runCommand("xvfb-run -a " + viewerPrefix() + std::string(STRATA_EXECUTABLE) +
+                       " view " STRATA_SOURCE_DIR
+                       "/tests/regression/cases/mesh_opaque/workspace.json --hidden --script " +
+                       script.string(),
+                   output);
     EXPECT_EQ(code, 1);
-    EXPECT_NE(output.find(script.string() + ": [0]: unknown step 'spin'"), std::string::npos) << output;
+    EXPECT_NE(output.find(script.string() + ": [0]: unknown step 'spin'"), std::string::npos)
+        << output;
     fs::remove(script);
 }
 
@@ -88,7 +124,8 @@ TEST(RunAnimation, OrbitAndCameraPathWriteNumberedFrames) {
     const fs::path dir = fs::temp_directory_path() / "strata_animation_test";
     fs::remove_all(dir);
     fs::create_directories(dir);
-    const std::string source = STRATA_SOURCE_DIR "/tests/regression/cases/mesh_opaque/workspace.json";
+    const std::string source =
+        STRATA_SOURCE_DIR "/tests/regression/cases/mesh_opaque/workspace.json";
     std::ifstream in(source);
     std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     // Add a camera path and point the mesh at the project's data folder.
