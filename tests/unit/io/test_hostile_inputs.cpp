@@ -539,6 +539,20 @@ TEST(HostileMetaImage, CorruptCompressedStream) {
 const std::string kLimit1G =
     "more than the allocation limit of 1.0 GiB; set STRATA_MAX_ALLOCATION to raise it";
 
+// A 4 x 3 x 2 grid of floats 0..23.
+vtkSmartPointer<vtkImageData> smallGrid() {
+    auto image = vtkSmartPointer<vtkImageData>::New();
+    image->SetDimensions(4, 3, 2);
+    vtkNew<vtkFloatArray> scalars;
+    scalars->SetName("scalars");
+    scalars->SetNumberOfTuples(24);
+    for (int i = 0; i < 24; ++i) {
+        scalars->SetValue(i, static_cast<float>(i));
+    }
+    image->GetPointData()->SetScalars(scalars);
+    return image;
+}
+
 TEST(HostileVtkXml, HugeImageData) {
     TempDir dir;
     ScopedEnv env("STRATA_MAX_ALLOCATION", "1G");
@@ -556,18 +570,9 @@ TEST(HostileVtkXml, HugeImageData) {
                                    kLimit1G);
 
     // Under the limit, but more than a compressed file of this size can hold.
-    auto image = vtkSmartPointer<vtkImageData>::New();
-    image->SetDimensions(4, 3, 2);
-    vtkNew<vtkFloatArray> scalars;
-    scalars->SetName("scalars");
-    scalars->SetNumberOfTuples(24);
-    for (int i = 0; i < 24; ++i) {
-        scalars->SetValue(i, static_cast<float>(i));
-    }
-    image->GetPointData()->SetScalars(scalars);
     const std::string real = dir.file("real.vti");
     vtkNew<vtkXMLImageDataWriter> writer;
-    writer->SetInputData(image);
+    writer->SetInputData(smallGrid());
     writer->SetFileName(real.c_str());
     ASSERT_EQ(writer->Write(), 1);
     std::string text = readFile(real);
@@ -614,20 +619,6 @@ TEST(HostileVtkXml, HugePolyData) {
                                     "': cannot read: CellData array 'area': header claims "
                                     "100000000 cells = 1e8 values, the file holds only " +
                                     std::to_string(text.size()) + " bytes");
-}
-
-// A 4 x 3 x 2 grid of floats 0..23, written by VTK's own writer in the given mode.
-vtkSmartPointer<vtkImageData> smallGrid() {
-    auto image = vtkSmartPointer<vtkImageData>::New();
-    image->SetDimensions(4, 3, 2);
-    vtkNew<vtkFloatArray> scalars;
-    scalars->SetName("scalars");
-    scalars->SetNumberOfTuples(24);
-    for (int i = 0; i < 24; ++i) {
-        scalars->SetValue(i, static_cast<float>(i));
-    }
-    image->GetPointData()->SetScalars(scalars);
-    return image;
 }
 
 struct XmlMode {
