@@ -336,7 +336,7 @@ std::shared_ptr<ABufferStorage> FragmentCollector::capture(
                                           : double(needed);
             // Headroom, but never past what one storage block holds: the true need may still fit.
             capacity_ = static_cast<std::uint32_t>(
-                std::min<double>(std::ceil(estimate * 1.25) + 64, double(maxUnits)));
+                std::min<double>(std::ceil(estimate * 1.5) + 64, double(maxUnits)));
             ++retries;
         }
         storage->allocated = needed;
@@ -352,8 +352,16 @@ std::shared_ptr<ABufferStorage> FragmentCollector::capture(
         } else {
             storage->fragments = needed;
         }
-        // Shrink with hysteresis: only after several frames that used under a quarter.
-        if (needed * 4 < capacity_) {
+        // Grow ahead: a frame that filled more than four fifths makes the next one start with
+        // half as much again, so that a scene growing from frame to frame (a zoom, an orbit
+        // bringing more layers into view) is not rendered twice for it (issue 11). Shrink with
+        // hysteresis: only after several frames that used under a quarter.
+        if (std::uint64_t(needed) * 5 > std::uint64_t(capacity_) * 4 && capacity_ < maxUnits) {
+            capacity_ = static_cast<std::uint32_t>(
+                std::min<double>(std::ceil(double(needed) * 1.5) + 64, double(maxUnits)));
+            lowUseFrames_ = 0;
+            stats["grown"] = true;
+        } else if (needed * 4 < capacity_) {
             if (++lowUseFrames_ >= 8) {
                 capacity_ = std::max<std::uint32_t>(needed * 2, 64);
                 lowUseFrames_ = 0;

@@ -21,10 +21,11 @@ namespace strata {
 // shading); transparent ones are then shaded and stored as fragments (colour, opacity, ray
 // depth) in one of four layouts, and fragments behind opaque surfaces are never stored. With
 // opaqueMeshes = fragments, opaque meshes are stored like transparent ones instead. Global
-// buffers grow (and re-render) when a frame needs more than they hold, and shrink again after
-// a while of using much less; a layered A-buffer whose per-pixel depth overflows re-captures
-// the frame into a linked list under the `nearest` policy. Nothing overflows silently: every
-// retry, fallback and dropped fragment is in the statistics.
+// buffers grow (and re-render) when a frame needs more than they hold, grow ahead (without
+// re-rendering) after a frame that filled most of them, and shrink again after a while of
+// using much less; storage is kept from frame to frame while it fits; a layered A-buffer whose
+// per-pixel depth overflows re-captures the frame into a linked list under the `nearest` policy.
+// Nothing overflows silently: every retry, fallback and dropped fragment is in the statistics.
 //
 // Early fragment discarding (property earlyDiscard, the paper's heuristic): while cameraMoving
 // is on, fragments farther than the previous frame's opaque-enough depth times (1 + margin) are

@@ -437,6 +437,44 @@ TEST(ABufferOverflow, GlobalBufferStartsTinyAndGrows) {
     }
 }
 
+// A scene that grows from frame to frame (zooming in on a quad) is never rendered twice after
+// the first frame: a frame that fills most of the buffer makes the next one start larger.
+TEST(ABufferOverflow, GrowingSceneIsNotRenderedTwice) {
+    for (const char* layout : {"linkedList", "pagedList"}) {
+        Config c;
+        c.layout = layout;
+        c.fragmentsPerPixel = 0.0;  // 64 nodes or pages to start with
+        c.size = {64, 48};
+        QuadScene scene(c);
+        auto mesh = quadMesh({{0.5, {0.3, 0.5, 0.7}, 0.42}}, 0.42f);
+        for (auto& p : mesh->positions) {
+            p = glm::vec3(glm::vec2(p) / 50.0f, p.z);  // 2 x 2, a fifth of the 5.3 x 4 view
+        }
+        scene.setMesh(mesh);
+        auto& collect = *static_cast<FragmentCollector*>(scene.network().find("collect"));
+        std::uint64_t first = 0, last = 0;
+        int grown = 0;
+        for (int frame = 0; frame < 10; ++frame) {
+            Camera camera;
+            camera.projection = Camera::Projection::Orthographic;
+            camera.from = {0, 0, kEyeZ};
+            camera.height = 4.0 * std::pow(0.93, frame);  // 16 % more covered pixels a frame
+            collect.camera().set(camera);
+            scene.render();
+            const Json stats = scene.collectorStats();
+            (frame == 0 ? first : last) = stats["fragments"].get<std::uint64_t>();
+            grown += stats.value("grown", false) ? 1 : 0;
+            if (frame == 0) {
+                EXPECT_GE(stats["retries"].get<int>(), 1) << layout;
+            } else {
+                EXPECT_EQ(stats["retries"].get<int>(), 0) << layout << " frame " << frame;
+            }
+        }
+        EXPECT_GT(last, 3 * first) << layout;
+        EXPECT_GE(grown, 1) << layout;
+    }
+}
+
 TEST(ABufferOverflow, OversizedBufferShrinksAfterSeveralFrames) {
     Config c;
     c.fragmentsPerPixel = 64.0;  // far more than the three fragments per pixel used
