@@ -436,12 +436,22 @@ private:
 
     void readElement(const Element& element, long long e) {
         const bool ascii = header_.encoding == Encoding::Ascii;
-        const std::string where = "'" + element.name + "' element " + std::to_string(e + 1);
+        // Messages are made only when one is thrown: this runs for every element of the file.
+        auto where = [&] { return "'" + element.name + "' element " + std::to_string(e + 1); };
+        // What is read: property k's value (item -2), its list length (-1) or list value item.
+        auto what = [&](std::size_t k, long long item) {
+            const std::string name = "'" + element.properties[k].name + "'";
+            if (item == -2)
+                return name;
+            if (item == -1)
+                return "the length of " + name;
+            return "value " + std::to_string(item + 1) + " of " + name;
+        };
         if (ascii && !ascii_->startElement()) {
             throw Error("expected " + plural(element.count, element.name) +
                         ", the file ends in element " + std::to_string(e + 1));
         }
-        auto value = [&](const ScalarType& type, const std::string& what) {
+        auto value = [&](const ScalarType& type, std::size_t k, long long item) {
             double v = 0;
             if (!ascii) {
                 if (!binary_->read(type, v)) {
@@ -454,11 +464,11 @@ private:
                 case AsciiCursor::Read::Ok:
                     return v;
                 case AsciiCursor::Read::LineEnds:
-                    throw Error(where + ": its line ends before " + what);
+                    throw Error(where() + ": its line ends before " + what(k, item));
                 case AsciiCursor::Read::NotANumber:
                     break;
             }
-            throw Error(where + ": " + what + " is '" + oneLine(ascii_->word()) +
+            throw Error(where() + ": " + what(k, item) + " is '" + oneLine(ascii_->word()) +
                         "', not a number");
         };
         const bool isVertex = element.name == "vertex";
@@ -467,9 +477,8 @@ private:
         std::size_t field = 0;
         for (std::size_t k = 0; k < element.properties.size(); ++k) {
             const Property& property = element.properties[k];
-            const std::string what = "'" + property.name + "'";
             if (!property.isList) {
-                const double v = value(property.valueType, what);
+                const double v = value(property.valueType, k, -2);
                 if (!isVertex) {
                     continue;
                 }
@@ -478,7 +487,7 @@ private:
                     case Role::Y:
                     case Role::Z: {
                         if (!std::isfinite(v)) {
-                            throw Error(where + ": " + what + " is " + formatNumber(v));
+                            throw Error(where() + ": " + what(k, -2) + " is " + formatNumber(v));
                         }
                         xyz[static_cast<int>(roles_[k]) - static_cast<int>(Role::X)] = v;
                         break;
@@ -503,9 +512,9 @@ private:
                 }
                 continue;
             }
-            const double count = value(property.countType, "the length of " + what);
+            const double count = value(property.countType, k, -1);
             if (count < 0 || count != std::floor(count)) {
-                throw Error(where + ": invalid list length " + formatNumber(count));
+                throw Error(where() + ": invalid list length " + formatNumber(count));
             }
             const auto n = static_cast<long long>(count);
             const bool indices = isFaceIndexList(element, property);
@@ -513,8 +522,7 @@ private:
                 faceOffsets_.push_back(static_cast<vtkIdType>(faceIndices_.size()));
             }
             for (long long i = 0; i < n; ++i) {
-                const double v =
-                    value(property.valueType, "value " + std::to_string(i + 1) + " of " + what);
+                const double v = value(property.valueType, k, i);
                 if (!indices) {
                     continue;
                 }
