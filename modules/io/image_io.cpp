@@ -16,6 +16,7 @@
 #include "core/limits.h"
 #include "core/output_file.h"
 #include "exr_check.h"
+#include "reader_support.h"
 #include "srgb.h"
 
 namespace strata {
@@ -136,10 +137,7 @@ std::string encodeWithOiio(const Image& image, const std::string& path, ImageFor
 // and, when that one refuses the file, tries the others, so an EXR named .png reaches OpenEXR
 // too.
 bool looksLikeExr(const std::string& path) {
-    std::string extension = std::filesystem::path(path).extension().string();
-    std::transform(extension.begin(), extension.end(), extension.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    if (extension == ".exr") {
+    if (lowerExtension(path) == ".exr") {
         return true;
     }
     char magic[4] = {};

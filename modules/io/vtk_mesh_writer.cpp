@@ -17,6 +17,7 @@
 
 #include "core/error.h"
 #include "core/output_file.h"
+#include "io/reader_support.h"
 #include "io/srgb.h"
 #include "io/vtk_messages.h"
 
@@ -164,8 +165,7 @@ static std::string encodeBinaryPly(const Mesh& mesh) {
 
 void writeVtkMesh(const Mesh& mesh, const std::string& path, const std::string& who) {
     mesh.validate(who);
-    std::string extension = std::filesystem::path(path).extension().string();
-    std::transform(extension.begin(), extension.end(), extension.begin(), ::tolower);
+    const std::string extension = lowerExtension(path);
     std::string bytes;
     if (extension == ".stl") {
         bytes = encodeBinaryStl(mesh);
