@@ -442,8 +442,9 @@ std::shared_ptr<ABufferStorage> FragmentCollector::capture(
         const std::size_t needed = std::max<std::size_t>(storage->capacity, 1) * 8;
         const std::size_t held = storage->storage.size();
         if (held < needed || held / 4 > needed) {
-            const std::size_t largest = static_cast<std::size_t>(caps.maxShaderStorageBlockSize);
-            ensureBytes(storage->storage, std::min(needed + needed / 4, std::max(largest, needed)));
+            // checkBytes made sure that `needed` fits in one storage block; the headroom may not.
+            const auto largest = static_cast<std::size_t>(caps.maxShaderStorageBlockSize);
+            ensureBytes(storage->storage, std::min(needed + needed / 4, largest));
         }
         timers_.end();
         if (upstream) {

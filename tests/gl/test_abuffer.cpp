@@ -56,6 +56,25 @@ std::shared_ptr<Mesh> quadMesh(const std::vector<QuadSpec>& quads, float opacity
     return mesh;
 }
 
+// Shrinks the mesh's last quad (quadMesh's 100 x 100) to 2 x 2 around the axis.
+void shrinkLastQuad(Mesh& mesh) {
+    for (std::size_t v = mesh.positions.size() - 4; v < mesh.positions.size(); ++v) {
+        auto& p = mesh.positions[v];
+        p = glm::vec3(glm::vec2(p) / 50.0f, p.z);
+    }
+}
+
+// The tests' orthographic camera looking down -z from kEyeZ, `height` high, moved sideways by
+// `shift`.
+Camera orthographicCamera(double height = 4.0, glm::dvec2 shift = glm::dvec2(0.0)) {
+    Camera camera;
+    camera.projection = Camera::Projection::Orthographic;
+    camera.from = {shift.x, shift.y, kEyeZ};
+    camera.to = {shift.x, shift.y, 0.0};
+    camera.height = height;
+    return camera;
+}
+
 struct Config {
     std::string layout = "linkedList";
     int pageSize = 8;
@@ -92,11 +111,7 @@ public:
         set(*compose_, "background",
             Json::array({c.background.r, c.background.g, c.background.b, c.background.a}));
         collect_->size().set(c.size);
-        Camera camera;
-        camera.projection = Camera::Projection::Orthographic;
-        camera.from = {0, 0, kEyeZ};
-        camera.height = 4.0;
-        collect_->camera().set(camera);
+        collect_->camera().set(orthographicCamera());
     }
 
     void setQuads(const std::vector<QuadSpec>& quads) {
@@ -366,17 +381,9 @@ TEST_P(EveryLayout, CameraMovesAllocateNothingAfterTheFirstFrame) {
     std::vector<QuadSpec> quads = kThree;
     quads.push_back({0.5, {0.3, 0.5, 0.7}, 0.42});
     auto small = quadMesh(quads, 0.42f);
-    for (std::size_t v = small->positions.size() - 4; v < small->positions.size(); ++v) {
-        auto& p = small->positions[v];
-        p = glm::vec3(glm::vec2(p) / 50.0f, p.z);
-    }
+    shrinkLastQuad(*small);
     auto frameCamera = [](int frame) {
-        Camera camera;
-        camera.projection = Camera::Projection::Orthographic;
-        camera.height = 4.0;
-        camera.from = {0.4 * frame, 0.1 * frame, kEyeZ};
-        camera.to = {0.4 * frame, 0.1 * frame, 0.0};
-        return camera;
+        return orthographicCamera(4.0, {0.4 * frame, 0.1 * frame});
     };
     QuadScene scene(config);
     scene.setMesh(small);
@@ -447,19 +454,14 @@ TEST(ABufferOverflow, GrowingSceneIsNotRenderedTwice) {
         c.size = {64, 48};
         QuadScene scene(c);
         auto mesh = quadMesh({{0.5, {0.3, 0.5, 0.7}, 0.42}}, 0.42f);
-        for (auto& p : mesh->positions) {
-            p = glm::vec3(glm::vec2(p) / 50.0f, p.z);  // 2 x 2, a fifth of the 5.3 x 4 view
-        }
+        shrinkLastQuad(*mesh);  // 2 x 2, a fifth of the 5.3 x 4 view
         scene.setMesh(mesh);
         auto& collect = *static_cast<FragmentCollector*>(scene.network().find("collect"));
         std::uint64_t first = 0, last = 0;
         int grown = 0;
         for (int frame = 0; frame < 10; ++frame) {
-            Camera camera;
-            camera.projection = Camera::Projection::Orthographic;
-            camera.from = {0, 0, kEyeZ};
-            camera.height = 4.0 * std::pow(0.93, frame);  // 16 % more covered pixels a frame
-            collect.camera().set(camera);
+            // 16 % more covered pixels a frame.
+            collect.camera().set(orthographicCamera(4.0 * std::pow(0.93, frame)));
             scene.render();
             const Json stats = scene.collectorStats();
             (frame == 0 ? first : last) = stats["fragments"].get<std::uint64_t>();
