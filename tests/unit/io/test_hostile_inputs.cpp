@@ -740,6 +740,13 @@ TEST(HostileVtkXml, CompressionHeaders) {
           "offset=\"99999\" is past the end of the file (" +
               std::to_string(offset.size() - (offset.find('_', offset.find("<AppendedData")) + 1)) +
               " bytes of appended data)");
+
+    // Cut inside the headers themselves.
+    const auto cutAfter = [](const std::string& t, std::size_t bytes) {
+        return t.substr(0, t.find('_', t.find("<AppendedData")) + 1 + bytes);
+    };
+    check("cut_size.vti", cutAfter(raw, 2), "the file ends inside its size header");
+    check("cut_compression.vti", cutAfter(text, 6), "the file ends inside its compression header");
 }
 
 // The header holds no connectivity size: VTK takes it from the last offset, which can claim

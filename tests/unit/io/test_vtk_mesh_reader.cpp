@@ -451,6 +451,25 @@ TEST(VtkMeshReader, PlyValuesThatAreWrong) {
         EXPECT_EQ(errorMessage([&] { readVtkMesh(path); }),
                   "MeshSource: '" + path + "': cannot read: " + c.problem);
     }
+    // Headers Strata's reader refuses rather than guess which one is meant.
+    const struct {
+        std::string header, problem;
+    } headers[] = {
+        {"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nelement vertex 1\n"
+         "end_header\n",
+         "PLY header: a second 'vertex' element"},
+        {"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float x\n"
+         "end_header\n",
+         "PLY header: element 'vertex' has two properties 'x'"},
+        {"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x y\nend_header\n",
+         "PLY header: malformed line 'property float x y'"},
+    };
+    for (const auto& c : headers) {
+        const std::string path = dir.file("header" + std::to_string(n++) + ".ply");
+        test::writeText(path, c.header + "0\n");
+        EXPECT_EQ(errorMessage([&] { readVtkMesh(path); }),
+                  "MeshSource: '" + path + "': cannot read: " + c.problem);
+    }
 }
 
 TEST(VtkMeshReader, MissingFileAndUnsupportedExtension) {
