@@ -95,6 +95,7 @@ add_subdirectory(modules/data)
 add_subdirectory(modules/gl)
 add_subdirectory(modules/io)
 add_subdirectory(modules/algorithm)
+add_subdirectory(modules/render)
 add_subdirectory(modules/hybrid)
 add_subdirectory(apps)
 

@@ -30,8 +30,10 @@ public:
     Viewer(const ViewOptions& options, ProcessorFactory& factory) : options_(options) {
         Workspace::load(network_, factory, options.workspace);
         for (const auto& p : network_.processors()) {
-            if (!collector_ && p->info().identifier == "FragmentCollector") collector_ = p.get();
-            if (!compositor_ && p->info().identifier == "HybridCompositor") compositor_ = p.get();
+            if (!collector_ && p->info().identifier == "FragmentCollector")
+                collector_ = p.get();
+            if (!compositor_ && p->info().identifier == "HybridCompositor")
+                compositor_ = p.get();
         }
         if (!collector_ || !compositor_) {
             throw Error(options.workspace +
@@ -52,18 +54,21 @@ public:
         width_ = size[0].get<int>();
         height_ = size[1].get<int>();
 
-        gl::Context::setShared(gl::Context::createWindow(width_, height_, "Strata", !options.hidden));
+        gl::Context::setShared(
+            gl::Context::createWindow(width_, height_, "Strata", !options.hidden));
         window_ = gl::Context::shared().window();
         glfwSetWindowUserPointer(window_, this);
         glfwSetKeyCallback(window_, [](GLFWwindow* w, int key, int, int action, int mods) {
-            if (action != GLFW_RELEASE) static_cast<Viewer*>(glfwGetWindowUserPointer(w))->key(key, mods);
+            if (action != GLFW_RELEASE)
+                static_cast<Viewer*>(glfwGetWindowUserPointer(w))->key(key, mods);
         });
         glfwSetCursorPosCallback(window_, [](GLFWwindow* w, double x, double y) {
             static_cast<Viewer*>(glfwGetWindowUserPointer(w))->drag(x, y);
         });
         glfwSetMouseButtonCallback(window_, [](GLFWwindow* w, int, int action, int) {
             // The camera stops when the buttons are released: render a complete frame.
-            if (action == GLFW_RELEASE) static_cast<Viewer*>(glfwGetWindowUserPointer(w))->setMoving(false);
+            if (action == GLFW_RELEASE)
+                static_cast<Viewer*>(glfwGetWindowUserPointer(w))->setMoving(false);
         });
         glfwSetScrollCallback(window_, [](GLFWwindow* w, double, double dy) {
             static_cast<Viewer*>(glfwGetWindowUserPointer(w))->zoom(std::pow(0.9, dy));
@@ -73,7 +78,8 @@ public:
     }
 
     int run() {
-        if (!options_.script.empty()) return runScript();
+        if (!options_.script.empty())
+            return runScript();
         while (!glfwWindowShouldClose(window_)) {
             frame();
             glfwWaitEventsTimeout(0.05);
@@ -83,25 +89,42 @@ public:
 
 private:
     void frame() {
+        // The image is drawn from the compositor's texture, without a download; the depth
+        // complexity (a CPU ramp of the counts) is downloaded only while it is shown.
+        OutportBase* complexityPort = compositor_->outport("depthComplexity");
+        if (complexityPort->isRead() != showComplexity_) {
+            complexityPort->setReadOutside(showComplexity_);
+            if (showComplexity_)
+                compositor_->invalidate(InvalidationLevel::Output);
+        }
         if (!collector_->isValid() || !compositor_->isValid() || !shown_) {
             const auto start = std::chrono::steady_clock::now();
             plan_->run();
-            frameMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+            frameMs_ =
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                    .count();
         }
         const auto* port = static_cast<const ImageOutport*>(
             compositor_->outport(showComplexity_ ? "depthComplexity" : "image"));
         const Image& image = *port->getData();
-        if (!texture_ || texture_->width() != image.width || texture_->height() != image.height) {
-            texture_ = std::make_unique<gl::Texture2D>(image.width, image.height, GL_RGBA32F);
+        const gl::Texture2D* shown = image.texture.get();
+        if (!image.hasPixels() && !shown)
+            throw Error("strata view: the compositor's output has neither pixels nor a texture");
+        if (image.hasPixels()) {
+            if (!texture_ || texture_->width() != image.width || texture_->height() != image.height)
+                texture_ = std::make_unique<gl::Texture2D>(image.width, image.height, GL_RGBA32F);
+            texture_->upload(GL_RGBA, GL_FLOAT, image.color.data());
+            shown = texture_.get();
         }
-        texture_->upload(GL_RGBA, GL_FLOAT, image.color.data());
         gl::Framebuffer::bindDefault();
         int fbWidth = 0, fbHeight = 0;
         glfwGetFramebufferSize(window_, &fbWidth, &fbHeight);
         glViewport(0, 0, fbWidth, fbHeight);
         glDisable(GL_DEPTH_TEST);
-        texture_->bindTexture(0);
+        shown->bindTexture(0);
         display_.use();
+        // Image rows run top down, a GL texture's bottom up.
+        display_.set("flipRows", image.hasPixels() ? 1 : 0);
         gl::VertexArray empty;
         empty.bind();
         glDrawArrays(GL_TRIANGLES, 0, 3);
@@ -145,13 +168,18 @@ private:
         const bool right = glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS ||
                            glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_MIDDLE) == GLFW_PRESS;
         const bool shift = glfwGetKey(window_, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS;
-        if (left || right) setMoving(true);
-        if (left && !shift) orbit(-dx * 0.4, -dy * 0.4);
-        if (right || (left && shift)) pan(-dx / height_, dy / height_);
+        if (left || right)
+            setMoving(true);
+        if (left && !shift)
+            orbit(-dx * 0.4, -dy * 0.4);
+        if (right || (left && shift))
+            pan(-dx / height_, dy / height_);
     }
 
     // Early fragment discarding applies only while the camera moves.
-    void setMoving(bool moving) { collector_->property("cameraMoving")->setJson(moving, "cameraMoving"); }
+    void setMoving(bool moving) {
+        collector_->property("cameraMoving")->setJson(moving, "cameraMoving");
+    }
     void toggleEarlyDiscard() {
         Property* p = collector_->property("earlyDiscard");
         p->setJson(!p->toJson().get<bool>(), "earlyDiscard");
@@ -159,24 +187,47 @@ private:
 
     void key(int key, int mods) {
         switch (key) {
-            case GLFW_KEY_LEFT: orbit(-5, 0); break;
-            case GLFW_KEY_RIGHT: orbit(5, 0); break;
-            case GLFW_KEY_UP: orbit(0, 5); break;
-            case GLFW_KEY_DOWN: orbit(0, -5); break;
+            case GLFW_KEY_LEFT:
+                orbit(-5, 0);
+                break;
+            case GLFW_KEY_RIGHT:
+                orbit(5, 0);
+                break;
+            case GLFW_KEY_UP:
+                orbit(0, 5);
+                break;
+            case GLFW_KEY_DOWN:
+                orbit(0, -5);
+                break;
             case GLFW_KEY_EQUAL:
-            case GLFW_KEY_KP_ADD: zoom(0.9); break;
+            case GLFW_KEY_KP_ADD:
+                zoom(0.9);
+                break;
             case GLFW_KEY_MINUS:
-            case GLFW_KEY_KP_SUBTRACT: zoom(1.0 / 0.9); break;
-            case GLFW_KEY_R: camera_->set(home_); break;
-            case GLFW_KEY_C: showComplexity_ = !showComplexity_; break;
-            case GLFW_KEY_L: nextLayout(); break;
-            case GLFW_KEY_E: toggleEarlyDiscard(); break;
+            case GLFW_KEY_KP_SUBTRACT:
+                zoom(1.0 / 0.9);
+                break;
+            case GLFW_KEY_R:
+                camera_->set(home_);
+                break;
+            case GLFW_KEY_C:
+                showComplexity_ = !showComplexity_;
+                break;
+            case GLFW_KEY_L:
+                nextLayout();
+                break;
+            case GLFW_KEY_E:
+                toggleEarlyDiscard();
+                break;
             case GLFW_KEY_S:
                 pendingScreenshot_ = "strata_screenshot_" + std::to_string(screenshots_++) + ".png";
                 break;
             case GLFW_KEY_Q:
-            case GLFW_KEY_ESCAPE: glfwSetWindowShouldClose(window_, GLFW_TRUE); break;
-            default: break;
+            case GLFW_KEY_ESCAPE:
+                glfwSetWindowShouldClose(window_, GLFW_TRUE);
+                break;
+            default:
+                break;
         }
         (void)mods;
     }
@@ -213,7 +264,8 @@ private:
     // {"pan": [dx, dy]}, {"key": "c"}, {"screenshot": "file.png"}, {"frames": n}.
     int runScript() {
         std::ifstream in(options_.script);
-        if (!in) throw Error(options_.script + ": cannot open viewer script");
+        if (!in)
+            throw Error(options_.script + ": cannot open viewer script");
         Json steps = Json::parse(in, nullptr, false);
         if (steps.is_discarded() || !steps.is_array()) {
             throw Error(options_.script + ": expected a JSON array of steps");
@@ -222,7 +274,8 @@ private:
         for (std::size_t i = 0; i < steps.size(); ++i) {
             const Json& step = steps[i];
             const std::string at = options_.script + ": [" + std::to_string(i) + "]";
-            if (!step.is_object() || step.size() != 1) throw Error(at + ": expected an object with one key");
+            if (!step.is_object() || step.size() != 1)
+                throw Error(at + ": expected an object with one key");
             const std::string what = step.begin().key();
             const Json& value = step.begin().value();
             if (what == "orbit") {
@@ -235,13 +288,19 @@ private:
                 pan(v.x, v.y);
             } else if (what == "key") {
                 const std::string k = PropertyTraits<std::string>::fromJson(value, at + ".key");
-                if (k == "c") showComplexity_ = !showComplexity_;
-                else if (k == "l") nextLayout();
-                else if (k == "r") camera_->set(home_);
-                else if (k == "e") toggleEarlyDiscard();
-                else throw Error(at + ".key: '" + k + "' is not one of c, e, l, r");
+                if (k == "c")
+                    showComplexity_ = !showComplexity_;
+                else if (k == "l")
+                    nextLayout();
+                else if (k == "r")
+                    camera_->set(home_);
+                else if (k == "e")
+                    toggleEarlyDiscard();
+                else
+                    throw Error(at + ".key: '" + k + "' is not one of c, e, l, r");
             } else if (what == "screenshot") {
-                pendingScreenshot_ = PropertyTraits<std::string>::fromJson(value, at + ".screenshot");
+                pendingScreenshot_ =
+                    PropertyTraits<std::string>::fromJson(value, at + ".screenshot");
                 frame();
                 continue;
             } else if (what == "moving") {
@@ -254,12 +313,14 @@ private:
                     std::printf("frame %.1f ms\n", frameMs_);
                 }
             } else {
-                throw Error(at + ": unknown step '" + what + "' (steps: orbit, zoom, pan, key, moving, screenshot, frames)");
+                throw Error(at + ": unknown step '" + what +
+                            "' (steps: orbit, zoom, pan, key, moving, screenshot, frames)");
             }
             glfwPollEvents();
             frame();
             // Camera steps report the frame they cost (bench/viewer_fps.sh reads these lines).
-            if (what == "orbit" || what == "zoom" || what == "pan") std::printf("frame %.1f ms\n", frameMs_);
+            if (what == "orbit" || what == "zoom" || what == "pan")
+                std::printf("frame %.1f ms\n", frameMs_);
         }
         return 0;
     }

@@ -3,10 +3,11 @@
 
 #include <benchmark/benchmark.h>
 
+#include "core/processor_factory.h"
 #include "gl/context.h"
 #include "gl/shader.h"
 #include "hybrid/hybrid_module.h"
-#include "core/processor_factory.h"
+#include "render/abuffer.h"
 
 namespace strata {
 namespace {
@@ -25,15 +26,12 @@ void BM_ResolveShaderCompile(benchmark::State& state) {
     auto context = gl::Context::createHeadless();
     for (auto _ : state) {
         // The paged-list variant of the resolve, as a default FragmentCollector needs it.
-        benchmark::DoNotOptimize(gl::Program::compute("abuffer/resolve.comp",
-                                                      {{"STRATA_LAYOUT", "1"},
-                                                       {"STRATA_PAGE_SIZE", "8"},
-                                                       {"STRATA_MAX_DEPTH", "64"},
-                                                       {"STRATA_MAX_FRAGMENTS", "128"},
-                                                       {"STRATA_OVERFLOW", "0"},
-                                                       {"STRATA_SORT", "1"},
-                                                       {"STRATA_INSERTION_SORT_MAX", "16"}})
-                                     .id());
+        auto defines = ABufferLayouts::create("pagedList", ABufferSettings{})->defines();
+        defines.insert(defines.end(), {{"STRATA_MAX_FRAGMENTS", "128"},
+                                       {"STRATA_OVERFLOW", "0"},
+                                       {"STRATA_SORT", "1"},
+                                       {"STRATA_INSERTION_SORT_MAX", "16"}});
+        benchmark::DoNotOptimize(gl::Program::compute("abuffer/resolve.comp", defines).id());
     }
 }
 BENCHMARK(BM_ResolveShaderCompile)->Unit(benchmark::kMillisecond)->Iterations(5);

@@ -33,16 +33,16 @@
 #include <map>
 #include <string>
 
+#include "../tests/gl/render_fixture.h"
 #include "algorithm/primitives.h"
 #include "core/processor_factory.h"
 #include "core/workspace.h"
 #include "gl/context.h"
 #include "hybrid/hybrid_module.h"
 #include "io/image_io.h"
+#include "plot.h"
 #include "processors/rendering/fragment_collector.h"
 #include "processors/rendering/hybrid_compositor.h"
-#include "../tests/gl/render_fixture.h"
-#include "plot.h"
 
 namespace strata::bench {
 namespace {
@@ -62,7 +62,9 @@ struct Scene {
     std::string label, description;
 };
 
-void set(Processor* p, const char* name, const Json& value) { p->property(name)->setJson(value, name); }
+void set(Processor* p, const char* name, const Json& value) {
+    p->property(name)->setJson(value, name);
+}
 
 Scene shells() {
     Scene s;
@@ -91,15 +93,22 @@ Scene fromWorkspace(const std::string& file, const std::string& label,
     Scene s;
     s.label = label.empty() ? std::filesystem::path(file).stem().string() : label;
     s.description = file;
-    for (const auto& a : assignments) s.description += " --set " + a;
+    for (const auto& a : assignments)
+        s.description += " --set " + a;
     Workspace::load(*s.network, factory, file);
-    for (const auto& a : assignments) Workspace::applyAssignment(*s.network, a);
+    for (const auto& a : assignments)
+        Workspace::applyAssignment(*s.network, a);
     for (const auto& p : s.network->processors()) {
-        if (!s.collect && p->info().identifier == "FragmentCollector") s.collect = p.get();
-        if (!s.compose && p->info().identifier == "HybridCompositor") s.compose = p.get();
-        if (p->info().identifier == "MeshAppearance") s.appearances.push_back(p.get());
+        if (!s.collect && p->info().identifier == "FragmentCollector")
+            s.collect = p.get();
+        if (!s.compose && p->info().identifier == "HybridCompositor")
+            s.compose = p.get();
+        if (p->info().identifier == "MeshAppearance")
+            s.appearances.push_back(p.get());
     }
-    if (!s.collect || !s.compose) throw Error(file + ": needs a FragmentCollector and a HybridCompositor");
+    if (!s.collect || !s.compose)
+        throw Error(file + ": needs a FragmentCollector and a HybridCompositor");
+    s.compose->outport("image")->setReadOutside(true);  // the image error reads it
     return s;
 }
 
@@ -114,13 +123,14 @@ void setOpacity(Scene& s, double opacity) {
         }
         return;
     }
-    for (Processor* a : s.appearances) set(a, "opacity", opacity);
+    for (Processor* a : s.appearances)
+        set(a, "opacity", opacity);
 }
 
 struct Run {
     double captureMs = 0, resolveMs = 0, ms = 0;  // medians
-    double discarded = 0, depthComplexity = 0;  // means per frame
-    double rmse = 0, maxError = 0;  // against the reference row's frames
+    double discarded = 0, depthComplexity = 0;    // means per frame
+    double rmse = 0, maxError = 0;                // against the reference row's frames
 };
 
 // Renders the rows of one group in lockstep: each row has its own copy of the scene; every frame
@@ -129,15 +139,17 @@ struct Run {
 // turns in a rotating order, so that the machine's load falls on all of them alike. `moving`
 // rows render with cameraMoving on. Errors compare each row's frames with row `reference`'s.
 // With `lastImages`, keeps every row's last frame.
-std::vector<Run> orbitTogether(std::vector<Scene>& rows, const std::vector<bool>& moving, int frames,
-                               std::size_t reference, std::vector<std::vector<glm::vec4>>* lastImages = nullptr) {
+std::vector<Run> orbitTogether(std::vector<Scene>& rows, const std::vector<bool>& moving,
+                               int frames, std::size_t reference,
+                               std::vector<std::vector<glm::vec4>>* lastImages = nullptr) {
     const std::size_t n = rows.size();
     std::vector<std::unique_ptr<ExecutionPlan>> plans;
     std::vector<Camera> starts;
     for (std::size_t r = 0; r < n; ++r) {
         Scene& s = rows[r];
         set(s.collect, "cameraMoving", false);
-        plans.push_back(std::make_unique<ExecutionPlan>(s.network->compile({s.compose->identifier()})));
+        plans.push_back(
+            std::make_unique<ExecutionPlan>(s.network->compile({s.compose->identifier()})));
         starts.push_back(static_cast<CameraProperty*>(s.collect->property("camera"))->get());
         for (int w = 0; w < 2; ++w) {
             s.collect->invalidate(InvalidationLevel::Output);
@@ -164,7 +176,9 @@ std::vector<Run> orbitTogether(std::vector<Scene>& rows, const std::vector<bool>
             runs[r].depthComplexity += rs.value("meanDepthComplexityCovered", 0.0) / frames;
         }
         auto image = [&](std::size_t r) -> const std::vector<glm::vec4>& {
-            return static_cast<const ImageOutport*>(rows[r].compose->outport("image"))->getData()->color;
+            return static_cast<const ImageOutport*>(rows[r].compose->outport("image"))
+                ->getData()
+                ->color;
         };
         const auto& exact = image(reference);
         for (std::size_t r = 0; r < n; ++r) {
@@ -177,7 +191,8 @@ std::vector<Run> orbitTogether(std::vector<Scene>& rows, const std::vector<bool>
                     runs[r].maxError = std::max(runs[r].maxError, std::abs(d));
                 }
             }
-            if (lastImages && f + 1 == frames) lastImages->push_back(mine);
+            if (lastImages && f + 1 == frames)
+                lastImages->push_back(mine);
         }
     }
     for (std::size_t r = 0; r < n; ++r) {
@@ -228,23 +243,28 @@ void table1(const SceneMaker& make, const Options& o, int size) {
     }
     const std::string label = scenes[0].label;
     std::fprintf(stderr, "  table 1 %s at %d^2 ...\n", label.c_str(), size);
-    const std::vector<Run> runs = orbitTogether(scenes, std::vector<bool>(n, false), o.frames, n - 1);
+    const std::vector<Run> runs =
+        orbitTogether(scenes, std::vector<bool>(n, false), o.frames, n - 1);
 
-    std::printf("\n#### Table 1, %s, %d x %d: %.1f fragments per covered pixel\n\n", label.c_str(), size, size,
-                runs.back().depthComplexity);
-    std::printf("| layout | max depth | page | capture ms | resolve ms | frame ms | speed vs row 1 | "
-                "paper (FPS) | paper speed vs row 1 | max error vs counted |\n");
+    std::printf("\n#### Table 1, %s, %d x %d: %.1f fragments per covered pixel\n\n", label.c_str(),
+                size, size, runs.back().depthComplexity);
+    std::printf(
+        "| layout | max depth | page | capture ms | resolve ms | frame ms | speed vs row 1 | "
+        "paper (FPS) | paper speed vs row 1 | max error vs counted |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
     Series ours{"Strata (llvmpipe)", {}, {}}, paper{"paper (GTX 580)", {}, {}};
     for (std::size_t i = 0; i < n; ++i) {
         const Row& row = rows[i];
         const Run& r = runs[i];
-        std::printf("| %s | %d | %s | %.1f | %.1f | %.1f | %.2f | %s | %s | %s |\n", row.layout, row.maxDepth,
-                    std::string(row.layout) == "pagedList" ? std::to_string(row.pageSize).c_str() : "-",
-                    r.captureMs, r.resolveMs, r.ms, runs[0].ms / r.ms,
-                    row.paperFps > 0 ? (fmt("~%.0f", row.paperFps) + " (" + row.paperName + ")").c_str() : "-",
-                    row.paperFps > 0 ? fmt("%.2f", row.paperFps / rows[0].paperFps).c_str() : "-",
-                    fmt("%.2g", r.maxError).c_str());
+        std::printf(
+            "| %s | %d | %s | %.1f | %.1f | %.1f | %.2f | %s | %s | %s |\n", row.layout,
+            row.maxDepth,
+            std::string(row.layout) == "pagedList" ? std::to_string(row.pageSize).c_str() : "-",
+            r.captureMs, r.resolveMs, r.ms, runs[0].ms / r.ms,
+            row.paperFps > 0 ? (fmt("~%.0f", row.paperFps) + " (" + row.paperName + ")").c_str()
+                             : "-",
+            row.paperFps > 0 ? fmt("%.2f", row.paperFps / rows[0].paperFps).c_str() : "-",
+            fmt("%.2g", r.maxError).c_str());
         ours.x.push_back(double(i + 1));
         ours.y.push_back(runs[0].ms / r.ms);
         if (row.paperFps > 0) {
@@ -254,9 +274,10 @@ void table1(const SceneMaker& make, const Options& o, int size) {
     }
     std::fflush(stdout);
     if (!o.docsDir.empty()) {
-        writePlots(o.docsDir + "/results_" + label + "_table1", {ours, paper},
-                   {"Table 1, " + label + " " + std::to_string(size) + "^2: speed relative to row 1",
-                    "row (1-2 layered 64/128, 3-6 paged 8/8/2/1, 7 linked, 8 counted)", "speed vs row 1"});
+        writePlots(
+            o.docsDir + "/results_" + label + "_table1", {ours, paper},
+            {"Table 1, " + label + " " + std::to_string(size) + "^2: speed relative to row 1",
+             "row (1-2 layered 64/128, 3-6 paged 8/8/2/1, 7 linked, 8 counted)", "speed vs row 1"});
     }
 }
 
@@ -272,7 +293,8 @@ void writeEfdImage(const std::string& path, int size, const std::vector<glm::vec
             glm::vec4 a(0), b(0);
             for (int dy = 0; dy < 2; ++dy) {
                 for (int dx = 0; dx < 2; ++dx) {
-                    const std::size_t i = std::size_t(2 * y + dy) * std::size_t(size) + std::size_t(2 * x + dx);
+                    const std::size_t i =
+                        std::size_t(2 * y + dy) * std::size_t(size) + std::size_t(2 * x + dx);
                     a += exact[i] * 0.25f;
                     b += efd[i] * 0.25f;
                 }
@@ -327,13 +349,16 @@ void table2(const SceneMaker& make, const Options& o) {
             description = scenes[0].description;
             if (!header) {
                 std::printf("\n#### Table 2, %s (%s)\n\n", label.c_str(), description.c_str());
-                std::printf("| size | opacity | opaque meshes | EFD | margin | fragments per covered pixel | "
-                            "capture ms | resolve ms | frame ms | speed-up | discarded per frame | RMSE | "
-                            "max error | paper FPS | paper speed-up |\n");
+                std::printf(
+                    "| size | opacity | opaque meshes | EFD | margin | fragments per covered pixel "
+                    "| "
+                    "capture ms | resolve ms | frame ms | speed-up | discarded per frame | RMSE | "
+                    "max error | paper FPS | paper speed-up |\n");
                 std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
                 header = true;
             }
-            std::fprintf(stderr, "  table 2 %s at %d^2, opacity %.1f ...\n", label.c_str(), size, group[0].opacity);
+            std::fprintf(stderr, "  table 2 %s at %d^2, opacity %.1f ...\n", label.c_str(), size,
+                         group[0].opacity);
             std::vector<std::vector<glm::vec4>> last;
             const std::vector<Run> runs = orbitTogether(scenes, moving, o.frames, 0, &last);
             for (std::size_t i = 0; i < group.size(); ++i) {
@@ -341,22 +366,27 @@ void table2(const SceneMaker& make, const Options& o) {
                 const Run& r = runs[i];
                 const bool paperRow = p >= 0 && row.paperColumn >= 0;
                 const double paperBase = p >= 0 ? paperFps[p][0] : 0;
-                std::printf("| %d² | %.1f | %s | %s | %s | %.1f | %.1f | %.1f | %.1f | %.2f | %.0f | %s | %s | %s | %s |\n",
-                            size, row.opacity, row.opaque, row.efd ? "yes" : "no",
-                            row.efd ? fmt("%.0f %%", row.margin * 100).c_str() : "-", r.depthComplexity,
-                            r.captureMs, r.resolveMs, r.ms, runs[0].ms / r.ms, r.discarded,
-                            i == 0 ? "-" : fmt("%.5f", r.rmse).c_str(), i == 0 ? "-" : fmt("%.4f", r.maxError).c_str(),
-                            paperRow ? fmt("~%.0f", paperFps[p][row.paperColumn]).c_str() : "-",
-                            paperRow ? fmt("%.2f", paperFps[p][row.paperColumn] / paperBase).c_str() : "-");
+                std::printf(
+                    "| %d² | %.1f | %s | %s | %s | %.1f | %.1f | %.1f | %.1f | %.2f | %.0f | %s | "
+                    "%s | %s | %s |\n",
+                    size, row.opacity, row.opaque, row.efd ? "yes" : "no",
+                    row.efd ? fmt("%.0f %%", row.margin * 100).c_str() : "-", r.depthComplexity,
+                    r.captureMs, r.resolveMs, r.ms, runs[0].ms / r.ms, r.discarded,
+                    i == 0 ? "-" : fmt("%.5f", r.rmse).c_str(),
+                    i == 0 ? "-" : fmt("%.4f", r.maxError).c_str(),
+                    paperRow ? fmt("~%.0f", paperFps[p][row.paperColumn]).c_str() : "-",
+                    paperRow ? fmt("%.2f", paperFps[p][row.paperColumn] / paperBase).c_str() : "-");
                 if (row.efd) {
-                    const std::string name = std::to_string(size) + "^2, opacity " + fmt("%.1f", row.opacity);
+                    const std::string name =
+                        std::to_string(size) + "^2, opacity " + fmt("%.1f", row.opacity);
                     speedups[name].name = name;
                     speedups[name].x.push_back(row.margin * 100);
                     speedups[name].y.push_back(runs[0].ms / r.ms);
                 }
                 if (!o.docsDir.empty() && row.efd && size == o.sizes.back() && row.opacity >= 1.0 &&
                     row.margin == 0.05) {
-                    writeEfdImage(o.docsDir + "/results_" + label + "_efd.png", size, last[0], last[i]);
+                    writeEfdImage(o.docsDir + "/results_" + label + "_efd.png", size, last[0],
+                                  last[i]);
                 }
             }
             std::fflush(stdout);
@@ -364,7 +394,8 @@ void table2(const SceneMaker& make, const Options& o) {
     }
     if (!o.docsDir.empty()) {
         std::vector<Series> series;
-        for (auto& [name, sr] : speedups) series.push_back(sr);
+        for (auto& [name, sr] : speedups)
+            series.push_back(sr);
         writePlots(o.docsDir + "/results_" + label + "_table2", series,
                    {"Table 2, " + label + ": early fragment discarding", "margin (%)",
                     "speed-up vs discarding off"});
@@ -376,11 +407,14 @@ std::vector<int> parseSizes(const std::string& text) {
     std::size_t start = 0;
     while (start <= text.size()) {
         const std::size_t comma = text.find(',', start);
-        const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+        const std::string item =
+            text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
         const int v = std::atoi(item.c_str());
-        if (v < 16 || v > 4096) throw UsageError("--sizes: '" + item + "' is not a size from 16 to 4096");
+        if (v < 16 || v > 4096)
+            throw UsageError("--sizes: '" + item + "' is not a size from 16 to 4096");
         sizes.push_back(v);
-        if (comma == std::string::npos) break;
+        if (comma == std::string::npos)
+            break;
         start = comma + 1;
     }
     return sizes;
@@ -400,13 +434,16 @@ int main(int argc, char** argv) {
     std::vector<Job> jobs;
     Job next;
     const char* usage =
-        "usage: strata_bench_results [--frames N] [--sizes 400,800] [--only table1|table2] [--docs DIR]\n"
-        "                            [--shells] [[--label NAME] [--set ID.PROPERTY=VALUE]... WORKSPACE]...\n";
+        "usage: strata_bench_results [--frames N] [--sizes 400,800] [--only table1|table2] [--docs "
+        "DIR]\n"
+        "                            [--shells] [[--label NAME] [--set ID.PROPERTY=VALUE]... "
+        "WORKSPACE]...\n";
     try {
         for (int i = 1; i < argc; ++i) {
             const std::string a = argv[i];
             auto value = [&]() -> std::string {
-                if (i + 1 >= argc) throw UsageError(a + ": needs a value");
+                if (i + 1 >= argc)
+                    throw UsageError(a + ": needs a value");
                 return argv[++i];
             };
             if (a == "--frames") {
@@ -415,7 +452,8 @@ int main(int argc, char** argv) {
                 o.sizes = bench::parseSizes(value());
             } else if (a == "--only") {
                 o.only = value();
-                if (o.only != "table1" && o.only != "table2") throw UsageError("--only: expected table1 or table2");
+                if (o.only != "table1" && o.only != "table2")
+                    throw UsageError("--only: expected table1 or table2");
             } else if (a == "--docs") {
                 o.docsDir = value();
             } else if (a == "--shells") {
@@ -432,7 +470,8 @@ int main(int argc, char** argv) {
                 throw UsageError("unknown option '" + a + "'");
             }
         }
-        if (!next.label.empty() || !next.assignments.empty()) throw UsageError("--label/--set without a WORKSPACE after them");
+        if (!next.label.empty() || !next.assignments.empty())
+            throw UsageError("--label/--set without a WORKSPACE after them");
     } catch (const std::exception& e) {
         std::fprintf(stderr, "strata_bench_results: %s\n%s", e.what(), usage);
         return 2;
@@ -441,10 +480,13 @@ int main(int argc, char** argv) {
         ProcessorFactory factory;
         registerHybridModule(factory);
         const auto& info = gl::Context::shared().info();
-        std::printf("renderer: %s, %s; %d frames a row\n", info.renderer.c_str(), info.version.c_str(), o.frames);
+        std::printf("renderer: %s, %s; %d frames a row\n", info.renderer.c_str(),
+                    info.version.c_str(), o.frames);
         auto runScene = [&](const bench::SceneMaker& make) {
-            if (o.only.empty() || o.only == "table1") bench::table1(make, o, o.sizes.back());
-            if (o.only.empty() || o.only == "table2") bench::table2(make, o);
+            if (o.only.empty() || o.only == "table1")
+                bench::table1(make, o, o.sizes.back());
+            if (o.only.empty() || o.only == "table2")
+                bench::table2(make, o);
         };
         if (jobs.empty() || withShells) {
             runScene([] {
@@ -454,7 +496,9 @@ int main(int argc, char** argv) {
             });
         }
         for (const auto& job : jobs) {
-            runScene([&] { return bench::fromWorkspace(job.file, job.label, job.assignments, factory); });
+            runScene([&] {
+                return bench::fromWorkspace(job.file, job.label, job.assignments, factory);
+            });
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "strata_bench_results: %s\n", e.what());

@@ -4,12 +4,14 @@
 // pre-pass, then the background. Also writes the depth at which the pixel became (nearly)
 // opaque and the pixel's fragment count.
 //
-// Variants (defines from C++): STRATA_LAYOUT (and its PAGE_SIZE / MAX_DEPTH),
+// Variants (defines from C++): STRATA_LAYOUT_FILE (the layout's GLSL, with its parameters,
+// from the layout's defines() in modules/render),
 // STRATA_MAX_FRAGMENTS (the local array), STRATA_OVERFLOW (policy past that array),
 // STRATA_SORT (0 only to measure what sorting costs), STRATA_INSERTION_SORT_MAX (lists up to
 // this length use insertion sort, longer ones shell sort), STRATA_VOLUMES (volumes ray cast
 // and merged with the fragments, glsl/raycast/merge.glsl; 0: none, and no ray-casting code).
 
+#define STRATA_GATHER
 #include "abuffer/storage.glsl"
 #include "util/bindings.h"
 
@@ -65,29 +67,7 @@ void gather(uvec2 f) {
 #endif
 }
 
-void gatherPixel(ivec2 pixel) {
-    uint p = pixelIndex(pixel);
-#if STRATA_LAYOUT == STRATA_LAYOUT_LINKED_LIST
-    for (uint node = heads[p]; node != STRATA_ABUFFER_END; node = nodes[node].next) {
-        gather(uvec2(nodes[node].color, nodes[node].depth));
-    }
-#elif STRATA_LAYOUT == STRATA_LAYOUT_PAGED_LIST
-    for (uint page = heads[p]; page != STRATA_ABUFFER_END; page = pages[page].y) {
-        uint fill = min(pages[page].x, uint(STRATA_PAGE_SIZE));
-        for (uint i = 0u; i < fill; ++i) gather(fragments[page * uint(STRATA_PAGE_SIZE) + i]);
-    }
-#elif STRATA_LAYOUT == STRATA_LAYOUT_LAYERED
-    uint n = min(counts[p], uint(STRATA_MAX_DEPTH));
-    for (uint i = 0u; i < n; ++i) gather(imageLoad(layers, ivec3(pixel, int(i))).xy);
-    // Fragments the layers had no room for are counted (the capture re-renders such frames
-    // into a list, so this only happens when told not to).
-    total += counts[p] - n;
-#elif STRATA_LAYOUT == STRATA_LAYOUT_COUNTED
-    uint end = offsets[p];
-    uint begin = end - counts[p];
-    for (uint i = begin; i < end; ++i) gather(fragments[i]);
-#endif
-}
+void gatherUnstored(uint n) { total += n; }
 
 // Both sorts move elements through explicit temporaries and test the loop bound separately from
 // the comparison: written as `for (; j > 0 && less(f, kept[j - 1]); --j)` Mesa's llvmpipe
@@ -143,6 +123,12 @@ void main() {
     if (hasFragments) gatherPixel(pixel);
     bool overflowed = total > keptCount;
     if (overflowed) atomicAdd(counters[STRATA_COUNTER_OVERFLOW_PIXELS], 1u);
+    // The depth-complexity figures, so that the statistics need no download of the counts.
+    if (total > 0u) {
+        atomicAdd(counters[STRATA_COUNTER_RESOLVED_FRAGMENTS], total);
+        atomicAdd(counters[STRATA_COUNTER_COVERED_PIXELS], 1u);
+        atomicMax(counters[STRATA_COUNTER_MAX_COMPLEXITY], total);
+    }
     sortKept();
 
     vec4 sum = vec4(0.0);  // premultiplied, front to back

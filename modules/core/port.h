@@ -49,6 +49,13 @@ public:
     virtual bool hasData() const = 0;
     virtual void clearData() = 0;
 
+    // Whether anything reads this port's data: a connection, or a reader outside the network
+    // (a viewer, a benchmark, a test reading the outport directly) that said so. A processor
+    // may skip making a CPU copy of an output nobody reads (HybridCompositor's images stay on
+    // the GPU then). Changing it invalidates nothing; the next run honours it.
+    bool isRead() const { return !connections_.empty() || readOutside_; }
+    void setReadOutside(bool read) { readOutside_ = read; }
+
 protected:
     // Invalidates every processor that reads this port.
     void notifyNewData();
@@ -56,6 +63,7 @@ protected:
 private:
     friend class Network;
     std::vector<InportBase*> connections_;
+    bool readOutside_ = false;
 };
 
 class InportBase : public Port {
@@ -66,9 +74,7 @@ public:
     bool isMulti() const { return multi_; }
     bool isConnected() const { return !connections_.empty(); }
     const std::vector<OutportBase*>& connections() const { return connections_; }
-    bool canConnectTo(const OutportBase& outport) const {
-        return outport.dataType() == dataType();
-    }
+    bool canConnectTo(const OutportBase& outport) const { return outport.dataType() == dataType(); }
 
 private:
     friend class Network;
@@ -110,7 +116,8 @@ public:
 
     // The connected outport's data, or nullptr when unconnected.
     std::shared_ptr<const T> getData() const {
-        if (connections().empty()) return nullptr;
+        if (connections().empty())
+            return nullptr;
         return static_cast<const Outport<T>*>(connections().front())->getData();
     }
     bool hasData() const { return getData() != nullptr; }

@@ -1,6 +1,5 @@
 add_library(strata_data
     mesh.cpp
-    fragment_list.cpp
     volume.cpp
     image.cpp
     camera.cpp

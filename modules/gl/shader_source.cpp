@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -197,12 +198,43 @@ public:
             }
             emit("#define " + define.name + (define.value.empty() ? "" : " " + define.value),
                  ShaderSource::Origin::kDefines, ++defineIndex);
+            defines_[define.name] = define.value;
         }
         emitLines(0, lines, versionIndex + 1, inBlock);
         source_.text = out_.str();
     }
 
 private:
+    // '#include NAME', NAME a define from C++ whose value is '"dir/file.glsl"': how a variant
+    // picks a file (the A-buffer layout's storage and gather, STRATA_LAYOUT_FILE). Only the
+    // defines from C++ count, never a #define in the shader text, so what gets included is
+    // decided where the variant is chosen. An identifier that is no such define is an error.
+    bool parseComputedInclude(const std::string& line, std::size_t at, std::size_t fileId,
+                              std::size_t lineNumber, std::string& path) const {
+        at = skipSpace(line, at);
+        std::size_t end = at;
+        while (end < line.size() && isIdentifierChar(line[end]))
+            ++end;
+        const std::string name = line.substr(at, end - at);
+        if (name.empty() || !isIdentifier(name))
+            return false;
+        const std::size_t rest = skipSpace(line, end);
+        if (rest != line.size() && line.compare(rest, 2, "//") != 0 &&
+            line.compare(rest, 2, "/*") != 0) {
+            return false;
+        }
+        const auto found = defines_.find(name);
+        if (found == defines_.end()) {
+            throw Error(location(fileId, lineNumber) + ": #include " + name + ": no define '" +
+                        name + "' was given from C++");
+        }
+        if (!parseIncludeArgument(found->second, 0, path)) {
+            throw Error(location(fileId, lineNumber) + ": #include " + name + ": its value " +
+                        found->second + " is not a quoted path \"dir/file.glsl\"");
+        }
+        return true;
+    }
+
     std::string location(std::size_t fileId, std::size_t line) const {
         return source_.displayName(fileId) + "(" + std::to_string(line) + ")";
     }
@@ -222,10 +254,12 @@ private:
             }
             if (directive.name == "include") {
                 std::string path;
-                if (!parseIncludeArgument(line, directive.argumentsAt, path)) {
+                if (!parseIncludeArgument(line, directive.argumentsAt, path) &&
+                    !parseComputedInclude(line, directive.argumentsAt, fileId, lineNumber, path)) {
                     throw Error(location(fileId, lineNumber) +
                                 ": malformed #include, expected #include \"dir/file.glsl\" "
-                                "(relative to a glsl/ root)");
+                                "(relative to a glsl/ root) or #include NAME of a define from "
+                                "C++ whose value is such a path");
                 }
                 include(fileId, lineNumber, path);
             } else if (directive.name == "version") {
@@ -268,6 +302,7 @@ private:
     ShaderSource& source_;
     std::vector<fs::path> directories_;
     std::set<fs::path> included_;
+    std::map<std::string, std::string> defines_;  // from C++, for '#include NAME'
     std::ostringstream out_;
 };
 

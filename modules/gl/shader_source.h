@@ -21,6 +21,8 @@ public:
 struct ShaderDefine {
     std::string name;
     std::string value;
+
+    bool operator==(const ShaderDefine&) const = default;
 };
 
 struct ShaderSource {
@@ -57,7 +59,10 @@ struct ShaderSource {
 };
 
 // Reads a shader entry file and resolves its includes.
-//  - '#include "dir/file.glsl"' only, root-relative (no "..", not absolute).
+//  - '#include "dir/file.glsl"' only, root-relative (no "..", not absolute); or '#include NAME'
+//    where NAME is one of `defines` and its value is such a quoted path (a variant choosing a
+//    file: the A-buffer layout's GLSL). Includes are expanded whatever #if they stand in, so a
+//    computed include needs its define in every variant.
 //  - Include-once: a file's second #include is dropped, so guards are optional and include
 //    cycles end. The check is textual: including one file in two branches of an #if keeps only
 //    the first.

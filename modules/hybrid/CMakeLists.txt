@@ -23,7 +23,7 @@ add_library(strata_hybrid
 # with GLSL as "glsl/...".
 target_include_directories(strata_hybrid PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/modules)
 target_link_libraries(strata_hybrid
-    PUBLIC strata_core strata_data strata_gl strata_io strata_algorithm
+    PUBLIC strata_core strata_data strata_gl strata_io strata_algorithm strata_render
     PRIVATE strata_warnings ${VTK_LIBRARIES})
 vtk_module_autoinit(TARGETS strata_hybrid MODULES ${VTK_LIBRARIES})
 target_compile_definitions(strata_hybrid PRIVATE STRATA_GLSL_DIR="${STRATA_GLSL_DIR}")

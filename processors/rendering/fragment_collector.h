@@ -1,6 +1,5 @@
 #pragma once
 
-#include <array>
 #include <memory>
 #include <vector>
 
@@ -11,6 +10,8 @@
 #include "gl/timer_query.h"
 #include "ports/fragment_list_port.h"
 #include "ports/mesh_port.h"
+#include "render/abuffer.h"
+#include "render/mesh_cache.h"
 
 namespace strata {
 
@@ -44,27 +45,18 @@ public:
     CameraProperty& camera() { return camera_; }
     IntVec2Property& size() { return size_; }
 
-    // Growth: at most this many re-renders per frame (the first retry already allocates what
-    // the failed pass counted, plus headroom).
-    static constexpr int kMaxRetries = 3;
-
 private:
-    struct GpuMesh;
-    struct Pass;
-    const GpuMesh& upload(const std::shared_ptr<const Mesh>& mesh);
+    ABufferLayout& currentLayout();
     std::shared_ptr<gl::Texture2D> reusableTarget(std::shared_ptr<gl::Texture2D>& kept,
                                                   glm::ivec2 size, GLenum format);
-    std::shared_ptr<ABufferStorage> reusableStorage(ABufferLayout layout, glm::ivec2 size);
-    void ensureBytes(gl::Buffer& buffer, std::size_t bytes);
-    void ensureWords(gl::Buffer& buffer, std::size_t words, std::uint32_t value);
-    const gl::Program& captureProgram(ABufferLayout layout, bool countPass, bool earlyDiscard);
+    const gl::Program& captureProgram(const ABuffer& storage, bool countPass);
+    std::shared_ptr<const ABuffer> capture(ABufferLayout& layout,
+                                           const std::vector<std::shared_ptr<const Mesh>>& meshes,
+                                           const FragmentList& list, const ABuffer* upstream,
+                                           Json& stats);
     void drawMeshes(const gl::Program& program,
                     const std::vector<std::shared_ptr<const Mesh>>& meshes, const Camera& camera,
                     glm::ivec2 size);
-    std::shared_ptr<ABufferStorage> capture(ABufferLayout layout,
-                                            const std::vector<std::shared_ptr<const Mesh>>& meshes,
-                                            const FragmentList& list,
-                                            const ABufferStorage* upstream, Json& stats);
 
     IntVec2Property size_;
     CameraProperty camera_;
@@ -84,24 +76,24 @@ private:
 
     gl::Program opaqueProgram_;
     gl::ProgramCache capturePrograms_;
-    gl::Program prefixSumProgram_;
-    gl::Program relocateProgram_;
-    std::vector<std::unique_ptr<GpuMesh>> gpuMeshes_;
+    bool programsReady_ = false;
+    MeshCache meshCache_;
     gl::GpuTimers timers_;
 
-    // Global-buffer capacity kept from frame to frame (nodes or pages), with the count of
-    // consecutive frames that used less than a quarter of it (shrink hysteresis).
-    std::uint32_t capacity_ = 0;
-    int lowUseFrames_ = 0;
+    // The layouts this collector has used, each with its settings, kept for the life of the
+    // processor (their programs and growth state); only the current one keeps its storage.
+    struct LayoutEntry {
+        std::string name;
+        ABufferSettings settings;
+        std::unique_ptr<ABufferLayout> layout;
+    };
+    std::vector<LayoutEntry> layouts_;
+    ABufferLayout* current_ = nullptr;
+    GpuAllocations allocations_;  // this frame's: bytesAllocatedThisFrame
     std::shared_ptr<EarlyDiscardState> discardState_;
     // The opaque pass's targets, handed on in the FragmentList and reused by the next frame when
     // nothing but this collector and its last output holds them (see reusableTarget).
     std::shared_ptr<gl::Texture2D> opaqueColor_, opaqueDepth_, depthBuffer_;
-    // Last frame's A-buffer storage per layout (the layered fallback keeps a linked list too),
-    // reused while it fits (see reusableStorage), and the GPU bytes this frame allocated.
-    std::array<std::shared_ptr<ABufferStorage>, 4> keptStorage_;
-    std::size_t bytesAllocatedThisFrame_ = 0;
-    bool programsReady_ = false;
     bool discarding_ = false;  // this frame discards (earlyDiscard on, camera moving, depths known)
     gl::Buffer discardCounts_;
     Json statistics_ = Json::object();

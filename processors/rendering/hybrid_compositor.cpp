@@ -78,28 +78,19 @@ void HybridCompositor::initializeResources() {
     if (programs_.size() == 0) {
         programs_ = gl::ProgramCache::compute("abuffer/resolve.comp");
     }
-    if (!empty_) {
-        empty_ = std::make_unique<ABufferStorage>();
-        for (gl::Buffer* b : {&empty_->heads, &empty_->counts, &empty_->offsets, &empty_->storage,
-                              &empty_->pages}) {
-            b->allocate(16);
-            b->clear(0);
-        }
-    }
 }
 
 const gl::Program& HybridCompositor::resolveProgram(const FragmentList& list, int volumes) {
-    const ABufferStorage* a = list.abuffer.get();
-    const ABufferLayout layout = a ? a->layout : ABufferLayout::LinkedList;
-    std::vector<gl::ShaderDefine> defines = {
-        {"STRATA_LAYOUT", std::to_string(static_cast<int>(layout))},
-        {"STRATA_PAGE_SIZE", std::to_string(a ? a->pageSize : 1)},
-        {"STRATA_MAX_DEPTH", std::to_string(a ? a->maxDepth : 1)},
-        {"STRATA_MAX_FRAGMENTS", std::to_string(maxFragments_.get())},
-        {"STRATA_OVERFLOW", std::to_string(static_cast<int>(list.overflow))},
-        {"STRATA_SORT", sort_.get() ? "1" : "0"},
-        {"STRATA_INSERTION_SORT_MAX", std::to_string(insertionSortMax_.get())},
-        {"STRATA_VOLUMES", std::to_string(volumes)}};
+    // The layout's own defines pick its GLSL (glsl/abuffer/layouts/); a capture without
+    // fragments gathers nothing.
+    std::vector<gl::ShaderDefine> defines =
+        list.abuffer ? list.abuffer->defines() : noFragmentsDefines();
+    defines.insert(defines.end(),
+                   {{"STRATA_MAX_FRAGMENTS", std::to_string(maxFragments_.get())},
+                    {"STRATA_OVERFLOW", std::to_string(static_cast<int>(list.overflow))},
+                    {"STRATA_SORT", sort_.get() ? "1" : "0"},
+                    {"STRATA_INSERTION_SORT_MAX", std::to_string(insertionSortMax_.get())},
+                    {"STRATA_VOLUMES", std::to_string(volumes)}});
     if (volumes > 0) {
         defines.push_back({"STRATA_STEP_SPLITTING", stepSplitting_.get() ? "1" : "0"});
         defines.push_back({"STRATA_EMPTY_SPACE_SKIPPING", emptySpaceSkipping_.get() ? "1" : "0"});
@@ -112,17 +103,21 @@ void HybridCompositor::process() {
     const FragmentList& list = *fragments_.getData();
     const glm::ivec2 size = list.size;
     const std::size_t pixels = static_cast<std::size_t>(size.x) * size.y;
-    const ABufferStorage* abuffer = list.abuffer.get();
+    const ABuffer* abuffer = list.abuffer.get();
 
     if (targets_.size != size) {
-        targets_.color = gl::Texture2D(size.x, size.y, GL_RGBA32F);
         targets_.depth = gl::Texture2D(size.x, size.y, GL_R32F);
         targets_.complexity = gl::Texture2D(size.x, size.y, GL_R32UI);
         targets_.counters.allocate(STRATA_COUNTER_WORDS * 4);
+        targets_.color.reset();
         targets_.size = size;
     }
+    const auto lastImage = image_.getData();
+    const long holders = 1 + (lastImage && lastImage->texture == targets_.color ? 1 : 0);
+    if (!targets_.color || targets_.color.use_count() > holders)
+        targets_.color = std::make_shared<gl::Texture2D>(size.x, size.y, GL_RGBA32F);
     // The resolve writes every pixel of all three, so nothing of the last frame shows through.
-    gl::Texture2D& color = targets_.color;
+    gl::Texture2D& color = *targets_.color;
     gl::Texture2D& depth = targets_.depth;
     gl::Texture2D& complexity = targets_.complexity;
     list.opaqueColor->bindImage(STRATA_IMAGE_OPAQUE_COLOR, GL_READ_ONLY);
@@ -135,11 +130,8 @@ void HybridCompositor::process() {
     // they were (an appending collector may read them).
     gl::Buffer& counters = targets_.counters;
     counters.clear(0);
-    if (abuffer) {
+    if (abuffer)
         abuffer->bind();
-    } else {
-        empty_->bind();
-    }
     counters.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_ABUFFER_COUNTERS);
 
     std::vector<RaycastInput> volumes;
@@ -176,32 +168,50 @@ void HybridCompositor::process() {
         list.earlyDiscard->valid = true;
     }
 
-    // GL's row 0 is the bottom row; Image's is the top.
-    auto image = std::make_shared<Image>(size.x, size.y);
-    auto complexityImage = std::make_shared<Image>(size.x, size.y);
-    const auto colors = color.download<glm::vec4>(GL_RGBA, GL_FLOAT);
-    const auto depths = depth.download<float>(GL_RED, GL_FLOAT);
-    const auto counts = complexity.download<std::uint32_t>(GL_RED_INTEGER, GL_UNSIGNED_INT);
-    std::uint32_t maxCount = 0;
-    std::uint64_t totalCount = 0, coveredPixels = 0;
-    for (std::uint32_t c : counts) {
-        maxCount = std::max(maxCount, c);
-        totalCount += c;
-        coveredPixels += c > 0 ? 1 : 0;
-    }
-    for (int y = 0; y < size.y; ++y) {
-        for (int x = 0; x < size.x; ++x) {
-            const std::size_t src = static_cast<std::size_t>(size.y - 1 - y) * size.x + x;
-            const std::size_t dst = static_cast<std::size_t>(y) * size.x + x;
-            image->color[dst] = colors[src];
-            image->depth[dst] = depths[src];
-            const float t = maxCount ? float(counts[src]) / float(maxCount) : 0.0f;
-            complexityImage->color[dst] = glm::vec4(t, 0.0f, 0.0f, 1.0f);
-            complexityImage->depth[dst] = float(counts[src]);
-        }
-    }
+    // The figures come from the resolve's counters; the images are downloaded only for the
+    // outports something reads on the CPU (a connection, or a reader that said so), so that a
+    // viewer showing the texture costs no download (issue 11).
     std::uint32_t words[STRATA_COUNTER_WORDS];
     counters.download(words, sizeof(words));
+    const std::uint64_t totalCount = words[STRATA_COUNTER_RESOLVED_FRAGMENTS];
+    const std::uint64_t coveredPixels = words[STRATA_COUNTER_COVERED_PIXELS];
+    const std::uint32_t maxCount = words[STRATA_COUNTER_MAX_COMPLEXITY];
+    auto image = std::make_shared<Image>();
+    image->width = size.x;
+    image->height = size.y;
+    image->texture = targets_.color;
+    if (image_.isRead()) {
+        const auto colors = color.download<glm::vec4>(GL_RGBA, GL_FLOAT);
+        const auto depths = depth.download<float>(GL_RED, GL_FLOAT);
+        image->color.resize(pixels);
+        image->depth.resize(pixels);
+        // GL's row 0 is the bottom row; Image's is the top.
+        for (int y = 0; y < size.y; ++y) {
+            for (int x = 0; x < size.x; ++x) {
+                const std::size_t src = static_cast<std::size_t>(size.y - 1 - y) * size.x + x;
+                const std::size_t dst = static_cast<std::size_t>(y) * size.x + x;
+                image->color[dst] = colors[src];
+                image->depth[dst] = depths[src];
+            }
+        }
+    }
+    auto complexityImage = std::make_shared<Image>();
+    complexityImage->width = size.x;
+    complexityImage->height = size.y;
+    if (depthComplexity_.isRead()) {
+        const auto counts = complexity.download<std::uint32_t>(GL_RED_INTEGER, GL_UNSIGNED_INT);
+        complexityImage->color.resize(pixels);
+        complexityImage->depth.resize(pixels);
+        for (int y = 0; y < size.y; ++y) {
+            for (int x = 0; x < size.x; ++x) {
+                const std::size_t src = static_cast<std::size_t>(size.y - 1 - y) * size.x + x;
+                const std::size_t dst = static_cast<std::size_t>(y) * size.x + x;
+                const float t = maxCount ? float(counts[src]) / float(maxCount) : 0.0f;
+                complexityImage->color[dst] = glm::vec4(t, 0.0f, 0.0f, 1.0f);
+                complexityImage->depth[dst] = float(counts[src]);
+            }
+        }
+    }
 
     statistics_ = Json::object();
     statistics_["size"] = {size.x, size.y};
@@ -211,6 +221,8 @@ void HybridCompositor::process() {
     statistics_["meanDepthComplexityCovered"] =
         coveredPixels ? double(totalCount) / double(coveredPixels) : 0.0;
     statistics_["overflowPixels"] = words[STRATA_COUNTER_OVERFLOW_PIXELS];
+    statistics_["downloaded"] = {{"image", image->hasPixels()},
+                                 {"depthComplexity", complexityImage->hasPixels()}};
     statistics_["shaderVariants"] = programs_.size();
     for (const auto& [pass, ms] : timers_.collect())
         statistics_["gpuMilliseconds"][pass] = ms;

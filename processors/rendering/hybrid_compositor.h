@@ -7,6 +7,7 @@
 #include "ports/image_port.h"
 #include "ports/volume_port.h"
 #include "processors/volume/volume_raycaster.h"
+#include "render/abuffer.h"
 
 namespace strata {
 
@@ -50,13 +51,14 @@ private:
     ImageOutport depthComplexity_;
 
     gl::ProgramCache programs_;
-    std::unique_ptr<ABufferStorage> empty_;  // bound when a capture stored no fragments
     // The resolve's outputs on the GPU, kept from frame to frame and made anew only when the
-    // image size changes: creating and deleting them each frame made the driver's memory grow
-    // without bound over a long orbit (issue 17).
+    // image size changes (creating and deleting them each frame made the driver's memory grow
+    // without bound over a long orbit, issue 17) or when the colour is still held by an image
+    // of an earlier frame beyond this compositor's last output.
     struct Targets {
         glm::ivec2 size{0, 0};
-        gl::Texture2D color, depth, complexity;
+        std::shared_ptr<gl::Texture2D> color;
+        gl::Texture2D depth, complexity;
         gl::Buffer counters;
     };
     Targets targets_;

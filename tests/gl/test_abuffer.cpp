@@ -11,9 +11,11 @@
 
 #include "algorithm/reference_compositor.h"
 #include "glsl/mesh/shading_constants.h"
+#include "processors/mesh/mesh_appearance.h"
 #include "processors/rendering/fragment_collector.h"
 #include "processors/rendering/hybrid_compositor.h"
 #include "render_fixture.h"
+#include "test_layout_plugin.h"
 
 namespace strata {
 namespace {
@@ -249,6 +251,11 @@ std::vector<LayoutCase> layoutCases() {
     Config counted;
     counted.layout = "counted";
     cases.push_back({"counted", counted});
+    // A layout registered from outside the renderer (one C++ and one GLSL file).
+    test::registerSlotsLayout();
+    Config slots;
+    slots.layout = "testSlots";
+    cases.push_back({"pluginSlots", slots});
     return cases;
 }
 
@@ -606,6 +613,83 @@ TEST(ABuffer, StatisticsCountFragmentsAndBytes) {
     // Counted memory is exact: 8 bytes per fragment plus two words per pixel.
     EXPECT_EQ(collector["bytesUsed"], 3 * 8 * 6 * 8 + 2 * 4 * 8 * 6);
     EXPECT_TRUE(collector["gpuMilliseconds"].contains("store"));
+}
+
+// A compositor output that nothing reads (no connection, no reader outside the network) is not
+// downloaded: the image carries only its texture, which holds exactly what a read output's
+// pixels hold, and the statistics come from the resolve's counters all the same (issue 11).
+TEST(ABuffer, OutputsNobodyReadsStayOnTheGpu) {
+    Network network;
+    auto& input = network.emplace<MeshInput>("mesh");
+    auto& collect = network.emplace<FragmentCollector>("collect");
+    auto& compose = network.emplace<HybridCompositor>("compose");
+    network.connect("mesh.mesh", "collect.meshes");
+    network.connect("collect.fragments", "compose.fragments");
+    collect.size().set({8, 6});
+    collect.camera().set(orthographicCamera());
+    input.set(quadMesh(kThree, 0.5f));
+    ExecutionPlan plan = network.compile({"compose"});
+    plan.run();
+    const auto* imagePort = static_cast<const ImageOutport*>(compose.outport("image"));
+    const auto* complexityPort =
+        static_cast<const ImageOutport*>(compose.outport("depthComplexity"));
+    const auto gpuOnly = imagePort->getData();
+    EXPECT_FALSE(gpuOnly->hasPixels());
+    EXPECT_FALSE(complexityPort->getData()->hasPixels());
+    ASSERT_TRUE(gpuOnly->texture);
+    EXPECT_EQ(compose.statistics()["downloaded"]["image"], false);
+    EXPECT_EQ(compose.statistics()["fragments"], 3 * 8 * 6);
+    EXPECT_EQ(compose.statistics()["maxDepthComplexity"], 3);
+    EXPECT_DOUBLE_EQ(compose.statistics()["meanDepthComplexityCovered"].get<double>(), 3.0);
+    const auto texels = gpuOnly->texture->download<glm::vec4>(GL_RGBA, GL_FLOAT);
+
+    compose.outport("image")->setReadOutside(true);
+    compose.outport("depthComplexity")->setReadOutside(true);
+    compose.invalidate(InvalidationLevel::Output);
+    plan.run();
+    const auto read = imagePort->getData();
+    ASSERT_TRUE(read->hasPixels());
+    EXPECT_EQ(compose.statistics()["downloaded"]["image"], true);
+    for (int y = 0; y < 6; ++y) {
+        for (int x = 0; x < 8; ++x)  // the texture's rows run bottom up
+            ASSERT_EQ(read->at(x, y), texels[std::size_t(5 - y) * 8 + x]) << x << "," << y;
+    }
+    for (const float count : complexityPort->getData()->depth)
+        EXPECT_EQ(count, 3.0f);
+}
+
+// The mesh GPU cache is keyed by geometry: a MeshAppearance change makes a new Mesh object with
+// the same triangles, which finds them on the GPU; nothing is uploaded or allocated again.
+TEST(ABuffer, RestylingUploadsNoGeometry) {
+    Network network;
+    auto& input = network.emplace<MeshInput>("mesh");
+    auto& look = network.emplace<MeshAppearance>("look");
+    auto& collect = network.emplace<FragmentCollector>("collect");
+    network.emplace<HybridCompositor>("compose");
+    auto& capture = network.emplace<ImageCapture>("capture");
+    network.connect("mesh.mesh", "look.input");
+    network.connect("look.output", "collect.meshes");
+    network.connect("collect.fragments", "compose.fragments");
+    network.connect("compose.image", "capture.image");
+    collect.size().set({8, 6});
+    collect.camera().set(orthographicCamera());
+    input.set(quadMesh(kThree, 0.5f));
+    QuadScene::set(look, "opacity", 0.5);
+    ExecutionPlan plan = network.compile();
+    plan.run();
+    EXPECT_EQ(collect.statistics()["geometryUploads"], 1);
+    const Image first = *capture.image;
+    for (double opacity : {0.3, 0.5, 0.7}) {
+        QuadScene::set(look, "opacity", opacity);
+        plan.run();
+        const Json stats = collect.statistics();
+        EXPECT_EQ(stats["geometryUploads"], 1) << opacity;
+        EXPECT_EQ(stats["bytesAllocatedThisFrame"], 0) << opacity;
+    }
+    // The restyled copy draws with its own material: the same opacity gives the same image.
+    QuadScene::set(look, "opacity", 0.5);
+    plan.run();
+    EXPECT_EQ(capture.image->color, first.color);
 }
 
 }  // namespace

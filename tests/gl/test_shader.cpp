@@ -164,6 +164,43 @@ TEST_F(ShaderSourceTest, PreprocessErrorsNameFileAndLine) {
     }
 }
 
+// '#include NAME' takes the path from the define NAME given from C++ (how a resolve variant
+// picks its A-buffer layout's file); a missing define or a value that is no path is an error
+// naming the line.
+TEST_F(ShaderSourceTest, ComputedIncludeTakesThePathFromADefine) {
+    const ShaderSource source =
+        preprocessShader("test/computed_include.comp", {{"STRATA_PICK", "\"test/a.glsl\""}});
+    EXPECT_EQ(source.files,
+              (std::vector<std::string>{"test/computed_include.comp", "test/a.glsl"}));
+    EXPECT_EQ(countOf(source.text, "uint valueA()"), 1u) << source.text;
+    EXPECT_FALSE(contains(source.text, "#include")) << source.text;
+
+    struct Row {
+        std::vector<ShaderDefine> defines;
+        const char* expected;
+    };
+    const Row rows[] = {
+        {{},
+         "glsl/test/computed_include.comp(3): #include STRATA_PICK: no define 'STRATA_PICK' "
+         "was given from C++"},
+        {{{"STRATA_PICK", "test/a.glsl"}},
+         "glsl/test/computed_include.comp(3): #include STRATA_PICK: its value test/a.glsl is "
+         "not a quoted path"},
+        {{{"STRATA_PICK", "\"../a.glsl\""}},
+         "glsl/test/computed_include.comp(3): cannot include '../a.glsl': '..' is not allowed"},
+    };
+    for (const Row& row : rows) {
+        std::string message = "(preprocessed without error)";
+        try {
+            preprocessShader("test/computed_include.comp", row.defines);
+        } catch (const Error& error) {
+            message = error.what();
+        }
+        EXPECT_TRUE(contains(message, row.expected))
+            << "expected: " << row.expected << "\n  got:      " << message;
+    }
+}
+
 TEST_F(ShaderSourceTest, MissingEntryListsSearchedDirectories) {
     const std::string message = preprocessError("test/does_not_exist.comp");
     EXPECT_EQ(message.rfind("shader 'test/does_not_exist.comp' not found (searched: ", 0), 0u)
@@ -253,6 +290,14 @@ TEST_F(GlShaderTest, IncludeOnceCompilesAndRuns) {
     const auto values = runOnce(program, 2);
     EXPECT_EQ(values, (std::vector<std::uint32_t>{7u, 8u}));
     EXPECT_EQ(runOnce(Program::compute("test/cycle.comp"), 1), std::vector<std::uint32_t>{3u});
+}
+
+// A computed include compiles and runs: the included function is there.
+TEST_F(GlShaderTest, ComputedIncludeCompilesAndRuns) {
+    const Program program =
+        Program::compute("test/computed_include.comp", {{"STRATA_PICK", "\"test/a.glsl\""}});
+    program.use();
+    EXPECT_EQ(runOnce(program, 1)[0], 7u);
 }
 
 TEST_F(GlShaderTest, DefinesReachTheShader) {

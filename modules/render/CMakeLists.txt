@@ -1,0 +1,14 @@
+# The rendering layer: the A-buffer layouts (one C++ file each in layouts/, one GLSL file each
+# in glsl/abuffer/layouts/), the mesh GPU cache. The processors in processors/rendering/ only
+# turn their properties into its settings.
+add_library(strata_render
+    abuffer.cpp
+    mesh_cache.cpp
+    layouts/list_layout.cpp
+    layouts/linked_list.cpp
+    layouts/paged_list.cpp
+    layouts/layered.cpp
+    layouts/counted.cpp
+)
+target_include_directories(strata_render PUBLIC ${PROJECT_SOURCE_DIR}/modules ${PROJECT_SOURCE_DIR})
+target_link_libraries(strata_render PUBLIC strata_core strata_data strata_gl PRIVATE strata_warnings)
