@@ -84,6 +84,19 @@ find_package(VTK REQUIRED COMPONENTS
     CommonCore CommonDataModel CommonExecutionModel
     IOLegacy IOXML IOImage IOGeometry IOPLY
     FiltersCore FiltersGeneral FiltersGeometry)
+# VTK's own OpenGL renderer, for the peer benchmark only (bench/bench_peer.cpp). Found here, where
+# VTK's targets are imported (their X11, GLEW and OpenGL dependencies must be found in the same
+# scope), but kept out of VTK_LIBRARIES, which the project's libraries link.
+set(_strata_vtk_libraries ${VTK_LIBRARIES})
+set(STRATA_VTK_RENDERING_LIBRARIES "")
+if(STRATA_BUILD_BENCH)
+    find_package(VTK QUIET COMPONENTS
+        RenderingCore RenderingOpenGL2 RenderingVolume RenderingVolumeOpenGL2 InteractionStyle)
+    if(VTK_FOUND)
+        set(STRATA_VTK_RENDERING_LIBRARIES ${VTK_LIBRARIES})
+    endif()
+endif()
+set(VTK_LIBRARIES ${_strata_vtk_libraries})
 
 # Where the running program finds its shaders and the project's data folder. Both can be
 # overridden at run time (STRATA_GLSL_DIR, STRATA_DATA).
