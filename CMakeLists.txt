@@ -80,10 +80,11 @@ foreach(_dir IN LISTS _oiio_includes)
 endforeach()
 set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_oiio_existing}")
 find_package(OpenEXR REQUIRED)
-find_package(VTK REQUIRED COMPONENTS
+set(STRATA_VTK_COMPONENTS
     CommonCore CommonDataModel CommonExecutionModel
     IOLegacy IOXML IOImage IOGeometry IOPLY
     FiltersCore FiltersGeneral FiltersGeometry)
+find_package(VTK REQUIRED COMPONENTS ${STRATA_VTK_COMPONENTS})
 # VTK's own OpenGL renderer, for the peer benchmark only (bench/bench_peer.cpp). Found here, where
 # VTK's targets are imported (their X11, GLEW and OpenGL dependencies must be found in the same
 # scope), but kept out of VTK_LIBRARIES, which the project's libraries link.
@@ -103,6 +104,11 @@ set(VTK_LIBRARIES ${_strata_vtk_libraries})
 set(STRATA_GLSL_DIR "${CMAKE_CURRENT_SOURCE_DIR}/glsl")
 set(STRATA_PROJECT_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
+# Installed layout: <prefix>/share/strata holds the shaders, data and workspaces (cmake/install.cmake).
+include(GNUInstallDirs)
+set(STRATA_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/strata)
+set(STRATA_INSTALL_FULL_DATADIR ${CMAKE_INSTALL_FULL_DATADIR}/strata)
+
 add_subdirectory(modules/core)
 add_subdirectory(modules/data)
 add_subdirectory(modules/gl)
@@ -111,6 +117,7 @@ add_subdirectory(modules/algorithm)
 add_subdirectory(modules/render)
 add_subdirectory(modules/hybrid)
 add_subdirectory(apps)
+include(cmake/install.cmake)
 
 if(STRATA_BUILD_TESTS)
     enable_testing()

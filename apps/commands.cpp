@@ -8,6 +8,7 @@
 #include <regex>
 
 #include "core/error.h"
+#include "core/install_paths.h"
 #include "core/network.h"
 #include "core/output_file.h"
 #include "core/processor_factory.h"
@@ -15,6 +16,7 @@
 #include "data/data_properties.h"
 #include "gl/capabilities.h"
 #include "gl/context.h"
+#include "gl/shader_source.h"
 #include "hybrid/hybrid_module.h"
 
 namespace strata::cli {
@@ -345,6 +347,20 @@ int reference() {
     return 0;
 }
 
+// Where this strata takes its shaders and data from (core/install_paths.h), and the
+// environment overrides in effect.
+Json pathsJson() {
+    const StrataPaths& paths = strataPaths();
+    Json shaders = Json::array();
+    for (const auto& dir : gl::ShaderSearchPath::directories())
+        shaders.push_back(dir.string());
+    return {{"installed", paths.installed},
+            {"shaders", shaders.empty() ? std::string() : shaders[0].get<std::string>()},
+            {"shaderSearchPath", shaders},
+            {"data", SearchPath::projectDataDirectory().string()},
+            {"workspaces", paths.workspaces.string()}};
+}
+
 int info(bool json) {
     const ProcessorFactory factory = makeFactory();
     const Json processors = processorsJson(factory);
@@ -371,6 +387,7 @@ int info(bool json) {
     if (json) {
         Json j;
         j["version"] = STRATA_VERSION;
+        j["paths"] = pathsJson();
         if (glError.empty()) {
             j["gl"] = glJson;
         } else {
@@ -379,7 +396,11 @@ int info(bool json) {
         j["processors"] = processors;
         std::cout << formatJson(j);
     } else {
-        std::cout << "Strata " << STRATA_VERSION << "\n\nOpenGL\n";
+        std::cout << "Strata " << STRATA_VERSION << "\n";
+        const Json paths = pathsJson();
+        std::cout << "  " << (paths["installed"].get<bool>() ? "installed" : "build tree")
+                  << ": shaders " << paths["shaders"].get<std::string>() << ", data "
+                  << paths["data"].get<std::string>() << "\n\nOpenGL\n";
         if (glError.empty()) {
             std::cout << "  platform  " << glJson["platform"].get<std::string>() << "\n"
                       << "  vendor    " << glJson["vendor"].get<std::string>() << "\n"

@@ -5,3 +5,14 @@ add_subdirectory(unit)
 add_subdirectory(gl)
 add_subdirectory(regression)
 add_subdirectory(viewer)
+
+# `cmake --install` into a temporary prefix, a program of its own on find_package(Strata), and
+# the installed strata finding its files under the (moved) prefix. Not in sanitizer builds: the
+# package's consumers do not get the sanitizer's link flags.
+if(NOT STRATA_SANITIZE AND NOT STRATA_FUZZ)
+    add_test(NAME Install.PackageConsumerAndRelocatedCommand
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/test_install.sh
+                     ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+    set_tests_properties(Install.PackageConsumerAndRelocatedCommand PROPERTIES LABELS install
+                         TIMEOUT 300)
+endif()

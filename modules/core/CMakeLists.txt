@@ -10,11 +10,19 @@ add_library(strata_core
     network.cpp
     execution_plan.cpp
     search_path.cpp
+    install_paths.cpp
     processor_factory.cpp
     workspace.cpp
 )
-target_include_directories(strata_core PUBLIC ${PROJECT_SOURCE_DIR}/modules)
+target_include_directories(strata_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/modules>)
 target_link_libraries(strata_core
     PUBLIC nlohmann_json::nlohmann_json glm::glm
-    PRIVATE strata_warnings)
-target_compile_definitions(strata_core PRIVATE STRATA_PROJECT_DATA_DIR="${STRATA_PROJECT_DATA_DIR}")
+    PRIVATE $<BUILD_INTERFACE:strata_warnings>)
+# Where the build tree's programs find the shaders and data (the source tree) and where an
+# installed one finds them (core/install_paths.h).
+file(RELATIVE_PATH _strata_bin_to_data "${CMAKE_INSTALL_FULL_BINDIR}" "${STRATA_INSTALL_FULL_DATADIR}")
+target_compile_definitions(strata_core PRIVATE
+    STRATA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    STRATA_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    STRATA_INSTALL_DATADIR="${STRATA_INSTALL_FULL_DATADIR}"
+    STRATA_BINDIR_TO_DATADIR="${_strata_bin_to_data}")

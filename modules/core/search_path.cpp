@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "error.h"
+#include "install_paths.h"
 
 namespace strata {
 
@@ -16,19 +17,22 @@ void SearchPath::setWorkspaceDirectory(fs::path directory) {
 }
 
 fs::path SearchPath::projectDataDirectory() {
-    if (const char* env = std::getenv("STRATA_PROJECT_DATA"); env && *env) return env;
-    return STRATA_PROJECT_DATA_DIR;
+    if (const char* env = std::getenv("STRATA_PROJECT_DATA"); env && *env)
+        return env;
+    return strataPaths().data;
 }
 
 std::vector<fs::path> SearchPath::directories() const {
     std::vector<fs::path> dirs;
-    if (!workspaceDirectory_.empty()) dirs.push_back(workspaceDirectory_);
+    if (!workspaceDirectory_.empty())
+        dirs.push_back(workspaceDirectory_);
     dirs.push_back(projectDataDirectory());
     if (const char* env = std::getenv("STRATA_DATA"); env && *env) {
         std::stringstream list(env);
         std::string dir;
         while (std::getline(list, dir, ':')) {
-            if (!dir.empty()) dirs.emplace_back(dir);
+            if (!dir.empty())
+                dirs.emplace_back(dir);
         }
     }
     return dirs;
@@ -38,14 +42,17 @@ fs::path SearchPath::resolve(const std::string& file, const std::string& who) co
     std::error_code ec;
     const fs::path path(file);
     if (path.is_absolute()) {
-        if (fs::is_regular_file(path, ec)) return path;
-        if (fs::exists(path, ec)) throw Error(who + ": '" + file + "' is not a regular file");
+        if (fs::is_regular_file(path, ec))
+            return path;
+        if (fs::exists(path, ec))
+            throw Error(who + ": '" + file + "' is not a regular file");
         throw Error(who + ": file '" + file + "' not found");
     }
     std::vector<std::string> searched;
     for (const auto& dir : directories()) {
         const fs::path candidate = dir / path;
-        if (fs::is_regular_file(candidate, ec)) return candidate.lexically_normal();
+        if (fs::is_regular_file(candidate, ec))
+            return candidate.lexically_normal();
         searched.push_back(dir.string());
     }
     throw Error(who + ": file '" + file + "' not found (searched: " + joinList(searched) + ")");

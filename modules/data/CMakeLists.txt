@@ -8,5 +8,5 @@ add_library(strata_data
     data_properties.cpp
     molecule.cpp
 )
-target_include_directories(strata_data PUBLIC ${PROJECT_SOURCE_DIR}/modules)
-target_link_libraries(strata_data PUBLIC strata_core strata_gl glm::glm PRIVATE strata_warnings)
+target_include_directories(strata_data PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/modules>)
+target_link_libraries(strata_data PUBLIC strata_core strata_gl glm::glm PRIVATE $<BUILD_INTERFACE:strata_warnings>)

@@ -10,10 +10,7 @@
 #include <sstream>
 
 #include "core/error.h"
-
-#ifndef STRATA_GLSL_DIR
-#error "STRATA_GLSL_DIR must name the project's glsl/ folder"
-#endif
+#include "core/install_paths.h"
 
 namespace strata::gl {
 
@@ -347,7 +344,7 @@ std::vector<fs::path> ShaderSearchPath::directories() {
     // Read on every call so that a test or a user can point at another folder at run time.
     if (const char* env = std::getenv("STRATA_GLSL_DIR"); env && *env)
         add(env);
-    add(STRATA_GLSL_DIR);
+    add(strataPaths().glsl);
     std::lock_guard lock(gSearchPathMutex);
     for (const auto& directory : gAddedDirectories)
         add(directory);

@@ -8,7 +8,8 @@
 namespace strata::gl {
 
 // Directories that root-relative shader paths ("util/ray.glsl") are resolved against, in search
-// order: $STRATA_GLSL_DIR if set, the project's glsl/ folder, then every added directory.
+// order: $STRATA_GLSL_DIR if set, Strata's own shaders (the source tree's glsl/ in the build
+// tree, <prefix>/share/strata/glsl installed: core/install_paths.h), then every added directory.
 class ShaderSearchPath {
 public:
     // Appends a directory (ignored if already listed); throws Error if it is not a directory.

@@ -21,9 +21,8 @@ add_library(strata_hybrid
 )
 # Processors and ports are included as "processors/..." and "ports/..."; shader constants shared
 # with GLSL as "glsl/...".
-target_include_directories(strata_hybrid PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/modules)
+target_include_directories(strata_hybrid PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/modules>)
 target_link_libraries(strata_hybrid
     PUBLIC strata_core strata_data strata_gl strata_io strata_algorithm strata_render
-    PRIVATE strata_warnings ${VTK_LIBRARIES})
+    PRIVATE $<BUILD_INTERFACE:strata_warnings> ${VTK_LIBRARIES})
 vtk_module_autoinit(TARGETS strata_hybrid MODULES ${VTK_LIBRARIES})
-target_compile_definitions(strata_hybrid PRIVATE STRATA_GLSL_DIR="${STRATA_GLSL_DIR}")

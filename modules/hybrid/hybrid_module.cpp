@@ -2,11 +2,11 @@
 
 #include "core/processor_factory.h"
 #include "gl/shader_source.h"
-#include "processors/geometry/bounding_box_mesh.h"
-#include "processors/geometry/iso_surface.h"
 #include "processors/flow/lic_volume.h"
 #include "processors/flow/noise_volume.h"
 #include "processors/flow/stream_tubes.h"
+#include "processors/geometry/bounding_box_mesh.h"
+#include "processors/geometry/iso_surface.h"
 #include "processors/mesh/mesh_appearance.h"
 #include "processors/molecule/charge_volume.h"
 #include "processors/molecule/licorice_mesh.h"
@@ -23,8 +23,6 @@
 namespace strata {
 
 void registerHybridModule(ProcessorFactory& factory) {
-    gl::ShaderSearchPath::addDirectory(STRATA_GLSL_DIR);
-
     factory.registerProcessor<VolumeSource>();
     factory.registerProcessor<MeshSource>();
     factory.registerProcessor<MeshAppearance>();

@@ -10,5 +10,5 @@ add_library(strata_render
     layouts/layered.cpp
     layouts/counted.cpp
 )
-target_include_directories(strata_render PUBLIC ${PROJECT_SOURCE_DIR}/modules ${PROJECT_SOURCE_DIR})
-target_link_libraries(strata_render PUBLIC strata_core strata_data strata_gl PRIVATE strata_warnings)
+target_include_directories(strata_render PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/modules> $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(strata_render PUBLIC strata_core strata_data strata_gl PRIVATE $<BUILD_INTERFACE:strata_warnings>)

@@ -1,0 +1,68 @@
+#include "core/install_paths.h"
+
+#include <system_error>
+
+#ifndef STRATA_SOURCE_DIR
+#error "STRATA_SOURCE_DIR must name the source tree"
+#endif
+#ifndef STRATA_BINARY_DIR
+#error "STRATA_BINARY_DIR must name the build tree"
+#endif
+#ifndef STRATA_INSTALL_DATADIR
+#error "STRATA_INSTALL_DATADIR must name <prefix>/share/strata"
+#endif
+#ifndef STRATA_BINDIR_TO_DATADIR
+#error "STRATA_BINDIR_TO_DATADIR must lead from <prefix>/bin to <prefix>/share/strata"
+#endif
+
+namespace strata {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The running program's file (Linux: /proc/self/exe); empty if it cannot be read.
+fs::path runningProgram() {
+    std::error_code ec;
+    fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    return ec ? fs::path() : exe;
+}
+
+bool isWithin(const fs::path& file, const fs::path& directory) {
+    std::error_code ec;
+    const fs::path canonicalDir = fs::weakly_canonical(directory, ec);
+    if (ec)
+        return false;
+    const fs::path relative = fs::weakly_canonical(file, ec).lexically_relative(canonicalDir);
+    return !ec && !relative.empty() && *relative.begin() != "..";
+}
+
+StrataPaths installedAt(const fs::path& share) {
+    return {share / "glsl", share / "data", share / "workspaces", true};
+}
+
+StrataPaths find() {
+    const fs::path source(STRATA_SOURCE_DIR);
+    const StrataPaths sourceTree{source / "glsl", source / "data", source / "workspaces", false};
+    const fs::path exe = runningProgram();
+    std::error_code ec;
+    if (!exe.empty() && isWithin(exe, STRATA_BINARY_DIR) && fs::is_directory(sourceTree.glsl, ec))
+        return sourceTree;
+    if (!exe.empty()) {
+        const fs::path share = (exe.parent_path() / STRATA_BINDIR_TO_DATADIR).lexically_normal();
+        if (fs::is_directory(share / "glsl", ec))
+            return installedAt(share);
+    }
+    if (fs::is_directory(fs::path(STRATA_INSTALL_DATADIR) / "glsl", ec))
+        return installedAt(STRATA_INSTALL_DATADIR);
+    // A program of its own built against the build tree's libraries.
+    return sourceTree;
+}
+
+}  // namespace
+
+const StrataPaths& strataPaths() {
+    static const StrataPaths paths = find();
+    return paths;
+}
+
+}  // namespace strata

@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# Installs the build tree into a temporary prefix and checks what a user of the package gets:
+#  - a program of its own (consumer/) configures with find_package(Strata), links
+#    Strata::hybrid, and renders a shipped workspace from the installed share folder;
+#  - the installed `strata` finds its shaders and data under the prefix, not in the source tree,
+#    renders a workspace, and still does after the prefix is moved elsewhere.
+# Usage: test_install.sh BUILD_DIR SOURCE_DIR
+set -euo pipefail
+build=$1
+source=$(cd "$2" && pwd)
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+prefix=$work/prefix
+
+cmake --install "$build" --prefix "$prefix" > "$work/install.log"
+for f in bin/strata lib/cmake/Strata/StrataConfig.cmake lib/cmake/Strata/StrataTargets.cmake \
+         include/strata/core/network.h include/strata/render/abuffer.h \
+         include/strata/processors/rendering/fragment_collector.h include/strata/glsl/util/bindings.h \
+         share/strata/glsl/abuffer/resolve.comp share/strata/glsl/abuffer/layouts/paged_list.glsl \
+         share/strata/workspaces/heart.json; do
+    [ -e "$prefix/$f" ] || { echo "not installed: $f"; exit 1; }
+done
+
+# The package, from a program of its own.
+cmake -S "$source/tests/install/consumer" -B "$work/consumer" -G Ninja \
+      -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$prefix" > "$work/consumer.log" 2>&1 ||
+    { cat "$work/consumer.log"; exit 1; }
+cmake --build "$work/consumer" >> "$work/consumer.log" 2>&1 || { cat "$work/consumer.log"; exit 1; }
+out=$(cd "$work" && "$work/consumer/consumer" "$prefix/share/strata/workspaces/heart.json")
+echo "$out"
+grep -q "^image 64x48 mean 0\.[0-9]*[1-9]" <<< "$out" || { echo "consumer image is black"; exit 1; }
+grep -q "^layouts: linkedList pagedList layered counted" <<< "$out"
+
+# The installed command: its paths, then a render, from a folder outside both trees.
+check_paths() {  # $1: the prefix the paths must lie in
+    local json
+    (cd "$work" && env -u STRATA_GLSL_DIR -u STRATA_PROJECT_DATA "$1/bin/strata" info --json) \
+        > "$work/info.json"
+    python3 - "$1" "$source" "$work/info.json" <<'PY'
+import json, sys
+prefix, source, info = sys.argv[1], sys.argv[2], sys.argv[3]
+paths = json.load(open(info))["paths"]
+assert paths["installed"], paths
+for key in ("shaders", "data", "workspaces"):
+    assert paths[key].startswith(prefix + "/share/strata/"), (key, paths[key])
+for directory in paths["shaderSearchPath"]:
+    assert not directory.startswith(source), ("source tree on the shader path", directory)
+PY
+}
+check_paths "$prefix"
+mkdir "$work/out"
+(cd "$work" && env -u STRATA_GLSL_DIR -u STRATA_PROJECT_DATA "$prefix/bin/strata" run \
+    "$prefix/share/strata/workspaces/heart.json" --output "$work/out" --size 64x48 > /dev/null)
+ls "$work/out"/*.png > /dev/null
+
+# Relocatable: the same files under another prefix.
+mv "$prefix" "$work/moved"
+check_paths "$work/moved"
+echo "install test passed"
