@@ -1,5 +1,6 @@
 // Volume ray casting merged with the sorted fragments: the merge step of merge sort (the
-// paper's section 4), front to back in one loop, over several volumes at once. Included by
+// paper's section 4), front to back, over several volumes at once: an outer loop over the
+// events and an inner one over the ray steps between them (marchVolumes). Included by
 // glsl/abuffer/resolve.comp, which declares the sorted kept[] fragments, keptCount,
 // terminationOpacity and depthOpacity.
 //
@@ -23,9 +24,12 @@
 
 float volumeEnter[STRATA_VOLUMES];  // +infinity: the ray misses the volume
 float volumeExit[STRATA_VOLUMES];
+// Where the ray is in the box of the volume's non-empty bricks (empty-space skipping): outside
+// it every brick is empty.
+float occupiedEnter[STRATA_VOLUMES];
+float occupiedExit[STRATA_VOLUMES];
 vec3 indexOrigin[STRATA_VOLUMES];   // the ray in the volume's index frame: o + t d
 vec3 indexDir[STRATA_VOLUMES];
-float occupiedUntil[STRATA_VOLUMES];  // the ray is in a non-empty brick until there
 
 // Grid lines are (k + jitter) * dt for whole k, computed the same way wherever they are
 // reached, so that skipping empty space lands on the very lines stepping would.
@@ -45,6 +49,66 @@ float lastGridLine(float t, float dt, float jitter) {
 }
 
 bool volumeActive(int i, float t) { return volumeEnter[i] <= t && t < volumeExit[i]; }
+
+// Ray steps from t through every volume active at t (the set does not change before tStop):
+// at least one, then on while the next one starts before tStop and the pixel is not opaque.
+// `shadedLoop` is a constant at both calls, so each copy compiles with or without the
+// gradient. The steps test no bricks: on llvmpipe a march that tests the brick at every step
+// and stops at empty ones took 1.6 to 1.9 times as long as this one (docs/volumes.md), though
+// it skipped more; the outer loop skips empty bricks where a march starts, and the march ends
+// where the ray leaves the box of non-empty bricks.
+void marchVolumes(const bool shadedLoop, ViewRay ray, float dt, float jitter, float tBoundary,
+                  float tFragment, float tStop, inout float t, inout vec4 sum, inout float depth,
+                  inout bool depthFound, inout uint samples) {
+    bool inVolume[STRATA_VOLUMES];
+    float rate[STRATA_VOLUMES];
+    for (int i = 0; i < STRATA_VOLUMES; ++i) {
+        inVolume[i] = volumeActive(i, t);
+        // boxMax.w = opacityScale / reference length: a step of length len is len * rate
+        // reference lengths.
+        rate[i] = volumeParams[i].boxMax.w;
+    }
+    for (int guard = 0; guard < (1 << 22); ++guard) {
+        float t1 = min(nextGridLine(t, dt, jitter), tBoundary);
+#if STRATA_STEP_SPLITTING
+        t1 = min(t1, tFragment);
+#endif
+        float len = t1 - t;
+        float tMid = t + 0.5 * len;
+        float tau = 0.0;
+        vec3 emission = vec3(0.0);
+        // No `continue` in these loops over the volumes: with one, llvmpipe's code for the
+        // step took 1.7 times as long.
+        for (int i = 0; i < STRATA_VOLUMES; ++i) {
+            if (inVolume[i]) {
+                vec3 index = indexOrigin[i] + tMid * indexDir[i];
+                vec4 c = classify(i, index);
+                float ti = opticalDepth(c.a, len * rate[i]);
+                vec3 rgb = c.rgb;
+                if (shadedLoop && volumeParams[i].flags.x != 0u && ti > 0.0) {
+                    rgb = shadeSample(i, index, c.rgb, ray.origin + tMid * ray.dir);
+                }
+                tau += ti;
+                emission += ti * rgb;
+            }
+        }
+        ++samples;
+        if (tau > 0.0) {
+            float a = alphaFromOpticalDepth(tau);
+            float w = (1.0 - sum.a) * a;
+            if (!depthFound && sum.a + w >= depthOpacity) {
+                // Where in the step the opacity reaches depthOpacity, the step taken as
+                // homogeneous: 1 - (1 - A) exp(-tau x / len) = depthOpacity.
+                float x = len * log((1.0 - sum.a) / max(1.0 - depthOpacity, 1e-30)) / tau;
+                depth = t + clamp(x, 0.0, len);
+                depthFound = true;
+            }
+            sum += vec4(w * (emission / tau), w);
+        }
+        t = t1;
+        if (t >= tStop || sum.a >= terminationOpacity) break;
+    }
+}
 
 void compositeWithVolumes(ivec2 pixel, float opaqueT, inout vec4 sum, inout float depth,
                           inout bool depthFound) {
@@ -67,7 +131,10 @@ void compositeWithVolumes(ivec2 pixel, float opaqueT, inout vec4 sum, inout floa
         }
         volumeEnter[i] = span.x;
         volumeExit[i] = span.y;
-        occupiedUntil[i] = -kInfinity;
+        vec2 occupied = boxSpan(volumeParams[i].occupiedMin.xyz, volumeParams[i].occupiedMax.xyz,
+                                indexOrigin[i], indexDir[i]);
+        occupiedEnter[i] = occupied.x < occupied.y ? max(occupied.x, span.x) : kInfinity;
+        occupiedExit[i] = occupied.x < occupied.y ? min(occupied.y, span.y) : kInfinity;
     }
 
     float jitter = pixelJitter(pixel);
@@ -75,6 +142,9 @@ void compositeWithVolumes(ivec2 pixel, float opaqueT, inout vec4 sum, inout floa
     uint next = 0u;    // the next fragment
     uint samples = 0u;
     uint skipped = 0u;
+    // The outer loop handles the events: fragments, volume entries and exits, empty bricks;
+    // the inner loop (marchVolumes) takes the ray steps between them. On llvmpipe every branch
+    // of a loop body runs for all lanes (masked), so the steps must not carry the events' work.
     // The guard only bounds a broken input (a step that cannot advance); real rays end long
     // before it.
     for (int guard = 0; guard < (1 << 22) && sum.a < terminationOpacity; ++guard) {
@@ -98,10 +168,12 @@ void compositeWithVolumes(ivec2 pixel, float opaqueT, inout vec4 sum, inout floa
         // The volumes the step from t is in, the finest step among them, the next boundary.
         float dt = kInfinity;
         float tBoundary = kInfinity;
+        bool shaded = false;
         for (int i = 0; i < STRATA_VOLUMES; ++i) {
             if (volumeActive(i, t)) {
                 dt = min(dt, volumeParams[i].boxMin.w);
                 tBoundary = min(tBoundary, volumeExit[i]);
+                shaded = shaded || volumeParams[i].flags.x != 0u;
             } else if (volumeEnter[i] > t) {
                 tBoundary = min(tBoundary, volumeEnter[i]);
             }
@@ -114,73 +186,60 @@ void compositeWithVolumes(ivec2 pixel, float opaqueT, inout vec4 sum, inout floa
 
 #if STRATA_EMPTY_SPACE_SKIPPING
         // Whole grid steps inside bricks that are empty in every volume here contribute
-        // nothing: skip them. Landing on a grid line keeps the steps after the skip exactly the
-        // ones stepping would have taken, so the image does not change.
-        bool empty = true;
-        float tSkip = kInfinity;
-        for (int i = 0; i < STRATA_VOLUMES && empty; ++i) {
-            if (!volumeActive(i, t)) continue;
-            // Still in the non-empty brick found before: no need to look again. (An exit
-            // computed a little late only means a step less skipped.)
-            if (t < occupiedUntil[i]) {
-                empty = false;
-                continue;
+        // nothing: skip them, brick after brick (a loop of its own, so that only the lanes
+        // still in empty space take its turns). Landing on a grid line keeps the steps after
+        // the skip exactly the ones stepping would have taken, so the image does not change.
+        for (int walk = 0; walk < (1 << 22); ++walk) {
+            bool empty = true;
+            float tSkip = kInfinity;
+            for (int i = 0; i < STRATA_VOLUMES; ++i) {
+                if (!volumeActive(i, t)) {
+                } else if (t < occupiedEnter[i]) {
+                    // In front of the box of non-empty bricks (kInfinity: there are none).
+                    tSkip = min(tSkip, min(occupiedEnter[i], volumeExit[i]));
+                } else if (t >= occupiedExit[i]) {
+                    tSkip = min(tSkip, volumeExit[i]);  // behind it
+                } else {
+                    ivec3 brick = brickOf(i, indexOrigin[i] + t * indexDir[i]);
+                    if (brickOccupied(i, brick)) {
+                        empty = false;
+                    } else {
+                        tSkip = min(tSkip, brickExit(i, brick, indexOrigin[i], indexDir[i]));
+                    }
+                }
             }
-            ivec3 brick = brickOf(i, indexOrigin[i] + t * indexDir[i]);
-            float exit = brickExit(i, brick, indexOrigin[i], indexDir[i]);
-            if (brickOccupied(i, brick)) {
-                occupiedUntil[i] = exit;
-                empty = false;
-            } else {
-                tSkip = min(tSkip, exit);
-            }
-        }
-        if (empty) {
             float g = lastGridLine(min(min(tSkip, tBoundary), tFragment), dt, jitter);
-            if (g > t) {
-                skipped += uint(max((g - t) / dt, 1.0));
-                t = g;
-                continue;
-            }
+            if (!empty || g <= t) break;
+            skipped += uint(max((g - t) / dt, 1.0));
+            t = g;
+        }
+        // Where the last box of non-empty bricks here ends: behind it is empty space, for the
+        // next turn of the outer loop to skip.
+        float tOccupied = -kInfinity;
+        for (int i = 0; i < STRATA_VOLUMES; ++i) {
+            if (volumeActive(i, t)) tOccupied = max(tOccupied, occupiedExit[i]);
         }
 #endif
 
-        float t1 = min(nextGridLine(t, dt, jitter), tBoundary);
-#if STRATA_STEP_SPLITTING
-        t1 = min(t1, tFragment);
+        // Steps up to the next event: the boundary, the fragment (a step ends there with step
+        // splitting; without it the step it falls in ends at its grid line, and the fragment is
+        // composited after it), termination, or (skipping) a step that starts in empty space.
+        float tStop = min(tBoundary, tFragment);
+#if STRATA_EMPTY_SPACE_SKIPPING
+        // Behind every box of non-empty bricks here is empty space, for the outer loop to skip.
+        if (tOccupied > t) tStop = min(tStop, tOccupied);
 #endif
-        float len = t1 - t;
-        float tMid = t + 0.5 * len;
-        vec3 posWorld = ray.origin + tMid * ray.dir;
-        float tau = 0.0;
-        vec3 emission = vec3(0.0);
-        for (int i = 0; i < STRATA_VOLUMES; ++i) {
-            if (!volumeActive(i, t)) continue;
-            vec3 index = indexOrigin[i] + tMid * indexDir[i];
-            vec4 c = classify(i, index);
-            // boxMax.w = opacityScale / reference length: the step in reference lengths.
-            float ti = opticalDepth(c.a, len * volumeParams[i].boxMax.w);
-            if (ti > 0.0) {
-                vec3 rgb = volumeParams[i].flags.x != 0u ? shadeSample(i, index, c.rgb, posWorld)
-                                                         : c.rgb;
-                tau += ti;
-                emission += ti * rgb;
-            }
+        // Two copies of the march, so that unshaded volumes do not pay for the gradient's six
+        // texture fetches in every step (only one masked pass of the shaded loop's body).
+        if (t >= tStop) {
+            // Skipped up to the boundary or the fragment.
+        } else if (shaded) {
+            marchVolumes(true, ray, dt, jitter, tBoundary, tFragment, tStop, t, sum, depth,
+                         depthFound, samples);
+        } else {
+            marchVolumes(false, ray, dt, jitter, tBoundary, tFragment, tStop, t, sum, depth,
+                         depthFound, samples);
         }
-        ++samples;
-        if (tau > 0.0) {
-            float a = alphaFromOpticalDepth(tau);
-            float w = (1.0 - sum.a) * a;
-            if (!depthFound && sum.a + w >= depthOpacity) {
-                // Where in the step the opacity reaches depthOpacity, the step taken as
-                // homogeneous: 1 - (1 - A) exp(-tau x / len) = depthOpacity.
-                float x = len * log((1.0 - sum.a) / max(1.0 - depthOpacity, 1e-30)) / tau;
-                depth = t + clamp(x, 0.0, len);
-                depthFound = true;
-            }
-            sum += vec4(w * (emission / tau), w);
-        }
-        t = t1;
     }
     if (samples > 0u) atomicAdd(volumeStats[STRATA_VOLUME_STAT_SAMPLES], samples);
     if (skipped > 0u) atomicAdd(volumeStats[STRATA_VOLUME_STAT_SKIPPED], skipped);

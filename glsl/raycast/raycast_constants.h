@@ -10,6 +10,14 @@
 #define STRATA_TF_WIDTH 1024
 // Edge of an empty-space-skipping brick, in voxels.
 #define STRATA_BRICK_SIZE 4
+// The bricks' occupancy: one R8UI texel per brick (1: not empty), every volume's bricks one
+// after the other, in rows of this many texels (a power of two). A texture, not a shader
+// storage buffer: llvmpipe loads from a storage buffer lane by lane (a test in the ray loop
+// cost more than a ray step), a texel fetch is one gather.
+#define STRATA_OCCUPANCY_WIDTH 4096
+// Texture unit of the occupancy texture: after the transfer functions (0) and the volumes
+// (1 to 8) of glsl/util/bindings.h.
+#define STRATA_TEXTURE_VOLUME_OCCUPANCY 9
 
 // Words of the ray-casting statistics buffer (STRATA_BINDING_VOLUME_STATS).
 #define STRATA_VOLUME_STAT_SAMPLES 0   // volume samples taken (ray steps integrated)

@@ -27,8 +27,10 @@ struct VolumeParams {
     vec4 boxMax;        // xyz: index box; w: optical-depth scale, opacityScale / reference length
     vec4 invDims;       // xyz: 1 / dimensions; w: transfer-function row (texture v)
     vec4 lookup;        // x: value at the table's start; y: 1 / (range end - start)
-    uvec4 bricks;       // xyz: bricks per axis; w: first word of this volume's occupancy bits
+    uvec4 bricks;       // xyz: bricks per axis; w: this volume's first occupancy texel
     uvec4 flags;        // x: shading on; y: the texture's g channel says which voxels are finite
+    vec4 occupiedMin;   // xyz: index box of the non-empty bricks (empty box: none)
+    vec4 occupiedMax;
 };
 
 layout(std140, binding = STRATA_UNIFORMS_VOLUMES) uniform VolumeBlock {
@@ -36,9 +38,7 @@ layout(std140, binding = STRATA_UNIFORMS_VOLUMES) uniform VolumeBlock {
 };
 layout(binding = STRATA_TEXTURE_TRANSFER_FUNCTIONS) uniform sampler2D transferFunctions;
 layout(binding = STRATA_TEXTURE_VOLUMES) uniform sampler3D volumeTextures[STRATA_VOLUMES];
-layout(std430, binding = STRATA_BINDING_VOLUME_OCCUPANCY) readonly buffer VolumeOccupancy {
-    uint occupancyBits[];
-};
+layout(binding = STRATA_TEXTURE_VOLUME_OCCUPANCY) uniform usampler2D volumeOccupancy;
 layout(std430, binding = STRATA_BINDING_VOLUME_STATS) buffer VolumeStats {
     uint volumeStats[STRATA_VOLUME_STAT_WORDS];
 };
@@ -79,11 +79,9 @@ ViewRay pixelRay(ivec2 pixel, ivec2 size) {
     return ray;
 }
 
-// [t0, t1] of the ray o + t d inside the index box of volume i; t0 >= t1 when it misses. Axes
+// [t0, t1] of the ray o + t d inside the index box [lo, hi]; t0 >= t1 when it misses. Axes
 // the ray runs parallel to are tested explicitly rather than through 0 * inf.
-vec2 boxSpan(int i, vec3 o, vec3 d) {
-    vec3 lo = volumeParams[i].boxMin.xyz;
-    vec3 hi = volumeParams[i].boxMax.xyz;
+vec2 boxSpan(vec3 lo, vec3 hi, vec3 o, vec3 d) {
     float t0 = -kInfinity;
     float t1 = kInfinity;
     for (int a = 0; a < 3; ++a) {
@@ -97,6 +95,10 @@ vec2 boxSpan(int i, vec3 o, vec3 d) {
         }
     }
     return vec2(t0, t1);
+}
+
+vec2 boxSpan(int i, vec3 o, vec3 d) {
+    return boxSpan(volumeParams[i].boxMin.xyz, volumeParams[i].boxMax.xyz, o, d);
 }
 
 // Sampler arrays may only be indexed with dynamically uniform values; constant indices are
@@ -181,9 +183,9 @@ ivec3 brickOf(int i, vec3 index) {
 
 bool brickOccupied(int i, ivec3 brick) {
     uvec4 b = volumeParams[i].bricks;
-    uint linear = (uint(brick.z) * b.y + uint(brick.y)) * b.x + uint(brick.x);
-    uint word = occupancyBits[b.w + linear / 32u];
-    return ((word >> (linear % 32u)) & 1u) != 0u;
+    uint texel = b.w + (uint(brick.z) * b.y + uint(brick.y)) * b.x + uint(brick.x);
+    ivec2 at = ivec2(texel % uint(STRATA_OCCUPANCY_WIDTH), texel / uint(STRATA_OCCUPANCY_WIDTH));
+    return texelFetch(volumeOccupancy, at, 0).r != 0u;
 }
 
 // Where the ray o + t d leaves the brick; the first and last bricks of an axis reach to

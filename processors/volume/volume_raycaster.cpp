@@ -24,8 +24,10 @@ struct VolumeParamsGpu {
     glm::vec4 lookup;
     glm::uvec4 bricks;
     glm::uvec4 flags;
+    glm::vec4 occupiedMin;
+    glm::vec4 occupiedMax;
 };
-static_assert(sizeof(VolumeParamsGpu) == 160, "std140 layout of VolumeParams");
+static_assert(sizeof(VolumeParamsGpu) == 192, "std140 layout of VolumeParams");
 
 // FNV-1a over 64-bit words: fast enough to fingerprint a volume on a cache miss (about a
 // millisecond for a 64^3 float volume), and collisions between two real volumes are not a
@@ -340,7 +342,7 @@ void VolumeRaycaster::prepare(const std::vector<RaycastInput>& inputs, const std
     }
     std::vector<glm::vec4> rows;
     std::vector<VolumeParamsGpu> params(frame_.size());
-    std::vector<std::uint32_t> bits;
+    std::vector<std::uint8_t> bits;  // per brick: 1 when not empty
     for (int i = 0; i < n; ++i) {
         const FrameVolume& f = frame_[std::size_t(i)];
         const GpuVolume& g = *f.gpu;
@@ -377,7 +379,8 @@ void VolumeRaycaster::prepare(const std::vector<RaycastInput>& inputs, const std
         };
         const std::size_t brickCount = g.brickMin.size();
         const std::uint32_t first = static_cast<std::uint32_t>(bits.size());
-        bits.resize(bits.size() + (brickCount + 31) / 32, 0u);
+        bits.resize(bits.size() + brickCount, 0u);
+        glm::ivec3 occupiedLo(std::numeric_limits<int>::max()), occupiedHi(-1);
         for (std::size_t b = 0; b < brickCount; ++b) {
             bool occupied = false;
             if (g.brickMin[b] <= g.brickMax[b] && f.style.opacityScale > 0.0) {
@@ -386,16 +389,42 @@ void VolumeRaycaster::prepare(const std::vector<RaycastInput>& inputs, const std
                     std::min(STRATA_TF_WIDTH - 1, int(std::ceil(entry(g.brickMax[b]))) + 1);
                 occupied = nonZero[std::size_t(k1) + 1] - nonZero[std::size_t(k0)] > 0;
             }
-            if (occupied)
-                bits[first + b / 32] |= 1u << (b % 32);
+            bits[first + b] = occupied ? 1u : 0u;
+            if (occupied) {
+                const glm::ivec3 brick(int(b % std::size_t(g.bricks.x)),
+                                       int(b / std::size_t(g.bricks.x) % std::size_t(g.bricks.y)),
+                                       int(b / (std::size_t(g.bricks.x) * g.bricks.y)));
+                occupiedLo = glm::min(occupiedLo, brick);
+                occupiedHi = glm::max(occupiedHi, brick);
+            }
+        }
+        // The index box of the non-empty bricks (brick b spans [b B, (b + 1) B]; the first and
+        // last bricks of an axis reach past the volume's box, as in brickExit), or an empty box.
+        if (occupiedHi.x >= 0) {
+            glm::vec3 bl, bh;
+            for (int a = 0; a < 3; ++a) {
+                bl[a] =
+                    occupiedLo[a] == 0 ? lo[a] - 1.0f : float(occupiedLo[a] * STRATA_BRICK_SIZE);
+                bh[a] = occupiedHi[a] == g.bricks[a] - 1
+                            ? hi[a] + 1.0f
+                            : float((occupiedHi[a] + 1) * STRATA_BRICK_SIZE);
+            }
+            p.occupiedMin = glm::vec4(bl, 0.0f);
+            p.occupiedMax = glm::vec4(bh, 0.0f);
+        } else {
+            p.occupiedMin = glm::vec4(1.0f, 1.0f, 1.0f, 0.0f);
+            p.occupiedMax = glm::vec4(0.0f);
         }
         p.bricks = glm::uvec4(glm::uvec3(g.bricks), first);
     }
     transferFunctions_.upload(GL_RGBA, GL_FLOAT, rows);
     params_.allocate(params);
-    if (bits.empty())
-        bits.push_back(0u);
-    occupancy_.allocate(bits);
+    const int occupancyRows =
+        std::max<int>(1, int((bits.size() + STRATA_OCCUPANCY_WIDTH - 1) / STRATA_OCCUPANCY_WIDTH));
+    bits.resize(std::size_t(occupancyRows) * STRATA_OCCUPANCY_WIDTH, 0u);
+    if (occupancy_.height() != occupancyRows)
+        occupancy_ = gl::Texture2D(STRATA_OCCUPANCY_WIDTH, occupancyRows, GL_R8UI);
+    occupancy_.upload(GL_RED_INTEGER, GL_UNSIGNED_BYTE, bits);
     if (counters_.size() == 0)
         counters_.allocate(STRATA_VOLUME_STAT_WORDS * 4);
 }
@@ -407,7 +436,7 @@ void VolumeRaycaster::bind(const gl::Program& program, const FragmentList& list,
         frame_[i].gpu->texture.bindTexture(STRATA_TEXTURE_VOLUMES + static_cast<GLuint>(i));
     }
     params_.bindBase(GL_UNIFORM_BUFFER, STRATA_UNIFORMS_VOLUMES);
-    occupancy_.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_VOLUME_OCCUPANCY);
+    occupancy_.bindTexture(STRATA_TEXTURE_VOLUME_OCCUPANCY);
     counters_.clear(0);
     counters_.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_VOLUME_STATS);
 

@@ -63,7 +63,7 @@ private:
     std::vector<FrameVolume> frame_;
     gl::Texture2D transferFunctions_;
     gl::Buffer params_;
-    gl::Buffer occupancy_;
+    gl::Texture2D occupancy_;  // R8UI, STRATA_OCCUPANCY_WIDTH texels a row
     gl::Buffer counters_;
     std::set<std::string> warned_;  // sources already warned about (empty volumes)
     int uploads_ = 0;

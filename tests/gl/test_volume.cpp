@@ -641,6 +641,52 @@ TEST(VolumeEmptySpace, SkippingChangesNothingButTheWork) {
     }
 }
 
+// The march tests no bricks between events; it ends where the ray leaves the box of the
+// non-empty bricks, and the outer loop skips what lies in front of and behind that box.
+TEST(VolumeEmptySpace, OutsideTheBoxOfNonEmptyBricksIsSkipped) {
+    VolumeScene scene(1, 1);
+    Camera camera = perspective({0.6, 0.4, 7.0}, 0.1);
+    camera.to = glm::dvec3(0.0);
+    scene.setCamera(camera, {40, 32});
+    scene.setMesh(0, quadAt(0.2, glm::dvec3(0.3, 0.6, 0.9), 0.3, 1.2));
+    // A 40^3 grid, clear but for a cube of 6^3 voxels near one corner.
+    auto corner =
+        makeVolume({40, 40, 40}, glm::dvec3(-2.0), glm::dvec3(0.1), [](int i, int j, int k) {
+            const bool in = i >= 28 && i < 34 && j >= 4 && j < 10 && k >= 20 && k < 26;
+            return in ? 1.0f : 0.0f;
+        });
+    // Clear below 0.3, as for the blobs: the zero voxels' bricks are empty.
+    auto style = std::make_shared<VolumeStyle>();
+    style->transferFunction.range = {0.0, 1.0};
+    style->transferFunction.points = {{0.3, {0.9, 0.5, 0.2, 0.0}}, {1.0, {0.9, 0.5, 0.2, 0.7}}};
+    style->samplingRate = 2.0;
+    scene.setVolume(0, styled(corner, style));
+    for (bool jitter : {false, true}) {
+        VolumeScene::set(scene.compose(), "jitter", jitter);
+        VolumeScene::set(scene.compose(), "emptySpaceSkipping", false);
+        const Image full = scene.render();
+        const Json fullStats = scene.compose().statistics();
+        VolumeScene::set(scene.compose(), "emptySpaceSkipping", true);
+        const Image& skipped = scene.render();
+        const Json skipStats = scene.compose().statistics();
+        EXPECT_EQ(skipped.color, full.color) << "jitter " << jitter;
+        EXPECT_EQ(skipped.depth, full.depth) << "jitter " << jitter;
+        EXPECT_LT(skipStats["volumeSamples"].get<double>(),
+                  0.25 * fullStats["volumeSamples"].get<double>());
+    }
+
+    // Clear everywhere: no non-empty brick at all; a ray takes only the partial steps that end
+    // at its events, the quad and the volume's exit.
+    auto clear = makeVolume({40, 40, 40}, glm::dvec3(-2.0), glm::dvec3(0.1),
+                            [](int, int, int) { return 0.0f; });
+    scene.setVolume(0, styled(clear, style));
+    VolumeScene::set(scene.compose(), "emptySpaceSkipping", true);
+    scene.render();
+    const Json stats = scene.compose().statistics();
+    EXPECT_GT(stats["volumeRays"].get<double>(), 0.0);
+    EXPECT_LE(stats["volumeSamples"].get<double>(), 2.0 * stats["volumeRays"].get<double>());
+}
+
 TEST(VolumeJitter, SeededAndStillExactForHomogeneousMaterial) {
     VolumeScene scene(2, 1);
     scene.setCamera(orthoCamera(), {8, 8});
