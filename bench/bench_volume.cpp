@@ -4,8 +4,11 @@
 // resolve: the compositor's pass, which sorts, ray casts and merges); ratios compare rows
 // measured in the same run.
 //
-//   strata_bench_volume [--frames N] [--svg DIR] [--only accuracy|performance|skipping]
+//   strata_bench_volume [--frames N] [--svg DIR] [--only accuracy|performance|skipping|persample]
 //                       [--accuracy-size S]
+//                       persample: [--variant NAME=GLSL_DIR[,property=json]...]...
+//                                  [--scenes analytic,carotid] [--sizes 400,800] [--rate R]
+//                                  [--shading on|off]
 //
 // accuracy:    an analytic scene (a slab of varying extinction between two transparent quads,
 //              a tilted transparent quad through it), orthographic, so every pixel has a
@@ -17,10 +20,17 @@
 //              and ray marching.
 // skipping:    the sparse carotid volume with empty-space skipping off and on, and early
 //              termination off and on.
+// persample:   the time per ray step, volume only (strata_bench_peer's analytic 128^3 volume
+//              and the carotid), A/B of shader folders (each variant compiles with its folder
+//              first on the search path, STRATA_GLSL_DIR; empty: the project's) and compositor
+//              properties, frames interleaved; the largest RGBA difference from the first
+//              variant's image. Only with --only persample.
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <optional>
 #include <string>
 
 #include "../tests/gl/volume_fixture.h"
@@ -45,7 +55,22 @@ struct Options {
     int accuracySize = 192;
     std::string svgDir = "docs";
     std::string only;
+    // persample
+    std::vector<std::string> variants;
+    std::vector<std::string> scenes{"analytic", "carotid"};
+    std::vector<int> sizes{400, 800};
+    double rate = 1.0;
+    bool shading = false;
 };
+
+std::vector<std::string> splitList(const std::string& s) {
+    std::vector<std::string> out;
+    std::size_t start = 0;
+    for (std::size_t c; (c = s.find(',', start)) != std::string::npos; start = c + 1)
+        out.push_back(s.substr(start, c - start));
+    out.push_back(s.substr(start));
+    return out;
+}
 
 struct Measured {
     double capture = 0, resolve = 0;
@@ -150,8 +175,8 @@ void accuracy(const Options& o) {
         }
     }
     writePlot(o.svgDir + "/volume_error_vs_time.svg", series,
-                 {"Ray casting: RMSE against the closed form vs resolve time (llvmpipe)",
-                  "resolve ms per frame", "RMSE (RGB)", true, true});
+              {"Ray casting: RMSE against the closed form vs resolve time (llvmpipe)",
+               "resolve ms per frame", "RMSE (RGB)", true, true});
 
     // Early termination needs material that becomes opaque: the same slab 4x as dense.
     ramp.scale = 0.4;
@@ -180,8 +205,8 @@ void accuracy(const Options& o) {
     }
     VolumeScene::set(scene.compose(), "terminationOpacity", 1.0);
     writePlot(o.svgDir + "/volume_termination.svg", {term},
-                 {"Early ray termination: RMSE vs resolve time (thresholds 1 to 0.8)",
-                  "resolve ms per frame", "RMSE (RGB)", true, true});
+              {"Early ray termination: RMSE vs resolve time (thresholds 1 to 0.8)",
+               "resolve ms per frame", "RMSE (RGB)", true, true});
 }
 
 // ---- the carotid scenes ----------------------------------------------------------------
@@ -253,6 +278,22 @@ public:
         VolumeScene::set(compose(i), name, value);
     }
 
+    // One frame of every compositor (compiles on the first call); their resolve times.
+    std::vector<double> frame() {
+        if (!plan_)
+            plan_.emplace(network_.compile());
+        collect_->invalidate(InvalidationLevel::Output);
+        plan_->run();
+        std::vector<double> out;
+        for (HybridCompositor* c : compose_)
+            out.push_back(c->statistics()["gpuMilliseconds"]["resolve"].get<double>());
+        return out;
+    }
+    const Image& image(int i) {
+        return *static_cast<test::ImageCapture*>(&network_.get("capture" + std::to_string(i)))
+                    ->image;
+    }
+
     // Per variant: the median capture and resolve times, the last statistics and image.
     std::vector<Measured> run(int frames) {
         const ExecutionPlan plan = network_.compile();
@@ -286,6 +327,7 @@ private:
     test::MeshInput* mesh_;
     test::VolumeInput* volume_;
     std::vector<HybridCompositor*> compose_;
+    std::optional<ExecutionPlan> plan_;
 };
 
 void performance(const Options& o) {
@@ -383,6 +425,180 @@ void skipping(const Options& o) {
     }
 }
 
+// ---- time per sample, A/B of shader folders -------------------------------------------------
+
+// The volume of strata_bench_peer's analytic scene: a sum of five Gaussians with a ripple on
+// [-1, 1]^3, n^3 floats.
+std::shared_ptr<Volume> analyticVolume(int n, double rate, bool shading) {
+    auto field = [](glm::dvec3 u) {
+        struct Blob {
+            glm::dvec3 c;
+            double s, w;
+        };
+        static const Blob blobs[] = {{{-0.35, -0.2, 0.0}, 0.32, 1.0},
+                                     {{0.35, -0.15, 0.1}, 0.3, 0.9},
+                                     {{0.0, 0.35, -0.1}, 0.3, 0.95},
+                                     {{0.05, 0.0, 0.4}, 0.25, 0.7},
+                                     {{0.0, -0.05, -0.4}, 0.25, 0.75}};
+        double f = 0.0;
+        for (const Blob& b : blobs) {
+            const glm::dvec3 d = u - b.c;
+            f += b.w * std::exp(-glm::dot(d, d) / (2.0 * b.s * b.s));
+        }
+        f *= 1.0 + 0.3 * std::sin(12.0 * u.x + 1.0) * std::sin(12.0 * u.y + 2.0) *
+                       std::sin(12.0 * u.z + 3.0);
+        return static_cast<float>(f);
+    };
+    const double spacing = 2.0 / (n - 1);
+    auto v = test::makeVolume(glm::ivec3(n), glm::dvec3(-1.0), glm::dvec3(spacing),
+                              [&](int i, int j, int k) {
+                                  return field(glm::dvec3(-1.0) + spacing * glm::dvec3(i, j, k));
+                              });
+    auto style = std::make_shared<VolumeStyle>();
+    style->transferFunction.range = {0.0, 2.2};
+    style->transferFunction.points = {{0.0, {0.1, 0.2, 0.6, 0.0}},   {0.08, {0.1, 0.3, 0.8, 0.0}},
+                                      {0.3, {0.2, 0.6, 0.9, 0.004}}, {0.6, {0.5, 0.9, 0.5, 0.008}},
+                                      {1.0, {1.0, 0.8, 0.3, 0.015}}, {1.6, {1.0, 0.4, 0.2, 0.03}},
+                                      {2.2, {1.0, 0.9, 0.9, 0.05}}};
+    style->samplingRate = rate;
+    style->shading = shading;
+    v->style = style;
+    return v;
+}
+
+Camera analyticCamera() {
+    Camera c;
+    c.from = {0.0, -4.2, 1.3};
+    c.to = {0.0, 0.0, 0.0};
+    c.up = {0.0, 0.0, 1.0};
+    c.fovY = 35.0;
+    c.nearPlane = 0.1;
+    c.farPlane = 100.0;
+    return c;
+}
+
+// One renderer of the A/B: a shader folder searched first (STRATA_GLSL_DIR while it compiles;
+// empty: the project's glsl/) and compositor properties.
+struct ShaderVariant {
+    std::string name, dir;
+    std::vector<std::pair<std::string, Json>> properties;
+};
+
+// "NAME=DIR[,property=json]...", e.g. "noskip=,emptySpaceSkipping=false" or "new=/tmp/glsl".
+ShaderVariant parseVariant(const std::string& spec) {
+    ShaderVariant v;
+    std::vector<std::string> parts;
+    std::size_t start = 0;
+    for (std::size_t comma; (comma = spec.find(',', start)) != std::string::npos; start = comma + 1)
+        parts.push_back(spec.substr(start, comma - start));
+    parts.push_back(spec.substr(start));
+    const std::size_t eq = parts[0].find('=');
+    v.name = parts[0].substr(0, eq);
+    v.dir = eq == std::string::npos ? "" : parts[0].substr(eq + 1);
+    for (std::size_t i = 1; i < parts.size(); ++i) {
+        const std::size_t e = parts[i].find('=');
+        if (e == std::string::npos)
+            throw Error("variant '" + spec + "': expected property=value, got '" + parts[i] + "'");
+        v.properties.emplace_back(parts[i].substr(0, e), Json::parse(parts[i].substr(e + 1)));
+    }
+    return v;
+}
+
+// Every variant renders the same volume (no meshes) in its own network; frames take turns in a
+// rotating order, so that the machine's load falls on all of them alike. Reports the median
+// resolve time, the time per ray step (resolve / volumeSamples), the median of the per-frame
+// ratios to the first variant, and the largest RGBA difference from the first variant's image.
+void perSample(const Options& o) {
+    std::vector<ShaderVariant> variants;
+    for (const std::string& spec : o.variants)
+        variants.push_back(parseVariant(spec));
+    if (variants.empty())
+        variants.push_back({"current", "", {}});
+    const char* saved = std::getenv("STRATA_GLSL_DIR");
+    const std::string savedDir = saved ? saved : "";
+    for (const std::string& scene : o.scenes) {
+        std::shared_ptr<Volume> volume;
+        Camera camera;
+        if (scene == "analytic") {
+            volume = analyticVolume(128, o.rate, o.shading);
+            camera = analyticCamera();
+        } else if (scene == "carotid") {
+            auto style = vesselStyle();
+            style->samplingRate = o.rate;
+            style->shading = o.shading;
+            volume = carotid(style);
+            camera = carotidCamera();
+        } else {
+            throw Error("unknown scene '" + scene + "' (analytic or carotid)");
+        }
+        std::printf(
+            "\n### Time per ray step: %s, %g samples per voxel, shading %s, volume only\n\n",
+            scene.c_str(), o.rate, o.shading ? "on" : "off");
+        std::printf(
+            "| size | variant | resolve ms | steps per ray | ns per step | time vs %s | max "
+            "RGBA diff |\n",
+            variants[0].name.c_str());
+        std::printf("|---|---|---|---|---|---|---|\n");
+        for (int size : o.sizes) {
+            std::vector<std::unique_ptr<Variants>> nets;
+            for (const ShaderVariant& sv : variants) {
+                if (sv.dir.empty()) {
+                    if (savedDir.empty())
+                        unsetenv("STRATA_GLSL_DIR");
+                    else
+                        setenv("STRATA_GLSL_DIR", savedDir.c_str(), 1);
+                } else {
+                    setenv("STRATA_GLSL_DIR", sv.dir.c_str(), 1);
+                }
+                auto v = std::make_unique<Variants>(1);
+                v->collect().size().set({size, size});
+                v->collect().camera().set(camera);
+                v->setVolume(volume);
+                v->castVolume(0);
+                for (const auto& [name, value] : sv.properties)
+                    v->set(0, name.c_str(), value);
+                for (int w = 0; w < 2; ++w)
+                    v->frame();  // compiles with this variant's folder
+                nets.push_back(std::move(v));
+            }
+            if (savedDir.empty())
+                unsetenv("STRATA_GLSL_DIR");
+            else
+                setenv("STRATA_GLSL_DIR", savedDir.c_str(), 1);
+            const std::size_t n = nets.size();
+            std::vector<std::vector<double>> times(n), ratios(n);
+            for (int f = 0; f < o.frames; ++f) {
+                std::vector<double> t(n);
+                for (std::size_t k = 0; k < n; ++k) {
+                    const std::size_t i = (k + std::size_t(f)) % n;
+                    t[i] = nets[i]->frame()[0];
+                }
+                for (std::size_t i = 0; i < n; ++i) {
+                    times[i].push_back(t[i]);
+                    ratios[i].push_back(t[i] / t[0]);
+                }
+            }
+            const Image& reference = nets[0]->image(0);
+            for (std::size_t i = 0; i < n; ++i) {
+                const Json stats = nets[i]->compose(0).statistics();
+                const double samples = stats["volumeSamples"].get<double>();
+                const double rays = stats["volumeRays"].get<double>();
+                const Image& image = nets[i]->image(0);
+                double maxDiff = 0;
+                for (std::size_t p = 0; p < image.color.size(); ++p)
+                    for (int c = 0; c < 4; ++c)
+                        maxDiff = std::max(
+                            maxDiff, double(std::abs(image.color[p][c] - reference.color[p][c])));
+                const double ms = median(times[i]);
+                std::printf("| %d^2 | %s | %.1f | %.1f | %.1f | %.3f | %.2g |\n", size,
+                            variants[i].name.c_str(), ms, samples / rays, 1e6 * ms / samples,
+                            median(ratios[i]), maxDiff);
+                std::fflush(stdout);
+            }
+        }
+    }
+}
+
 }  // namespace
 }  // namespace strata::bench
 
@@ -399,10 +615,25 @@ int main(int argc, char** argv) {
             o.only = argv[++i];
         } else if (a == "--accuracy-size" && i + 1 < argc) {
             o.accuracySize = std::atoi(argv[++i]);
+        } else if (a == "--variant" && i + 1 < argc) {
+            o.variants.push_back(argv[++i]);
+        } else if (a == "--scenes" && i + 1 < argc) {
+            o.scenes = bench::splitList(argv[++i]);
+        } else if (a == "--sizes" && i + 1 < argc) {
+            o.sizes.clear();
+            for (const std::string& s : bench::splitList(argv[++i]))
+                o.sizes.push_back(std::atoi(s.c_str()));
+        } else if (a == "--rate" && i + 1 < argc) {
+            o.rate = std::atof(argv[++i]);
+        } else if (a == "--shading" && i + 1 < argc) {
+            o.shading = std::string(argv[++i]) == "on";
         } else {
             std::fprintf(stderr,
                          "usage: strata_bench_volume [--frames N] [--svg DIR] "
-                         "[--only accuracy|performance|skipping] [--accuracy-size S]\n");
+                         "[--only accuracy|performance|skipping|persample] [--accuracy-size S]\n"
+                         "       persample: [--variant NAME=DIR[,property=json]...]... "
+                         "[--scenes analytic,carotid] [--sizes 400,800] [--rate R] "
+                         "[--shading on|off]\n");
             return 2;
         }
     }
@@ -418,6 +649,8 @@ int main(int argc, char** argv) {
             bench::performance(o);
         if (o.only.empty() || o.only == "skipping")
             bench::skipping(o);
+        if (o.only == "persample")
+            bench::perSample(o);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "strata_bench_volume: %s\n", e.what());
         return 1;
