@@ -1,4 +1,4 @@
-// Volume ray casting constants shared by C++ (processors/volume/volume_raycaster.cpp) and GLSL
+// Volume ray casting constants shared by C++ (modules/render/volume_raycaster.cpp) and GLSL
 // (glsl/raycast/*.glsl). Plain #defines, valid in both languages.
 #ifndef STRATA_RAYCAST_CONSTANTS_H
 #define STRATA_RAYCAST_CONSTANTS_H
@@ -15,9 +15,6 @@
 // storage buffer: llvmpipe loads from a storage buffer lane by lane (a test in the ray loop
 // cost more than a ray step), a texel fetch is one gather.
 #define STRATA_OCCUPANCY_WIDTH 4096
-// Texture unit of the occupancy texture: after the transfer functions (0) and the volumes
-// (1 to 8) of glsl/util/bindings.h.
-#define STRATA_TEXTURE_VOLUME_OCCUPANCY 9
 
 // Words of the ray-casting statistics buffer (STRATA_BINDING_VOLUME_STATS).
 #define STRATA_VOLUME_STAT_SAMPLES 0   // volume samples taken (ray steps integrated)

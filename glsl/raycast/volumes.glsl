@@ -20,7 +20,7 @@
 #endif
 
 // std140, every member 16-byte aligned; the C++ mirror is VolumeParamsGpu in
-// processors/volume/volume_raycaster.cpp.
+// modules/render/volume_raycaster.cpp.
 struct VolumeParams {
     mat4 worldToIndex;  // affine: world point -> index point
     vec4 boxMin;        // xyz: index box; w: ray step (world units)

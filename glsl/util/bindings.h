@@ -50,7 +50,7 @@
 #define STRATA_TEXTURE_TRANSFER_FUNCTIONS 0  // rgba32f 2D: one row per volume
 #define STRATA_TEXTURE_VOLUMES 1             // r32f (rg32f with NaN voxels) 3D: units 1 to 8
 #define STRATA_UNIFORMS_VOLUMES 0            // uniform block: VolumeParams per volume
-#define STRATA_BINDING_VOLUME_OCCUPANCY 12   // uint bits: non-empty bricks of every volume
+#define STRATA_TEXTURE_VOLUME_OCCUPANCY 9    // r8ui 2D: non-empty bricks of every volume
 #define STRATA_BINDING_VOLUME_STATS 13       // uint[STRATA_VOLUME_STAT_WORDS]
 
 #endif  // STRATA_GLSL_UTIL_BINDINGS_H

@@ -3,7 +3,6 @@ add_library(strata_data
     volume.cpp
     image.cpp
     camera.cpp
-    camera_frame.cpp
     transfer_function.cpp
     data_properties.cpp
     molecule.cpp

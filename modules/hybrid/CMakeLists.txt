@@ -11,7 +11,6 @@ add_library(strata_hybrid
     ${PROJECT_SOURCE_DIR}/processors/rendering/fragment_collector.cpp
     ${PROJECT_SOURCE_DIR}/processors/rendering/hybrid_compositor.cpp
     ${PROJECT_SOURCE_DIR}/processors/volume/volume_appearance.cpp
-    ${PROJECT_SOURCE_DIR}/processors/volume/volume_raycaster.cpp
     ${PROJECT_SOURCE_DIR}/processors/output/image_writer.cpp
     ${PROJECT_SOURCE_DIR}/processors/output/mesh_writer.cpp
     ${PROJECT_SOURCE_DIR}/processors/molecule/molecule_source.cpp

@@ -6,10 +6,10 @@
 #include <numeric>
 
 #include "core/strings.h"
-#include "data/camera_frame.h"
 #include "gl/capabilities.h"
 #include "gl/context.h"
 #include "glsl/util/bindings.h"
+#include "render/camera_frame.h"
 
 namespace strata {
 

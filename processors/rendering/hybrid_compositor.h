@@ -6,8 +6,8 @@
 #include "ports/fragment_list_port.h"
 #include "ports/image_port.h"
 #include "ports/volume_port.h"
-#include "processors/volume/volume_raycaster.h"
 #include "render/abuffer.h"
+#include "render/volume_raycaster.h"
 
 namespace strata {
 

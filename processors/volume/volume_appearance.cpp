@@ -1,6 +1,6 @@
 #include "volume_appearance.h"
 
-#include "volume_raycaster.h"
+#include "render/volume_raycaster.h"
 
 namespace strata {
 

@@ -18,7 +18,7 @@
 #include "gl/shader.h"
 #include "gl/shader_source.h"
 #include "processors/volume/volume_appearance.h"
-#include "processors/volume/volume_raycaster.h"
+#include "render/volume_raycaster.h"
 #include "volume_fixture.h"
 
 namespace strata {

@@ -7,7 +7,7 @@
 
 #include <random>
 
-#include "data/camera_frame.h"
+#include "render/camera_frame.h"
 
 namespace strata {
 namespace {

@@ -1,16 +1,17 @@
-#include "volume_raycaster.h"
+#include "render/volume_raycaster.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
 
+#include "core/content_hash.h"
 #include "core/error.h"
 #include "core/logging.h"
 #include "core/strings.h"
-#include "data/camera_frame.h"
 #include "glsl/raycast/raycast_constants.h"
 #include "glsl/util/bindings.h"
+#include "render/camera_frame.h"
 
 namespace strata {
 namespace {
@@ -29,38 +30,8 @@ struct VolumeParamsGpu {
 };
 static_assert(sizeof(VolumeParamsGpu) == 192, "std140 layout of VolumeParams");
 
-// FNV-1a over 64-bit words: fast enough to fingerprint a volume on a cache miss (about a
-// millisecond for a 64^3 float volume), and collisions between two real volumes are not a
-// practical concern at 64 bits.
-class Hash {
-public:
-    void add(const void* data, std::size_t bytes) {
-        const auto* p = static_cast<const std::uint8_t*>(data);
-        std::size_t i = 0;
-        for (; i + 8 <= bytes; i += 8) {
-            std::uint64_t word;
-            std::memcpy(&word, p + i, 8);
-            mix(word);
-        }
-        std::uint64_t tail = 0;
-        std::memcpy(&tail, p + i, bytes - i);
-        mix(tail ^ (static_cast<std::uint64_t>(bytes - i) << 56));
-    }
-    void add(double v) { add(&v, sizeof(v)); }
-    void add(std::uint64_t v) { mix(v); }
-    std::uint64_t value() const { return h_; }
-
-private:
-    void mix(std::uint64_t word) {
-        h_ ^= word;
-        h_ *= 0x100000001b3ull;
-        h_ ^= h_ >> 29;
-    }
-    std::uint64_t h_ = 0xcbf29ce484222325ull;
-};
-
 std::uint64_t contentHash(const Volume& v) {
-    Hash h;
+    ContentHash h;
     h.add(static_cast<std::uint64_t>(v.dimensions.x));
     h.add(static_cast<std::uint64_t>(v.dimensions.y));
     h.add(static_cast<std::uint64_t>(v.dimensions.z));
@@ -304,7 +275,7 @@ void VolumeRaycaster::prepare(const std::vector<RaycastInput>& inputs, const std
         FrameVolume f{&g, input.volume, v.style ? *v.style : defaultVolumeStyle(g.range),
                       input.source, 0};
         // The canonical order: by everything that makes the volume look as it does.
-        Hash key;
+        ContentHash key;
         key.add(g.hash);
         key.add(static_cast<std::uint64_t>(scalar));
         key.add(f.style.samplingRate);

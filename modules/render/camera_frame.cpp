@@ -1,4 +1,4 @@
-#include "camera_frame.h"
+#include "render/camera_frame.h"
 
 #include <cmath>
 
