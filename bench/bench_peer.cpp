@@ -80,6 +80,7 @@
 #include <vector>
 
 #include "../tests/gl/render_fixture.h"
+#include "analytic_field.h"
 #include "core/json_format.h"
 #include "core/output_file.h"
 #include "core/processor_factory.h"
@@ -211,26 +212,6 @@ private:
 using MeshCapture = DataCapture<Mesh, MeshInport>;
 using VolumeCapture = DataCapture<Volume, VolumeInport>;
 
-float analyticField(glm::dvec3 u) {
-    struct Blob {
-        glm::dvec3 c;
-        double s, w;
-    };
-    static const Blob blobs[] = {{{-0.35, -0.2, 0.0}, 0.32, 1.0},
-                                 {{0.35, -0.15, 0.1}, 0.3, 0.9},
-                                 {{0.0, 0.35, -0.1}, 0.3, 0.95},
-                                 {{0.05, 0.0, 0.4}, 0.25, 0.7},
-                                 {{0.0, -0.05, -0.4}, 0.25, 0.75}};
-    double f = 0.0;
-    for (const Blob& b : blobs) {
-        const glm::dvec3 d = u - b.c;
-        f += b.w * std::exp(-glm::dot(d, d) / (2.0 * b.s * b.s));
-    }
-    f *= 1.0 +
-         0.3 * std::sin(12.0 * u.x + 1.0) * std::sin(12.0 * u.y + 2.0) * std::sin(12.0 * u.z + 3.0);
-    return static_cast<float>(f);
-}
-
 Scene analyticScene(const Options& o, const ProcessorFactory&) {
     Scene s;
     s.name = "analytic";
@@ -245,7 +226,8 @@ Scene analyticScene(const Options& o, const ProcessorFactory&) {
     for (int k = 0; k < n; ++k)
         for (int j = 0; j < n; ++j)
             for (int i = 0; i < n; ++i)
-                *out++ = analyticField(volume->origin + volume->spacing * glm::dvec3(i, j, k));
+                *out++ =
+                    bench::analyticField(volume->origin + volume->spacing * glm::dvec3(i, j, k));
     volume->updateStatistics();
 
     // Nested iso-surfaces with Strata's IsoSurface (VTK flying edges, gradient normals).

@@ -34,6 +34,7 @@
 #include <string>
 
 #include "../tests/gl/volume_fixture.h"
+#include "analytic_field.h"
 #include "core/processor_factory.h"
 #include "gl/context.h"
 #include "hybrid/hybrid_module.h"
@@ -430,30 +431,11 @@ void skipping(const Options& o) {
 // The volume of strata_bench_peer's analytic scene: a sum of five Gaussians with a ripple on
 // [-1, 1]^3, n^3 floats.
 std::shared_ptr<Volume> analyticVolume(int n, double rate, bool shading) {
-    auto field = [](glm::dvec3 u) {
-        struct Blob {
-            glm::dvec3 c;
-            double s, w;
-        };
-        static const Blob blobs[] = {{{-0.35, -0.2, 0.0}, 0.32, 1.0},
-                                     {{0.35, -0.15, 0.1}, 0.3, 0.9},
-                                     {{0.0, 0.35, -0.1}, 0.3, 0.95},
-                                     {{0.05, 0.0, 0.4}, 0.25, 0.7},
-                                     {{0.0, -0.05, -0.4}, 0.25, 0.75}};
-        double f = 0.0;
-        for (const Blob& b : blobs) {
-            const glm::dvec3 d = u - b.c;
-            f += b.w * std::exp(-glm::dot(d, d) / (2.0 * b.s * b.s));
-        }
-        f *= 1.0 + 0.3 * std::sin(12.0 * u.x + 1.0) * std::sin(12.0 * u.y + 2.0) *
-                       std::sin(12.0 * u.z + 3.0);
-        return static_cast<float>(f);
-    };
     const double spacing = 2.0 / (n - 1);
-    auto v = test::makeVolume(glm::ivec3(n), glm::dvec3(-1.0), glm::dvec3(spacing),
-                              [&](int i, int j, int k) {
-                                  return field(glm::dvec3(-1.0) + spacing * glm::dvec3(i, j, k));
-                              });
+    auto v = test::makeVolume(
+        glm::ivec3(n), glm::dvec3(-1.0), glm::dvec3(spacing), [&](int i, int j, int k) {
+            return bench::analyticField(glm::dvec3(-1.0) + spacing * glm::dvec3(i, j, k));
+        });
     auto style = std::make_shared<VolumeStyle>();
     style->transferFunction.range = {0.0, 2.2};
     style->transferFunction.points = {{0.0, {0.1, 0.2, 0.6, 0.0}},   {0.08, {0.1, 0.3, 0.8, 0.0}},
