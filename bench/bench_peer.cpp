@@ -264,11 +264,7 @@ Scene analyticScene(const Options& o, const ProcessorFactory&) {
     }
 
     auto style = std::make_shared<VolumeStyle>();
-    style->transferFunction.range = {0.0, 2.2};
-    style->transferFunction.points = {{0.0, {0.1, 0.2, 0.6, 0.0}},   {0.08, {0.1, 0.3, 0.8, 0.0}},
-                                      {0.3, {0.2, 0.6, 0.9, 0.004}}, {0.6, {0.5, 0.9, 0.5, 0.008}},
-                                      {1.0, {1.0, 0.8, 0.3, 0.015}}, {1.6, {1.0, 0.4, 0.2, 0.03}},
-                                      {2.2, {1.0, 0.9, 0.9, 0.05}}};
+    style->transferFunction = bench::analyticTransferFunction();
     style->samplingRate = 2.0;
     style->opacityScale = 1.0;
     style->shading = false;

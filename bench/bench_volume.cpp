@@ -437,11 +437,7 @@ std::shared_ptr<Volume> analyticVolume(int n, double rate, bool shading) {
             return bench::analyticField(glm::dvec3(-1.0) + spacing * glm::dvec3(i, j, k));
         });
     auto style = std::make_shared<VolumeStyle>();
-    style->transferFunction.range = {0.0, 2.2};
-    style->transferFunction.points = {{0.0, {0.1, 0.2, 0.6, 0.0}},   {0.08, {0.1, 0.3, 0.8, 0.0}},
-                                      {0.3, {0.2, 0.6, 0.9, 0.004}}, {0.6, {0.5, 0.9, 0.5, 0.008}},
-                                      {1.0, {1.0, 0.8, 0.3, 0.015}}, {1.6, {1.0, 0.4, 0.2, 0.03}},
-                                      {2.2, {1.0, 0.9, 0.9, 0.05}}};
+    style->transferFunction = bench::analyticTransferFunction();
     style->samplingRate = rate;
     style->shading = shading;
     v->style = style;
