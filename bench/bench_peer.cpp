@@ -42,7 +42,6 @@
 // --check exits with 1 when an image pair that should agree differs by more than the bounds
 // (see kMeanBound / kPixelBound).
 
-#include <epoxy/egl.h>
 #include <epoxy/gl.h>
 #include <vtkActor.h>
 #include <vtkCamera.h>
@@ -160,8 +159,7 @@ public:
         gl::Context::shared().makeCurrent();
     }
     void useVtk(vtkRenderWindow* window) {
-        if (eglGetCurrentContext() != EGL_NO_CONTEXT)
-            eglMakeCurrent(eglGetCurrentDisplay(), EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+        gl::Context::releaseCurrent();
         if (vtk_ && vtk_ != window)
             vtk_->ReleaseCurrent();
         window->MakeCurrent();

@@ -552,6 +552,15 @@ Context* Context::current() {
     return tCurrent;
 }
 
+void Context::releaseCurrent() {
+    if (tCurrent && tCurrent->impl_->window) {
+        glfwMakeContextCurrent(nullptr);
+    } else if (eglGetCurrentContext() != EGL_NO_CONTEXT) {
+        eglMakeCurrent(eglGetCurrentDisplay(), EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    }
+    tCurrent = nullptr;
+}
+
 std::uint64_t currentContextSerial() {
     return tCurrent ? tCurrent->serial() : 0;
 }

@@ -51,6 +51,11 @@ public:
 
     // The strata Context current on the calling thread, or nullptr.
     static Context* current();
+    // Makes no strata context current on the calling thread (EGL and GLFW alike), so that another
+    // OpenGL user of the thread (VTK's GLX context in strata_bench_peer) can make its own current;
+    // current() is nullptr afterwards, and the next makeCurrent() or shared() makes one current
+    // again. No GL object of a strata context may be created or destroyed meanwhile.
+    static void releaseCurrent();
 
     Context(const Context&) = delete;
     Context& operator=(const Context&) = delete;

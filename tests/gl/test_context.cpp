@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <epoxy/egl.h>
+
 #include <cstdlib>
 #include <optional>
 #include <string>
@@ -88,6 +90,24 @@ TEST_F(GlContextTest, SurfacelessModeAndSharedContextComesBack) {
     }
     // A short-lived context leaves the shared one current, not nothing.
     EXPECT_EQ(Context::current(), &shared);
+}
+
+// releaseCurrent() leaves the thread without any current context (what another OpenGL user of
+// the thread, VTK in the peer benchmark, needs), and makeCurrent() brings the shared one back.
+TEST_F(GlContextTest, ReleaseCurrentLeavesNoContextCurrent) {
+    Context& shared = Context::shared();
+    ASSERT_EQ(Context::current(), &shared);
+    Context::releaseCurrent();
+    EXPECT_EQ(Context::current(), nullptr);
+    EXPECT_FALSE(shared.isCurrent());
+    EXPECT_EQ(eglGetCurrentContext(), EGL_NO_CONTEXT);
+    Context::releaseCurrent();  // nothing current: still fine
+    shared.makeCurrent();
+    EXPECT_EQ(Context::current(), &shared);
+    EXPECT_NE(eglGetCurrentContext(), EGL_NO_CONTEXT);
+    Buffer buffer(16);  // and it works again
+    buffer.clear(7);
+    EXPECT_EQ(buffer.download<std::uint32_t>()[0], 7u);
 }
 
 TEST_F(GlContextTest, DeviceModeCreatesOrExplains) {
