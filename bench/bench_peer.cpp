@@ -89,6 +89,7 @@
 #include "hybrid/hybrid_module.h"
 #include "io/image_io.h"
 #include "io/srgb.h"
+#include "io/vtk_polydata.h"
 #include "plot.h"
 #include "processors/geometry/iso_surface.h"
 #include "processors/rendering/fragment_collector.h"
@@ -448,34 +449,6 @@ private:
 
 // ---- VTK ------------------------------------------------------------------------------------
 
-vtkSmartPointer<vtkPolyData> toPolyData(const Mesh& mesh) {
-    auto points = vtkSmartPointer<vtkPoints>::New();
-    points->SetDataTypeToFloat();
-    points->SetNumberOfPoints(static_cast<vtkIdType>(mesh.positions.size()));
-    auto normals = vtkSmartPointer<vtkFloatArray>::New();
-    normals->SetName("Normals");
-    normals->SetNumberOfComponents(3);
-    normals->SetNumberOfTuples(static_cast<vtkIdType>(mesh.normals.size()));
-    for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
-        const glm::vec3& p = mesh.positions[i];
-        points->SetPoint(static_cast<vtkIdType>(i), p.x, p.y, p.z);
-        const float n[3] = {mesh.normals[i].x, mesh.normals[i].y, mesh.normals[i].z};
-        normals->SetTypedTuple(static_cast<vtkIdType>(i), n);
-    }
-    auto cells = vtkSmartPointer<vtkCellArray>::New();
-    cells->AllocateExact(static_cast<vtkIdType>(mesh.triangles.size()),
-                         static_cast<vtkIdType>(3 * mesh.triangles.size()));
-    for (const glm::uvec3& t : mesh.triangles) {
-        const vtkIdType ids[3] = {t.x, t.y, t.z};
-        cells->InsertNextCell(3, ids);
-    }
-    auto poly = vtkSmartPointer<vtkPolyData>::New();
-    poly->SetPoints(points);
-    poly->SetPolys(cells);
-    poly->GetPointData()->SetNormals(normals);
-    return poly;
-}
-
 // The scalar the style shows, as one float component (VTK shows component 0 of what it gets).
 vtkSmartPointer<vtkImageData> toImageData(const Volume& v) {
     if (v.orientation != glm::dmat3(1.0))
@@ -512,7 +485,7 @@ struct VtkScene {
     double referenceLength = 1;
     explicit VtkScene(const Scene& s) {
         for (const auto& m : s.meshes)
-            meshes.push_back(toPolyData(*m));
+            meshes.push_back(toVtkPolyData(*m));
         volume = toImageData(*s.volume);
         referenceLength = std::cbrt(std::abs(glm::determinant(s.volume->indexToWorld())));
     }

@@ -1,4 +1,5 @@
 #include "vtk_mesh_writer.h"
+#include "vtk_polydata.h"
 
 #include <vtkCellArray.h>
 #include <vtkFloatArray.h>
@@ -27,7 +28,7 @@ std::vector<std::string> vtkMeshWriterExtensions() {
     return {".vtp", ".stl", ".ply"};
 }
 
-static vtkSmartPointer<vtkPolyData> toPolyData(const Mesh& mesh) {
+vtkSmartPointer<vtkPolyData> toVtkPolyData(const Mesh& mesh) {
     auto points = vtkSmartPointer<vtkPoints>::New();
     points->SetDataTypeToFloat();
     points->SetNumberOfPoints(static_cast<vtkIdType>(mesh.positions.size()));
@@ -176,7 +177,7 @@ void writeVtkMesh(const Mesh& mesh, const std::string& path, const std::string& 
         VtkMessageCapture messages;
         auto writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
         writer->WriteToOutputStringOn();
-        writer->SetInputData(toPolyData(mesh));
+        writer->SetInputData(toVtkPolyData(mesh));
         writer->SetDataModeToBinary();
         writer->SetCompressorTypeToZLib();
         const int ok = writer->Write();
