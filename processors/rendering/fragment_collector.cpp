@@ -1,12 +1,7 @@
 #include "fragment_collector.h"
 
-#include <algorithm>
-#include <cmath>
 #include <limits>
-#include <numeric>
 
-#include "core/strings.h"
-#include "gl/capabilities.h"
 #include "gl/context.h"
 #include "glsl/util/bindings.h"
 #include "render/camera_frame.h"

@@ -1,11 +1,23 @@
 #include "hybrid_compositor.h"
 
-#include <algorithm>
-
 #include "gl/context.h"
 #include "glsl/util/bindings.h"
 
 namespace strata {
+namespace {
+
+// f(src, dst) for every pixel: src its index in a GL download (row 0 at the bottom), dst in an
+// Image (row 0 at the top).
+template <class F>
+void forEachRowFlipped(glm::ivec2 size, F f) {
+    for (int y = 0; y < size.y; ++y) {
+        for (int x = 0; x < size.x; ++x)
+            f(static_cast<std::size_t>(size.y - 1 - y) * size.x + x,
+              static_cast<std::size_t>(y) * size.x + x);
+    }
+}
+
+}  // namespace
 
 const ProcessorInfo& HybridCompositor::processorInfo() {
     static const ProcessorInfo info{
@@ -185,15 +197,10 @@ void HybridCompositor::process() {
         const auto depths = depth.download<float>(GL_RED, GL_FLOAT);
         image->color.resize(pixels);
         image->depth.resize(pixels);
-        // GL's row 0 is the bottom row; Image's is the top.
-        for (int y = 0; y < size.y; ++y) {
-            for (int x = 0; x < size.x; ++x) {
-                const std::size_t src = static_cast<std::size_t>(size.y - 1 - y) * size.x + x;
-                const std::size_t dst = static_cast<std::size_t>(y) * size.x + x;
-                image->color[dst] = colors[src];
-                image->depth[dst] = depths[src];
-            }
-        }
+        forEachRowFlipped(size, [&](std::size_t src, std::size_t dst) {
+            image->color[dst] = colors[src];
+            image->depth[dst] = depths[src];
+        });
     }
     auto complexityImage = std::make_shared<Image>();
     complexityImage->width = size.x;
@@ -202,15 +209,11 @@ void HybridCompositor::process() {
         const auto counts = complexity.download<std::uint32_t>(GL_RED_INTEGER, GL_UNSIGNED_INT);
         complexityImage->color.resize(pixels);
         complexityImage->depth.resize(pixels);
-        for (int y = 0; y < size.y; ++y) {
-            for (int x = 0; x < size.x; ++x) {
-                const std::size_t src = static_cast<std::size_t>(size.y - 1 - y) * size.x + x;
-                const std::size_t dst = static_cast<std::size_t>(y) * size.x + x;
-                const float t = maxCount ? float(counts[src]) / float(maxCount) : 0.0f;
-                complexityImage->color[dst] = glm::vec4(t, 0.0f, 0.0f, 1.0f);
-                complexityImage->depth[dst] = float(counts[src]);
-            }
-        }
+        forEachRowFlipped(size, [&](std::size_t src, std::size_t dst) {
+            const float t = maxCount ? float(counts[src]) / float(maxCount) : 0.0f;
+            complexityImage->color[dst] = glm::vec4(t, 0.0f, 0.0f, 1.0f);
+            complexityImage->depth[dst] = float(counts[src]);
+        });
     }
 
     statistics_ = Json::object();
