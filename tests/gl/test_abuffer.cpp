@@ -10,6 +10,7 @@
 #include <numeric>
 
 #include "algorithm/reference_compositor.h"
+#include "core/error.h"
 #include "glsl/mesh/shading_constants.h"
 #include "processors/mesh/mesh_appearance.h"
 #include "processors/rendering/fragment_collector.h"
@@ -613,6 +614,28 @@ TEST(ABuffer, StatisticsCountFragmentsAndBytes) {
     // Counted memory is exact: 8 bytes per fragment plus two words per pixel.
     EXPECT_EQ(collector["bytesUsed"], 3 * 8 * 6 * 8 + 2 * 4 * 8 * 6);
     EXPECT_TRUE(collector["gpuMilliseconds"].contains("store"));
+}
+
+// The registry refuses a second layout of a taken name and names the registered ones when asked
+// for one that is not there.
+TEST(ABuffer, LayoutRegistryErrorsNameTheLayouts) {
+    test::registerSlotsLayout();
+    try {
+        ABufferLayouts::add({"linkedList", "again", [](const ABufferSettings&) {
+                                 return std::unique_ptr<ABufferLayout>();
+                             }});
+        FAIL() << "expected Error";
+    } catch (const Error& e) {
+        EXPECT_STREQ(e.what(), "A-buffer layout 'linkedList' is registered already");
+    }
+    try {
+        ABufferLayouts::create("nope", ABufferSettings{});
+        FAIL() << "expected Error";
+    } catch (const Error& e) {
+        EXPECT_STREQ(e.what(),
+                     "unknown A-buffer layout 'nope' (layouts: linkedList, pagedList, "
+                     "layered, counted, testSlots)");
+    }
 }
 
 // A compositor output that nothing reads (no connection, no reader outside the network) is not
