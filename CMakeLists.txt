@@ -22,6 +22,16 @@ option(STRATA_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 # libraries get coverage instrumentation and ASan/UBSan, the fuzz targets link libFuzzer's main.
 option(STRATA_FUZZ "Build the fuzz targets for libFuzzer (clang)" OFF)
 
+# Strata's libraries are shared, so that the strata command, programs of their own, the Python
+# module and plugin modules loaded at run time all use one copy of the engine (one processor
+# factory, one shader search path).
+set(BUILD_SHARED_LIBS ON)
+include(GNUInstallDirs)
+# Installed programs and libraries find the libraries relative to themselves, so a moved prefix
+# still works.
+file(RELATIVE_PATH _strata_bin_to_lib "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_LIBDIR}")
+set(CMAKE_INSTALL_RPATH "$ORIGIN/${_strata_bin_to_lib}")
+
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
     set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
@@ -105,7 +115,6 @@ set(STRATA_GLSL_DIR "${CMAKE_CURRENT_SOURCE_DIR}/glsl")
 set(STRATA_PROJECT_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # Installed layout: <prefix>/share/strata holds the shaders, data and workspaces (cmake/install.cmake).
-include(GNUInstallDirs)
 set(STRATA_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/strata)
 set(STRATA_INSTALL_FULL_DATADIR ${CMAKE_INSTALL_FULL_DATADIR}/strata)
 

@@ -8,7 +8,8 @@ set(_strata_libraries strata_core strata_gl strata_data strata_io strata_algorit
                       strata_hybrid)
 foreach(_lib IN LISTS _strata_libraries)
     string(REPLACE "strata_" "" _name ${_lib})
-    set_target_properties(${_lib} PROPERTIES EXPORT_NAME ${_name})
+    # The libraries lie side by side in <prefix>/lib.
+    set_target_properties(${_lib} PROPERTIES EXPORT_NAME ${_name} INSTALL_RPATH "$ORIGIN")
     target_include_directories(${_lib} INTERFACE
         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/strata>)
     add_library(Strata::${_name} ALIAS ${_lib})

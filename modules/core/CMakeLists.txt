@@ -21,8 +21,10 @@ target_link_libraries(strata_core
 # Where the build tree's programs find the shaders and data (the source tree) and where an
 # installed one finds them (core/install_paths.h).
 file(RELATIVE_PATH _strata_bin_to_data "${CMAKE_INSTALL_FULL_BINDIR}" "${STRATA_INSTALL_FULL_DATADIR}")
+file(RELATIVE_PATH _strata_lib_to_data "${CMAKE_INSTALL_FULL_LIBDIR}" "${STRATA_INSTALL_FULL_DATADIR}")
 target_compile_definitions(strata_core PRIVATE
     STRATA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     STRATA_BINARY_DIR="${PROJECT_BINARY_DIR}"
     STRATA_INSTALL_DATADIR="${STRATA_INSTALL_FULL_DATADIR}"
-    STRATA_BINDIR_TO_DATADIR="${_strata_bin_to_data}")
+    STRATA_BINDIR_TO_DATADIR="${_strata_bin_to_data}"
+    STRATA_LIBDIR_TO_DATADIR="${_strata_lib_to_data}")

@@ -1,6 +1,9 @@
 #include "core/install_paths.h"
 
+#include <dlfcn.h>
+
 #include <system_error>
+#include <utility>
 
 #ifndef STRATA_SOURCE_DIR
 #error "STRATA_SOURCE_DIR must name the source tree"
@@ -14,6 +17,9 @@
 #ifndef STRATA_BINDIR_TO_DATADIR
 #error "STRATA_BINDIR_TO_DATADIR must lead from <prefix>/bin to <prefix>/share/strata"
 #endif
+#ifndef STRATA_LIBDIR_TO_DATADIR
+#error "STRATA_LIBDIR_TO_DATADIR must lead from <prefix>/lib to <prefix>/share/strata"
+#endif
 
 namespace strata {
 namespace {
@@ -25,6 +31,17 @@ fs::path runningProgram() {
     std::error_code ec;
     fs::path exe = fs::read_symlink("/proc/self/exe", ec);
     return ec ? fs::path() : exe;
+}
+
+// The file that holds this code: libstrata_core.so wherever it was loaded from (by the strata
+// command, by a program of its own, by Python); empty if the loader cannot say.
+fs::path thisLibrary() {
+    Dl_info info{};
+    if (dladdr(reinterpret_cast<const void*>(&strataPaths), &info) == 0 || !info.dli_fname)
+        return {};
+    std::error_code ec;
+    fs::path library = fs::canonical(info.dli_fname, ec);
+    return ec ? fs::path() : library;
 }
 
 bool isWithin(const fs::path& file, const fs::path& directory) {
@@ -43,12 +60,20 @@ StrataPaths installedAt(const fs::path& share) {
 StrataPaths find() {
     const fs::path source(STRATA_SOURCE_DIR);
     const StrataPaths sourceTree{source / "glsl", source / "data", source / "workspaces", false};
+    const fs::path library = thisLibrary();
     const fs::path exe = runningProgram();
     std::error_code ec;
-    if (!exe.empty() && isWithin(exe, STRATA_BINARY_DIR) && fs::is_directory(sourceTree.glsl, ec))
-        return sourceTree;
-    if (!exe.empty()) {
-        const fs::path share = (exe.parent_path() / STRATA_BINDIR_TO_DATADIR).lexically_normal();
+    for (const fs::path& file : {library, exe})
+        if (!file.empty() && isWithin(file, STRATA_BINARY_DIR) &&
+            fs::is_directory(sourceTree.glsl, ec))
+            return sourceTree;
+    // <prefix>/lib/libstrata_core.so, then <prefix>/bin/strata (a static build).
+    const std::pair<fs::path, const char*> relative[] = {{library, STRATA_LIBDIR_TO_DATADIR},
+                                                         {exe, STRATA_BINDIR_TO_DATADIR}};
+    for (const auto& [file, toData] : relative) {
+        if (file.empty())
+            continue;
+        const fs::path share = (file.parent_path() / toData).lexically_normal();
         if (fs::is_directory(share / "glsl", ec))
             return installedAt(share);
     }

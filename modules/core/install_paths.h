@@ -6,12 +6,13 @@ namespace strata {
 
 // Where Strata's own files are: its shaders (glsl/), the project data (data/) and the example
 // workspaces.
-//  - In the build tree (the running program lies under the build directory): the source
-//    tree's folders.
+//  - In the build tree (libstrata_core.so or the running program lies under the build
+//    directory): the source tree's folders.
 //  - Installed (`cmake --install`): <prefix>/share/strata/{glsl,data,workspaces}, found
-//    relative to the running program (<prefix>/bin/strata), so that a moved prefix still
-//    works; for a program of its own that links the installed libraries, the prefix Strata was
-//    installed to. The source tree is then never looked at.
+//    relative to the loaded libstrata_core.so (<prefix>/lib), so that a moved prefix still
+//    works for the strata command, a program of its own and the Python module alike; failing
+//    that, relative to the running program, then the prefix Strata was installed to. The source
+//    tree is then never looked at.
 // STRATA_GLSL_DIR and STRATA_PROJECT_DATA still override the shaders and the data at run time.
 struct StrataPaths {
     std::filesystem::path glsl;

@@ -27,9 +27,42 @@ std::unique_ptr<Processor> ProcessorFactory::create(const std::string& type,
     return entries_.at(type).creator(identifier);
 }
 
+Json ProcessorFactory::describe(const std::string& type) const {
+    const auto instance = create(type, "info");
+    const ProcessorInfo& pi = instance->info();
+    Json p;
+    p["type"] = pi.identifier;
+    p["name"] = pi.displayName;
+    p["category"] = pi.category;
+    p["help"] = pi.help;
+    for (const InportBase* in : instance->inports()) {
+        p["inports"].push_back({{"id", in->identifier()},
+                                {"type", in->dataTypeName()},
+                                {"multi", in->isMulti()},
+                                {"optional", in->isOptional()},
+                                {"help", in->help()}});
+    }
+    for (const OutportBase* out : instance->outports()) {
+        p["outports"].push_back(
+            {{"id", out->identifier()}, {"type", out->dataTypeName()}, {"help", out->help()}});
+    }
+    for (const Property* property : instance->properties()) {
+        p["properties"].push_back(property->describe());
+    }
+    return p;
+}
+
+Json ProcessorFactory::describeAll() const {
+    Json all = Json::array();
+    for (const auto& type : types())
+        all.push_back(describe(type));
+    return all;
+}
+
 std::vector<std::string> ProcessorFactory::types() const {
     std::vector<std::string> out;
-    for (const auto& [type, entry] : entries_) out.push_back(type);
+    for (const auto& [type, entry] : entries_)
+        out.push_back(type);
     return out;
 }
 

@@ -32,6 +32,13 @@ public:
     // Registered type identifiers, sorted.
     std::vector<std::string> types() const;
 
+    // What `strata info --json` prints for `type`: its info, ports and properties
+    // ({"type", "name", "category", "help", "inports", "outports", "properties"}). Creates a
+    // throw-away instance (constructors never touch OpenGL).
+    Json describe(const std::string& type) const;
+    // describe() of every registered type, sorted by type.
+    Json describeAll() const;
+
 private:
     struct Entry {
         ProcessorInfo info;
