@@ -125,6 +125,17 @@ add_subdirectory(modules/io)
 add_subdirectory(modules/algorithm)
 add_subdirectory(modules/render)
 add_subdirectory(modules/hybrid)
+# The Python module. Off in sanitizer and fuzz builds: an instrumented extension cannot be
+# loaded into Debian's uninstrumented interpreter without preloading the sanitizer runtime.
+if(STRATA_SANITIZE OR STRATA_FUZZ)
+    set(_strata_python_default OFF)
+else()
+    set(_strata_python_default ON)
+endif()
+option(STRATA_BUILD_PYTHON "Build the Python module (pybind11)" ${_strata_python_default})
+if(STRATA_BUILD_PYTHON)
+    add_subdirectory(modules/python)
+endif()
 add_subdirectory(apps)
 include(cmake/install.cmake)
 

@@ -11,6 +11,8 @@ packages=(
     nlohmann-json3-dev libcli11-dev libtbb-dev
     libgtest-dev libgmock-dev libbenchmark-dev
     xvfb xauth mesa-utils
+    # The Python module (modules/python) and its tests; matplotlib for docs/python.md's example.
+    python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest python3-matplotlib
     # scripts/fuzz.sh: clang and its runtimes (libFuzzer, ASan, UBSan for clang).
     clang libclang-rt-14-dev
 )

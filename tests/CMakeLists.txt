@@ -5,6 +5,10 @@ add_subdirectory(unit)
 add_subdirectory(gl)
 add_subdirectory(regression)
 add_subdirectory(viewer)
+# The Python module's pytest suite.
+if(STRATA_BUILD_PYTHON)
+    add_subdirectory(python)
+endif()
 
 # `cmake --install` into a temporary prefix, a program of its own on find_package(Strata), and
 # the installed strata finding its files under the (moved) prefix. Not in sanitizer builds: the

@@ -50,8 +50,10 @@ void checkImage(const Image& image, const std::string& path) {
     }
 }
 
+}  // namespace
+
 // PNG stores straight (unassociated) alpha and, by convention, sRGB-encoded colour.
-std::vector<std::uint8_t> encodePng(const Image& image) {
+std::vector<std::uint8_t> toSrgb8(const Image& image) {
     std::vector<std::uint8_t> bytes(image.color.size() * 4);
     for (std::size_t i = 0; i < image.color.size(); ++i) {
         const glm::vec4& c = image.color[i];
@@ -67,6 +69,8 @@ std::vector<std::uint8_t> encodePng(const Image& image) {
     }
     return bytes;
 }
+
+namespace {
 
 std::vector<float> encodeExr(const Image& image) {
     std::vector<float> values(image.color.size() * 5);
@@ -118,7 +122,7 @@ std::string encodeWithOiio(const Image& image, const std::string& path, ImageFor
     }
     bool written = false;
     if (png) {
-        const auto bytes = encodePng(image);
+        const auto bytes = toSrgb8(image);
         written = out->write_image(OIIO::TypeDesc::UINT8, bytes.data());
     } else {
         const auto values = encodeExr(image);
@@ -186,6 +190,11 @@ void writeImage(const Image& image, const std::string& path, ImageFormat format,
     } catch (const Error& e) {
         throw Error(who + ": " + e.what());
     }
+}
+
+std::string encodeImage(const Image& image, ImageFormat format, const std::string& name) {
+    checkImage(image, name);
+    return encodeWithOiio(image, name, format);
 }
 
 Image readImage(const std::string& path, const std::string& who) {

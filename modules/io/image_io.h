@@ -1,6 +1,8 @@
 #pragma once
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "data/image.h"
 
@@ -23,6 +25,12 @@ std::string imageFormatExtension(ImageFormat format);
 // "<who>: cannot write '<path>': <reason>".
 void writeImage(const Image& image, const std::string& path, ImageFormat format,
                 const std::string& who = "ImageWriter");
+
+// The whole file writeImage would write, in memory (`name` stands for the path in messages).
+std::string encodeImage(const Image& image, ImageFormat format, const std::string& name);
+// The pixels of a PNG as writeImage stores them: 8-bit RGBA per pixel, rows from the top,
+// colour un-premultiplied, clamped and sRGB-encoded, alpha linear.
+std::vector<std::uint8_t> toSrgb8(const Image& image);
 
 // Reads an image back as premultiplied linear RGBA (the inverse of writeImage): OpenEXR files
 // as stored (premultiplied linear; Z, if present, becomes depth); other formats (PNG, ...) as

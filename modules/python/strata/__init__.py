@@ -1,0 +1,655 @@
+"""Strata in Python: build, load, edit, run and save hybrid-rendering networks.
+
+    import strata
+    net = strata.load("workspaces/heart.json")
+    net["vesselLook"].opacity = 0.3
+    net.run()
+    image = net.output("compose.image")     # strata.Image: .color (H, W, 4), .depth (H, W)
+
+The engine is the one the `strata` command runs (the same processors, the same workspace format
+byte for byte); errors are strata.Error with the engine's one-line message. See docs/python.md.
+"""
+
+from __future__ import annotations
+
+import json as _json
+import os as _os
+import tempfile as _tempfile
+from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
+
+from . import _strata
+
+__all__ = [
+    "Error", "PropertyError", "Network", "Processor", "Image", "Volume", "Mesh", "Molecule",
+    "load", "read_image", "processors", "describe", "paths",
+]
+
+__version__: str = _strata.version()
+
+Error = _strata.Error
+Error.__doc__ = "An error the engine reported: the message names the file, processor or property."
+
+
+class PropertyError(Error, ValueError):
+    """A property value the engine refused (wrong type, out of range, unknown option)."""
+
+
+# --- Data -----------------------------------------------------------------------------------
+
+
+class Image:
+    """A rendered image: premultiplied linear RGBA floats and per-pixel depth.
+
+    `color` is an (height, width, 4) float32 array and `depth` an (height, width) float32 array
+    (distance along the view ray; +inf where nothing was hit), row 0 at the top. Both are
+    read-only views of the engine's image, not copies. `to_srgb8()` gives the 8-bit pixels a
+    PNG of the image holds; in Jupyter an Image shows itself.
+    """
+
+    __slots__ = ("_native",)
+
+    def __init__(self, native: "_strata.Image"):
+        self._native = native
+
+    @property
+    def width(self) -> int:
+        return self._native.width
+
+    @property
+    def height(self) -> int:
+        return self._native.height
+
+    @property
+    def shape(self) -> Tuple[int, int]:
+        return (self._native.height, self._native.width)
+
+    @property
+    def color(self):
+        return self._native.color
+
+    @property
+    def depth(self):
+        return self._native.depth
+
+    def to_srgb8(self):
+        """(height, width, 4) uint8: colour un-premultiplied, clamped and sRGB-encoded, alpha
+        linear, exactly as ImageWriter stores a PNG."""
+        return self._native.srgb8()
+
+    def encode(self, format: str = "png") -> bytes:
+        """The bytes of a PNG or OpenEXR file of the image (as ImageWriter writes it)."""
+        return self._native.encode(format)
+
+    def save(self, path: Union[str, "_os.PathLike[str]"], format: Optional[str] = None) -> None:
+        """Writes a PNG or an OpenEXR (RGBA and Z) file, chosen by `format` or the extension.
+        The file appears whole or not at all."""
+        path = _os.fspath(path)
+        if format is None:
+            format = _os.path.splitext(path)[1].lstrip(".").lower() or "png"
+        _write_atomically(path, self.encode(format))
+
+    def _repr_png_(self) -> bytes:
+        return self.encode("png")
+
+    def __repr__(self) -> str:
+        return f"<strata.Image {self.width}x{self.height}>"
+
+
+def _write_atomically(path: str, data: bytes) -> None:
+    folder = _os.path.dirname(_os.path.abspath(path))
+    handle, temporary = _tempfile.mkstemp(dir=folder, prefix=".strata-", suffix=".tmp")
+    try:
+        with _os.fdopen(handle, "wb") as out:
+            out.write(data)
+            out.flush()
+            _os.fsync(out.fileno())
+        _os.replace(temporary, path)
+    except BaseException:
+        if _os.path.exists(temporary):
+            _os.unlink(temporary)
+        raise
+
+
+def _triple(value: Any, what: str) -> Tuple[float, float, float]:
+    try:
+        items = [float(v) for v in value]
+    except (TypeError, ValueError):
+        raise Error(f"{what}: expected three numbers, got {value!r}") from None
+    if len(items) != 3:
+        raise Error(f"{what}: expected three numbers, got {len(items)}")
+    return (items[0], items[1], items[2])
+
+
+class Volume:
+    """A regular grid of scalar or vector samples with its place in the world.
+
+    Made from numpy: `strata.Volume(array, spacing=(1, 1, 1), origin=(0, 0, 0))` where `array`
+    is indexed [z, y, x] (x varying fastest, as in ITK's and VTK's numpy conversions), or
+    [z, y, x, c] with `components=c` for vectors. float32, uint8 and uint16 are kept; other
+    numeric types become float32. The voxels are copied once into the engine.
+
+    A volume read back from a network (`net.output("src.volume")`) is a read-only view:
+    `array` has the same [z, y, x(, c)] layout.
+    """
+
+    __slots__ = ("_native",)
+
+    def __init__(self, array: Any = None, spacing: Sequence[float] = (1.0, 1.0, 1.0),
+                 origin: Sequence[float] = (0.0, 0.0, 0.0), components: Optional[int] = None,
+                 field: str = "", *, _native: "Optional[_strata.Volume]" = None):
+        if _native is not None:
+            self._native = _native
+            return
+        import numpy as np
+
+        data = np.asarray(array)
+        if data.dtype not in (np.float32, np.uint8, np.uint16):
+            if not (np.issubdtype(data.dtype, np.number) or data.dtype == np.bool_):
+                raise Error(f"strata.Volume: voxels must be numbers, got dtype {data.dtype}")
+            data = data.astype(np.float32)
+        if components is None:
+            components = 1 if data.ndim == 3 else (data.shape[-1] if data.ndim == 4 else 1)
+        self._native = _strata.Volume(data, _triple(spacing, "strata.Volume: spacing"),
+                                      _triple(origin, "strata.Volume: origin"), int(components),
+                                      field)
+
+    @property
+    def array(self):
+        return self._native.array
+
+    @property
+    def dimensions(self) -> Tuple[int, int, int]:
+        """(x, y, z) sample counts."""
+        return self._native.dimensions
+
+    @property
+    def components(self) -> int:
+        return self._native.components
+
+    @property
+    def spacing(self) -> Tuple[float, float, float]:
+        return self._native.spacing
+
+    @property
+    def origin(self) -> Tuple[float, float, float]:
+        return self._native.origin
+
+    @property
+    def orientation(self):
+        """3x3 rows of the matrix whose columns are the grid's x, y and z axes in the world."""
+        return self._native.orientation
+
+    @property
+    def value_range(self) -> Tuple[float, float]:
+        return self._native.value_range
+
+    @property
+    def field(self) -> str:
+        return self._native.field
+
+    def __repr__(self) -> str:
+        x, y, z = self.dimensions
+        return (f"<strata.Volume {x}x{y}x{z}, {self.components} component(s), "
+                f"spacing {self.spacing}, origin {self.origin}>")
+
+
+class Mesh:
+    """A triangle mesh in world coordinates with its material.
+
+    `strata.Mesh(vertices, triangles, normals=None, colors=None, scalars=None,
+    color=(0.8, 0.8, 0.8), opacity=1.0)`: vertices (N, 3), triangles (M, 3) vertex indices,
+    optional per-vertex normals (N, 3) (computed from the triangles when left out), colours
+    (N, 4) and scalars (N,). Opacity 1 is opaque; below 1 the mesh is stored as fragments and
+    composited exactly. Arrays read back are read-only views.
+    """
+
+    __slots__ = ("_native",)
+
+    def __init__(self, vertices: Any = None, triangles: Any = None, normals: Any = None,
+                 colors: Any = None, scalars: Any = None,
+                 color: Sequence[float] = (0.8, 0.8, 0.8), opacity: float = 1.0, *,
+                 _native: "Optional[_strata.Mesh]" = None):
+        if _native is not None:
+            self._native = _native
+            return
+        if vertices is None or triangles is None:
+            raise Error("strata.Mesh: vertices and triangles are required")
+        self._native = _strata.Mesh(vertices, triangles, normals, colors, scalars,
+                                    _triple(color, "strata.Mesh: color"), float(opacity))
+
+    vertices = property(lambda self: self._native.vertices)
+    normals = property(lambda self: self._native.normals)
+    triangles = property(lambda self: self._native.triangles)
+    colors = property(lambda self: self._native.colors)
+    scalars = property(lambda self: self._native.scalars)
+    color = property(lambda self: self._native.color)
+    opacity = property(lambda self: self._native.opacity)
+
+    def __repr__(self) -> str:
+        return (f"<strata.Mesh {len(self.vertices)} vertices, {len(self.triangles)} triangles, "
+                f"opacity {self.opacity:g}>")
+
+
+class Molecule:
+    """Atoms (positions in Ångström), bonds and, for PQR-like data, charges and radii.
+
+    `strata.Molecule(positions, elements, charges=None, radii=None, names=None,
+    residue_names=None, residue_numbers=None, chains=None, bond_tolerance=0.45,
+    name="python")`: positions (N, 3), one element symbol per atom. Bonds are found from
+    covalent radii as for files (MoleculeSource's rule). Charges (e) and radii (Å) go together.
+    """
+
+    __slots__ = ("_native",)
+
+    def __init__(self, positions: Any = None, elements: Optional[Sequence[str]] = None,
+                 charges: Any = None, radii: Any = None, names: Optional[Sequence[str]] = None,
+                 residue_names: Optional[Sequence[str]] = None,
+                 residue_numbers: Optional[Sequence[int]] = None,
+                 chains: Optional[Union[str, Sequence[str]]] = None,
+                 bond_tolerance: float = 0.45, name: str = "python", *,
+                 _native: "Optional[_strata.Molecule]" = None):
+        if _native is not None:
+            self._native = _native
+            return
+        import numpy as np
+
+        if positions is None or elements is None:
+            raise Error("strata.Molecule: positions and elements are required")
+        chain_text = "".join(chains) if chains is not None else ""
+        if chains is not None and len(chain_text) != len(list(chains)):
+            raise Error("strata.Molecule: each chain identifier is one character")
+        self._native = _strata.Molecule(
+            positions, [str(e) for e in elements],
+            None if charges is None else np.asarray(charges, dtype=np.float64),
+            None if radii is None else np.asarray(radii, dtype=np.float64),
+            [str(n) for n in names] if names is not None else [],
+            [str(n) for n in residue_names] if residue_names is not None else [],
+            [int(n) for n in residue_numbers] if residue_numbers is not None else [],
+            chain_text, float(bond_tolerance), name)
+
+    name = property(lambda self: self._native.name)
+    positions = property(lambda self: self._native.positions)
+    elements = property(lambda self: self._native.elements)
+    names = property(lambda self: self._native.names)
+    residue_names = property(lambda self: self._native.residue_names)
+    residue_numbers = property(lambda self: self._native.residue_numbers)
+    chains = property(lambda self: self._native.chains)
+    charges = property(lambda self: self._native.charges)
+    radii = property(lambda self: self._native.radii)
+    has_charges = property(lambda self: self._native.has_charges)
+    bonds = property(lambda self: self._native.bonds)
+    net_charge = property(lambda self: self._native.net_charge)
+
+    def __repr__(self) -> str:
+        return f"<strata.Molecule {self.name!r}: {len(self.elements)} atoms, {len(self.bonds)} bonds>"
+
+
+def _wrap(native: Any) -> Any:
+    if native is None:
+        return None
+    for cls in (Image, Volume, Mesh, Molecule):
+        if isinstance(native, getattr(_strata, cls.__name__)):
+            return cls(_native=native) if cls is not Image else Image(native)
+    return native
+
+
+# --- Property values ------------------------------------------------------------------------
+
+
+def _jsonable(value: Any) -> Any:
+    """Python and numpy values as the JSON the workspace format uses."""
+    if hasattr(value, "tolist") and not isinstance(value, (str, bytes)):
+        return value.tolist()  # numpy arrays and scalars
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, _os.PathLike):
+        return _os.fspath(value)
+    return value
+
+
+def _from_json(kind: str, value: Any) -> Any:
+    """A property's JSON value as Python: vectors and colours as tuples."""
+    if kind.startswith("vec") or kind.startswith("ivec"):
+        return tuple(value)
+    if kind == "transferFunction":
+        return {"range": tuple(value["range"]), "points": [tuple(p) for p in value["points"]]}
+    if kind == "camera":
+        return {k: tuple(v) if isinstance(v, list) else v for k, v in value.items()}
+    return value
+
+
+def _to_json(kind: str, value: Any, current: Any) -> Any:
+    value = _jsonable(value)
+    if kind == "transferFunction" and isinstance(value, list):
+        # Points alone ([[value, r, g, b, a], ...] or an (N, 5) array) keep the current range.
+        value = {"range": list(current["range"]), "points": value}
+    elif kind == "camera" and isinstance(value, dict):
+        # Keys left out keep their current values.
+        value = {**current, **value}
+    return value
+
+
+# --- Processors and networks ----------------------------------------------------------------
+
+
+class Processor:
+    """A node of a Network. Its properties are attributes with Python types
+    (`net["look"].opacity = 0.3`; vectors and colours as tuples or numpy arrays; options as
+    strings; transfer functions as dicts or lists of [value, r, g, b, a] points; cameras as
+    dicts). `help(net["look"])` shows the processor's and its properties' help."""
+
+    _network: "Network"
+    _id: str
+
+    def __init__(self, network: "Network", identifier: str):
+        object.__setattr__(self, "_network", network)
+        object.__setattr__(self, "_id", identifier)
+
+    @property
+    def identifier(self) -> str:
+        return self._id
+
+    @property
+    def type_name(self) -> str:
+        return self._network._net.type(self._id)
+
+    @property
+    def is_valid(self) -> bool:
+        """False while the processor has to run again (a property or its input changed)."""
+        return self._network._net.is_valid(self._id)
+
+    def info(self) -> Dict[str, Any]:
+        """What `strata info --json` says of the type, with each property's current value."""
+        return self._network._net.describe(self._id)
+
+    def property_names(self) -> List[str]:
+        return [p["identifier"] for p in self.info()["properties"]]
+
+    def __getitem__(self, name: str) -> Any:
+        kind = self._kind(name)
+        return _from_json(kind, self._network._net.get_property(f"{self._id}.{name}"))
+
+    def __setitem__(self, name: str, value: Any) -> None:
+        path = f"{self._id}.{name}"
+        kind = self._kind(name)
+        current = self._network._net.get_property(path)
+        try:
+            text = _json.dumps(_to_json(kind, value, current), allow_nan=False)
+        except ValueError:
+            raise PropertyError(f"{path}: expected finite numbers, got {value!r}") from None
+        except TypeError:
+            raise PropertyError(
+                f"{path}: a {type(value).__name__} cannot be a {kind} value") from None
+        try:
+            self._network._net.set_property(path, text)
+        except Error as e:
+            raise PropertyError(str(e)) from None
+
+    def set(self, /, **properties: Any) -> "Processor":
+        """Sets several properties; returns the processor."""
+        for name, value in properties.items():
+            self[name] = value
+        return self
+
+    def reset(self, name: str) -> None:
+        """Gives the property its default value back."""
+        self._network._net.reset_property(f"{self._id}.{name}")
+
+    def output(self, port: Optional[str] = None) -> Any:
+        """The data on an outport after a run (the only one when `port` is left out)."""
+        if port is None:
+            outports = self.info().get("outports", [])
+            if len(outports) != 1:
+                names = ", ".join(o["id"] for o in outports) or "none"
+                raise Error(f"{self._id}: say which outport (it has: {names})")
+            port = outports[0]["id"]
+        return self._network.output(f"{self._id}.{port}")
+
+    def statistics(self) -> Dict[str, Any]:
+        """The processor's figures from its last run (what `strata run --stats` records)."""
+        return self._network._net.statistics(self._id)
+
+    def _kind(self, name: str) -> str:
+        kinds = type(self)._kinds
+        if name not in kinds:
+            # The engine's own message, with close matches.
+            self._network._net.get_property(f"{self._id}.{name}")
+            raise Error(f"{self._id}: no property '{name}'")
+        return kinds[name]
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if name.startswith("_") or name not in type(self)._kinds:
+            raise AttributeError(
+                f"{self._id} ({self.type_name}) has no property '{name}'"
+                f" (properties: {', '.join(type(self)._kinds) or 'none'})")
+        self[name] = value
+
+    def __dir__(self) -> List[str]:
+        return sorted(set(super().__dir__()) | set(type(self)._kinds))
+
+    def __repr__(self) -> str:
+        return f"<strata.Processor {self._id!r} ({self.type_name})>"
+
+    _kinds: Dict[str, str] = {}
+
+
+_processor_classes: Dict[str, type] = {}
+
+
+def _describe_text(info: Dict[str, Any]) -> str:
+    lines = [f"{info['name']} ({info['type']}, {info['category']})", "", info["help"], ""]
+    for title, key in (("Inports", "inports"), ("Outports", "outports")):
+        ports = info.get(key, [])
+        if ports:
+            lines.append(f"{title}:")
+            for p in ports:
+                lines.append(f"  {p['id']} ({p['type']}): {p['help']}")
+            lines.append("")
+    if info.get("properties"):
+        lines.append("Properties:")
+        for p in info["properties"]:
+            lines.append(f"  {p['identifier']}: {_property_doc(p)}")
+    return "\n".join(lines)
+
+
+def _property_doc(p: Dict[str, Any]) -> str:
+    text = f"{p['type']}, default {_json.dumps(p['default'])}"
+    if "min" in p:
+        text += f", from {_json.dumps(p['min'])} to {_json.dumps(p['max'])}"
+    if "options" in p:
+        text += f", one of {', '.join(p['options'])}"
+    return f"{p['name']} ({text}). {p['help']}"
+
+
+def _processor_class(info: Dict[str, Any]) -> type:
+    """A Processor subclass per type: its properties as documented attributes."""
+    cls = _processor_classes.get(info["type"])
+    if cls is not None:
+        return cls
+    namespace: Dict[str, Any] = {"__doc__": _describe_text(info), "_kinds": {}}
+    for p in info.get("properties", []):
+        name = p["identifier"]
+        namespace["_kinds"][name] = p["type"]
+        if name in Processor.__dict__:
+            continue  # reachable as proc[name]
+        namespace[name] = property(lambda self, n=name: self[n],
+                                   lambda self, value, n=name: self.__setitem__(n, value),
+                                   doc=_property_doc(p))
+    cls = type(info["type"], (Processor,), namespace)
+    cls.__module__ = "strata"
+    _processor_classes[info["type"]] = cls
+    return cls
+
+
+class Network:
+    """A dataflow network: processors, connections between their ports, property links.
+
+    Build one with add/connect, or load a workspace with `strata.load(path)`. `run()` runs only
+    the processors that are invalid (a property or an input changed since their last run); the
+    GIL is released while it renders. Relative file names are found in the workspace's folder
+    (the current folder for a network made in Python), the project data and STRATA_DATA.
+    """
+
+    def __init__(self, _native: "Optional[_strata.Network]" = None):
+        self._net = _native if _native is not None else _strata.Network()
+
+    @classmethod
+    def load(cls, path: Union[str, "_os.PathLike[str]"]) -> "Network":
+        return cls(_strata.Network.load(_os.fspath(path)))
+
+    def add(self, type: str, id: str, /, **properties: Any) -> Processor:
+        """Adds a processor of a registered type (see strata.processors()) and sets properties."""
+        self._net.add(type, id)
+        processor = self[id]
+        try:
+            processor.set(**properties)
+        except Exception:
+            self._net.remove(id)
+            raise
+        return processor
+
+    def add_data(self, id: str, data: Union[Volume, Mesh, Molecule]) -> Processor:
+        """Adds a source node that outputs data made in Python (its outport is `volume`, `mesh`
+        or `molecule`). Such a network cannot be saved as a workspace."""
+        if not isinstance(data, (Volume, Mesh, Molecule)):
+            raise Error(f"add_data: '{id}': expected a strata.Volume, strata.Mesh or "
+                        f"strata.Molecule, got {type(data).__name__}")
+        self._net.add_data(id, data._native)
+        return self[id]
+
+    def set_data(self, id: str, data: Union[Volume, Mesh, Molecule]) -> None:
+        """Replaces the data of a node made by add_data; only what depends on it runs again."""
+        if not isinstance(data, (Volume, Mesh, Molecule)):
+            raise Error(f"set_data: '{id}': expected a strata.Volume, strata.Mesh or "
+                        f"strata.Molecule, got {type(data).__name__}")
+        self._net.set_data(id, data._native)
+
+    def remove(self, id: str) -> None:
+        """Removes the processor with its connections and links."""
+        self._net.remove(id)
+
+    def connect(self, from_port: str, to_port: str) -> None:
+        """Connects "processor.outport" to "processor.inport"."""
+        self._net.connect(from_port, to_port)
+
+    def disconnect(self, from_port: str, to_port: str) -> None:
+        self._net.disconnect(from_port, to_port)
+
+    def link(self, from_property: str, to_property: str) -> None:
+        """Keeps "b.prop" equal to "a.prop" from now on."""
+        self._net.link(from_property, to_property)
+
+    def unlink(self, from_property: str, to_property: str) -> None:
+        self._net.unlink(from_property, to_property)
+
+    def __getitem__(self, id: str) -> Processor:
+        type_name = self._net.type(id)  # unknown identifiers raise, with close matches
+        if type_name.startswith("Python"):
+            info = self._net.describe(id)
+        else:
+            info = describe(type_name)
+        return _processor_class(info)(self, id)
+
+    def __contains__(self, id: object) -> bool:
+        return id in self._net.ids()
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._net.ids())
+
+    def __len__(self) -> int:
+        return len(self._net.ids())
+
+    @property
+    def processors(self) -> List[Processor]:
+        return [self[i] for i in self._net.ids()]
+
+    @property
+    def connections(self) -> List[Tuple[str, str]]:
+        return [tuple(c) for c in self._net.connections()]
+
+    @property
+    def links(self) -> List[Tuple[str, str]]:
+        return [tuple(link) for link in self._net.links()]
+
+    def run(self, *targets: str) -> Dict[str, Any]:
+        """Runs what is invalid among the processors that feed `targets` (every sink and every
+        processor whose outputs nobody reads when none are given); returns the run's
+        statistics ({"ran": [{"id", "type", "milliseconds", "statistics"}, ...],
+        "milliseconds": ...})."""
+        return self._net.run(list(targets) if targets else self._sinks())
+
+    def _sinks(self) -> List[str]:
+        # Every processor nothing else reads from: the sinks, and the ends of a network made in
+        # Python to be read from (a compositor without an ImageWriter).
+        feeding = {c[0].split(".")[0] for c in self._net.connections()}
+        return [i for i in self._net.ids() if i not in feeding]
+
+    def output(self, port: str) -> Any:
+        """The data on "processor.outport" from the last run: a strata.Image, Volume, Mesh or
+        Molecule, or None when it has not run."""
+        return _wrap(self._net.output(port))
+
+    def save(self, path: Union[str, "_os.PathLike[str]"]) -> None:
+        """Writes the workspace file (atomically), byte for byte what the strata command
+        writes for the same network."""
+        self._net.save(_os.fspath(path))
+
+    def to_json(self) -> str:
+        """The workspace file's text."""
+        return self._net.to_string()
+
+    @property
+    def output_directory(self) -> str:
+        """The folder ImageWriter and the other writers write into ("out" by default)."""
+        return self._net.output_directory()
+
+    @output_directory.setter
+    def output_directory(self, path: Union[str, "_os.PathLike[str]"]) -> None:
+        self._net.set_output_directory(_os.fspath(path))
+
+    def allow_write(self, path: Union[str, "_os.PathLike[str]"]) -> None:
+        """Lets writers write into another folder as well (`strata run --allow-write`)."""
+        self._net.allow_write(_os.fspath(path))
+
+    @property
+    def workspace_directory(self) -> str:
+        """The folder relative file names are found in first."""
+        return self._net.workspace_directory()
+
+    @workspace_directory.setter
+    def workspace_directory(self, path: Union[str, "_os.PathLike[str]"]) -> None:
+        self._net.set_workspace_directory(_os.fspath(path))
+
+    def set_position(self, id: str, x: float, y: float) -> None:
+        """The node's position in the node editor (saved in the workspace)."""
+        self._net.set_editor_position(id, float(x), float(y))
+
+    def __repr__(self) -> str:
+        return f"<strata.Network with {len(self)} processors>"
+
+
+def load(path: Union[str, "_os.PathLike[str]"]) -> Network:
+    """Loads a workspace file (what `strata run` runs)."""
+    return Network.load(path)
+
+
+def read_image(path: Union[str, "_os.PathLike[str]"]) -> Image:
+    """Reads a PNG or OpenEXR file as premultiplied linear RGBA (ImageWriter's inverse)."""
+    return Image(_strata.read_image(_os.fspath(path)))
+
+
+def processors() -> List[str]:
+    """The registered processor types, sorted."""
+    return list(_strata.processor_types())
+
+
+def describe(type: str) -> Dict[str, Any]:
+    """A processor type as `strata info --json` describes it."""
+    return _strata.describe_type(type)
+
+
+def paths() -> Dict[str, Any]:
+    """Where this Strata takes its shaders, data and example workspaces from."""
+    return dict(_strata.paths())

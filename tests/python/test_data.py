@@ -1,0 +1,211 @@
+"""Data handed in from numpy and read back out: volumes, meshes, molecules, images."""
+
+import numpy as np
+import pytest
+
+import strata
+
+W, H = 64, 32
+
+
+def ortho_collector(net, size, center, height, background=(0.0, 0.0, 0.0, 1.0)):
+    net.add("FragmentCollector", "collect", size=size, camera={
+        "projection": "orthographic", "from": (center[0], center[1], 10.0),
+        "to": (center[0], center[1], 0.0), "up": (0.0, 1.0, 0.0), "height": height,
+        "near": 0.1, "far": 100.0})
+    net.add("HybridCompositor", "compose", background=background)
+    net.connect("collect.fragments", "compose.fragments")
+
+
+def test_numpy_volume_renders_its_values():
+    # v = x / 16 + 0.5 on a grid spanning x in [-8, 8], y in [-4, 4], z in [-2, 2]; the transfer
+    # function maps v to grey v with opacity 1, so looking down -z every pixel shows the value at
+    # its x. Made by broadcasting, so the array is not contiguous (the module copies it).
+    values = np.broadcast_to(np.arange(33, dtype=np.float64) / 32.0, (9, 17, 33))
+    volume = strata.Volume(values, spacing=(0.5, 0.5, 0.5), origin=(-8.0, -4.0, -2.0))
+    assert volume.dimensions == (33, 17, 9) and volume.array.dtype == np.float32
+    assert volume.value_range == (0.0, 1.0)
+
+    net = strata.Network()
+    net.add_data("field", volume)
+    net.add("VolumeAppearance", "look", transferFunction={
+        "range": (0.0, 1.0), "points": [(0.0, 0.0, 0.0, 0.0, 1.0), (1.0, 1.0, 1.0, 1.0, 1.0)]})
+    ortho_collector(net, (W, H), (0.0, 0.0), 8.0)
+    net.connect("field.volume", "look.input")
+    net.connect("look.output", "compose.volumes")
+    net.run()
+    image = net.output("compose.image")
+
+    expected = (np.arange(W) + 0.5) / W  # pixel centres at x = -8 + (i + 0.5) / 4
+    inner = image.color[2:-2, 2:-2]
+    # Tolerance: the GPU's texture filtering weights have 8 fractional bits (llvmpipe).
+    np.testing.assert_allclose(inner[..., 0], np.broadcast_to(expected[2:-2], inner.shape[:2]),
+                               atol=2e-3)
+    np.testing.assert_allclose(inner[..., 0], inner[..., 2], atol=1e-6)
+    np.testing.assert_allclose(inner[..., 3], 1.0, atol=1e-6)
+    # The entry face is at z = 2, 8 world units from the camera.
+    np.testing.assert_allclose(image.depth[2:-2, 2:-2], 8.0, atol=0.26)
+
+    # Out again: the styled volume is a read-only view with its place in the world.
+    styled = net.output("look.output")
+    np.testing.assert_array_equal(styled.array, values.astype(np.float32))
+    assert styled.spacing == (0.5, 0.5, 0.5) and styled.origin == (-8.0, -4.0, -2.0)
+    assert not styled.array.flags.writeable
+    with pytest.raises(ValueError):
+        styled.array[0, 0, 0] = 1.0
+
+    # New data re-runs only what depends on it.
+    net.set_data("field", strata.Volume(np.zeros((9, 17, 33), np.uint8), (0.5, 0.5, 0.5),
+                                        (-8.0, -4.0, -2.0)))
+    ran = [r["id"] for r in net.run()["ran"]]
+    assert ran == ["field", "look", "compose"]
+    assert net.output("compose.image").color[2:-2, 2:-2, 0].max() == 0.0
+
+
+def test_vector_volume_and_bad_arrays():
+    vectors = np.zeros((4, 5, 6, 3), np.float32)
+    vectors[..., 0] = 1.0
+    v = strata.Volume(vectors)
+    assert v.components == 3 and v.array.shape == (4, 5, 6, 3)
+    with pytest.raises(strata.Error, match="expected a 3-D array"):
+        strata.Volume(np.zeros((4, 4)))
+    with pytest.raises(strata.Error, match="voxels must be numbers"):
+        strata.Volume(np.array([[["a"]]]))
+    with pytest.raises(strata.Error, match="axis 0 has 0 samples"):
+        strata.Volume(np.zeros((0, 2, 2), np.float32))
+
+
+def quad(z=0.0, half=1.0):
+    vertices = np.array([[-half, -half, z], [half, -half, z], [half, half, z], [-half, half, z]])
+    return vertices, np.array([[0, 1, 2], [0, 2, 3]])
+
+
+def test_mesh_from_arrays_covers_its_pixels():
+    vertices, triangles = quad()
+    net = strata.Network()
+    net.add_data("square", strata.Mesh(vertices, triangles, color=(1.0, 0.5, 0.25)))
+    # 40 x 40 pixels over 4 x 4 world units: the square covers columns and rows 10 to 29.
+    ortho_collector(net, (40, 40), (0.0, 0.0), 4.0)
+    net.connect("square.mesh", "collect.meshes")
+    net.run()
+    image = net.output("compose.image")
+    covered = np.isfinite(image.depth)
+    assert covered.sum() == 400 and covered[10:30, 10:30].all()
+    np.testing.assert_array_equal(image.color[~covered], np.broadcast_to([0, 0, 0, 1],
+                                                                         (1200, 4)))
+    np.testing.assert_allclose(image.depth[covered], 10.0, rtol=1e-5)
+    inside = image.color[covered]
+    assert np.ptp(inside, axis=0).max() < 1e-6, "a flat square under a headlight is uniform"
+    r, g, b, _ = inside[0]
+    assert r > g > b > 0.0
+
+    # Transparent over a clear background: alpha is the mesh's opacity, as stored in a fragment
+    # (8 bits per channel: 0.5 becomes 128/255).
+    net.set_data("square", strata.Mesh(vertices, triangles, color=(1.0, 0.5, 0.25), opacity=0.5))
+    net["compose"].background = (0.0, 0.0, 0.0, 0.0)
+    net.run()
+    image = net.output("compose.image")
+    np.testing.assert_allclose(image.color[covered][:, 3], 0.5, atol=0.5 / 255)
+    assert (image.color[~covered] == 0.0).all()
+
+    mesh = net.output("square.mesh")
+    np.testing.assert_allclose(mesh.vertices, vertices)
+    np.testing.assert_array_equal(mesh.triangles, triangles)
+    np.testing.assert_allclose(mesh.normals, np.broadcast_to([0, 0, 1], (4, 3)), atol=1e-6)
+    assert mesh.opacity == 0.5
+
+
+def test_bad_meshes():
+    vertices, triangles = quad()
+    with pytest.raises(strata.Error, match=r"triangles\[1\]\[2\] = 4 is not a vertex index"):
+        strata.Mesh(vertices, np.array([[0, 1, 2], [0, 2, 4]]))
+    with pytest.raises(strata.Error, match=r"triangles\[0\]\[0\] = -1"):
+        strata.Mesh(vertices, np.array([[-1, 1, 2]]))
+    with pytest.raises(strata.Error, match=r"vertices must have shape \(N, 3\)"):
+        strata.Mesh(vertices[:, :2], triangles)
+    with pytest.raises(strata.Error, match="opacity 1.5"):
+        strata.Mesh(vertices, triangles, opacity=1.5)
+
+
+def test_iso_surface_of_a_numpy_sphere():
+    n = 33
+    axis = np.linspace(-1.0, 1.0, n)
+    z, y, x = np.meshgrid(axis, axis, axis, indexing="ij")
+    distance = np.sqrt(x * x + y * y + z * z)
+    net = strata.Network()
+    net.add_data("ball", strata.Volume(distance, spacing=(2 / (n - 1),) * 3, origin=(-1, -1, -1)))
+    net.add("IsoSurface", "iso", isoValue=0.6)
+    net.connect("ball.volume", "iso.volume")
+    net.run("iso")
+    mesh = net["iso"].output()
+    radii = np.linalg.norm(mesh.vertices, axis=1)
+    assert len(mesh.triangles) > 500
+    # Linear interpolation along grid edges of a curved field: within a tenth of a voxel.
+    np.testing.assert_allclose(radii, 0.6, atol=2 / (n - 1) * 0.1)
+
+
+def test_molecule_from_atom_arrays():
+    # Two water molecules 4 Å apart, with PQR-style charges and radii.
+    water = np.array([[0.0, 0.0, 0.0], [0.9572, 0.0, 0.0], [-0.24, 0.927, 0.0]])
+    positions = np.vstack([water, water + [4.0, 0.0, 0.0]])
+    elements = ["O", "H", "H"] * 2
+    charges = [-0.834, 0.417, 0.417] * 2
+    radii = [1.52, 1.2, 1.2] * 2
+    molecule = strata.Molecule(positions, elements, charges=charges, radii=radii,
+                               residue_names=["HOH"] * 6, residue_numbers=[1, 1, 1, 2, 2, 2])
+    assert molecule.has_charges and len(molecule.bonds) == 4
+    assert sorted(map(tuple, molecule.bonds)) == [(0, 1), (0, 2), (3, 4), (3, 5)]
+    assert molecule.net_charge == pytest.approx(0.0, abs=1e-12)
+
+    net = strata.Network()
+    net.add_data("water", molecule)
+    net.add("LicoriceMesh", "sticks")
+    net.add("ChargeVolume", "potential", spacing=0.5, padding=3.0, dielectric=1.0, unit="V")
+    net.connect("water.molecule", "sticks.input")
+    net.connect("water.molecule", "potential.input")
+    net.run("sticks", "potential")
+    sticks = net["sticks"].output()
+    assert len(sticks.triangles) > 100
+    assert np.all(sticks.vertices.min(axis=0) > positions.min(axis=0) - 1.0)
+
+    # The potential against Coulomb's law in double precision, away from the clamped cores.
+    volume = net["potential"].output()
+    nx, ny, nz = volume.dimensions
+    index = np.stack(np.meshgrid(np.arange(nz), np.arange(ny), np.arange(nx), indexing="ij"),
+                     axis=-1)[..., ::-1]
+    points = np.asarray(volume.origin) + index * np.asarray(volume.spacing)
+    coulomb = 14.399645  # e / (4 pi eps0) in V Å
+    r = np.linalg.norm(points[..., None, :] - positions, axis=-1)
+    expected = coulomb * (np.asarray(charges) / r).sum(axis=-1)
+    far = r.min(axis=-1) > 2.0
+    assert far.sum() > 1000
+    np.testing.assert_allclose(volume.array[far], expected[far], rtol=1e-4, atol=1e-5)
+
+
+def test_bad_molecules():
+    with pytest.raises(strata.Error, match="elements has 1 entries for 2 atoms"):
+        strata.Molecule(np.zeros((2, 3)), ["C"])
+    with pytest.raises(strata.Error, match="charges and radii come together"):
+        strata.Molecule(np.zeros((1, 3)), ["C"], charges=[1.0])
+    with pytest.raises(strata.Error, match="at least one atom"):
+        strata.Molecule(np.zeros((0, 3)), [])
+
+
+def test_images_show_themselves_and_save(tmp_path):
+    vertices, triangles = quad()
+    net = strata.Network()
+    net.add_data("square", strata.Mesh(vertices, triangles))
+    ortho_collector(net, (16, 8), (0.0, 0.0), 4.0)
+    net.connect("square.mesh", "collect.meshes")
+    net.run()
+    image = net.output("compose.image")
+    png = image._repr_png_()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    srgb = image.to_srgb8()
+    assert srgb.shape == (8, 16, 4) and srgb.dtype == np.uint8
+    image.save(tmp_path / "square.exr")
+    again = strata.read_image(tmp_path / "square.exr")
+    np.testing.assert_array_equal(again.color, image.color)
+    image.save(tmp_path / "square.png")
+    assert (tmp_path / "square.png").read_bytes() == png
+    assert not image.color.flags.writeable

@@ -1,0 +1,102 @@
+"""The heart scene built node by node in Python against `strata run workspaces/heart.json`.
+
+Both run the same engine on the same renderer, so the images must agree to the bit: the
+compositor sorts every pixel's fragments, so the order in which the GPU stored them does not
+reach the image. Compared in float (OpenEXR from the command, the image's own floats here).
+"""
+
+import numpy as np
+
+import strata
+
+SIZE = (96, 72)  # small: llvmpipe renders it in about a second
+
+
+def build_heart(source_dir):
+    net = strata.Network()
+    # heart.json names its data relative to the workspaces folder.
+    net.workspace_directory = source_dir / "workspaces"
+    net.add("VolumeSource", "anatomy", file="../data/carotid.vtk", field="scalars")
+    net.add("VolumeSource", "flow", file="../data/carotid.vtk", field="vectors")
+    net.add("IsoSurface", "vessel", isoValue=190.0)
+    net.add("MeshAppearance", "vesselLook", color=(0.6, 0.2, 0.2), opacity=0.4)
+    net.add("NoiseVolume", "noise", type="halton", dimensions=(128, 128, 128), points=8000)
+    net.add("LicVolume", "lic", integrator="rk4", stepLength=0.5, steps=25, kernel="hann",
+            minSpeed=2.0, scale=2.0)
+    look = net.add("VolumeAppearance", "licLook", scalar="x", samplingRate=2.0, shading=True)
+    look.transferFunction = {"range": (0.0, 0.1), "points": [
+        (0.0, 1.0, 1.0, 1.0, 0.0), (0.006, 1.0, 0.9, 0.5, 0.0), (0.02, 1.0, 0.95, 0.6, 0.3),
+        (0.04, 1.0, 1.0, 0.8, 0.8), (0.08, 1.0, 1.0, 0.95, 1.0)]}
+    collect = net.add("FragmentCollector", "collect", size=(800, 600))
+    collect.camera = {"projection": "perspective", "from": (206.5, -4.0, 88.25),
+                      "to": (137.5, 104.0, 23.0), "up": (0.0, 0.0, 1.0), "fovY": 30.0,
+                      "near": 1.0, "far": 2000.0}
+    net.add("HybridCompositor", "compose", background=np.array([0.05, 0.05, 0.07, 1.0]))
+    net.add("ImageWriter", "heart")
+    for a, b in [("anatomy.volume", "vessel.volume"), ("vessel.mesh", "vesselLook.input"),
+                 ("vesselLook.output", "collect.meshes"), ("flow.volume", "lic.vectors"),
+                 ("noise.volume", "lic.noise"), ("lic.volume", "licLook.input"),
+                 ("collect.fragments", "compose.fragments"), ("licLook.output", "compose.volumes"),
+                 ("compose.image", "heart.image")]:
+        net.connect(a, b)
+    return net
+
+
+def test_built_network_saves_as_the_shipped_workspace(source_dir):
+    built = build_heart(source_dir)
+    shipped = strata.load(source_dir / "workspaces" / "heart.json")
+    assert built.to_json() == shipped.to_json()
+
+
+def test_image_matches_the_command(source_dir, run_cli, tmp_path):
+    cli = run_cli("run", source_dir / "workspaces" / "heart.json", "--size",
+                  f"{SIZE[0]}x{SIZE[1]}", "--set", "heart.format=exr", "--output", tmp_path / "cli")
+    assert cli.returncode == 0, cli.stderr
+    expected = strata.read_image(tmp_path / "cli" / "heart.exr")
+
+    net = build_heart(source_dir)
+    net["collect"].size = SIZE
+    net.output_directory = tmp_path / "py"
+    stats = net.run()
+    assert [r["id"] for r in stats["ran"]][-1] == "heart"
+    image = net.output("compose.image")
+    assert image.shape == (SIZE[1], SIZE[0])
+    assert image.color.dtype == np.float32 and image.color.shape == (SIZE[1], SIZE[0], 4)
+    assert image.color[..., :3].mean() > 0.02, "the heart rendered black"
+    np.testing.assert_array_equal(image.color, expected.color)
+    np.testing.assert_array_equal(image.depth, expected.depth)
+    # The PNG the ImageWriter wrote from Python holds what to_srgb8 gives.
+    png = strata.read_image(tmp_path / "py" / "heart.png")
+    np.testing.assert_allclose(png.color[..., 3], image.to_srgb8()[..., 3] / 255.0, atol=1e-6)
+
+
+def test_only_invalid_processors_run_again(source_dir, tmp_path):
+    net = build_heart(source_dir)
+    net["collect"].size = SIZE
+    net.output_directory = tmp_path
+    net.run()
+    assert all(p.is_valid for p in net.processors)
+    net["vesselLook"].opacity = 0.3
+    assert not net["vesselLook"].is_valid and net["lic"].is_valid
+    ran = [r["id"] for r in net.run()["ran"]]
+    assert ran == ["vesselLook", "collect", "compose", "heart"]
+    assert net.run()["ran"] == []
+
+
+def test_saved_from_python_runs_with_the_command(source_dir, run_cli, tmp_path):
+    net = build_heart(source_dir)
+    net["vesselLook"].opacity = 0.25
+    carotid = str(source_dir / "data" / "carotid.vtk")
+    net["anatomy"].file = carotid
+    net["flow"].file = carotid
+    saved = tmp_path / "saved.json"
+    net.save(saved)
+    assert saved.read_text() == net.to_json()
+    checked = run_cli("validate", saved)
+    assert checked.returncode == 0, checked.stderr
+    ran = run_cli("run", saved, "--size", "48x36", "--output", tmp_path / "out")
+    assert ran.returncode == 0, ran.stderr
+    assert (tmp_path / "out" / "heart.png").stat().st_size > 0
+    again = strata.load(saved)
+    assert again["vesselLook"].opacity == 0.25
+    assert again.to_json() == net.to_json()
