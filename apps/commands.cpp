@@ -1,6 +1,7 @@
 #include "commands.h"
 
 #include <unistd.h>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -18,15 +19,23 @@
 #include "gl/context.h"
 #include "gl/shader_source.h"
 #include "hybrid/hybrid_module.h"
+#include "hybrid/module_loader.h"
 
 namespace strata::cli {
-namespace {
 
-ProcessorFactory makeFactory() {
+ProcessorFactory makeFactory(const std::vector<std::string>& modules) {
     ProcessorFactory factory;
     registerHybridModule(factory);
+    loadModulesFromEnvironment(factory);
+    for (const std::string& file : modules) {
+        if (file.empty())
+            throw UsageError("--module: the file name is empty");
+        loadModule(file, factory);
+    }
     return factory;
 }
+
+namespace {
 
 glm::ivec2 parseSize(const std::string& text) {
     static const std::regex pattern(R"((\d{1,5})x(\d{1,5}))");
@@ -148,10 +157,9 @@ void showProgress(int done, int total, double milliseconds) {
 
 }  // namespace
 
-int run(const RunOptions& options) {
-    // A bad STRATA_GL is a usage error; check it before anything else runs.
+int run(const ProcessorFactory& factory, const RunOptions& options) {
+    // A bad STRATA_GL is a usage error; check it before anything runs.
     gl::contextModeFromEnvironment();
-    const ProcessorFactory factory = makeFactory();
     Network network;
     loadWorkspace(network, factory, options.workspace);
     for (const auto& assignment : options.assignments)
@@ -241,8 +249,7 @@ int run(const RunOptions& options) {
     return 0;
 }
 
-int validate(const std::string& workspace) {
-    const ProcessorFactory factory = makeFactory();
+int validate(const ProcessorFactory& factory, const std::string& workspace) {
     Network network;
     loadWorkspace(network, factory, workspace);
     const ExecutionPlan plan = network.compile();
@@ -263,8 +270,7 @@ int validate(const std::string& workspace) {
     return 0;
 }
 
-int reference() {
-    const ProcessorFactory factory = makeFactory();
+int reference(const ProcessorFactory& factory) {
     const Json processors = factory.describeAll();
     std::cout
         << "# Processor reference\n\n"
@@ -273,8 +279,9 @@ int reference() {
     std::string category;
     for (const auto& p : processors) {
         std::cout << "\n## " << p["type"].get<std::string>() << "\n\n"
-                  << "*" << p["category"].get<std::string>() << "* — "
-                  << p["help"].get<std::string>() << "\n\n";
+                  << "*" << p["category"].get<std::string>() << "*, module `"
+                  << p["module"].get<std::string>() << "` — " << p["help"].get<std::string>()
+                  << "\n\n";
         if (p.contains("inports") || p.contains("outports")) {
             std::cout << "| port | direction | data | notes |\n|---|---|---|---|\n";
             for (const auto& in : p.value("inports", Json::array())) {
@@ -314,6 +321,29 @@ int reference() {
     return 0;
 }
 
+// The modules the factory's processors come from: the built-in one, then the plugin modules
+// in the order they were loaded, each with its file and processor types.
+Json modulesJson(const ProcessorFactory& factory) {
+    Json modules = Json::array();
+    Json builtIn = {{"name", kHybridModule}, {"builtIn", true}, {"processors", Json::array()}};
+    for (const auto& type : factory.types()) {
+        if (factory.module(type) == kHybridModule)
+            builtIn["processors"].push_back(type);
+    }
+    modules.push_back(std::move(builtIn));
+    const std::vector<std::string> present = factory.modules();
+    for (const LoadedModule& m : loadedModules()) {
+        if (std::find(present.begin(), present.end(), m.name) == present.end())
+            continue;
+        modules.push_back({{"name", m.name},
+                           {"builtIn", false},
+                           {"file", m.file.string()},
+                           {"strataVersion", m.strataVersion},
+                           {"processors", m.processors}});
+    }
+    return modules;
+}
+
 // Where this strata takes its shaders and data from (core/install_paths.h), and the
 // environment overrides in effect.
 Json pathsJson() {
@@ -328,8 +358,7 @@ Json pathsJson() {
             {"workspaces", paths.workspaces.string()}};
 }
 
-int info(bool json) {
-    const ProcessorFactory factory = makeFactory();
+int info(const ProcessorFactory& factory, bool json) {
     const Json processors = factory.describeAll();
 
     Json glJson;
@@ -355,6 +384,7 @@ int info(bool json) {
         Json j;
         j["version"] = STRATA_VERSION;
         j["paths"] = pathsJson();
+        j["modules"] = modulesJson(factory);
         if (glError.empty()) {
             j["gl"] = glJson;
         } else {
@@ -367,7 +397,15 @@ int info(bool json) {
         const Json paths = pathsJson();
         std::cout << "  " << (paths["installed"].get<bool>() ? "installed" : "build tree")
                   << ": shaders " << paths["shaders"].get<std::string>() << ", data "
-                  << paths["data"].get<std::string>() << "\n\nOpenGL\n";
+                  << paths["data"].get<std::string>() << "\n\nModules\n";
+        for (const auto& m : modulesJson(factory)) {
+            const std::size_t count = m["processors"].size();
+            std::cout << "  " << m["name"].get<std::string>() << "  "
+                      << (m["builtIn"].get<bool>() ? std::string("built in")
+                                                   : m["file"].get<std::string>())
+                      << " (" << count << (count == 1 ? " processor" : " processors") << ")\n";
+        }
+        std::cout << "\nOpenGL\n";
         if (glError.empty()) {
             std::cout << "  platform  " << glJson["platform"].get<std::string>() << "\n"
                       << "  vendor    " << glJson["vendor"].get<std::string>() << "\n"
@@ -384,8 +422,9 @@ int info(bool json) {
         std::cout << "\nProcessors\n";
         for (const auto& p : processors) {
             std::cout << "\n  " << p["type"].get<std::string>() << " ("
-                      << p["category"].get<std::string>() << ")\n    "
-                      << p["help"].get<std::string>() << "\n";
+                      << p["category"].get<std::string>() << ", module "
+                      << p["module"].get<std::string>() << ")\n    " << p["help"].get<std::string>()
+                      << "\n";
             for (const auto& in : p.value("inports", Json::array())) {
                 std::cout << "    in  " << in["id"].get<std::string>() << " : "
                           << in["type"].get<std::string>() << (in["multi"].get<bool>() ? "[]" : "")

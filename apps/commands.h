@@ -3,7 +3,13 @@
 #include <string>
 #include <vector>
 
+#include "core/processor_factory.h"
+
 namespace strata::cli {
+
+// The built-in processors, then the plugin modules of STRATA_MODULE_PATH, then `modules` (the
+// --module files, in order). Module errors are thrown as strata::Error (exit 1).
+ProcessorFactory makeFactory(const std::vector<std::string>& modules);
 
 struct RunOptions {
     std::string workspace;
@@ -19,10 +25,10 @@ struct RunOptions {
 
 // Each returns the process exit code; runtime errors are thrown as strata::Error (exit 1),
 // usage errors as strata::UsageError (exit 2).
-int run(const RunOptions& options);
-int validate(const std::string& workspace);
-int info(bool json);
+int run(const ProcessorFactory& factory, const RunOptions& options);
+int validate(const ProcessorFactory& factory, const std::string& workspace);
+int info(const ProcessorFactory& factory, bool json);
 // The processor reference as Markdown (docs/processors.md is this output).
-int reference();
+int reference(const ProcessorFactory& factory);
 
 }  // namespace strata::cli

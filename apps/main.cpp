@@ -1,6 +1,7 @@
 // strata: the command line. run renders a workspace headless, view opens a window on it,
-// validate checks one, info lists the OpenGL context and every processor. Exit codes: 0 success, 1
-// runtime error, 2 usage error.
+// validate checks one, info lists the OpenGL context and every processor. --module FILE (and
+// STRATA_MODULE_PATH) adds plugin modules' processors for every command. Exit codes: 0 success,
+// 1 runtime error, 2 usage error.
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -15,6 +16,12 @@ int main(int argc, char** argv) {
     CLI::App app{"Strata: hybrid data rendering of transparent meshes, volumes and 3D LIC"};
     app.require_subcommand(1);
     app.set_version_flag("--version", STRATA_VERSION);
+    // Before or after the command's name: every command sees the modules' processors.
+    std::vector<std::string> modules;
+    app.add_option("--module", modules,
+                   "Load a plugin module (a .so file; repeatable), after those of "
+                   "STRATA_MODULE_PATH");
+    app.fallthrough();
 
     strata::cli::RunOptions runOptions;
     auto* run = app.add_subcommand("run", "Run a workspace headless and write its images");
@@ -72,14 +79,16 @@ int main(int argc, char** argv) {
     }
 
     try {
+        const strata::ProcessorFactory factory = strata::cli::makeFactory(modules);
         if (*run)
-            return strata::cli::run(runOptions);
+            return strata::cli::run(factory, runOptions);
         if (*validate)
-            return strata::cli::validate(validateWorkspace);
+            return strata::cli::validate(factory, validateWorkspace);
         if (*info)
-            return infoMarkdown ? strata::cli::reference() : strata::cli::info(infoJson);
+            return infoMarkdown ? strata::cli::reference(factory)
+                                : strata::cli::info(factory, infoJson);
         if (*view)
-            return strata::cli::view(viewOptions);
+            return strata::cli::view(factory, viewOptions);
     } catch (const strata::UsageError& e) {
         std::fprintf(stderr, "strata: usage error: %s\n", strata::oneLine(e.what()).c_str());
         return 2;

@@ -17,7 +17,6 @@
 #include "gl/context.h"
 #include "gl/objects.h"
 #include "gl/shader.h"
-#include "hybrid/hybrid_module.h"
 #include "io/image_io.h"
 #include "io/srgb.h"
 #include "ports/image_port.h"
@@ -27,7 +26,7 @@ namespace {
 
 class Viewer {
 public:
-    Viewer(const ViewOptions& options, ProcessorFactory& factory) : options_(options) {
+    Viewer(const ViewOptions& options, const ProcessorFactory& factory) : options_(options) {
         Workspace::load(network_, factory, options.workspace);
         for (const auto& p : network_.processors()) {
             if (!collector_ && p->info().identifier == "FragmentCollector")
@@ -346,9 +345,7 @@ private:
 
 }  // namespace
 
-int view(const ViewOptions& options) {
-    ProcessorFactory factory;
-    registerHybridModule(factory);
+int view(const ProcessorFactory& factory, const ViewOptions& options) {
     if (!std::filesystem::is_regular_file(options.workspace)) {
         throw Error(options.workspace + ": workspace file not found");
     }

@@ -24,6 +24,7 @@ install(TARGETS strata RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # "ports/...", and "glsl/util/bindings.h" (constants shared with the shaders).
 set(_strata_include ${CMAKE_INSTALL_INCLUDEDIR}/strata)
 install(DIRECTORY modules/ DESTINATION ${_strata_include} FILES_MATCHING PATTERN "*.h")
+install(FILES ${PROJECT_BINARY_DIR}/generated/core/version.h DESTINATION ${_strata_include}/core)
 install(DIRECTORY processors ports DESTINATION ${_strata_include} FILES_MATCHING PATTERN "*.h")
 install(DIRECTORY glsl DESTINATION ${_strata_include} FILES_MATCHING PATTERN "*.h")
 

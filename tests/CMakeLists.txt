@@ -9,6 +9,15 @@ add_subdirectory(viewer)
 if(STRATA_BUILD_PYTHON)
     add_subdirectory(python)
 endif()
+# Plugin modules and their loader (issue 12), and the example module (examples/plugin) built
+# against the build tree's targets (test_install.sh builds it against an installed prefix).
+add_subdirectory(modules)
+add_subdirectory(${PROJECT_SOURCE_DIR}/examples/plugin ${CMAKE_CURRENT_BINARY_DIR}/example_plugin)
+add_test(NAME ExamplePlugin.InfoRunAndCheck
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/modules/check_example_plugin.sh
+                 $<TARGET_FILE:strata> $<TARGET_FILE:volume_slice> $<TARGET_FILE:volume_slice_check>
+                 ${PROJECT_SOURCE_DIR}/examples/plugin/workspaces/head_slice.json)
+set_tests_properties(ExamplePlugin.InfoRunAndCheck PROPERTIES LABELS modules TIMEOUT 120)
 
 # `cmake --install` into a temporary prefix, a program of its own on find_package(Strata), and
 # the installed strata finding its files under the (moved) prefix. Not in sanitizer builds: the

@@ -28,3 +28,7 @@ target_compile_definitions(strata_core PRIVATE
     STRATA_INSTALL_DATADIR="${STRATA_INSTALL_FULL_DATADIR}"
     STRATA_BINDIR_TO_DATADIR="${_strata_bin_to_data}"
     STRATA_LIBDIR_TO_DATADIR="${_strata_lib_to_data}")
+
+# core/version.h: the version and C++ library ABI a plugin module records (hybrid/module.h).
+configure_file(version.h.in ${PROJECT_BINARY_DIR}/generated/core/version.h @ONLY)
+target_include_directories(strata_core PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)

@@ -1,24 +1,58 @@
 #include "processor_factory.h"
 
+#include <set>
+
 #include "error.h"
 #include "strings.h"
 
 namespace strata {
 
-void ProcessorFactory::registerProcessor(const ProcessorInfo& info, Creator creator) {
-    if (has(info.identifier)) {
-        throw Error("ProcessorFactory: processor type '" + info.identifier +
-                    "' is registered twice");
+namespace {
+
+Error takenError(const std::string& type, const std::string& module, const std::string& holder) {
+    return Error("ProcessorFactory: processor type '" + type + "' of module '" + module +
+                 "' is already registered by module '" + holder + "'");
+}
+
+}  // namespace
+
+void ProcessorFactory::registerProcessor(const ProcessorInfo& info, Creator creator,
+                                         const std::string& module) {
+    if (auto it = entries_.find(info.identifier); it != entries_.end())
+        throw takenError(info.identifier, module, it->second.module);
+    entries_.emplace(info.identifier, Entry{info, std::move(creator), module});
+}
+
+void ProcessorFactory::add(const ProcessorFactory& other) {
+    for (const auto& [type, entry] : other.entries_) {
+        if (auto it = entries_.find(type); it != entries_.end())
+            throw takenError(type, entry.module, it->second.module);
     }
-    entries_.emplace(info.identifier, Entry{info, std::move(creator)});
+    for (const auto& [type, entry] : other.entries_)
+        entries_.emplace(type, entry);
 }
 
 const ProcessorInfo& ProcessorFactory::info(const std::string& type) const {
     auto it = entries_.find(type);
     if (it == entries_.end()) {
-        throw Error("unknown processor type '" + type + "'" + didYouMean(type, types()));
+        // A close name may be a typo, or a plugin processor whose name resembles a built-in
+        // one (VolumeSlice, VolumeSource): say both.
+        throw Error("unknown processor type '" + type + "'" + didYouMean(type, types()) +
+                    " (is its module loaded? --module FILE or STRATA_MODULE_PATH)");
     }
     return it->second.info;
+}
+
+const std::string& ProcessorFactory::module(const std::string& type) const {
+    info(type);  // throws when unknown
+    return entries_.at(type).module;
+}
+
+std::vector<std::string> ProcessorFactory::modules() const {
+    std::set<std::string> names;
+    for (const auto& [type, entry] : entries_)
+        names.insert(entry.module);
+    return {names.begin(), names.end()};
 }
 
 std::unique_ptr<Processor> ProcessorFactory::create(const std::string& type,
@@ -32,6 +66,7 @@ Json ProcessorFactory::describe(const std::string& type) const {
     const ProcessorInfo& pi = instance->info();
     Json p;
     p["type"] = pi.identifier;
+    p["module"] = entries_.at(type).module;
     p["name"] = pi.displayName;
     p["category"] = pi.category;
     p["help"] = pi.help;

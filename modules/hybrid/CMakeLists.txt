@@ -1,5 +1,7 @@
 add_library(strata_hybrid
     hybrid_module.cpp
+    module.cpp
+    module_loader.cpp
     ${PROJECT_SOURCE_DIR}/processors/sources/volume_source.cpp
     ${PROJECT_SOURCE_DIR}/processors/sources/mesh_source.cpp
     ${PROJECT_SOURCE_DIR}/processors/mesh/mesh_appearance.cpp
@@ -23,5 +25,5 @@ add_library(strata_hybrid
 target_include_directories(strata_hybrid PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/modules>)
 target_link_libraries(strata_hybrid
     PUBLIC strata_core strata_data strata_gl strata_io strata_algorithm strata_render
-    PRIVATE $<BUILD_INTERFACE:strata_warnings> ${VTK_LIBRARIES})
+    PRIVATE $<BUILD_INTERFACE:strata_warnings> ${VTK_LIBRARIES} ${CMAKE_DL_LIBS})
 vtk_module_autoinit(TARGETS strata_hybrid MODULES ${VTK_LIBRARIES})

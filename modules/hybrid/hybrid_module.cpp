@@ -23,23 +23,23 @@
 namespace strata {
 
 void registerHybridModule(ProcessorFactory& factory) {
-    factory.registerProcessor<VolumeSource>();
-    factory.registerProcessor<MeshSource>();
-    factory.registerProcessor<MeshAppearance>();
-    factory.registerProcessor<BoundingBoxMesh>();
-    factory.registerProcessor<IsoSurface>();
-    factory.registerProcessor<NoiseVolume>();
-    factory.registerProcessor<LicVolume>();
-    factory.registerProcessor<StreamTubes>();
-    factory.registerProcessor<FragmentCollector>();
-    factory.registerProcessor<HybridCompositor>();
-    factory.registerProcessor<VolumeAppearance>();
-    factory.registerProcessor<ImageWriter>();
-    factory.registerProcessor<MeshWriter>();
-    factory.registerProcessor<MoleculeSource>();
-    factory.registerProcessor<LicoriceMesh>();
-    factory.registerProcessor<RibbonMesh>();
-    factory.registerProcessor<ChargeVolume>();
+    factory.registerProcessor<VolumeSource>(kHybridModule);
+    factory.registerProcessor<MeshSource>(kHybridModule);
+    factory.registerProcessor<MeshAppearance>(kHybridModule);
+    factory.registerProcessor<BoundingBoxMesh>(kHybridModule);
+    factory.registerProcessor<IsoSurface>(kHybridModule);
+    factory.registerProcessor<NoiseVolume>(kHybridModule);
+    factory.registerProcessor<LicVolume>(kHybridModule);
+    factory.registerProcessor<StreamTubes>(kHybridModule);
+    factory.registerProcessor<FragmentCollector>(kHybridModule);
+    factory.registerProcessor<HybridCompositor>(kHybridModule);
+    factory.registerProcessor<VolumeAppearance>(kHybridModule);
+    factory.registerProcessor<ImageWriter>(kHybridModule);
+    factory.registerProcessor<MeshWriter>(kHybridModule);
+    factory.registerProcessor<MoleculeSource>(kHybridModule);
+    factory.registerProcessor<LicoriceMesh>(kHybridModule);
+    factory.registerProcessor<RibbonMesh>(kHybridModule);
+    factory.registerProcessor<ChargeVolume>(kHybridModule);
 }
 
 }  // namespace strata

@@ -125,7 +125,8 @@ INSTANTIATE_TEST_SUITE_P(
                      "strata, processors, connections, links, cameraPaths, editor)"},
         BadWorkspace{"UnknownType", with(R"({"id": "a", "type": "NumberSorce"})"),
                      "w.json: processors.a.type: unknown processor type 'NumberSorce' (did you "
-                     "mean: NumberSource?)"},
+                     "mean: NumberSource?) (is its module loaded? --module FILE or "
+                     "STRATA_MODULE_PATH)"},
         BadWorkspace{"UnknownProperty",
                      with(R"({"id": "a", "type": "NumberSource", "properties": {"valeu": 1}})"),
                      "w.json: processors.a.properties: NumberSource has no property 'valeu' "
