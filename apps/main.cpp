@@ -1,7 +1,7 @@
 // strata: the command line. run renders a workspace headless, view opens a window on it,
-// validate checks one, info lists the OpenGL context and every processor. --module FILE (and
-// STRATA_MODULE_PATH) adds plugin modules' processors for every command. Exit codes: 0 success,
-// 1 runtime error, 2 usage error.
+// edit serves the node editor in a browser, validate checks one, info lists the OpenGL context and
+// every processor. --module FILE (and STRATA_MODULE_PATH) adds plugin modules' processors for every
+// command. Exit codes: 0 success, 1 runtime error, 2 usage error.
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -10,6 +10,7 @@
 #include "commands.h"
 #include "core/error.h"
 #include "core/strings.h"
+#include "editor/server.h"
 #include "viewer.h"
 
 int main(int argc, char** argv) {
@@ -59,6 +60,21 @@ int main(int argc, char** argv) {
         "Run a JSON list of steps (orbit, zoom, pan, key, screenshot, frames), then exit");
     view->add_flag("--hidden", viewOptions.hidden, "Do not show the window (with --script)");
 
+    strata::editor::EditOptions editOptions;
+    auto* edit = app.add_subcommand(
+        "edit", "Edit a workspace in the browser: node graph, properties, live preview");
+    edit->add_option("workspace", editOptions.workspace,
+                     "Workspace file (.json); a new, empty one if it does not exist")
+        ->required();
+    edit->add_option("--port", editOptions.port, "Port to listen on (0: any free port)")
+        ->default_str("8765");
+    edit->add_option("--host", editOptions.host,
+                     "Address to listen on (127.0.0.1: this machine only; reach a remote one "
+                     "through an SSH tunnel)")
+        ->default_str("127.0.0.1");
+    bool noBrowser = false;
+    edit->add_flag("--no-browser", noBrowser, "Print the URL without opening a browser");
+
     bool infoJson = false, infoMarkdown = false;
     auto* info = app.add_subcommand("info", "Show the OpenGL context and every processor");
     info->add_flag("--json", infoJson, "Machine-readable output");
@@ -89,6 +105,10 @@ int main(int argc, char** argv) {
                                 : strata::cli::info(factory, infoJson);
         if (*view)
             return strata::cli::view(factory, viewOptions);
+        if (*edit) {
+            editOptions.openBrowser = !noBrowser;
+            return strata::editor::edit(factory, editOptions);
+        }
     } catch (const strata::UsageError& e) {
         std::fprintf(stderr, "strata: usage error: %s\n", strata::oneLine(e.what()).c_str());
         return 2;

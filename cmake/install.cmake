@@ -30,6 +30,7 @@ install(DIRECTORY glsl DESTINATION ${_strata_include} FILES_MATCHING PATTERN "*.
 
 install(DIRECTORY glsl DESTINATION ${STRATA_INSTALL_DATADIR})
 install(DIRECTORY data workspaces DESTINATION ${STRATA_INSTALL_DATADIR})
+install(DIRECTORY apps/editor/web/ DESTINATION ${STRATA_INSTALL_DATADIR}/editor)
 
 set(_strata_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/Strata)
 install(EXPORT StrataTargets NAMESPACE Strata:: DESTINATION ${_strata_cmake_dir})

@@ -13,6 +13,8 @@ packages=(
     xvfb xauth mesa-utils
     # The Python module (modules/python) and its tests; matplotlib for docs/python.md's example.
     python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest python3-matplotlib
+    # The node editor (strata edit): its HTTP library, and a real browser for its tests.
+    libcpp-httplib-dev chromium chromium-driver python3-selenium
     # scripts/fuzz.sh: clang and its runtimes (libFuzzer, ASan, UBSan for clang).
     clang libclang-rt-14-dev
 )

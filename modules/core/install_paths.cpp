@@ -54,12 +54,13 @@ bool isWithin(const fs::path& file, const fs::path& directory) {
 }
 
 StrataPaths installedAt(const fs::path& share) {
-    return {share / "glsl", share / "data", share / "workspaces", true};
+    return {share / "glsl", share / "data", share / "workspaces", share / "editor", true};
 }
 
 StrataPaths find() {
     const fs::path source(STRATA_SOURCE_DIR);
-    const StrataPaths sourceTree{source / "glsl", source / "data", source / "workspaces", false};
+    const StrataPaths sourceTree{source / "glsl", source / "data", source / "workspaces",
+                                 source / "apps" / "editor" / "web", false};
     const fs::path library = thisLibrary();
     const fs::path exe = runningProgram();
     std::error_code ec;

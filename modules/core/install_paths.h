@@ -18,6 +18,7 @@ struct StrataPaths {
     std::filesystem::path glsl;
     std::filesystem::path data;
     std::filesystem::path workspaces;
+    std::filesystem::path editor;  // the node editor's page (strata edit)
     bool installed = false;
 };
 

@@ -18,7 +18,9 @@ set(STRATA_PYTHON_INSTALL_DIR
 set(STRATA_PYTHON_BUILD_DIR "${PROJECT_BINARY_DIR}/python" PARENT_SCOPE)
 set(_package_dir "${PROJECT_BINARY_DIR}/python/strata")
 
-pybind11_add_module(strata_python MODULE strata_python.cpp)
+# NO_EXTRAS: no link-time optimisation (the bindings are not where time goes; LTO made the link
+# the slowest step of the build).
+pybind11_add_module(strata_python MODULE NO_EXTRAS strata_python.cpp)
 set_target_properties(strata_python PROPERTIES
     OUTPUT_NAME _strata
     LIBRARY_OUTPUT_DIRECTORY "${_package_dir}")

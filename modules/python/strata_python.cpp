@@ -30,6 +30,7 @@
 #include "gl/shader_source.h"
 #include "held_data.h"
 #include "hybrid/hybrid_module.h"
+#include "hybrid/module_loader.h"
 #include "io/image_io.h"
 #include "ports/image_port.h"
 
@@ -38,14 +39,25 @@ namespace py = pybind11;
 namespace strata::python {
 namespace {
 
-// The process's processor types: the built-in module and the plugin modules loaded so far.
+// The process's processor types: the built-in module, the plugin modules of
+// STRATA_MODULE_PATH (loaded at import), and those strata.load_module added since.
 ProcessorFactory& factory() {
     static ProcessorFactory instance = [] {
         ProcessorFactory f;
         registerHybridModule(f);
+        loadModulesFromEnvironment(f);
         return f;
     }();
     return instance;
+}
+
+py::dict moduleDict(const LoadedModule& module) {
+    py::dict d;
+    d["name"] = module.name;
+    d["file"] = module.file.string();
+    d["strata_version"] = module.strataVersion;
+    d["processors"] = module.processors;
+    return d;
 }
 
 // OpenGL is used by one thread at a time: the shared context can be current on one thread
@@ -644,6 +656,21 @@ PYBIND11_MODULE(_strata, m) {
         }
     });
 
+    // Plugin modules of STRATA_MODULE_PATH: a bad one makes the import fail with its message.
+    try {
+        factory();
+    } catch (const std::exception& e) {
+        throw py::import_error(e.what());
+    }
+    m.def(
+        "load_module",
+        [](const std::string& path) { return moduleDict(loadModule(path, factory())); },
+        py::arg("path"));
+    m.def("modules", [] {
+        py::list out;
+        for (const LoadedModule& module : loadedModules()) out.append(moduleDict(module));
+        return out;
+    });
     m.def("version", [] { return std::string(STRATA_VERSION); });
     m.def("processor_types", [] { return factory().types(); });
     m.def("describe_type",

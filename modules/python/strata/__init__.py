@@ -21,7 +21,7 @@ from . import _strata
 
 __all__ = [
     "Error", "PropertyError", "Network", "Processor", "Image", "Volume", "Mesh", "Molecule",
-    "load", "read_image", "processors", "describe", "paths",
+    "load", "read_image", "processors", "describe", "paths", "load_module", "modules",
 ]
 
 __version__: str = _strata.version()
@@ -648,6 +648,18 @@ def processors() -> List[str]:
 def describe(type: str) -> Dict[str, Any]:
     """A processor type as `strata info --json` describes it."""
     return _strata.describe_type(type)
+
+
+def load_module(path: Union[str, "_os.PathLike[str]"]) -> Dict[str, Any]:
+    """Loads a plugin module (a .so built against this Strata; docs/plugins.md) and adds its
+    processors; returns {"name", "file", "strata_version", "processors"}. Modules named by
+    STRATA_MODULE_PATH are loaded when strata is imported."""
+    return dict(_strata.load_module(_os.fspath(path)))
+
+
+def modules() -> List[Dict[str, Any]]:
+    """The plugin modules this process has loaded."""
+    return [dict(m) for m in _strata.modules()]
 
 
 def paths() -> Dict[str, Any]:

@@ -1,0 +1,582 @@
+#include "editor/session.h"
+
+#include <algorithm>
+#include <cmath>
+#include <system_error>
+
+#include "core/error.h"
+#include "core/workspace.h"
+#include "data/camera.h"
+#include "data/data_properties.h"
+#include "data/image.h"
+#include "data/volume.h"
+#include "gl/context.h"
+#include "io/image_io.h"
+
+namespace strata::editor {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The shared OpenGL context can be current on one thread at a time: whoever holds the session's
+// lock and may create or destroy GL objects (a render, removing a processor, undo) makes it
+// current and leaves none current afterwards.
+class GlTurn {
+public:
+    GlTurn() {
+        if (gl::Context::hasShared())
+            gl::Context::shared().makeCurrent();
+    }
+    ~GlTurn() {
+        if (gl::Context::hasShared())
+            gl::Context::releaseCurrent();
+    }
+    GlTurn(const GlTurn&) = delete;
+    GlTurn& operator=(const GlTurn&) = delete;
+};
+
+const Json& field(const Json& request, const char* name) {
+    if (!request.is_object() || !request.contains(name))
+        throw Error(std::string("edit: the request has no \"") + name + "\"");
+    return request[name];
+}
+
+std::string text(const Json& request, const char* name) {
+    const Json& value = field(request, name);
+    if (!value.is_string())
+        throw Error(std::string("edit: \"") + name + "\" must be a string, got " +
+                    describeJsonValue(value));
+    return value.get<std::string>();
+}
+
+double number(const Json& request, const char* name, double fallback) {
+    if (!request.contains(name))
+        return fallback;
+    const Json& value = request[name];
+    if (!value.is_number() || !std::isfinite(value.get<double>()))
+        throw Error(std::string("edit: \"") + name + "\" must be a finite number, got " +
+                    describeJsonValue(value));
+    return value.get<double>();
+}
+
+// The first Image outport of the first HybridCompositor, else of any processor.
+std::string defaultPreview(const Network& network) {
+    std::string any;
+    for (const auto& p : network.processors()) {
+        for (const OutportBase* out : p->outports()) {
+            if (out->dataTypeName() != "Image")
+                continue;
+            if (p->info().identifier == "HybridCompositor")
+                return out->path();
+            if (any.empty())
+                any = out->path();
+        }
+    }
+    return any;
+}
+
+}  // namespace
+
+Session::Session(const ProcessorFactory& factory, fs::path file)
+    : factory_(factory), file_(std::move(file)), network_(std::make_unique<Network>()) {
+    std::error_code ec;
+    if (fs::exists(file_, ec)) {
+        if (!fs::is_regular_file(file_, ec))
+            throw Error(file_.string() + ": not a workspace file");
+        Workspace::load(*network_, factory_, file_);
+        savedText_ = Workspace::toString(*network_);
+    } else {
+        if (file_.extension() != ".json")
+            throw UsageError(file_.string() + ": a workspace file name ends in .json");
+        const fs::path folder = file_.parent_path().empty() ? fs::path(".") : file_.parent_path();
+        if (!fs::is_directory(folder, ec))
+            throw Error(file_.string() + ": the folder '" + folder.string() + "' does not exist");
+        network_->searchPath().setWorkspaceDirectory(fs::absolute(folder, ec));
+        savedText_.clear();  // not saved yet
+    }
+    previewPort_ = defaultPreview(*network_);
+    if (!previewPort_.empty())
+        network_->outport(previewPort_).setReadOutside(true);
+    renderPending_ = !previewPort_.empty();
+    renderThread_ = std::thread([this] { renderLoop(); });
+}
+
+Session::~Session() {
+    stop();
+    std::lock_guard<std::mutex> lock(mutex_);
+    GlTurn gl;
+    network_.reset();
+}
+
+void Session::stop() {
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        stopping_ = true;
+    }
+    renderWanted_.notify_all();
+    rendered_.notify_all();
+    if (renderThread_.joinable())
+        renderThread_.join();
+}
+
+bool Session::stopped() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return stopping_;
+}
+
+void Session::changed() {
+    ++changeNumber_;
+    rendered_.notify_all();
+}
+
+std::string Session::autoIdentifier(const std::string& type) const {
+    std::string base = type;
+    if (!base.empty())
+        base[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(base[0])));
+    for (int n = 1;; ++n) {
+        std::string id = base + std::to_string(n);
+        if (!network_->find(id))
+            return id;
+    }
+}
+
+Json Session::stateLocked() {
+    Json nodes = Json::array();
+    for (const auto& p : network_->processors()) {
+        Json node = factory_.describe(p->info().identifier);
+        node["id"] = p->identifier();
+        if (!node.contains("properties"))
+            node["properties"] = Json::array();
+        for (auto& prop : node["properties"])
+            prop["value"] = p->property(prop["identifier"].get<std::string>())->toJson();
+        node["valid"] = p->isValid();
+        if (auto it = lastMilliseconds_.find(p->identifier()); it != lastMilliseconds_.end())
+            node["milliseconds"] = it->second;
+        if (auto it = errors_.find(p->identifier()); it != errors_.end())
+            node["error"] = it->second;
+        nodes.push_back(std::move(node));
+    }
+    const std::string current = Workspace::toString(*network_);
+    Json j;
+    j["file"] = file_.string();
+    j["dirty"] = current != savedText_;
+    j["canUndo"] = !undo_.empty();
+    j["canRedo"] = !redo_.empty();
+    j["workspace"] = Workspace::toJson(*network_);
+    j["nodes"] = std::move(nodes);
+    j["preview"] = {{"port", previewPort_},
+                    {"number", renderNumber_},
+                    {"error", renderError_},
+                    {"pending", renderPending_}};
+    j["change"] = changeNumber_;
+    return j;
+}
+
+Json Session::state() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return stateLocked();
+}
+
+void Session::restore(const std::string& workspaceText) {
+    auto network = std::make_unique<Network>();
+    network->searchPath().setWorkspaceDirectory(network_->searchPath().workspaceDirectory());
+    Workspace::loadFromString(*network, factory_, workspaceText, file_.filename().string(),
+                              network_->searchPath().workspaceDirectory());
+    GlTurn gl;
+    network_ = std::move(network);
+    if (!previewPort_.empty()) {
+        try {
+            network_->outport(previewPort_).setReadOutside(true);
+        } catch (const Error&) {
+            previewPort_ = defaultPreview(*network_);
+        }
+    }
+    lastMilliseconds_.clear();
+    errors_.clear();
+}
+
+Json Session::edit(const Json& request) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    const std::string op = text(request, "op");
+    const std::string before = Workspace::toString(*network_);
+    std::string mergeKey;
+    bool structural = true;
+    try {
+        GlTurn gl;
+        if (op == "add") {
+            const std::string type = text(request, "type");
+            const std::string id =
+                request.contains("id") ? text(request, "id") : autoIdentifier(type);
+            network_->add(factory_.create(type, id));
+            network_->setEditorPosition(id, {number(request, "x", 0), number(request, "y", 0)});
+        } else if (op == "remove") {
+            const Json& ids = field(request, "ids");
+            if (!ids.is_array())
+                throw Error("edit: \"ids\" must be an array of processor identifiers");
+            for (const auto& id : ids) {
+                if (!id.is_string())
+                    throw Error("edit: \"ids\" must be an array of processor identifiers");
+                network_->get(id.get<std::string>());
+            }
+            for (const auto& id : ids)
+                network_->remove(id.get<std::string>());
+        } else if (op == "connect") {
+            network_->connect(text(request, "from"), text(request, "to"));
+        } else if (op == "disconnect") {
+            network_->disconnect(network_->outport(text(request, "from")),
+                                 network_->inport(text(request, "to")));
+        } else if (op == "link") {
+            network_->link(text(request, "from"), text(request, "to"));
+        } else if (op == "unlink") {
+            network_->unlink(network_->property(text(request, "from")),
+                             network_->property(text(request, "to")));
+        } else if (op == "set") {
+            const std::string path = text(request, "path");
+            network_->property(path).setJson(field(request, "value"), path);
+            mergeKey = "set:" + path;
+            structural = false;
+        } else if (op == "reset") {
+            network_->property(text(request, "path")).resetToDefault();
+            structural = false;
+        } else if (op == "move") {
+            const Json& positions = field(request, "positions");
+            if (!positions.is_object())
+                throw Error("edit: \"positions\" must map identifiers to [x, y]");
+            for (auto it = positions.begin(); it != positions.end(); ++it) {
+                network_->get(it.key());
+                if (!it.value().is_array() || it.value().size() != 2 ||
+                    !it.value()[0].is_number() || !it.value()[1].is_number())
+                    throw Error("edit: positions." + it.key() + " must be [x, y]");
+            }
+            for (auto it = positions.begin(); it != positions.end(); ++it)
+                network_->setEditorPosition(
+                    it.key(), {it.value()[0].get<double>(), it.value()[1].get<double>()});
+            mergeKey = "move";  // a drag of the same nodes is one step
+            for (auto it = positions.begin(); it != positions.end(); ++it)
+                mergeKey += ":" + it.key();
+            structural = false;
+        } else if (op == "paste") {
+            // {"processors": [{"id", "type", "properties"}], "connections": [[from, to]],
+            //  "positions": {id: [x, y]}, "offset": [dx, dy]}: new identifiers where taken.
+            const Json& processors = field(request, "processors");
+            if (!processors.is_array())
+                throw Error("edit: \"processors\" must be an array");
+            std::map<std::string, std::string> renamed;
+            const Json offset = request.value("offset", Json::array({40, 40}));
+            for (const auto& p : processors) {
+                const std::string type = text(p, "type");
+                std::string id = p.contains("id") ? text(p, "id") : autoIdentifier(type);
+                if (network_->find(id))
+                    id = autoIdentifier(type);
+                const std::string original = p.value("id", id);
+                renamed[original] = id;
+                Processor& added = network_->add(factory_.create(type, id));
+                const Json properties = p.value("properties", Json::object());
+                for (auto it = properties.begin(); it != properties.end(); ++it) {
+                    Property* property = added.property(it.key());
+                    if (!property)
+                        throw Error("paste: " + type + " has no property '" + it.key() + "'");
+                    property->setJson(it.value(), id + "." + it.key());
+                }
+                glm::dvec2 position{0.0, 0.0};
+                const Json positions = request.value("positions", Json::object());
+                if (positions.contains(original) && positions[original].is_array() &&
+                    positions[original].size() == 2)
+                    position = {positions[original][0].get<double>(),
+                                positions[original][1].get<double>()};
+                if (offset.is_array() && offset.size() == 2)
+                    position += glm::dvec2(offset[0].get<double>(), offset[1].get<double>());
+                network_->setEditorPosition(id, position);
+            }
+            for (const auto& c : request.value("connections", Json::array())) {
+                if (!c.is_array() || c.size() != 2 || !c[0].is_string() || !c[1].is_string())
+                    throw Error("paste: a connection is [\"from.port\", \"to.port\"]");
+                auto remap = [&](const std::string& path) {
+                    const auto dot = path.find('.');
+                    const std::string owner = path.substr(0, dot);
+                    auto it = renamed.find(owner);
+                    return (it == renamed.end() ? owner : it->second) +
+                           (dot == std::string::npos ? "" : path.substr(dot));
+                };
+                network_->connect(remap(c[0].get<std::string>()), remap(c[1].get<std::string>()));
+            }
+        } else if (op == "preview") {
+            const std::string port = text(request, "port");
+            const OutportBase& out = network_->outport(port);
+            if (out.dataTypeName() != "Image")
+                throw Error("preview: " + port + " is a " + out.dataTypeName() +
+                            " outport; only images can be previewed");
+            if (!previewPort_.empty() &&
+                network_->find(previewPort_.substr(0, previewPort_.find('.'))))
+                network_->outport(previewPort_).setReadOutside(false);
+            previewPort_ = port;
+            network_->outport(port).setReadOutside(true);
+            // Its producer must run again to give a CPU copy of what stayed on the GPU.
+            network_->get(port.substr(0, port.find('.'))).invalidate(InvalidationLevel::Output);
+            changed();
+            lock.unlock();
+            requestRender();
+            return state();
+        } else {
+            throw Error("edit: unknown op '" + op +
+                        "' (add, remove, connect, disconnect, link, unlink, set, reset, move, "
+                        "paste, preview)");
+        }
+    } catch (...) {
+        if (op == "paste" || op == "remove") {
+            // Several engine calls: put everything back as it was.
+            restore(before);
+        }
+        throw;
+    }
+    if (mergeKey.empty() || mergeKey != lastMergeKey_ || undo_.empty())
+        undo_.push_back(before);
+    lastMergeKey_ = mergeKey;
+    redo_.clear();
+    if (structural && previewPort_.empty())
+        previewPort_ = defaultPreview(*network_);
+    if (!previewPort_.empty()) {
+        if (!network_->find(previewPort_.substr(0, previewPort_.find('.'))))
+            previewPort_ = defaultPreview(*network_);
+        if (!previewPort_.empty())
+            network_->outport(previewPort_).setReadOutside(true);
+    }
+    changed();
+    lock.unlock();
+    requestRender();
+    return state();
+}
+
+Json Session::undo() {
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (undo_.empty())
+            throw Error("undo: nothing to undo");
+        redo_.push_back(Workspace::toString(*network_));
+        restore(undo_.back());
+        undo_.pop_back();
+        lastMergeKey_.clear();
+        changed();
+    }
+    requestRender();
+    return state();
+}
+
+Json Session::redo() {
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (redo_.empty())
+            throw Error("redo: nothing to redo");
+        undo_.push_back(Workspace::toString(*network_));
+        restore(redo_.back());
+        redo_.pop_back();
+        lastMergeKey_.clear();
+        changed();
+    }
+    requestRender();
+    return state();
+}
+
+Json Session::save(const std::string& name) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    fs::path target = file_;
+    if (!name.empty()) {
+        // Save as: a .json name inside the workspace's folder (the editor writes nowhere else).
+        const fs::path relative(name);
+        if (relative.is_absolute() || relative.filename() != relative ||
+            relative.extension() != ".json" || name.front() == '.')
+            throw Error("save as: '" + name +
+                        "': give a file name ending in .json, saved in the workspace's folder");
+        target = (file_.parent_path().empty() ? fs::path(".") : file_.parent_path()) / relative;
+    }
+    Workspace::save(*network_, target);
+    file_ = target;
+    savedText_ = Workspace::toString(*network_);
+    changed();
+    return stateLocked();
+}
+
+Json Session::camera(const Json& request) {
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        const std::string id = text(request, "id");
+        Processor& collector = network_->get(id);
+        auto* property = dynamic_cast<CameraProperty*>(collector.property("camera"));
+        if (!property)
+            throw Error("camera: '" + id + "' has no camera");
+        const std::string action = text(request, "action");
+        Camera c = property->get();
+        if (action == "orbit")
+            c.orbit(number(request, "dx", 0), number(request, "dy", 0));
+        else if (action == "pan")
+            c.pan(number(request, "dx", 0), number(request, "dy", 0));
+        else if (action == "zoom") {
+            const double factor = number(request, "factor", 1);
+            if (!(factor > 0.01 && factor < 100))
+                throw Error("camera: zoom factor " + std::to_string(factor) + " is out of range");
+            c.zoom(factor);
+        } else if (action != "release")
+            throw Error("camera: unknown action '" + action + "' (orbit, pan, zoom, release)");
+        const std::string before = Workspace::toString(*network_);
+        property->set(c);
+        if (Property* moving = collector.property("cameraMoving"))
+            moving->setJson(action != "release", id + ".cameraMoving");
+        const std::string key = "camera:" + id;
+        if (key != lastMergeKey_ || undo_.empty())
+            undo_.push_back(before);
+        lastMergeKey_ = action == "release" ? std::string() : key;
+        redo_.clear();
+        changed();
+    }
+    requestRender();
+    return state();
+}
+
+void Session::requestRender() {
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        renderPending_ = true;
+    }
+    renderWanted_.notify_one();
+}
+
+void Session::renderLoop() {
+    for (;;) {
+        {
+            std::unique_lock<std::mutex> lock(mutex_);
+            renderWanted_.wait(lock, [this] { return renderPending_ || stopping_; });
+            if (stopping_)
+                return;
+        }
+        renderOnce();
+    }
+}
+
+void Session::renderOnce() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    // Every request made until now is served by this render: newer edits supersede queued ones.
+    renderPending_ = false;
+    if (previewPort_.empty()) {
+        renderError_.clear();
+        return;
+    }
+    const std::string producer = previewPort_.substr(0, previewPort_.find('.'));
+    GlTurn gl;
+    try {
+        const ExecutionPlan plan = network_->compile({producer});
+        errors_.clear();
+        try {
+            const RunStatistics stats = plan.run();
+            for (const auto& record : stats.ran)
+                lastMilliseconds_[record.identifier] = record.milliseconds;
+            renderError_.clear();
+        } catch (const Error& e) {
+            renderError_ = e.what();
+            for (Processor* p : plan.order()) {
+                if (!p->isValid()) {
+                    errors_[p->identifier()] = e.what();
+                    break;
+                }
+            }
+        }
+        if (renderError_.empty()) {
+            const auto* port = static_cast<const Outport<Image>*>(&network_->outport(previewPort_));
+            if (port->getData() && port->getData()->hasPixels())
+                previewPng_ = encodeImage(*port->getData(), ImageFormat::Png, previewPort_);
+        }
+    } catch (const Error& e) {
+        renderError_ = e.what();  // the network cannot run yet (an inport left unconnected)
+    }
+    ++renderNumber_;
+    changed();
+}
+
+std::pair<std::uint64_t, std::string> Session::preview() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return {renderNumber_, previewPng_};
+}
+
+std::uint64_t Session::waitForRender(std::uint64_t seen, std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    rendered_.wait_for(lock, timeout, [&] { return renderNumber_ > seen || stopping_; });
+    return renderNumber_;
+}
+
+std::uint64_t Session::waitForChange(std::uint64_t seen, std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    rendered_.wait_for(lock, timeout, [&] { return changeNumber_ > seen || stopping_; });
+    return changeNumber_;
+}
+
+Json Session::files(const std::vector<std::string>& extensions) {
+    std::vector<fs::path> folders;
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        folders = network_->searchPath().directories();
+    }
+    Json out = Json::array();
+    std::error_code ec;
+    for (const fs::path& folder : folders) {
+        if (!fs::is_directory(folder, ec))
+            continue;
+        std::size_t listed = 0;
+        for (auto it = fs::recursive_directory_iterator(
+                 folder, fs::directory_options::skip_permission_denied, ec);
+             it != fs::recursive_directory_iterator() && listed < 2000; it.increment(ec)) {
+            if (ec)
+                break;
+            if (it.depth() > 2) {
+                it.disable_recursion_pending();
+                continue;
+            }
+            if (!it->is_regular_file(ec))
+                continue;
+            std::string ext = it->path().extension().string();
+            std::transform(ext.begin(), ext.end(), ext.begin(),
+                           [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+            if (!extensions.empty() &&
+                std::find(extensions.begin(), extensions.end(), ext) == extensions.end())
+                continue;
+            out.push_back({{"name", it->path().lexically_relative(folder).string()},
+                           {"folder", folder.string()}});
+            ++listed;
+        }
+    }
+    return out;
+}
+
+Json Session::histogram(const std::string& path) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const OutportBase& port = network_->outport(path);
+    const auto* volumePort = dynamic_cast<const Outport<Volume>*>(&port);
+    if (!volumePort)
+        throw Error("histogram: " + path + " is not a volume outport");
+    const auto& volume = volumePort->getData();
+    if (!volume || volume->voxelCount() == 0)
+        return nullptr;
+    const int bins = 64;
+    const glm::dvec2 range = volume->valueRange;
+    std::vector<std::uint64_t> counts(bins, 0);
+    const std::size_t n = volume->voxelCount();
+    const std::size_t stride = std::max<std::size_t>(1, n / 1000000);
+    const int nx = volume->dimensions.x, ny = volume->dimensions.y;
+    for (std::size_t i = 0; i < n; i += stride) {
+        const int x = static_cast<int>(i % nx), y = static_cast<int>((i / nx) % ny),
+                  z = static_cast<int>(i / (static_cast<std::size_t>(nx) * ny));
+        double v = 0.0;
+        if (volume->components == 1) {
+            v = volume->value(x, y, z);
+        } else {
+            for (int c = 0; c < volume->components; ++c)
+                v += std::pow(volume->value(x, y, z, c), 2);
+            v = std::sqrt(v);
+        }
+        if (!std::isfinite(v))
+            continue;
+        const double t = range.y > range.x ? (v - range.x) / (range.y - range.x) : 0.0;
+        counts[static_cast<std::size_t>(std::clamp(static_cast<int>(t * bins), 0, bins - 1))]++;
+    }
+    return {{"range", {range.x, range.y}}, {"counts", counts}};
+}
+
+}  // namespace strata::editor

@@ -1,0 +1,310 @@
+"""`strata edit`: the server's API and security, and the page in a real browser (Debian's
+Chromium, headless, through Selenium and chromedriver)."""
+
+import json
+import os
+import pathlib
+import re
+import shutil
+import signal
+import subprocess
+import time
+import urllib.error
+import urllib.request
+
+import numpy as np
+import pytest
+
+import strata
+
+WORKSPACE = {
+    "strata": 1,
+    "processors": [
+        {"id": "mesh", "type": "MeshSource", "properties": {"file": "carotid_lumen.vtp"}},
+        {"id": "look", "type": "MeshAppearance", "properties": {"color": [0.9, 0.4, 0.3]}},
+        {"id": "collect", "type": "FragmentCollector", "properties": {
+            "size": [96, 72],
+            "camera": {"projection": "perspective", "from": [206.5, -4.0, 88.25],
+                       "to": [137.5, 104.0, 23.0], "up": [0.0, 0.0, 1.0], "fovY": 30.0,
+                       "near": 1.0, "far": 2000.0}}},
+        {"id": "compose", "type": "HybridCompositor"},
+        {"id": "final", "type": "ImageWriter"},
+    ],
+    "connections": [["mesh.mesh", "look.input"], ["look.output", "collect.meshes"],
+                    ["collect.fragments", "compose.fragments"], ["compose.image", "final.image"]],
+    "links": [],
+}
+
+
+class Editor:
+    def __init__(self, exe, workspace, *extra):
+        self.process = subprocess.Popen([exe, "edit", str(workspace), "--port", "0",
+                                         "--no-browser", *extra],
+                                        stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                        text=True)
+        line = self.process.stdout.readline()
+        match = re.search(r"(http://127\.0\.0\.1:(\d+))/\?token=([0-9a-f]+)", line)
+        assert match, (line, self.process.stderr.read() if self.process.poll() is not None else "")
+        self.url, self.port, self.token = match.group(1), int(match.group(2)), match.group(3)
+        self.page = f"{self.url}/?token={self.token}"
+
+    def request(self, method, path, body=None, headers=None, token=True):
+        all_headers = {"Content-Type": "application/json"}
+        if token:
+            all_headers["X-Strata-Token"] = self.token
+        all_headers.update(headers or {})
+        data = None if body is None else json.dumps(body).encode()
+        req = urllib.request.Request(self.url + path, data=data, method=method,
+                                     headers=all_headers)
+        try:
+            with urllib.request.urlopen(req, timeout=120) as response:
+                payload = response.read()
+                kind = response.headers.get("Content-Type", "")
+                return response.status, (json.loads(payload) if "json" in kind else payload)
+        except urllib.error.HTTPError as e:
+            return e.code, json.loads(e.read() or b"{}")
+
+    def wait_render(self, after=-1, timeout=120):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            status, state = self.request("GET", "/api/state")
+            preview = state["preview"]
+            if preview["number"] > after and not preview["pending"]:
+                return state
+            time.sleep(0.05)
+        raise AssertionError("no render")
+
+    def stop(self):
+        if self.process.poll() is None:
+            self.process.send_signal(signal.SIGINT)
+            try:
+                self.process.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+                raise
+        return self.process.returncode
+
+
+@pytest.fixture()
+def workspace(tmp_path, source_dir):
+    shutil.copy(source_dir / "data" / "carotid_lumen.vtp", tmp_path)
+    path = tmp_path / "scene.json"
+    path.write_text(json.dumps(WORKSPACE))
+    return path
+
+
+@pytest.fixture()
+def editor(strata_exe, workspace):
+    e = Editor(strata_exe, workspace)
+    yield e
+    e.stop()
+
+
+def test_requests_need_the_token_and_our_host(editor):
+    assert editor.request("GET", "/api/state")[0] == 200
+    status, body = editor.request("GET", "/api/state", token=False)
+    assert status == 403 and "token" in body["error"]
+    status, body = editor.request("GET", "/api/state", headers={"X-Strata-Token": "0" * 32})
+    assert status == 403
+    # DNS rebinding: a page of evil.example resolving to 127.0.0.1.
+    status, body = editor.request("GET", "/api/state", headers={"Host": f"evil.example:{editor.port}"})
+    assert status == 403 and "Host" in body["error"]
+    status, body = editor.request("POST", "/api/edit", {"op": "remove", "ids": ["look"]},
+                                  headers={"Origin": "http://evil.example"})
+    assert status == 403 and "origin" in body["error"]
+    assert editor.request("GET", "/api/state")[1]["nodes"][1]["id"] == "look"
+
+
+def test_edits_undo_save_and_the_saved_file_renders_the_preview(editor, workspace, run_cli,
+                                                                tmp_path):
+    state = editor.wait_render()
+    assert not state["dirty"] and state["preview"]["port"] == "compose.image"
+    first = state["preview"]["number"]
+    status, state = editor.request("POST", "/api/edit", {"op": "set", "path": "look.opacity",
+                                                         "value": 0.5})
+    assert status == 200 and state["dirty"] and state["canUndo"]
+    # A refused value: the engine's message, nothing changed.
+    status, body = editor.request("POST", "/api/edit", {"op": "set", "path": "look.opacity",
+                                                        "value": 7})
+    assert status == 400 and body["error"] == "look.opacity: 7 is out of range [0, 1]"
+    status, body = editor.request("POST", "/api/edit", {"op": "connect", "from": "mesh.mesh",
+                                                        "to": "compose.fragments"})
+    assert status == 400 and "Mesh" in body["error"] and "FragmentList" in body["error"]
+    state = editor.wait_render(first)
+    look = next(n for n in state["nodes"] if n["id"] == "look")
+    assert next(p for p in look["properties"] if p["identifier"] == "opacity")["value"] == 0.5
+    assert look["milliseconds"] >= 0 and "error" not in look
+
+    # Undo and redo.
+    status, state = editor.request("POST", "/api/undo")
+    assert not state["dirty"]
+    status, state = editor.request("POST", "/api/redo")
+    assert state["dirty"]
+
+    # Save: the command line's format, byte for byte, and the same image.
+    status, state = editor.request("POST", "/api/save", {})
+    assert status == 200 and not state["dirty"]
+    saved = strata.load(workspace)
+    assert workspace.read_text() == saved.to_json()
+    assert saved["look"].opacity == 0.5
+    state = editor.wait_render(-1)
+    status, png = editor.request("GET", "/api/preview.png")
+    assert status == 200 and png[:4] == b"\x89PNG"
+    (tmp_path / "preview.png").write_bytes(png)
+    ran = run_cli("run", workspace, "--output", tmp_path / "out")
+    assert ran.returncode == 0, ran.stderr
+    np.testing.assert_array_equal(strata.read_image(tmp_path / "preview.png").color,
+                                  strata.read_image(tmp_path / "out" / "final.png").color)
+
+    # Save as: only a .json name in the workspace's folder.
+    status, body = editor.request("POST", "/api/save", {"name": "../escape.json"})
+    assert status == 400 and "workspace's folder" in body["error"]
+    status, state = editor.request("POST", "/api/save", {"name": "copy.json"})
+    assert status == 200 and (workspace.parent / "copy.json").exists()
+
+
+def test_camera_drag_uses_early_discarding_and_release_renders_the_still(editor):
+    editor.wait_render()
+    status, state = editor.request("POST", "/api/camera", {"id": "collect", "action": "orbit",
+                                                           "dx": 20, "dy": 0})
+    collect = next(n for n in state["nodes"] if n["id"] == "collect")
+    values = {p["identifier"]: p["value"] for p in collect["properties"]}
+    assert values["cameraMoving"] is True
+    assert values["camera"]["from"] != WORKSPACE["processors"][2]["properties"]["camera"]["from"]
+    status, state = editor.request("POST", "/api/camera", {"id": "collect", "action": "release"})
+    collect = next(n for n in state["nodes"] if n["id"] == "collect")
+    assert {p["identifier"]: p["value"] for p in collect["properties"]}["cameraMoving"] is False
+    status, state = editor.request("POST", "/api/undo")  # the whole drag is one step
+    collect = next(n for n in state["nodes"] if n["id"] == "collect")
+    camera = {p["identifier"]: p["value"] for p in collect["properties"]}["camera"]
+    assert camera["from"] == WORKSPACE["processors"][2]["properties"]["camera"]["from"]
+
+
+def test_a_new_workspace_and_files_from_the_search_path(strata_exe, tmp_path):
+    shutil.copy(pathlib.Path(__file__).resolve().parents[2] / "data" / "carotid_lumen.vtp", tmp_path)
+    e = Editor(strata_exe, tmp_path / "new.json")
+    try:
+        status, state = e.request("GET", "/api/state")
+        assert state["nodes"] == []
+        status, state = e.request("POST", "/api/edit", {"op": "add", "type": "MeshSource",
+                                                         "x": 10, "y": 20})
+        assert state["nodes"][0]["id"] == "meshSource1"
+        status, files = e.request("GET", "/api/files?extensions=.vtp")
+        assert any(f["name"] == "carotid_lumen.vtp" for f in files)
+        status, state = e.request("POST", "/api/edit", {"op": "paste", "processors": [
+            {"id": "meshSource1", "type": "MeshSource", "properties": {"file": "carotid_lumen.vtp"}}],
+            "connections": []})
+        assert [n["id"] for n in state["nodes"]] == ["meshSource1", "meshSource2"]
+        status, state = e.request("POST", "/api/save", {})
+        assert json.loads((tmp_path / "new.json").read_text())["processors"][1]["properties"] == {
+            "file": "carotid_lumen.vtp"}
+    finally:
+        assert e.stop() == 0
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")], "a temporary file left"
+
+
+# --- In the browser ---------------------------------------------------------------------------
+
+
+@pytest.fixture()
+def browser():
+    webdriver = pytest.importorskip("selenium.webdriver")
+    if not shutil.which("chromedriver") or not os.path.exists("/usr/bin/chromium"):
+        pytest.skip("Chromium and chromedriver are not installed")
+    options = webdriver.ChromeOptions()
+    options.binary_location = "/usr/bin/chromium"
+    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--window-size=1400,900",
+                 "--disable-dev-shm-usage"):
+        options.add_argument(flag)
+    from selenium.webdriver.chrome.service import Service
+
+    driver = webdriver.Chrome(service=Service(shutil.which("chromedriver")), options=options)
+    driver.set_script_timeout(60)
+    yield driver
+    driver.quit()
+
+
+def wait_for(driver, condition, timeout=60):
+    from selenium.webdriver.support.ui import WebDriverWait
+
+    return WebDriverWait(driver, timeout, poll_frequency=0.05).until(condition)
+
+
+def retry(action, attempts=10):
+    """The page redraws the graph whenever the server's state changes (a render finished), so
+    an element found a moment ago may have been replaced: find it again and retry."""
+    from selenium.common.exceptions import StaleElementReferenceException
+
+    for attempt in range(attempts):
+        try:
+            return action()
+        except StaleElementReferenceException:
+            if attempt == attempts - 1:
+                raise
+            time.sleep(0.1)
+
+
+def test_the_page_edits_the_network(editor, browser, workspace, tmp_path):
+    from selenium.webdriver.common.action_chains import ActionChains
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.common.keys import Keys
+
+    browser.get(editor.page)
+    wait_for(browser, lambda d: len(d.find_elements(By.CSS_SELECTOR, "g.node")) == 5)
+    # The preview shows the compositor's image.
+    wait_for(browser, lambda d: d.find_element(By.ID, "preview").get_attribute("data-render"))
+    wait_for(browser, lambda d: d.execute_script(
+        "const i = document.getElementById('preview'); return i.complete && i.naturalWidth;") == 96)
+
+    # The palette: search, add.
+    browser.find_element(By.ID, "search").send_keys("iso")
+    items = browser.find_elements(By.CSS_SELECTOR, "#types .type")
+    assert [i.get_attribute("data-type") for i in items] == ["IsoSurface"]
+    items[0].click()
+    wait_for(browser, lambda d: len(d.find_elements(By.CSS_SELECTOR, "g.node")) == 6)
+    assert editor.request("GET", "/api/state")[1]["nodes"][-1]["type"] == "IsoSurface"
+
+    # Select a node; its properties; a rejected value shows the engine's message.
+    retry(lambda: ActionChains(browser).move_to_element(browser.find_element(
+        By.CSS_SELECTOR, "g.node[data-id='look'] rect.head")).click().perform())
+    field = wait_for(browser, lambda d: d.find_element(
+        By.CSS_SELECTOR, ".prop[data-path='look.opacity'] input[type=number]"))
+    field.send_keys(Keys.CONTROL, "a")
+    field.send_keys("3", Keys.TAB)
+    error = wait_for(browser, lambda d: d.find_element(By.CSS_SELECTOR,
+                                                       ".prop[data-path='look.opacity'] .error"))
+    assert error.text == "look.opacity: 3 is out of range [0, 1]"
+    field = browser.find_element(By.CSS_SELECTOR, ".prop[data-path='look.opacity'] input[type=number]")
+    field.send_keys(Keys.CONTROL, "a")
+    field.send_keys("0.25", Keys.TAB)
+    wait_for(browser, lambda d: "●" in d.find_element(By.ID, "dirty").text)
+    state = editor.request("GET", "/api/state")[1]
+    look = next(n for n in state["nodes"] if n["id"] == "look")
+    assert next(p for p in look["properties"] if p["identifier"] == "opacity")["value"] == 0.25
+
+    # Disconnect by selecting the edge and pressing Delete, connect again by dragging.
+    retry(lambda: ActionChains(browser).move_to_element(browser.find_element(
+        By.CSS_SELECTOR, "path.edge[data-from='look.output']")).click().perform())
+    browser.find_element(By.ID, "graph").send_keys(Keys.DELETE)
+    wait_for(browser, lambda d: not d.find_elements(By.CSS_SELECTOR,
+                                                    "path.edge[data-from='look.output']"))
+    retry(lambda: ActionChains(browser).click_and_hold(browser.find_element(
+        By.CSS_SELECTOR, "circle[data-port='look.output']")).move_to_element(browser.find_element(
+            By.CSS_SELECTOR, "circle[data-port='collect.meshes']")).release().perform())
+    wait_for(browser, lambda d: d.find_elements(By.CSS_SELECTOR, "path.edge[data-from='look.output']"))
+
+    # Orbit in the preview: the camera moves.
+    before = editor.request("GET", "/api/state")[1]
+    preview = browser.find_element(By.ID, "preview")
+    ActionChains(browser).click_and_hold(preview).move_by_offset(40, 0).release().perform()
+    def camera(state):
+        collect = next(n for n in state["nodes"] if n["id"] == "collect")
+        return next(p for p in collect["properties"] if p["identifier"] == "camera")["value"]
+    wait_for(browser, lambda d: camera(editor.request("GET", "/api/state")[1]) != camera(before))
+
+    # Undo from the keyboard, then save with the button.
+    browser.find_element(By.ID, "graph").send_keys(Keys.CONTROL, "z")
+    wait_for(browser, lambda d: camera(editor.request("GET", "/api/state")[1]) == camera(before))
+    browser.find_element(By.ID, "save").click()
+    wait_for(browser, lambda d: d.find_element(By.ID, "dirty").text == "")
+    assert strata.load(workspace)["look"].opacity == 0.25
