@@ -57,11 +57,11 @@ static_assert(sizeof(GpuPoint) == 32);
 const strata::ProcessorInfo& VolumeSlice::processorInfo() {
     static const strata::ProcessorInfo info{
         "VolumeSlice", "Volume Slice", "Volume",
-        "An axis-aligned slice of a volume as an image, trilinearly interpolated and coloured "
-        "by the volume's transfer function (VolumeAppearance; an opaque grey ramp over the value "
-        "range without one), premultiplied; pixels on the grid's samples, `scale` per voxel "
-        "step, up growing along the second in-plane axis. On the GPU (or the double-precision "
-        "CPU reference). Example plugin module (examples/plugin)."};
+        "An axis-aligned slice of a volume as an image: trilinear samples at the grid's sample "
+        "positions (`scale` pixels per voxel step, the second in-plane axis pointing up), "
+        "coloured by the volume's transfer function (VolumeAppearance; an opaque grey ramp over "
+        "the value range without one), premultiplied. On the GPU, or the double-precision CPU "
+        "reference. Example plugin module (examples/plugin)."};
     return info;
 }
 
