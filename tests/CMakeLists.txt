@@ -5,6 +5,8 @@ add_subdirectory(unit)
 add_subdirectory(gl)
 add_subdirectory(regression)
 add_subdirectory(viewer)
+# The node editor's session, without HTTP.
+add_subdirectory(editor)
 # The Python module's pytest suite.
 if(STRATA_BUILD_PYTHON)
     add_subdirectory(python)
