@@ -1,5 +1,13 @@
-add_library(strata_cli STATIC commands.cpp viewer.cpp)
+add_library(strata_cli STATIC commands.cpp viewer.cpp batch.cpp mpi_job.cpp)
 target_link_libraries(strata_cli PUBLIC strata_hybrid PRIVATE strata_warnings glfw)
+# MPI is optional: without it strata runs as one process and refuses to run under mpirun.
+find_package(MPI COMPONENTS C)
+if(MPI_C_FOUND)
+    target_link_libraries(strata_cli PRIVATE MPI::MPI_C)
+    # The C API only: the deprecated C++ bindings would need libmpi_cxx.
+    target_compile_definitions(strata_cli PRIVATE STRATA_WITH_MPI=1 OMPI_SKIP_MPICXX=1
+                                                  MPICH_SKIP_MPICXX=1)
+endif()
 target_compile_definitions(strata_cli PRIVATE STRATA_VERSION="${PROJECT_VERSION}")
 
 # The node editor (strata edit): an HTTP server (cpp-httplib) and its page (editor/web).

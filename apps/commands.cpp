@@ -2,12 +2,14 @@
 
 #include <unistd.h>
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <regex>
 
+#include "batch.h"
 #include "core/error.h"
 #include "core/install_paths.h"
 #include "core/network.h"
@@ -20,6 +22,7 @@
 #include "gl/shader_source.h"
 #include "hybrid/hybrid_module.h"
 #include "hybrid/module_loader.h"
+#include "mpi_job.h"
 
 namespace strata::cli {
 
@@ -155,11 +158,26 @@ void showProgress(int done, int total, double milliseconds) {
     }
 }
 
-}  // namespace
+// A label of a batch item for messages: "frame 3", "frame 3 look.opacity=0.4".
+std::string itemLabel(const BatchItem& item, const std::vector<SweepAxis>& axes) {
+    std::string label = item.frame >= 0 ? "frame " + std::to_string(item.frame) : std::string();
+    for (std::size_t a = 0; a < axes.size(); ++a) {
+        label += (label.empty() ? "" : " ") + axes[a].path + "=" + axes[a].texts[item.values[a]];
+    }
+    return label;
+}
 
-int run(const ProcessorFactory& factory, const RunOptions& options) {
-    // A bad STRATA_GL is a usage error; check it before anything runs.
-    gl::contextModeFromEnvironment();
+double millisecondsSince(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+        .count();
+}
+
+// `strata run` on one process (`mpi` null) or as one rank of an MPI job, which renders the
+// batch items rank, rank + size, ... (cyclic, so neighbouring frames of similar cost spread over
+// the ranks). Fills `outcome` as it goes, so a rank that throws says where.
+int runWorkspace(const ProcessorFactory& factory, const RunOptions& options, MpiJob* mpi,
+                 RankOutcome& outcome, int& total) {
+    const auto loadStart = std::chrono::steady_clock::now();
     Network network;
     loadWorkspace(network, factory, options.workspace);
     for (const auto& assignment : options.assignments)
@@ -189,37 +207,23 @@ int run(const ProcessorFactory& factory, const RunOptions& options) {
     if (options.orbit > 0 && !options.path.empty()) {
         throw UsageError("--orbit and --path cannot be used together");
     }
-    if (options.interactive && options.orbit == 0 && options.path.empty()) {
+    const bool animated = options.orbit > 0 || !options.path.empty();
+    if (options.interactive && !animated) {
         throw UsageError("--interactive needs --orbit or --path");
     }
-    RunStatistics stats;
-    if (options.orbit > 0 || !options.path.empty()) {
-        Property* cameraProperty = nullptr;
-        const std::vector<Camera> cameras = animationCameras(network, options, cameraProperty);
-        if (options.interactive) {
-            for (const auto& p : network.processors()) {
-                if (p->info().identifier == "FragmentCollector") {
-                    p->property("cameraMoving")->setJson(true, "--interactive");
-                }
-            }
-        }
-        Json frames = Json::array();
-        for (std::size_t i = 0; i < cameras.size(); ++i) {
-            cameraProperty->setJson(PropertyTraits<Camera>::toJson(cameras[i]), "camera");
-            for (const auto& p : network.processors()) {
-                if (p->info().identifier == "ImageWriter") {
-                    p->property("frame")->setJson(static_cast<int>(i), "frame");
-                }
-            }
-            stats = plan.run();
-            frames.push_back(stats.toJson());
-            frames.back()["residentBytes"] = residentBytes();
-            showProgress(static_cast<int>(i + 1), static_cast<int>(cameras.size()),
-                         stats.milliseconds);
-            for (const auto& record : stats.ran) {
-                if (record.statistics.contains("file")) {
-                    std::cout << "wrote " << record.statistics["file"].get<std::string>() << "\n";
-                }
+    if (!options.frames.empty() && !animated) {
+        throw UsageError("--frames '" + options.frames + "' needs --orbit or --path");
+    }
+    std::vector<SweepAxis> axes;
+    for (const auto& sweep : options.sweeps)
+        axes.push_back(parseSweep(sweep));
+    checkSweep(network, axes);
+
+    if (!animated && axes.empty() && !mpi) {
+        const RunStatistics stats = plan.run();
+        for (const auto& record : stats.ran) {
+            if (record.statistics.contains("file")) {
+                std::cout << "wrote " << record.statistics["file"].get<std::string>() << "\n";
             }
         }
         if (!options.statsFile.empty()) {
@@ -227,26 +231,145 @@ int run(const ProcessorFactory& factory, const RunOptions& options) {
             j["workspace"] = options.workspace;
             if (gl::Context::hasShared())
                 j["gl"] = glInfoJson();
-            j["frames"] = std::move(frames);
+            j["run"] = stats.toJson();
             writeOutputFile(options.statsFile, formatJson(j));
         }
         return 0;
     }
-    stats = plan.run();
-    for (const auto& record : stats.ran) {
-        if (record.statistics.contains("file")) {
-            std::cout << "wrote " << record.statistics["file"].get<std::string>() << "\n";
+
+    Property* cameraProperty = nullptr;
+    std::vector<Camera> cameras;
+    std::vector<int> frames;
+    if (animated) {
+        cameras = animationCameras(network, options, cameraProperty);
+        FrameRange range{0, static_cast<int>(cameras.size()), 1};
+        if (!options.frames.empty())
+            range = parseFrameRange(options.frames, static_cast<int>(cameras.size()));
+        for (int i = range.first; i < range.last; i += range.step)
+            frames.push_back(i);
+    }
+    if (options.interactive) {
+        for (const auto& p : network.processors()) {
+            if (p->info().identifier == "FragmentCollector") {
+                p->property("cameraMoving")->setJson(true, "--interactive");
+            }
         }
     }
-    if (!options.statsFile.empty()) {
+    std::vector<Property*> swept;
+    for (const SweepAxis& axis : axes)
+        swept.push_back(&network.property(axis.path));
+    const std::vector<BatchItem> items = batchItems(frames, axes);
+    total = static_cast<int>(items.size());
+    const int rank = mpi ? mpi->rank() : 0;
+    const int ranks = mpi ? mpi->size() : 1;
+    for (std::size_t i = static_cast<std::size_t>(rank); i < items.size(); i += ranks)
+        outcome.unwritten.push_back(itemLabel(items[i], axes));
+    const double loadMs = millisecondsSince(loadStart);
+
+    Json frameStats = Json::array();
+    double renderMs = 0.0;
+    for (std::size_t i = static_cast<std::size_t>(rank); i < items.size(); i += ranks) {
+        const BatchItem& item = items[i];
+        outcome.failedAt = itemLabel(item, axes);
+        if (item.frame >= 0) {
+            cameraProperty->setJson(PropertyTraits<Camera>::toJson(cameras[item.frame]), "camera");
+        }
+        for (std::size_t a = 0; a < axes.size(); ++a)
+            swept[a]->setJson(axes[a].values[item.values[a]], "--sweep " + axes[a].path);
+        for (const auto& p : network.processors()) {
+            if (p->info().identifier == "ImageWriter") {
+                if (item.frame >= 0)
+                    p->property("frame")->setJson(item.frame, "frame");
+                p->property("suffix")->setJson(item.suffix, "suffix");
+            }
+        }
+        const RunStatistics stats = plan.run();
+        renderMs += stats.milliseconds;
+        frameStats.push_back(stats.toJson());
+        frameStats.back()["residentBytes"] = residentBytes();
+        if (item.frame >= 0)
+            frameStats.back()["frame"] = item.frame;
+        for (std::size_t a = 0; a < axes.size(); ++a)
+            frameStats.back()["sweep"][axes[a].path] = axes[a].values[item.values[a]];
+        outcome.failedAt.clear();
+        outcome.unwritten.erase(outcome.unwritten.begin());
+        ++outcome.itemsDone;
+        for (const auto& record : stats.ran) {
+            if (record.statistics.contains("file")) {
+                std::cout << "wrote " << record.statistics["file"].get<std::string>() << "\n";
+            }
+        }
+        std::cout.flush();
+        if (mpi)
+            mpi->itemDone(stats.milliseconds, total, showProgress);
+        else
+            showProgress(static_cast<int>(i + 1), total, stats.milliseconds);
+    }
+    outcome.statistics = {{"rank", rank},       {"items", outcome.itemsDone},
+                          {"loadMs", loadMs},   {"renderMs", renderMs},
+                          {"compositeMs", 0.0}, {"frames", std::move(frameStats)}};
+    if (!mpi && !options.statsFile.empty()) {
         Json j;
         j["workspace"] = options.workspace;
         if (gl::Context::hasShared())
             j["gl"] = glInfoJson();
-        j["run"] = stats.toJson();
+        j["frames"] = std::move(outcome.statistics["frames"]);
         writeOutputFile(options.statsFile, formatJson(j));
     }
     return 0;
+}
+
+// Rank 0's statistics of an MPI job: each rank's figures and the imbalance of their render
+// times (the slowest over the mean; 1 is perfect balance).
+Json jobStatistics(const RunOptions& options, const std::vector<RankOutcome>& outcomes) {
+    Json j;
+    j["workspace"] = options.workspace;
+    if (gl::Context::hasShared())
+        j["gl"] = glInfoJson();
+    j["distribute"] = "frames";
+    j["ranks"] = Json::array();
+    double slowest = 0.0, sum = 0.0;
+    for (const RankOutcome& o : outcomes) {
+        j["ranks"].push_back(o.statistics);
+        const double ms = o.statistics.value("renderMs", 0.0);
+        slowest = std::max(slowest, ms);
+        sum += ms;
+    }
+    const double mean = outcomes.empty() ? 0.0 : sum / static_cast<double>(outcomes.size());
+    j["imbalance"] = mean > 0.0 ? slowest / mean : 1.0;
+    return j;
+}
+
+}  // namespace
+
+int run(const ProcessorFactory& factory, const RunOptions& options) {
+    // A bad STRATA_GL is a usage error; check it before anything runs.
+    gl::contextModeFromEnvironment();
+    if (options.mpiTimeout <= 0.0)
+        throw UsageError("--mpi-timeout: must be above 0 seconds");
+    RankOutcome outcome;
+    int total = 0;
+    if (!launchRanks())
+        return runWorkspace(factory, options, nullptr, outcome, total);
+
+    // One rank of an MPI job: its failure goes to rank 0, which reports it with the rank and the
+    // item, while the other ranks finish theirs.
+    MpiJob job(options.mpiTimeout);
+    try {
+        runWorkspace(factory, options, &job, outcome, total);
+    } catch (const UsageError& e) {
+        outcome.exitCode = 2;
+        outcome.message = e.what();
+    } catch (const std::exception& e) {
+        outcome.exitCode = 1;
+        outcome.message = e.what();
+    }
+    outcome.statistics["bytesSent"] = job.bytesSent();
+    std::vector<RankOutcome> all;
+    const int code = job.finish(outcome, total, showProgress, &all);
+    if (job.rank() == 0 && !options.statsFile.empty() && code == 0)
+        writeOutputFile(options.statsFile, formatJson(jobStatistics(options, all)));
+    return code;
 }
 
 int validate(const ProcessorFactory& factory, const std::string& workspace) {

@@ -46,6 +46,15 @@ int main(int argc, char** argv) {
     run->add_flag(
         "--interactive", runOptions.interactive,
         "Treat the --orbit/--path frames as camera motion (early fragment discarding applies)");
+    run->add_option("--frames", runOptions.frames,
+                    "Render only frames FIRST <= i < LAST (every STEP-th) of the --orbit/--path "
+                    "animation: FIRST:LAST[:STEP]");
+    run->add_option("--sweep", runOptions.sweeps,
+                    "Render every value of a property, ID.PROPERTY=V1,V2,... (repeatable: their "
+                    "product); files <id>[_<frame>]_ID.PROPERTY=V.png");
+    run->add_option("--mpi-timeout", runOptions.mpiTimeout,
+                    "Under mpirun: abort the job when no rank is heard from for this many seconds")
+        ->default_str("600");
 
     std::string validateWorkspace;
     auto* validate = app.add_subcommand("validate", "Check a workspace without rendering it");

@@ -14,6 +14,8 @@ endif()
 # Plugin modules and their loader (issue 12), and the example module (examples/plugin) built
 # against the build tree's targets (test_install.sh builds it against an installed prefix).
 add_subdirectory(modules)
+# strata run under mpirun (issue 16).
+add_subdirectory(mpi)
 add_subdirectory(${PROJECT_SOURCE_DIR}/examples/plugin ${CMAKE_CURRENT_BINARY_DIR}/example_plugin)
 add_test(NAME ExamplePlugin.InfoRunAndCheck
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/modules/check_example_plugin.sh

@@ -25,10 +25,14 @@ ImageWriter::ImageWriter(std::string identifier)
                  "if missing; names outside the output folder are refused"),
       frame_("frame", "Frame", -1, -1, 9999999,
              "Frame number of an animation: writes <id>_<frame, 4 digits>.<format>; -1 for none"),
+      suffix_("suffix", "Suffix", "",
+              "Appended to the file name, after the frame number (strata run --sweep sets it "
+              "to the swept values); no '/'"),
       image_("image", "The image to write") {
     addProperty(format_);
     addProperty(directory_);
     addProperty(frame_);
+    addProperty(suffix_);
     addPort(image_);
 }
 
@@ -40,8 +44,11 @@ std::string ImageWriter::outputPath() const {
         std::snprintf(number, sizeof number, "_%04d", frame_.get());
         name += number;
     }
-    const OutputPlaces& places = OutputPlaces::of(network());
     const std::string who = "ImageWriter '" + identifier() + "'";
+    if (suffix_.get().find('/') != std::string::npos)
+        throw Error(who + ": suffix '" + suffix_.get() + "' names a folder ('/')");
+    name += suffix_.get();
+    const OutputPlaces& places = OutputPlaces::of(network());
     const std::filesystem::path folder = places.resolve(directory_.get(), who + ": directory");
     return places.resolve((folder / (name + imageFormatExtension(format))).string(), who).string();
 }

@@ -6,7 +6,8 @@
 namespace strata {
 
 // Writes its image to `<output folder>/<directory>/<processor id>.<format>` (or
-// `<id>_<frame>.<format>` with a frame number, for camera paths): PNG (8-bit sRGB, straight
+// `<id>_<frame><suffix>.<format>` with a frame number, for camera paths, and a suffix, for
+// parameter sweeps): PNG (8-bit sRGB, straight
 // alpha) or EXR (linear float, premultiplied, with the depth as channel Z). The output folder is
 // the network's (OutputPlaces); a directory leading outside it is refused. The file is written
 // by writeOutputFile, so it is never seen half-written.
@@ -27,6 +28,7 @@ private:
     OptionProperty format_;
     StringProperty directory_;
     IntProperty frame_;
+    StringProperty suffix_;
     ImageInport image_;
     std::string written_;
 };

@@ -1,0 +1,327 @@
+#include "mpi_job.h"
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <deque>
+#include <thread>
+
+#include "core/error.h"
+#include "core/strings.h"
+
+#ifdef STRATA_WITH_MPI
+#include <mpi.h>
+#endif
+
+namespace strata::cli {
+
+namespace {
+
+std::optional<int> environmentInt(const char* name) {
+    const char* text = std::getenv(name);
+    if (!text || !*text)
+        return std::nullopt;
+    char* end = nullptr;
+    const long value = std::strtol(text, &end, 10);
+    if (*end != '\0' || value < 0 || value > (1 << 24))
+        return std::nullopt;
+    return static_cast<int>(value);
+}
+
+}  // namespace
+
+std::optional<LaunchRanks> launchRanks() {
+    for (const auto& [rankName, sizeName] :
+         {std::pair{"OMPI_COMM_WORLD_RANK", "OMPI_COMM_WORLD_SIZE"},
+          std::pair{"PMIX_RANK", "PMIX_SIZE"}, std::pair{"PMI_RANK", "PMI_SIZE"}}) {
+        const auto rank = environmentInt(rankName);
+        if (!rank)
+            continue;
+        // PMIx does not always export a size; the job's size is then MPI's to tell.
+        const auto size = environmentInt(sizeName);
+        return LaunchRanks{*rank, size ? *size : 0};
+    }
+    return std::nullopt;
+}
+
+#ifdef STRATA_WITH_MPI
+
+bool builtWithMpi() {
+    return true;
+}
+
+namespace {
+
+enum Tag : int { kProgressTag = 1, kOutcomeTag = 2, kExitTag = 3 };
+
+using Clock = std::chrono::steady_clock;
+
+Json outcomeJson(const RankOutcome& o) {
+    return {{"exitCode", o.exitCode}, {"itemsDone", o.itemsDone}, {"message", o.message},
+            {"failedAt", o.failedAt}, {"unwritten", o.unwritten}, {"statistics", o.statistics}};
+}
+
+RankOutcome outcomeFromJson(const Json& j) {
+    RankOutcome o;
+    o.exitCode = j.at("exitCode").get<int>();
+    o.itemsDone = j.at("itemsDone").get<int>();
+    o.message = j.at("message").get<std::string>();
+    o.failedAt = j.at("failedAt").get<std::string>();
+    o.unwritten = j.at("unwritten").get<std::vector<std::string>>();
+    o.statistics = j.at("statistics");
+    return o;
+}
+
+}  // namespace
+
+struct MpiJob::Impl {
+    int rank = 0;
+    int size = 1;
+    double timeout = 600.0;
+    int done = 0;  // rank 0: items finished in the whole job
+    std::uint64_t bytesSent = 0;
+    // Non-blocking sends stay in flight until finish(); their buffers must outlive them.
+    std::deque<double> progressBuffers;
+    std::deque<MPI_Request> requests;
+
+    [[noreturn]] void abortJob(const std::string& message) const {
+        std::fprintf(stderr, "strata: error: rank %d: %s; aborting the job\n", rank,
+                     oneLine(message).c_str());
+        std::fflush(stderr);
+        MPI_Abort(MPI_COMM_WORLD, 1);
+        std::abort();
+    }
+
+    // Rank 0: receives every progress message waiting, without blocking.
+    void drainProgress(int total, const std::function<void(int, int, double)>& progress) {
+        for (;;) {
+            int flag = 0;
+            MPI_Status status;
+            MPI_Iprobe(MPI_ANY_SOURCE, kProgressTag, MPI_COMM_WORLD, &flag, &status);
+            if (!flag)
+                return;
+            double ms = 0.0;
+            MPI_Recv(&ms, 1, MPI_DOUBLE, status.MPI_SOURCE, kProgressTag, MPI_COMM_WORLD,
+                     MPI_STATUS_IGNORE);
+            progress(++done, total, ms);
+        }
+    }
+
+    // Every send of this rank completed, within the time limit.
+    void completeSends() {
+        const auto deadline = Clock::now() + std::chrono::duration<double>(timeout);
+        while (!requests.empty()) {
+            int flag = 0;
+            MPI_Test(&requests.front(), &flag, MPI_STATUS_IGNORE);
+            if (flag) {
+                requests.pop_front();
+                continue;
+            }
+            if (Clock::now() > deadline)
+                abortJob("rank 0 took no message for " + formatNumber(timeout) + " s");
+            std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        }
+    }
+};
+
+MpiJob::MpiJob(double timeoutSeconds) : impl_(std::make_unique<Impl>()) {
+    int initialised = 0;
+    MPI_Initialized(&initialised);
+    if (!initialised)
+        MPI_Init(nullptr, nullptr);
+    MPI_Comm_rank(MPI_COMM_WORLD, &impl_->rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &impl_->size);
+    impl_->timeout = timeoutSeconds;
+}
+
+MpiJob::~MpiJob() {
+    impl_->completeSends();
+    MPI_Finalize();
+}
+
+int MpiJob::rank() const {
+    return impl_->rank;
+}
+
+int MpiJob::size() const {
+    return impl_->size;
+}
+
+std::uint64_t MpiJob::bytesSent() const {
+    return impl_->bytesSent;
+}
+
+void MpiJob::itemDone(double milliseconds, int total,
+                      const std::function<void(int, int, double)>& progress) {
+    if (impl_->rank == 0) {
+        progress(++impl_->done, total, milliseconds);
+        impl_->drainProgress(total, progress);
+        return;
+    }
+    impl_->progressBuffers.push_back(milliseconds);
+    impl_->requests.emplace_back();
+    MPI_Isend(&impl_->progressBuffers.back(), 1, MPI_DOUBLE, 0, kProgressTag, MPI_COMM_WORLD,
+              &impl_->requests.back());
+    impl_->bytesSent += sizeof(double);
+}
+
+int MpiJob::finish(const RankOutcome& mine, int total,
+                   const std::function<void(int, int, double)>& progress,
+                   std::vector<RankOutcome>* all) {
+    Impl& m = *impl_;
+    const auto limit = std::chrono::duration<double>(m.timeout);
+    if (m.rank != 0) {
+        const std::string text = outcomeJson(mine).dump();
+        MPI_Request request;
+        MPI_Isend(text.data(), static_cast<int>(text.size()), MPI_CHAR, 0, kOutcomeTag,
+                  MPI_COMM_WORLD, &request);
+        m.bytesSent += text.size();
+        m.requests.push_back(request);
+        int code = 1;
+        MPI_Request exitRequest;
+        MPI_Irecv(&code, 1, MPI_INT, 0, kExitTag, MPI_COMM_WORLD, &exitRequest);
+        const auto deadline = Clock::now() + limit;
+        for (int flag = 0; !flag;) {
+            MPI_Test(&exitRequest, &flag, MPI_STATUS_IGNORE);
+            if (!flag && Clock::now() > deadline) {
+                m.abortJob("no word from rank 0 for " + formatNumber(m.timeout) +
+                           " s at the end of the job");
+            }
+            if (!flag)
+                std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        }
+        m.completeSends();
+        return code;
+    }
+
+    std::vector<std::optional<RankOutcome>> outcomes(m.size);
+    outcomes[0] = mine;
+    int missing = m.size - 1;
+    auto deadline = Clock::now() + limit;
+    while (missing > 0) {
+        m.drainProgress(total, progress);
+        int flag = 0;
+        MPI_Status status;
+        MPI_Iprobe(MPI_ANY_SOURCE, kOutcomeTag, MPI_COMM_WORLD, &flag, &status);
+        if (flag) {
+            int count = 0;
+            MPI_Get_count(&status, MPI_CHAR, &count);
+            std::string text(static_cast<std::size_t>(count), '\0');
+            MPI_Recv(text.data(), count, MPI_CHAR, status.MPI_SOURCE, kOutcomeTag, MPI_COMM_WORLD,
+                     MPI_STATUS_IGNORE);
+            outcomes[status.MPI_SOURCE] = outcomeFromJson(Json::parse(text));
+            --missing;
+            deadline = Clock::now() + limit;
+            continue;
+        }
+        if (Clock::now() > deadline) {
+            std::vector<std::string> silent;
+            for (int r = 1; r < m.size; ++r) {
+                if (!outcomes[r])
+                    silent.push_back(std::to_string(r));
+            }
+            m.abortJob("no word from rank(s) " + joinList(silent) + " for " +
+                       formatNumber(m.timeout) + " s (--mpi-timeout)");
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+
+    // Progress messages may arrive after their rank's outcome (another tag): wait for them, so
+    // the progress line ends at the job's count.
+    int itemsDone = 0;
+    for (const auto& o : outcomes)
+        itemsDone += o->itemsDone;
+    deadline = Clock::now() + limit;
+    while (m.done < itemsDone) {
+        m.drainProgress(total, progress);
+        if (m.done >= itemsDone)
+            break;
+        if (Clock::now() > deadline)
+            m.abortJob("progress messages lost: " + std::to_string(m.done) + " of " +
+                       std::to_string(itemsDone) + " frames counted");
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+
+    // The same failure on every rank (a bad workspace, a bad option) reads as it does on one
+    // process; different ones are named by rank and frame.
+    int code = 0;
+    bool same = mine.exitCode != 0;
+    for (const auto& o : outcomes) {
+        code = std::max(code, o->exitCode);
+        same = same && o->exitCode == mine.exitCode && o->message == mine.message &&
+               o->failedAt.empty();
+    }
+    if (same) {
+        std::fprintf(stderr, "strata: %s: %s\n", code == 2 ? "usage error" : "error",
+                     oneLine(mine.message).c_str());
+    } else {
+        int failed = 0;
+        for (int r = 0; r < m.size; ++r) {
+            const RankOutcome& o = *outcomes[r];
+            if (o.exitCode == 0)
+                continue;
+            ++failed;
+            std::string where = "rank " + std::to_string(r);
+            if (!o.failedAt.empty())
+                where += ", " + o.failedAt;
+            const std::string unwritten = o.unwritten.empty()
+                                              ? std::string()
+                                              : " (not written: " + joinList(o.unwritten) + ")";
+            std::fprintf(stderr, "strata: error: %s: %s%s\n", where.c_str(),
+                         oneLine(o.message).c_str(), unwritten.c_str());
+        }
+        if (failed > 0) {
+            std::fprintf(stderr, "strata: %d of %d ranks failed; the others finished\n", failed,
+                         m.size);
+        }
+    }
+    std::fflush(stderr);
+    // The exit code to every rank: mpirun then sees the same status from all of them.
+    std::vector<int> codes(m.size, code);
+    for (int r = 1; r < m.size; ++r) {
+        m.requests.emplace_back();
+        MPI_Isend(&codes[r], 1, MPI_INT, r, kExitTag, MPI_COMM_WORLD, &m.requests.back());
+        m.bytesSent += sizeof(int);
+    }
+    m.completeSends();
+    if (all) {
+        all->clear();
+        for (auto& o : outcomes)
+            all->push_back(std::move(*o));
+    }
+    return code;
+}
+
+#else  // built without MPI
+
+bool builtWithMpi() {
+    return false;
+}
+
+struct MpiJob::Impl {};
+
+MpiJob::MpiJob(double) {
+    throw Error(
+        "strata was built without MPI (CMake found no MPI), but runs under an MPI "
+        "launcher: build it with libopenmpi-dev installed, or run it without mpirun");
+}
+
+MpiJob::~MpiJob() = default;
+int MpiJob::rank() const {
+    return 0;
+}
+int MpiJob::size() const {
+    return 1;
+}
+std::uint64_t MpiJob::bytesSent() const {
+    return 0;
+}
+void MpiJob::itemDone(double, int, const std::function<void(int, int, double)>&) {}
+int MpiJob::finish(const RankOutcome& mine, int, const std::function<void(int, int, double)>&,
+                   std::vector<RankOutcome>*) {
+    return mine.exitCode;
+}
+
+#endif
+
+}  // namespace strata::cli

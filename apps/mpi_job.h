@@ -1,0 +1,75 @@
+#pragma once
+
+// One `strata run` process among the ranks of an MPI job (mpirun, srun): its rank, the job's
+// progress on rank 0, and the end of the job where rank 0 gathers every rank's outcome and
+// prints the failures. Every wait is bounded: no word from the other ranks for `timeout`
+// seconds aborts the whole job (MPI_Abort) with a message, so a hung or lost rank never hangs
+// the job.
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/json_format.h"
+
+namespace strata::cli {
+
+// The rank and size a launcher gave this process (OpenMPI's OMPI_COMM_WORLD_RANK/SIZE, PMIx's
+// PMIX_RANK as under `srun --mpi=pmix`, PMI's PMI_RANK/PMI_SIZE), or nullopt when it was not
+// started by one: then MPI is never initialised and strata runs as one process.
+struct LaunchRanks {
+    int rank = 0;
+    int size = 1;
+};
+std::optional<LaunchRanks> launchRanks();
+
+// Whether this strata was built with MPI (find_package(MPI) found it).
+bool builtWithMpi();
+
+// What one rank did: exitCode 0 (all its items), 1 (runtime error), 2 (usage error); the item
+// it failed at ("frame 3", "frame 3 look.opacity=0.4"; empty: outside an item) and the items it
+// left unwritten; its statistics.
+struct RankOutcome {
+    int exitCode = 0;
+    int itemsDone = 0;
+    std::string message;
+    std::string failedAt;
+    std::vector<std::string> unwritten;
+    Json statistics = Json::object();
+};
+
+class MpiJob {
+public:
+    // MPI_Init; throws strata::Error when this strata was built without MPI.
+    explicit MpiJob(double timeoutSeconds);
+    ~MpiJob();  // MPI_Finalize
+    MpiJob(const MpiJob&) = delete;
+    MpiJob& operator=(const MpiJob&) = delete;
+
+    int rank() const;
+    int size() const;
+
+    // After each of this rank's items: rank 0 counts it and those other ranks finished since,
+    // and calls `progress(done, total, milliseconds)`; another rank tells rank 0 (non-blocking).
+    void itemDone(double milliseconds, int total,
+                  const std::function<void(int, int, double)>& progress);
+
+    // The end of the job, on every rank: rank 0 waits for every outcome (still showing
+    // progress), prints each failing rank's message with its rank and frame, tells the others
+    // the job's exit code and returns it; the others send theirs and return that code. Fills
+    // `all` on rank 0 with every rank's outcome, in rank order.
+    int finish(const RankOutcome& mine, int total,
+               const std::function<void(int, int, double)>& progress,
+               std::vector<RankOutcome>* all = nullptr);
+
+    // Bytes this rank has sent so far.
+    std::uint64_t bytesSent() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace strata::cli

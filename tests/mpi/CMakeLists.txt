@@ -1,0 +1,18 @@
+# strata run under mpirun (issue 16): frame-parallel batches, failing and silent ranks. Only
+# where strata was built with MPI; each case skips (77) when mpirun is missing.
+find_package(MPI COMPONENTS C)
+if(MPI_C_FOUND)
+    foreach(_case match fail usage silent)
+        add_test(NAME MpiFrames.${_case}
+                 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_mpi_frames.sh
+                         $<TARGET_FILE:strata> ${PROJECT_SOURCE_DIR} ${_case})
+        set_tests_properties(MpiFrames.${_case} PROPERTIES LABELS mpi TIMEOUT 300
+                             SKIP_RETURN_CODE 77)
+    endforeach()
+endif()
+
+# The batch ranges' parsing and product (apps/batch.h), no MPI needed.
+add_executable(strata_batch_tests test_batch.cpp)
+target_link_libraries(strata_batch_tests PRIVATE strata_cli strata_warnings GTest::gtest_main)
+target_include_directories(strata_batch_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps)
+gtest_discover_tests(strata_batch_tests DISCOVERY_TIMEOUT 60)
