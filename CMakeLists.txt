@@ -90,6 +90,8 @@ foreach(_dir IN LISTS _oiio_includes)
 endforeach()
 set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_oiio_existing}")
 find_package(OpenEXR REQUIRED)
+# Text in legends and annotations (modules/algorithm/text), linked privately.
+find_package(Freetype REQUIRED)
 set(STRATA_VTK_COMPONENTS
     CommonCore CommonDataModel CommonExecutionModel
     IOLegacy IOXML IOImage IOGeometry IOPLY

@@ -190,6 +190,12 @@ int runWorkspace(const ProcessorFactory& factory, const RunOptions& options, Mpi
             }
         }
     }
+    if (options.fit) {
+        for (const auto& p : network.processors()) {
+            if (p->info().identifier == "FragmentCollector")
+                p->property("fit")->setJson(true, "--fit");
+        }
+    }
     if (options.outputDirectory.empty()) {
         throw UsageError("--output: the folder name is empty");
     }

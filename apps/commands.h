@@ -21,6 +21,7 @@ struct RunOptions {
     int orbit = 0;                         // > 0: that many frames around the scene
     std::string path;                      // a camera path of the workspace, by name
     bool interactive = false;              // the path is camera motion: early discarding applies
+    bool fit = false;                      // every FragmentCollector frames its inputs
     std::string frames;                    // "A:B[:STEP]": part of the animation, empty: all
     std::vector<std::string> sweeps;       // "id.property=v1,v2,...": their product is rendered
     double mpiTimeout = 600.0;             // under MPI: the longest silence of the other ranks

@@ -46,6 +46,9 @@ int main(int argc, char** argv) {
     run->add_flag(
         "--interactive", runOptions.interactive,
         "Treat the --orbit/--path frames as camera motion (early fragment discarding applies)");
+    run->add_flag("--fit", runOptions.fit,
+                  "Turn every FragmentCollector's fit on: the camera keeps its direction and "
+                  "frames all the meshes and volumes");
     run->add_option("--frames", runOptions.frames,
                     "Render only frames FIRST <= i < LAST (every STEP-th) of the --orbit/--path "
                     "animation: FIRST:LAST[:STEP]");

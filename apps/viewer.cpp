@@ -10,7 +10,9 @@
 #include <regex>
 
 #include "core/error.h"
+#include "core/json_format.h"
 #include "core/network.h"
+#include "core/output_file.h"
 #include "core/processor_factory.h"
 #include "core/workspace.h"
 #include "data/data_properties.h"
@@ -19,6 +21,7 @@
 #include "gl/shader.h"
 #include "io/image_io.h"
 #include "io/srgb.h"
+#include "ports/fragment_list_port.h"
 #include "ports/image_port.h"
 
 namespace strata::cli {
@@ -48,7 +51,6 @@ public:
                                                   "--size");
         }
         camera_ = static_cast<CameraProperty*>(collector_->property("camera"));
-        home_ = camera_->get();
         const Json size = collector_->property("size")->toJson();
         width_ = size[0].get<int>();
         height_ = size[1].get<int>();
@@ -70,10 +72,14 @@ public:
                 static_cast<Viewer*>(glfwGetWindowUserPointer(w))->setMoving(false);
         });
         glfwSetScrollCallback(window_, [](GLFWwindow* w, double, double dy) {
-            static_cast<Viewer*>(glfwGetWindowUserPointer(w))->zoom(std::pow(0.9, dy));
+            static_cast<Viewer*>(glfwGetWindowUserPointer(w))->zoom(std::pow(1.0 / 0.9, dy));
         });
         display_ = gl::Program::graphics("util/fullscreen.vert", "util/display.frag");
         plan_ = std::make_unique<ExecutionPlan>(network_.compile({compositor_->identifier()}));
+        // A collector that fits hands its fitted camera to the viewer once; interaction then
+        // moves that camera (a fit on every frame would undo each zoom).
+        if (collector_->property("fit")->toJson().get<bool>())
+            fitCamera();
     }
 
     int run() {
@@ -148,6 +154,37 @@ private:
         c.orbit(azimuth, elevation);
         camera_->set(c);
     }
+    // The camera that frames every input from the current view direction (the collector's fit),
+    // made the viewer's camera with fit off again.
+    void fitCamera() {
+        Property* fit = collector_->property("fit");
+        fit->setJson(true, "fit");
+        network_.compile({collector_->identifier()}).run();
+        const auto* port =
+            static_cast<const FragmentListOutport*>(collector_->outport("fragments"));
+        const Camera fitted = port->getData()->camera;
+        fit->setJson(false, "fit");
+        camera_->set(fitted);
+    }
+
+    // Writes the current camera into the workspace file: the collector's camera replaced, its
+    // fit removed (the camera is now chosen); everything else as it was in the file.
+    void writeCamera() {
+        std::ifstream in(options_.workspace);
+        const std::string text((std::istreambuf_iterator<char>(in)),
+                               std::istreambuf_iterator<char>());
+        Json j = parseJsonDocument(text, options_.workspace);
+        for (Json& entry : j["processors"]) {
+            if (entry.value("id", "") != collector_->identifier())
+                continue;
+            Json& properties = entry["properties"];
+            properties.erase("fit");
+            properties["camera"] = PropertyTraits<Camera>::toJson(camera_->get());
+        }
+        writeOutputFile(options_.workspace, formatJson(j));
+        std::printf("wrote the camera into %s\n", options_.workspace.c_str());
+    }
+
     void zoom(double factor) {
         Camera c = camera_->get();
         c.zoom(factor);
@@ -200,14 +237,17 @@ private:
                 break;
             case GLFW_KEY_EQUAL:
             case GLFW_KEY_KP_ADD:
-                zoom(0.9);
+                zoom(1.0 / 0.9);
                 break;
             case GLFW_KEY_MINUS:
             case GLFW_KEY_KP_SUBTRACT:
-                zoom(1.0 / 0.9);
+                zoom(0.9);
                 break;
             case GLFW_KEY_R:
-                camera_->set(home_);
+                fitCamera();
+                break;
+            case GLFW_KEY_W:
+                writeCamera();
                 break;
             case GLFW_KEY_C:
                 showComplexity_ = !showComplexity_;
@@ -259,7 +299,8 @@ private:
         std::printf("wrote %s\n", path.c_str());
     }
 
-    // A JSON list of steps, one frame each: {"orbit": [azimuth, elevation]}, {"zoom": f},
+    // A JSON list of steps, one frame each (docs/workspaces.md documents every field):
+    // {"orbit": [azimuth, elevation]}, {"zoom": f} (f > 1 zooms in),
     // {"pan": [dx, dy]}, {"key": "c"}, {"screenshot": "file.png"}, {"frames": n}.
     int runScript() {
         std::ifstream in(options_.script);
@@ -292,11 +333,13 @@ private:
                 else if (k == "l")
                     nextLayout();
                 else if (k == "r")
-                    camera_->set(home_);
+                    fitCamera();
+                else if (k == "w")
+                    writeCamera();
                 else if (k == "e")
                     toggleEarlyDiscard();
                 else
-                    throw Error(at + ".key: '" + k + "' is not one of c, e, l, r");
+                    throw Error(at + ".key: '" + k + "' is not one of c, e, l, r, w");
             } else if (what == "screenshot") {
                 pendingScreenshot_ =
                     PropertyTraits<std::string>::fromJson(value, at + ".screenshot");
@@ -329,7 +372,6 @@ private:
     Processor* collector_ = nullptr;
     Processor* compositor_ = nullptr;
     CameraProperty* camera_ = nullptr;
-    Camera home_;
     std::unique_ptr<ExecutionPlan> plan_;
     GLFWwindow* window_ = nullptr;
     gl::Program display_;

@@ -50,11 +50,11 @@
 #include "gl/context.h"
 #include "hybrid/hybrid_module.h"
 #include "plot.h"
-#include "ramp_scene.h"
 #include "ports/molecule_port.h"
 #include "processors/flow/lic_volume.h"
 #include "processors/molecule/charge_volume.h"
 #include "processors/molecule/molecule_source.h"
+#include "ramp_scene.h"
 
 namespace strata::bench {
 namespace {
@@ -860,6 +860,7 @@ void cutoff(const Options& o) {
             }
             for (double cut : {8.0, 12.0, 16.0, 24.0, 0.0}) {
                 Pipeline::set(charge, "spacing", spacing);
+                Pipeline::set(charge, "ionicStrength", 0.0);
                 Pipeline::set(charge, "debyeLength", debye);
                 Pipeline::set(charge, "cutoff", cut);
                 std::vector<double> times;

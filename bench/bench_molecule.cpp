@@ -89,6 +89,7 @@ void potentialTable(const Options& o) {
             double exactMs = 0.0;
             for (const double cutoff : cutoffs) {
                 charge.property("spacing")->setJson(spacing, "bench");
+                charge.property("ionicStrength")->setJson(0.0, "bench");
                 charge.property("debyeLength")->setJson(debye, "bench");
                 charge.property("cutoff")->setJson(cutoff, "bench");
                 std::vector<double> times;

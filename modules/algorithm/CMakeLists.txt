@@ -6,6 +6,7 @@ add_library(strata_algorithm
     primitives.cpp
     ribbon.cpp
     electrostatics.cpp
+    text.cpp
 )
 target_include_directories(strata_algorithm PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/modules>)
-target_link_libraries(strata_algorithm PUBLIC strata_data glm::glm PRIVATE $<BUILD_INTERFACE:strata_warnings>)
+target_link_libraries(strata_algorithm PUBLIC strata_data glm::glm PRIVATE $<BUILD_INTERFACE:strata_warnings> Freetype::Freetype)

@@ -25,6 +25,20 @@ std::vector<PointCharge> chargesOf(const Molecule& molecule, double minimumRadiu
     return charges;
 }
 
+double debyeLengthFor(double molar, double dielectric, double temperature) {
+    if (!(molar > 0.0))
+        return 0.0;
+    // CODATA 2018 exact and recommended values, SI.
+    constexpr double kEpsilon0 = 8.8541878128e-12;   // F/m
+    constexpr double kBoltzmann = 1.380649e-23;      // J/K
+    constexpr double kElementary = 1.602176634e-19;  // C
+    constexpr double kAvogadro = 6.02214076e23;      // 1/mol
+    const double perCubicMetre = molar * 1000.0;     // mol/m^3
+    const double metres = std::sqrt(dielectric * kEpsilon0 * kBoltzmann * temperature /
+                                    (2.0 * kAvogadro * kElementary * kElementary * perCubicMetre));
+    return metres * 1e10;
+}
+
 double coulombFactor(const PotentialParameters& p) {
     const double volts = kCoulombVoltAngstrom / p.dielectric;
     return p.unit == PotentialUnit::Volt ? volts : volts / (kBoltzmannOverCharge * p.temperature);

@@ -72,6 +72,10 @@ PotentialGrid gridAround(const Bounds& bounds, double spacing, double padding);
 // The atoms' charges and radii (clamped to minimumRadius).
 std::vector<PointCharge> chargesOf(const Molecule& molecule, double minimumRadius);
 
+// The Debye length (Å) of a 1:1 electrolyte of ionic strength `molar` (mol/L) in a medium of
+// relative permittivity `dielectric` at `temperature` (K): lambda = sqrt(eps eps0 kB T / (2 NA
+// e^2 I)); 7.86 Å at 0.15 M in water (78.54) at 298.15 K. 0 for I = 0 (no screening).
+double debyeLengthFor(double molar, double dielectric, double temperature);
 // K / eps in the chosen unit: the potential of +1 e at 1 Å, before screening.
 double coulombFactor(const PotentialParameters& parameters);
 // The cutoff's smooth switch S(r) (1 without cutoff).

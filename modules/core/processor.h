@@ -39,6 +39,10 @@ public:
     virtual void initializeResources() {}
     // Per-run figures that belong in `strata run --stats` (fragments stored, GPU times, ...).
     virtual Json statistics() const { return Json::object(); }
+    // Called by the workspace loader after it set the properties a saved entry names (the
+    // object, possibly empty): a processor can give a property another value in workspaces
+    // that say nothing about it (FragmentCollector: fit for a workspace that sets no camera).
+    virtual void loaded(const Json& /*savedProperties*/) {}
 
     const std::string& identifier() const { return identifier_; }
     const std::vector<InportBase*>& inports() const { return inports_; }

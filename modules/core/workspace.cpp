@@ -149,6 +149,12 @@ private:
                 }
             }
             try {
+                processor->loaded(entry.contains("properties") ? entry["properties"]
+                                                               : Json::object());
+            } catch (const Error& e) {
+                fail(at, e.what());
+            }
+            try {
                 network_.add(std::move(processor));
             } catch (const Error& e) {
                 fail(at, stripPrefix(e.what()));

@@ -3,6 +3,8 @@ add_library(strata_data
     volume.cpp
     image.cpp
     camera.cpp
+    camera_fit.cpp
+    color_maps.cpp
     transfer_function.cpp
     data_properties.cpp
     molecule.cpp

@@ -8,7 +8,9 @@
 
 namespace strata {
 
-glm::dmat4 Camera::viewMatrix() const { return glm::lookAt(from, to, up); }
+glm::dmat4 Camera::viewMatrix() const {
+    return glm::lookAt(from, to, up);
+}
 
 glm::dmat4 Camera::projectionMatrix(double aspect) const {
     if (projection == Projection::Perspective) {
@@ -25,7 +27,8 @@ void Camera::orbit(double azimuthDegrees, double elevationDegrees) {
     const glm::dmat4 azimuth = glm::rotate(glm::dmat4(1.0), glm::radians(azimuthDegrees), upAxis);
     offset = glm::dvec3(azimuth * glm::dvec4(offset, 0.0));
     const glm::dvec3 right = glm::normalize(glm::cross(-offset, upAxis));
-    const glm::dmat4 elevation = glm::rotate(glm::dmat4(1.0), glm::radians(elevationDegrees), right);
+    const glm::dmat4 elevation =
+        glm::rotate(glm::dmat4(1.0), glm::radians(elevationDegrees), right);
     offset = glm::dvec3(elevation * glm::dvec4(offset, 0.0));
     from = to + offset;
     up = glm::normalize(glm::cross(right, -offset));
@@ -33,9 +36,9 @@ void Camera::orbit(double azimuthDegrees, double elevationDegrees) {
 
 void Camera::zoom(double factor) {
     if (projection == Projection::Orthographic) {
-        height *= factor;
+        height /= factor;
     } else {
-        from = to + (from - to) * factor;
+        from = to + (from - to) / factor;
     }
 }
 
@@ -53,7 +56,8 @@ void Camera::pan(double dx, double dy) {
 
 void Camera::validate(const std::string& who) const {
     const double distance = glm::length(to - from);
-    if (!(distance > 0)) throw Error(who + ": camera 'from' and 'to' are the same point");
+    if (!(distance > 0))
+        throw Error(who + ": camera 'from' and 'to' are the same point");
     const double parallel = std::abs(glm::dot(glm::normalize(up), (to - from) / distance));
     if (!(glm::length(up) > 0) || parallel > 1.0 - 1e-9) {
         throw Error(who + ": camera 'up' is zero or parallel to the view direction");

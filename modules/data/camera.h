@@ -14,8 +14,8 @@ struct Camera {
     glm::dvec3 from{0.0, 0.0, 5.0};
     glm::dvec3 to{0.0, 0.0, 0.0};
     glm::dvec3 up{0.0, 1.0, 0.0};
-    double fovY = 30.0;    // degrees, perspective
-    double height = 2.0;   // world units, orthographic
+    double fovY = 30.0;   // degrees, perspective
+    double height = 2.0;  // world units, orthographic
     double nearPlane = 0.1;
     double farPlane = 10000.0;
 
@@ -28,8 +28,8 @@ struct Camera {
     // Rotates `from` around `to`: azimuth about `up`, elevation about the camera's right axis
     // (degrees). `up` is kept perpendicular to the view direction.
     void orbit(double azimuthDegrees, double elevationDegrees);
-    // Moves `from` towards `to` by a factor (< 1 closer, > 1 further); orthographic cameras
-    // scale their height instead.
+    // Zooms by a factor, as VTK's camera does: > 1 zooms in (`from` moves towards `to`, to
+    // 1 / factor of its distance), < 1 out; orthographic cameras divide their height instead.
     void zoom(double factor);
     // Moves both `from` and `to` in the view plane by fractions of the view height.
     void pan(double dx, double dy);

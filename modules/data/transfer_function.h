@@ -18,6 +18,11 @@ struct TransferFunction {
 
     glm::dvec2 range{0.0, 1.0};
     std::vector<Point> points;
+    // Set when the points come from a named colour map (data/color_maps.h): its name and the
+    // (value, opacity) points its opacity was given by; the JSON form is then
+    // {"preset": name, "range": [lo, hi], "alpha": ...} and the points follow from it.
+    std::string preset;
+    std::vector<glm::dvec2> alpha;
 
     bool operator==(const TransferFunction&) const = default;
 

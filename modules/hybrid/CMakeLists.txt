@@ -19,6 +19,8 @@ add_library(strata_hybrid
     ${PROJECT_SOURCE_DIR}/processors/molecule/licorice_mesh.cpp
     ${PROJECT_SOURCE_DIR}/processors/molecule/ribbon_mesh.cpp
     ${PROJECT_SOURCE_DIR}/processors/molecule/charge_volume.cpp
+    ${PROJECT_SOURCE_DIR}/processors/annotation/color_legend.cpp
+    ${PROJECT_SOURCE_DIR}/processors/output/volume_writer.cpp
 )
 # Processors and ports are included as "processors/..." and "ports/..."; shader constants shared
 # with GLSL as "glsl/...".

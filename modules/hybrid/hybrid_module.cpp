@@ -2,6 +2,7 @@
 
 #include "core/processor_factory.h"
 #include "gl/shader_source.h"
+#include "processors/annotation/color_legend.h"
 #include "processors/flow/lic_volume.h"
 #include "processors/flow/noise_volume.h"
 #include "processors/flow/stream_tubes.h"
@@ -14,6 +15,7 @@
 #include "processors/molecule/ribbon_mesh.h"
 #include "processors/output/image_writer.h"
 #include "processors/output/mesh_writer.h"
+#include "processors/output/volume_writer.h"
 #include "processors/rendering/fragment_collector.h"
 #include "processors/rendering/hybrid_compositor.h"
 #include "processors/sources/mesh_source.h"
@@ -40,6 +42,8 @@ void registerHybridModule(ProcessorFactory& factory) {
     factory.registerProcessor<LicoriceMesh>(kHybridModule);
     factory.registerProcessor<RibbonMesh>(kHybridModule);
     factory.registerProcessor<ChargeVolume>(kHybridModule);
+    factory.registerProcessor<VolumeWriter>(kHybridModule);
+    factory.registerProcessor<ColorLegend>(kHybridModule);
 }
 
 }  // namespace strata

@@ -12,6 +12,7 @@ add_library(strata_io
     mapped_file.cpp
     obj_reader.cpp
     vtk_mesh_writer.cpp
+    volume_writer.cpp
     text_scanner.cpp
     volume_reader.cpp
     opendx_reader.cpp

@@ -77,9 +77,13 @@ const ProcessorInfo& ChargeVolume::processorInfo() {
     static const ProcessorInfo info{
         "ChargeVolume", "Charge Volume", "Molecule",
         "The signed electrostatic potential of the atom charges (PQR) on a grid around the "
-        "molecule: Coulomb in a uniform dielectric with optional Debye-Hückel screening, "
-        "clamped at the atom radii (finite everywhere), optional smooth cutoff; in kT/e or V, "
-        "computed on the GPU (or by the double-precision CPU reference)."};
+        "molecule: Coulomb in a uniform dielectric, Debye-Hückel screened at an ionic strength "
+        "(0.15 M by default), clamped at the atom radii (finite everywhere), optional smooth "
+        "cutoff; in kT/e or V, computed on the GPU (or by the double-precision CPU reference). "
+        "A linearised, continuum model: it neglects the low dielectric of the protein's "
+        "interior and its boundary with the solvent, the ions' size (no ion-exclusion or Stern "
+        "layer), non-linear (Poisson-Boltzmann) response near highly charged groups, and ion "
+        "correlations; APBS solves the first three."};
     return info;
 }
 
@@ -90,9 +94,12 @@ ChargeVolume::ChargeVolume(std::string identifier)
                "Å of grid beyond the atoms' bounding box on every side"),
       dielectric_("dielectric", "Dielectric constant", 78.54, 1.0, 1000.0,
                   "Relative permittivity of the uniform medium (78.54: water at 25 °C; 1: vacuum)"),
+      ionicStrength_("ionicStrength", "Ionic strength", 0.15, 0.0, 10.0,
+                     "mol/L of a 1:1 salt; sets the Debye length sqrt(eps eps0 kT / (2 NA e^2 I)) "
+                     "of the screening exp(-r / length) with the dielectric above at 298.15 K "
+                     "(0.15 M, physiological: 7.86 Å in water); 0 turns screening off"),
       debyeLength_("debyeLength", "Debye length", 0.0, 0.0, 1000.0,
-                   "Å; Debye-Hückel screening exp(-r / length); 0 turns it off (7.85 Å: 150 mM "
-                   "monovalent salt in water at 25 °C)"),
+                   "Å; when above 0, the screening length used instead of the ionic strength's"),
       cutoff_("cutoff", "Cutoff", 0.0, 0.0, 1000.0,
               "Å; charges farther away do not contribute (smooth switch from 0.9 x cutoff); 0 "
               "sums every charge"),
@@ -106,6 +113,7 @@ ChargeVolume::ChargeVolume(std::string identifier)
     addProperty(spacing_);
     addProperty(padding_);
     addProperty(dielectric_);
+    addProperty(ionicStrength_);
     addProperty(debyeLength_);
     addProperty(cutoff_);
     addProperty(minimumRadius_);
@@ -134,7 +142,10 @@ void ChargeVolume::process() {
     }
     PotentialParameters params;
     params.dielectric = dielectric_.get();
-    params.debyeLength = debyeLength_.get();
+    params.debyeLength =
+        debyeLength_.get() > 0.0
+            ? debyeLength_.get()
+            : debyeLengthFor(ionicStrength_.get(), params.dielectric, params.temperature);
     params.cutoff = cutoff_.get();
     params.minimumRadius = minimumRadius_.get();
     params.unit = unit_.get() == "V" ? PotentialUnit::Volt : PotentialUnit::KtPerE;
@@ -230,6 +241,7 @@ void ChargeVolume::process() {
     statistics_["chargedAtoms"] = charges.size();
     statistics_["valueRange"] = {volume->valueRange.x, volume->valueRange.y};
     statistics_["unit"] = unit_.get();
+    statistics_["debyeLength"] = params.debyeLength;
     volume_.setData(std::move(volume));
 }
 

@@ -1,6 +1,5 @@
 #pragma once
 
-
 #include "core/processor.h"
 #include "gl/shader.h"
 #include "gl/timer_query.h"
@@ -10,7 +9,8 @@
 namespace strata {
 
 // The signed electrostatic potential of a molecule's atom charges (PQR) on a regular grid
-// around it: Coulomb in a uniform dielectric, optionally Debye-Hückel screened, clamped at the
+// around it: Coulomb in a uniform dielectric, Debye-Hückel screened at an ionic strength
+// (0.15 M by default, physiological; 0 turns screening off) or a given Debye length, clamped at the
 // atom radii so it stays finite, optionally cut off with a smooth switch (formula, units and
 // error bound in algorithm/electrostatics.h). Computed by a compute shader
 // (glsl/molecule/potential.comp, atoms in a shader storage buffer, cell lists with a cutoff) or,
@@ -36,6 +36,7 @@ private:
     FloatProperty spacing_;
     FloatProperty padding_;
     FloatProperty dielectric_;
+    FloatProperty ionicStrength_;
     FloatProperty debyeLength_;
     FloatProperty cutoff_;
     FloatProperty minimumRadius_;

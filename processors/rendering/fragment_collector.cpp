@@ -2,6 +2,7 @@
 
 #include <limits>
 
+#include "data/camera_fit.h"
 #include "gl/context.h"
 #include "glsl/util/bindings.h"
 #include "render/camera_frame.h"
@@ -21,6 +22,10 @@ FragmentCollector::FragmentCollector(std::string identifier)
     : Processor(std::move(identifier)),
       size_("size", "Image size", {512, 512}, {1, 1}, {16384, 16384}, "Width and height in pixels"),
       camera_("camera", "Camera", Camera{}, "The camera the scene is captured (and ray cast) with"),
+      fit_("fit", "Fit", false,
+           "Move the camera, keeping its view direction and up vector, to frame the bounds of "
+           "every mesh and of the volumes inport with 5 % to spare (a workspace whose collector "
+           "sets no camera gets it on)"),
       layout_("layout", "Layout", ABufferLayouts::names(), "pagedList", ABufferLayouts::help(),
               InvalidationLevel::Resources),
       pageSize_("pageSize", "Page size", 8, 1, 16,
@@ -52,11 +57,15 @@ FragmentCollector::FragmentCollector(std::string identifier)
                     "them is ever stored; fragments: they are stored in the A-buffer like "
                     "transparent ones (the paper's setup; more memory and sorting, same image)"),
       meshes_("meshes", "Meshes to render, opaque or transparent"),
+      volumes_("volumes",
+               "Volumes the compositor ray casts, for their bounds only: fit frames them too and "
+               "the no-visible-input warning counts them"),
       append_("append", "A fragment list to add these meshes to (same camera, size and layout)",
               true),
       fragments_("fragments", "The captured fragments with their camera and image size") {
     addProperty(size_);
     addProperty(camera_);
+    addProperty(fit_);
     addProperty(layout_);
     addProperty(pageSize_);
     addProperty(maxDepth_);
@@ -68,11 +77,17 @@ FragmentCollector::FragmentCollector(std::string identifier)
     addProperty(cameraMoving_);
     addProperty(opaqueMeshes_);
     addPort(meshes_);
+    addPort(volumes_);
     addPort(append_);
     addPort(fragments_);
 }
 
 FragmentCollector::~FragmentCollector() = default;
+
+void FragmentCollector::loaded(const Json& savedProperties) {
+    if (!savedProperties.contains("camera") && !savedProperties.contains("fit"))
+        fit_.set(true);
+}
 
 void FragmentCollector::initializeResources() {
     gl::Context::shared();
@@ -194,12 +209,24 @@ std::shared_ptr<const ABuffer> FragmentCollector::capture(
 void FragmentCollector::process() {
     gl::Context::shared().makeCurrent();
     allocations_.reset();
-    const Camera& camera = camera_.get();
-    camera.validate("FragmentCollector '" + identifier() + "'");
+    camera_.get().validate("FragmentCollector '" + identifier() + "'");
     const glm::ivec2 size = size_.get();
     ABufferLayout& layout = *current_;
     const auto allMeshes = meshes_.getData();
     const auto appendTo = append_.getData();
+    const double aspect = double(size.x) / double(size.y);
+    std::vector<Bounds> inputBounds;
+    for (const auto& mesh : allMeshes)
+        inputBounds.push_back(mesh->bounds());
+    for (const auto& volume : volumes_.getData())
+        inputBounds.push_back(volume->worldBounds());
+    Bounds all;
+    for (const Bounds& b : inputBounds)
+        all.extend(b);
+    // An appended capture must use the camera of the list it adds to, which was fitted there.
+    const Camera camera = !fit_.get() ? camera_.get()
+                          : appendTo  ? appendTo->camera
+                                      : fitCamera(camera_.get(), all, aspect);
     if (appendTo) {
         if (appendTo->size != size || !(appendTo->camera == camera)) {
             throw Error(
@@ -285,6 +312,14 @@ void FragmentCollector::process() {
     discarding_ = discardState_ && discardState_->valid && cameraMoving_.get();
 
     Json stats = Json::object();
+    std::size_t visible = 0;
+    for (const Bounds& b : inputBounds)
+        visible += boundsInView(camera, b, aspect) ? 1 : 0;
+    // The compositor adds its volumes and warns when nothing at all is in view.
+    stats["inputs"] = inputBounds.size();
+    stats["visibleInputs"] = visible;
+    if (fit_.get())
+        stats["camera"] = PropertyTraits<Camera>::toJson(camera);
     stats["layout"] = layout_.get();
     stats["meshes"] = allMeshes.size();
     stats["transparentMeshes"] = transparent.size();  // stored as fragments

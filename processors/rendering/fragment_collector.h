@@ -10,6 +10,7 @@
 #include "gl/timer_query.h"
 #include "ports/fragment_list_port.h"
 #include "ports/mesh_port.h"
+#include "ports/volume_port.h"
 #include "render/abuffer.h"
 #include "render/mesh_cache.h"
 
@@ -28,6 +29,12 @@ namespace strata {
 // per-pixel depth overflows re-captures the frame into a linked list under the `nearest` policy.
 // Nothing overflows silently: every retry, fallback and dropped fragment is in the statistics.
 //
+// Framing (property fit): the camera keeps its view direction and up vector and is moved to
+// frame the bounding box of every mesh and of the volumes on the `volumes` inport (the ones the
+// compositor ray casts; connected here only for their bounds), with 5 % to spare; the fitted
+// camera is the one in the fragment list and the statistics, with how many inputs' boxes lie in
+// the view (the compositor warns when none of its inputs does).
+//
 // Early fragment discarding (property earlyDiscard, the paper's heuristic): while cameraMoving
 // is on, fragments farther than the previous frame's opaque-enough depth times (1 + margin) are
 // not stored. When the camera stops (cameraMoving off) the next frame is complete again.
@@ -41,6 +48,9 @@ public:
     void initializeResources() override;
     void process() override;
     Json statistics() const override { return statistics_; }
+    // A saved workspace that sets neither the camera nor fit gets fit on: its author never
+    // chose a view, so the data is framed; one that sets a camera keeps it exactly.
+    void loaded(const Json& savedProperties) override;
 
     CameraProperty& camera() { return camera_; }
     IntVec2Property& size() { return size_; }
@@ -60,6 +70,7 @@ private:
 
     IntVec2Property size_;
     CameraProperty camera_;
+    BoolProperty fit_;
     OptionProperty layout_;
     IntProperty pageSize_;
     IntProperty maxDepth_;
@@ -71,6 +82,7 @@ private:
     BoolProperty cameraMoving_;
     OptionProperty opaqueMeshes_;
     MeshMultiInport meshes_;
+    VolumeMultiInport volumes_;
     FragmentListInport append_;
     FragmentListOutport fragments_;
 

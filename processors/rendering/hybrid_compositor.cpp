@@ -1,5 +1,9 @@
 #include "hybrid_compositor.h"
 
+#include "core/logging.h"
+#include "data/camera_fit.h"
+#include "data/color_maps.h"
+
 #include "gl/context.h"
 #include "glsl/util/bindings.h"
 
@@ -60,11 +64,16 @@ HybridCompositor::HybridCompositor(std::string identifier)
                           "Skip ray steps in bricks of 4^3 voxels whose values all map to "
                           "opacity 0 (the image does not change)",
                           InvalidationLevel::Resources),
+      complexityMap_("complexityMap", "Depth complexity map",
+                     colorMapTransferFunction("magma", {0.0, 16.0}, {}),
+                     "Colours of the depthComplexity output by fragments per pixel, over a fixed "
+                     "range (16 and more: the top colour), so that images compare; a ColorLegend "
+                     "linked to it states the scale"),
       fragments_("fragments", "The capture pass's output"),
       volumes_("volumes", "Volumes to ray cast (styled by VolumeAppearance), any order"),
       image_("image", "Colour (premultiplied, linear) and ray depth"),
       depthComplexity_("depthComplexity",
-                       "Fragments per pixel: black (none) to red (the most); raw counts as depth") {
+                       "Fragments per pixel through complexityMap; raw counts as depth") {
     addProperty(background_);
     addProperty(maxFragments_);
     addProperty(sort_);
@@ -75,6 +84,7 @@ HybridCompositor::HybridCompositor(std::string identifier)
     addProperty(jitterSeed_);
     addProperty(stepSplitting_);
     addProperty(emptySpaceSkipping_);
+    addProperty(complexityMap_);
     addPort(fragments_);
     addPort(volumes_);
     addPort(image_);
@@ -207,11 +217,11 @@ void HybridCompositor::process() {
     complexityImage->height = size.y;
     if (depthComplexity_.isRead()) {
         const auto counts = complexity.download<std::uint32_t>(GL_RED_INTEGER, GL_UNSIGNED_INT);
+        const TransferFunction& map = complexityMap_.get();
         complexityImage->color.resize(pixels);
         complexityImage->depth.resize(pixels);
         forEachRowFlipped(size, [&](std::size_t src, std::size_t dst) {
-            const float t = maxCount ? float(counts[src]) / float(maxCount) : 0.0f;
-            complexityImage->color[dst] = glm::vec4(t, 0.0f, 0.0f, 1.0f);
+            complexityImage->color[dst] = glm::vec4(glm::vec3(map.sample(counts[src])), 1.0f);
             complexityImage->depth[dst] = float(counts[src]);
         });
     }
@@ -230,6 +240,25 @@ void HybridCompositor::process() {
     for (const auto& [pass, ms] : timers_.collect())
         statistics_["gpuMilliseconds"][pass] = ms;
     statistics_.update(raycaster_.statistics());
+    // Nothing in view: an image of only the background is almost always a mistake (a camera
+    // that looks past the data), so say so instead of writing it silently.
+    std::size_t inputs = list.statistics.value("inputs", std::size_t(0));
+    std::size_t visible = list.statistics.value("visibleInputs", std::size_t(0));
+    const double aspect = double(size.x) / double(size.y);
+    for (const auto& volume : volumes_.getData()) {
+        ++inputs;
+        visible += boundsInView(list.camera, volume->worldBounds(), aspect) ? 1 : 0;
+    }
+    statistics_["visibleInputs"] = visible;
+    if (visible == 0) {
+        const std::string warning =
+            inputs == 0 ? "nothing to render: no mesh or volume is connected"
+                        : "none of the " + std::to_string(inputs) +
+                              " inputs lies in the camera's view, the image shows only the "
+                              "background (set the collector's fit, or strata run --fit)";
+        statistics_["warning"] = warning;
+        Log::warn("HybridCompositor '" + identifier() + "'", warning);
+    }
     image_.setData(std::move(image));
     depthComplexity_.setData(std::move(complexityImage));
 }

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "core/processor.h"
+#include "data/data_properties.h"
 #include "gl/shader.h"
 #include "gl/timer_query.h"
 #include "ports/fragment_list_port.h"
@@ -15,7 +16,9 @@ namespace strata {
 // depth (insertion sort for short lists, shell sort for long ones) and composites them front to
 // back with premultiplied colour, then the opaque surface, then the background. Outputs the
 // image (colour and the ray depth where the pixel became opaque enough) and the depth
-// complexity (fragments per pixel: black -> red, raw counts in the depth channel).
+// complexity (fragments per pixel through complexityMap, an absolute scale, so images compare;
+// raw counts in the depth channel). A frame in which no input (the collector's meshes and
+// volumes, the volumes here) lies in the camera's view warns, in the log and the statistics.
 //
 // Volumes on the `volumes` inport are ray cast in the same pass and merged with the sorted
 // fragments in depth order (glsl/raycast/merge.glsl), each with its VolumeStyle (set by
@@ -45,6 +48,7 @@ private:
     IntProperty jitterSeed_;
     BoolProperty stepSplitting_;
     BoolProperty emptySpaceSkipping_;
+    TransferFunctionProperty complexityMap_;
     FragmentListInport fragments_;
     VolumeMultiInport volumes_;
     ImageOutport image_;

@@ -45,3 +45,11 @@ target_compile_definitions(strata_cli_render_tests PRIVATE
     STRATA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(strata_cli_render_tests strata)
 gtest_discover_tests(strata_cli_render_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gl)
+
+# Issue 14: colour maps, the camera fit, the colour legend (FreeType text against a reference
+# image) and VolumeWriter round trips.
+add_executable(strata_annotation_tests test_annotation.cpp)
+target_link_libraries(strata_annotation_tests PRIVATE strata_hybrid strata_algorithm strata_warnings GTest::gtest_main)
+target_compile_definitions(strata_annotation_tests PRIVATE
+    STRATA_TEST_REFERENCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/reference")
+gtest_discover_tests(strata_annotation_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gl)

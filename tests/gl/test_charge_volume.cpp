@@ -84,6 +84,8 @@ protected:
         input_->set(molecule);
         charge_->property("spacing")->setJson(c.spacing, "test");
         charge_->property("padding")->setJson(c.padding, "test");
+        // Screening only where the case asks for it: its Debye length, not an ionic strength.
+        charge_->property("ionicStrength")->setJson(0.0, "test");
         charge_->property("debyeLength")->setJson(c.debyeLength, "test");
         charge_->property("cutoff")->setJson(c.cutoff, "test");
         charge_->property("dielectric")->setJson(c.dielectric, "test");

@@ -304,5 +304,104 @@ TEST(ChargeVolumeCpu, RefusesMoleculesWithoutChargesAndHugeGrids) {
         "the spacing");
 }
 
+// The Debye length of a 1:1 salt against the closed form sqrt(eps eps0 kB T / (2 NA e^2 I)),
+// evaluated independently (CODATA 2018 constants): 7.8566 Å at 0.15 M in water at 25 °C, and
+// it scales as 1 / sqrt(I) and sqrt(eps T).
+TEST(Electrostatics, DebyeLengthOfTheIonicStrength) {
+    EXPECT_NEAR(debyeLengthFor(0.15, 78.54, 298.15), 7.856559236, 1e-8);
+    EXPECT_NEAR(debyeLengthFor(0.01, 78.54, 298.15), 30.428323080, 1e-7);
+    EXPECT_NEAR(debyeLengthFor(0.15, 4 * 78.54, 298.15), 2 * 7.856559236, 2e-8);
+    EXPECT_EQ(debyeLengthFor(0.0, 78.54, 298.15), 0.0);
+}
+
+// A processor with one charge (or a pair) fed to ChargeVolume's CPU path at the default ionic
+// strength, 0.15 M.
+struct ScreenedCase {
+    const char* name;
+    std::vector<std::pair<glm::dvec3, double>> charges;  // position (Å), charge (e)
+};
+
+class ScreenedPotential : public ::testing::TestWithParam<ScreenedCase> {};
+
+// Every voxel against the closed form of screened point charges,
+//   phi = sum_i 14.399645 / 78.54 * q_i exp(-r_i / 7.856559) / r_i   (V, r_i in Å),
+// written out here rather than taken from pairPotential. Voxels within an atom's radius (1 Å)
+// of a charge are clamped by design and skipped. Tolerance: float32 storage of the volume (6e-8
+// relative to the terms' size).
+TEST_P(ScreenedPotential, MatchesTheClosedFormAtTheDefaultIonicStrength) {
+    const ScreenedCase& c = GetParam();
+    Network network;
+    auto& input = network.emplace<test::MoleculeInput>("in");
+    auto& charge = network.emplace<ChargeVolume>("charge");
+    network.connect("in.molecule", "charge.input");
+    auto molecule = std::make_shared<Molecule>();
+    molecule->name = c.name;
+    molecule->hasCharges = true;
+    for (const auto& [position, q] : c.charges) {
+        Atom a;
+        a.position = position;
+        a.charge = q;
+        a.radius = 1.0;
+        molecule->atoms.push_back(a);
+    }
+    input.set(molecule);
+    charge.property("device")->setJson("cpu", "test");
+    charge.property("spacing")->setJson(0.5, "test");
+    charge.property("padding")->setJson(6.0, "test");
+    charge.property("unit")->setJson("V", "test");
+    network.compile({"charge"}).run();
+    EXPECT_NEAR(charge.statistics()["debyeLength"].get<double>(), 7.856559236, 1e-8);
+    const auto volume = static_cast<VolumeOutport*>(charge.outport("volume"))->getData();
+    ASSERT_TRUE(volume);
+    const double k = 14.399645478 / 78.54, lambda = 7.856559236;
+    int checked = 0;
+    for (int z = 0; z < volume->dimensions.z; ++z) {
+        for (int y = 0; y < volume->dimensions.y; ++y) {
+            for (int x = 0; x < volume->dimensions.x; ++x) {
+                const glm::dvec3 p = glm::dvec3(volume->indexToWorld() * glm::dvec4(x, y, z, 1));
+                double expected = 0.0, magnitude = 0.0;
+                bool inside = false;
+                for (const auto& [position, q] : c.charges) {
+                    const double r = glm::distance(p, position);
+                    inside = inside || r < 1.0;
+                    expected += k * q * std::exp(-r / lambda) / r;
+                    magnitude += std::abs(k * q * std::exp(-r / lambda) / r);
+                }
+                if (inside)
+                    continue;
+                ++checked;
+                ASSERT_NEAR(volume->value(x, y, z), expected, 6e-8 * magnitude + 1e-12)
+                    << c.name << " voxel " << x << " " << y << " " << z;
+            }
+        }
+    }
+    EXPECT_GT(checked, 1000);
+}
+
+INSTANTIATE_TEST_SUITE_P(Charges, ScreenedPotential,
+                         ::testing::Values(ScreenedCase{"point", {{{0.0, 0.0, 0.0}, 1.0}}},
+                                           ScreenedCase{
+                                               "opposite_pair",
+                                               {{{-2.0, 0.0, 0.0}, 1.0}, {{2.0, 0.0, 0.0}, -1.0}}}),
+                         [](const auto& row) { return std::string(row.param.name); });
+
+// The opposite pair's screened potential vanishes on its mid-plane and is antisymmetric across
+// it; the screening makes it fall off faster than the unscreened dipole (exp(-r / 7.86 Å)).
+TEST(Electrostatics, ScreenedOppositePairIsAntisymmetricAndShorterRanged) {
+    const std::vector<PointCharge> pair = {{{-2.0, 0.0, 0.0}, 1.0, 1.0},
+                                           {{2.0, 0.0, 0.0}, -1.0, 1.0}};
+    PotentialParameters screened;
+    screened.debyeLength = debyeLengthFor(0.15, screened.dielectric, screened.temperature);
+    const PotentialParameters plain;
+    for (const glm::dvec3 p :
+         {glm::dvec3(3.0, 1.0, 0.5), glm::dvec3(7.0, -2.0, 4.0), glm::dvec3(0.5, 6.0, -3.0)}) {
+        const glm::dvec3 mirrored(-p.x, p.y, p.z);
+        const double a = potentialAt(p, pair, screened);
+        EXPECT_NEAR(a, -potentialAt(mirrored, pair, screened), kDoubleTolerance * std::abs(a));
+        EXPECT_NEAR(potentialAt({0.0, p.y, p.z}, pair, screened), 0.0, 1e-15);
+        EXPECT_LT(std::abs(a), std::abs(potentialAt(p, pair, plain)));
+    }
+}
+
 }  // namespace
 }  // namespace strata

@@ -1,0 +1,281 @@
+#include "color_legend.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "algorithm/text.h"
+#include "data/color_maps.h"
+
+namespace strata {
+namespace {
+
+// Blends `color` (linear RGB) with coverage `a` over pixel (x, y), premultiplied.
+void blend(Image& image, int x, int y, glm::vec3 color, float a) {
+    if (x < 0 || y < 0 || x >= image.width || y >= image.height || a <= 0.0f)
+        return;
+    glm::vec4& p = image.at(x, y);
+    p = glm::vec4(color * a, a) + p * (1.0f - a);
+}
+
+void drawText(Image& image, const TextBitmap& text, int left, int top, glm::vec3 color) {
+    for (int y = 0; y < text.height; ++y) {
+        for (int x = 0; x < text.width; ++x)
+            blend(image, left + x, top + y, color, text.at(x, y));
+    }
+}
+
+// An anti-aliased line of width `width` from a to b (pixel coordinates): coverage from the
+// distance to the segment, one pixel of ramp.
+void drawLine(Image& image, glm::dvec2 a, glm::dvec2 b, double width, glm::vec3 color) {
+    const glm::ivec2 lo = glm::ivec2(glm::floor(glm::min(a, b) - width));
+    const glm::ivec2 hi = glm::ivec2(glm::ceil(glm::max(a, b) + width));
+    const glm::dvec2 ab = b - a;
+    const double len2 = std::max(glm::dot(ab, ab), 1e-12);
+    for (int y = lo.y; y <= hi.y; ++y) {
+        for (int x = lo.x; x <= hi.x; ++x) {
+            const glm::dvec2 p(x + 0.5, y + 0.5);
+            const double t = std::clamp(glm::dot(p - a, ab) / len2, 0.0, 1.0);
+            const double d = glm::length(p - (a + t * ab));
+            const double cover = std::clamp(0.5 * width + 0.5 - d, 0.0, 1.0);
+            blend(image, x, y, color, static_cast<float>(cover));
+        }
+    }
+}
+
+void fillRect(Image& image, int x0, int y0, int x1, int y1, glm::vec3 color, float a) {
+    for (int y = y0; y < y1; ++y) {
+        for (int x = x0; x < x1; ++x)
+            blend(image, x, y, color, a);
+    }
+}
+
+// Top-left corner of a box of size `box` placed in `corner` with `margin` pixels to the edges.
+glm::ivec2 place(const std::string& corner, glm::ivec2 box, glm::ivec2 image, int margin) {
+    const bool right = corner.find("Right") != std::string::npos;
+    const bool bottom = corner.rfind("bottom", 0) == 0;
+    return {right ? image.x - margin - box.x : margin, bottom ? image.y - margin - box.y : margin};
+}
+
+const std::vector<std::string> kCorners = {"topRight", "topLeft", "bottomRight", "bottomLeft"};
+
+}  // namespace
+
+const ProcessorInfo& ColorLegend::processorInfo() {
+    static const ProcessorInfo info{
+        "ColorLegend", "Colour Legend", "Annotation",
+        "Draws a colour bar of a colour map with its title, units and tick labels (FreeType, "
+        "DejaVu Sans) in a corner of the image, and optionally an orientation triad of the "
+        "camera's view of the world axes."};
+    return info;
+}
+
+ColorLegend::ColorLegend(std::string identifier)
+    : Processor(std::move(identifier)),
+      colorMap_("colorMap", "Colour map", colorMapTransferFunction("viridis", {0.0, 1.0}, {}),
+                "The colour map the bar shows, over its range (link it to the transfer function "
+                "or scalar map it explains); opacity is not shown"),
+      title_("title", "Title", "", "Text above the bar"),
+      units_("units", "Units", "", "Written after the title in brackets: 'Speed (cm/s)'"),
+      ticks_("ticks", "Ticks", 5, 2, 21,
+             "Tick labels at this many evenly spaced values, both ends of the range included"),
+      position_("position", "Position", kCorners, "topRight", "The image corner the bar sits in"),
+      orientation_("orientation", "Orientation", {"vertical", "horizontal"}, "vertical",
+                   "vertical: low values at the bottom; horizontal: low values at the left"),
+      length_("length", "Length", 0.4, 0.05, 1.0,
+              "Bar length as a fraction of the image height "
+              "(vertical) or width (horizontal)"),
+      barWidth_("barWidth", "Bar width", 14, 2, 200, "Pixels across the bar"),
+      fontSize_("fontSize", "Font size", 14, 6, 200, "Pixels per em of the text"),
+      textColor_("textColor", "Text colour", {1.0, 1.0, 1.0}, "Text, ticks and frame (linear RGB)"),
+      triad_("triad", "Orientation triad", false,
+             "Draw the world x (red), y (green) and z (blue) axes as the camera sees them "
+             "(needs the camera inport)"),
+      triadPosition_("triadPosition", "Triad position", kCorners, "bottomLeft",
+                     "The image corner the triad sits in"),
+      input_("input", "The image to annotate"),
+      camera_("camera", "A fragment list whose camera the triad shows", true),
+      output_("image", "The image with the legend") {
+    addProperty(colorMap_);
+    addProperty(title_);
+    addProperty(units_);
+    addProperty(ticks_);
+    addProperty(position_);
+    addProperty(orientation_);
+    addProperty(length_);
+    addProperty(barWidth_);
+    addProperty(fontSize_);
+    addProperty(textColor_);
+    addProperty(triad_);
+    addProperty(triadPosition_);
+    addPort(input_);
+    addPort(camera_);
+    addPort(output_);
+}
+
+std::vector<double> ColorLegend::tickValues(glm::dvec2 range, int count) {
+    std::vector<double> v;
+    for (int i = 0; i < count; ++i) {
+        const double t = count > 1 ? double(i) / (count - 1) : 0.0;
+        double value = range.x + t * (range.y - range.x);
+        // A value that is zero up to rounding prints as 0, not 1e-17.
+        if (std::abs(value) < 1e-12 * std::max(std::abs(range.x), std::abs(range.y)))
+            value = 0.0;
+        v.push_back(value);
+    }
+    return v;
+}
+
+std::string ColorLegend::tickLabel(double value, glm::dvec2 /*range*/) {
+    char text[64];
+    std::snprintf(text, sizeof text, "%.3g", value);
+    std::string s = text;
+    // U+2212 MINUS SIGN, as typeset, instead of the hyphen.
+    if (!s.empty() && s[0] == '-')
+        s = "\u2212" + s.substr(1);
+    return s;
+}
+
+void ColorLegend::process() {
+    const auto in = input_.getData();
+    if (!in->hasPixels()) {
+        throw Error("ColorLegend: the input image has no pixels on the CPU");
+    }
+    auto out = std::make_shared<Image>(*in);
+    out->texture.reset();
+    Image& image = *out;
+    const glm::vec3 ink(textColor_.get());
+    const TextRenderer font(fontSize_.get());
+    const TransferFunction& map = colorMap_.get();
+    const bool vertical = orientation_.get() == "vertical";
+    const int margin = std::max(8, fontSize_.get() / 2 + 4);
+    const int bar = barWidth_.get();
+    const int length = std::max(
+        8, static_cast<int>(std::lround(length_.get() * (vertical ? image.height : image.width))));
+
+    std::string heading = title_.get();
+    if (!units_.get().empty())
+        heading += (heading.empty() ? "(" : " (") + units_.get() + ")";
+    const TextBitmap headingText = font.render(heading);
+    const std::vector<double> values = tickValues(map.range, ticks_.get());
+    std::vector<TextBitmap> labels;
+    int labelWidth = 0;
+    for (const double v : values) {
+        labels.push_back(font.render(tickLabel(v, map.range)));
+        labelWidth = std::max(labelWidth, labels.back().width);
+    }
+    const int lineHeight = font.lineHeight();
+    const int tickLength = std::max(3, bar / 3);
+    const int gap = 3;
+    // The box: heading on top; then the bar with ticks and labels to its right (vertical) or
+    // below it (horizontal). Half a label's height above and below a vertical bar keeps the end
+    // labels inside.
+    glm::ivec2 box;
+    if (vertical) {
+        box = {std::max(headingText.width, bar + tickLength + gap + labelWidth),
+               (heading.empty() ? 0 : lineHeight + gap) + length + lineHeight};
+    } else {
+        box = {std::max(headingText.width, length + labelWidth),
+               (heading.empty() ? 0 : lineHeight + gap) + bar + tickLength + lineHeight};
+    }
+    const glm::ivec2 at = place(position_.get(), box, {image.width, image.height}, margin);
+    int y = at.y;
+    if (!heading.empty()) {
+        drawText(image, headingText, at.x, y, ink);
+        y += lineHeight + gap;
+    }
+    Json ticksJson = Json::array();
+    Json barJson;
+    if (vertical) {
+        const int barTop = y + lineHeight / 2;
+        const int barLeft = at.x;
+        barJson = {barLeft, barTop, bar, length};
+        for (int row = 0; row < length; ++row) {
+            // Row 0 at the top is the high end.
+            const double t = length > 1 ? 1.0 - double(row) / (length - 1) : 0.0;
+            const glm::vec3 c(
+                glm::dvec3(map.sample(map.range.x + t * (map.range.y - map.range.x))));
+            fillRect(image, barLeft, barTop + row, barLeft + bar, barTop + row + 1, c, 1.0f);
+        }
+        drawLine(image, {barLeft, barTop}, {barLeft + bar, barTop}, 1.0, ink);
+        drawLine(image, {barLeft, barTop + length}, {barLeft + bar, barTop + length}, 1.0, ink);
+        drawLine(image, {barLeft, barTop}, {barLeft, barTop + length}, 1.0, ink);
+        drawLine(image, {barLeft + bar, barTop}, {barLeft + bar, barTop + length}, 1.0, ink);
+        for (std::size_t i = 0; i < values.size(); ++i) {
+            const double t = values.size() > 1 ? double(i) / double(values.size() - 1) : 0.0;
+            const double ty = barTop + (1.0 - t) * length;
+            drawLine(image, {barLeft + bar, ty}, {barLeft + bar + tickLength, ty}, 1.0, ink);
+            const TextBitmap& label = labels[i];
+            // The label's digits centred on the tick: the baseline half the x-height below it.
+            const int top = static_cast<int>(std::lround(ty)) - label.baseline + lineHeight / 3;
+            drawText(image, label, barLeft + bar + tickLength + gap, top, ink);
+            ticksJson.push_back({{"value", values[i]},
+                                 {"label", tickLabel(values[i], map.range)},
+                                 {"pixel", std::lround(ty)}});
+        }
+    } else {
+        const int barLeft = at.x + labels.front().width / 2;
+        const int barTop = y;
+        barJson = {barLeft, barTop, length, bar};
+        for (int col = 0; col < length; ++col) {
+            const double t = length > 1 ? double(col) / (length - 1) : 0.0;
+            const glm::vec3 c(
+                glm::dvec3(map.sample(map.range.x + t * (map.range.y - map.range.x))));
+            fillRect(image, barLeft + col, barTop, barLeft + col + 1, barTop + bar, c, 1.0f);
+        }
+        drawLine(image, {barLeft, barTop}, {barLeft + length, barTop}, 1.0, ink);
+        drawLine(image, {barLeft, barTop + bar}, {barLeft + length, barTop + bar}, 1.0, ink);
+        drawLine(image, {barLeft, barTop}, {barLeft, barTop + bar}, 1.0, ink);
+        drawLine(image, {barLeft + length, barTop}, {barLeft + length, barTop + bar}, 1.0, ink);
+        for (std::size_t i = 0; i < values.size(); ++i) {
+            const double t = values.size() > 1 ? double(i) / double(values.size() - 1) : 0.0;
+            const double tx = barLeft + t * length;
+            drawLine(image, {tx, barTop + bar}, {tx, barTop + bar + tickLength}, 1.0, ink);
+            const TextBitmap& label = labels[i];
+            drawText(image, label, static_cast<int>(std::lround(tx)) - label.width / 2,
+                     barTop + bar + tickLength + gap, ink);
+            ticksJson.push_back({{"value", values[i]},
+                                 {"label", tickLabel(values[i], map.range)},
+                                 {"pixel", std::lround(tx)}});
+        }
+    }
+
+    statistics_ = Json::object();
+    statistics_["ticks"] = ticksJson;
+    statistics_["box"] = {at.x, at.y, box.x, box.y};
+    statistics_["bar"] = barJson;  // left, top, width, height in pixels
+    statistics_["font"] = font.fontFile();
+
+    if (triad_.get()) {
+        const auto list = camera_.getData();
+        if (!list) {
+            throw Error(
+                "ColorLegend: triad is on but the camera inport is not connected "
+                "(connect the collector's fragments)");
+        }
+        const Camera& camera = list->camera;
+        const glm::dmat3 view(camera.viewMatrix());
+        const int size = std::max(40, 4 * fontSize_.get());
+        const glm::ivec2 corner =
+            place(triadPosition_.get(), {size, size}, {image.width, image.height}, margin);
+        const glm::dvec2 centre = glm::dvec2(corner) + glm::dvec2(size * 0.5);
+        const double arm = size * 0.5 - fontSize_.get();
+        const glm::vec3 colors[3] = {{0.9f, 0.15f, 0.1f}, {0.2f, 0.8f, 0.2f}, {0.25f, 0.4f, 1.0f}};
+        const char* names[3] = {"x", "y", "z"};
+        // Axes drawn back to front, so the one pointing at the viewer is on top.
+        int order[3] = {0, 1, 2};
+        std::sort(order, order + 3, [&](int a, int b) { return view[a].z < view[b].z; });
+        for (const int axis : order) {
+            const glm::dvec3 d = view * glm::dvec3(axis == 0, axis == 1, axis == 2);
+            const glm::dvec2 tip = centre + arm * glm::dvec2(d.x, -d.y);
+            drawLine(image, centre, tip, 2.0, colors[axis]);
+            const TextBitmap label = font.render(names[axis]);
+            const glm::dvec2 at2 = centre + (arm + 0.6 * fontSize_.get()) * glm::dvec2(d.x, -d.y);
+            drawText(image, label, static_cast<int>(at2.x) - label.width / 2,
+                     static_cast<int>(at2.y) - label.height / 2, colors[axis]);
+        }
+    }
+    output_.setData(std::move(out));
+}
+
+}  // namespace strata
