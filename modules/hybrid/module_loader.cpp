@@ -96,8 +96,8 @@ ModuleRecord& open(const fs::path& file) {
             reason = reason.substr(who.size() + 2);
         throw Error(who + ": cannot load: " + reason);
     }
-    // A handle's lookup also searches the libraries the module depends on, Strata's among
-    // them; none of those defines the entry point, so finding it means the module has one.
+    // dlsym on the handle searches the module first, then the libraries it depends on;
+    // Strata's own define no entry point, so a library without one is not a module.
     dlerror();
     using Entry = const StrataModuleInfo* (*)();
     auto entry = reinterpret_cast<Entry>(dlsym(handle, STRATA_MODULE_ENTRY_POINT));
