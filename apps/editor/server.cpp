@@ -139,6 +139,19 @@ int edit(const ProcessorFactory& factory, const EditOptions& options) {
     std::vector<std::string> hosts{authority, "localhost:" + std::to_string(port),
                                    "127.0.0.1:" + std::to_string(port)};
 
+    // Request bodies are edits and names: a megabyte is far more than any needs (a paste of a
+    // whole workspace included); larger ones are refused with 413 before they are read.
+    server.set_payload_max_length(std::size_t(1) << 20);
+    server.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+        if (!res.body.empty())
+            return;
+        if (res.status == 413)
+            sendError(res, "refused: the request body is larger than 1 MiB", 413);
+        else if (res.status == 404)
+            sendError(res, "no such page: " + req.path, 404);
+        else
+            sendError(res, "refused: HTTP " + std::to_string(res.status), res.status);
+    });
     server.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
         const std::string host = req.get_header_value("Host");
         if (std::find(hosts.begin(), hosts.end(), host) == hosts.end()) {

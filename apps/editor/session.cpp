@@ -75,7 +75,46 @@ std::string defaultPreview(const Network& network) {
     return any;
 }
 
+// Whether `file` lies inside `folder` once both are made canonical (symbolic links followed).
+bool inside(const fs::path& file, const fs::path& folder) {
+    std::error_code ec;
+    const fs::path f = fs::weakly_canonical(file, ec);
+    if (ec)
+        return false;
+    const fs::path d = fs::weakly_canonical(folder, ec);
+    if (ec)
+        return false;
+    const fs::path relative = f.lexically_relative(d);
+    return !relative.empty() && *relative.begin() != "..";
+}
+
 }  // namespace
+
+// The editor reads files only from the data search path (the workspace's folder, the project
+// data, STRATA_DATA): a file property set through it must resolve inside one of them.
+void Session::checkFileValue(const Property& property, const Json& value,
+                             const std::string& where) const {
+    if (property.typeName() != "file" || !value.is_string() || value.get<std::string>().empty())
+        return;
+    const std::string name = value.get<std::string>();
+    const auto folders = network_->searchPath().directories();
+    const fs::path path(name);
+    std::vector<fs::path> candidates;
+    if (path.is_absolute())
+        candidates.push_back(path);
+    else
+        for (const auto& folder : folders)
+            candidates.push_back(folder / path);
+    for (const auto& candidate : candidates)
+        for (const auto& folder : folders)
+            if (inside(candidate, folder))
+                return;
+    std::vector<std::string> listed;
+    for (const auto& folder : folders)
+        listed.push_back(folder.string());
+    throw Error(where + ": '" + name + "' is outside the data search path (" + joinList(listed) +
+                "); the editor reads files only from there");
+}
 
 Session::Session(const ProcessorFactory& factory, fs::path file)
     : factory_(factory), file_(std::move(file)), network_(std::make_unique<Network>()) {
@@ -98,6 +137,7 @@ Session::Session(const ProcessorFactory& factory, fs::path file)
     if (!previewPort_.empty())
         network_->outport(previewPort_).setReadOutside(true);
     renderPending_ = !previewPort_.empty();
+    cachedState_ = stateLocked();
     renderThread_ = std::thread([this] { renderLoop(); });
 }
 
@@ -126,6 +166,11 @@ bool Session::stopped() {
 
 void Session::changed() {
     ++changeNumber_;
+    Json snapshot = stateLocked();
+    {
+        std::lock_guard<std::mutex> lock(stateMutex_);
+        cachedState_ = std::move(snapshot);
+    }
     rendered_.notify_all();
 }
 
@@ -173,8 +218,9 @@ Json Session::stateLocked() {
 }
 
 Json Session::state() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return stateLocked();
+    // The snapshot the last change left: never waits for a render in progress.
+    std::lock_guard<std::mutex> lock(stateMutex_);
+    return cachedState_;
 }
 
 void Session::restore(const std::string& workspaceText) {
@@ -232,7 +278,9 @@ Json Session::edit(const Json& request) {
                              network_->property(text(request, "to")));
         } else if (op == "set") {
             const std::string path = text(request, "path");
-            network_->property(path).setJson(field(request, "value"), path);
+            Property& property = network_->property(path);
+            checkFileValue(property, field(request, "value"), path);
+            property.setJson(field(request, "value"), path);
             mergeKey = "set:" + path;
             structural = false;
         } else if (op == "reset") {
@@ -276,6 +324,7 @@ Json Session::edit(const Json& request) {
                     Property* property = added.property(it.key());
                     if (!property)
                         throw Error("paste: " + type + " has no property '" + it.key() + "'");
+                    checkFileValue(*property, it.value(), id + "." + it.key());
                     property->setJson(it.value(), id + "." + it.key());
                 }
                 glm::dvec2 position{0.0, 0.0};
@@ -436,6 +485,7 @@ void Session::requestRender() {
     {
         std::lock_guard<std::mutex> lock(mutex_);
         renderPending_ = true;
+        changed();  // the state says a render is pending
     }
     renderWanted_.notify_one();
 }

@@ -73,6 +73,8 @@ public:
 
 private:
     void restore(const std::string& text);
+    void checkFileValue(const Property& property, const Json& value,
+                        const std::string& where) const;
     void requestRender();
     void renderLoop();
     void renderOnce();
@@ -93,6 +95,9 @@ private:
     std::string renderError_;
 
     std::mutex mutex_;
+    // state() answers from this snapshot, refreshed on every change, under its own lock.
+    std::mutex stateMutex_;
+    Json cachedState_;
     std::condition_variable renderWanted_;
     std::condition_variable rendered_;
     bool renderPending_ = false;

@@ -115,6 +115,33 @@ def test_requests_need_the_token_and_our_host(editor):
     assert editor.request("GET", "/api/state")[1]["nodes"][1]["id"] == "look"
 
 
+def test_bad_requests_get_a_message_and_change_nothing(editor, workspace):
+    before = workspace.read_text()
+    state_before = editor.request("GET", "/api/state")[1]["workspace"]
+    cases = [
+        ({"op": "add", "type": "NoSuchProcessor"}, 400, "unknown processor type 'NoSuchProcessor'"),
+        ({"op": "connect", "from": "mesh.mesh", "to": "compose.fragments"}, 400, "FragmentList"),
+        ({"op": "set", "path": "look.opacity", "value": 2}, 400, "out of range"),
+        ({"op": "set", "path": "mesh.file", "value": "/etc/hostname"}, 400,
+         "outside the data search path"),
+        ({"op": "set", "path": "mesh.file", "value": "../../../../etc/hostname"}, 400,
+         "outside the data search path"),
+        ({"op": "remove", "ids": ["look", "ghost"]}, 400, "ghost"),
+        ({"op": "bogus"}, 400, "unknown op 'bogus'"),
+    ]
+    for body, status, message in cases:
+        got, answer = editor.request("POST", "/api/edit", body)
+        assert got == status and message in answer["error"], (body, got, answer)
+        assert "\n" not in answer["error"]
+    got, answer = editor.request("POST", "/api/edit", {"op": "set", "path": "look.opacity",
+                                                       "value": "x" * (2 << 20)})
+    assert got == 413 and "larger than 1 MiB" in answer["error"]
+    got, answer = editor.request("POST", "/api/save", {"name": "/tmp/elsewhere.json"})
+    assert got == 400 and "workspace's folder" in answer["error"]
+    assert editor.request("GET", "/api/state")[1]["workspace"] == state_before
+    assert workspace.read_text() == before
+
+
 def test_edits_undo_save_and_the_saved_file_renders_the_preview(editor, workspace, run_cli,
                                                                 tmp_path):
     state = editor.wait_render()
@@ -308,3 +335,186 @@ def test_the_page_edits_the_network(editor, browser, workspace, tmp_path):
     browser.find_element(By.ID, "save").click()
     wait_for(browser, lambda d: d.find_element(By.ID, "dirty").text == "")
     assert strata.load(workspace)["look"].opacity == 0.25
+
+
+def screenshot(driver, name):
+    """Kept as test output: <ctest's working folder>/screenshots/NAME.png."""
+    folder = pathlib.Path(os.environ.get("STRATA_TEST_OUTPUT", ".")) / "screenshots"
+    folder.mkdir(parents=True, exist_ok=True)
+    driver.save_screenshot(str(folder / f"{name}.png"))
+
+
+def preview_number(editor):
+    return editor.request("GET", "/api/state")[1]["preview"]["number"]
+
+
+def preview_pixels(editor, tmp_path, name):
+    status, png = editor.request("GET", "/api/preview.png")
+    assert status == 200
+    (tmp_path / name).write_bytes(png)
+    return strata.read_image(tmp_path / name).color
+
+
+def find(browser, selector):
+    from selenium.webdriver.common.by import By
+
+    return browser.find_element(By.CSS_SELECTOR, selector)
+
+
+def type_into(browser, selector, text, index=0):
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.common.keys import Keys
+
+    def act():
+        field = browser.find_elements(By.CSS_SELECTOR, selector)[index]
+        browser.execute_script("arguments[0].scrollIntoView({block: 'center'});", field)
+        field.send_keys(Keys.CONTROL, "a")
+        field.send_keys(str(text), Keys.TAB)
+
+    retry(act)
+
+
+def drag_connect(browser, source, target):
+    from selenium.webdriver.common.action_chains import ActionChains
+
+    retry(lambda: ActionChains(browser).click_and_hold(find(
+        browser, f"circle[data-port='{source}']")).move_to_element(find(
+            browser, f"circle[data-port='{target}']")).release().perform())
+
+
+def select_node(browser, node_id):
+    from selenium.webdriver.common.action_chains import ActionChains
+
+    retry(lambda: ActionChains(browser).move_to_element(find(
+        browser, f"g.node[data-id='{node_id}'] rect.head")).click().perform())
+    wait_for(browser, lambda d: d.find_elements("css selector", "#properties h3") and
+             d.find_element("css selector", "#properties h3").text.startswith(node_id + " "))
+
+
+def test_heart_in_the_browser(strata_exe, browser, source_dir, tmp_path):
+    from selenium.webdriver.common.action_chains import ActionChains
+    from selenium.webdriver.common.keys import Keys
+
+    # The shipped heart workspace, smaller, in a copy of its folder layout.
+    (tmp_path / "workspaces").mkdir()
+    (tmp_path / "data").mkdir()
+    shutil.copy(source_dir / "data" / "carotid.vtk", tmp_path / "data")
+    heart = json.loads((source_dir / "workspaces" / "heart.json").read_text())
+    for p in heart["processors"]:
+        if p["id"] == "collect":
+            p["properties"]["size"] = [160, 120]
+    workspace = tmp_path / "workspaces" / "heart.json"
+    workspace.write_text(json.dumps(heart))
+    editor = Editor(strata_exe, workspace)
+    try:
+        browser.get(editor.page)
+        wait_for(browser, lambda d: len(d.find_elements("css selector", "g.node")) == 10)
+        editor.wait_render(0, timeout=300)
+        wait_for(browser, lambda d: d.execute_script(
+            "const i = document.getElementById('preview'); return i.complete && i.naturalWidth;") == 160)
+        screenshot(browser, "heart_loaded")
+        before = preview_pixels(editor, tmp_path, "before.png")
+        first = preview_number(editor)
+
+        # Move the vessel's opacity slider: the preview's pixels change.
+        select_node(browser, "vesselLook")
+        retry(lambda: ActionChains(browser).move_to_element_with_offset(
+            find(browser, ".prop[data-path='vesselLook.opacity'] input[type=range]"), -40, 0)
+            .click().perform())
+        wait_for(browser, lambda d: preview_number(editor) > first, timeout=300)
+        state = editor.wait_render(first, timeout=300)
+        look = next(n for n in state["nodes"] if n["id"] == "vesselLook")
+        opacity = next(p for p in look["properties"] if p["identifier"] == "opacity")["value"]
+        assert 0.05 < opacity < 0.4, opacity
+        after = preview_pixels(editor, tmp_path, "after.png")
+        assert np.abs(after - before).max() > 0.02, "the preview did not change"
+        wait_for(browser, lambda d: d.find_element("id", "preview").get_attribute("data-render") ==
+                 str(state["preview"]["number"]))
+        screenshot(browser, "heart_opacity_moved")
+
+        # Add a processor from the palette and connect it; undo the connection.
+        find(browser, "#search").send_keys("bounding")
+        retry(lambda: find(browser, "#types .type[data-type='BoundingBoxMesh']").click())
+        wait_for(browser, lambda d: d.find_elements("css selector",
+                                                    "g.node[data-id='boundingBoxMesh1']"))
+        drag_connect(browser, "anatomy.volume", "boundingBoxMesh1.volume")
+        drag_connect(browser, "boundingBoxMesh1.mesh", "collect.meshes")
+        wait_for(browser, lambda d: ["boundingBoxMesh1.mesh", "collect.meshes"] in
+                 editor.request("GET", "/api/state")[1]["workspace"]["connections"])
+        screenshot(browser, "heart_box_added")
+        find(browser, "#graph").send_keys(Keys.CONTROL, "z")
+        wait_for(browser, lambda d: ["boundingBoxMesh1.mesh", "collect.meshes"] not in
+                 editor.request("GET", "/api/state")[1]["workspace"]["connections"])
+        assert ["anatomy.volume", "boundingBoxMesh1.volume"] in \
+            editor.request("GET", "/api/state")[1]["workspace"]["connections"]
+    finally:
+        assert editor.stop() == 0
+
+
+def test_a_scene_from_an_empty_workspace(strata_exe, browser, run_cli, source_dir, tmp_path):
+    shutil.copy(source_dir / "data" / "carotid_lumen.vtp", tmp_path)
+    workspace = tmp_path / "scene.json"
+    editor = Editor(strata_exe, workspace)
+    try:
+        browser.get(editor.page)
+        wait_for(browser, lambda d: d.find_elements("css selector", "#types .type"))
+        for type_name in ("MeshSource", "MeshAppearance", "FragmentCollector", "HybridCompositor",
+                          "ImageWriter"):
+            count = len(editor.request("GET", "/api/state")[1]["nodes"])
+            retry(lambda: find(browser, f"#types .type[data-type='{type_name}']").click())
+            wait_for(browser, lambda d: len(d.find_elements("css selector", "g.node")) == count + 1)
+        # The file from the chooser (the data search path's files).
+        select_node(browser, "meshSource1")
+        chooser = ".prop[data-path='meshSource1.file'] select"
+        retry(lambda: find(browser, chooser).click())
+        wait_for(browser, lambda d: len(d.find_elements("css selector", chooser + " option")) > 1)
+        from selenium.webdriver.support.ui import Select
+
+        retry(lambda: Select(find(browser, chooser)).select_by_value("carotid_lumen.vtp"))
+        # Wire it by dragging.
+        drag_connect(browser, "meshSource1.mesh", "meshAppearance1.input")
+        drag_connect(browser, "meshAppearance1.output", "fragmentCollector1.meshes")
+        drag_connect(browser, "fragmentCollector1.fragments", "hybridCompositor1.fragments")
+        drag_connect(browser, "hybridCompositor1.image", "imageWriter1.image")
+        wait_for(browser, lambda d: len(editor.request("GET", "/api/state")[1]["workspace"]
+                                        ["connections"]) == 4)
+        # The look, the image size and the camera in their fields.
+        select_node(browser, "meshAppearance1")
+        type_into(browser, ".prop[data-path='meshAppearance1.opacity'] input[type=number]", 0.6)
+        select_node(browser, "fragmentCollector1")
+        size = ".prop[data-path='fragmentCollector1.size'] input[type=number]"
+        type_into(browser, size, 80, 0)
+        type_into(browser, size, 60, 1)
+        camera = ".prop[data-path='fragmentCollector1.camera'] input[type=number]"
+        # One field at a time, in an order that never passes through a degenerate camera (the
+        # engine would refuse an up vector of zero length): up's z before its y.
+        for index, value in [(0, 206.5), (1, -4.0), (2, 88.25), (3, 137.5), (4, 104.0), (5, 23.0),
+                             (8, 1.0), (7, 0.0)]:
+            type_into(browser, camera, value, index)
+        type_into(browser, camera, 1.0, 11)  # near
+
+        def collector_values():
+            state = editor.request("GET", "/api/state")[1]
+            collect = next(n for n in state["nodes"] if n["id"] == "fragmentCollector1")
+            return {p["identifier"]: p["value"] for p in collect["properties"]}
+
+        wait_for(browser, lambda d: collector_values()["camera"]["near"] == 1.0)
+        values = collector_values()
+        assert values["size"] == [80, 60] and values["camera"]["up"] == [0.0, 0.0, 1.0], values
+        state = editor.wait_render(-1, timeout=300)  # no render pending
+        assert state["preview"]["port"] == "hybridCompositor1.image", state["preview"]
+        assert state["preview"]["error"] == ""
+        wait_for(browser, lambda d: d.execute_script(
+            "const i = document.getElementById('preview'); return i.complete && i.naturalWidth;") == 80)
+        screenshot(browser, "empty_workspace_scene")
+        preview = preview_pixels(editor, tmp_path, "preview.png")
+        assert preview[..., :3].max() > 0.1, "the preview shows nothing"
+
+        retry(lambda: find(browser, "#save").click())
+        wait_for(browser, lambda d: workspace.exists() and d.find_element("id", "dirty").text == "")
+        ran = run_cli("run", workspace, "--output", tmp_path / "out")
+        assert ran.returncode == 0, ran.stderr
+        np.testing.assert_array_equal(strata.read_image(tmp_path / "out" / "imageWriter1.png").color,
+                                      preview)
+    finally:
+        assert editor.stop() == 0

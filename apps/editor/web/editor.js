@@ -88,10 +88,23 @@ function buildPalette() {
   }
 }
 
+// A new node goes to the right of the rightmost node in the top row of the visible area (left
+// of the view if the graph is empty), so that nodes never land on each other.
 function addNode(type) {
   const rect = $("graph").getBoundingClientRect();
-  const x = (rect.width / 2 - view.x) / view.k - NODE_W / 2 + (Math.random() - 0.5) * 40;
-  const y = (rect.height / 3 - view.y) / view.k + (Math.random() - 0.5) * 40;
+  const top = (40 - view.y) / view.k;
+  let x = (40 - view.x) / view.k, y = top;
+  const placed = Object.values(layout);
+  if (placed.length) {
+    const right = Math.max(...placed.map((l) => l.pos.x));
+    x = right + NODE_W + 40;
+    const inColumn = placed.filter((l) => l.pos.x === right);
+    y = Math.min(...inColumn.map((l) => l.pos.y));
+    if ((x + NODE_W) * view.k + view.x > rect.width) {  // wrap below everything
+      x = (40 - view.x) / view.k;
+      y = Math.max(...placed.map((l) => l.pos.y + nodeHeight(l.node))) + 40;
+    }
+  }
   edit({ op: "add", type, x: Math.round(x), y: Math.round(y) });
 }
 
@@ -150,8 +163,35 @@ function edgePath(a, b) {
 }
 
 let layout = {}; // id -> {node, pos}
+let drawnKey = null;
 
+function footerText(node) {
+  return node.error ? "failed: " + node.error.slice(0, 28) + "…"
+       : node.milliseconds !== undefined ? `${node.milliseconds.toFixed(1)} ms`
+       : node.valid ? "" : "not run";
+}
+
+// Rebuilds the graph's elements only when its structure changed (nodes, ports, positions,
+// connections, selection); otherwise updates each node's run time and error in place, so that
+// the elements under the pointer stay the same while renders finish.
 function drawGraph() {
+  const moving = drag && drag.kind === "move";
+  const key = JSON.stringify([state.nodes.map((n) => [n.id, n.type, n.inports, n.outports]),
+                              state.workspace.connections, state.workspace.editor,
+                              [...selected], selectedEdge, moving ? drag.positions : null]);
+  if (key === drawnKey) {
+    for (const node of state.nodes) {
+      const g = $("nodes").querySelector(`g.node[data-id="${CSS.escape(node.id)}"]`);
+      if (!g) continue;
+      g.classList.toggle("failed", !!node.error);
+      const foot = g.querySelector("text.foot");
+      foot.textContent = footerText(node);
+      foot.setAttribute("class", "foot " + (node.error ? "error" : "time"));
+      g.querySelector("title").textContent = node.error ? node.error : `${node.type}: ${node.help}`;
+    }
+    return;
+  }
+  drawnKey = key;
   const nodesGroup = $("nodes"), edgesGroup = $("edges");
   nodesGroup.replaceChildren();
   edgesGroup.replaceChildren();
@@ -210,10 +250,8 @@ function drawGraph() {
       label.textContent = p.id;
       dot.addEventListener("mousedown", (ev) => startConnect(ev, `${node.id}.${p.id}`, c, pos));
     });
-    const foot = svg("text", { x: 8, y: h - 7, class: node.error ? "error" : "time" }, g);
-    foot.textContent = node.error ? "failed: " + node.error.slice(0, 28) + "…"
-                     : node.milliseconds !== undefined ? `${node.milliseconds.toFixed(1)} ms`
-                     : node.valid ? "" : "not run";
+    const foot = svg("text", { x: 8, y: h - 7, class: "foot " + (node.error ? "error" : "time") }, g);
+    foot.textContent = footerText(node);
     head.addEventListener("mousedown", (ev) => startMove(ev, node.id));
     g.querySelector("rect.body").addEventListener("mousedown", (ev) => startMove(ev, node.id));
   }
@@ -530,16 +568,27 @@ function propertyEditor(node, p) {
   return box;
 }
 
+// The camera's fields; any change sends the whole camera as the fields show it (so that edits
+// made before the server's answer came back are not undone by a stale copy).
 function cameraEditor(path, camera) {
   const box = document.createElement("div");
-  const update = (key, value) => setProperty(path, { ...camera, [key]: value });
+  const inputs = {};
+  const current = () => {
+    const c = { projection: inputs.projection.value };
+    for (const key of ["from", "to", "up"]) c[key] = inputs[key].map((f) => Number(f.value));
+    for (const key of ["fovY", "height", "near", "far"])
+      if (inputs[key].value !== "") c[key] = Number(inputs[key].value);  // absent: the default
+    return c;
+  };
+  const update = () => setProperty(path, current());
   const projection = document.createElement("select");
   for (const o of ["perspective", "orthographic"]) {
     const opt = document.createElement("option");
     opt.value = o; opt.textContent = o; opt.selected = camera.projection === o;
     projection.append(opt);
   }
-  projection.addEventListener("change", () => update("projection", projection.value));
+  projection.addEventListener("change", update);
+  inputs.projection = projection;
   const first = document.createElement("div");
   first.className = "row";
   first.append(projection);
@@ -550,9 +599,8 @@ function cameraEditor(path, camera) {
     const l = document.createElement("span");
     l.textContent = key;
     l.style.width = "40px";
-    const fields = camera[key].map((x) => number(+x.toFixed(4), "any", () =>
-      update(key, fields.map((f) => Number(f.value)))));
-    row.append(l, ...fields);
+    inputs[key] = camera[key].map((x) => number(+x.toFixed(4), "any", update));
+    row.append(l, ...inputs[key]);
     box.append(row);
   }
   const row = document.createElement("div");
@@ -560,7 +608,8 @@ function cameraEditor(path, camera) {
   for (const key of ["fovY", "height", "near", "far"]) {
     const l = document.createElement("span");
     l.textContent = key;
-    row.append(l, number(camera[key], "any", (x) => update(key, x)));
+    inputs[key] = number(camera[key] === undefined ? "" : camera[key], "any", update);
+    row.append(l, inputs[key]);
   }
   box.append(row);
   return box;
