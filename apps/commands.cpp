@@ -22,6 +22,7 @@
 #include "gl/shader_source.h"
 #include "hybrid/hybrid_module.h"
 #include "hybrid/module_loader.h"
+#include "io/reader_support.h"
 #include "mpi_job.h"
 
 namespace strata::cli {
@@ -382,11 +383,15 @@ int validate(const ProcessorFactory& factory, const std::string& workspace) {
     Network network;
     loadWorkspace(network, factory, workspace);
     const ExecutionPlan plan = network.compile();
-    // Every file a planned processor names must exist; reading them is left to `run`.
+    // Every file a planned processor names must exist and be of a type its reader takes,
+    // checked as the reader checks it first (io/reader_support.h); reading is left to `run`.
     for (const Processor* p : plan.order()) {
         for (const Property* property : p->properties()) {
             if (const auto* file = dynamic_cast<const FilePathProperty*>(property)) {
-                file->resolve();
+                const std::string path = file->resolve();
+                if (!file->extensions().empty()) {
+                    checkDataFileType(path, file->extensions(), p->info().identifier);
+                }
             }
         }
     }

@@ -26,7 +26,7 @@ cd "$(dirname "$0")/.."
 root=$PWD
 seconds=${1:-600}
 if [ $# -gt 0 ]; then shift; fi
-all=(workspace nrrd metaimage opendx cube pdb obj ply vtk_volume vtk_mesh vti vtp png exr)
+all=(workspace nrrd metaimage opendx cube pdb obj ply vtk_volume vtk_mesh vti vtp vtu png exr)
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then targets=("${all[@]}"); fi
 for t in "${targets[@]}"; do

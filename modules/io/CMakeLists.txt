@@ -8,6 +8,7 @@ add_library(strata_io
     ply_reader.cpp
     legacy_vtk_check.cpp
     vtk_xml_check.cpp
+    vtk_dataset_reader.cpp
     exr_check.cpp
     mapped_file.cpp
     obj_reader.cpp

@@ -32,6 +32,13 @@ std::string lowerExtension(const std::string& path);
 void checkReadableFile(const std::string& path, const std::vector<std::string>& extensions,
                        const std::string& who);
 
+// What `strata validate` checks of a data file without reading it, the same checks the readers
+// make first: checkReadableFile, and for the VTK XML files of vtk_dataset_reader.h their
+// <VTKFile type>, and the pieces, blocks and series steps they name (that each exists and has
+// the right type and arrays), with the readers' messages.
+void checkDataFileType(const std::string& path, const std::vector<std::string>& extensions,
+                       const std::string& who);
+
 // Every file a reader opens must be a regular file, checked before it is opened: a FIFO would
 // block the read forever, /dev/zero would never end, and a folder fails deep inside the
 // standard library. Returns nullopt for a regular file, else why not, without a prefix:

@@ -107,16 +107,23 @@ std::vector<std::string> volumeExtensions() {
 
 std::shared_ptr<Volume> readVolume(const std::string& path, const std::string& field,
                                    const std::string& who) {
+    VolumeReadOptions options;
+    options.field = field;
+    return readVolume(path, options, who);
+}
+
+std::shared_ptr<Volume> readVolume(const std::string& path, const VolumeReadOptions& options,
+                                   const std::string& who, SeriesInfo* series) {
     checkReadableFile(path, volumeExtensions(), who);
     const std::string ext = lowerExtension(path);
     return guardAllocations(path, who, [&] {
         if (ext == ".dx")
-            return readOpenDx(path, field, who);
+            return readOpenDx(path, options.field, who);
         if (ext == ".cube")
-            return readCube(path, field, who);
+            return readCube(path, options.field, who);
         if (ext == ".nrrd" || ext == ".nhdr")
-            return readNrrd(path, field, who);
-        return readVtkVolume(path, field, who);
+            return readNrrd(path, options.field, who);
+        return readVtkVolume(path, options, who, series);
     });
 }
 

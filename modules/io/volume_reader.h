@@ -10,12 +10,15 @@
 #include "core/error.h"
 #include "data/volume.h"
 #include "text_scanner.h"
+#include "vtk_volume_reader.h"
 
 namespace strata {
 
 // Reads a volume from any format Strata knows, chosen by the file's extension:
 //   .vtk .vti .mha .mhd  VTK legacy structured points, VTK XML image data, MetaImage
 //                        (readVtkVolume)
+//   .vtu .pvtu .vtr .vts VTK XML grids, resampled onto a regular grid, and .pvti, .vtm,
+//   .pvti .vtm .pvd ...  .pvd series (readVtkVolume with VolumeReadOptions)
 //   .dx                  OpenDX regular grids as APBS and VMD write them (readOpenDx)
 //   .cube                Gaussian cube files (readCube)
 //   .nrrd .nhdr          NRRD, attached or detached header (readNrrd)
@@ -23,6 +26,12 @@ namespace strata {
 // scalars). Errors: Error "<who>: '<path>': <what>", text formats with the line number.
 std::shared_ptr<Volume> readVolume(const std::string& path, const std::string& field,
                                    const std::string& who = "VolumeSource");
+
+// The same with the options of unstructured data and series (vtk_volume_reader.h: .vtu, .pvtu,
+// .vtr, .vts, .vtm, .pvti, .pvd); `series` receives the step a .pvd read.
+std::shared_ptr<Volume> readVolume(const std::string& path, const VolumeReadOptions& options,
+                                   const std::string& who = "VolumeSource",
+                                   SeriesInfo* series = nullptr);
 
 // Every extension readVolume accepts, with its dot.
 std::vector<std::string> volumeExtensions();

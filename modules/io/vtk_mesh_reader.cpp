@@ -3,6 +3,8 @@
 #include <vtkCellArray.h>
 #include <vtkCellArrayIterator.h>
 #include <vtkCellData.h>
+#include <vtkCompositeDataGeometryFilter.h>
+#include <vtkCompositeDataSet.h>
 #include <vtkDataSetReader.h>
 #include <vtkDataSetSurfaceFilter.h>
 #include <vtkFloatArray.h>
@@ -31,6 +33,7 @@
 #include "ply_reader.h"
 #include "reader_support.h"
 #include "srgb.h"
+#include "vtk_dataset_reader.h"
 #include "vtk_messages.h"
 #include "vtk_xml_check.h"
 
@@ -133,9 +136,41 @@ struct RawSurface {
     std::size_t ignoredPoints = 0;
 };
 
-RawSurface readSurface(const Source& source, const std::string& ext, VtkMessageCapture& capture) {
+bool isXmlDataset(const std::string& ext) {
+    const auto xml = vtkXmlDatasetExtensions();
+    return std::find(xml.begin(), xml.end(), ext) != xml.end();
+}
+
+// The outer surface of any VTK XML data set or multiblock (vtk_dataset_reader.h).
+vtkSmartPointer<vtkPolyData> xmlDatasetSurface(const Source& source, const SeriesTime& time,
+                                               VtkMessageCapture& capture, SeriesInfo* series) {
+    const VtkDataset dataset = readVtkXmlDataset(source, time, capture);
+    if (series) {
+        *series = dataset.series;
+    }
+    if (auto* poly = vtkPolyData::SafeDownCast(dataset.data)) {
+        return poly;
+    }
+    if (vtkCompositeDataSet::SafeDownCast(dataset.data)) {
+        vtkNew<vtkCompositeDataGeometryFilter> surface;
+        surface->SetInputData(dataset.data);
+        surface->Update();
+        throwOnMessages(source, capture);
+        return surface->GetOutput();
+    }
+    vtkNew<vtkDataSetSurfaceFilter> surface;
+    surface->SetInputData(dataset.data);
+    surface->Update();
+    throwOnMessages(source, capture);
+    return surface->GetOutput();
+}
+
+RawSurface readSurface(const Source& source, const std::string& ext, VtkMessageCapture& capture,
+                       const SeriesTime& time, SeriesInfo* series) {
     RawSurface raw;
-    if (ext == ".vtp") {
+    if (isXmlDataset(ext)) {
+        raw.poly = xmlDatasetSurface(source, time, capture, series);
+    } else if (ext == ".vtp") {
         vtkNew<vtkXMLPolyDataReader> reader;
         if (!reader->CanReadFile(source.path.c_str())) {
             throw source.cannotRead("not a VTK XML polydata file (<VTKFile type=\"PolyData\">)");
@@ -298,27 +333,40 @@ std::string ignoredCells(std::size_t lines, std::size_t vertices) {
 }
 
 std::shared_ptr<Mesh> readMeshFile(const std::string& path, const std::string& scalarField,
-                                   const std::string& who);
+                                   const std::string& who, const SeriesTime& time,
+                                   SeriesInfo* series);
 
 }  // namespace
 
 std::vector<std::string> vtkMeshExtensions() {
-    return {".vtp", ".vtk", ".stl", ".ply", ".obj"};
+    std::vector<std::string> extensions = {".vtp", ".vtk", ".stl", ".ply", ".obj"};
+    for (const auto& ext : vtkXmlDatasetExtensions()) {
+        extensions.push_back(ext);
+    }
+    return extensions;
 }
 
 std::shared_ptr<Mesh> readVtkMesh(const std::string& path, const std::string& scalarField,
                                   const std::string& who) {
+    return readVtkMesh(path, scalarField, who, SeriesTime{}, nullptr);
+}
+
+std::shared_ptr<Mesh> readVtkMesh(const std::string& path, const std::string& scalarField,
+                                  const std::string& who, const SeriesTime& time,
+                                  SeriesInfo* series) {
     checkReadableFile(path, vtkMeshExtensions(), who);
-    return guardAllocations(path, who, [&] { return readMeshFile(path, scalarField, who); });
+    return guardAllocations(path, who,
+                            [&] { return readMeshFile(path, scalarField, who, time, series); });
 }
 
 namespace {
 
 std::shared_ptr<Mesh> readMeshFile(const std::string& path, const std::string& scalarField,
-                                   const std::string& who) {
+                                   const std::string& who, const SeriesTime& time,
+                                   SeriesInfo* series) {
     const Source source{path, who};
     VtkMessageCapture capture;
-    RawSurface raw = readSurface(source, lowerExtension(path), capture);
+    RawSurface raw = readSurface(source, lowerExtension(path), capture, time, series);
     vtkPolyData* input = raw.poly;
     checkConnectivity(source, input);
 

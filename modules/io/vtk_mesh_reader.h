@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "data/mesh.h"
+#include "vtk_series.h"
 
 namespace strata {
 
@@ -29,7 +30,14 @@ namespace strata {
 std::shared_ptr<Mesh> readVtkMesh(const std::string& path, const std::string& scalarField = "",
                                   const std::string& who = "MeshSource");
 
-// {".vtp", ".vtk", ".stl", ".ply", ".obj"}
+// The same for the VTK XML data sets of vtk_dataset_reader.h too (.vtu, .pvtu, .vtr, .vts,
+// .pvti, .pvtp, .vtm, .pvd): their outer surface (vtkDataSetSurfaceFilter, per block for a
+// multiblock). `time` picks the step of a .pvd series; `series` (optional) receives it.
+std::shared_ptr<Mesh> readVtkMesh(const std::string& path, const std::string& scalarField,
+                                  const std::string& who, const SeriesTime& time,
+                                  SeriesInfo* series = nullptr);
+
+// {".vtp", ".vtk", ".stl", ".ply", ".obj", and vtkXmlDatasetExtensions()}
 std::vector<std::string> vtkMeshExtensions();
 
 }  // namespace strata

@@ -1,14 +1,21 @@
 #include "vtk_volume_reader.h"
 
+#include <vtkBoundingBox.h>
 #include <vtkCellData.h>
+#include <vtkCharArray.h>
+#include <vtkCompositeDataIterator.h>
+#include <vtkCompositeDataSet.h>
 #include <vtkDataObjectTypes.h>
+#include <vtkDataSet.h>
 #include <vtkDataSetReader.h>
 #include <vtkFloatArray.h>
 #include <vtkImageData.h>
 #include <vtkMatrix3x3.h>
 #include <vtkMetaImageReader.h>
 #include <vtkNew.h>
+#include <vtkPassArrays.h>
 #include <vtkPointData.h>
+#include <vtkResampleToImage.h>
 #include <vtkSmartPointer.h>
 #include <vtkStructuredPoints.h>
 #include <vtkStructuredPointsReader.h>
@@ -16,9 +23,12 @@
 #include <vtkUnsignedShortArray.h>
 #include <vtkXMLImageDataReader.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <iostream>
+#include <limits>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -26,9 +36,11 @@
 #include "core/error.h"
 #include "core/limits.h"
 #include "core/logging.h"
+#include "core/strings.h"
 #include "legacy_vtk_check.h"
 #include "metaimage_header.h"
 #include "reader_support.h"
+#include "vtk_dataset_reader.h"
 #include "vtk_messages.h"
 #include "vtk_xml_check.h"
 
@@ -232,7 +244,8 @@ void copyVoxels(vtkDataArray* array, Volume& volume) {
 
 std::shared_ptr<Volume> toVolume(const Source& source, vtkImageData* image,
                                  const std::string& field,
-                                 const std::optional<glm::dmat3>& headerOrientation) {
+                                 const std::optional<glm::dmat3>& headerOrientation,
+                                 bool warnNonFinite = true) {
     if (!image) {
         throw source.cannotRead("the reader produced no image");
     }
@@ -325,11 +338,176 @@ std::shared_ptr<Volume> toVolume(const Source& source, vtkImageData* image,
     copyVoxels(array, *volume);
     volume->validate(source.who);
     volume->updateStatistics();
-    if (volume->nonFiniteCount > 0) {
+    if (volume->nonFiniteCount > 0 && warnNonFinite) {
         Log::warn(source.who, "'" + source.path + "': " + std::to_string(volume->nonFiniteCount) +
                                   " voxels are NaN or Inf; they are treated as empty");
     }
     return volume;
+}
+
+// The first array called `name` (empty: the active point scalars, else the first point array,
+// else the first cell array) in the data set or the blocks of a multiblock.
+struct FoundArray {
+    vtkDataArray* array = nullptr;
+    vtkAbstractArray* abstract = nullptr;
+    bool cell = false;
+};
+
+void forEachDataSet(vtkDataObject* data, const std::function<void(vtkDataSet*)>& visit) {
+    if (auto* set = vtkDataSet::SafeDownCast(data)) {
+        visit(set);
+    } else if (auto* composite = vtkCompositeDataSet::SafeDownCast(data)) {
+        auto it = vtk::TakeSmartPointer(composite->NewIterator());
+        for (it->InitTraversal(); !it->IsDoneWithTraversal(); it->GoToNextItem()) {
+            forEachDataSet(it->GetCurrentDataObject(), visit);
+        }
+    }
+}
+
+FoundArray findArray(vtkDataObject* data, const std::string& field) {
+    FoundArray found;
+    auto take = [&](vtkAbstractArray* a, bool cell) {
+        if (a && !found.abstract) {
+            found.abstract = a;
+            found.array = vtkDataArray::SafeDownCast(a);
+            found.cell = cell;
+        }
+    };
+    forEachDataSet(data, [&](vtkDataSet* set) {
+        if (field.empty()) {
+            take(set->GetPointData()->GetScalars(), false);
+        } else {
+            take(set->GetPointData()->GetAbstractArray(field.c_str()), false);
+        }
+    });
+    if (!field.empty()) {
+        forEachDataSet(data, [&](vtkDataSet* set) {
+            take(set->GetCellData()->GetAbstractArray(field.c_str()), true);
+        });
+        return found;
+    }
+    forEachDataSet(data, [&](vtkDataSet* set) {
+        if (set->GetPointData()->GetNumberOfArrays() > 0) {
+            take(set->GetPointData()->GetAbstractArray(0), false);
+        }
+    });
+    forEachDataSet(data, [&](vtkDataSet* set) {
+        if (set->GetCellData()->GetNumberOfArrays() > 0) {
+            take(set->GetCellData()->GetAbstractArray(0), true);
+        }
+    });
+    return found;
+}
+
+std::string formatBounds(const double b[6]) {
+    return "x " + formatNumber(b[0]) + " to " + formatNumber(b[1]) + ", y " + formatNumber(b[2]) +
+           " to " + formatNumber(b[3]) + ", z " + formatNumber(b[4]) + " to " + formatNumber(b[5]);
+}
+
+std::shared_ptr<Volume> resampleToVolume(const Source& source, vtkDataObject* data,
+                                         const std::string& field, glm::ivec3 resolution,
+                                         VtkMessageCapture& capture) {
+    const FoundArray found = findArray(data, field);
+    if (!found.abstract) {
+        if (field.empty()) {
+            throw source.cannotRead("the file has no arrays to sample (" +
+                                    describeDatasetArrays(data) + ")");
+        }
+        throw source.fail("field '" + field + "' not found (" + describeDatasetArrays(data) + ")");
+    }
+    const std::string name =
+        found.abstract->GetName() && *found.abstract->GetName() ? found.abstract->GetName() : "";
+    if (name.empty()) {
+        throw source.cannotRead("the array to sample has no name");
+    }
+    if (!found.array) {
+        throw source.fail("field '" + name + "' holds " + found.abstract->GetClassName() +
+                          " values, not numbers");
+    }
+    const int components = found.array->GetNumberOfComponents();
+    if (components < 1 || components > 4) {
+        throw source.fail("field '" + name + "' has " + std::to_string(components) +
+                          " components (1 to 4 supported)");
+    }
+    double bounds[6];
+    vtkBoundingBox box;
+    forEachDataSet(data, [&](vtkDataSet* set) {
+        if (set->GetNumberOfPoints() > 0) {
+            box.AddBounds(set->GetBounds());
+        }
+    });
+    box.GetBounds(bounds);
+    for (int axis = 0; axis < 3; ++axis) {
+        if (!(bounds[2 * axis + 1] > bounds[2 * axis]) || !std::isfinite(bounds[2 * axis]) ||
+            !std::isfinite(bounds[2 * axis + 1])) {
+            throw source.cannotRead("the data spans no volume (bounds " + formatBounds(bounds) +
+                                    "), so it cannot be resampled onto a grid");
+        }
+    }
+    // The probe keeps every array of the input; only the one asked for travels.
+    SizeClaim claim;
+    claim.times(static_cast<std::uint64_t>(resolution.x))
+        .times(static_cast<std::uint64_t>(resolution.y))
+        .times(static_cast<std::uint64_t>(resolution.z), "samples");
+    if (components > 1) {
+        claim.times(static_cast<std::uint64_t>(components), "components");
+    }
+    claim.times(8, "bytes");
+    checkAllocation(claim, source);
+
+    vtkNew<vtkPassArrays> only;
+    only->SetInputDataObject(data);
+    only->AddArray(found.cell ? vtkDataObject::CELL : vtkDataObject::POINT, name.c_str());
+    only->UseFieldTypesOn();
+    only->AddFieldType(vtkDataObject::POINT);
+    only->AddFieldType(vtkDataObject::CELL);
+
+    // Cell values belong to cell centres: n samples at the centres of n equal cells over the
+    // bounds. Point values belong to the corners: n samples from bound to bound.
+    double sampling[6];
+    for (int axis = 0; axis < 3; ++axis) {
+        const double lo = bounds[2 * axis], hi = bounds[2 * axis + 1];
+        const double half = found.cell ? 0.5 * (hi - lo) / resolution[axis] : 0.0;
+        sampling[2 * axis] = lo + half;
+        sampling[2 * axis + 1] = hi - half;
+    }
+    capture.clear();
+    vtkNew<vtkResampleToImage> resample;
+    resample->SetInputConnection(only->GetOutputPort());
+    resample->UseInputBoundsOff();
+    resample->SetSamplingBounds(sampling);
+    resample->SetSamplingDimensions(resolution.x, resolution.y, resolution.z);
+    resample->Update();
+    if (!capture.errors().empty()) {
+        throw source.cannotRead("resampling failed: " + capture.summary());
+    }
+    vtkImageData* probed = resample->GetOutput();
+    vtkDataArray* values = probed ? probed->GetPointData()->GetArray(name.c_str()) : nullptr;
+    auto* mask = probed ? vtkCharArray::SafeDownCast(
+                              probed->GetPointData()->GetArray(resample->GetMaskArrayName()))
+                        : nullptr;
+    if (!values || !mask || values->GetNumberOfComponents() != components) {
+        throw source.cannotRead("resampling produced no '" + name + "' values");
+    }
+    // Outside every cell the probe writes 0, which would read as data; NaN is empty.
+    const vtkIdType samples = values->GetNumberOfTuples();
+    vtkNew<vtkFloatArray> out;
+    out->SetName(name.c_str());
+    out->SetNumberOfComponents(components);
+    out->SetNumberOfTuples(samples);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (vtkIdType t = 0; t < samples; ++t) {
+        const bool inside = mask->GetValue(t) != 0;
+        for (int c = 0; c < components; ++c) {
+            out->SetComponent(t, c, inside ? values->GetComponent(t, c) : nan);
+        }
+    }
+    vtkNew<vtkImageData> image;
+    image->SetOrigin(probed->GetOrigin());
+    image->SetSpacing(probed->GetSpacing());
+    image->SetExtent(probed->GetExtent());
+    image->GetPointData()->AddArray(out);
+    return toVolume(source, image, name, std::nullopt, false);
 }
 
 std::shared_ptr<Volume> readVtkVolumeFile(const std::string& path, const std::string& field,
@@ -338,13 +516,41 @@ std::shared_ptr<Volume> readVtkVolumeFile(const std::string& path, const std::st
 }  // namespace
 
 std::vector<std::string> vtkVolumeExtensions() {
-    return {".vtk", ".vti", ".mha", ".mhd"};
+    std::vector<std::string> extensions = {".vtk", ".vti", ".mha", ".mhd"};
+    for (const auto& ext : vtkXmlDatasetExtensions()) {
+        extensions.push_back(ext);
+    }
+    return extensions;
+}
+
+std::shared_ptr<Volume> readVtkVolume(const std::string& path, const VolumeReadOptions& options,
+                                      const std::string& who, SeriesInfo* series) {
+    checkReadableFile(path, vtkVolumeExtensions(), who);
+    return guardAllocations(path, who, [&]() -> std::shared_ptr<Volume> {
+        const std::string ext = lowerExtension(path);
+        const auto xml = vtkXmlDatasetExtensions();
+        if (std::find(xml.begin(), xml.end(), ext) == xml.end()) {
+            return readVtkVolumeFile(path, options.field, who);
+        }
+        const Source source{path, who};
+        VtkMessageCapture capture;
+        const VtkDataset dataset = readVtkXmlDataset(source, options.time, capture);
+        logWarnings(source, capture);
+        if (series) {
+            *series = dataset.series;
+        }
+        if (auto* image = vtkImageData::SafeDownCast(dataset.data)) {
+            return toVolume(source, image, options.field, std::nullopt);
+        }
+        return resampleToVolume(source, dataset.data, options.field, options.resolution, capture);
+    });
 }
 
 std::shared_ptr<Volume> readVtkVolume(const std::string& path, const std::string& field,
                                       const std::string& who) {
-    checkReadableFile(path, vtkVolumeExtensions(), who);
-    return guardAllocations(path, who, [&] { return readVtkVolumeFile(path, field, who); });
+    VolumeReadOptions options;
+    options.field = field;
+    return readVtkVolume(path, options, who);
 }
 
 namespace {

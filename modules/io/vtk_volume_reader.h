@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "data/volume.h"
+#include "vtk_series.h"
 
 namespace strata {
 
@@ -28,7 +29,29 @@ namespace strata {
 std::shared_ptr<Volume> readVtkVolume(const std::string& path, const std::string& field,
                                       const std::string& who = "VolumeSource");
 
-// {".vtk", ".vti", ".mha", ".mhd"}
+// How to read a volume from a file that is not a regular grid, and which step of a series.
+struct VolumeReadOptions {
+    std::string field;
+    // Samples along x, y and z of the grid that unstructured, rectilinear and structured data
+    // (.vtu, .pvtu, .vtr, .vts, .vtm, .pvd of those) are resampled onto; image data ignores it.
+    glm::ivec3 resolution{64, 64, 64};
+    SeriesTime time;  // .pvd only
+};
+
+// As above, and the VTK XML datasets of vtk_dataset_reader.h: image data (.pvti, or a series
+// of .vti) is read as it is; other data sets are resampled with vtkResampleToImage onto a
+// regular grid over their bounds (the data's axes). Where the samples lie makes data that is
+// already regular come out exact: a point-data array's grid runs from corner to corner of the
+// bounds (resolution - 1 steps), a cell-data array's samples are the centres of resolution
+// equal cells that tile the bounds. Both point and cell arrays can be read; `field` empty picks
+// the active point scalars, else the first point array, else the first cell array. Samples
+// outside every cell are NaN (empty to the renderer), never 0; the value type becomes float32.
+// `series` (optional) receives the step a .pvd read.
+std::shared_ptr<Volume> readVtkVolume(const std::string& path, const VolumeReadOptions& options,
+                                      const std::string& who = "VolumeSource",
+                                      SeriesInfo* series = nullptr);
+
+// {".vtk", ".vti", ".mha", ".mhd", and vtkXmlDatasetExtensions()}
 std::vector<std::string> vtkVolumeExtensions();
 
 }  // namespace strata

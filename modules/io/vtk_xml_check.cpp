@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -420,7 +421,8 @@ private:
             headerWord_ = typeIt != tag.attributes.end() && typeIt->second == "UInt64" ? 8 : 4;
             const auto orderIt = tag.attributes.find("byte_order");
             bigEndian_ = orderIt != tag.attributes.end() && orderIt->second == "BigEndian";
-        } else if (tag.name == "ImageData") {
+        } else if (tag.name == "ImageData" || tag.name == "RectilinearGrid" ||
+                   tag.name == "StructuredGrid") {
             if (const auto n = extentPoints(tag, "WholeExtent")) {
                 setGrid(*n);
             }
@@ -435,8 +437,8 @@ private:
             }
             std::uint64_t cells = 0;
             bool anyCells = false;
-            for (const char* key :
-                 {"NumberOfVerts", "NumberOfLines", "NumberOfStrips", "NumberOfPolys"}) {
+            for (const char* key : {"NumberOfVerts", "NumberOfLines", "NumberOfStrips",
+                                    "NumberOfPolys", "NumberOfCells"}) {
                 if (const auto n = count(tag, key)) {
                     const auto sum = checkedAdd(cells, *n);
                     if (!sum) {
@@ -543,6 +545,80 @@ private:
 };
 
 }  // namespace
+
+VtkXmlReferences readVtkXmlReferences(const std::string& path) {
+    const MappedFile file(path);
+    TagReader reader(file.bytes());
+    Tag tag;
+    VtkXmlReferences refs;
+    bool sawFile = false;
+    // Which tag names a file, and by which attribute: the pieces of a parallel file
+    // (<Piece Source=...>), the blocks of a multiblock file and the steps of a collection
+    // (<DataSet file=...>).
+    std::vector<std::string>* section = nullptr;  // inside <PointData>, <PCellData>, ...
+    while (reader.next(tag)) {
+        const bool pointSection = tag.name == "PointData" || tag.name == "PPointData";
+        const bool cellSection = tag.name == "CellData" || tag.name == "PCellData";
+        if (tag.closing) {
+            if (pointSection || cellSection) {
+                section = nullptr;
+            }
+            continue;
+        }
+        if (!sawFile) {
+            if (tag.name != "VTKFile") {
+                throw Error("not a VTK XML file (its first element is <" + tag.name +
+                            ">, expected <VTKFile>)");
+            }
+            const auto type = tag.attributes.find("type");
+            if (type == tag.attributes.end()) {
+                throw Error("<VTKFile> has no type attribute");
+            }
+            refs.type = type->second;
+            sawFile = true;
+            continue;
+        }
+        if ((pointSection || cellSection) && !tag.selfClosing) {
+            section = pointSection ? &refs.pointArrays : &refs.cellArrays;
+            continue;
+        }
+        if (section && (tag.name == "DataArray" || tag.name == "PDataArray")) {
+            const auto name = tag.attributes.find("Name");
+            if (name != tag.attributes.end() &&
+                std::find(section->begin(), section->end(), name->second) == section->end()) {
+                section->push_back(name->second);
+            }
+            continue;
+        }
+        const char* key = tag.name == "Piece" ? "Source" : tag.name == "DataSet" ? "file" : nullptr;
+        if (!key) {
+            if (tag.name == "AppendedData") {
+                break;
+            }
+            continue;
+        }
+        const auto it = tag.attributes.find(key);
+        if (it == tag.attributes.end()) {
+            continue;  // an inline piece, or a block without data
+        }
+        VtkXmlReference ref;
+        ref.file = it->second;
+        const auto time = tag.attributes.find("timestep");
+        if (time != tag.attributes.end()) {
+            double t = 0;
+            if (!parseNumber(time->second, t) || !std::isfinite(t)) {
+                throw Error("DataSet file=\"" + ref.file + "\": timestep=\"" + time->second +
+                            "\" is not a number");
+            }
+            ref.time = t;
+        }
+        refs.files.push_back(std::move(ref));
+    }
+    if (!sawFile) {
+        throw Error("not a VTK XML file (no <VTKFile> element)");
+    }
+    return refs;
+}
 
 void checkVtkXmlFile(const std::string& path) {
     const MappedFile file(path);

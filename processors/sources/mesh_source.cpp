@@ -7,7 +7,9 @@ namespace strata {
 const ProcessorInfo& MeshSource::processorInfo() {
     static const ProcessorInfo info{
         "MeshSource", "Mesh Source", "Data Input",
-        "Reads a surface mesh (.vtp, .vtk, .stl, .ply, .obj) as triangles with vertex normals."};
+        "Reads a surface mesh (.vtp, .vtk, .stl, .ply, .obj), or the outer surface of a VTK XML "
+        "grid (.vtu/.pvtu/.vtr/.vts/.pvti/.pvtp/.vtm, a .pvd series at the time picked), as "
+        "triangles with vertex normals."};
     return info;
 }
 
@@ -17,19 +19,37 @@ MeshSource::MeshSource(std::string identifier)
             vtkMeshExtensions()),
       scalarField_("scalarField", "Scalar field", "",
                    "Point-data array kept as the mesh's scalar (for colouring); empty for none"),
+      timeMode_("timeMode", "Time mode", {"index", "value"}, "index",
+                "How `time` picks the step of a .pvd series: 'index' (0 is the first step) or "
+                "'value' (the last step at or before that time)"),
+      time_("time", "Time", 0.0, -1e300, 1e300,
+            "The step of a .pvd series to read, as an index or a time value (timeMode); "
+            "other files ignore it"),
       mesh_("mesh", "The mesh in world coordinates") {
     addProperty(file_);
     addProperty(scalarField_);
+    addProperty(timeMode_);
+    addProperty(time_);
     addPort(mesh_);
 }
 
-void MeshSource::process() { mesh_.setData(readVtkMesh(file_.resolve(), scalarField_.get())); }
+void MeshSource::process() {
+    series_ = {};
+    mesh_.setData(readVtkMesh(file_.resolve(), scalarField_.get(), "MeshSource",
+                              {seriesTimeMode(timeMode_.get()), time_.get()}, &series_));
+}
 
 Json MeshSource::statistics() const {
     Json j = Json::object();
     if (const auto& m = mesh_.getData()) {
         j["vertices"] = m->positions.size();
         j["triangles"] = m->triangles.size();
+    }
+    if (series_.steps > 0) {
+        j["series"] = {{"steps", series_.steps},
+                       {"step", series_.step},
+                       {"time", series_.time},
+                       {"file", series_.file}};
     }
     return j;
 }

@@ -1,12 +1,14 @@
 #pragma once
 
 #include "core/processor.h"
+#include "io/vtk_series.h"
 #include "ports/mesh_port.h"
 
 namespace strata {
 
-// Reads a triangle mesh (.vtp, .vtk polydata, .stl, .ply, .obj); polygons are triangulated and
-// normals computed when the file has none.
+// Reads a triangle mesh (.vtp, .vtk polydata, .stl, .ply, .obj), or the outer surface of a VTK
+// XML grid (.vtu, .pvtu, .vtr, .vts, .pvti, .pvtp, .vtm; a .pvd series at the step `time`
+// picks); polygons are triangulated and normals computed when the file has none.
 class MeshSource : public Processor {
 public:
     explicit MeshSource(std::string identifier);
@@ -19,7 +21,10 @@ public:
 private:
     FilePathProperty file_;
     StringProperty scalarField_;
+    OptionProperty timeMode_;
+    FloatProperty time_;
     MeshOutport mesh_;
+    SeriesInfo series_;
 };
 
 }  // namespace strata

@@ -7,9 +7,10 @@ namespace strata {
 const ProcessorInfo& VolumeSource::processorInfo() {
     static const ProcessorInfo info{
         "VolumeSource", "Volume Source", "Data Input",
-        "Reads a scalar or vector volume (VTK .vtk/.vti, MetaImage .mha/.mhd, OpenDX .dx, "
-        "Gaussian .cube, NRRD .nrrd/.nhdr) and the named array; NaN/Inf voxels are counted and "
-        "treated as empty."};
+        "Reads a scalar or vector volume (VTK .vtk/.vti/.pvti, MetaImage .mha/.mhd, OpenDX .dx, "
+        "Gaussian .cube, NRRD .nrrd/.nhdr) and the named array; VTK XML grids (.vtu/.pvtu/.vtr/"
+        ".vts/.vtm) are resampled onto a regular grid, NaN (empty) outside the data; .pvd time "
+        "series read the step the time picks. NaN/Inf voxels are counted and treated as empty."};
     return info;
 }
 
@@ -18,15 +19,36 @@ VolumeSource::VolumeSource(std::string identifier)
       file_("file", "File", "Volume file, relative to the workspace or on the data search path",
             volumeExtensions()),
       field_("field", "Field", "",
-             "Array to read (VTK point data, an OpenDX array, a cube orbital 'mo<n>'); empty "
-             "takes the active scalars or the first array"),
+             "Array to read (VTK point data, or cell data of a resampled grid; an OpenDX array; "
+             "a cube orbital 'mo<n>'); empty takes the active scalars or the first array"),
+      resolution_("resolution", "Resolution", glm::ivec3(64), glm::ivec3(2), glm::ivec3(2048),
+                  "Samples along x, y, z of the grid that unstructured, rectilinear and "
+                  "structured data are resampled onto (over the data's bounds: point data from "
+                  "corner to corner, cell data at the centres of equal cells); image data "
+                  "ignores it"),
+      timeMode_("timeMode", "Time mode", {"index", "value"}, "index",
+                "How `time` picks the step of a .pvd series: 'index' (0 is the first step) or "
+                "'value' (the last step at or before that time)"),
+      time_("time", "Time", 0.0, -1e300, 1e300,
+            "The step of a .pvd series to read, as an index or a time value (timeMode); "
+            "other files ignore it"),
       volume_("volume", "The volume in world coordinates") {
     addProperty(file_);
     addProperty(field_);
+    addProperty(resolution_);
+    addProperty(timeMode_);
+    addProperty(time_);
     addPort(volume_);
 }
 
-void VolumeSource::process() { volume_.setData(readVolume(file_.resolve(), field_.get())); }
+void VolumeSource::process() {
+    VolumeReadOptions options;
+    options.field = field_.get();
+    options.resolution = resolution_.get();
+    options.time = {seriesTimeMode(timeMode_.get()), time_.get()};
+    series_ = {};
+    volume_.setData(readVolume(file_.resolve(), options, "VolumeSource", &series_));
+}
 
 Json VolumeSource::statistics() const {
     Json j = Json::object();
@@ -35,6 +57,12 @@ Json VolumeSource::statistics() const {
         j["components"] = v->components;
         j["valueRange"] = {v->valueRange.x, v->valueRange.y};
         j["nonFiniteVoxels"] = v->nonFiniteCount;
+    }
+    if (series_.steps > 0) {
+        j["series"] = {{"steps", series_.steps},
+                       {"step", series_.step},
+                       {"time", series_.time},
+                       {"file", series_.file}};
     }
     return j;
 }

@@ -1,13 +1,16 @@
 #pragma once
 
 #include "core/processor.h"
+#include "io/vtk_series.h"
 #include "ports/volume_port.h"
 
 namespace strata {
 
-// Reads a volume from a file: VTK legacy structured points (.vtk), VTK XML image data (.vti),
-// MetaImage (.mha/.mhd), OpenDX (.dx), Gaussian cube (.cube) or NRRD (.nrrd/.nhdr), keeping
-// spacing, origin and orientation (io/volume_reader.h).
+// Reads a volume from a file: VTK legacy structured points (.vtk), VTK XML image data (.vti,
+// .pvti), MetaImage (.mha/.mhd), OpenDX (.dx), Gaussian cube (.cube) or NRRD (.nrrd/.nhdr),
+// keeping spacing, origin and orientation; VTK XML grids (.vtu, .pvtu, .vtr, .vts, .vtm) are
+// resampled onto a regular grid of `resolution` samples, NaN outside the data; a .pvd series
+// reads the step `time` picks (io/volume_reader.h). A time change re-reads the file.
 class VolumeSource : public Processor {
 public:
     explicit VolumeSource(std::string identifier);
@@ -20,7 +23,11 @@ public:
 private:
     FilePathProperty file_;
     StringProperty field_;
+    IntVec3Property resolution_;
+    OptionProperty timeMode_;
+    FloatProperty time_;
     VolumeOutport volume_;
+    SeriesInfo series_;
 };
 
 }  // namespace strata

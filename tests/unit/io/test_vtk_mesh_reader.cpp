@@ -481,7 +481,8 @@ TEST(VtkMeshReader, MissingFileAndUnsupportedExtension) {
     test::writeText(off, "OFF\n");
     EXPECT_EQ(errorMessage([&] { readVtkMesh(off); }),
               "MeshSource: '" + off +
-                  "': unsupported file type '.off' (supported: .vtp, .vtk, .stl, .ply, .obj)");
+                  "': unsupported file type '.off' (supported: .vtp, .vtk, .stl, .ply, .obj, "
+                  ".vtu, .pvtu, .vtr, .pvtr, .vts, .pvts, .pvti, .pvtp, .vtm, .pvd)");
 }
 
 class QuietMeshFailure : public ::testing::Test {

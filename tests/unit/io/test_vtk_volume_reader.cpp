@@ -347,9 +347,10 @@ TEST(VtkVolumeReader, MissingFileAndUnsupportedExtension) {
               "VolumeSource: '" + missing + "': file not found");
     const std::string raw = dir.file("x.raw");
     test::writeText(raw, "0000");
-    EXPECT_EQ(
-        errorMessage([&] { readVtkVolume(raw, "", "vol"); }),
-        "vol: '" + raw + "': unsupported file type '.raw' (supported: .vtk, .vti, .mha, .mhd)");
+    EXPECT_EQ(errorMessage([&] { readVtkVolume(raw, "", "vol"); }),
+              "vol: '" + raw +
+                  "': unsupported file type '.raw' (supported: .vtk, .vti, .mha, .mhd, "
+                  ".vtu, .pvtu, .vtr, .pvtr, .vts, .pvts, .pvti, .pvtp, .vtm, .pvd)");
 }
 
 // Every broken file must throw without VTK or metaio printing anything on the way.

@@ -18,10 +18,12 @@ using test::writeText;
 TEST(ReadVolume, UnsupportedExtensionListsEveryFormat) {
     TempDir dir;
     writeText(dir.file("v.raw"), "x");
-    EXPECT_EQ(errorMessage([&] { readVolume(dir.file("v.raw"), ""); }),
-              "VolumeSource: '" + dir.file("v.raw") +
-                  "': unsupported file type '.raw' (supported: .vtk, .vti, .mha, .mhd, .dx, .cube, "
-                  ".nrrd, .nhdr)");
+    EXPECT_EQ(
+        errorMessage([&] { readVolume(dir.file("v.raw"), ""); }),
+        "VolumeSource: '" + dir.file("v.raw") +
+            "': unsupported file type '.raw' (supported: .vtk, .vti, .mha, .mhd, .vtu, .pvtu, "
+            ".vtr, .pvtr, .vts, .pvts, .pvti, .pvtp, .vtm, .pvd, .dx, .cube, "
+            ".nrrd, .nhdr)");
     EXPECT_EQ(errorMessage([&] { readVolume(dir.file("none.cube"), ""); }),
               "VolumeSource: '" + dir.file("none.cube") + "': file not found");
 }
