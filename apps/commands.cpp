@@ -304,6 +304,9 @@ int runWorkspace(const ProcessorFactory& factory, const RunOptions& options, Mpi
         for (const auto& record : stats.ran) {
             if (record.statistics.contains("file")) {
                 std::cout << "wrote " << record.statistics["file"].get<std::string>() << "\n";
+                if (options.written)
+                    options.written->emplace_back(record.identifier,
+                                                  record.statistics["file"].get<std::string>());
             }
         }
         std::cout.flush();
@@ -356,8 +359,15 @@ int run(const ProcessorFactory& factory, const RunOptions& options) {
         throw UsageError("--mpi-timeout: must be above 0 seconds");
     RankOutcome outcome;
     int total = 0;
-    if (!launchRanks())
-        return runWorkspace(factory, options, nullptr, outcome, total);
+    if (!launchRanks()) {
+        if (options.movie.file.empty())
+            return runWorkspace(factory, options, nullptr, outcome, total);
+        return renderMovie(options, [&](const RunOptions& withList) {
+            return runWorkspace(factory, withList, nullptr, outcome, total);
+        });
+    }
+    if (!options.movie.file.empty())
+        throw UsageError("--movie: not available under mpirun (encode the frames afterwards)");
 
     // One rank of an MPI job: its failure goes to rank 0, which reports it with the rank and the
     // item, while the other ranks finish theirs.

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "core/processor_factory.h"
+#include "movie.h"
 
 namespace strata::cli {
 
@@ -24,6 +25,9 @@ struct RunOptions {
     bool fit = false;                      // every FragmentCollector frames its inputs
     std::string frames;                    // "A:B[:STEP]": part of the animation, empty: all
     std::vector<std::string> sweeps;       // "id.property=v1,v2,...": their product is rendered
+    MovieOptions movie;                    // --movie FILE.mp4, --fps, --quality, --keep-frames
+    // When set, receives (writer id, file) for every file an animation frame wrote.
+    std::vector<std::pair<std::string, std::string>>* written = nullptr;
     double mpiTimeout = 600.0;             // under MPI: the longest silence of the other ranks
 };
 

@@ -55,6 +55,16 @@ int main(int argc, char** argv) {
     run->add_option("--sweep", runOptions.sweeps,
                     "Render every value of a property, ID.PROPERTY=V1,V2,... (repeatable: their "
                     "product); files <id>[_<frame>]_ID.PROPERTY=V.png");
+    run->add_option("--movie", runOptions.movie.file,
+                    "Encode the --orbit/--path frames of the first ImageWriter as an H.264 "
+                    "FILE.mp4 (with ffmpeg; the PNG frames are removed unless --keep-frames)");
+    run->add_option("--fps", runOptions.movie.framesPerSecond, "Frame rate of --movie")
+        ->default_str("25");
+    run->add_option("--quality", runOptions.movie.quality,
+                    "Quality of --movie: H.264 CRF, 0 (lossless) to 51 (worst)")
+        ->default_str("20");
+    run->add_flag("--keep-frames", runOptions.movie.keepFrames,
+                  "Keep the PNG frames --movie is made of");
     run->add_option("--mpi-timeout", runOptions.mpiTimeout,
                     "Under mpirun: abort the job when no rank is heard from for this many seconds")
         ->default_str("600");

@@ -1,0 +1,132 @@
+// strata run --movie: an H.264 MP4 from an orbit whose frame count and size ffprobe confirms,
+// the PNG frames removed unless --keep-frames, and a failing encoder that leaves no file.
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "io_test_support.h"
+
+namespace strata {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+    int status = -1;
+    std::string output;  // stdout and stderr
+};
+
+Result shell(const std::string& command) {
+    Result r;
+    FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+    if (!pipe)
+        return r;
+    std::array<char, 4096> buffer{};
+    std::size_t n = 0;
+    while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+        r.output.append(buffer.data(), n);
+    const int status = ::pclose(pipe);
+    r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
+bool haveFfmpeg() {
+    return shell("command -v ffmpeg && command -v ffprobe").status == 0;
+}
+
+// strata run on the opaque carotid mesh at 64 x 48 (even) or 65 x 49 (odd, padded).
+Result renderMovie(const test::TempDir& dir, const std::string& extra,
+                   const std::string& env = "") {
+    return shell(env +
+                 " '" STRATA_EXECUTABLE "' run '" STRATA_SOURCE_DIR
+                 "/workspaces/examples/mesh_opaque.json' --output '" +
+                 dir.file("out") + "' --orbit 4 " + extra);
+}
+
+TEST(Movie, FfprobeConfirmsFramesAndSize) {
+    if (!haveFfmpeg())
+        GTEST_SKIP() << "ffmpeg is not installed (scripts/setup.sh installs it)";
+    test::TempDir dir;
+    const std::string movie = dir.file("orbit.mp4");
+    const Result r = renderMovie(dir, "--size 64x48 --fps 12 --quality 30 --movie '" + movie + "'");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("encoding " + movie + ": 4 frames at 12 frames/s"), std::string::npos)
+        << r.output;
+    const Result probe = shell(
+        "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+        "stream=codec_name,width,height,nb_read_frames,r_frame_rate -of "
+        "csv=p=0 '" +
+        movie + "'");
+    ASSERT_EQ(probe.status, 0) << probe.output;
+    EXPECT_EQ(probe.output, "h264,64,48,12/1,4\n");
+    // The frames were only the movie's material.
+    EXPECT_TRUE(fs::is_empty(dir.file("out"))) << r.output;
+    for (const auto& entry : fs::directory_iterator(dir.path()))
+        EXPECT_EQ(entry.path().filename().string().rfind(".strata-", 0), std::string::npos)
+            << entry.path();
+}
+
+TEST(Movie, KeepFramesAndOddSizes) {
+    if (!haveFfmpeg())
+        GTEST_SKIP() << "ffmpeg is not installed (scripts/setup.sh installs it)";
+    test::TempDir dir;
+    const std::string movie = dir.file("odd.mp4");
+    const Result r = renderMovie(dir, "--size 65x49 --keep-frames --movie '" + movie + "'");
+    ASSERT_EQ(r.status, 0) << r.output;
+    for (int i = 0; i < 4; ++i)
+        EXPECT_TRUE(fs::exists(dir.file("out/mesh_opaque_000" + std::to_string(i) + ".png")));
+    // yuv420p needs even sizes: padded by one pixel.
+    const Result probe = shell(
+        "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+        "stream=width,height,nb_read_frames -of csv=p=0 '" +
+        movie + "'");
+    EXPECT_EQ(probe.output, "66,50,4\n");
+}
+
+TEST(Movie, FailingEncoderLeavesNoFile) {
+    test::TempDir dir;
+    const std::string movie = dir.file("broken.mp4");
+    test::writeText(movie, "the previous movie");
+    const std::string fake = dir.file("fake-ffmpeg");
+    test::writeText(fake, "#!/bin/sh\necho 'Unknown encoder libx264' >&2\nexit 1\n");
+    fs::permissions(fake, fs::perms::owner_all);
+    const Result r =
+        renderMovie(dir, "--size 64x48 --movie '" + movie + "'", "STRATA_FFMPEG='" + fake + "'");
+    EXPECT_EQ(r.status, 1) << r.output;
+    EXPECT_NE(r.output.find("strata: error: --movie '" + movie +
+                            "': ffmpeg failed (exit status 1): Unknown encoder libx264\n"),
+              std::string::npos)
+        << r.output;
+    std::ifstream in(movie);
+    std::string kept((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(kept, "the previous movie");
+    EXPECT_TRUE(fs::is_empty(dir.file("out")));
+    for (const auto& entry : fs::directory_iterator(dir.path()))
+        EXPECT_EQ(entry.path().filename().string().rfind(".strata-", 0), std::string::npos)
+            << entry.path();
+}
+
+TEST(Movie, UsageErrors) {
+    test::TempDir dir;
+    const Result still = shell("'" STRATA_EXECUTABLE "' run '" STRATA_SOURCE_DIR
+                               "/workspaces/examples/mesh_opaque.json' --output '" +
+                               dir.file("out") + "' --movie '" + dir.file("m.mp4") + "'");
+    EXPECT_EQ(still.status, 2);
+    EXPECT_NE(still.output.find("--movie '" + dir.file("m.mp4") + "' needs --orbit or --path"),
+              std::string::npos)
+        << still.output;
+    const Result avi = renderMovie(dir, "--movie '" + dir.file("m.avi") + "'");
+    EXPECT_EQ(avi.status, 2);
+    EXPECT_NE(avi.output.find("the movie must be an .mp4 file"), std::string::npos);
+    const Result fps = renderMovie(dir, "--fps 0 --movie '" + dir.file("m.mp4") + "'");
+    EXPECT_EQ(fps.status, 2);
+    EXPECT_NE(fps.output.find("--fps 0: the frame rate must be 1 to 240"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace strata
