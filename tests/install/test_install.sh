@@ -3,7 +3,9 @@
 #  - a program of its own (consumer/) configures with find_package(Strata), links
 #    Strata::hybrid, and renders a shipped workspace from the installed share folder;
 #  - the installed `strata` finds its shaders and data under the prefix, not in the source tree,
-#    renders a workspace, and still does after the prefix is moved elsewhere.
+#    renders a workspace, and still does after the prefix is moved elsewhere;
+#  - the example plugin module builds against the prefix and loads into the installed strata,
+#    moved too.
 # Usage: test_install.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build=$1
@@ -53,7 +55,43 @@ mkdir "$work/out"
     "$prefix/share/strata/workspaces/heart.json" --output "$work/out" --size 64x48 > /dev/null)
 ls "$work/out"/*.png > /dev/null
 
+# --- The example plugin module (examples/plugin) ----------------------------------------------
+# Built against the installed package alone, then checked with the installed strata
+# (tests/modules/check_example_plugin.sh: `info` lists its processor with the module's name by
+# --module and by STRATA_MODULE_PATH, `run --module` renders its workspace, volume_slice_check
+# compares the slices with closed-form answers and the run's GPU image with the CPU
+# reference); installed into a prefix of its own, it loads from a folder on STRATA_MODULE_PATH.
+# $1: the Strata prefix.
+build_plugin() {
+    cmake -S "$source/examples/plugin" -B "$work/plugin" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+          -DCMAKE_PREFIX_PATH="$1" -DCMAKE_INSTALL_PREFIX="$work/plugin-prefix" \
+          > "$work/plugin.log" 2>&1 &&
+        cmake --build "$work/plugin" >> "$work/plugin.log" 2>&1 &&
+        cmake --install "$work/plugin" >> "$work/plugin.log" 2>&1 ||
+        { cat "$work/plugin.log"; echo "example plugin did not build against $1"; exit 1; }
+    (cd "$work" && env -u STRATA_GLSL_DIR -u STRATA_PROJECT_DATA bash \
+        "$source/tests/modules/check_example_plugin.sh" "$1/bin/strata" \
+        "$work/plugin/modules/volume_slice.so" "$work/plugin/volume_slice_check" \
+        "$source/examples/plugin/workspaces/head_slice.json") ||
+        { echo "example plugin check failed"; exit 1; }
+}
+# The installed module with a (moved) strata: from its folder on STRATA_MODULE_PATH, beside the
+# built-in processors. $1: the Strata prefix.
+run_installed_plugin() {
+    local modules=$work/plugin-prefix/lib/strata/modules out=$work/plugin-out
+    [ -e "$modules/volume_slice.so" ] && [ -e "$modules/glsl/volume_slice/slice.comp" ] ||
+        { echo "example plugin not installed with its shaders"; exit 1; }
+    rm -rf "$out" && mkdir "$out"
+    (cd "$work" && env -u STRATA_GLSL_DIR -u STRATA_PROJECT_DATA STRATA_MODULE_PATH="$modules" \
+        "$1/bin/strata" run "$work/plugin-prefix/share/volume_slice/workspaces/head_slice.json" \
+        --output "$out" > /dev/null) || { echo "installed example plugin did not run"; exit 1; }
+    ls "$out/head_slice.png" "$out/head_slice_exr.exr" > /dev/null
+}
+build_plugin "$prefix"
+run_installed_plugin "$prefix"
+
 # Relocatable: the same files under another prefix.
 mv "$prefix" "$work/moved"
 check_paths "$work/moved"
+run_installed_plugin "$work/moved"
 echo "install test passed"
