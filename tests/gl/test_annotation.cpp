@@ -11,9 +11,12 @@
 #include "algorithm/text.h"
 #include "core/logging.h"
 #include "core/network.h"
+#include "core/processor_factory.h"
+#include "core/workspace.h"
 #include "data/camera_fit.h"
 #include "data/color_maps.h"
 #include "data/data_properties.h"
+#include "hybrid/hybrid_module.h"
 #include "io/image_io.h"
 #include "io/volume_reader.h"
 #include "io/volume_writer.h"
@@ -191,6 +194,26 @@ TEST(CameraFitRender, FramesAMeshTheDefaultCameraMisses) {
     // The square fills 1 / 1.05 of the view's height: about 83 % of the pixels.
     EXPECT_GT(covered, 0.75 * 96 * 96);
     EXPECT_EQ(border, 0);
+}
+
+// A workspace whose collector names no camera gets fit on when loaded; one that sets a camera
+// (every saved workspace) keeps it, and an explicit fit wins.
+TEST(CameraFitWorkspace, OnOnlyWhereTheWorkspaceChoseNoCamera) {
+    ProcessorFactory factory;
+    registerHybridModule(factory);
+    const auto fitOf = [&](const std::string& properties) {
+        Network network;
+        Workspace::loadFromString(network, factory,
+                                  R"({"strata": 1, "processors": [{"id": "c", "type": )"
+                                  R"("FragmentCollector", "properties": )" +
+                                      properties + "}]}",
+                                  "test.json", ".");
+        return network.find("c")->property("fit")->toJson().get<bool>();
+    };
+    EXPECT_TRUE(fitOf("{}"));
+    EXPECT_FALSE(fitOf(R"({"camera": {"from": [0, 0, 9]}})"));
+    EXPECT_FALSE(fitOf(R"({"fit": false})"));
+    EXPECT_TRUE(fitOf(R"({"camera": {"from": [0, 0, 9]}, "fit": true})"));
 }
 
 // ---- legend --------------------------------------------------------------------------------
