@@ -128,5 +128,33 @@ TEST(Movie, UsageErrors) {
     EXPECT_NE(fps.output.find("--fps 0: the frame rate must be 1 to 240"), std::string::npos);
 }
 
+// Not a movie, but the same command-line harness: validate refuses a file run would refuse, with
+// the reader's own message.
+TEST(ValidateDataFiles, ChecksTypesAsRunDoes) {
+    test::TempDir dir;
+    test::writeText(dir.file("s.vtu"),
+                    "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\">"
+                    "<PolyData><Piece NumberOfPoints=\"0\"/></PolyData>"
+                    "</VTKFile>\n");
+    test::writeText(dir.file("ws.json"),
+                    "{\"strata\": 1, \"processors\": [{\"id\": \"m\", \"type\": \"MeshSource\", "
+                    "\"properties\": {\"file\": \"s.vtu\"}}, {\"id\": \"look\", \"type\": "
+                    "\"MeshAppearance\"}, {\"id\": \"collect\", \"type\": \"FragmentCollector\"}, "
+                    "{\"id\": \"compose\", \"type\": \"HybridCompositor\"}, {\"id\": \"final\", "
+                    "\"type\": \"ImageWriter\"}], \"connections\": [[\"m.mesh\", \"look.input\"], "
+                    "[\"look.output\", \"collect.meshes\"], [\"collect.fragments\", "
+                    "\"compose.fragments\"], [\"compose.image\", \"final.image\"]]}\n");
+    const std::string expected = "MeshSource: '" + dir.file("s.vtu") +
+                                 "': cannot read: the file holds a VTK XML PolyData, expected "
+                                 "UnstructuredGrid (as its extension .vtu says)\n";
+    const Result validate = shell("'" STRATA_EXECUTABLE "' validate '" + dir.file("ws.json") + "'");
+    EXPECT_EQ(validate.status, 1);
+    EXPECT_EQ(validate.output, "strata: error: " + expected);
+    const Result run = shell("'" STRATA_EXECUTABLE "' run '" + dir.file("ws.json") +
+                             "' --output '" + dir.file("out") + "'");
+    EXPECT_EQ(run.status, 1);
+    EXPECT_EQ(run.output, "strata: error: processor 'm' (MeshSource) failed: " + expected);
+}
+
 }  // namespace
 }  // namespace strata
