@@ -4,6 +4,8 @@
 #    Strata::hybrid, and renders a shipped workspace from the installed share folder;
 #  - the installed `strata` finds its shaders and data under the prefix, not in the source tree,
 #    renders a workspace, and still does after the prefix is moved elsewhere;
+#  - the installed Python module imports from the prefix alone, renders the heart and the protein,
+#    and slices a numpy volume with the example plugin built against the prefix, moved too;
 #  - the example plugin module builds against the prefix and loads into the installed strata,
 #    moved too.
 # Usage: test_install.sh BUILD_DIR SOURCE_DIR
@@ -55,6 +57,53 @@ mkdir "$work/out"
     "$prefix/share/strata/workspaces/heart.json" --output "$work/out" --size 64x48 > /dev/null)
 ls "$work/out"/*.png > /dev/null
 
+# --- The installed Python module ---------------------------------------------------------------
+# Imported from the prefix alone (PYTHONPATH names only the installed package folder, the working
+# folder is outside both trees): it must come from the prefix, find its shaders and data there,
+# and render a shipped workspace. $1: the prefix.
+check_python() {
+    local site
+    site=$(cd "$1" && ls -d lib/python3*/dist-packages | head -n 1)
+    [ -n "$site" ] && [ -e "$1/$site/strata/__init__.pyi" ] || { echo "Python module not installed"; exit 1; }
+    (cd "$work" && env -u STRATA_GLSL_DIR -u STRATA_PROJECT_DATA PYTHONPATH="$1/$site" \
+        PYTHONDONTWRITEBYTECODE=1 /usr/bin/python3 - "$1" "$source" \
+        "$work/plugin-prefix/lib/strata/modules/volume_slice.so" <<'PY'
+import os, sys
+import numpy as np
+prefix, source, plugin = sys.argv[1], sys.argv[2], sys.argv[3]
+import strata
+assert strata.__file__.startswith(prefix + "/"), strata.__file__
+paths = strata.paths()
+assert paths["installed"], paths
+for key in ("glsl", "data", "workspaces"):
+    assert paths[key].startswith(prefix + "/share/strata/"), (key, paths[key])
+net = strata.load(os.path.join(paths["workspaces"], "heart.json"))
+net["collect"].size = (48, 36)
+net.run("compose")
+image = net.output("compose.image")
+assert image.shape == (36, 48) and image.color[..., :3].mean() > 0.01, "black heart"
+print("installed Python module rendered the heart", image.shape)
+# The protein scene, and a volume of one's own from numpy through a processor of one's own (the
+# example plugin built against this prefix).
+protein = strata.load(os.path.join(paths["workspaces"], "protein.json"))
+protein["collect"].size = (40, 40)
+protein.run("compose")
+assert protein.output("compose.image").color[..., :3].mean() > 0.01, "black protein"
+info = strata.load_module(plugin)
+assert info["name"] == "volume_slice", info
+k, j, i = np.meshgrid(np.arange(5), np.arange(4), np.arange(3), indexing="ij")
+values = (i + 10 * j + 100 * k).astype(np.float32)
+own = strata.Network()
+own.add_data("field", strata.Volume(values))
+own.add("VolumeSlice", "slice", axis="z", position=0.5)
+own.connect("field.volume", "slice.volume")
+own.run("slice")
+expected = (values[2] - values.min()) / (values.max() - values.min())
+np.testing.assert_allclose(own["slice"].output().color[::-1, :, 0], expected, atol=1e-5)
+print("installed Python module rendered the protein and sliced a numpy volume with the plugin")
+PY
+    ) || { echo "installed Python module failed"; exit 1; }
+}
 # --- The example plugin module (examples/plugin) ----------------------------------------------
 # Built against the installed package alone, then checked with the installed strata
 # (tests/modules/check_example_plugin.sh: `info` lists its processor with the module's name by
@@ -89,9 +138,15 @@ run_installed_plugin() {
 }
 build_plugin "$prefix"
 run_installed_plugin "$prefix"
+if [ -e "$build/python/strata/__init__.py" ]; then
+    check_python "$prefix"
+fi
 
 # Relocatable: the same files under another prefix.
 mv "$prefix" "$work/moved"
 check_paths "$work/moved"
+if [ -e "$build/python/strata/__init__.py" ]; then
+    check_python "$work/moved"
+fi
 run_installed_plugin "$work/moved"
 echo "install test passed"

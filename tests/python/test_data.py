@@ -160,7 +160,8 @@ def test_molecule_from_atom_arrays():
     net = strata.Network()
     net.add_data("water", molecule)
     net.add("LicoriceMesh", "sticks")
-    net.add("ChargeVolume", "potential", spacing=0.5, padding=3.0, dielectric=1.0, unit="V")
+    net.add("ChargeVolume", "potential", spacing=0.5, padding=3.0, dielectric=1.0, unit="V",
+            ionicStrength=0.0)  # unscreened: Coulomb's law
     net.connect("water.molecule", "sticks.input")
     net.connect("water.molecule", "potential.input")
     net.run("sticks", "potential")

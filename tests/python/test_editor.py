@@ -408,7 +408,7 @@ def test_heart_in_the_browser(strata_exe, browser, source_dir, tmp_path):
     editor = Editor(strata_exe, workspace)
     try:
         browser.get(editor.page)
-        wait_for(browser, lambda d: len(d.find_elements("css selector", "g.node")) == 10)
+        wait_for(browser, lambda d: len(d.find_elements("css selector", "g.node")) == 11)
         editor.wait_render(0, timeout=300)
         wait_for(browser, lambda d: d.execute_script(
             "const i = document.getElementById('preview'); return i.complete && i.naturalWidth;") == 160)

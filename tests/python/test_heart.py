@@ -32,13 +32,17 @@ def build_heart(source_dir):
                       "to": (137.5, 104.0, 23.0), "up": (0.0, 0.0, 1.0), "fovY": 30.0,
                       "near": 1.0, "far": 2000.0}
     net.add("HybridCompositor", "compose", background=np.array([0.05, 0.05, 0.07, 1.0]))
+    net.add("ColorLegend", "legend", title="LIC intensity", units="noise density", ticks=5,
+            triad=True)
     net.add("ImageWriter", "heart")
     for a, b in [("anatomy.volume", "vessel.volume"), ("vessel.mesh", "vesselLook.input"),
                  ("vesselLook.output", "collect.meshes"), ("flow.volume", "lic.vectors"),
                  ("noise.volume", "lic.noise"), ("lic.volume", "licLook.input"),
                  ("collect.fragments", "compose.fragments"), ("licLook.output", "compose.volumes"),
-                 ("compose.image", "heart.image")]:
+                 ("compose.image", "legend.input"), ("collect.fragments", "legend.camera"),
+                 ("legend.image", "heart.image")]:
         net.connect(a, b)
+    net.link("licLook.transferFunction", "legend.colorMap")
     return net
 
 
@@ -59,7 +63,7 @@ def test_image_matches_the_command(source_dir, run_cli, tmp_path):
     net.output_directory = tmp_path / "py"
     stats = net.run()
     assert [r["id"] for r in stats["ran"]][-1] == "heart"
-    image = net.output("compose.image")
+    image = net.output("legend.image")  # the compositor's image with its legend drawn in
     assert image.shape == (SIZE[1], SIZE[0])
     assert image.color.dtype == np.float32 and image.color.shape == (SIZE[1], SIZE[0], 4)
     assert image.color[..., :3].mean() > 0.02, "the heart rendered black"
@@ -79,7 +83,7 @@ def test_only_invalid_processors_run_again(source_dir, tmp_path):
     net["vesselLook"].opacity = 0.3
     assert not net["vesselLook"].is_valid and net["lic"].is_valid
     ran = [r["id"] for r in net.run()["ran"]]
-    assert ran == ["vesselLook", "collect", "compose", "heart"]
+    assert ran == ["vesselLook", "collect", "compose", "legend", "heart"]
     assert net.run()["ran"] == []
 
 

@@ -314,7 +314,9 @@ def _from_json(kind: str, value: Any) -> Any:
     if kind.startswith("vec") or kind.startswith("ivec"):
         return tuple(value)
     if kind == "transferFunction":
-        return {"range": tuple(value["range"]), "points": [tuple(p) for p in value["points"]]}
+        # {"range", "points"}, or a colour-map preset {"preset", "range", "alpha"}.
+        return {k: tuple(v) if k == "range" else [tuple(p) for p in v] if k in ("points", "alpha")
+                else v for k, v in value.items()}
     if kind == "camera":
         return {k: tuple(v) if isinstance(v, list) else v for k, v in value.items()}
     return value
@@ -325,6 +327,9 @@ def _to_json(kind: str, value: Any, current: Any) -> Any:
     if kind == "transferFunction" and isinstance(value, list):
         # Points alone ([[value, r, g, b, a], ...] or an (N, 5) array) keep the current range.
         value = {"range": list(current["range"]), "points": value}
+    elif kind == "transferFunction" and isinstance(value, str):
+        # A colour-map preset by name keeps the current range.
+        value = {"preset": value, "range": list(current["range"])}
     elif kind == "camera" and isinstance(value, dict):
         # Keys left out keep their current values.
         value = {**current, **value}
