@@ -8,10 +8,12 @@
 #include "core/workspace.h"
 #include "data/camera.h"
 #include "data/data_properties.h"
+#include "data/fragment_list.h"
 #include "data/image.h"
 #include "data/volume.h"
 #include "gl/context.h"
 #include "io/image_io.h"
+#include "ports/fragment_list_port.h"
 
 namespace strata::editor {
 namespace {
@@ -455,7 +457,27 @@ Json Session::camera(const Json& request) {
             throw Error("camera: '" + id + "' has no camera");
         const std::string action = text(request, "action");
         Camera c = property->get();
-        if (action == "orbit")
+        if (action == "fit") {
+            // The collector's own framing (its fit) from the current view direction, kept as
+            // the camera with fit as it was: what the viewer's R does.
+            Property* fit = collector.property("fit");
+            const auto* fragments =
+                dynamic_cast<const Outport<FragmentList>*>(collector.outport("fragments"));
+            if (!fit || !fragments)
+                throw Error("camera: '" + id + "' cannot fit its camera");
+            const Json fitBefore = fit->toJson();
+            GlTurn gl;
+            fit->setJson(true, id + ".fit");
+            try {
+                network_->compile({id}).run();
+            } catch (const Error&) {
+                fit->setJson(fitBefore, id + ".fit");
+                throw;
+            }
+            if (fragments->getData())
+                c = fragments->getData()->camera;
+            fit->setJson(fitBefore, id + ".fit");
+        } else if (action == "orbit")
             c.orbit(number(request, "dx", 0), number(request, "dy", 0));
         else if (action == "pan")
             c.pan(number(request, "dx", 0), number(request, "dy", 0));
@@ -464,16 +486,16 @@ Json Session::camera(const Json& request) {
             if (!(factor > 0.01 && factor < 100))
                 throw Error("camera: zoom factor " + std::to_string(factor) + " is out of range");
             c.zoom(factor);
-        } else if (action != "release")
-            throw Error("camera: unknown action '" + action + "' (orbit, pan, zoom, release)");
+        } else if (action != "release" && action != "fit")
+            throw Error("camera: unknown action '" + action + "' (orbit, pan, zoom, release, fit)");
         const std::string before = Workspace::toString(*network_);
         property->set(c);
         if (Property* moving = collector.property("cameraMoving"))
-            moving->setJson(action != "release", id + ".cameraMoving");
+            moving->setJson(action != "release" && action != "fit", id + ".cameraMoving");
         const std::string key = "camera:" + id;
         if (key != lastMergeKey_ || undo_.empty())
             undo_.push_back(before);
-        lastMergeKey_ = action == "release" ? std::string() : key;
+        lastMergeKey_ = action == "release" || action == "fit" ? std::string() : key;
         redo_.clear();
         changed();
     }

@@ -50,8 +50,9 @@ public:
     // Saves to the session's file, or (save as) to `name` inside the workspace's folder.
     Json save(const std::string& name);
     // Camera interaction on a FragmentCollector: {"id", "action": "orbit" | "pan" | "zoom" |
-    // "release", "dx", "dy", "factor"}; moving ones set cameraMoving (early discarding applies),
-    // "release" clears it and renders the exact still frame.
+    // "release" | "fit", "dx", "dy", "factor"}; moving ones set cameraMoving (early discarding
+    // applies), "release" clears it and renders the exact still frame; "fit" frames every input
+    // from the current view direction (the collector's fit, kept as its camera).
     Json camera(const Json& request);
 
     // The newest preview image as PNG bytes, with its render number; empty before the first.

@@ -207,6 +207,37 @@ def test_camera_drag_uses_early_discarding_and_release_renders_the_still(editor)
     assert camera["from"] == WORKSPACE["processors"][2]["properties"]["camera"]["from"]
 
 
+def test_fit_frames_the_data_from_the_current_direction(strata_exe, workspace):
+    # A camera that looks past the vessel: nothing in view until the fit.
+    scene = json.loads(workspace.read_text())
+    scene["processors"][2]["properties"]["camera"] = {"from": [0.0, 0.0, 5.0], "to": [0.0, 0.0, 0.0]}
+    workspace.write_text(json.dumps(scene))
+    e = Editor(strata_exe, workspace)
+    try:
+        state = e.wait_render()
+        compose = next(n for n in state["nodes"] if n["id"] == "compose")
+        status, state = e.request("POST", "/api/camera", {"id": "collect", "action": "fit"})
+        assert status == 200, state
+        collect = next(n for n in state["nodes"] if n["id"] == "collect")
+        values = {p["identifier"]: p["value"] for p in collect["properties"]}
+        camera = values["camera"]
+        assert values["fit"] is False and values["cameraMoving"] is False
+        direction = np.subtract(camera["to"], camera["from"])
+        assert np.allclose(direction / np.linalg.norm(direction), [0, 0, -1], atol=1e-9)
+        # Looking down -z at the middle of the mesh's box (x 100 to 175, y 80 to 128).
+        assert abs(camera["to"][0] - 137.5) < 1e-6 and abs(camera["to"][1] - 104.0) < 1e-6
+        state = e.wait_render(state["preview"]["number"])
+        status, png = e.request("GET", "/api/preview.png")
+        assert status == 200
+        pathlib.Path(workspace.parent / "fit.png").write_bytes(png)
+        assert strata.read_image(workspace.parent / "fit.png").color[..., :3].max() > 0.1
+        status, state = e.request("POST", "/api/undo")
+        collect = next(n for n in state["nodes"] if n["id"] == "collect")
+        assert {p["identifier"]: p["value"] for p in collect["properties"]}["camera"]["to"] == [0, 0, 0]
+    finally:
+        e.stop()
+
+
 def test_a_new_workspace_and_files_from_the_search_path(strata_exe, tmp_path):
     shutil.copy(pathlib.Path(__file__).resolve().parents[2] / "data" / "carotid_lumen.vtp", tmp_path)
     e = Editor(strata_exe, tmp_path / "new.json")

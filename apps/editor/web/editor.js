@@ -833,6 +833,10 @@ function setupPreview() {
     const id = collectorId();
     if (id) send({ id, action: "release" });
   });
+  $("fit").addEventListener("click", () => {
+    const id = collectorId();
+    if (id) send({ id, action: "fit" });
+  });
   img.addEventListener("wheel", (ev) => {
     ev.preventDefault();
     const id = collectorId();
