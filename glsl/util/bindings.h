@@ -22,6 +22,12 @@
 #define STRATA_IMAGE_OUT_COMPLEXITY 4  // r32ui: fragments per pixel
 #define STRATA_IMAGE_ABUFFER_LAYERS 5  // rg32ui 2D array: the layered A-buffer's layers
 #define STRATA_IMAGE_EARLY_DISCARD_DEPTH 6  // r32f: last frame's opaque-enough depth (capture)
+// Downsampling a supersampled resolve (glsl/abuffer/downsample.comp), a program of its own: the
+// resolve's outputs at the capture's size are read on units the resolve reads from, and the
+// image-size outputs written on STRATA_IMAGE_OUT_*, so GL's eight guaranteed units suffice.
+#define STRATA_IMAGE_SAMPLES_COLOR 0       // rgba32f: per sub-sample colour (premultiplied)
+#define STRATA_IMAGE_SAMPLES_DEPTH 1       // r32f: per sub-sample ray depth
+#define STRATA_IMAGE_SAMPLES_COMPLEXITY 5  // r32ui: per sub-sample fragment count
 
 // A-buffer storage (glsl/abuffer/storage.glsl): shader storage blocks.
 #define STRATA_BINDING_ABUFFER_COUNTERS 0  // uint[STRATA_COUNTER_WORDS]

@@ -31,11 +31,18 @@ struct EarlyDiscardState {
 // Depth everywhere is the distance t along the view ray, ray(t) = origin + t * direction, with
 // the origin at the eye (perspective) or on the eye plane (orthographic): the space both mesh
 // fragments and volume samples use, so that merging them is exact.
+//
+// Supersampling (the collector's samples): `size` is the capture's grid, samplesPerAxis times
+// the output image's width and height; every texture and the A-buffer are at that size, and the
+// compositor resolves each sub-sample exactly before averaging them to imageSize().
 struct FragmentList {
     static constexpr std::string_view kDataTypeName = "FragmentList";
 
     Camera camera;
-    glm::ivec2 size{0};
+    glm::ivec2 size{0};      // of the capture: imageSize() * samplesPerAxis
+    int samplesPerAxis = 1;  // sub-samples per pixel: samplesPerAxis squared
+
+    glm::ivec2 imageSize() const { return size / samplesPerAxis; }
 
     // Opaque pre-pass: shaded opaque surfaces (RGBA32F, alpha 1 where covered, 0 elsewhere),
     // their ray depth (R32F, +infinity where none) and the depth buffer the capture tested

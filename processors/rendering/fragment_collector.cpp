@@ -1,5 +1,6 @@
 #include "fragment_collector.h"
 
+#include <cmath>
 #include <limits>
 
 #include "data/camera_fit.h"
@@ -21,6 +22,10 @@ const ProcessorInfo& FragmentCollector::processorInfo() {
 FragmentCollector::FragmentCollector(std::string identifier)
     : Processor(std::move(identifier)),
       size_("size", "Image size", {512, 512}, {1, 1}, {16384, 16384}, "Width and height in pixels"),
+      samples_("samples", "Samples", 1, 1, 64,
+               "Anti-aliasing: sub-samples per pixel, a square (1, 4, 9, 16, ...); the frame is "
+               "captured and resolved exactly on a grid sqrt(samples) times finer in each "
+               "direction and averaged (memory and time grow with samples)"),
       camera_("camera", "Camera", Camera{}, "The camera the scene is captured (and ray cast) with"),
       fit_("fit", "Fit", false,
            "Move the camera, keeping its view direction and up vector, to frame the bounds of "
@@ -64,6 +69,7 @@ FragmentCollector::FragmentCollector(std::string identifier)
               true),
       fragments_("fragments", "The captured fragments with their camera and image size") {
     addProperty(size_);
+    addProperty(samples_);
     addProperty(camera_);
     addProperty(fit_);
     addProperty(layout_);
@@ -210,7 +216,14 @@ void FragmentCollector::process() {
     gl::Context::shared().makeCurrent();
     allocations_.reset();
     camera_.get().validate("FragmentCollector '" + identifier() + "'");
-    const glm::ivec2 size = size_.get();
+    const int samplesPerAxis = static_cast<int>(std::lround(std::sqrt(samples_.get())));
+    if (samplesPerAxis * samplesPerAxis != samples_.get()) {
+        throw Error("FragmentCollector '" + identifier() + "': samples " +
+                    std::to_string(samples_.get()) +
+                    " is not a square (1, 4, 9, 16, 25, 36, 49 or 64)");
+    }
+    // Everything below works on the capture's grid; the compositor averages it down to size_.
+    const glm::ivec2 size = size_.get() * samplesPerAxis;
     ABufferLayout& layout = *current_;
     const auto allMeshes = meshes_.getData();
     const auto appendTo = append_.getData();
@@ -228,12 +241,15 @@ void FragmentCollector::process() {
                           : appendTo  ? appendTo->camera
                                       : fitCamera(camera_.get(), all, aspect);
     if (appendTo) {
-        if (appendTo->size != size || !(appendTo->camera == camera)) {
+        if (appendTo->size != size || appendTo->samplesPerAxis != samplesPerAxis ||
+            !(appendTo->camera == camera)) {
+            const glm::ivec2 s = appendTo->imageSize();
             throw Error(
                 "FragmentCollector: the fragment list to append to was captured with "
-                "another camera or size (" +
-                std::to_string(appendTo->size.x) + "x" + std::to_string(appendTo->size.y) +
-                "); link the cameras and sizes");
+                "another camera, size or samples (" +
+                std::to_string(s.x) + "x" + std::to_string(s.y) + ", samples " +
+                std::to_string(appendTo->samplesPerAxis * appendTo->samplesPerAxis) +
+                "); link the cameras, sizes and samples");
         }
         if (appendTo->abuffer && appendTo->abuffer->layout() != layout.name()) {
             throw Error("FragmentCollector: cannot append to a '" +
@@ -261,6 +277,7 @@ void FragmentCollector::process() {
     auto list = std::make_shared<FragmentList>();
     list->camera = camera;
     list->size = size;
+    list->samplesPerAxis = samplesPerAxis;
     list->overflow = overflow_.get() == "mark" ? OverflowPolicy::Mark : OverflowPolicy::Nearest;
     const glm::dvec4 mark = markColor_.get();
     list->markColor = glm::vec4(glm::dvec3(mark) * mark.a, mark.a);
@@ -321,6 +338,7 @@ void FragmentCollector::process() {
     if (fit_.get())
         stats["camera"] = PropertyTraits<Camera>::toJson(camera);
     stats["layout"] = layout_.get();
+    stats["samples"] = samples_.get();
     stats["meshes"] = allMeshes.size();
     stats["transparentMeshes"] = transparent.size();  // stored as fragments
     stats["prePassMeshes"] = opaque.size();

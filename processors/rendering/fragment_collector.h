@@ -35,6 +35,11 @@ namespace strata {
 // camera is the one in the fragment list and the statistics, with how many inputs' boxes lie in
 // the view (the compositor warns when none of its inputs does).
 //
+// Anti-aliasing (property samples, 1, 4, 9, 16, ... sub-samples per pixel: a square): the
+// frame is captured on a grid sqrt(samples) times finer in each direction (every target and
+// the A-buffer at that size, so memory grows with samples); the fragment list records the
+// factor and the compositor resolves every sub-sample exactly, then averages them.
+//
 // Early fragment discarding (property earlyDiscard, the paper's heuristic): while cameraMoving
 // is on, fragments farther than the previous frame's opaque-enough depth times (1 + margin) are
 // not stored. When the camera stops (cameraMoving off) the next frame is complete again.
@@ -69,6 +74,7 @@ private:
                     glm::ivec2 size);
 
     IntVec2Property size_;
+    IntProperty samples_;
     CameraProperty camera_;
     BoolProperty fit_;
     OptionProperty layout_;

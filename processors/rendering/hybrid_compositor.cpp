@@ -99,6 +99,7 @@ void HybridCompositor::initializeResources() {
     // another variant from the cache, and switching back compiles nothing (issue 11).
     if (programs_.size() == 0) {
         programs_ = gl::ProgramCache::compute("abuffer/resolve.comp");
+        downsampleProgram_ = gl::Program::compute("abuffer/downsample.comp");
     }
 }
 
@@ -120,28 +121,60 @@ const gl::Program& HybridCompositor::resolveProgram(const FragmentList& list, in
     return programs_.get(defines);
 }
 
+void HybridCompositor::ensureTargets(Targets& targets, glm::ivec2 size, long held) {
+    if (targets.size != size) {
+        targets.depth = gl::Texture2D(size.x, size.y, GL_R32F);
+        targets.complexity = gl::Texture2D(size.x, size.y, GL_R32UI);
+        targets.color.reset();
+        targets.size = size;
+    }
+    if (!targets.color || targets.color.use_count() > held)
+        targets.color = std::make_shared<gl::Texture2D>(size.x, size.y, GL_RGBA32F);
+}
+
+// The box filter over each pixel's samplesPerAxis^2 sub-samples: the exact area average of
+// what the sub-sample rays saw, so interior pixels keep their colour and edge pixels get
+// their coverage.
+void HybridCompositor::downsample(const FragmentList& list) {
+    samples_.color->bindImage(STRATA_IMAGE_SAMPLES_COLOR, GL_READ_ONLY);
+    samples_.depth.bindImage(STRATA_IMAGE_SAMPLES_DEPTH, GL_READ_ONLY);
+    samples_.complexity.bindImage(STRATA_IMAGE_SAMPLES_COMPLEXITY, GL_READ_ONLY);
+    targets_.color->bindImage(STRATA_IMAGE_OUT_COLOR, GL_WRITE_ONLY);
+    targets_.depth.bindImage(STRATA_IMAGE_OUT_DEPTH, GL_WRITE_ONLY);
+    targets_.complexity.bindImage(STRATA_IMAGE_OUT_COMPLEXITY, GL_WRITE_ONLY);
+    downsampleProgram_.use();
+    downsampleProgram_.set("samplesPerAxis", list.samplesPerAxis);
+    downsampleProgram_.set("outSize", targets_.size);
+    downsampleProgram_.dispatchCovering(glm::uvec3(targets_.size.x, targets_.size.y, 1));
+    glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+}
+
 void HybridCompositor::process() {
     gl::Context::shared().makeCurrent();
     const FragmentList& list = *fragments_.getData();
-    const glm::ivec2 size = list.size;
+    // The resolve runs at the capture's size; the outputs have the image size (the same unless
+    // the capture is supersampled).
+    const glm::ivec2 captureSize = list.size;
+    const glm::ivec2 size = list.imageSize();
+    const bool supersampled = list.samplesPerAxis > 1;
     const std::size_t pixels = static_cast<std::size_t>(size.x) * size.y;
+    const std::size_t samples = static_cast<std::size_t>(captureSize.x) * captureSize.y;
     const ABuffer* abuffer = list.abuffer.get();
 
-    if (targets_.size != size) {
-        targets_.depth = gl::Texture2D(size.x, size.y, GL_R32F);
-        targets_.complexity = gl::Texture2D(size.x, size.y, GL_R32UI);
-        targets_.counters.allocate(STRATA_COUNTER_WORDS * 4);
-        targets_.color.reset();
-        targets_.size = size;
-    }
     const auto lastImage = image_.getData();
-    const long holders = 1 + (lastImage && lastImage->texture == targets_.color ? 1 : 0);
-    if (!targets_.color || targets_.color.use_count() > holders)
-        targets_.color = std::make_shared<gl::Texture2D>(size.x, size.y, GL_RGBA32F);
+    ensureTargets(targets_, size, 1 + (lastImage && lastImage->texture == targets_.color ? 1 : 0));
+    if (supersampled) {
+        ensureTargets(samples_, captureSize, 1);
+    } else {
+        samples_ = Targets{};
+    }
+    if (counters_.size() == 0)
+        counters_.allocate(STRATA_COUNTER_WORDS * 4);
     // The resolve writes every pixel of all three, so nothing of the last frame shows through.
-    gl::Texture2D& color = *targets_.color;
-    gl::Texture2D& depth = targets_.depth;
-    gl::Texture2D& complexity = targets_.complexity;
+    Targets& resolved = supersampled ? samples_ : targets_;
+    gl::Texture2D& color = *resolved.color;
+    gl::Texture2D& depth = resolved.depth;
+    gl::Texture2D& complexity = resolved.complexity;
     list.opaqueColor->bindImage(STRATA_IMAGE_OPAQUE_COLOR, GL_READ_ONLY);
     list.opaqueDepth->bindImage(STRATA_IMAGE_OPAQUE_DEPTH, GL_READ_ONLY);
     color.bindImage(STRATA_IMAGE_OUT_COLOR, GL_WRITE_ONLY);
@@ -150,7 +183,7 @@ void HybridCompositor::process() {
 
     // The resolve counts overflowing pixels in its own counters, so the capture's stay as
     // they were (an appending collector may read them).
-    gl::Buffer& counters = targets_.counters;
+    gl::Buffer& counters = counters_;
     counters.clear(0);
     if (abuffer)
         abuffer->bind();
@@ -170,7 +203,7 @@ void HybridCompositor::process() {
     const glm::dvec4 bg = background_.get();
     timers_.begin("resolve");
     program.use();
-    program.set("abufferSize", size);
+    program.set("abufferSize", captureSize);
     program.set("abufferCapacity", abuffer ? abuffer->capacity : 0u);
     program.set("keepLimit", abuffer && abuffer->perPixelLimit
                                  ? abuffer->perPixelLimit
@@ -180,14 +213,21 @@ void HybridCompositor::process() {
     program.set("markColor", list.markColor);
     program.set("terminationOpacity", static_cast<float>(terminationOpacity_.get()));
     program.set("depthOpacity", static_cast<float>(depthOpacity_.get()));
-    program.dispatchCovering(glm::uvec3(size.x, size.y, 1));
-    glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    program.dispatchCovering(glm::uvec3(captureSize.x, captureSize.y, 1));
+    glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT |
+                    (supersampled ? GL_SHADER_IMAGE_ACCESS_BARRIER_BIT : 0));
     timers_.end();
-    // Early fragment discarding: this frame's opaque-enough depths for the next capture.
+    // Early fragment discarding: this frame's opaque-enough depths (per sub-sample, the
+    // capture's size) for the next capture.
     if (list.earlyDiscard) {
         glCopyImageSubData(depth.id(), GL_TEXTURE_2D, 0, 0, 0, 0, list.earlyDiscard->depth->id(),
-                           GL_TEXTURE_2D, 0, 0, 0, 0, size.x, size.y, 1);
+                           GL_TEXTURE_2D, 0, 0, 0, 0, captureSize.x, captureSize.y, 1);
         list.earlyDiscard->valid = true;
+    }
+    if (supersampled) {
+        timers_.begin("downsample");
+        downsample(list);
+        timers_.end();
     }
 
     // The figures come from the resolve's counters; the images are downloaded only for the
@@ -203,8 +243,8 @@ void HybridCompositor::process() {
     image->height = size.y;
     image->texture = targets_.color;
     if (image_.isRead()) {
-        const auto colors = color.download<glm::vec4>(GL_RGBA, GL_FLOAT);
-        const auto depths = depth.download<float>(GL_RED, GL_FLOAT);
+        const auto colors = targets_.color->download<glm::vec4>(GL_RGBA, GL_FLOAT);
+        const auto depths = targets_.depth.download<float>(GL_RED, GL_FLOAT);
         image->color.resize(pixels);
         image->depth.resize(pixels);
         forEachRowFlipped(size, [&](std::size_t src, std::size_t dst) {
@@ -216,7 +256,8 @@ void HybridCompositor::process() {
     complexityImage->width = size.x;
     complexityImage->height = size.y;
     if (depthComplexity_.isRead()) {
-        const auto counts = complexity.download<std::uint32_t>(GL_RED_INTEGER, GL_UNSIGNED_INT);
+        const auto counts =
+            targets_.complexity.download<std::uint32_t>(GL_RED_INTEGER, GL_UNSIGNED_INT);
         const TransferFunction& map = complexityMap_.get();
         complexityImage->color.resize(pixels);
         complexityImage->depth.resize(pixels);
@@ -230,7 +271,9 @@ void HybridCompositor::process() {
     statistics_["size"] = {size.x, size.y};
     statistics_["fragments"] = totalCount;
     statistics_["maxDepthComplexity"] = maxCount;
-    statistics_["meanDepthComplexity"] = pixels ? double(totalCount) / double(pixels) : 0.0;
+    statistics_["samples"] = list.samplesPerAxis * list.samplesPerAxis;
+    // Per ray: per sub-sample when supersampled, so the figures compare across samples.
+    statistics_["meanDepthComplexity"] = samples ? double(totalCount) / double(samples) : 0.0;
     statistics_["meanDepthComplexityCovered"] =
         coveredPixels ? double(totalCount) / double(coveredPixels) : 0.0;
     statistics_["overflowPixels"] = words[STRATA_COUNTER_OVERFLOW_PIXELS];

@@ -24,6 +24,11 @@ namespace strata {
 // fragments in depth order (glsl/raycast/merge.glsl), each with its VolumeStyle (set by
 // VolumeAppearance; a white ramp over the value range without one). Without volumes the pass
 // is the shader variant without any ray-casting code.
+//
+// A supersampled capture (the collector's samples > 1) is resolved per sub-sample exactly as
+// above, at the capture's size, then a second pass (glsl/abuffer/downsample.comp) makes the
+// outputs at the image size: the box-filtered mean of the premultiplied colours, the nearest
+// sub-sample's depth and the largest sub-sample's fragment count.
 class HybridCompositor : public Processor {
 public:
     explicit HybridCompositor(std::string identifier);
@@ -37,6 +42,7 @@ public:
 
 private:
     const gl::Program& resolveProgram(const FragmentList& list, int volumes);
+    void downsample(const FragmentList& list);
 
     ColorAlphaProperty background_;
     IntProperty maxFragments_;
@@ -63,9 +69,15 @@ private:
         glm::ivec2 size{0, 0};
         std::shared_ptr<gl::Texture2D> color;
         gl::Texture2D depth, complexity;
-        gl::Buffer counters;
     };
+    // The outputs, at the image size; `held` counts the holders of the colour that do not
+    // stop it from being written (this compositor, its last output).
+    void ensureTargets(Targets& targets, glm::ivec2 size, long held);
     Targets targets_;
+    // The resolve's, at the capture's size, when it is supersampled (samples > 1).
+    Targets samples_;
+    gl::Buffer counters_;
+    gl::Program downsampleProgram_;
     VolumeRaycaster raycaster_;
     gl::GpuTimers timers_;
     Json statistics_ = Json::object();
