@@ -14,6 +14,7 @@ add_executable(strata_render_tests
     test_abuffer.cpp
     test_early_discard.cpp
     test_layout_plugin.cpp
+    test_antialias.cpp
 )
 target_link_libraries(strata_render_tests PRIVATE strata_hybrid strata_algorithm strata_warnings GTest::gtest_main)
 target_compile_definitions(strata_render_tests PRIVATE STRATA_TEST_GLSL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/glsl")
