@@ -19,6 +19,10 @@
 //             spheres: against the frame from the same camera with discarding off
 //   overflow  per-pixel limits (layered maxDepth, resolve maxFragments) x overflow policy
 //             (nearest, mark): against the unbounded reference
+//   antialias FragmentCollector samples 1, 4, 9, 16 (and 64 once) on the protein of
+//             workspaces/protein.json (1CA2: opaque licorice, ribbons at 60 %, its camera):
+//             against the 16-samples image, the reference; 64 against 16 says how far that
+//             reference is from converged
 //   cutoff    ChargeVolume cutoff x grid spacing on data/hca-bind_hca.pqr, with and without
 //             screening: against the exact double sum at random voxels and, interpolated
 //             trilinearly as a ray caster samples the grid, at random points
@@ -46,13 +50,16 @@
 #include "algorithm/noise.h"
 #include "algorithm/primitives.h"
 #include "algorithm/reference_compositor.h"
+#include "algorithm/ribbon.h"
 #include "core/processor_factory.h"
 #include "gl/context.h"
 #include "hybrid/hybrid_module.h"
+#include "io/pdb_reader.h"
 #include "plot.h"
 #include "ports/molecule_port.h"
 #include "processors/flow/lic_volume.h"
 #include "processors/molecule/charge_volume.h"
+#include "processors/molecule/licorice_mesh.h"
 #include "processors/molecule/molecule_source.h"
 #include "ramp_scene.h"
 
@@ -68,8 +75,8 @@ struct Options {
     bool wants(const std::string& knob) const { return only.empty() || only.count(knob) > 0; }
 };
 
-const std::vector<std::string> kKnobs = {"sampling", "lic",      "sort",  "pages",
-                                         "efd",      "overflow", "cutoff"};
+const std::vector<std::string> kKnobs = {"sampling", "lic",      "sort",   "pages",
+                                         "efd",      "overflow", "cutoff", "antialias"};
 
 // RMSE and maximum of differences.
 class ErrorStats {
@@ -895,6 +902,93 @@ void cutoff(const Options& o) {
                "ChargeVolume GPU ms (median)", "RMSE (kT/e)");
 }
 
+// ---- antialias: supersampling against 16 samples ----------------------------------------
+
+void antialias(const Options& o) {
+    MoleculeReadOptions read;
+    read.dropWaters = true;
+    auto molecule = readMolecule(o.data + "/1CA2.pdb", read).molecule;
+    molecule->bonds = computeBonds(molecule->atoms, 0.45);
+    auto ribbon = buildRibbon(*molecule, RibbonSettings{});
+    ribbon->opacity = 0.6f;
+    // The camera of workspaces/protein.json.
+    Camera camera;
+    camera.from = {-7.3, 110.0, 90.0};
+    camera.to = {-7.3, 0.5, 16.8};
+    camera.up = {0.0, 0.0, 1.0};
+    camera.fovY = 35.0;
+    camera.nearPlane = 1.0;
+    camera.farPlane = 1000.0;
+    const glm::ivec2 size(o.size);
+    Pipeline p(2, 0);
+    p.setMesh(0, LicoriceMesh::build(*molecule, LicoriceSettings{}));
+    p.setMesh(1, ribbon);
+    p.setCamera(camera, size);
+    Pipeline::set(p.collect(), "layout", "pagedList");
+    std::printf(
+        "\n### antialias: FragmentCollector samples (%dx%d, 1CA2: opaque licorice, ribbons at "
+        "60 %%, the camera of protein.json; reference: 16 samples)\n\n",
+        size.x, size.y);
+    std::printf(
+        "| samples | capture ms | resolve ms | downsample ms | frame ms | frame / samples 1 | "
+        "A-buffer MiB | RMSE vs 16 | max error | pixels off by > 1/255 |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n");
+    struct Row {
+        int samples;
+        double capture = 0, resolve = 0, downsample = 0, frame = 0, mib = 0;
+        Image image;
+    };
+    std::vector<Row> rows;
+    for (int samples : {1, 4, 9, 16, 64}) {
+        Pipeline::set(p.collect(), "samples", samples);
+        // 64 samples is the reference's own check, measured once (it is slow).
+        const int frames = samples == 64 ? 1 : o.frames;
+        std::vector<double> capture, resolve, downsample, frame;
+        Row row{samples};
+        for (int f = -2; f < frames; ++f) {
+            const Pipeline::Frame fr = p.run();
+            if (f < 0)
+                continue;
+            const Json& ms = fr.compositor["gpuMilliseconds"];
+            capture.push_back(fr.capture);
+            resolve.push_back(fr.resolve);
+            downsample.push_back(ms.value("downsample", 0.0));
+            frame.push_back(fr.capture + totalGpuMilliseconds(fr.compositor));
+            row.mib = fr.collector.value("bytesAllocated", 0.0) / (1024.0 * 1024.0);
+        }
+        row.capture = median(capture);
+        row.resolve = median(resolve);
+        row.downsample = median(downsample);
+        row.frame = median(frame);
+        row.image = p.image();
+        rows.push_back(std::move(row));
+    }
+    const Image& reference = rows[3].image;  // 16 samples
+    Plot plot;
+    for (const Row& row : rows) {
+        const ErrorStats e = imageError(row.image, reference, ErrorStats{});
+        std::size_t off = 0;
+        for (std::size_t i = 0; i < reference.color.size(); ++i) {
+            const glm::vec4 d = glm::abs(row.image.color[i] - reference.color[i]);
+            off += std::max({d.r, d.g, d.b}) > 1.0f / 255.0f ? 1 : 0;
+        }
+        std::printf("| %d%s | %.1f | %.1f | %.2f | %.1f | %.2f | %.1f | %.3g | %.3g | %.2f %% |\n",
+                    row.samples, row.samples == 64 ? " (1 run)" : "", row.capture, row.resolve,
+                    row.downsample, row.frame, row.frame / rows[0].frame, row.mib, e.rmse(),
+                    e.max(), 100.0 * double(off) / double(reference.color.size()));
+        std::fflush(stdout);
+        if (row.samples == 16) {
+            plot.add("16 (reference, 1e-4)", row.frame, 1e-4);
+        } else if (row.samples == 64) {
+            plot.add("64 against 16", row.frame, e.rmse());
+        } else {
+            plot.add("samples 1, 4, 9", row.frame, e.rmse());
+        }
+    }
+    plot.write(o, "antialias", "Supersampling on the protein: RMSE vs frame time",
+               "capture + resolve + downsample GPU ms (median)", "RMSE (RGB) against 16 samples");
+}
+
 }  // namespace
 }  // namespace strata::bench
 
@@ -903,7 +997,7 @@ int main(int argc, char** argv) {
     bench::Options o;
     const char* usage =
         "usage: strata_bench_accuracy [--frames N] [--size S] [--docs DIR] [--data DIR] "
-        "[--only sampling,lic,sort,pages,efd,overflow,cutoff]\n";
+        "[--only sampling,lic,sort,pages,efd,overflow,cutoff,antialias]\n";
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--frames" && i + 1 < argc) {
@@ -938,9 +1032,10 @@ int main(int argc, char** argv) {
                     info.version.c_str(), o.frames, o.size, o.size);
         const auto start = std::chrono::steady_clock::now();
         const std::pair<const char*, void (*)(const bench::Options&)> knobs[] = {
-            {"sampling", bench::sampling}, {"lic", bench::lic}, {"sort", bench::sortKnob},
-            {"pages", bench::pages},       {"efd", bench::efd}, {"overflow", bench::overflow},
-            {"cutoff", bench::cutoff}};
+            {"sampling", bench::sampling}, {"lic", bench::lic},
+            {"sort", bench::sortKnob},     {"pages", bench::pages},
+            {"efd", bench::efd},           {"overflow", bench::overflow},
+            {"cutoff", bench::cutoff},     {"antialias", bench::antialias}};
         for (const auto& [name, run] : knobs) {
             if (!o.wants(name))
                 continue;
