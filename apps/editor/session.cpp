@@ -77,19 +77,6 @@ std::string defaultPreview(const Network& network) {
     return any;
 }
 
-// Whether `file` lies inside `folder` once both are made canonical (symbolic links followed).
-bool inside(const fs::path& file, const fs::path& folder) {
-    std::error_code ec;
-    const fs::path f = fs::weakly_canonical(file, ec);
-    if (ec)
-        return false;
-    const fs::path d = fs::weakly_canonical(folder, ec);
-    if (ec)
-        return false;
-    const fs::path relative = f.lexically_relative(d);
-    return !relative.empty() && *relative.begin() != "..";
-}
-
 }  // namespace
 
 // The editor reads files only from the data search path (the workspace's folder, the project
@@ -99,20 +86,10 @@ void Session::checkFileValue(const Property& property, const Json& value,
     if (property.typeName() != "file" || !value.is_string() || value.get<std::string>().empty())
         return;
     const std::string name = value.get<std::string>();
-    const auto folders = network_->searchPath().directories();
-    const fs::path path(name);
-    std::vector<fs::path> candidates;
-    if (path.is_absolute())
-        candidates.push_back(path);
-    else
-        for (const auto& folder : folders)
-            candidates.push_back(folder / path);
-    for (const auto& candidate : candidates)
-        for (const auto& folder : folders)
-            if (inside(candidate, folder))
-                return;
+    if (network_->searchPath().contains(name))
+        return;
     std::vector<std::string> listed;
-    for (const auto& folder : folders)
+    for (const auto& folder : network_->searchPath().directories())
         listed.push_back(folder.string());
     throw Error(where + ": '" + name + "' is outside the data search path (" + joinList(listed) +
                 "); the editor reads files only from there");
@@ -135,9 +112,7 @@ Session::Session(const ProcessorFactory& factory, fs::path file)
         network_->searchPath().setWorkspaceDirectory(fs::absolute(folder, ec));
         savedText_.clear();  // not saved yet
     }
-    previewPort_ = defaultPreview(*network_);
-    if (!previewPort_.empty())
-        network_->outport(previewPort_).setReadOutside(true);
+    keepPreview();
     renderPending_ = !previewPort_.empty();
     cachedState_ = stateLocked();
     renderThread_ = std::thread([this] { renderLoop(); });
@@ -190,12 +165,8 @@ std::string Session::autoIdentifier(const std::string& type) const {
 Json Session::stateLocked() {
     Json nodes = Json::array();
     for (const auto& p : network_->processors()) {
-        Json node = factory_.describe(p->info().identifier);
+        Json node = describeProcessor(*p, factory_.module(p->info().identifier), true);
         node["id"] = p->identifier();
-        if (!node.contains("properties"))
-            node["properties"] = Json::array();
-        for (auto& prop : node["properties"])
-            prop["value"] = p->property(prop["identifier"].get<std::string>())->toJson();
         node["valid"] = p->isValid();
         if (auto it = lastMilliseconds_.find(p->identifier()); it != lastMilliseconds_.end())
             node["milliseconds"] = it->second;
@@ -225,6 +196,18 @@ Json Session::state() {
     return cachedState_;
 }
 
+// The preview keeps its port while the network has it (else the first compositor's image), and
+// that port keeps a CPU copy of its image for the page.
+void Session::keepPreview() {
+    const auto dot = previewPort_.find('.');
+    const Processor* owner =
+        previewPort_.empty() ? nullptr : network_->find(previewPort_.substr(0, dot));
+    if (!owner || !owner->outport(previewPort_.substr(dot + 1)))
+        previewPort_ = defaultPreview(*network_);
+    if (!previewPort_.empty())
+        network_->outport(previewPort_).setReadOutside(true);
+}
+
 void Session::restore(const std::string& workspaceText) {
     auto network = std::make_unique<Network>();
     network->searchPath().setWorkspaceDirectory(network_->searchPath().workspaceDirectory());
@@ -232,13 +215,7 @@ void Session::restore(const std::string& workspaceText) {
                               network_->searchPath().workspaceDirectory());
     GlTurn gl;
     network_ = std::move(network);
-    if (!previewPort_.empty()) {
-        try {
-            network_->outport(previewPort_).setReadOutside(true);
-        } catch (const Error&) {
-            previewPort_ = defaultPreview(*network_);
-        }
-    }
+    keepPreview();
     lastMilliseconds_.clear();
     errors_.clear();
 }
@@ -248,7 +225,6 @@ Json Session::edit(const Json& request) {
     const std::string op = text(request, "op");
     const std::string before = Workspace::toString(*network_);
     std::string mergeKey;
-    bool structural = true;
     try {
         GlTurn gl;
         if (op == "add") {
@@ -284,10 +260,8 @@ Json Session::edit(const Json& request) {
             checkFileValue(property, field(request, "value"), path);
             property.setJson(field(request, "value"), path);
             mergeKey = "set:" + path;
-            structural = false;
         } else if (op == "reset") {
             network_->property(text(request, "path")).resetToDefault();
-            structural = false;
         } else if (op == "move") {
             const Json& positions = field(request, "positions");
             if (!positions.is_object())
@@ -304,7 +278,6 @@ Json Session::edit(const Json& request) {
             mergeKey = "move";  // a drag of the same nodes is one step
             for (auto it = positions.begin(); it != positions.end(); ++it)
                 mergeKey += ":" + it.key();
-            structural = false;
         } else if (op == "paste") {
             // {"processors": [{"id", "type", "properties"}], "connections": [[from, to]],
             //  "positions": {id: [x, y]}, "offset": [dx, dy]}: new identifiers where taken.
@@ -384,14 +357,7 @@ Json Session::edit(const Json& request) {
         undo_.push_back(before);
     lastMergeKey_ = mergeKey;
     redo_.clear();
-    if (structural && previewPort_.empty())
-        previewPort_ = defaultPreview(*network_);
-    if (!previewPort_.empty()) {
-        if (!network_->find(previewPort_.substr(0, previewPort_.find('.'))))
-            previewPort_ = defaultPreview(*network_);
-        if (!previewPort_.empty())
-            network_->outport(previewPort_).setReadOutside(true);
-    }
+    keepPreview();
     changed();
     lock.unlock();
     requestRender();

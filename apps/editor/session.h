@@ -74,6 +74,7 @@ public:
 
 private:
     void restore(const std::string& text);
+    void keepPreview();
     void checkFileValue(const Property& property, const Json& value,
                         const std::string& where) const;
     void requestRender();

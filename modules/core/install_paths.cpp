@@ -1,4 +1,5 @@
 #include "core/install_paths.h"
+#include "core/search_path.h"
 
 #include <dlfcn.h>
 
@@ -44,15 +45,6 @@ fs::path thisLibrary() {
     return ec ? fs::path() : library;
 }
 
-bool isWithin(const fs::path& file, const fs::path& directory) {
-    std::error_code ec;
-    const fs::path canonicalDir = fs::weakly_canonical(directory, ec);
-    if (ec)
-        return false;
-    const fs::path relative = fs::weakly_canonical(file, ec).lexically_relative(canonicalDir);
-    return !ec && !relative.empty() && *relative.begin() != "..";
-}
-
 StrataPaths installedAt(const fs::path& share) {
     return {share / "glsl", share / "data", share / "workspaces", share / "editor", true};
 }
@@ -65,7 +57,7 @@ StrataPaths find() {
     const fs::path exe = runningProgram();
     std::error_code ec;
     for (const fs::path& file : {library, exe})
-        if (!file.empty() && isWithin(file, STRATA_BINARY_DIR) &&
+        if (!file.empty() && isWithinFolder(file, STRATA_BINARY_DIR) &&
             fs::is_directory(sourceTree.glsl, ec))
             return sourceTree;
     // <prefix>/lib/libstrata_core.so, then <prefix>/bin/strata (a static build).

@@ -62,27 +62,36 @@ std::unique_ptr<Processor> ProcessorFactory::create(const std::string& type,
 }
 
 Json ProcessorFactory::describe(const std::string& type) const {
-    const auto instance = create(type, "info");
-    const ProcessorInfo& pi = instance->info();
+    return describeProcessor(*create(type, "info"), entries_.at(type).module);
+}
+
+Json describeProcessor(const Processor& processor, const std::string& module, bool values) {
+    const ProcessorInfo& pi = processor.info();
     Json p;
     p["type"] = pi.identifier;
-    p["module"] = entries_.at(type).module;
+    if (!module.empty())
+        p["module"] = module;
     p["name"] = pi.displayName;
     p["category"] = pi.category;
     p["help"] = pi.help;
-    for (const InportBase* in : instance->inports()) {
+    for (const InportBase* in : processor.inports()) {
         p["inports"].push_back({{"id", in->identifier()},
                                 {"type", in->dataTypeName()},
                                 {"multi", in->isMulti()},
                                 {"optional", in->isOptional()},
                                 {"help", in->help()}});
     }
-    for (const OutportBase* out : instance->outports()) {
+    for (const OutportBase* out : processor.outports()) {
         p["outports"].push_back(
             {{"id", out->identifier()}, {"type", out->dataTypeName()}, {"help", out->help()}});
     }
-    for (const Property* property : instance->properties()) {
-        p["properties"].push_back(property->describe());
+    if (values)
+        p["properties"] = Json::array();
+    for (const Property* property : processor.properties()) {
+        Json description = property->describe();
+        if (values)
+            description["value"] = property->toJson();
+        p["properties"].push_back(std::move(description));
     }
     return p;
 }

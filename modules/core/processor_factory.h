@@ -46,10 +46,8 @@ public:
     // The modules that registered processors here, sorted.
     std::vector<std::string> modules() const;
 
-    // What `strata info --json` prints for `type`: its info, ports and properties
-    // ({"type", "module", "name", "category", "help", "inports", "outports", "properties"}).
-    // Creates a
-    // throw-away instance (constructors never touch OpenGL).
+    // What `strata info --json` prints for `type`: describeProcessor() of a throw-away instance
+    // (constructors never touch OpenGL) with the type's module.
     Json describe(const std::string& type) const;
     // describe() of every registered type, sorted by type.
     Json describeAll() const;
@@ -62,5 +60,11 @@ private:
     };
     std::map<std::string, Entry> entries_;
 };
+
+// How `strata info --json` describes a processor: {"type", "module", "name", "category",
+// "help", "inports", "outports", "properties"}, "module" left out when empty. With `values`,
+// each property also has its current "value" and "properties" is there even when empty: the
+// live form editors show (the Python module's info(), strata edit's nodes).
+Json describeProcessor(const Processor& processor, const std::string& module, bool values = false);
 
 }  // namespace strata

@@ -38,6 +38,29 @@ std::vector<fs::path> SearchPath::directories() const {
     return dirs;
 }
 
+bool isWithinFolder(const fs::path& file, const fs::path& folder) {
+    std::error_code ec;
+    const fs::path canonicalFolder = fs::weakly_canonical(folder, ec);
+    if (ec)
+        return false;
+    const fs::path relative = fs::weakly_canonical(file, ec).lexically_relative(canonicalFolder);
+    return !ec && !relative.empty() && *relative.begin() != "..";
+}
+
+bool SearchPath::contains(const std::string& file) const {
+    const fs::path path(file);
+    const auto folders = directories();
+    for (const auto& base : folders) {
+        const fs::path candidate = path.is_absolute() ? path : base / path;
+        for (const auto& folder : folders)
+            if (isWithinFolder(candidate, folder))
+                return true;
+        if (path.is_absolute())
+            break;
+    }
+    return false;
+}
+
 fs::path SearchPath::resolve(const std::string& file, const std::string& who) const {
     std::error_code ec;
     const fs::path path(file);

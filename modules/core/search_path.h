@@ -17,6 +17,10 @@ public:
     const std::filesystem::path& workspaceDirectory() const { return workspaceDirectory_; }
     std::vector<std::filesystem::path> directories() const;
 
+    // Whether `file` (absolute, or relative to one of directories()) names a place inside one
+    // of directories(), symbolic links followed: what an editor may let a user read.
+    bool contains(const std::string& file) const;
+
     // The first existing regular file; throws Error "<who>: file 'x' not found (searched: ...)".
     std::filesystem::path resolve(const std::string& file, const std::string& who) const;
 
@@ -26,5 +30,9 @@ public:
 private:
     std::filesystem::path workspaceDirectory_;
 };
+
+// Whether `file` lies inside `folder` (at any depth) once both are made canonical, symbolic
+// links followed, so a link cannot lead out; false when either cannot be resolved.
+bool isWithinFolder(const std::filesystem::path& file, const std::filesystem::path& folder);
 
 }  // namespace strata

@@ -128,6 +128,11 @@ struct PyImage {
         std::memcpy(out.mutable_data(), bytes.data(), bytes.size());
         return out;
     }
+    // As ImageWriter writes: encoded in memory, then writeOutputFile (whole or not at all).
+    void save(const std::string& path, const std::string& format) const {
+        py::gil_scoped_release release;
+        writeImage(*image, path, imageFormatFromName(format), "strata.Image.save");
+    }
     py::bytes encode(const std::string& format) const {
         return py::bytes(encodeImage(*image, imageFormatFromName(format), "image"));
     }
@@ -494,10 +499,11 @@ public:
     // value under "value".
     py::object describe(const std::string& id) const {
         const Processor& p = network_->get(id);
-        Json j = describeType(p);
-        for (auto& prop : j["properties"])
-            prop["value"] = p.property(prop["identifier"].get<std::string>())->toJson();
-        return toPython(j);
+        // Data handed in from Python belongs to no module.
+        const std::string module = dynamic_cast<const HeldDataBase*>(&p)
+                                       ? std::string()
+                                       : factory().module(p.info().identifier);
+        return toPython(describeProcessor(p, module, true));
     }
 
     py::object getProperty(const std::string& path) const {
@@ -586,26 +592,6 @@ public:
     }
 
 private:
-    static Json describeType(const Processor& p) {
-        if (dynamic_cast<const HeldDataBase*>(&p)) {
-            Json j;
-            j["type"] = p.info().identifier;
-            j["name"] = p.info().displayName;
-            j["category"] = p.info().category;
-            j["help"] = p.info().help;
-            j["properties"] = Json::array();
-            for (const OutportBase* out : p.outports())
-                j["outports"].push_back({{"id", out->identifier()},
-                                         {"type", out->dataTypeName()},
-                                         {"help", out->help()}});
-            return j;
-        }
-        Json j = factory().describe(p.info().identifier);
-        if (!j.contains("properties"))
-            j["properties"] = Json::array();
-        return j;
-    }
-
     template <typename T>
     void addHeldOf(const std::string& id, std::shared_ptr<const T> data) {
         network_->emplace<HeldData<T>>(id).setData(std::move(data));
@@ -668,7 +654,8 @@ PYBIND11_MODULE(_strata, m) {
         py::arg("path"));
     m.def("modules", [] {
         py::list out;
-        for (const LoadedModule& module : loadedModules()) out.append(moduleDict(module));
+        for (const LoadedModule& module : loadedModules())
+            out.append(moduleDict(module));
         return out;
     });
     m.def("version", [] { return std::string(STRATA_VERSION); });
@@ -697,7 +684,8 @@ PYBIND11_MODULE(_strata, m) {
         .def_property_readonly("color", &PyImage::color)
         .def_property_readonly("depth", &PyImage::depth)
         .def("srgb8", &PyImage::srgb8)
-        .def("encode", &PyImage::encode, py::arg("format"));
+        .def("encode", &PyImage::encode, py::arg("format"))
+        .def("save", &PyImage::save, py::arg("path"), py::arg("format"));
 
     py::class_<PyVolume>(m, "Volume")
         .def(py::init([](const py::array& array, const Triple& spacing, const Triple& origin,

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import json as _json
 import os as _os
-import tempfile as _tempfile
 from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
 from . import _strata
@@ -81,33 +80,18 @@ class Image:
         return self._native.encode(format)
 
     def save(self, path: Union[str, "_os.PathLike[str]"], format: Optional[str] = None) -> None:
-        """Writes a PNG or an OpenEXR (RGBA and Z) file, chosen by `format` or the extension.
-        The file appears whole or not at all."""
+        """Writes a PNG or an OpenEXR (RGBA and Z) file, chosen by `format` or the extension,
+        as ImageWriter does: the file appears whole or not at all."""
         path = _os.fspath(path)
         if format is None:
             format = _os.path.splitext(path)[1].lstrip(".").lower() or "png"
-        _write_atomically(path, self.encode(format))
+        self._native.save(path, format)
 
     def _repr_png_(self) -> bytes:
         return self.encode("png")
 
     def __repr__(self) -> str:
         return f"<strata.Image {self.width}x{self.height}>"
-
-
-def _write_atomically(path: str, data: bytes) -> None:
-    folder = _os.path.dirname(_os.path.abspath(path))
-    handle, temporary = _tempfile.mkstemp(dir=folder, prefix=".strata-", suffix=".tmp")
-    try:
-        with _os.fdopen(handle, "wb") as out:
-            out.write(data)
-            out.flush()
-            _os.fsync(out.fileno())
-        _os.replace(temporary, path)
-    except BaseException:
-        if _os.path.exists(temporary):
-            _os.unlink(temporary)
-        raise
 
 
 def _triple(value: Any, what: str) -> Tuple[float, float, float]:
