@@ -9,6 +9,7 @@ add_library(strata_io
     legacy_vtk_check.cpp
     vtk_xml_check.cpp
     vtk_dataset_reader.cpp
+    vtk_cells.cpp
     exr_check.cpp
     mapped_file.cpp
     obj_reader.cpp

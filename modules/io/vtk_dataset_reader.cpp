@@ -1,7 +1,6 @@
 #include "vtk_dataset_reader.h"
 
 #include <vtkCellArray.h>
-#include <vtkCellArrayIterator.h>
 #include <vtkCellData.h>
 #include <vtkCellType.h>
 #include <vtkCompositeDataIterator.h>
@@ -32,6 +31,7 @@
 
 #include "core/error.h"
 #include "core/strings.h"
+#include "vtk_cells.h"
 #include "vtk_messages.h"
 #include "vtk_xml_check.h"
 
@@ -185,23 +185,9 @@ void checkCells(vtkDataObject* data) {
         }
         return;
     }
-    auto checkArray = [](vtkCellArray* cells, vtkIdType pointCount) {
-        if (!cells) {
-            return;
-        }
-        auto it = vtk::TakeSmartPointer(cells->NewIterator());
-        for (it->GoToFirstCell(); !it->IsDoneWithTraversal(); it->GoToNextCell()) {
-            vtkIdType n = 0;
-            const vtkIdType* ids = nullptr;
-            it->GetCurrentCell(n, ids);
-            for (vtkIdType k = 0; k < n; ++k) {
-                if (ids[k] < 0 || ids[k] >= pointCount) {
-                    throw Error("cell " + std::to_string(it->GetCurrentCellId()) +
-                                " refers to point " + std::to_string(ids[k]) + " of " +
-                                std::to_string(pointCount));
-                }
-            }
-        }
+    const auto refuse = [](const BadPointId& bad) {
+        throw Error("cell " + std::to_string(bad.cell) + " refers to point " +
+                    std::to_string(bad.id) + " of " + std::to_string(bad.pointCount));
     };
     if (auto* grid = vtkUnstructuredGrid::SafeDownCast(data)) {
         vtkCellArray* cells = grid->GetCells();
@@ -219,12 +205,11 @@ void checkCells(vtkDataObject* data) {
                             std::to_string(type));
             }
         }
-        checkArray(cells, grid->GetNumberOfPoints());
+        if (const auto bad = findBadPointId(cells, grid->GetNumberOfPoints()))
+            refuse(*bad);
     } else if (auto* poly = vtkPolyData::SafeDownCast(data)) {
-        for (vtkCellArray* cells :
-             {poly->GetVerts(), poly->GetLines(), poly->GetPolys(), poly->GetStrips()}) {
-            checkArray(cells, poly->GetNumberOfPoints());
-        }
+        if (const auto bad = findBadPointId(poly))
+            refuse(*bad);
     }
 }
 

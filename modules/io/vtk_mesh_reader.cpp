@@ -33,6 +33,7 @@
 #include "ply_reader.h"
 #include "reader_support.h"
 #include "srgb.h"
+#include "vtk_cells.h"
 #include "vtk_dataset_reader.h"
 #include "vtk_messages.h"
 #include "vtk_xml_check.h"
@@ -264,24 +265,9 @@ RawSurface readSurface(const Source& source, const std::string& ext, VtkMessageC
 
 // Later filters index the points with these ids unchecked; a corrupt file must fail here.
 void checkConnectivity(const Source& source, vtkPolyData* poly) {
-    const vtkIdType pointCount = poly->GetNumberOfPoints();
-    for (vtkCellArray* cells :
-         {poly->GetVerts(), poly->GetLines(), poly->GetPolys(), poly->GetStrips()}) {
-        if (!cells) {
-            continue;
-        }
-        auto it = vtk::TakeSmartPointer(cells->NewIterator());
-        for (it->GoToFirstCell(); !it->IsDoneWithTraversal(); it->GoToNextCell()) {
-            vtkIdType n = 0;
-            const vtkIdType* ids = nullptr;
-            it->GetCurrentCell(n, ids);
-            for (vtkIdType k = 0; k < n; ++k) {
-                if (ids[k] < 0 || ids[k] >= pointCount) {
-                    throw source.cannotRead("a cell refers to point " + std::to_string(ids[k]) +
-                                            " of " + std::to_string(pointCount));
-                }
-            }
-        }
+    if (const auto bad = findBadPointId(poly)) {
+        throw source.cannotRead("a cell refers to point " + std::to_string(bad->id) + " of " +
+                                std::to_string(bad->pointCount));
     }
 }
 
