@@ -62,15 +62,13 @@ ls "$work/out"/*.png > /dev/null
 # folder is outside both trees): it must come from the prefix, find its shaders and data there,
 # and render a shipped workspace. $1: the prefix.
 check_python() {
-    local site
+    local site plugin=$work/plugin-prefix/lib/strata/modules/volume_slice.so
     site=$(cd "$1" && ls -d lib/python3*/dist-packages | head -n 1)
     [ -n "$site" ] && [ -e "$1/$site/strata/__init__.pyi" ] || { echo "Python module not installed"; exit 1; }
     (cd "$work" && env -u STRATA_GLSL_DIR -u STRATA_PROJECT_DATA PYTHONPATH="$1/$site" \
-        PYTHONDONTWRITEBYTECODE=1 /usr/bin/python3 - "$1" "$source" \
-        "$work/plugin-prefix/lib/strata/modules/volume_slice.so" <<'PY'
+        PYTHONDONTWRITEBYTECODE=1 /usr/bin/python3 - "$1" "$source" <<'PY'
 import os, sys
-import numpy as np
-prefix, source, plugin = sys.argv[1], sys.argv[2], sys.argv[3]
+prefix, source = sys.argv[1], sys.argv[2]
 import strata
 assert strata.__file__.startswith(prefix + "/"), strata.__file__
 paths = strata.paths()
@@ -83,26 +81,20 @@ net.run("compose")
 image = net.output("compose.image")
 assert image.shape == (36, 48) and image.color[..., :3].mean() > 0.01, "black heart"
 print("installed Python module rendered the heart", image.shape)
-# The protein scene, and a volume of one's own from numpy through a processor of one's own (the
-# example plugin built against this prefix).
+# The protein scene.
 protein = strata.load(os.path.join(paths["workspaces"], "protein.json"))
 protein["collect"].size = (40, 40)
 protein.run("compose")
 assert protein.output("compose.image").color[..., :3].mean() > 0.01, "black protein"
-info = strata.load_module(plugin)
-assert info["name"] == "volume_slice", info
-k, j, i = np.meshgrid(np.arange(5), np.arange(4), np.arange(3), indexing="ij")
-values = (i + 10 * j + 100 * k).astype(np.float32)
-own = strata.Network()
-own.add_data("field", strata.Volume(values))
-own.add("VolumeSlice", "slice", axis="z", position=0.5)
-own.connect("field.volume", "slice.volume")
-own.run("slice")
-expected = (values[2] - values.min()) / (values.max() - values.min())
-np.testing.assert_allclose(own["slice"].output().color[::-1, :, 0], expected, atol=1e-5)
-print("installed Python module rendered the protein and sliced a numpy volume with the plugin")
+print("installed Python module rendered the protein")
 PY
     ) || { echo "installed Python module failed"; exit 1; }
+    # A volume of one's own from numpy through a processor of one's own: the plugin tests of the
+    # build tree, run on the installed module and the example plugin built against the prefix.
+    (cd "$work" && env -u STRATA_GLSL_DIR -u STRATA_PROJECT_DATA PYTHONPATH="$1/$site" \
+        PYTHONDONTWRITEBYTECODE=1 STRATA_TEST_PLUGIN="$plugin" /usr/bin/python3 -m pytest -q \
+        -p no:cacheprovider "$source/tests/python/test_modules.py") ||
+        { echo "installed Python module failed with the example plugin"; exit 1; }
 }
 # --- The example plugin module (examples/plugin) ----------------------------------------------
 # Built against the installed package alone, then checked with the installed strata
