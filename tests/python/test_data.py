@@ -209,4 +209,9 @@ def test_images_show_themselves_and_save(tmp_path):
     np.testing.assert_array_equal(again.color, image.color)
     image.save(tmp_path / "square.png")
     assert (tmp_path / "square.png").read_bytes() == png
+    with pytest.raises(strata.Error, match=r"^strata\.Image\.save: cannot write '.*missing/x\.png'"):
+        image.save(tmp_path / "missing" / "x.png")
+    assert not (tmp_path / "missing").exists()
+    with pytest.raises(strata.Error, match="'tiff'.*png.*exr|png.*exr.*tiff"):
+        image.save(tmp_path / "square.tiff")
     assert not image.color.flags.writeable
