@@ -3,6 +3,7 @@
 #include <unistd.h>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -73,10 +74,41 @@ Json glInfoJson() {
     return j;
 }
 
+// A property a camera path animates along with its camera, and its value at every frame.
+struct AnimatedProperty {
+    Property* property = nullptr;
+    std::string path;  // "ID.PROPERTY", for messages
+    std::vector<Json> values;
+};
+
+// The value between two keyframes' values a and b at fraction f: numbers (and arrays of numbers
+// of one length) linearly, rounded for an integer property; anything else (a string, a
+// transfer function) holds a until the next keyframe.
+Json interpolateValue(const Json& a, const Json& b, double f, bool integer) {
+    const auto number = [&](double x, double y) {
+        const double v = x + (y - x) * f;
+        return integer ? Json(static_cast<std::int64_t>(std::llround(v))) : Json(v);
+    };
+    if (a.is_number() && b.is_number())
+        return number(a.get<double>(), b.get<double>());
+    if (a.is_array() && b.is_array() && a.size() == b.size() && !a.empty()) {
+        Json out = Json::array();
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            if (!a[i].is_number() || !b[i].is_number())
+                return a;
+            out.push_back(number(a[i].get<double>(), b[i].get<double>()));
+        }
+        return out;
+    }
+    return a;
+}
+
 // The cameras of an animation: N frames orbiting the first FragmentCollector's camera about its
-// target, or a workspace camera path with its keyframes interpolated linearly.
+// target, or a workspace camera path with its keyframes interpolated linearly (and the other
+// properties its `properties` animates, in `animated`).
 std::vector<Camera> animationCameras(Network& network, const RunOptions& options,
-                                     Property*& cameraProperty) {
+                                     Property*& cameraProperty,
+                                     std::vector<AnimatedProperty>& animated) {
     std::vector<Camera> cameras;
     if (options.orbit > 0) {
         for (const auto& p : network.processors()) {
@@ -117,12 +149,21 @@ std::vector<Camera> animationCameras(Network& network, const RunOptions& options
         keys.push_back(PropertyTraits<Camera>::fromJson(path["keyframes"][i], at));
         keys.back().validate(at);
     }
+    if (path.contains("properties")) {
+        for (auto it = path["properties"].begin(); it != path["properties"].end(); ++it)
+            animated.push_back({&network.property(it.key()), it.key(), {}});
+    }
     const int frames = path["frames"].get<int>();
     for (int i = 0; i < frames; ++i) {
         const double t = frames > 1 ? double(i) / (frames - 1) * double(keys.size() - 1) : 0.0;
         const std::size_t k = std::min(static_cast<std::size_t>(t), keys.size() - 1);
         const std::size_t k1 = std::min(k + 1, keys.size() - 1);
         const double f = t - double(k);
+        for (AnimatedProperty& a : animated) {
+            const Json& values = path["properties"][a.path];
+            a.values.push_back(
+                interpolateValue(values[k], values[k1], f, a.property->typeName() == "int"));
+        }
         Camera c = keys[k];
         c.from = glm::mix(keys[k].from, keys[k1].from, f);
         c.to = glm::mix(keys[k].to, keys[k1].to, f);
@@ -246,9 +287,27 @@ int runWorkspace(const ProcessorFactory& factory, const RunOptions& options, Mpi
 
     Property* cameraProperty = nullptr;
     std::vector<Camera> cameras;
+    std::vector<AnimatedProperty> animatedProperties;
     std::vector<int> frames;
     if (animated) {
-        cameras = animationCameras(network, options, cameraProperty);
+        cameras = animationCameras(network, options, cameraProperty, animatedProperties);
+        // Every value a path gives is checked before anything renders (a series' time past its
+        // last step fails only when read, in the frame that reads it).
+        for (const AnimatedProperty& a : animatedProperties) {
+            for (const SweepAxis& axis : axes) {
+                if (axis.path == a.path) {
+                    throw UsageError("--sweep " + axis.path + ": camera path '" + options.path +
+                                     "' animates that property");
+                }
+            }
+            const Json original = a.property->toJson();
+            for (std::size_t k = 0; k < a.values.size(); ++k) {
+                a.property->setJson(a.values[k], options.workspace + ": cameraPaths." +
+                                                     options.path + ".properties." + a.path +
+                                                     " (frame " + std::to_string(k) + ")");
+            }
+            a.property->setJson(original, a.path);
+        }
         FrameRange range{0, static_cast<int>(cameras.size()), 1};
         if (!options.frames.empty())
             range = parseFrameRange(options.frames, static_cast<int>(cameras.size()));
@@ -280,6 +339,8 @@ int runWorkspace(const ProcessorFactory& factory, const RunOptions& options, Mpi
         outcome.failedAt = itemLabel(item, axes);
         if (item.frame >= 0) {
             cameraProperty->setJson(PropertyTraits<Camera>::toJson(cameras[item.frame]), "camera");
+            for (const AnimatedProperty& a : animatedProperties)
+                a.property->setJson(a.values[static_cast<std::size_t>(item.frame)], a.path);
         }
         for (std::size_t a = 0; a < axes.size(); ++a)
             swept[a]->setJson(axes[a].values[item.values[a]], "--sweep " + axes[a].path);

@@ -169,7 +169,7 @@ private:
             const std::string at = "cameraPaths." + it.key();
             if (!it->is_object())
                 fail(at, "expected an object, got " + describeJsonValue(*it));
-            expectKeys(*it, at, {"camera", "frames", "keyframes"});
+            expectKeys(*it, at, {"camera", "frames", "keyframes", "properties"});
             const std::string camera =
                 member(*it, "camera", at, &Json::is_string, "a string").get<std::string>();
             try {
@@ -184,6 +184,24 @@ private:
             const Json& keyframes = member(*it, "keyframes", at, &Json::is_array, "an array");
             if (keyframes.empty())
                 fail(at + ".keyframes", "needs at least one camera");
+            if (!it->contains("properties"))
+                continue;
+            // {"ID.PROPERTY": [one value per keyframe], ...}: other properties the path
+            // animates with the camera (a series' time, an opacity); the values are checked
+            // against their property when the path is played.
+            const Json& properties = member(*it, "properties", at, &Json::is_object, "an object");
+            for (auto p = properties.begin(); p != properties.end(); ++p) {
+                const std::string pat = at + ".properties." + p.key();
+                try {
+                    network_.property(p.key());
+                } catch (const Error& e) {
+                    fail(pat, stripPrefix(e.what()));
+                }
+                if (!p->is_array() || p->size() != keyframes.size()) {
+                    fail(pat, "expected an array of " + std::to_string(keyframes.size()) +
+                                  " values, one per keyframe, got " + describeJsonValue(*p));
+                }
+            }
         }
         network_.setCameraPaths(paths);
     }

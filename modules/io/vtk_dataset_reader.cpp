@@ -288,6 +288,20 @@ std::size_t selectSeriesStep(const std::vector<SeriesStep>& steps, const SeriesT
     return chosen;
 }
 
+std::string sourceReadStamp(const std::string& path, const SeriesTime& time,
+                            const std::string& who) {
+    std::string file = path;
+    if (lowerExtension(path) == ".pvd") {
+        const auto steps = readPvdSeries(path, who);
+        file = steps[selectSeriesStep(steps, time, path, who)].file;
+    }
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(file, ec);
+    const auto written = std::filesystem::last_write_time(file, ec);
+    return file + '\n' + std::to_string(size) + '\n' +
+           std::to_string(written.time_since_epoch().count());
+}
+
 VtkDataset readVtkXmlDataset(const FileSource& source, const SeriesTime& time,
                              VtkMessageCapture& capture) {
     VtkDataset result;

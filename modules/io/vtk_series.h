@@ -36,6 +36,13 @@ std::vector<SeriesStep> readPvdSeries(const std::string& path, const std::string
 std::size_t selectSeriesStep(const std::vector<SeriesStep>& steps, const SeriesTime& time,
                              const std::string& path, const std::string& who);
 
+// What a source would read now, as a stamp to compare with the stamp of its last read: the file
+// (for a .pvd, the step `time` selects) with its size and modification time. A source whose
+// only change is a new time that selects the step it already holds keeps its data, so nothing
+// downstream of it runs again. Throws the errors of readPvdSeries and selectSeriesStep.
+std::string sourceReadStamp(const std::string& path, const SeriesTime& time,
+                            const std::string& who);
+
 // What a reader read: for a series, the step and its file.
 struct SeriesInfo {
     std::size_t steps = 0;  // 0: not a series

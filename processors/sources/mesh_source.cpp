@@ -34,9 +34,16 @@ MeshSource::MeshSource(std::string identifier)
 }
 
 void MeshSource::process() {
+    const std::string path = file_.resolve();
+    const SeriesTime time{seriesTimeMode(timeMode_.get()), time_.get()};
+    // As VolumeSource: a new time that selects the step already read keeps the mesh.
+    const std::string stamp = sourceReadStamp(path, time, "MeshSource") + '\n' + scalarField_.get();
+    if (stamp == readStamp_ && mesh_.getData())
+        return;
+    readStamp_.clear();
     series_ = {};
-    mesh_.setData(readVtkMesh(file_.resolve(), scalarField_.get(), "MeshSource",
-                              {seriesTimeMode(timeMode_.get()), time_.get()}, &series_));
+    mesh_.setData(readVtkMesh(path, scalarField_.get(), "MeshSource", time, &series_));
+    readStamp_ = stamp;
 }
 
 Json MeshSource::statistics() const {

@@ -25,6 +25,7 @@ private:
     FloatProperty time_;
     MeshOutport mesh_;
     SeriesInfo series_;
+    std::string readStamp_;  // sourceReadStamp of the mesh on the outport, and the field
 };
 
 }  // namespace strata

@@ -46,8 +46,17 @@ void VolumeSource::process() {
     options.field = field_.get();
     options.resolution = resolution_.get();
     options.time = {seriesTimeMode(timeMode_.get()), time_.get()};
+    const std::string path = file_.resolve();
+    // A new time that selects the step already read (an animated index between two steps)
+    // keeps the volume, so nothing that reads it runs again.
+    const std::string stamp = sourceReadStamp(path, options.time, "VolumeSource") + '\n' +
+                              options.field + '\n' + resolution_.toJson().dump();
+    if (stamp == readStamp_ && volume_.getData())
+        return;
+    readStamp_.clear();
     series_ = {};
-    volume_.setData(readVolume(file_.resolve(), options, "VolumeSource", &series_));
+    volume_.setData(readVolume(path, options, "VolumeSource", &series_));
+    readStamp_ = stamp;
 }
 
 Json VolumeSource::statistics() const {

@@ -10,7 +10,8 @@ namespace strata {
 // .pvti), MetaImage (.mha/.mhd), OpenDX (.dx), Gaussian cube (.cube) or NRRD (.nrrd/.nhdr),
 // keeping spacing, origin and orientation; VTK XML grids (.vtu, .pvtu, .vtr, .vts, .vtm) are
 // resampled onto a regular grid of `resolution` samples, NaN outside the data; a .pvd series
-// reads the step `time` picks (io/volume_reader.h). A time change re-reads the file.
+// reads the step `time` picks (io/volume_reader.h). A time change re-reads the file when it
+// selects another step (or the file changed on disk), else keeps the volume.
 class VolumeSource : public Processor {
 public:
     explicit VolumeSource(std::string identifier);
@@ -28,6 +29,7 @@ private:
     FloatProperty time_;
     VolumeOutport volume_;
     SeriesInfo series_;
+    std::string readStamp_;  // sourceReadStamp of the data on the outport, and the options
 };
 
 }  // namespace strata

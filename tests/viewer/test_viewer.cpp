@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -14,6 +15,7 @@
 extern "C" void __asan_init();
 #endif
 
+#include "core/json_format.h"
 #include "io/image_io.h"
 
 namespace strata {
@@ -165,6 +167,128 @@ TEST(RunAnimation, OrbitAndCameraPathWriteNumberedFrames) {
                          output),
               2);
     EXPECT_NE(output.find("--path 'spin': the workspace has no such camera path (paths: turn)"),
+              std::string::npos)
+        << output;
+    fs::remove_all(dir);
+}
+
+// A camera path's `properties` animate other properties with the camera: here the time of a
+// .pvd series, so each frame shows its own step and only what reads the series re-runs.
+TEST(RunAnimation, CameraPathAnimatesASeriesTime) {
+    const fs::path dir = fs::temp_directory_path() / "strata_animation_series_test";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    // Three 2x2x2 steps of one value each: 0.2, 0.5 and 0.9.
+    const double values[] = {0.2, 0.5, 0.9};
+    std::string pvd =
+        R"(<?xml version="1.0"?><VTKFile type="Collection" version="0.1"><Collection>)";
+    for (int s = 0; s < 3; ++s) {
+        const std::string v = std::to_string(values[s]);
+        std::ofstream(dir / ("t" + std::to_string(s) + ".vti"))
+            << R"(<?xml version="1.0"?><VTKFile type="ImageData" version="0.1" byte_order="LittleEndian">)"
+            << R"(<ImageData WholeExtent="0 1 0 1 0 1" Origin="-1 -1 -1" Spacing="2 2 2">)"
+            << R"(<Piece Extent="0 1 0 1 0 1"><PointData Scalars="s">)"
+            << R"(<DataArray type="Float32" Name="s" format="ascii">)";
+        for (int i = 0; i < 8; ++i)
+            std::ofstream(dir / ("t" + std::to_string(s) + ".vti"), std::ios::app) << v << " ";
+        std::ofstream(dir / ("t" + std::to_string(s) + ".vti"), std::ios::app)
+            << "</DataArray></PointData></Piece></ImageData></VTKFile>\n";
+        pvd += R"(<DataSet timestep=")" + std::to_string(s * 10) + R"(" file="t)" +
+               std::to_string(s) + R"(.vti"/>)";
+    }
+    std::ofstream(dir / "run.pvd") << pvd << "</Collection></VTKFile>\n";
+    std::ofstream(dir / "w.json") << R"({"strata": 1, "processors": [
+      {"id": "series", "type": "VolumeSource", "properties": {"file": "run.pvd", "field": "s"}},
+      {"id": "look", "type": "VolumeAppearance", "properties": {"transferFunction":
+          {"range": [0, 1], "points": [[0, 0, 0, 0, 0.8], [1, 1, 1, 1, 0.8]]}}},
+      {"id": "box", "type": "MeshSource", "properties": {"file": ")" STRATA_SOURCE_DIR
+                                     R"(/data/carotid_lumen.vtp"}},
+      {"id": "collect", "type": "FragmentCollector", "properties": {"size": [32, 32],
+          "camera": {"from": [0, 0, 6], "to": [0, 0, 0], "up": [0, 1, 0], "fovY": 20}}},
+      {"id": "compose", "type": "HybridCompositor"},
+      {"id": "image", "type": "ImageWriter", "properties": {"format": "exr"}}],
+     "connections": [["series.volume", "look.input"], ["look.output", "compose.volumes"],
+                     ["box.mesh", "collect.meshes"],
+                     ["collect.fragments", "compose.fragments"], ["compose.image", "image.image"]],
+     "cameraPaths": {"steps": {"camera": "collect.camera", "frames": 5,
+         "keyframes": [{"from": [0, 0, 6], "up": [0, 1, 0], "fovY": 20},
+                       {"from": [0, 0, 6], "up": [0, 1, 0], "fovY": 20},
+                       {"from": [0, 0, 6], "up": [0, 1, 0], "fovY": 20}],
+         "properties": {"series.time": [0, 1, 2]}}}})";
+
+    std::string output;
+    ASSERT_EQ(runCommand(std::string(STRATA_EXECUTABLE) + " run " + (dir / "w.json").string() +
+                             " --path steps --output " + (dir / "out").string() + " --stats " +
+                             (dir / "stats.json").string(),
+                         output),
+              0)
+        << output;
+    // Frames 0..4 sit at keyframe positions 0, 0.5, 1, 1.5, 2: time indices 0, 0.5, 1, 1.5, 2,
+    // which round to the steps 0, 1 (0.5 rounds away from zero), 1, 2, 2.
+    const int expectedStep[] = {0, 1, 1, 2, 2};
+    // The grey map makes the centre pixel brighter for a larger value: one level per step.
+    std::vector<double> red;
+    for (int i = 0; i < 5; ++i) {
+        const Image image =
+            readImage((dir / "out" / ("image_000" + std::to_string(i) + ".exr")).string());
+        red.push_back(image.at(16, 16).r);
+    }
+    EXPECT_LT(red[0], red[1]);
+    EXPECT_EQ(red[1], red[2]);
+    EXPECT_LT(red[2], red[3]);
+    EXPECT_EQ(red[3], red[4]);
+    std::ifstream statsIn(dir / "stats.json");
+    const Json stats = Json::parse(statsIn);
+    ASSERT_EQ(stats["frames"].size(), 5u);
+    for (int i = 0; i < 5; ++i) {
+        std::vector<std::string> ran;
+        for (const Json& r : stats["frames"][i]["ran"])
+            ran.push_back(r["id"].get<std::string>());
+        // The first frame runs everything. Then every frame's new time runs the source, which
+        // keeps its volume when the time selects the step it holds: only a new step runs what
+        // reads it, and the mesh (no time) never runs again.
+        if (i == 0) {
+            EXPECT_EQ(std::count(ran.begin(), ran.end(), "box"), 1);
+            continue;
+        }
+        const bool newStep = expectedStep[i] != expectedStep[i - 1];
+        EXPECT_EQ(std::count(ran.begin(), ran.end(), "series"), 1) << i;
+        EXPECT_EQ(std::count(ran.begin(), ran.end(), "look") == 1, newStep) << i;
+        EXPECT_EQ(std::count(ran.begin(), ran.end(), "box"), 0) << i;
+        for (const Json& r : stats["frames"][i]["ran"]) {
+            if (r["id"] == "series") {
+                EXPECT_EQ(r["statistics"]["series"]["step"], expectedStep[i]) << i;
+            }
+        }
+    }
+
+    // A value the property refuses fails before anything renders, naming the path and frame.
+    std::string text;
+    {
+        std::ifstream in(dir / "w.json");
+        text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    text.replace(text.find("[0, 1, 2]"), 9, R"([0, 1, "late"])");
+    std::ofstream(dir / "bad.json") << text;
+    fs::remove_all(dir / "out");
+    output.clear();
+    EXPECT_EQ(runCommand(std::string(STRATA_EXECUTABLE) + " run " + (dir / "bad.json").string() +
+                             " --path steps --output " + (dir / "out").string(),
+                         output),
+              1);
+    EXPECT_NE(output.find("cameraPaths.steps.properties.series.time (frame 4)"), std::string::npos)
+        << output;
+    EXPECT_FALSE(fs::exists(dir / "out" / "image_0000.exr"));
+    // One value per keyframe, checked when the workspace loads.
+    text.replace(text.find(R"([0, 1, "late"])"), 14, "[0, 1]");
+    std::ofstream(dir / "bad.json", std::ios::trunc) << text;
+    output.clear();
+    EXPECT_EQ(runCommand(std::string(STRATA_EXECUTABLE) + " run " + (dir / "bad.json").string() +
+                             " --path steps",
+                         output),
+              1);
+    EXPECT_NE(output.find("cameraPaths.steps.properties.series.time: expected an array of 3 "
+                          "values, one per keyframe"),
               std::string::npos)
         << output;
     fs::remove_all(dir);
