@@ -11,6 +11,7 @@
 #include <regex>
 
 #include "batch.h"
+#include "distribute.h"
 #include "core/error.h"
 #include "core/install_paths.h"
 #include "core/network.h"
@@ -266,8 +267,13 @@ int runWorkspace(const ProcessorFactory& factory, const RunOptions& options, Mpi
     for (const auto& sweep : options.sweeps)
         axes.push_back(parseSweep(sweep));
     checkSweep(network, axes);
+    // --distribute data: every rank renders every item, its brick of the scene, and rank 0
+    // writes the composite (apps/distribute.h).
+    std::unique_ptr<DataParallelRun> dataParallel;
+    if (options.distribute == "data")
+        dataParallel = std::make_unique<DataParallelRun>(network, plan, mpi, options.workspace);
 
-    if (!animated && axes.empty() && !mpi) {
+    if (!animated && axes.empty() && !mpi && !dataParallel) {
         const RunStatistics stats = plan.run();
         for (const auto& record : stats.ran) {
             if (record.statistics.contains("file")) {
@@ -328,13 +334,16 @@ int runWorkspace(const ProcessorFactory& factory, const RunOptions& options, Mpi
     total = static_cast<int>(items.size());
     const int rank = mpi ? mpi->rank() : 0;
     const int ranks = mpi ? mpi->size() : 1;
-    for (std::size_t i = static_cast<std::size_t>(rank); i < items.size(); i += ranks)
+    const std::size_t firstItem = dataParallel ? 0 : static_cast<std::size_t>(rank);
+    const std::size_t itemStride = dataParallel ? 1 : static_cast<std::size_t>(ranks);
+    const bool writes = !dataParallel || rank == 0;  // data-parallel: only rank 0 writes
+    for (std::size_t i = firstItem; writes && i < items.size(); i += itemStride)
         outcome.unwritten.push_back(itemLabel(items[i], axes));
     const double loadMs = millisecondsSince(loadStart);
 
     Json frameStats = Json::array();
     double renderMs = 0.0;
-    for (std::size_t i = static_cast<std::size_t>(rank); i < items.size(); i += ranks) {
+    for (std::size_t i = firstItem; i < items.size(); i += itemStride) {
         const BatchItem& item = items[i];
         outcome.failedAt = itemLabel(item, axes);
         if (item.frame >= 0) {
@@ -351,7 +360,7 @@ int runWorkspace(const ProcessorFactory& factory, const RunOptions& options, Mpi
                 p->property("suffix")->setJson(item.suffix, "suffix");
             }
         }
-        const RunStatistics stats = plan.run();
+        const RunStatistics stats = dataParallel ? dataParallel->renderFrame() : plan.run();
         renderMs += stats.milliseconds;
         frameStats.push_back(stats.toJson());
         frameStats.back()["residentBytes"] = residentBytes();
@@ -360,8 +369,10 @@ int runWorkspace(const ProcessorFactory& factory, const RunOptions& options, Mpi
         for (std::size_t a = 0; a < axes.size(); ++a)
             frameStats.back()["sweep"][axes[a].path] = axes[a].values[item.values[a]];
         outcome.failedAt.clear();
-        outcome.unwritten.erase(outcome.unwritten.begin());
-        ++outcome.itemsDone;
+        if (writes) {
+            outcome.unwritten.erase(outcome.unwritten.begin());
+            ++outcome.itemsDone;
+        }
         for (const auto& record : stats.ran) {
             if (record.statistics.contains("file")) {
                 std::cout << "wrote " << record.statistics["file"].get<std::string>() << "\n";
@@ -371,14 +382,16 @@ int runWorkspace(const ProcessorFactory& factory, const RunOptions& options, Mpi
             }
         }
         std::cout.flush();
-        if (mpi)
+        if (mpi && writes)
             mpi->itemDone(stats.milliseconds, total, showProgress);
-        else
+        else if (!mpi)
             showProgress(static_cast<int>(i + 1), total, stats.milliseconds);
     }
     outcome.statistics = {{"rank", rank},       {"items", outcome.itemsDone},
                           {"loadMs", loadMs},   {"renderMs", renderMs},
                           {"compositeMs", 0.0}, {"frames", std::move(frameStats)}};
+    if (dataParallel)
+        outcome.statistics.update(dataParallel->statistics());
     if (!mpi && !options.statsFile.empty()) {
         Json j;
         j["workspace"] = options.workspace;
@@ -397,7 +410,7 @@ Json jobStatistics(const RunOptions& options, const std::vector<RankOutcome>& ou
     j["workspace"] = options.workspace;
     if (gl::Context::hasShared())
         j["gl"] = glInfoJson();
-    j["distribute"] = "frames";
+    j["distribute"] = options.distribute;
     j["ranks"] = Json::array();
     double slowest = 0.0, sum = 0.0;
     for (const RankOutcome& o : outcomes) {
@@ -408,6 +421,8 @@ Json jobStatistics(const RunOptions& options, const std::vector<RankOutcome>& ou
     }
     const double mean = outcomes.empty() ? 0.0 : sum / static_cast<double>(outcomes.size());
     j["imbalance"] = mean > 0.0 ? slowest / mean : 1.0;
+    if (options.distribute == "data")
+        j.update(dataParallelSummary(j["ranks"]));
     return j;
 }
 
@@ -435,6 +450,10 @@ int run(const ProcessorFactory& factory, const RunOptions& options) {
     MpiJob job(options.mpiTimeout);
     try {
         runWorkspace(factory, options, &job, outcome, total);
+    } catch (const JobAbandoned& e) {
+        outcome.exitCode = 1;
+        outcome.stopped = true;
+        outcome.message = e.what();
     } catch (const UsageError& e) {
         outcome.exitCode = 2;
         outcome.message = e.what();
@@ -442,6 +461,9 @@ int run(const ProcessorFactory& factory, const RunOptions& options) {
         outcome.exitCode = 1;
         outcome.message = e.what();
     }
+    // Data-parallel: nobody waits for a failed rank's brick.
+    if (outcome.exitCode != 0 && !outcome.stopped && options.distribute == "data")
+        job.announceFailure();
     outcome.statistics["bytesSent"] = job.bytesSent();
     std::vector<RankOutcome> all;
     const int code = job.finish(outcome, total, showProgress, &all);

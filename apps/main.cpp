@@ -65,6 +65,11 @@ int main(int argc, char** argv) {
         ->default_str("20");
     run->add_flag("--keep-frames", runOptions.movie.keepFrames,
                   "Keep the PNG frames --movie is made of");
+    run->add_option("--distribute", runOptions.distribute,
+                    "Under mpirun: frames (each rank renders whole frames) or data (each rank "
+                    "renders its brick of the scene in every frame; rank 0 writes the composite)")
+        ->check(CLI::IsMember({"frames", "data"}))
+        ->default_str("frames");
     run->add_option("--mpi-timeout", runOptions.mpiTimeout,
                     "Under mpirun: abort the job when no rank is heard from for this many seconds")
         ->default_str("600");

@@ -1,9 +1,11 @@
 #include "mpi_job.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <deque>
+#include <limits>
 #include <thread>
 
 #include "core/error.h"
@@ -52,13 +54,17 @@ bool builtWithMpi() {
 
 namespace {
 
-enum Tag : int { kProgressTag = 1, kOutcomeTag = 2, kExitTag = 3 };
+enum Tag : int { kProgressTag = 1, kOutcomeTag = 2, kExitTag = 3, kReadyTag = 4, kVerdictTag = 5 };
+
+// A frame's readiness, rank -> 0: 1 rendered, 0 failed. The verdict, 0 -> every rank: the
+// number of failed ranks and the first of them (rank 0 failing sends {1, 0} unasked).
 
 using Clock = std::chrono::steady_clock;
 
 Json outcomeJson(const RankOutcome& o) {
     return {{"exitCode", o.exitCode}, {"itemsDone", o.itemsDone}, {"message", o.message},
-            {"failedAt", o.failedAt}, {"unwritten", o.unwritten}, {"statistics", o.statistics}};
+            {"failedAt", o.failedAt}, {"unwritten", o.unwritten}, {"statistics", o.statistics},
+            {"stopped", o.stopped}};
 }
 
 RankOutcome outcomeFromJson(const Json& j) {
@@ -69,6 +75,7 @@ RankOutcome outcomeFromJson(const Json& j) {
     o.failedAt = j.at("failedAt").get<std::string>();
     o.unwritten = j.at("unwritten").get<std::vector<std::string>>();
     o.statistics = j.at("statistics");
+    o.stopped = j.value("stopped", false);
     return o;
 }
 
@@ -82,7 +89,53 @@ struct MpiJob::Impl {
     std::uint64_t bytesSent = 0;
     // Non-blocking sends stay in flight until finish(); their buffers must outlive them.
     std::deque<double> progressBuffers;
+    std::deque<int> smallBuffers;  // readiness and verdicts in flight
     std::deque<MPI_Request> requests;
+    bool announced = false;
+
+    void sendSmall(const int* values, int count, int to, int tag) {
+        for (int i = 0; i < count; ++i)
+            smallBuffers.push_back(values[i]);
+        // A deque keeps its elements in place, but not contiguous across blocks: one send per
+        // value keeps every buffer valid until finish().
+        for (int i = 0; i < count; ++i) {
+            requests.emplace_back();
+            MPI_Isend(&smallBuffers[smallBuffers.size() - std::size_t(count) + std::size_t(i)], 1,
+                      MPI_INT, to, tag + 10 * i, MPI_COMM_WORLD, &requests.back());
+            bytesSent += sizeof(int);
+        }
+    }
+
+    // Waits for every request in `pending` within the time limit; `who(i)` names the rank of
+    // request i for the time-out message.
+    void waitAll(std::vector<MPI_Request>& pending, const std::function<int(std::size_t)>& peerOf,
+                 const std::string& what) {
+        const auto deadline = Clock::now() + std::chrono::duration<double>(timeout);
+        for (;;) {
+            bool all = true;
+            for (std::size_t i = 0; i < pending.size(); ++i) {
+                if (pending[i] == MPI_REQUEST_NULL)
+                    continue;
+                int flag = 0;
+                MPI_Test(&pending[i], &flag, MPI_STATUS_IGNORE);
+                all = all && flag;
+            }
+            if (all)
+                return;
+            if (Clock::now() > deadline) {
+                std::vector<std::string> silent;
+                for (std::size_t i = 0; i < pending.size(); ++i) {
+                    const std::string r = std::to_string(peerOf(i));
+                    if (pending[i] != MPI_REQUEST_NULL &&
+                        std::find(silent.begin(), silent.end(), r) == silent.end())
+                        silent.push_back(r);
+                }
+                abortJob("no word from rank(s) " + joinList(silent) + " for " +
+                         formatNumber(timeout) + " s (--mpi-timeout) " + what);
+            }
+            std::this_thread::sleep_for(std::chrono::microseconds(200));
+        }
+    }
 
     [[noreturn]] void abortJob(const std::string& message) const {
         std::fprintf(stderr, "strata: error: rank %d: %s; aborting the job\n", rank,
@@ -123,6 +176,86 @@ struct MpiJob::Impl {
         }
     }
 };
+
+void MpiJob::announceFailure() {
+    Impl& m = *impl_;
+    if (m.announced || m.size == 1)
+        return;
+    m.announced = true;
+    if (m.rank != 0) {
+        const int failed = 0;
+        m.sendSmall(&failed, 1, 0, kReadyTag);
+        return;
+    }
+    const int verdict[2] = {1, 0};
+    for (int r = 1; r < m.size; ++r)
+        m.sendSmall(verdict, 2, r, kVerdictTag);
+}
+
+void MpiJob::agreeFrameReady() {
+    Impl& m = *impl_;
+    if (m.size == 1)
+        return;
+    int verdict[2] = {0, -1};
+    if (m.rank != 0) {
+        const int ready = 1;
+        m.sendSmall(&ready, 1, 0, kReadyTag);
+        std::vector<MPI_Request> pending(2);
+        MPI_Irecv(&verdict[0], 1, MPI_INT, 0, kVerdictTag, MPI_COMM_WORLD, &pending[0]);
+        MPI_Irecv(&verdict[1], 1, MPI_INT, 0, kVerdictTag + 10, MPI_COMM_WORLD, &pending[1]);
+        m.waitAll(
+            pending, [](std::size_t) { return 0; }, "before a data-parallel frame");
+    } else {
+        std::vector<int> states(std::size_t(m.size), 0);
+        std::vector<MPI_Request> pending(std::size_t(m.size - 1));
+        for (int r = 1; r < m.size; ++r) {
+            MPI_Irecv(&states[std::size_t(r)], 1, MPI_INT, r, kReadyTag, MPI_COMM_WORLD,
+                      &pending[std::size_t(r - 1)]);
+        }
+        m.waitAll(
+            pending, [](std::size_t i) { return int(i) + 1; }, "before a data-parallel frame");
+        for (int r = 1; r < m.size; ++r) {
+            if (states[std::size_t(r)] != 1) {
+                if (verdict[0]++ == 0)
+                    verdict[1] = r;
+            }
+        }
+        for (int r = 1; r < m.size; ++r)
+            m.sendSmall(verdict, 2, r, kVerdictTag);
+    }
+    if (verdict[0] > 0) {
+        throw JobAbandoned(
+            "stopped: rank " + std::to_string(verdict[1]) +
+            (verdict[0] > 1 ? " and " + std::to_string(verdict[0] - 1) + " more" : std::string()) +
+            " failed, and every data-parallel frame needs every rank");
+    }
+}
+
+void MpiJob::exchange(const std::vector<Transfer>& sends, const std::vector<Transfer>& receives,
+                      const std::string& what) {
+    Impl& m = *impl_;
+    std::vector<MPI_Request> pending;
+    std::vector<int> peers;
+    for (const Transfer& t : receives) {
+        if (t.count > std::size_t(std::numeric_limits<int>::max()))
+            throw Error("data-parallel compositing: a piece of " + std::to_string(t.count) +
+                        " floats is more than one MPI message holds");
+        pending.emplace_back();
+        peers.push_back(t.peer);
+        MPI_Irecv(t.data, int(t.count), MPI_FLOAT, t.peer, t.tag, MPI_COMM_WORLD, &pending.back());
+    }
+    for (const Transfer& t : sends) {
+        if (t.count > std::size_t(std::numeric_limits<int>::max()))
+            throw Error("data-parallel compositing: a piece of " + std::to_string(t.count) +
+                        " floats is more than one MPI message holds");
+        pending.emplace_back();
+        peers.push_back(t.peer);
+        MPI_Isend(t.data, int(t.count), MPI_FLOAT, t.peer, t.tag, MPI_COMM_WORLD, &pending.back());
+        m.bytesSent += t.count * sizeof(float);
+    }
+    m.waitAll(
+        pending, [&](std::size_t i) { return peers[i]; }, what);
+}
 
 MpiJob::MpiJob(double timeoutSeconds) : impl_(std::make_unique<Impl>()) {
     int initialised = 0;
@@ -249,8 +382,11 @@ int MpiJob::finish(const RankOutcome& mine, int total,
     for (const auto& o : outcomes) {
         code = std::max(code, o->exitCode);
         same = same && o->exitCode == mine.exitCode && o->message == mine.message &&
-               o->failedAt.empty();
+               o->failedAt.empty() && !o->stopped;
     }
+    int stopped = 0;
+    for (const auto& o : outcomes)
+        stopped += o->stopped ? 1 : 0;
     if (same) {
         std::fprintf(stderr, "strata: %s: %s\n", code == 2 ? "usage error" : "error",
                      oneLine(mine.message).c_str());
@@ -258,7 +394,7 @@ int MpiJob::finish(const RankOutcome& mine, int total,
         int failed = 0;
         for (int r = 0; r < m.size; ++r) {
             const RankOutcome& o = *outcomes[r];
-            if (o.exitCode == 0)
+            if (o.exitCode == 0 || o.stopped)
                 continue;
             ++failed;
             std::string where = "rank " + std::to_string(r);
@@ -270,7 +406,12 @@ int MpiJob::finish(const RankOutcome& mine, int total,
             std::fprintf(stderr, "strata: error: %s: %s%s\n", where.c_str(),
                          oneLine(o.message).c_str(), unwritten.c_str());
         }
-        if (failed > 0) {
+        if (failed > 0 && stopped > 0) {
+            std::fprintf(stderr,
+                         "strata: %d of %d ranks failed; the other %d stopped with them (every "
+                         "data-parallel frame needs every rank)\n",
+                         failed, m.size, stopped);
+        } else if (failed > 0) {
             std::fprintf(stderr, "strata: %d of %d ranks failed; the others finished\n", failed,
                          m.size);
         }
@@ -321,6 +462,10 @@ int MpiJob::finish(const RankOutcome& mine, int, const std::function<void(int, i
                    std::vector<RankOutcome>*) {
     return mine.exitCode;
 }
+void MpiJob::agreeFrameReady() {}
+void MpiJob::announceFailure() {}
+void MpiJob::exchange(const std::vector<Transfer>&, const std::vector<Transfer>&,
+                      const std::string&) {}
 
 #endif
 

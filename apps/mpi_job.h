@@ -6,9 +6,11 @@
 // seconds aborts the whole job (MPI_Abort) with a message, so a hung or lost rank never hangs
 // the job.
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -38,6 +40,24 @@ struct RankOutcome {
     std::string failedAt;
     std::vector<std::string> unwritten;
     Json statistics = Json::object();
+    // Data-parallel: the rank stopped because another one failed (JobAbandoned); it is not
+    // reported as a failure of its own.
+    bool stopped = false;
+};
+
+// Thrown on a healthy rank of a data-parallel job when another rank failed: every frame needs
+// every rank, so the job stops.
+class JobAbandoned : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+// One non-blocking transfer of floats with another rank (MpiJob::exchange).
+struct Transfer {
+    int peer = 0;
+    int tag = 0;
+    float* data = nullptr;
+    std::size_t count = 0;
 };
 
 class MpiJob {
@@ -66,6 +86,19 @@ public:
 
     // Bytes this rank has sent so far.
     std::uint64_t bytesSent() const;
+
+    // Data-parallel frames. Before the ranks exchange a frame's images they agree that every
+    // one of them rendered it: each rank but 0 tells rank 0, which tells every rank the
+    // verdict. Returns when all are ready; throws JobAbandoned naming the failed rank(s)
+    // otherwise. A rank that fails calls announceFailure() instead, so that nobody waits for
+    // it: to rank 0, or from rank 0 to every rank.
+    void agreeFrameReady();
+    void announceFailure();
+    // Posts every receive and send (tags from kFirstExchangeTag up) and waits until all are
+    // complete; `what` names the step in the time-out message. Bounded like every wait here.
+    void exchange(const std::vector<Transfer>& sends, const std::vector<Transfer>& receives,
+                  const std::string& what);
+    static constexpr int kFirstExchangeTag = 100;
 
 private:
     struct Impl;

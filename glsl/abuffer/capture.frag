@@ -6,6 +6,7 @@
 layout(early_fragment_tests) in;
 
 #include "mesh/shading.glsl"
+#include "util/clip_box.glsl"
 #include "util/ray.glsl"
 #include "abuffer/storage.glsl"
 
@@ -28,6 +29,8 @@ void main() {
     float alpha = baseColor.a;
     // Fully transparent fragments contribute nothing; storing them would only cost memory.
     if (alpha <= 0.0) return;
+    // Outside the clip box the fragment belongs to another box (or to none).
+    if (!insideClipBox(posWorld)) return;
     ivec2 pixel = ivec2(gl_FragCoord.xy);
     float t = rayDepth(posWorld);
 #ifdef STRATA_EARLY_DISCARD

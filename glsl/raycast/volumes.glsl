@@ -13,6 +13,7 @@
 #include "raycast/opacity.glsl"
 #include "raycast/raycast_constants.h"
 #include "util/bindings.h"
+#include "util/clip_box.glsl"
 #include "util/ray.glsl"
 
 #if STRATA_VOLUMES < 1 || STRATA_VOLUMES > STRATA_MAX_VOLUMES
@@ -60,25 +61,6 @@ struct ViewRay {
     float tFar;
 };
 
-ViewRay pixelRay(ivec2 pixel, ivec2 size) {
-    // The pixel centre, as rasterization samples it.
-    vec2 ndc = (vec2(pixel) + 0.5) / vec2(size) * 2.0 - 1.0;
-    ViewRay ray;
-    if (orthographic) {
-        ray.origin = eyeWorld + ndc.x * imageRightWorld + ndc.y * imageUpWorld;
-        ray.dir = viewDirWorld;
-        ray.tNear = clipDistances.x;
-        ray.tFar = clipDistances.y;
-    } else {
-        ray.origin = eyeWorld;
-        ray.dir = normalize(viewDirWorld + ndc.x * imageRightWorld + ndc.y * imageUpWorld);
-        float cosine = dot(ray.dir, viewDirWorld);
-        ray.tNear = clipDistances.x / cosine;
-        ray.tFar = clipDistances.y / cosine;
-    }
-    return ray;
-}
-
 // [t0, t1] of the ray o + t d inside the index box [lo, hi]; t0 >= t1 when it misses. Axes
 // the ray runs parallel to are tested explicitly rather than through 0 * inf.
 vec2 boxSpan(vec3 lo, vec3 hi, vec3 o, vec3 d) {
@@ -95,6 +77,52 @@ vec2 boxSpan(vec3 lo, vec3 hi, vec3 o, vec3 d) {
         }
     }
     return vec2(t0, t1);
+}
+
+// [t0, t1) of the ray o + t d inside the clip box (world), half-open as insideClipBox: a ray
+// that runs inside a face's plane belongs to the box on the face's upper side only, so two boxes
+// sharing the face never both cast it. t0 >= t1 when it misses.
+vec2 clipBoxSpan(vec3 o, vec3 d) {
+    float t0 = -kInfinity;
+    float t1 = kInfinity;
+    for (int a = 0; a < 3; ++a) {
+        if (d[a] == 0.0) {
+            if (o[a] < clipMinWorld[a] || o[a] >= clipMaxWorld[a]) return vec2(1.0, 0.0);
+        } else {
+            float ta = (clipMinWorld[a] - o[a]) / d[a];
+            float tb = (clipMaxWorld[a] - o[a]) / d[a];
+            t0 = max(t0, min(ta, tb));
+            t1 = min(t1, max(ta, tb));
+        }
+    }
+    return vec2(t0, t1);
+}
+
+ViewRay pixelRay(ivec2 pixel, ivec2 size) {
+    // The pixel centre, as rasterization samples it.
+    vec2 ndc = (vec2(pixel) + 0.5) / vec2(size) * 2.0 - 1.0;
+    ViewRay ray;
+    if (orthographic) {
+        ray.origin = eyeWorld + ndc.x * imageRightWorld + ndc.y * imageUpWorld;
+        ray.dir = viewDirWorld;
+        ray.tNear = clipDistances.x;
+        ray.tFar = clipDistances.y;
+    } else {
+        ray.origin = eyeWorld;
+        ray.dir = normalize(viewDirWorld + ndc.x * imageRightWorld + ndc.y * imageUpWorld);
+        float cosine = dot(ray.dir, viewDirWorld);
+        ray.tNear = clipDistances.x / cosine;
+        ray.tFar = clipDistances.y / cosine;
+    }
+    // The clip box cuts the ray's interval (a brick of a data-parallel render casts only its
+    // part). The step grid stays the one measured from the eye (merge.glsl), so the steps
+    // inside the box are those of the unclipped ray, and only the step that a face cuts differs.
+    if (clipEnabled) {
+        vec2 span = clipBoxSpan(ray.origin, ray.dir);
+        ray.tNear = max(ray.tNear, span.x);
+        ray.tFar = min(ray.tFar, span.y);
+    }
+    return ray;
 }
 
 vec2 boxSpan(int i, vec3 o, vec3 d) {

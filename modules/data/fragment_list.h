@@ -6,6 +6,7 @@
 
 #include "core/json_format.h"
 #include "data/camera.h"
+#include "data/mesh.h"
 #include "gl/objects.h"
 #include "glsl/abuffer/layouts.h"
 
@@ -43,6 +44,13 @@ struct FragmentList {
     int samplesPerAxis = 1;  // sub-samples per pixel: samplesPerAxis squared
 
     glm::ivec2 imageSize() const { return size / samplesPerAxis; }
+
+    // The collector's clip box in world coordinates (empty: off). Only what lies inside it is
+    // rendered: mesh fragments (in the opaque pre-pass and the capture) and the volumes' rays,
+    // which the ray caster cuts to the box. The box is half-open, min <= p < max on every
+    // axis, so that a point on a face two boxes share belongs to exactly one of them (the
+    // bricks of `strata run --distribute data`).
+    Bounds clipBox;
 
     // Opaque pre-pass: shaded opaque surfaces (RGBA32F, alpha 1 where covered, 0 elsewhere),
     // their ray depth (R32F, +infinity where none) and the depth buffer the capture tested

@@ -5,6 +5,8 @@
 #include <cstring>
 #include <limits>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "core/content_hash.h"
 #include "core/error.h"
 #include "core/logging.h"
@@ -121,6 +123,47 @@ VolumeStyle defaultVolumeStyle(glm::dvec2 range) {
     return style;
 }
 
+void setClipBoxUniforms(const gl::Program& program, const Bounds& clipBox) {
+    program.set("clipEnabled", clipBox.empty() ? 0 : 1);
+    if (!clipBox.empty()) {
+        program.set("clipMinWorld", glm::vec3(clipBox.min));
+        program.set("clipMaxWorld", glm::vec3(clipBox.max));
+    }
+}
+
+void clipBoxVoxels(const Volume& volume, const Bounds& clipBox, int ghost, glm::ivec3& lo,
+                   glm::ivec3& hi) {
+    const glm::ivec3 d = volume.dimensions;
+    lo = glm::ivec3(0);
+    hi = d - 1;
+    if (clipBox.empty())
+        return;
+    // The box's corners in index space; their bounds hold every index point inside the box.
+    const glm::dmat4 worldToIndex = glm::inverse(volume.indexToWorld());
+    glm::dvec3 a(std::numeric_limits<double>::infinity()), b(-a);
+    for (int c = 0; c < 8; ++c) {
+        const glm::dvec3 corner((c & 1) ? clipBox.max.x : clipBox.min.x,
+                                (c & 2) ? clipBox.max.y : clipBox.min.y,
+                                (c & 4) ? clipBox.max.z : clipBox.min.z);
+        const glm::dvec3 index = glm::dvec3(worldToIndex * glm::dvec4(corner, 1.0));
+        a = glm::min(a, index);
+        b = glm::max(b, index);
+    }
+    for (int k = 0; k < 3; ++k) {
+        // The volume's own index box (volumes.glsl): [0, dims - 1], or [-0.5, 0.5] for an axis
+        // with a single sample.
+        const double boxLo = d[k] == 1 ? -0.5 : 0.0;
+        const double boxHi = d[k] == 1 ? 0.5 : double(d[k] - 1);
+        if (!(b[k] >= boxLo && a[k] <= boxHi)) {
+            lo[k] = 1;  // the box does not reach the volume
+            hi[k] = 0;
+            return;
+        }
+        lo[k] = static_cast<int>(std::max(0.0, std::floor(a[k]) - ghost));
+        hi[k] = static_cast<int>(std::min(double(d[k] - 1), std::ceil(b[k]) + ghost));
+    }
+}
+
 double referenceLength(const Volume& volume) {
     const glm::dmat4 m = volume.indexToWorld();
     return std::cbrt(std::abs(glm::determinant(glm::dmat3(m))));
@@ -131,6 +174,7 @@ struct VolumeRaycaster::GpuVolume {
     std::weak_ptr<const Volume> source;
     std::uint64_t hash = 0;
     VolumeStyle::Scalar scalar = VolumeStyle::Scalar::Value;
+    glm::ivec3 cropLo{0};  // the voxels of the volume on the GPU: cropLo + [0, dims)
     glm::ivec3 dims{0};
     gl::Texture3D texture;
     bool validity = false;  // RG32F: g = 1 for finite voxels, 0 for NaN/Inf ones
@@ -145,16 +189,18 @@ VolumeRaycaster::VolumeRaycaster() = default;
 VolumeRaycaster::~VolumeRaycaster() = default;
 
 VolumeRaycaster::GpuVolume& VolumeRaycaster::upload(const RaycastInput& input,
-                                                    VolumeStyle::Scalar scalar,
-                                                    const std::string& who) {
+                                                    VolumeStyle::Scalar scalar, glm::ivec3 cropLo,
+                                                    glm::ivec3 cropHi, const std::string& who) {
     const Volume& v = *input.volume;
+    const glm::ivec3 cropDims = cropHi - cropLo + 1;
     for (auto& g : cache_) {
-        if (g->scalar == scalar && g->source.lock() == input.volume)
+        if (g->scalar == scalar && g->source.lock() == input.volume && g->cropLo == cropLo &&
+            g->dims == cropDims)
             return *g;
     }
     const std::uint64_t hash = contentHash(v);
     for (auto& g : cache_) {
-        if (g->scalar == scalar && g->hash == hash && g->dims == v.dimensions) {
+        if (g->scalar == scalar && g->hash == hash && g->cropLo == cropLo && g->dims == cropDims) {
             g->source = input.volume;
             return *g;
         }
@@ -164,29 +210,55 @@ VolumeRaycaster::GpuVolume& VolumeRaycaster::upload(const RaycastInput& input,
     g->source = input.volume;
     g->hash = hash;
     g->scalar = scalar;
-    g->dims = v.dimensions;
+    g->cropLo = cropLo;
+    g->dims = cropDims;
     const std::string vwho = volumeWho(who, input.source);
-    std::vector<float> values = sampledScalars(v, scalar, vwho);
-    std::vector<std::uint8_t> finite(values.size(), 1);
+    std::vector<float> all = sampledScalars(v, scalar, vwho);
+    // The value range (a style-less volume's default transfer function) and the NaN count are
+    // the whole volume's, so that every brick of a data-parallel render classifies alike.
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const float x : all) {
+        if (!std::isfinite(x)) {
+            ++g->nonFinite;
+        } else {
+            lo = std::min(lo, double(x));
+            hi = std::max(hi, double(x));
+        }
+    }
+    g->range = lo <= hi ? glm::dvec2(lo, hi) : glm::dvec2(0.0);
+    std::vector<float> values;
+    if (cropDims == v.dimensions) {
+        values = std::move(all);
+    } else {
+        values.resize(std::size_t(cropDims.x) * cropDims.y * cropDims.z);
+        for (int z = 0; z < cropDims.z; ++z) {
+            for (int y = 0; y < cropDims.y; ++y) {
+                const std::size_t from =
+                    (std::size_t(z + cropLo.z) * v.dimensions.y + std::size_t(y + cropLo.y)) *
+                        v.dimensions.x +
+                    std::size_t(cropLo.x);
+                std::copy_n(all.begin() + std::ptrdiff_t(from), cropDims.x,
+                            values.begin() +
+                                std::ptrdiff_t((std::size_t(z) * cropDims.y + y) * cropDims.x));
+            }
+        }
+    }
+    std::vector<std::uint8_t> finite(values.size(), 1);
+    bool anyNonFinite = false;
     for (std::size_t i = 0; i < values.size(); ++i) {
         if (!std::isfinite(values[i])) {
             finite[i] = 0;
             values[i] = 0.0f;
-            ++g->nonFinite;
-        } else {
-            lo = std::min(lo, double(values[i]));
-            hi = std::max(hi, double(values[i]));
+            anyNonFinite = true;
         }
     }
-    g->range = lo <= hi ? glm::dvec2(lo, hi) : glm::dvec2(0.0);
     if (g->nonFinite > 0) {
         Log::warn(who, "volume '" + input.source + "': " + std::to_string(g->nonFinite) +
                            " voxels are NaN or Inf; they are rendered as empty");
     }
 
-    const glm::ivec3 d = v.dimensions;
-    g->validity = g->nonFinite > 0;
+    const glm::ivec3 d = cropDims;
+    g->validity = anyNonFinite;
     g->texture = gl::Texture3D(d.x, d.y, d.z, g->validity ? GL_RG32F : GL_R32F);
     if (g->validity) {
         std::vector<glm::vec2> texels(values.size());
@@ -231,7 +303,8 @@ VolumeRaycaster::GpuVolume& VolumeRaycaster::upload(const RaycastInput& input,
     return *cache_.back();
 }
 
-void VolumeRaycaster::prepare(const std::vector<RaycastInput>& inputs, const std::string& who) {
+void VolumeRaycaster::prepare(const std::vector<RaycastInput>& inputs, const std::string& who,
+                              const Bounds& clipBox) {
     frame_.clear();
     uploads_ = 0;
     nonFinite_ = 0;
@@ -269,7 +342,11 @@ void VolumeRaycaster::prepare(const std::vector<RaycastInput>& inputs, const std
                         formatNumber(v.spacing.x) + ", " + formatNumber(v.spacing.y) + ", " +
                         formatNumber(v.spacing.z) + ")");
         }
-        GpuVolume& g = upload(input, scalar, who);
+        glm::ivec3 cropLo, cropHi;
+        clipBoxVoxels(v, clipBox, kGhostVoxels, cropLo, cropHi);
+        if (glm::any(glm::greaterThan(cropLo, cropHi)))
+            continue;  // outside the clip box: nothing of it is cast
+        GpuVolume& g = upload(input, scalar, cropLo, cropHi, who);
         g.used = true;
         nonFinite_ += g.nonFinite;
         FrameVolume f{&g, input.volume, v.style ? *v.style : defaultVolumeStyle(g.range),
@@ -324,11 +401,13 @@ void VolumeRaycaster::prepare(const std::vector<RaycastInput>& inputs, const std
 
         const double h = referenceLength(v);
         VolumeParamsGpu& p = params[std::size_t(i)];
-        p.worldToIndex = glm::mat4(glm::inverse(v.indexToWorld()));
+        // A cropped volume's index 0 is voxel cropLo of the whole one.
+        p.worldToIndex = glm::mat4(glm::translate(glm::dmat4(1.0), -glm::dvec3(g.cropLo)) *
+                                   glm::inverse(v.indexToWorld()));
         glm::vec3 lo(0.0f), hi;
         for (int a = 0; a < 3; ++a) {
             hi[a] = float(g.dims[a] - 1);
-            if (g.dims[a] == 1) {
+            if (v.dimensions[a] == 1) {
                 lo[a] = -0.5f;
                 hi[a] = 0.5f;
             }
@@ -411,8 +490,10 @@ void VolumeRaycaster::bind(const gl::Program& program, const FragmentList& list,
     counters_.clear(0);
     counters_.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_VOLUME_STATS);
 
-    // The rays of glsl/raycast/volumes.glsl, from the same camera frame the capture used.
+    // The rays of glsl/raycast/volumes.glsl, from the same camera frame the capture used, cut
+    // to the same clip box.
     CameraFrame::of(list.camera, list.size).setUniforms(program);
+    setClipBoxUniforms(program, list.clipBox);
     program.set("jitterEnabled", jitter ? 1 : 0);
     program.set("jitterSeed", jitterSeed);
 }
@@ -427,6 +508,11 @@ Json VolumeRaycaster::statistics() const {
         bytes += g->texture.width() * std::size_t(g->texture.height()) * g->texture.depth() *
                  (g->validity ? 8 : 4);
     j["volumeTextureBytes"] = bytes;
+    // The voxels this frame's volumes have on the GPU (cropped to a clip box when there is one).
+    std::size_t voxels = 0;
+    for (const FrameVolume& f : frame_)
+        voxels += std::size_t(f.gpu->dims.x) * f.gpu->dims.y * f.gpu->dims.z;
+    j["volumeVoxels"] = voxels;
     if (!frame_.empty()) {
         glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
         std::uint32_t words[STRATA_VOLUME_STAT_WORDS] = {};

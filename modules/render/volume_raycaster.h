@@ -36,16 +36,27 @@ public:
 
     // Checks every volume and its style (throws Error "<who>: volume 'src': ..."), uploads what
     // is new and fills the per-frame buffers. Volumes without voxels are skipped with a warning.
-    void prepare(const std::vector<RaycastInput>& inputs, const std::string& who);
+    // With a clip box (the fragment list's clipBox; empty: none) each volume is cropped before
+    // upload to the voxels the rays inside the box can read: the box's index-space bounds plus
+    // kGhostVoxels on each side; a volume the box does not reach is not cast at all.
+    void prepare(const std::vector<RaycastInput>& inputs, const std::string& who,
+                 const Bounds& clipBox = {});
     // Volumes the next pass casts; 0 means the resolve pass has no ray-casting code at all.
     int count() const { return static_cast<int>(frame_.size()); }
     // Binds textures, the uniform block and the buffers at their STRATA_* points, clears the
-    // counters and sets the camera and jitter uniforms of `program`.
+    // counters and sets the camera, clip-box and jitter uniforms of `program`.
     void bind(const gl::Program& program, const FragmentList& list, bool jitter,
               unsigned jitterSeed);
     // The pass's figures (samples, skipped steps, rays, uploads, non-finite voxels); reads the
     // counters back, so call it after the pass.
     Json statistics() const;
+
+    // Ghost voxels kept around a clip box's voxels when cropping: a sample at index point p
+    // interpolates voxels floor(p) and floor(p) + 1, and the shading's central differences
+    // sample p - 1 and p + 1, so a sample inside the box reads up to floor(p) - 1 and
+    // floor(p) + 2. Two voxels on each side cover both, and the cropped texture then returns
+    // exactly the values of the whole one wherever a ray inside the box samples it.
+    static constexpr int kGhostVoxels = 2;
 
 private:
     struct GpuVolume;
@@ -56,8 +67,8 @@ private:
         std::string source;
         std::uint64_t orderKey;
     };
-    GpuVolume& upload(const RaycastInput& input, VolumeStyle::Scalar scalar,
-                      const std::string& who);
+    GpuVolume& upload(const RaycastInput& input, VolumeStyle::Scalar scalar, glm::ivec3 cropLo,
+                      glm::ivec3 cropHi, const std::string& who);
 
     std::vector<std::unique_ptr<GpuVolume>> cache_;
     std::vector<FrameVolume> frame_;
@@ -69,6 +80,16 @@ private:
     int uploads_ = 0;
     std::size_t nonFinite_ = 0;
 };
+
+// Sets the clip-box uniforms of glsl/util/clip_box.glsl (clipEnabled, clipMinWorld,
+// clipMaxWorld) in `program`; an empty box turns clipping off.
+void setClipBoxUniforms(const gl::Program& program, const Bounds& clipBox);
+
+// The voxels [lo, hi] (inclusive, index space) of `volume` that rays inside `clipBox` sample,
+// with `ghost` voxels to spare on each side, clamped to the volume; lo > hi on some axis when
+// the box does not reach the volume. An empty box gives the whole volume.
+void clipBoxVoxels(const Volume& volume, const Bounds& clipBox, int ghost, glm::ivec3& lo,
+                   glm::ivec3& hi);
 
 // The scalar the ray caster samples, one float per voxel, x fastest: the value of a scalar
 // volume, or a vector volume's magnitude or component. Throws Error "<who>: ..." when the

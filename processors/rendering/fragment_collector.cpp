@@ -3,10 +3,12 @@
 #include <cmath>
 #include <limits>
 
+#include "core/strings.h"
 #include "data/camera_fit.h"
 #include "gl/context.h"
 #include "glsl/util/bindings.h"
 #include "render/camera_frame.h"
+#include "render/volume_raycaster.h"
 
 namespace strata {
 
@@ -61,6 +63,10 @@ FragmentCollector::FragmentCollector(std::string identifier)
                     "prePass: opaque meshes are drawn with a depth test first, so nothing behind "
                     "them is ever stored; fragments: they are stored in the A-buffer like "
                     "transparent ones (the paper's setup; more memory and sorting, same image)"),
+      clipBox_("clipBox", "Clip box", {},
+               "Render only what lies inside this world box, [xmin, ymin, zmin, xmax, ymax, "
+               "zmax] (half-open: min <= p < max): mesh fragments and the compositor's volume "
+               "rays; [] renders everything"),
       meshes_("meshes", "Meshes to render, opaque or transparent"),
       volumes_("volumes",
                "Volumes the compositor ray casts, for their bounds only: fit frames them too and "
@@ -82,6 +88,7 @@ FragmentCollector::FragmentCollector(std::string identifier)
     addProperty(discardMargin_);
     addProperty(cameraMoving_);
     addProperty(opaqueMeshes_);
+    addProperty(clipBox_);
     addPort(meshes_);
     addPort(volumes_);
     addPort(append_);
@@ -133,13 +140,43 @@ const gl::Program& FragmentCollector::captureProgram(const ABuffer& storage, boo
     return capturePrograms_.get(defines);
 }
 
+Bounds FragmentCollector::clipBox() const {
+    const std::vector<double>& v = clipBox_.get();
+    Bounds box;
+    if (v.empty())
+        return box;
+    std::string text;
+    for (double x : v)
+        text += (text.empty() ? "" : ", ") + formatNumber(x);
+    if (v.size() != 6) {
+        throw Error("FragmentCollector '" + identifier() + "': clipBox [" + text + "] has " +
+                    std::to_string(v.size()) +
+                    " numbers, expected 6 ([xmin, ymin, zmin, xmax, ymax, zmax]) or none");
+    }
+    box.min = {v[0], v[1], v[2]};
+    box.max = {v[3], v[4], v[5]};
+    if (!(box.min.x < box.max.x && box.min.y < box.max.y && box.min.z < box.max.z)) {
+        throw Error("FragmentCollector '" + identifier() + "': clipBox [" + text +
+                    "]: each minimum must be below its maximum");
+    }
+    return box;
+}
+
 void FragmentCollector::drawMeshes(const gl::Program& program,
                                    const std::vector<std::shared_ptr<const Mesh>>& meshes,
-                                   const Camera& camera, glm::ivec2 size) {
+                                   const Camera& camera, glm::ivec2 size, const Bounds& clipBox) {
     program.use();
     CameraFrame::of(camera, size).setUniforms(program);
+    setClipBoxUniforms(program, clipBox);
     const std::string who = "FragmentCollector '" + identifier() + "'";
     for (const auto& mesh : meshes) {
+        // A mesh whose bounds miss the clip box has no fragment inside it.
+        if (!clipBox.empty()) {
+            const Bounds b = mesh->bounds();
+            if (b.empty() || glm::any(glm::lessThan(b.max, clipBox.min)) ||
+                glm::any(glm::greaterThan(b.min, clipBox.max)))
+                continue;
+        }
         const MeshCache::Draw draw = meshCache_.get(mesh, allocations_, who);
         if (draw.indexCount == 0)
             continue;
@@ -203,7 +240,7 @@ std::shared_ptr<const ABuffer> FragmentCollector::capture(
             discardState_->depth->bindImage(STRATA_IMAGE_EARLY_DISCARD_DEPTH, GL_READ_ONLY);
             program.set("discardScale", static_cast<float>(1.0 + discardMargin_.get()));
         }
-        drawMeshes(program, meshes, list.camera, list.size);
+        drawMeshes(program, meshes, list.camera, list.size, list.clipBox);
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT |
                         GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     };
@@ -228,6 +265,7 @@ void FragmentCollector::process() {
     const auto allMeshes = meshes_.getData();
     const auto appendTo = append_.getData();
     const double aspect = double(size.x) / double(size.y);
+    const Bounds clip = clipBox();
     std::vector<Bounds> inputBounds;
     for (const auto& mesh : allMeshes)
         inputBounds.push_back(mesh->bounds());
@@ -250,6 +288,13 @@ void FragmentCollector::process() {
                 std::to_string(s.x) + "x" + std::to_string(s.y) + ", samples " +
                 std::to_string(appendTo->samplesPerAxis * appendTo->samplesPerAxis) +
                 "); link the cameras, sizes and samples");
+        }
+        if (appendTo->clipBox.empty() != clip.empty() ||
+            (!clip.empty() &&
+             (appendTo->clipBox.min != clip.min || appendTo->clipBox.max != clip.max))) {
+            throw Error("FragmentCollector '" + identifier() +
+                        "': the fragment list to append to has another clipBox; link the clipBox "
+                        "properties");
         }
         if (appendTo->abuffer && appendTo->abuffer->layout() != layout.name()) {
             throw Error("FragmentCollector: cannot append to a '" +
@@ -278,6 +323,7 @@ void FragmentCollector::process() {
     list->camera = camera;
     list->size = size;
     list->samplesPerAxis = samplesPerAxis;
+    list->clipBox = clip;
     list->overflow = overflow_.get() == "mark" ? OverflowPolicy::Mark : OverflowPolicy::Nearest;
     const glm::dvec4 mark = markColor_.get();
     list->markColor = glm::vec4(glm::dvec3(mark) * mark.a, mark.a);
@@ -309,7 +355,7 @@ void FragmentCollector::process() {
     glDepthMask(GL_TRUE);
     glDisable(GL_CULL_FACE);
     glDisable(GL_BLEND);
-    drawMeshes(opaqueProgram_, opaque, camera, size);
+    drawMeshes(opaqueProgram_, opaque, camera, size, list->clipBox);
     glDisable(GL_DEPTH_TEST);
     timers_.end();
 
@@ -343,6 +389,10 @@ void FragmentCollector::process() {
     stats["transparentMeshes"] = transparent.size();  // stored as fragments
     stats["prePassMeshes"] = opaque.size();
     stats["triangles"] = triangles;
+    if (!clip.empty()) {
+        stats["clipBox"] = {{clip.min.x, clip.min.y, clip.min.z},
+                            {clip.max.x, clip.max.y, clip.max.z}};
+    }
     stats["retries"] = 0;
     const ABuffer* upstream = appendTo ? appendTo->abuffer.get() : nullptr;
     if (!transparent.empty() || upstream) {

@@ -40,6 +40,13 @@ namespace strata {
 // the A-buffer at that size, so memory grows with samples); the fragment list records the
 // factor and the compositor resolves every sub-sample exactly, then averages them.
 //
+// Clipping (property clipBox, [xmin, ymin, zmin, xmax, ymax, zmax] in world units; [] is off):
+// only what lies inside the box is rendered, half-open (min <= p < max): mesh fragments outside
+// it are dropped in the opaque pre-pass and the capture, meshes whose bounds miss it are not
+// drawn, and the fragment list carries the box to the compositor, whose ray caster casts each
+// ray only inside it and uploads only the voxels it needs. `strata run --distribute data` gives
+// every rank its brick this way; on its own it cuts a scene open (fit still frames the whole).
+//
 // Early fragment discarding (property earlyDiscard, the paper's heuristic): while cameraMoving
 // is on, fragments farther than the previous frame's opaque-enough depth times (1 + margin) are
 // not stored. When the camera stops (cameraMoving off) the next frame is complete again.
@@ -71,7 +78,10 @@ private:
                                            Json& stats);
     void drawMeshes(const gl::Program& program,
                     const std::vector<std::shared_ptr<const Mesh>>& meshes, const Camera& camera,
-                    glm::ivec2 size);
+                    glm::ivec2 size, const Bounds& clipBox);
+    // The clip box of clipBox_ (empty when it is []); throws Error naming the value when it is
+    // not 6 numbers with min below max.
+    Bounds clipBox() const;
 
     IntVec2Property size_;
     IntProperty samples_;
@@ -87,6 +97,7 @@ private:
     FloatProperty discardMargin_;
     BoolProperty cameraMoving_;
     OptionProperty opaqueMeshes_;
+    FloatListProperty clipBox_;
     MeshMultiInport meshes_;
     VolumeMultiInport volumes_;
     FragmentListInport append_;

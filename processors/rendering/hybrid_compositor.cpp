@@ -195,7 +195,7 @@ void HybridCompositor::process() {
             volumes.push_back({std::move(v), outport->path()});
         }
     }
-    raycaster_.prepare(volumes, "HybridCompositor '" + identifier() + "'");
+    raycaster_.prepare(volumes, "HybridCompositor '" + identifier() + "'", list.clipBox);
     const gl::Program& program = resolveProgram(list, raycaster_.count());
     if (raycaster_.count() > 0) {
         raycaster_.bind(program, list, jitter_.get(), static_cast<unsigned>(jitterSeed_.get()));

@@ -1,0 +1,647 @@
+#include "distribute.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "core/error.h"
+#include "core/network.h"
+#include "core/strings.h"
+#include "data/fragment_list.h"
+#include "data/volume.h"
+#include "mpi_job.h"
+#include "ports/fragment_list_port.h"
+#include "ports/image_port.h"
+#include "ports/mesh_port.h"
+#include "ports/volume_port.h"
+
+namespace strata::cli {
+
+std::vector<WorkPoint> workPoints(const std::vector<std::shared_ptr<const Mesh>>& meshes,
+                                  const std::vector<std::shared_ptr<const Volume>>& volumes,
+                                  int volumeSamples) {
+    std::vector<WorkPoint> points;
+    for (const auto& mesh : meshes) {
+        for (const auto& t : mesh->triangles) {
+            const glm::dvec3 c =
+                (glm::dvec3(mesh->positions[t.x]) + glm::dvec3(mesh->positions[t.y]) +
+                 glm::dvec3(mesh->positions[t.z])) /
+                3.0;
+            points.push_back({c, 0.0, 1.0});
+        }
+    }
+    for (const auto& volume : volumes) {
+        const glm::ivec3 d = volume->dimensions;
+        if (d.x < 1 || d.y < 1 || d.z < 1)
+            continue;
+        // Blocks of about d / volumeSamples voxels per axis, each at its centre.
+        glm::ivec3 n;
+        for (int a = 0; a < 3; ++a)
+            n[a] = std::min(d[a], volumeSamples);
+        const glm::dmat4 m = volume->indexToWorld();
+        const double perBlock = double(volume->voxelCount()) / (double(n.x) * n.y * n.z);
+        for (int k = 0; k < n.z; ++k) {
+            for (int j = 0; j < n.y; ++j) {
+                for (int i = 0; i < n.x; ++i) {
+                    const glm::dvec3 index =
+                        (glm::dvec3(i, j, k) + 0.5) / glm::dvec3(n) * glm::dvec3(d) - 0.5;
+                    points.push_back({glm::dvec3(m * glm::dvec4(index, 1.0)), perBlock, 0.0});
+                }
+            }
+        }
+    }
+    return points;
+}
+
+const BrickTree::Node& BrickTree::leaf(int rank) const {
+    int n = 0;
+    while (nodes[std::size_t(n)].axis >= 0) {
+        const Node& node = nodes[std::size_t(n)];
+        const Node& low = nodes[std::size_t(node.low)];
+        n = rank < low.firstRank + low.ranks ? node.low : node.high;
+    }
+    return nodes[std::size_t(n)];
+}
+
+int BrickTree::node(int first, int count) const {
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+        if (nodes[i].firstRank == first && nodes[i].ranks == count)
+            return int(i);
+    }
+    return -1;
+}
+
+bool BrickTree::lowInFront(int n, const Camera& camera) const {
+    const Node& node = nodes[std::size_t(n)];
+    if (camera.projection == Camera::Projection::Orthographic) {
+        // Parallel rays: the side they come from is in front; a plane parallel to them is seen
+        // edge-on and either order is exact.
+        const glm::dvec3 dir = camera.to - camera.from;
+        return dir[node.axis] >= 0.0;
+    }
+    return camera.from[node.axis] < node.plane;
+}
+
+std::vector<int> BrickTree::visibilityOrder(const Camera& camera) const {
+    std::vector<int> order;
+    std::vector<int> stack{0};
+    while (!stack.empty()) {
+        const int n = stack.back();
+        stack.pop_back();
+        const Node& node = nodes[std::size_t(n)];
+        if (node.axis < 0) {
+            order.push_back(node.firstRank);
+            continue;
+        }
+        // The front child last on the stack, so it comes out first.
+        if (lowInFront(n, camera)) {
+            stack.push_back(node.high);
+            stack.push_back(node.low);
+        } else {
+            stack.push_back(node.low);
+            stack.push_back(node.high);
+        }
+    }
+    return order;
+}
+
+namespace {
+
+void splitNode(BrickTree& tree, int n, const Bounds& scene, std::vector<WorkPoint> points) {
+    if (tree.nodes[std::size_t(n)].ranks <= 1)
+        return;
+    const BrickTree::Node node = tree.nodes[std::size_t(n)];
+    // The longest side of the brick within the scene.
+    Bounds inside;
+    inside.min = glm::max(node.box.min, scene.min);
+    inside.max = glm::min(node.box.max, scene.max);
+    const glm::dvec3 extent = glm::max(inside.max - inside.min, glm::dvec3(0.0));
+    int axis = 0;
+    for (int a = 1; a < 3; ++a) {
+        if (extent[a] > extent[axis])
+            axis = a;
+    }
+    const int lowRanks = node.ranks / 2;
+    const double fraction = double(lowRanks) / double(node.ranks);
+    double voxels = 0.0, triangles = 0.0;
+    for (const WorkPoint& p : points) {
+        voxels += p.voxels;
+        triangles += p.triangles;
+    }
+    // Each kind's share counts half when both are present.
+    const double voxelWeight = voxels > 0.0 ? (triangles > 0.0 ? 0.5 : 1.0) / voxels : 0.0;
+    const double triangleWeight = triangles > 0.0 ? (voxels > 0.0 ? 0.5 : 1.0) / triangles : 0.0;
+    double plane = inside.min[axis] + fraction * extent[axis];
+    if (!points.empty()) {
+        std::sort(points.begin(), points.end(), [axis](const WorkPoint& a, const WorkPoint& b) {
+            return a.position[axis] < b.position[axis];
+        });
+        double below = 0.0;
+        for (std::size_t i = 0; i < points.size(); ++i) {
+            below += points[i].voxels * voxelWeight + points[i].triangles * triangleWeight;
+            if (below >= fraction - 1e-12) {
+                // Between this point and the next, so that both stay on their sides.
+                const double here = points[i].position[axis];
+                const double next =
+                    i + 1 < points.size() ? points[i + 1].position[axis] : inside.max[axis];
+                plane = 0.5 * (here + next);
+                break;
+            }
+        }
+    }
+    // A plane outside the brick would leave a side empty of space: keep it strictly inside.
+    const double lo = node.box.min[axis], hi = node.box.max[axis];
+    if (!(plane > lo && plane < hi))
+        plane = lo + fraction * (hi - lo);
+
+    BrickTree::Node low, high;
+    low.firstRank = node.firstRank;
+    low.ranks = lowRanks;
+    low.box = node.box;
+    low.box.max[axis] = plane;
+    high.firstRank = node.firstRank + lowRanks;
+    high.ranks = node.ranks - lowRanks;
+    high.box = node.box;
+    high.box.min[axis] = plane;
+    std::vector<WorkPoint> lowPoints, highPoints;
+    for (const WorkPoint& p : points)
+        (p.position[axis] < plane ? lowPoints : highPoints).push_back(p);
+    tree.nodes[std::size_t(n)].axis = axis;
+    tree.nodes[std::size_t(n)].plane = plane;
+    tree.nodes[std::size_t(n)].low = int(tree.nodes.size());
+    tree.nodes.push_back(low);
+    tree.nodes[std::size_t(n)].high = int(tree.nodes.size());
+    tree.nodes.push_back(high);
+    const int lowIndex = tree.nodes[std::size_t(n)].low;
+    const int highIndex = tree.nodes[std::size_t(n)].high;
+    splitNode(tree, lowIndex, scene, std::move(lowPoints));
+    splitNode(tree, highIndex, scene, std::move(highPoints));
+}
+
+}  // namespace
+
+BrickTree splitBricks(const Bounds& scene, const std::vector<WorkPoint>& points, int ranks) {
+    if (ranks < 1)
+        throw Error("splitBricks: " + std::to_string(ranks) + " ranks, expected 1 or more");
+    if (scene.empty())
+        throw Error("--distribute data: the scene has no bounds (no mesh or volume with data)");
+    BrickTree tree;
+    BrickTree::Node root;
+    root.ranks = ranks;
+    const double pad = 1e-6 * std::max(glm::length(scene.size()), 1e-30);
+    root.box.min = scene.min - pad;
+    root.box.max = scene.max + pad;
+    tree.nodes.push_back(root);
+    splitNode(tree, 0, root.box, points);
+    return tree;
+}
+
+void compositeOver(const float* front, const float* back, float* out, std::size_t pixels) {
+    for (std::size_t p = 0; p < pixels; ++p) {
+        const float* f = front + p * kPixelFloats;
+        const float* b = back + p * kPixelFloats;
+        float* o = out + p * kPixelFloats;
+        const float t = 1.0f - f[3];
+        const float depth = std::isfinite(f[4]) ? f[4] : b[4];
+        for (int c = 0; c < 4; ++c)
+            o[c] = f[c] + t * b[c];
+        o[4] = depth;
+    }
+}
+
+bool isPowerOfTwo(int n) {
+    return n > 0 && (n & (n - 1)) == 0;
+}
+
+PixelRange directSendRange(int rank, int ranks, std::size_t pixels) {
+    const std::size_t first = pixels * std::size_t(rank) / std::size_t(ranks);
+    const std::size_t last = pixels * std::size_t(rank + 1) / std::size_t(ranks);
+    return {first, last - first};
+}
+
+PixelRange binarySwapRange(int rank, int ranks, std::size_t pixels) {
+    PixelRange r{0, pixels};
+    for (int bit = 1; bit < ranks; bit <<= 1) {
+        const std::size_t half = r.count / 2;
+        if (rank & bit) {
+            r.first += half;
+            r.count -= half;
+        } else {
+            r.count = half;
+        }
+    }
+    return r;
+}
+
+std::vector<float> compositeInOrder(const std::vector<std::vector<float>>& images,
+                                    const std::vector<int>& order) {
+    std::vector<float> sum = images.at(std::size_t(order.at(0)));
+    const std::size_t pixels = sum.size() / kPixelFloats;
+    for (std::size_t i = 1; i < order.size(); ++i)
+        compositeOver(sum.data(), images.at(std::size_t(order[i])).data(), sum.data(), pixels);
+    return sum;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Binary swap on 2^k ranks: round j pairs the ranks that differ in bit j, siblings of the k-d
+// tree node holding both; each keeps half of what it holds and composites its partner's half
+// in that node's order. Afterwards rank r holds binarySwapRange(r) of the whole composite.
+void binarySwap(MpiJob& job, const BrickTree& tree, const Camera& camera, std::vector<float>& image,
+                CompositeFigures& figures) {
+    const int rank = job.rank(), ranks = job.size();
+    PixelRange held{0, image.size() / kPixelFloats};
+    std::vector<float> incoming;
+    int round = 0;
+    for (int bit = 1; bit < ranks; bit <<= 1, ++round) {
+        const int partner = rank ^ bit;
+        const std::size_t half = held.count / 2;
+        const PixelRange first{held.first, half}, second{held.first + half, held.count - half};
+        const bool keepFirst = (rank & bit) == 0;
+        const PixelRange keep = keepFirst ? first : second;
+        const PixelRange give = keepFirst ? second : first;
+        incoming.resize(keep.count * kPixelFloats);
+        const int tag = MpiJob::kFirstExchangeTag + round;
+        job.exchange(
+            {{partner, tag, image.data() + give.first * kPixelFloats, give.count * kPixelFloats}},
+            {{partner, tag, incoming.data(), incoming.size()}},
+            "in binary-swap round " + std::to_string(round + 1));
+        figures.bytesSent += give.count * kPixelFloats * sizeof(float);
+        // The node holding this pair's two subtrees; its low child has the ranks whose bit is 0.
+        const int group = (rank / (2 * bit)) * (2 * bit);
+        const int n = tree.node(group, 2 * bit);
+        if (n < 0)
+            throw Error("binary swap: no k-d node for ranks " + std::to_string(group) + " to " +
+                        std::to_string(group + 2 * bit - 1));
+        const bool mineInFront = tree.lowInFront(n, camera) == keepFirst;
+        float* mine = image.data() + keep.first * kPixelFloats;
+        if (mineInFront)
+            compositeOver(mine, incoming.data(), mine, keep.count);
+        else
+            compositeOver(incoming.data(), mine, mine, keep.count);
+        held = keep;
+    }
+    figures.rounds = round;
+}
+
+// Direct send: rank r owns the r-th part of the image; every rank sends each owner its part
+// and the owner composites all of them in visibility order.
+void directSend(MpiJob& job, const BrickTree& tree, const Camera& camera, std::vector<float>& image,
+                CompositeFigures& figures) {
+    const int rank = job.rank(), ranks = job.size();
+    const std::size_t pixels = image.size() / kPixelFloats;
+    const PixelRange mine = directSendRange(rank, ranks, pixels);
+    std::vector<std::vector<float>> pieces(static_cast<std::size_t>(ranks));
+    std::vector<Transfer> sends, receives;
+    for (int r = 0; r < ranks; ++r) {
+        if (r == rank)
+            continue;
+        const PixelRange theirs = directSendRange(r, ranks, pixels);
+        sends.push_back({r, MpiJob::kFirstExchangeTag, image.data() + theirs.first * kPixelFloats,
+                         theirs.count * kPixelFloats});
+        figures.bytesSent += theirs.count * kPixelFloats * sizeof(float);
+        pieces[std::size_t(r)].resize(mine.count * kPixelFloats);
+        receives.push_back({r, MpiJob::kFirstExchangeTag, pieces[std::size_t(r)].data(),
+                            pieces[std::size_t(r)].size()});
+    }
+    job.exchange(sends, receives, "in direct-send compositing");
+    pieces[std::size_t(rank)].assign(
+        image.begin() + std::ptrdiff_t(mine.first * kPixelFloats),
+        image.begin() + std::ptrdiff_t((mine.first + mine.count) * kPixelFloats));
+    const std::vector<float> sum = compositeInOrder(pieces, tree.visibilityOrder(camera));
+    std::copy(sum.begin(), sum.end(), image.begin() + std::ptrdiff_t(mine.first * kPixelFloats));
+    figures.rounds = 1;
+}
+
+}  // namespace
+
+void compositeAcrossRanks(MpiJob* job, const BrickTree& tree, const Camera& camera,
+                          std::vector<float>& image, CompositeFigures& figures) {
+    const auto start = Clock::now();
+    if (!job || job->size() == 1) {
+        figures.method = "none";
+        figures.milliseconds = 0.0;
+        return;
+    }
+    const int rank = job->rank(), ranks = job->size();
+    const std::size_t pixels = image.size() / kPixelFloats;
+    const bool swap = isPowerOfTwo(ranks);
+    figures.method = swap ? "binary swap" : "direct send";
+    if (swap)
+        binarySwap(*job, tree, camera, image, figures);
+    else
+        directSend(*job, tree, camera, image, figures);
+    // Rank 0 gathers every rank's finished part.
+    auto rangeOf = [&](int r) {
+        return swap ? binarySwapRange(r, ranks, pixels) : directSendRange(r, ranks, pixels);
+    };
+    const int tag = MpiJob::kFirstExchangeTag + 40;
+    if (rank == 0) {
+        std::vector<Transfer> receives;
+        for (int r = 1; r < ranks; ++r) {
+            const PixelRange p = rangeOf(r);
+            receives.push_back(
+                {r, tag, image.data() + p.first * kPixelFloats, p.count * kPixelFloats});
+        }
+        job->exchange({}, receives, "gathering the composited image");
+    } else {
+        const PixelRange p = rangeOf(rank);
+        job->exchange({{0, tag, image.data() + p.first * kPixelFloats, p.count * kPixelFloats}}, {},
+                      "sending the composited image to rank 0");
+        figures.bytesSent += p.count * kPixelFloats * sizeof(float);
+    }
+    figures.milliseconds = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// ---- the data-parallel run of a network ------------------------------------------------------
+
+namespace {
+
+double millisecondsSince(Clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+Json boundsJson(const Bounds& b) {
+    return {{b.min.x, b.min.y, b.min.z}, {b.max.x, b.max.y, b.max.z}};
+}
+
+}  // namespace
+
+struct DataParallelRun::Impl {
+    Network* network = nullptr;
+    const ExecutionPlan* plan = nullptr;
+    MpiJob* job = nullptr;
+    int rank = 0, ranks = 1;
+    std::vector<Processor*> collectors, compositors;
+    std::vector<glm::dvec4> backgrounds;  // straight RGBA, each compositor's own
+    std::vector<std::string> upstreamTargets;
+    std::vector<std::string> compositorTargets;
+    // The split, kept while the inputs stay the same objects.
+    std::vector<const void*> splitInputs;
+    BrickTree tree;
+    double workVoxels = 0.0, workTriangles = 0.0;  // this rank's share of the work points
+    // Figures over all frames.
+    int frames = 0;
+    double renderMs = 0.0, compositeMs = 0.0, splitMs = 0.0;
+    std::uint64_t compositeBytes = 0;
+    std::string method = "none";
+    std::uint64_t fragments = 0, voxels = 0;
+    double work = 0.0;  // this brick's share of the split's weight (voxels and triangles)
+
+    // Every volume and mesh of the scene (the collectors' meshes and volumes, the compositors'
+    // volumes), as the collector's fit sees them.
+    void sceneInputs(std::vector<std::shared_ptr<const Mesh>>& meshes,
+                     std::vector<std::shared_ptr<const Volume>>& volumes) const {
+        auto addVolume = [&](std::shared_ptr<const Volume> v) {
+            if (v && std::find(volumes.begin(), volumes.end(), v) == volumes.end())
+                volumes.push_back(std::move(v));
+        };
+        for (Processor* c : collectors) {
+            for (const OutportBase* o : network->inport(c->identifier() + ".meshes").connections())
+                if (auto m = static_cast<const MeshOutport*>(o)->getData())
+                    meshes.push_back(std::move(m));
+            for (const OutportBase* o : network->inport(c->identifier() + ".volumes").connections())
+                addVolume(static_cast<const VolumeOutport*>(o)->getData());
+        }
+        for (Processor* c : compositors) {
+            for (const OutportBase* o : network->inport(c->identifier() + ".volumes").connections())
+                addVolume(static_cast<const VolumeOutport*>(o)->getData());
+        }
+    }
+
+    void split() {
+        std::vector<std::shared_ptr<const Mesh>> meshes;
+        std::vector<std::shared_ptr<const Volume>> volumes;
+        sceneInputs(meshes, volumes);
+        std::vector<const void*> inputs;
+        for (const auto& m : meshes)
+            inputs.push_back(m.get());
+        for (const auto& v : volumes)
+            inputs.push_back(v.get());
+        if (!tree.nodes.empty() && inputs == splitInputs)
+            return;
+        const auto start = Clock::now();
+        Bounds scene;
+        for (const auto& m : meshes)
+            scene.extend(m->bounds());
+        for (const auto& v : volumes)
+            scene.extend(v->worldBounds());
+        const std::vector<WorkPoint> points = workPoints(meshes, volumes);
+        tree = splitBricks(scene, points, ranks);
+        splitInputs = inputs;
+        const Bounds brick = tree.brick(rank);
+        workVoxels = workTriangles = 0.0;
+        double allVoxels = 0.0, allTriangles = 0.0;
+        for (const WorkPoint& p : points) {
+            allVoxels += p.voxels;
+            allTriangles += p.triangles;
+        }
+        for (const WorkPoint& p : points) {
+            if (glm::all(glm::greaterThanEqual(p.position, brick.min)) &&
+                glm::all(glm::lessThan(p.position, brick.max))) {
+                workVoxels += p.voxels;
+                workTriangles += p.triangles;
+            }
+        }
+        // The same weights as the split: each kind's share, half each when both are present.
+        const double both = allVoxels > 0.0 && allTriangles > 0.0 ? 0.5 : 1.0;
+        work = (allVoxels > 0.0 ? both * workVoxels / allVoxels : 0.0) +
+               (allTriangles > 0.0 ? both * workTriangles / allTriangles : 0.0);
+        const Json box = Json::array(
+            {brick.min.x, brick.min.y, brick.min.z, brick.max.x, brick.max.y, brick.max.z});
+        for (Processor* c : collectors)
+            c->property("clipBox")->setJson(box, "--distribute data");
+        splitMs += millisecondsSince(start);
+    }
+};
+
+DataParallelRun::DataParallelRun(Network& network, const ExecutionPlan& plan, MpiJob* job,
+                                 const std::string& workspace)
+    : impl_(std::make_unique<Impl>()) {
+    Impl& m = *impl_;
+    m.network = &network;
+    m.plan = &plan;
+    m.job = job;
+    m.rank = job ? job->rank() : 0;
+    m.ranks = job ? job->size() : 1;
+    for (Processor* p : plan.order()) {
+        if (p->info().identifier == "FragmentCollector")
+            m.collectors.push_back(p);
+        if (p->info().identifier == "HybridCompositor")
+            m.compositors.push_back(p);
+    }
+    if (m.compositors.empty())
+        throw UsageError("--distribute data: " + workspace +
+                         " has no HybridCompositor feeding a writer; nothing to composite");
+    for (Processor* c : m.collectors) {
+        const int samples = c->property("samples")->toJson().get<int>();
+        if (samples != 1) {
+            throw UsageError("--distribute data: FragmentCollector '" + c->identifier() +
+                             "' has samples " + std::to_string(samples) +
+                             "; bricks are composited exactly only per sample, use samples 1");
+        }
+        if (!c->property("clipBox")->toJson().empty()) {
+            throw UsageError("--distribute data: FragmentCollector '" + c->identifier() +
+                             "' sets a clipBox; the bricks are the clip boxes here");
+        }
+    }
+    for (Processor* c : m.compositors) {
+        if (!network.outport(c->identifier() + ".depthComplexity").connections().empty()) {
+            throw UsageError("--distribute data: HybridCompositor '" + c->identifier() +
+                             "': its depthComplexity output is read, but fragment counts of "
+                             "bricks are not composited; disconnect it");
+        }
+        // The bricks' images are composited over a transparent background, which is applied
+        // once, after compositing.
+        Property* background = c->property("background");
+        const Json bg = background->toJson();
+        m.backgrounds.emplace_back(bg[0].get<double>(), bg[1].get<double>(), bg[2].get<double>(),
+                                   bg[3].get<double>());
+        background->setJson(Json::array({0.0, 0.0, 0.0, 0.0}), "--distribute data");
+        network.outport(c->identifier() + ".image").setReadOutside(true);
+        m.compositorTargets.push_back(c->identifier());
+    }
+    // What the split needs: the processors feeding the collectors' and compositors' inputs.
+    for (Processor* p : m.collectors) {
+        for (const char* port : {".meshes", ".volumes"})
+            for (const OutportBase* o : network.inport(p->identifier() + port).connections())
+                m.upstreamTargets.push_back(o->owner()->identifier());
+    }
+    for (Processor* p : m.compositors)
+        for (const OutportBase* o : network.inport(p->identifier() + ".volumes").connections())
+            m.upstreamTargets.push_back(o->owner()->identifier());
+    std::sort(m.upstreamTargets.begin(), m.upstreamTargets.end());
+    m.upstreamTargets.erase(std::unique(m.upstreamTargets.begin(), m.upstreamTargets.end()),
+                            m.upstreamTargets.end());
+}
+
+DataParallelRun::~DataParallelRun() = default;
+
+RunStatistics DataParallelRun::renderFrame() {
+    Impl& m = *impl_;
+    RunStatistics stats;
+    const auto start = Clock::now();
+    auto add = [&](const RunStatistics& s) {
+        stats.ran.insert(stats.ran.end(), s.ran.begin(), s.ran.end());
+    };
+    // This rank's part: the inputs, the split (the same on every rank: the same data and the
+    // same code), the brick's capture and resolve.
+    if (!m.upstreamTargets.empty())
+        add(m.network->compile(m.upstreamTargets).run());
+    m.split();
+    const RunStatistics rendered = m.network->compile(m.compositorTargets).run();
+    add(rendered);
+    std::vector<std::vector<float>> images;
+    std::vector<Processor*> composite;
+    for (Processor* c : m.compositors) {
+        if (!rendered.didRun(c->identifier()))
+            continue;  // unchanged: rank 0 still holds last frame's composite
+        composite.push_back(c);
+        const auto& out =
+            static_cast<const ImageOutport&>(m.network->outport(c->identifier() + ".image"));
+        const Image& image = *out.getData();
+        std::vector<float> packed(image.color.size() * kPixelFloats);
+        for (std::size_t p = 0; p < image.color.size(); ++p) {
+            for (int k = 0; k < 4; ++k)
+                packed[p * kPixelFloats + std::size_t(k)] = image.color[p][k];
+            packed[p * kPixelFloats + 4] = image.depth[p];
+        }
+        images.push_back(std::move(packed));
+    }
+    for (const auto& record : rendered.ran) {
+        if (record.type == "HybridCompositor") {
+            m.fragments = record.statistics.value("fragments", std::uint64_t(0));
+            m.voxels = record.statistics.value("volumeVoxels", std::uint64_t(0));
+        }
+    }
+    m.renderMs += millisecondsSince(start);
+
+    // Every rank rendered its brick (or the job stops here), then the images are composited.
+    if (m.job)
+        m.job->agreeFrameReady();
+    for (std::size_t i = 0; i < composite.size(); ++i) {
+        Processor* c = composite[i];
+        const auto& fragmentsPort = m.network->inport(c->identifier() + ".fragments");
+        const auto list =
+            static_cast<const FragmentListOutport*>(fragmentsPort.connections().front())->getData();
+        CompositeFigures figures;
+        compositeAcrossRanks(m.job, m.tree, list->camera, images[i], figures);
+        m.compositeMs += figures.milliseconds;
+        m.compositeBytes += figures.bytesSent;
+        m.method = figures.method;
+        if (m.rank != 0)
+            continue;
+        const std::size_t index = std::size_t(
+            std::find(m.compositors.begin(), m.compositors.end(), c) - m.compositors.begin());
+        const glm::dvec4 bg = m.backgrounds[index];
+        const glm::vec4 background(glm::vec3(glm::dvec3(bg) * bg.a), float(bg.a));
+        auto& out = static_cast<ImageOutport&>(m.network->outport(c->identifier() + ".image"));
+        const Image& brickImage = *out.getData();
+        auto image = std::make_shared<Image>();
+        image->width = brickImage.width;
+        image->height = brickImage.height;
+        image->color.resize(brickImage.color.size());
+        image->depth.resize(brickImage.color.size());
+        const std::vector<float>& sum = images[i];
+        for (std::size_t p = 0; p < image->color.size(); ++p) {
+            const glm::vec4 c4(sum[p * kPixelFloats], sum[p * kPixelFloats + 1],
+                               sum[p * kPixelFloats + 2], sum[p * kPixelFloats + 3]);
+            image->color[p] = c4 + (1.0f - c4.a) * background;
+            image->depth[p] = sum[p * kPixelFloats + 4];
+        }
+        out.setData(std::move(image));
+    }
+    ++m.frames;
+    if (m.rank == 0)
+        add(m.plan->run());
+    stats.milliseconds = millisecondsSince(start);
+    return stats;
+}
+
+Json dataParallelSummary(const Json& ranks) {
+    auto imbalance = [&](const char* key) {
+        double slowest = 0.0, sum = 0.0;
+        for (const Json& r : ranks) {
+            const double v = r.value(key, 0.0);
+            slowest = std::max(slowest, v);
+            sum += v;
+        }
+        const double mean = ranks.empty() ? 0.0 : sum / double(ranks.size());
+        return mean > 0.0 ? slowest / mean : 1.0;
+    };
+    Json j;
+    j["renderImbalance"] = imbalance("renderMs");
+    j["fragmentImbalance"] = imbalance("fragments");
+    j["voxelImbalance"] = imbalance("volumeVoxels");
+    j["workImbalance"] = imbalance("brickWork");
+    double slowestComposite = 0.0;
+    for (const Json& r : ranks)
+        slowestComposite = std::max(slowestComposite, r.value("compositeMs", 0.0));
+    j["slowestCompositeMs"] = slowestComposite;
+    j["compositing"] = ranks.empty() ? Json("none") : ranks[0].value("compositing", Json("none"));
+    return j;
+}
+
+Json DataParallelRun::statistics() const {
+    const Impl& m = *impl_;
+    Json j;
+    j["brick"] = m.tree.nodes.empty() ? Json() : boundsJson(m.tree.brick(m.rank));
+    j["brickVoxels"] = m.workVoxels;
+    j["brickTriangles"] = m.workTriangles;
+    j["fragments"] = m.fragments;
+    j["volumeVoxels"] = m.voxels;
+    j["brickWork"] = m.work;
+    j["splitMs"] = m.splitMs;
+    j["renderMs"] = m.renderMs;
+    j["compositeMs"] = m.compositeMs;
+    j["compositeBytesSent"] = m.compositeBytes;
+    j["compositing"] = m.method;
+    j["dataFrames"] = m.frames;
+    return j;
+}
+
+}  // namespace strata::cli
