@@ -3,9 +3,13 @@
 #include <algorithm>
 #include <chrono>
 #include <climits>
+#include <cmath>
+#include <cstdint>
+#include <limits>
 #include <map>
 
 #include "algorithm/streamlines.h"
+#include "core/error.h"
 #include "core/logging.h"
 
 namespace strata {
@@ -14,7 +18,8 @@ const ProcessorInfo& StreamTubes::processorInfo() {
     static const ProcessorInfo info{
         "StreamTubes", "Stream Tubes", "Flow",
         "Stream lines from random seeds (inside the flow or on a plane), integrated with "
-        "adaptive RK4, swept into tubes coloured by speed through a colour map."};
+        "adaptive RK4, swept into tubes coloured through a colour map by speed or by the "
+        "value of a scalar volume (shear stress, pressure) along them."};
     return info;
 }
 
@@ -49,9 +54,16 @@ StreamTubes::StreamTubes(std::string identifier)
       sides_("sides", "Sides", 8, 3, 64, "Vertices around each tube ring"),
       caps_("caps", "End caps", true, "Close both ends with flat discs"),
       colorMap_("colorMap", "Colour map", speedRamp(),
-                "Speed (data units) to colour; set its range to the flow's speeds"),
+                "Speed (data units), or the `scalars` volume's value when one is connected, to "
+                "colour; set its range to the values' range"),
       vectors_("vectors", "A 3-component vector volume (world vectors)"),
-      mesh_("mesh", "The tubes; vertex colours by speed, scalar = speed") {
+      scalars_("scalars",
+               "Optional: a one-component volume to colour by instead of speed, sampled "
+               "trilinearly at each line point in its own grid (voxels that are NaN, outside "
+               "the data, do not count; a point with none around it takes the nearest finite "
+               "value along its line; a line with none at all is grey, its scalar NaN)",
+               true),
+      mesh_("mesh", "The tubes; vertex colours and scalar by speed or by `scalars`") {
     addProperty(seeding_);
     addProperty(seedCount_);
     addProperty(seed_);
@@ -66,8 +78,77 @@ StreamTubes::StreamTubes(std::string identifier)
     addProperty(caps_);
     addProperty(colorMap_);
     addPort(vectors_);
+    addPort(scalars_);
     addPort(mesh_);
 }
+
+namespace {
+
+// The value of a one-component volume at a world point: trilinear over the eight voxels around
+// it that are finite, their weights renormalised (so a point next to NaN voxels, outside the
+// data of a resampled grid, takes the finite side's value); NaN when none is, or outside the
+// grid's box.
+double sampleFinite(const Volume& volume, const glm::dmat4& worldToIndex, const glm::dvec3& world) {
+    const glm::dvec3 p = glm::dvec3(worldToIndex * glm::dvec4(world, 1.0));
+    const glm::ivec3 d = volume.dimensions;
+    double sum = 0, weights = 0;
+    for (int a = 0; a < 3; ++a) {
+        if (!(p[a] >= -1e-9 && p[a] <= d[a] - 1 + 1e-9))
+            return std::numeric_limits<double>::quiet_NaN();
+    }
+    const glm::ivec3 i0 = glm::clamp(glm::ivec3(glm::floor(p)), glm::ivec3(0), d - 1);
+    const glm::dvec3 f = glm::clamp(p - glm::dvec3(i0), 0.0, 1.0);
+    for (int c = 0; c < 8; ++c) {
+        const glm::ivec3 o((c & 1), (c >> 1) & 1, (c >> 2) & 1);
+        const glm::ivec3 i = glm::min(i0 + o, d - 1);
+        const double w = (o.x ? f.x : 1 - f.x) * (o.y ? f.y : 1 - f.y) * (o.z ? f.z : 1 - f.z);
+        const double v = volume.value(i.x, i.y, i.z);
+        if (w > 0 && std::isfinite(v)) {
+            sum += w * v;
+            weights += w;
+        }
+    }
+    return weights > 0 ? sum / weights : std::numeric_limits<double>::quiet_NaN();
+}
+
+// Replaces every line's speeds by the scalar volume's values at its points; a point without a
+// finite value takes the nearest finite one along its line (NaN for a line with none). Returns
+// how many points had no finite value of their own.
+std::size_t colourByScalars(std::vector<Streamline>& lines, const Volume& scalars) {
+    const glm::dmat4 worldToIndex = glm::inverse(scalars.indexToWorld());
+    std::size_t missing = 0;
+    for (Streamline& line : lines) {
+        std::vector<double> values(line.points.size());
+        for (std::size_t i = 0; i < values.size(); ++i)
+            values[i] = sampleFinite(scalars, worldToIndex, line.points[i]);
+        // The nearest finite value before and after each point, in two sweeps.
+        const std::size_t n = values.size();
+        std::vector<std::size_t> before(n, SIZE_MAX), after(n, SIZE_MAX);
+        for (std::size_t i = 0; i < n; ++i) {
+            before[i] = std::isfinite(values[i]) ? i : (i > 0 ? before[i - 1] : SIZE_MAX);
+        }
+        for (std::size_t i = n; i-- > 0;) {
+            after[i] = std::isfinite(values[i]) ? i : (i + 1 < n ? after[i + 1] : SIZE_MAX);
+        }
+        for (std::size_t i = 0; i < n; ++i) {
+            if (std::isfinite(values[i])) {
+                line.speeds[i] = values[i];
+                continue;
+            }
+            ++missing;
+            const std::size_t b = before[i], a = after[i];
+            if (b == SIZE_MAX && a == SIZE_MAX)
+                line.speeds[i] = std::numeric_limits<double>::quiet_NaN();
+            else if (a == SIZE_MAX || (b != SIZE_MAX && i - b <= a - i))
+                line.speeds[i] = values[b];
+            else
+                line.speeds[i] = values[a];
+        }
+    }
+    return missing;
+}
+
+}  // namespace
 
 void StreamTubes::process() {
     const auto start = std::chrono::steady_clock::now();
@@ -115,13 +196,26 @@ void StreamTubes::process() {
         points += line.points.size();
     }
 
+    std::size_t scalarMissing = 0;
+    if (const auto scalars = scalars_.getData()) {
+        if (scalars->components != 1) {
+            throw Error("StreamTubes: scalars '" + scalars->fieldName + "' has " +
+                        std::to_string(scalars->components) + " components, expected 1");
+        }
+        scalars->validate("StreamTubes");
+        scalarMissing = colourByScalars(lines, *scalars);
+    }
+
     TubeParameters tube;
     tube.radius = radius_.get();
     tube.sides = sides_.get();
     tube.caps = caps_.get();
     const TransferFunction& tf = colorMap_.get();
-    auto mesh = std::make_shared<Mesh>(
-        sweepTubes(lines, tube, [&tf](double speed) { return glm::vec4(tf.sample(speed)); }));
+    // A line without any finite scalar (wholly outside the scalar volume's data) is grey, its
+    // scalar NaN: no colour of the map would be true for it.
+    auto mesh = std::make_shared<Mesh>(sweepTubes(lines, tube, [&tf](double value) {
+        return std::isfinite(value) ? glm::vec4(tf.sample(value)) : glm::vec4(0.5f, 0.5f, 0.5f, 1);
+    }));
 
     statistics_ = Json::object();
     statistics_["seedsRequested"] = seedCount_.get();
@@ -131,6 +225,9 @@ void StreamTubes::process() {
         seeds.empty() ? 0.0 : totalLength / static_cast<double>(seeds.size());
     statistics_["stops"] = stops;
     statistics_["triangles"] = mesh->triangles.size();
+    statistics_["colouredBy"] = scalars_.getData() ? scalars_.getData()->fieldName : "speed";
+    if (scalars_.getData())
+        statistics_["pointsWithoutScalar"] = scalarMissing;
     statistics_["milliseconds"] =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     mesh_.setData(std::move(mesh));

@@ -7,12 +7,14 @@
 
 namespace strata {
 
-// Stream lines of a vector volume swept into tube meshes, coloured by speed
-// (modules/algorithm/streamlines.h). Seeds are random (seeded, reproducible) either inside the
-// mask |v| > minSpeed or on a plane; lines are integrated in world space with adaptive RK4 up to
-// `maxLength` each way and end where they leave the volume or the flow drops to minSpeed.
-// Vertex colours come from `colorMap` at the local speed (data units); the mesh scalar holds
-// the speed too, so MeshAppearance can re-map it.
+// Stream lines of a vector volume swept into tube meshes, coloured by speed or by another
+// scalar (modules/algorithm/streamlines.h). Seeds are random (seeded, reproducible) either
+// inside the mask |v| > minSpeed or on a plane; lines are integrated in world space with
+// adaptive RK4 up to `maxLength` each way and end where they leave the volume or the flow drops
+// to minSpeed. Vertex colours come from `colorMap` at the local speed (data units) or, with a
+// volume on `scalars` (wall shear stress, pressure), at that volume's value at the point
+// (trilinear in its own grid); the mesh scalar holds the same value, so MeshAppearance can
+// re-map it.
 class StreamTubes : public Processor {
 public:
     explicit StreamTubes(std::string identifier);
@@ -37,6 +39,7 @@ private:
     BoolProperty caps_;
     TransferFunctionProperty colorMap_;
     VolumeInport vectors_;
+    VolumeInport scalars_;
     MeshOutport mesh_;
     Json statistics_ = Json::object();
 };

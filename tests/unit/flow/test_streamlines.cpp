@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "algorithm/streamlines.h"
@@ -335,6 +337,70 @@ TEST(StreamTubesProcessor, PlaneSeedingAndErrors) {
     } catch (const Error& e) {
         EXPECT_NE(
             std::string(e.what()).find("StreamTubes: vectors 'test' has 1 components, expected 3"),
+            std::string::npos)
+            << e.what();
+    }
+}
+
+// Colouring by another volume (wall shear stress in the vessel scene): the mesh scalar and the
+// colours come from the `scalars` volume at each line point, not from the speed.
+TEST(StreamTubesProcessor, ColouredByAScalarVolume) {
+    TubeNetwork net;
+    net.input->set(rotation());
+    auto& scalars = net.network.emplace<test::VolumeInput>("stress");
+    net.network.connect("stress.volume", "tubes.scalars");
+    // Linear in z, so trilinear interpolation is exact and a line (at constant z: the rotation
+    // is about z) has one value; a ring vertex lies within the radius of its line's z.
+    scalars.set(makeScalarVolume({33, 33, 5}, [](glm::dvec3 p) { return 10.0 * p.z + 3.0; }));
+    const double radius = 1e-3;
+    net.tubes->property("radius")->setJson(radius, "t");
+    net.tubes->property("seeds")->setJson(20, "t");
+    net.tubes->property("maxLength")->setJson(6.0, "t");
+    net.tubes->property("colorMap")
+        ->setJson(Json{{"range", {0, 50}}, {"points", {{0, 0, 0, 1, 1}, {50, 1, 0, 0, 1}}}}, "t");
+    const Mesh mesh = net.run();
+    ASSERT_FALSE(mesh.triangles.empty());
+    ASSERT_EQ(mesh.scalars.size(), mesh.positions.size());
+    double lowest = 1e30, highest = -1e30;
+    for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
+        EXPECT_NEAR(mesh.scalars[i], 10.0 * mesh.positions[i].z + 3.0, 10.0 * radius + 1e-4) << i;
+        EXPECT_NEAR(mesh.colors[i].r, mesh.scalars[i] / 50.0f, 1e-6);
+        lowest = std::min(lowest, double(mesh.scalars[i]));
+        highest = std::max(highest, double(mesh.scalars[i]));
+    }
+    EXPECT_GT(highest - lowest, 5.0);  // seeds at several heights: not one constant
+    EXPECT_EQ(net.tubes->statistics()["colouredBy"], "test");
+    EXPECT_EQ(net.tubes->statistics()["pointsWithoutScalar"], 0);
+
+    // NaN where x < 16 (outside the data of a resampled grid): those points take the nearest
+    // finite value along their line, and are counted; a line wholly there is grey with a NaN
+    // scalar (the lines are 12 long at most, so some of the 20 stay in x < 16).
+    scalars.set(makeScalarVolume({33, 33, 5}, [](glm::dvec3 p) {
+        return p.x < 16 ? std::numeric_limits<double>::quiet_NaN() : 10.0 * p.z + 3.0;
+    }));
+    const Mesh partial = net.run();
+    std::size_t grey = 0, coloured = 0;
+    for (std::size_t i = 0; i < partial.positions.size(); ++i) {
+        if (std::isnan(partial.scalars[i])) {
+            ++grey;
+            EXPECT_EQ(partial.colors[i], glm::vec4(0.5f, 0.5f, 0.5f, 1.0f));
+            continue;
+        }
+        ++coloured;
+        EXPECT_NEAR(partial.scalars[i], 10.0 * partial.positions[i].z + 3.0, 10.0 * radius + 1e-4);
+        EXPECT_NEAR(partial.colors[i].r, partial.scalars[i] / 50.0f, 1e-6);
+    }
+    EXPECT_GT(grey, 0u);
+    EXPECT_GT(coloured, 0u);
+    EXPECT_GT(net.tubes->statistics()["pointsWithoutScalar"].get<int>(), 0);
+
+    scalars.set(rotation());
+    try {
+        net.run();
+        FAIL() << "expected an error";
+    } catch (const Error& e) {
+        EXPECT_NE(
+            std::string(e.what()).find("StreamTubes: scalars 'test' has 3 components, expected 1"),
             std::string::npos)
             << e.what();
     }
