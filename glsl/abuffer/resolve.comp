@@ -9,7 +9,9 @@
 // STRATA_MAX_FRAGMENTS (the local array), STRATA_OVERFLOW (policy past that array),
 // STRATA_SORT (0 only to measure what sorting costs), STRATA_INSERTION_SORT_MAX (lists up to
 // this length use insertion sort, longer ones shell sort), STRATA_VOLUMES (volumes ray cast
-// and merged with the fragments, glsl/raycast/merge.glsl; 0: none, and no ray-casting code).
+// and merged with the fragments, glsl/raycast/merge.glsl; 0: none, and no ray-casting code),
+// STRATA_DEEP (1: also write each pixel's samples for the deep output, below; 0 or undefined:
+// none of that code, so the flat resolve is unchanged).
 
 #define STRATA_GATHER
 #include "abuffer/storage.glsl"
@@ -30,6 +32,85 @@ uniform float depthOpacity;       // the output depth is where accumulated opaci
 uniform bool hasFragments;        // false when the capture stored no transparent fragments
 uniform uint keepLimit;           // fragments per pixel to keep (<= STRATA_MAX_FRAGMENTS)
 
+#ifndef STRATA_DEEP
+#define STRATA_DEEP 0
+#endif
+#if STRATA_DEEP
+// The deep output (HybridCompositor's `deep` outport): besides compositing, every pixel
+// appends its samples, front to back, in the order and with the values the composite used:
+// each fragment as a point sample (z = zBack), each run of volume steps between two events as
+// one volume sample [first step's start, last step's end] holding that run composited front to
+// back from nothing, the overflow tail over its fragments' depth range, and the opaque surface
+// (alpha 1). "Over" of the samples is the pixel before the background, which is no sample.
+//
+// A pixel reserves room for the most samples it can make (deepReserve below) with one
+// atomicAdd, so no prefix sum and no second pass are needed; C++ sizes the buffer for the sum
+// of the reservations, reads (first, count) per pixel and drops the unused room.
+//
+//   DeepPixels:  | used | overrun | first, count (pixel 0) | first, count (pixel 1) | ...
+//   DeepSamples: | R G B A Z ZBack | R G B A Z ZBack | ...    (6 floats a sample)
+layout(std430, binding = STRATA_BINDING_DEEP_SAMPLES) writeonly buffer DeepSamples {
+    float deepSamples[];
+};
+layout(std430, binding = STRATA_BINDING_DEEP_PIXELS) buffer DeepPixels {
+    uint deepUsed;     // samples reserved by all pixels (may pass deepCapacity: C++ grows)
+    uint deepOverrun;  // 1: a pixel made more samples than it reserved (a logic error)
+    uvec2 deepPixels[];
+};
+uniform uint deepCapacity;  // samples the buffer holds
+
+uint deepFirst = 0u;
+uint deepReserved = 0u;
+uint deepCount = 0u;
+
+void deepReserve(uint most) {
+    deepReserved = most;
+    deepFirst = atomicAdd(deepUsed, most);
+}
+
+void deepEmit(vec4 premultiplied, float z, float zBack) {
+    if (deepCount >= deepReserved) {
+        deepOverrun = 1u;
+        return;
+    }
+    uint i = deepFirst + deepCount;
+    ++deepCount;
+    if (i >= deepCapacity) return;  // deepUsed tells C++ to grow and resolve again
+    uint at = 6u * i;
+    deepSamples[at + 0u] = premultiplied.r;
+    deepSamples[at + 1u] = premultiplied.g;
+    deepSamples[at + 2u] = premultiplied.b;
+    deepSamples[at + 3u] = premultiplied.a;
+    deepSamples[at + 4u] = z;
+    deepSamples[at + 5u] = zBack;
+}
+
+// The volume run being accumulated (merge.glsl): its composite from nothing and its extent.
+// Only steps with material open or extend a run, so its extent is tight.
+vec4 deepRun = vec4(0.0);
+float deepRunFront = 0.0;
+float deepRunBack = 0.0;
+bool deepRunOpen = false;
+
+void deepAddStep(vec3 color, float alpha, float t0, float t1) {
+    if (!deepRunOpen) deepRunFront = t0;
+    deepRunOpen = true;
+    float w = (1.0 - deepRun.a) * alpha;
+    deepRun += vec4(w * color, w);
+    deepRunBack = t1;
+}
+
+void deepEndRun() {
+    if (deepRunOpen) deepEmit(deepRun, deepRunFront, deepRunBack);
+    deepRun = vec4(0.0);
+    deepRunOpen = false;
+}
+
+// The overflow tail's depth range.
+float tailNearest = uintBitsToFloat(0x7F800000u);
+float tailFarthest = 0.0;
+#endif
+
 uvec2 kept[STRATA_MAX_FRAGMENTS];
 uint keptCount = 0u;
 uint total = 0u;
@@ -41,6 +122,10 @@ float tailAlphaSum = 0.0;
 
 void addToTail(uvec2 f) {
     vec4 c = fragmentColor(f);
+#if STRATA_DEEP
+    tailNearest = min(tailNearest, fragmentDepth(f));
+    tailFarthest = max(tailFarthest, fragmentDepth(f));
+#endif
     tailOpticalDepth += -log(max(1.0 - c.a, 1e-7));
     tailColorSum += c.a * c.rgb;
     tailAlphaSum += c.a;
@@ -130,6 +215,11 @@ void main() {
         atomicMax(counters[STRATA_COUNTER_MAX_COMPLEXITY], total);
     }
     sortKept();
+#if STRATA_DEEP
+    // Fragments, volume runs (at most one before each fragment, one after each volume's exit
+    // and one at the end), the tail and the opaque surface.
+    deepReserve(STRATA_VOLUMES > 0 ? 2u * keptCount + uint(STRATA_VOLUMES) + 3u : keptCount + 2u);
+#endif
 
     vec4 sum = vec4(0.0);  // premultiplied, front to back
     float depth = opaqueT;
@@ -144,6 +234,9 @@ void main() {
         vec4 c = fragmentColor(kept[i]);
         float w = (1.0 - sum.a) * c.a;
         sum += vec4(w * c.rgb, w);
+#if STRATA_DEEP
+        deepEmit(vec4(c.rgb * c.a, c.a), t, t);
+#endif
         if (!depthFound && sum.a >= depthOpacity) {
             depth = t;
             depthFound = true;
@@ -154,8 +247,15 @@ void main() {
         float a = 1.0 - exp(-tailOpticalDepth);
         float w = (1.0 - sum.a) * a;
         sum += vec4(w * tailColorSum / tailAlphaSum, w);
+#if STRATA_DEEP
+        deepEmit(a * vec4(tailColorSum / tailAlphaSum, 1.0), tailNearest, tailFarthest);
+#endif
     }
     sum += (1.0 - sum.a) * opaque;
+#if STRATA_DEEP
+    if (opaque.a > 0.0) deepEmit(opaque, opaqueT, opaqueT);
+    deepPixels[pixelIndex(pixel)] = uvec2(deepFirst, min(deepCount, deepReserved));
+#endif
     sum += (1.0 - sum.a) * background;
 #if STRATA_OVERFLOW == STRATA_OVERFLOW_MARK
     if (overflowed) sum = markColor;

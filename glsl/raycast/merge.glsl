@@ -5,7 +5,9 @@
 // terminationOpacity and depthOpacity.
 //
 // Variants (defines from C++): STRATA_VOLUMES, STRATA_STEP_SPLITTING (a fragment inside a ray
-// step splits it; 0 only to measure what that buys), STRATA_EMPTY_SPACE_SKIPPING.
+// step splits it; 0 only to measure what that buys), STRATA_EMPTY_SPACE_SKIPPING, STRATA_DEEP
+// (resolve.comp's deep output: the steps between two events, a fragment or leaving every
+// volume, become one volume sample).
 //
 // The ray is cut into steps at the lines of a grid of spacing dt (the finest step among the
 // volumes the ray is in), measured from the eye and shifted per pixel by the jitter, and at
@@ -104,6 +106,9 @@ void marchVolumes(const bool shadedLoop, ViewRay ray, float dt, float jitter, fl
                 depthFound = true;
             }
             sum += vec4(w * (emission / tau), w);
+#if STRATA_DEEP
+            deepAddStep(emission / tau, a, t, t1);
+#endif
         }
         t = t1;
         if (t >= tStop || sum.a >= terminationOpacity) break;
@@ -157,6 +162,10 @@ void compositeWithVolumes(ivec2 pixel, float opaqueT, inout vec4 sum, inout floa
             vec4 c = fragmentColor(kept[next]);
             float w = (1.0 - sum.a) * c.a;
             sum += vec4(w * c.rgb, w);
+#if STRATA_DEEP
+            deepEndRun();
+            deepEmit(vec4(c.rgb * c.a, c.a), tFragment, tFragment);
+#endif
             if (!depthFound && sum.a >= depthOpacity) {
                 depth = tFragment;
                 depthFound = true;
@@ -180,6 +189,9 @@ void compositeWithVolumes(ivec2 pixel, float opaqueT, inout vec4 sum, inout floa
         }
         if (dt == kInfinity) {
             // Between volumes: on to the next entry (a fragment before it goes first).
+#if STRATA_DEEP
+            deepEndRun();  // so that a volume sample spans no empty gap between volumes
+#endif
             t = tBoundary;
             continue;
         }
@@ -241,6 +253,9 @@ void compositeWithVolumes(ivec2 pixel, float opaqueT, inout vec4 sum, inout floa
                          depthFound, samples);
         }
     }
+#if STRATA_DEEP
+    deepEndRun();
+#endif
     if (samples > 0u) atomicAdd(volumeStats[STRATA_VOLUME_STAT_SAMPLES], samples);
     if (skipped > 0u) atomicAdd(volumeStats[STRATA_VOLUME_STAT_SKIPPED], skipped);
     if (tStart < kInfinity) atomicAdd(volumeStats[STRATA_VOLUME_STAT_RAYS], 1u);

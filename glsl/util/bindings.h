@@ -59,4 +59,8 @@
 #define STRATA_TEXTURE_VOLUME_OCCUPANCY 9    // r8ui 2D: non-empty bricks of every volume
 #define STRATA_BINDING_VOLUME_STATS 13       // uint[STRATA_VOLUME_STAT_WORDS]
 
+// Deep output of the resolve pass (STRATA_DEEP in glsl/abuffer/resolve.comp): shader storage.
+#define STRATA_BINDING_DEEP_SAMPLES 10  // float[6] per sample: premultiplied RGBA, Z, ZBack
+#define STRATA_BINDING_DEEP_PIXELS 11   // uint used, uint overrun, then uvec2 per pixel: first, count
+
 #endif  // STRATA_GLSL_UTIL_BINDINGS_H

@@ -2,6 +2,7 @@ add_library(strata_data
     mesh.cpp
     volume.cpp
     image.cpp
+    deep_image.cpp
     camera.cpp
     camera_fit.cpp
     color_maps.cpp

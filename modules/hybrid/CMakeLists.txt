@@ -14,6 +14,8 @@ add_library(strata_hybrid
     ${PROJECT_SOURCE_DIR}/processors/rendering/hybrid_compositor.cpp
     ${PROJECT_SOURCE_DIR}/processors/volume/volume_appearance.cpp
     ${PROJECT_SOURCE_DIR}/processors/output/image_writer.cpp
+    ${PROJECT_SOURCE_DIR}/processors/output/deep_image_writer.cpp
+    ${PROJECT_SOURCE_DIR}/processors/output/output_name.cpp
     ${PROJECT_SOURCE_DIR}/processors/output/mesh_writer.cpp
     ${PROJECT_SOURCE_DIR}/processors/molecule/molecule_source.cpp
     ${PROJECT_SOURCE_DIR}/processors/molecule/licorice_mesh.cpp

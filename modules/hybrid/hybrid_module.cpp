@@ -13,6 +13,7 @@
 #include "processors/molecule/licorice_mesh.h"
 #include "processors/molecule/molecule_source.h"
 #include "processors/molecule/ribbon_mesh.h"
+#include "processors/output/deep_image_writer.h"
 #include "processors/output/image_writer.h"
 #include "processors/output/mesh_writer.h"
 #include "processors/output/volume_writer.h"
@@ -37,6 +38,7 @@ void registerHybridModule(ProcessorFactory& factory) {
     factory.registerProcessor<HybridCompositor>(kHybridModule);
     factory.registerProcessor<VolumeAppearance>(kHybridModule);
     factory.registerProcessor<ImageWriter>(kHybridModule);
+    factory.registerProcessor<DeepImageWriter>(kHybridModule);
     factory.registerProcessor<MeshWriter>(kHybridModule);
     factory.registerProcessor<MoleculeSource>(kHybridModule);
     factory.registerProcessor<LicoriceMesh>(kHybridModule);

@@ -1,10 +1,8 @@
 #include "image_writer.h"
 
-#include <cstdio>
-#include <filesystem>
-
-#include "core/network.h"
+#include "core/output_file.h"
 #include "io/image_io.h"
+#include "output_name.h"
 
 namespace strata {
 
@@ -37,20 +35,9 @@ ImageWriter::ImageWriter(std::string identifier)
 }
 
 std::string ImageWriter::outputPath() const {
-    const ImageFormat format = imageFormatFromName(format_.get());
-    std::string name = identifier();
-    if (frame_.get() >= 0) {
-        char number[16];
-        std::snprintf(number, sizeof number, "_%04d", frame_.get());
-        name += number;
-    }
-    const std::string who = "ImageWriter '" + identifier() + "'";
-    if (suffix_.get().find('/') != std::string::npos)
-        throw Error(who + ": suffix '" + suffix_.get() + "' names a folder ('/')");
-    name += suffix_.get();
-    const OutputPlaces& places = OutputPlaces::of(network());
-    const std::filesystem::path folder = places.resolve(directory_.get(), who + ": directory");
-    return places.resolve((folder / (name + imageFormatExtension(format))).string(), who).string();
+    return writerOutputPath(network(), "ImageWriter '" + identifier() + "'", identifier(),
+                            directory_.get(), frame_.get(), suffix_.get(),
+                            imageFormatExtension(imageFormatFromName(format_.get())));
 }
 
 void ImageWriter::process() {

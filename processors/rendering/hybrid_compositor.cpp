@@ -4,6 +4,7 @@
 #include "data/camera_fit.h"
 #include "data/color_maps.h"
 
+#include "gl/capabilities.h"
 #include "gl/context.h"
 #include "glsl/util/bindings.h"
 
@@ -73,7 +74,10 @@ HybridCompositor::HybridCompositor(std::string identifier)
       volumes_("volumes", "Volumes to ray cast (styled by VolumeAppearance), any order"),
       image_("image", "Colour (premultiplied, linear) and ray depth"),
       depthComplexity_("depthComplexity",
-                       "Fragments per pixel through complexityMap; raw counts as depth") {
+                       "Fragments per pixel through complexityMap; raw counts as depth"),
+      deep_("deep",
+            "Every pixel's samples (fragments, volume runs, the opaque surface) for a deep "
+            "OpenEXR (DeepImageWriter); computed only while connected") {
     addProperty(background_);
     addProperty(maxFragments_);
     addProperty(sort_);
@@ -89,6 +93,7 @@ HybridCompositor::HybridCompositor(std::string identifier)
     addPort(volumes_);
     addPort(image_);
     addPort(depthComplexity_);
+    addPort(deep_);
 }
 
 HybridCompositor::~HybridCompositor() = default;
@@ -103,7 +108,8 @@ void HybridCompositor::initializeResources() {
     }
 }
 
-const gl::Program& HybridCompositor::resolveProgram(const FragmentList& list, int volumes) {
+const gl::Program& HybridCompositor::resolveProgram(const FragmentList& list, int volumes,
+                                                    bool deep) {
     // The layout's own defines pick its GLSL (glsl/abuffer/layouts/); a capture without
     // fragments gathers nothing.
     std::vector<gl::ShaderDefine> defines =
@@ -118,6 +124,9 @@ const gl::Program& HybridCompositor::resolveProgram(const FragmentList& list, in
         defines.push_back({"STRATA_STEP_SPLITTING", stepSplitting_.get() ? "1" : "0"});
         defines.push_back({"STRATA_EMPTY_SPACE_SKIPPING", emptySpaceSkipping_.get() ? "1" : "0"});
     }
+    // Only the deep variant has the deep code: the flat resolve is the shader it always was.
+    if (deep)
+        defines.push_back({"STRATA_DEEP", "1"});
     return programs_.get(defines);
 }
 
@@ -149,6 +158,102 @@ void HybridCompositor::downsample(const FragmentList& list) {
     glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
 }
 
+// A deep pixel is the samples of one ray. Sub-sample rays cannot be averaged into one deep
+// pixel: a compositing tool flattens a pixel's samples with "over" in depth order, which is not
+// the mean of the sub-samples' composites (two half-covering layers at different depths would
+// flatten to 3/4, not 1/2). The mark policy paints a pixel a colour no sample list explains.
+void HybridCompositor::checkDeep(const FragmentList& list) const {
+    const std::string who = "HybridCompositor '" + identifier() + "'";
+    if (list.samplesPerAxis > 1) {
+        throw Error(who +
+                    ": the deep output needs one sample per pixel, the FragmentCollector's "
+                    "samples is " +
+                    std::to_string(list.samplesPerAxis * list.samplesPerAxis) +
+                    " (deep pixels of sub-sample rays cannot be averaged; set samples to 1)");
+    }
+    if (list.overflow == OverflowPolicy::Mark) {
+        throw Error(who +
+                    ": the deep output cannot show marked pixels, the FragmentCollector's "
+                    "overflow is 'mark' (use 'nearest': the fragments past the limit "
+                    "become one sample)");
+    }
+}
+
+// Room for the most samples every pixel can make: the resolve's reservations (deepReserve in
+// glsl/abuffer/resolve.comp) summed over the pixels, with the stored fragments bounding each
+// pixel's kept ones. So the first pass always fits; the buffer shrinks only below a quarter of
+// that, like the A-buffer's.
+void HybridCompositor::prepareDeep(const FragmentList& list, int volumes) {
+    const std::uint64_t pixels = static_cast<std::uint64_t>(list.size.x) * list.size.y;
+    const std::uint64_t fragments = list.abuffer ? list.abuffer->fragments : 0;
+    const std::uint64_t most =
+        volumes > 0 ? 2 * fragments + pixels * (static_cast<std::uint64_t>(volumes) + 3)
+                    : fragments + 2 * pixels;
+    if (most > deepCapacity_ || most < deepCapacity_ / 4) {
+        const std::uint64_t bytes = most * 6 * sizeof(float);
+        const auto largest =
+            static_cast<std::uint64_t>(gl::queryCapabilities().maxShaderStorageBlockSize);
+        if (most > 0xFFFFFFFFull || bytes > largest) {
+            throw Error("HybridCompositor '" + identifier() + "': the deep output needs up to " +
+                        std::to_string(bytes) +
+                        " bytes of samples, more than the GPU's largest "
+                        "storage block (" +
+                        std::to_string(largest) + " bytes); render a smaller image");
+        }
+        deepSamples_.allocate(std::max<std::uint64_t>(bytes, 24));
+        deepCapacity_ = static_cast<std::uint32_t>(most);
+    }
+    const std::size_t tableBytes = 8 + 8 * pixels;
+    if (deepPixels_.size() != tableBytes)
+        deepPixels_.allocate(tableBytes);
+    const std::uint32_t zero[2] = {0, 0};
+    deepPixels_.upload(zero, sizeof zero);
+    deepSamples_.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_DEEP_SAMPLES);
+    deepPixels_.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_DEEP_PIXELS);
+}
+
+std::shared_ptr<DeepImage> HybridCompositor::downloadDeep(glm::ivec2 size) {
+    std::uint32_t header[2];
+    deepPixels_.download(header, sizeof header);
+    const std::string who = "HybridCompositor '" + identifier() + "'";
+    // Both are logic errors: prepareDeep's bound holds for every pixel.
+    if (header[1] != 0)
+        throw Error(who + ": a pixel made more deep samples than it reserved (a bug)");
+    if (header[0] > deepCapacity_)
+        throw Error(who + ": the pixels reserved " + std::to_string(header[0]) +
+                    " deep samples, more than the " + std::to_string(deepCapacity_) +
+                    " they were sized for (a bug)");
+    const std::size_t pixels = static_cast<std::size_t>(size.x) * size.y;
+    std::vector<glm::uvec2> table(pixels);
+    if (pixels > 0)
+        deepPixels_.download(table.data(), pixels * sizeof(glm::uvec2), 8);
+    std::vector<float> values(static_cast<std::size_t>(header[0]) * 6);
+    if (!values.empty())
+        deepSamples_.download(values.data(), values.size() * sizeof(float));
+
+    auto deep = std::make_shared<DeepImage>();
+    deep->width = size.x;
+    deep->height = size.y;
+    deep->offsets.assign(pixels + 1, 0);
+    // GL rows run from the bottom, the image's from the top.
+    auto glIndex = [&](std::size_t dst) {
+        const std::size_t x = dst % static_cast<std::size_t>(size.x);
+        const std::size_t y = dst / static_cast<std::size_t>(size.x);
+        return (static_cast<std::size_t>(size.y) - 1 - y) * static_cast<std::size_t>(size.x) + x;
+    };
+    for (std::size_t p = 0; p < pixels; ++p)
+        deep->offsets[p + 1] = deep->offsets[p] + table[glIndex(p)].y;
+    deep->samples.resize(deep->offsets.back());
+    for (std::size_t p = 0; p < pixels; ++p) {
+        const glm::uvec2 run = table[glIndex(p)];
+        for (std::uint32_t i = 0; i < run.y; ++i) {
+            const float* v = values.data() + (std::size_t(run.x) + i) * 6;
+            deep->samples[deep->offsets[p] + i] = {{v[0], v[1], v[2], v[3]}, v[4], v[5]};
+        }
+    }
+    return deep;
+}
+
 void HybridCompositor::process() {
     gl::Context::shared().makeCurrent();
     const FragmentList& list = *fragments_.getData();
@@ -160,6 +265,9 @@ void HybridCompositor::process() {
     const std::size_t pixels = static_cast<std::size_t>(size.x) * size.y;
     const std::size_t samples = static_cast<std::size_t>(captureSize.x) * captureSize.y;
     const ABuffer* abuffer = list.abuffer.get();
+    const bool deep = deep_.isRead();
+    if (deep)
+        checkDeep(list);
 
     const auto lastImage = image_.getData();
     ensureTargets(targets_, size, 1 + (lastImage && lastImage->texture == targets_.color ? 1 : 0));
@@ -196,7 +304,11 @@ void HybridCompositor::process() {
         }
     }
     raycaster_.prepare(volumes, "HybridCompositor '" + identifier() + "'", list.clipBox);
-    const gl::Program& program = resolveProgram(list, raycaster_.count());
+    const gl::Program& program = resolveProgram(list, raycaster_.count(), deep);
+    if (deep) {
+        prepareDeep(list, raycaster_.count());
+        program.set("deepCapacity", deepCapacity_);
+    }
     if (raycaster_.count() > 0) {
         raycaster_.bind(program, list, jitter_.get(), static_cast<unsigned>(jitterSeed_.get()));
     }
@@ -278,8 +390,14 @@ void HybridCompositor::process() {
         coveredPixels ? double(totalCount) / double(coveredPixels) : 0.0;
     statistics_["overflowPixels"] = words[STRATA_COUNTER_OVERFLOW_PIXELS];
     statistics_["downloaded"] = {{"image", image->hasPixels()},
+                                 {"deep", deep},
                                  {"depthComplexity", complexityImage->hasPixels()}};
     statistics_["shaderVariants"] = programs_.size();
+    std::shared_ptr<DeepImage> deepImage;
+    if (deep) {
+        deepImage = downloadDeep(size);
+        statistics_["deepSamples"] = deepImage->samples.size();
+    }
     for (const auto& [pass, ms] : timers_.collect())
         statistics_["gpuMilliseconds"][pass] = ms;
     statistics_.update(raycaster_.statistics());
@@ -304,6 +422,8 @@ void HybridCompositor::process() {
     }
     image_.setData(std::move(image));
     depthComplexity_.setData(std::move(complexityImage));
+    // An output nobody reads holds nothing, so no stale deep image outlives its frame.
+    deep_.setData(std::move(deepImage));
 }
 
 }  // namespace strata

@@ -4,6 +4,7 @@
 #include "data/data_properties.h"
 #include "gl/shader.h"
 #include "gl/timer_query.h"
+#include "ports/deep_image_port.h"
 #include "ports/fragment_list_port.h"
 #include "ports/image_port.h"
 #include "ports/volume_port.h"
@@ -29,6 +30,14 @@ namespace strata {
 // above, at the capture's size, then a second pass (glsl/abuffer/downsample.comp) makes the
 // outputs at the image size: the box-filtered mean of the premultiplied colours, the nearest
 // sub-sample's depth and the largest sub-sample's fragment count.
+//
+// The `deep` outport (computed only while something reads it: the resolve variant with
+// STRATA_DEEP) holds every pixel's samples as the composite used them: each fragment a point
+// sample, each run of volume steps between two fragments (or the ray's entry, a volume's exit,
+// its end) one volume sample [z, zBack] of that run's premultiplied colour and alpha, the
+// overflow tail over its fragments' depth range, the opaque surface with alpha 1; "over" of
+// them front to back is the image before the background (no sample). Supersampled captures
+// and the `mark` overflow policy are refused for it (docs/abuffer.md#deep-output).
 class HybridCompositor : public Processor {
 public:
     explicit HybridCompositor(std::string identifier);
@@ -41,7 +50,11 @@ public:
     Json statistics() const override { return statistics_; }
 
 private:
-    const gl::Program& resolveProgram(const FragmentList& list, int volumes);
+    const gl::Program& resolveProgram(const FragmentList& list, int volumes, bool deep);
+    // The deep output's checks, buffers and download (docs/abuffer.md#deep-output).
+    void checkDeep(const FragmentList& list) const;
+    void prepareDeep(const FragmentList& list, int volumes);
+    std::shared_ptr<DeepImage> downloadDeep(glm::ivec2 size);
     void downsample(const FragmentList& list);
 
     ColorAlphaProperty background_;
@@ -59,6 +72,7 @@ private:
     VolumeMultiInport volumes_;
     ImageOutport image_;
     ImageOutport depthComplexity_;
+    DeepImageOutport deep_;
 
     gl::ProgramCache programs_;
     // The resolve's outputs on the GPU, kept from frame to frame and made anew only when the
@@ -77,6 +91,9 @@ private:
     // The resolve's, at the capture's size, when it is supersampled (samples > 1).
     Targets samples_;
     gl::Buffer counters_;
+    // The deep output: samples (6 floats each) and, after two words, (first, count) per pixel.
+    gl::Buffer deepSamples_, deepPixels_;
+    std::uint32_t deepCapacity_ = 0;  // samples deepSamples_ holds
     gl::Program downsampleProgram_;
     VolumeRaycaster raycaster_;
     gl::GpuTimers timers_;

@@ -54,3 +54,10 @@ target_link_libraries(strata_annotation_tests PRIVATE strata_hybrid strata_algor
 target_compile_definitions(strata_annotation_tests PRIVATE
     STRATA_TEST_REFERENCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/reference")
 gtest_discover_tests(strata_annotation_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gl)
+
+# Deep OpenEXR output (issue 15, item 3): the compositor's deep samples against its flat image,
+# OpenEXR's deep API and oiiotool --flatten / --deepmerge.
+add_executable(strata_deep_tests test_deep.cpp)
+target_link_libraries(strata_deep_tests PRIVATE strata_hybrid strata_algorithm strata_warnings
+                      OpenEXR::OpenEXR GTest::gtest_main)
+gtest_discover_tests(strata_deep_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gl)

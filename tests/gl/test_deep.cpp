@@ -1,0 +1,726 @@
+// Deep output (issue 15, item 3): HybridCompositor's `deep` outport and DeepImageWriter's deep
+// scanline OpenEXR, against the compositor's own flat image, OpenEXR's deep API and
+// OpenImageIO's oiiotool (--flatten, --deepmerge), the standard tools a compositor would use.
+//
+// Scenes are those of test_volume.cpp: an orthographic camera at z = 10 looking down -z (ray
+// depth t = 10 - z), screen-filling quads whose stored colours are known, slabs of material.
+// The background is transparent wherever a deep pixel is flattened, since the background is
+// not a sample (a compositor adds it).
+
+#include <gtest/gtest.h>
+
+#include <ImfChannelList.h>
+#include <ImfDeepScanLineInputFile.h>
+#include <ImfHeader.h>
+#include <ImfPartType.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "core/error.h"
+#include "core/output_file.h"
+#include "io/deep_exr.h"
+#include "io/image_io.h"
+#include "ports/deep_image_port.h"
+#include "processors/output/deep_image_writer.h"
+#include "processors/output/image_writer.h"
+#include "volume_fixture.h"
+
+namespace strata {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace test;
+
+// Keeps the compositor's deep image.
+class DeepCapture : public Processor {
+public:
+    explicit DeepCapture(std::string id) : Processor(std::move(id)), deep_("deep") {
+        addPort(deep_);
+    }
+    static const ProcessorInfo& processorInfo() {
+        static const ProcessorInfo info{"DeepCapture", "Deep Capture", "Test",
+                                        "Keeps the deep image"};
+        return info;
+    }
+    const ProcessorInfo& info() const override { return processorInfo(); }
+    void process() override { image = deep_.getData(); }
+    std::shared_ptr<const DeepImage> image;
+
+private:
+    DeepImageInport deep_;
+};
+
+// A fresh folder under the system's temporary folder, removed afterwards (kept when
+// STRATA_DEEP_TEST_KEEP is set, to look at the files).
+class TemporaryFolder {
+public:
+    explicit TemporaryFolder(const std::string& name)
+        : path_(fs::temp_directory_path() / ("strata_deep_" + name + "_" +
+                                             std::to_string(::testing::UnitTest::GetInstance()
+                                                                ->random_seed()))) {
+        fs::remove_all(path_);
+        fs::create_directories(path_);
+    }
+    ~TemporaryFolder() {
+        if (std::getenv("STRATA_DEEP_TEST_KEEP"))
+            return;
+        std::error_code ec;
+        fs::remove_all(path_, ec);
+    }
+    const fs::path& path() const { return path_; }
+    std::string operator/(const std::string& name) const { return (path_ / name).string(); }
+
+private:
+    fs::path path_;
+};
+
+bool haveOiiotool() { return fs::exists("/usr/bin/oiiotool"); }
+
+// Runs oiiotool with `arguments`; fails the test with its output when it fails.
+void oiiotool(const std::string& arguments) {
+    const std::string command = "/usr/bin/oiiotool " + arguments + " 2>&1";
+    FILE* pipe = ::popen(command.c_str(), "r");
+    ASSERT_NE(pipe, nullptr);
+    std::string output;
+    char buffer[256];
+    while (std::fgets(buffer, sizeof buffer, pipe))
+        output += buffer;
+    ASSERT_EQ(::pclose(pipe), 0) << command << "\n" << output;
+}
+
+const glm::dvec3 kFrontColor(0.7, 0.2, 0.1), kMidColor(0.2, 0.8, 0.3), kBackColor(0.1, 0.3, 0.6);
+const glm::dvec3 kSlabColor(0.2, 0.5, 0.8);
+
+// 4 x 4 x 9 voxels spanning world z in [-4, 4] (t in [6, 14]); `value(k)` per slice.
+std::shared_ptr<Volume> slab(const std::function<float(int)>& value, double zMin = -4.0,
+                             int slices = 9) {
+    return makeVolume({4, 4, slices}, {-1.5, -1.5, zMin}, glm::dvec3(1.0),
+                      [=](int, int, int k) { return value(k); });
+}
+
+// The meshes and volumes of a scene, and the compositor's settings.
+struct SceneSpec {
+    const char* name;
+    std::vector<std::shared_ptr<Mesh>> meshes;
+    std::vector<std::shared_ptr<Volume>> volumes;
+    int maxFragments = 128;
+    double terminationOpacity = 1.0;
+};
+
+std::vector<SceneSpec> flattenScenes() {
+    auto homogeneous = [] {
+        return styled(slab([](int) { return 1.0f; }),
+                      rampStyle({0, 2}, kSlabColor, 0.05, 0.05, 2.0));
+    };
+    auto varying = [] {
+        return styled(slab([](int k) { return float(k) / 8.0f; }),
+                      rampStyle({0, 1}, kSlabColor, 0.02, 0.4, 2.0));
+    };
+    return {
+        {"meshes",
+         {quadAt(5.0, kFrontColor, 0.35), quadAt(0.0, kMidColor, 0.5),
+          quadAt(-5.0, kBackColor, 0.6)},
+         {}},
+        {"meshesOverOpaque",
+         {quadAt(5.0, kFrontColor, 0.35), quadAt(0.0, kMidColor, 0.5),
+          quadAt(-7.0, kBackColor, 1.0)},
+         {}},
+        {"overflowTail",
+         {quadAt(5.0, kFrontColor, 0.35), quadAt(2.0, kMidColor, 0.5),
+          quadAt(-1.0, kBackColor, 0.6), quadAt(-3.0, kFrontColor, 0.3)},
+         {},
+         2},
+        {"homogeneousSlab",
+         {quadAt(5.0, kFrontColor, 0.35), quadAt(0.5, kMidColor, 0.5),
+          quadAt(-5.0, kBackColor, 0.6)},
+         {homogeneous()}},
+        {"varyingSlabOverOpaque",
+         {quadAt(5.0, kFrontColor, 0.35), quadAt(0.5, kMidColor, 0.5),
+          quadAt(-2.0, kBackColor, 1.0)},
+         {varying()}},
+        {"twoVolumesWithAGap",
+         {quadAt(5.0, kFrontColor, 0.35), quadAt(-5.0, kBackColor, 0.6)},
+         {styled(slab([](int) { return 1.0f; }, -4.0, 3),
+                 rampStyle({0, 2}, kSlabColor, 0.1, 0.1, 2.0)),
+          styled(slab([](int) { return 1.0f; }, 1.0, 3),
+                 rampStyle({0, 2}, kMidColor, 0.2, 0.2, 2.0))}},
+        {"terminates",
+         {quadAt(5.0, kFrontColor, 0.35), quadAt(-5.0, kBackColor, 0.6)},
+         {styled(slab([](int) { return 1.0f; }), rampStyle({0, 2}, kSlabColor, 0.9, 0.9, 2.0))},
+         128,
+         0.998},
+    };
+}
+
+// meshes and volumes -> collect -> compose -> image and deep captures.
+struct DeepScene {
+    explicit DeepScene(const SceneSpec& spec, glm::ivec2 size = {16, 16})
+        : scene(int(spec.meshes.size()), int(spec.volumes.size())) {
+        scene.setCamera(orthoCamera(), size);
+        for (std::size_t i = 0; i < spec.meshes.size(); ++i)
+            scene.setMesh(int(i), spec.meshes[i]);
+        for (std::size_t i = 0; i < spec.volumes.size(); ++i)
+            scene.setVolume(int(i), spec.volumes[i]);
+        VolumeScene::set(scene.compose(), "background", Json::array({0.0, 0.0, 0.0, 0.0}));
+        VolumeScene::set(scene.compose(), "maxFragments", spec.maxFragments);
+        VolumeScene::set(scene.compose(), "terminationOpacity", spec.terminationOpacity);
+        deep = &scene.network().emplace<DeepCapture>("deepCapture");
+        scene.network().connect("compose.deep", "deepCapture.deep");
+    }
+    VolumeScene scene;
+    DeepCapture* deep;
+};
+
+// Tidy: every sample's interval is ordered, samples are sorted and do not overlap.
+void expectTidy(const DeepImage& deep, const std::string& what) {
+    ASSERT_TRUE(deep.consistent()) << what;
+    for (int y = 0; y < deep.height; ++y) {
+        for (int x = 0; x < deep.width; ++x) {
+            float back = -INFINITY;
+            for (const DeepSample& s : deep.pixel(x, y)) {
+                ASSERT_LE(s.z, s.zBack) << what << ": pixel " << x << "," << y;
+                ASSERT_GE(s.z, back) << what << ": pixel " << x << "," << y;
+                back = s.zBack;
+                for (int k = 0; k < 4; ++k) {
+                    ASSERT_GE(s.color[k], 0.0f) << what;
+                    ASSERT_LE(s.color[k], s.color.a + 1e-6f) << what << ": not premultiplied";
+                }
+            }
+        }
+    }
+}
+
+// ---- Flattening the deep pixel gives the flat pixel --------------------------------------
+
+// Every scene of the table: the deep image is tidy and "over" of each pixel's samples (double
+// precision) is the compositor's flat pixel. Tolerance 2e-6: the flat resolve adds each
+// sample's weight (1 - A) a c in float as it goes, a deep sample holds a c (a volume run from
+// nothing), and flattening multiplies by (1 - A) afterwards; the two orders of float rounding
+// differ by a few units in the last place of each of a few hundred steps (about 1e-7 each).
+TEST(DeepRender, FlattenedPixelsAreTheFlatImage) {
+    for (const SceneSpec& spec : flattenScenes()) {
+        SCOPED_TRACE(spec.name);
+        DeepScene s(spec);
+        const Image& flat = s.scene.render();
+        ASSERT_TRUE(s.deep->image);
+        const DeepImage& deep = *s.deep->image;
+        ASSERT_EQ(deep.width, flat.width);
+        ASSERT_EQ(deep.height, flat.height);
+        expectTidy(deep, spec.name);
+        double worst = 0.0;
+        for (int y = 0; y < flat.height; ++y) {
+            for (int x = 0; x < flat.width; ++x) {
+                ASSERT_GT(deep.sampleCount(x, y), 0u);
+                const glm::dvec4 f = flattenDeepPixel(deep.pixel(x, y));
+                for (int k = 0; k < 4; ++k)
+                    worst = std::max(worst, std::abs(f[k] - double(flat.at(x, y)[k])));
+            }
+        }
+        EXPECT_LE(worst, 2e-6) << spec.name;
+        std::printf("[ deep ] %-22s %zu samples, flatten max error %.3g\n", spec.name,
+                    deep.samples.size(), worst);
+    }
+}
+
+// The samples themselves, where the scene says what they must be.
+TEST(DeepRender, SamplesAreTheFragmentsTheVolumeRunsAndTheOpaqueSurface) {
+    // Fragments only: three point samples at t = 5, 10, 15 holding the stored colours
+    // premultiplied (the 8-bit colours are exact in float, so only the product rounds).
+    {
+        const auto specs = flattenScenes();
+        DeepScene s(specs[0]);
+        s.scene.render();
+        const DeepImage& deep = *s.deep->image;
+        const double depths[3] = {5.0, 10.0, 15.0};
+        const glm::dvec4 colors[3] = {storedFragment(kFrontColor, 0.35),
+                                      storedFragment(kMidColor, 0.5),
+                                      storedFragment(kBackColor, 0.6)};
+        for (int y = 0; y < deep.height; ++y) {
+            for (int x = 0; x < deep.width; ++x) {
+                const auto px = deep.pixel(x, y);
+                ASSERT_EQ(px.size(), 3u);
+                for (int i = 0; i < 3; ++i) {
+                    EXPECT_NEAR(px[i].z, depths[i], 1e-5);
+                    EXPECT_EQ(px[i].z, px[i].zBack);
+                    for (int k = 0; k < 3; ++k)
+                        EXPECT_NEAR(px[i].color[k], colors[i][k] * colors[i].a, 1e-7);
+                    EXPECT_EQ(px[i].color.a, float(colors[i].a));
+                }
+            }
+        }
+    }
+    // The opaque surface is the last sample, alpha 1, a point at its depth.
+    {
+        const auto specs = flattenScenes();
+        DeepScene s(specs[1]);
+        s.scene.render();
+        const auto px = s.deep->image->pixel(3, 4);
+        ASSERT_EQ(px.size(), 3u);
+        EXPECT_EQ(px[2].color.a, 1.0f);
+        EXPECT_NEAR(px[2].z, 17.0, 1e-5);
+        EXPECT_EQ(px[2].z, px[2].zBack);
+    }
+    // The overflow tail (maxFragments 2 of 4): two fragments, then one sample over the tail's
+    // depth range whose alpha is the tail's coverage 1 - (1 - 0.6)(1 - 0.3).
+    {
+        const auto specs = flattenScenes();
+        DeepScene s(specs[2]);
+        s.scene.render();
+        const auto px = s.deep->image->pixel(0, 0);
+        ASSERT_EQ(px.size(), 3u);
+        EXPECT_NEAR(px[2].z, 11.0, 1e-5);
+        EXPECT_NEAR(px[2].zBack, 13.0, 1e-5);
+        const double a = 1.0 - (1.0 - storedFragment(kBackColor, 0.6).a) *
+                                   (1.0 - storedFragment(kFrontColor, 0.3).a);
+        EXPECT_NEAR(px[2].color.a, a, 1e-5);  // through exp(-sum of -log(1 - a)) in float
+    }
+    // The slab t in [6, 14] split by the fragment at t = 9.5: fragment, run [6, 9.5], fragment,
+    // run [9.5, 14], fragment; each run's alpha is Beer-Lambert over its length.
+    {
+        const auto specs = flattenScenes();
+        DeepScene s(specs[3]);
+        s.scene.render();
+        const auto px = s.deep->image->pixel(5, 9);
+        ASSERT_EQ(px.size(), 5u);
+        const double sigma = extinction(0.05, 1.0, 1.0);
+        const double runs[2][2] = {{6.0, 9.5}, {9.5, 14.0}};
+        for (int r = 0; r < 2; ++r) {
+            const DeepSample& run = px[1 + 2 * r];
+            EXPECT_NEAR(run.z, runs[r][0], 1e-5);
+            EXPECT_NEAR(run.zBack, runs[r][1], 1e-5);
+            const double alpha = -std::expm1(-sigma * (runs[r][1] - runs[r][0]));
+            EXPECT_NEAR(run.color.a, alpha, 2e-6);
+            for (int k = 0; k < 3; ++k)
+                EXPECT_NEAR(run.color[k], alpha * kSlabColor[k], 2e-6);
+        }
+        EXPECT_EQ(px[2].z, px[2].zBack);
+        EXPECT_NEAR(px[2].z, 9.5, 1e-5);
+    }
+    // Two volumes with a gap between them: one run each, none spanning the gap.
+    {
+        const auto specs = flattenScenes();
+        DeepScene s(specs[5]);
+        s.scene.render();
+        const auto px = s.deep->image->pixel(8, 8);
+        ASSERT_EQ(px.size(), 4u);
+        EXPECT_NEAR(px[1].z, 7.0, 1e-5);  // the slab at z in [1, 3]
+        EXPECT_NEAR(px[1].zBack, 9.0, 1e-5);
+        EXPECT_NEAR(px[2].z, 12.0, 1e-5);  // the slab at z in [-4, -2]
+        EXPECT_NEAR(px[2].zBack, 14.0, 1e-5);
+    }
+}
+
+// The deep variant is a resolve of its own; the flat image it makes is the same to the bit.
+TEST(DeepRender, TheFlatImageDoesNotChange) {
+    for (const SceneSpec& spec : flattenScenes()) {
+        SCOPED_TRACE(spec.name);
+        VolumeScene flatOnly(int(spec.meshes.size()), int(spec.volumes.size()));
+        flatOnly.setCamera(orthoCamera(), {16, 16});
+        for (std::size_t i = 0; i < spec.meshes.size(); ++i)
+            flatOnly.setMesh(int(i), spec.meshes[i]);
+        for (std::size_t i = 0; i < spec.volumes.size(); ++i)
+            flatOnly.setVolume(int(i), spec.volumes[i]);
+        VolumeScene::set(flatOnly.compose(), "background", Json::array({0.0, 0.0, 0.0, 0.0}));
+        VolumeScene::set(flatOnly.compose(), "maxFragments", spec.maxFragments);
+        VolumeScene::set(flatOnly.compose(), "terminationOpacity", spec.terminationOpacity);
+        const Image expected = flatOnly.render();
+        DeepScene s(spec);
+        const Image& flat = s.scene.render();
+        ASSERT_EQ(flat.color.size(), expected.color.size());
+        for (std::size_t i = 0; i < flat.color.size(); ++i) {
+            ASSERT_EQ(flat.color[i], expected.color[i]) << "pixel " << i;
+            ASSERT_EQ(flat.depth[i], expected.depth[i]) << "pixel " << i;
+        }
+        EXPECT_FALSE(flatOnly.compose().statistics()["downloaded"]["deep"].get<bool>());
+        EXPECT_TRUE(s.scene.compose().statistics()["downloaded"]["deep"].get<bool>());
+    }
+}
+
+// ---- The file -----------------------------------------------------------------------------
+
+// A deep image made in code (empty pixels, one sample, several, infinities are not samples
+// but extreme depths are) written and read back with OpenEXR's deep API: every value equal to
+// the bit, the header what compositing tools look for.
+TEST(DeepExr, RoundTripIsExact) {
+    TemporaryFolder folder("roundtrip");
+    DeepImage image;
+    image.width = 7;
+    image.height = 5;
+    std::mt19937 random(15);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    image.offsets.push_back(0);
+    for (std::size_t p = 0; p < image.pixelCount(); ++p) {
+        const int n = int(p % 5);  // 0 to 4 samples
+        float z = 0.5f + unit(random);
+        for (int i = 0; i < n; ++i) {
+            DeepSample s;
+            const float a = unit(random);
+            s.color = {a * unit(random), a * unit(random), a * unit(random), a};
+            s.z = z;
+            s.zBack = (i % 2) ? z + unit(random) : z;
+            z = s.zBack + unit(random) * 1e-3f;
+            image.samples.push_back(s);
+        }
+        image.offsets.push_back(image.samples.size());
+    }
+    image.samples[3].z = image.samples[3].zBack = 3.0e38f;  // extreme, still a float
+    image.samples[4].color = glm::vec4(1e-42f);               // a denormal
+    const std::string path = folder / "made.exr";
+    writeDeepExr(image, path);
+
+    Imf::DeepScanLineInputFile file(path.c_str(), 1);
+    EXPECT_EQ(file.header().type(), Imf::DEEPSCANLINE);
+    for (const char* name : {"R", "G", "B", "A", "Z", "ZBack"}) {
+        const Imf::Channel* channel = file.header().channels().findChannel(name);
+        ASSERT_NE(channel, nullptr) << name;
+        EXPECT_EQ(channel->type, Imf::FLOAT) << name;
+    }
+    const DeepImage back = readDeepExr(path);
+    ASSERT_EQ(back.width, image.width);
+    ASSERT_EQ(back.height, image.height);
+    ASSERT_EQ(back.offsets, image.offsets);
+    ASSERT_EQ(back.samples.size(), image.samples.size());
+    for (std::size_t i = 0; i < image.samples.size(); ++i) {
+        const DeepSample &a = image.samples[i], &b = back.samples[i];
+        EXPECT_EQ(std::memcmp(&a, &b, sizeof(DeepSample)), 0) << "sample " << i;
+    }
+}
+
+// A network's DeepImageWriter: the file holds exactly the compositor's deep image, and
+// oiiotool --flatten of it is Strata's own flat EXR of the same render.
+TEST(DeepExr, WrittenByTheNetworkAndFlattenedByOiiotool) {
+    TemporaryFolder folder("flatten");
+    const auto specs = flattenScenes();
+    const SceneSpec& spec = specs[4];  // varying slab, fragments, an opaque surface
+    DeepScene s(spec, {24, 20});
+    Network& network = s.scene.network();
+    network.outputPlaces().setDirectory(folder.path());
+    network.emplace<DeepImageWriter>("scene_deep");
+    auto& flatWriter = network.emplace<ImageWriter>("scene_flat");
+    flatWriter.property("format")->setJson("exr", "format");
+    network.connect("compose.deep", "scene_deep.deep");
+    network.connect("compose.image", "scene_flat.image");
+    s.scene.render();
+
+    const DeepImage written = readDeepExr(folder / "scene_deep.exr");
+    const DeepImage& rendered = *s.deep->image;
+    ASSERT_EQ(written.offsets, rendered.offsets);
+    for (std::size_t i = 0; i < rendered.samples.size(); ++i)
+        ASSERT_EQ(std::memcmp(&written.samples[i], &rendered.samples[i], sizeof(DeepSample)), 0)
+            << "sample " << i;
+
+    if (!haveOiiotool())
+        GTEST_SKIP() << "oiiotool (openimageio-tools) is not installed";
+    oiiotool(folder / "scene_deep.exr" + " --flatten -o " + folder / "flattened.exr");
+    const Image flattened = readImage(folder / "flattened.exr");
+    const Image flat = readImage(folder / "scene_flat.exr");
+    ASSERT_EQ(flattened.width, flat.width);
+    ASSERT_EQ(flattened.height, flat.height);
+    // oiiotool flattens in float, "over" front to back like flattenDeepPixel; the bound is
+    // the float rounding of that against the resolve's (see FlattenedPixelsAreTheFlatImage).
+    double worst = 0.0, sum = 0.0;
+    for (std::size_t i = 0; i < flat.color.size(); ++i) {
+        for (int k = 0; k < 4; ++k) {
+            const double e = std::abs(double(flattened.color[i][k]) - double(flat.color[i][k]));
+            worst = std::max(worst, e);
+            sum += e;
+        }
+    }
+    std::printf("[ deep ] oiiotool --flatten against the flat EXR: max %.3g, mean %.3g\n", worst,
+                sum / double(flat.color.size() * 4));
+    EXPECT_LE(worst, 2e-6);
+    EXPECT_LE(sum / double(flat.color.size() * 4), 5e-7);
+}
+
+// "Over" of each pixel's samples after sorting them by Z, then ZBack (the order OpenEXR's
+// "Interpreting OpenEXR Deep Pixels" defines for a tidy pixel).
+Image flattenSorted(const DeepImage& deep) {
+    Image out(deep.width, deep.height);
+    for (int y = 0; y < deep.height; ++y) {
+        for (int x = 0; x < deep.width; ++x) {
+            const auto px = deep.pixel(x, y);
+            std::vector<DeepSample> sorted(px.begin(), px.end());
+            std::stable_sort(sorted.begin(), sorted.end(),
+                             [](const DeepSample& a, const DeepSample& b) {
+                                 return a.z < b.z || (a.z == b.z && a.zBack < b.zBack);
+                             });
+            out.at(x, y) = glm::vec4(flattenDeepPixel(sorted));
+        }
+    }
+    return out;
+}
+
+// What a deep merge of `a` and `b` means ("Interpreting OpenEXR Deep Pixels"): every volume
+// sample that a sample of the other image starts or ends inside is split there assuming
+// uniform material, alpha 1 - (1 - a)^fraction and colour in proportion to alpha; then "over"
+// in (Z, ZBack) order. In double precision, to check the tool's merge against.
+Image mergeUniform(const DeepImage& a, const DeepImage& b) {
+    Image out(a.width, a.height);
+    for (int y = 0; y < a.height; ++y) {
+        for (int x = 0; x < a.width; ++x) {
+            std::vector<double> cuts;
+            for (const DeepImage* d : {&a, &b})
+                for (const DeepSample& s : d->pixel(x, y))
+                    cuts.insert(cuts.end(), {double(s.z), double(s.zBack)});
+            struct Piece {
+                double z, zBack;
+                glm::dvec4 color;
+            };
+            std::vector<Piece> pieces;
+            for (const DeepImage* d : {&a, &b}) {
+                for (const DeepSample& s : d->pixel(x, y)) {
+                    std::vector<double> at = {s.z, s.zBack};
+                    for (double c : cuts)
+                        if (c > s.z && c < s.zBack)
+                            at.push_back(c);
+                    std::sort(at.begin(), at.end());
+                    if (s.z == s.zBack) {
+                        pieces.push_back({s.z, s.zBack, glm::dvec4(s.color)});
+                        continue;
+                    }
+                    for (std::size_t i = 0; i + 1 < at.size(); ++i) {
+                        const double f = (at[i + 1] - at[i]) / (double(s.zBack) - s.z);
+                        const double alpha = -std::expm1(f * std::log1p(-double(s.color.a)));
+                        const double scale = s.color.a > 0.0f ? alpha / s.color.a : 0.0;
+                        pieces.push_back(
+                            {at[i], at[i + 1],
+                             glm::dvec4(glm::dvec3(s.color) * scale, alpha)});
+                    }
+                }
+            }
+            std::stable_sort(pieces.begin(), pieces.end(), [](const Piece& p, const Piece& q) {
+                return p.z < q.z || (p.z == q.z && p.zBack < q.zBack);
+            });
+            glm::dvec4 sum(0.0);
+            for (const Piece& p : pieces)
+                sum += (1.0 - sum.a) * p.color;
+            out.at(x, y) = glm::vec4(sum);
+        }
+    }
+    return out;
+}
+
+double maxDifference(const Image& a, const Image& b) {
+    double worst = 0.0;
+    for (std::size_t i = 0; i < a.color.size(); ++i)
+        for (int k = 0; k < 4; ++k)
+            worst = std::max(worst, std::abs(double(a.color[i][k]) - double(b.color[i][k])));
+    return worst;
+}
+
+// Two halves of a scene rendered separately with the same camera, merged by oiiotool
+// --deepmerge, against the whole scene rendered at once (transparent background). Half A: the
+// front and back quads and the slab; half B: the quad inside the slab, which splits half A's
+// volume sample. The tool splits a volume sample assuming uniform material over [Z, ZBack]
+// (alpha 1 - (1 - a)^fraction, colour in proportion); Strata's whole render integrates the
+// real material up to the fragment. So:
+//   - fragments merge exactly (point samples are never split);
+//   - a homogeneous slab splits exactly: the merge is the whole image within float rounding
+//     (2e-6 as above, plus the tool's log1p/expm1 in float: 1e-5);
+//   - a slab whose density varies is an approximation: the error is the difference between the
+//     uniform split and the real material on each side of the fragment. Here the opacity per
+//     unit rises from 0 (back) to 0.6 (front), so the front 3.5 of the 8 units hold far more
+//     than 3.5/8 of the optical depth; the error is 0.023 (bound 3e-2), and it is exactly the
+//     error of the uniform split computed from the two files (mergeUniform, 1e-5).
+// oiiotool 2.4's own --flatten of the merge is not used: its DeepData::sort compares ZBack
+// through the Z channel, so after the split the back piece [9.5, 14] stays in front of the
+// fragment at 9.5 that starts at the same Z (docs/abuffer.md#deep-output). The merged file is
+// flattened here in the order OpenEXR defines (Z, then ZBack), and oiiotool's result is
+// printed for the record.
+TEST(DeepExr, MergingTwoHalvesGivesTheWholeScene) {
+    if (!haveOiiotool())
+        GTEST_SKIP() << "oiiotool (openimageio-tools) is not installed";
+    struct Row {
+        const char* name;
+        std::function<std::shared_ptr<Volume>()> volume;
+        double maxBound;  // the merged image against the whole one
+        double minError;  // what an approximation must show (0: none expected)
+    };
+    const Row rows[] = {
+        {"homogeneous",
+         [] {
+             return styled(slab([](int) { return 1.0f; }),
+                           rampStyle({0, 2}, kSlabColor, 0.08, 0.08, 2.0));
+         },
+         1e-5, 0.0},
+        {"varying",
+         [] {
+             return styled(slab([](int k) { return float(k) / 8.0f; }),
+                           rampStyle({0, 1}, kSlabColor, 0.0, 0.6, 2.0));
+         },
+         3e-2, 1e-3},
+    };
+    for (const Row& row : rows) {
+        SCOPED_TRACE(row.name);
+        TemporaryFolder folder(std::string("merge_") + row.name);
+        auto volume = row.volume();
+        const auto front = quadAt(5.0, kFrontColor, 0.35);
+        const auto middle = quadAt(0.5, kMidColor, 0.5);
+        const auto back = quadAt(-5.0, kBackColor, 0.6);
+        const SceneSpec whole{"whole", {front, middle, back}, {volume}};
+        const SceneSpec halfA{"halfA", {front, back}, {volume}};
+        const SceneSpec halfB{"halfB", {middle}, {}};
+        const Image expected = DeepScene(whole).scene.render();
+        std::vector<DeepImage> halves;
+        for (const SceneSpec* half : {&halfA, &halfB}) {
+            DeepScene s(*half);
+            s.scene.network().outputPlaces().setDirectory(folder.path());
+            s.scene.network().emplace<DeepImageWriter>(half->name);
+            s.scene.network().connect("compose.deep", std::string(half->name) + ".deep");
+            s.scene.render();
+            halves.push_back(*s.deep->image);
+        }
+        oiiotool(folder / "halfA.exr" + " " + folder / "halfB.exr" + " --deepmerge -o " +
+                 folder / "merged.exr");
+        const DeepImage merged = readDeepExr(folder / "merged.exr");
+        // The split: the slab's sample became two, meeting at the fragment.
+        const auto px = merged.pixel(3, 3);
+        ASSERT_EQ(px.size(), 5u);
+        const Image flattened = flattenSorted(merged);
+        ASSERT_EQ(flattened.color.size(), expected.color.size());
+        const double worst = maxDifference(flattened, expected);
+        // The tool's merge is the uniform split of the definition, to float rounding.
+        const Image uniform = mergeUniform(halves[0], halves[1]);
+        EXPECT_LE(maxDifference(flattened, uniform), 1e-5);
+        // And the uniform split's own error against the whole render is all there is.
+        EXPECT_NEAR(maxDifference(uniform, expected), worst, 1e-5);
+        oiiotool(folder / "merged.exr" + " --flatten -o " + folder / "oiio_flat.exr");
+        const double oiioWorst = maxDifference(readImage(folder / "oiio_flat.exr"), expected);
+        std::printf("[ deep ] merge of two halves, %s slab: max error %.3g "
+                    "(oiiotool's own --flatten: %.3g)\n",
+                    row.name, worst, oiioWorst);
+        EXPECT_LE(worst, row.maxBound);
+        EXPECT_GE(worst, row.minError);
+    }
+}
+
+// ---- Refusals -----------------------------------------------------------------------------
+
+std::string errorOf(const std::function<void()>& f) {
+    try {
+        f();
+    } catch (const std::exception& e) {
+        return e.what();
+    }
+    return "(no error)";
+}
+
+// Messages are one line (the engine wraps them with the processor that failed).
+void expectOneLine(const std::string& message) {
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+}
+
+TEST(DeepRefusals, SupersamplingAndMarkedOverflowNameTheirProperty) {
+    const auto specs = flattenScenes();
+    {
+        DeepScene s(specs[0]);
+        VolumeScene::set(s.scene.collect(), "samples", 4);
+        const std::string message = errorOf([&] { s.scene.render(); });
+        EXPECT_NE(message.find("HybridCompositor 'compose': the deep output needs one sample "
+                               "per pixel, the FragmentCollector's samples is 4"),
+                  std::string::npos)
+            << message;
+        expectOneLine(message);
+    }
+    {
+        DeepScene s(specs[0]);
+        VolumeScene::set(s.scene.collect(), "overflow", "mark");
+        const std::string message = errorOf([&] { s.scene.render(); });
+        EXPECT_NE(message.find("HybridCompositor 'compose': the deep output cannot show marked "
+                               "pixels, the FragmentCollector's overflow is 'mark'"),
+                  std::string::npos)
+            << message;
+        expectOneLine(message);
+    }
+    // Without the deep output both render as before.
+    {
+        VolumeScene plain(1, 0);
+        plain.setCamera(orthoCamera(), {8, 8});
+        plain.setMesh(0, quadAt(0.0, kMidColor, 0.5));
+        VolumeScene::set(plain.collect(), "samples", 4);
+        VolumeScene::set(plain.collect(), "overflow", "mark");
+        EXPECT_NO_THROW(plain.render());
+    }
+}
+
+// Unwritable targets: a clear one-line error, and nothing (not even a temporary file) left.
+TEST(DeepRefusals, UnwritableTargetsLeaveNoFile) {
+    TemporaryFolder folder("unwritable");
+    const auto specs = flattenScenes();
+    {
+        // The file's name is taken by a folder.
+        DeepScene s(specs[0]);
+        s.scene.network().outputPlaces().setDirectory(folder.path());
+        s.scene.network().emplace<DeepImageWriter>("taken");
+        s.scene.network().connect("compose.deep", "taken.deep");
+        fs::create_directories(folder.path() / "taken.exr");
+        const std::string message = errorOf([&] { s.scene.render(); });
+        EXPECT_NE(message.find("DeepImageWriter 'taken': cannot write '" + folder / "taken.exr" +
+                               "': it is a folder"),
+                  std::string::npos)
+            << message;
+        expectOneLine(message);
+    }
+    {
+        // The directory leads through a regular file.
+        DeepScene s(specs[0]);
+        s.scene.network().outputPlaces().setDirectory(folder.path());
+        auto& writer = s.scene.network().emplace<DeepImageWriter>("blocked");
+        writer.property("directory")->setJson("plain/sub", "directory");
+        s.scene.network().connect("compose.deep", "blocked.deep");
+        std::ofstream(folder / "plain") << "not a folder";
+        const std::string message = errorOf([&] { s.scene.render(); });
+        EXPECT_NE(message.find("DeepImageWriter 'blocked': cannot create folder '"),
+                  std::string::npos)
+            << message;
+        expectOneLine(message);
+    }
+    {
+        // Outside the output folder.
+        DeepScene s(specs[0]);
+        s.scene.network().outputPlaces().setDirectory(folder.path());
+        auto& writer = s.scene.network().emplace<DeepImageWriter>("escape");
+        writer.property("directory")->setJson("../elsewhere", "directory");
+        s.scene.network().connect("compose.deep", "escape.deep");
+        const std::string message = errorOf([&] { s.scene.render(); });
+        EXPECT_NE(message.find("DeepImageWriter 'escape': directory: '../elsewhere' is outside "
+                               "the output folder"),
+                  std::string::npos)
+            << message;
+    }
+    // What is left: the folder in the way, the plain file; no .exr, no temporary file.
+    std::vector<std::string> left;
+    for (const auto& entry : fs::directory_iterator(folder.path()))
+        left.push_back(entry.path().filename().string());
+    std::sort(left.begin(), left.end());
+    EXPECT_EQ(left, (std::vector<std::string>{"plain", "taken.exr"}));
+    EXPECT_TRUE(fs::is_empty(folder.path() / "taken.exr"));
+}
+
+TEST(DeepRefusals, ReadingAFlatExrAsDeepSaysSo) {
+    TemporaryFolder folder("flatread");
+    Image flat(3, 2);
+    writeImage(flat, folder / "flat.exr", ImageFormat::Exr);
+    const std::string message = errorOf([&] { readDeepExr(folder / "flat.exr"); });
+    EXPECT_NE(message.find("DeepImageReader: cannot read '" + folder / "flat.exr" + "': "),
+              std::string::npos)
+        << message;
+    expectOneLine(message);
+    DeepImage broken;
+    broken.width = 2;
+    broken.height = 2;
+    broken.offsets = {0, 1};
+    EXPECT_NE(errorOf([&] { writeDeepExr(broken, folder / "broken.exr"); })
+                  .find("DeepImageWriter: cannot write '" + folder / "broken.exr" +
+                        "': the deep image's 2 offsets do not index its 0 samples for 2x2 "
+                        "pixels"),
+              std::string::npos);
+    EXPECT_FALSE(fs::exists(folder / "broken.exr"));
+}
+
+}  // namespace
+}  // namespace strata
