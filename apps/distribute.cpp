@@ -386,7 +386,9 @@ struct DataParallelRun::Impl {
     double workVoxels = 0.0, workTriangles = 0.0;  // this rank's share of the work points
     // Figures over all frames.
     int frames = 0;
-    double renderMs = 0.0, compositeMs = 0.0, splitMs = 0.0;
+    // inputs: the sources and filters (the first frame reads the data); render: the brick's
+    // capture and resolve with the image's download; composite: the exchange and blending.
+    double inputsMs = 0.0, renderMs = 0.0, compositeMs = 0.0, splitMs = 0.0;
     std::uint64_t compositeBytes = 0;
     std::string method = "none";
     std::uint64_t fragments = 0, voxels = 0;
@@ -532,7 +534,9 @@ RunStatistics DataParallelRun::renderFrame() {
     // same code), the brick's capture and resolve.
     if (!m.upstreamTargets.empty())
         add(m.network->compile(m.upstreamTargets).run());
+    m.inputsMs += millisecondsSince(start);
     m.split();
+    const auto renderStart = Clock::now();
     const RunStatistics rendered = m.network->compile(m.compositorTargets).run();
     add(rendered);
     std::vector<std::vector<float>> images;
@@ -558,7 +562,7 @@ RunStatistics DataParallelRun::renderFrame() {
             m.voxels = record.statistics.value("volumeVoxels", std::uint64_t(0));
         }
     }
-    m.renderMs += millisecondsSince(start);
+    m.renderMs += millisecondsSince(renderStart);
 
     // Every rank rendered its brick (or the job stops here), then the images are composited.
     if (m.job)
@@ -635,6 +639,7 @@ Json DataParallelRun::statistics() const {
     j["fragments"] = m.fragments;
     j["volumeVoxels"] = m.voxels;
     j["brickWork"] = m.work;
+    j["inputsMs"] = m.inputsMs;
     j["splitMs"] = m.splitMs;
     j["renderMs"] = m.renderMs;
     j["compositeMs"] = m.compositeMs;

@@ -16,3 +16,24 @@ add_executable(strata_batch_tests test_batch.cpp)
 target_link_libraries(strata_batch_tests PRIVATE strata_cli strata_warnings GTest::gtest_main)
 target_include_directories(strata_batch_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps)
 gtest_discover_tests(strata_batch_tests DISCOVERY_TIMEOUT 60)
+
+# Data-parallel rendering (apps/distribute.h): the k-d split, the visibility order and the
+# compositing against a double-precision reference, no MPI needed.
+add_executable(strata_distribute_tests test_distribute.cpp)
+target_link_libraries(strata_distribute_tests PRIVATE strata_cli strata_warnings GTest::gtest_main)
+target_include_directories(strata_distribute_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps)
+gtest_discover_tests(strata_distribute_tests DISCOVERY_TIMEOUT 60)
+
+# strata run --distribute data under mpirun on 1, 2, 3 and 4 ranks against one process.
+add_executable(strata_image_compare image_compare.cpp)
+target_link_libraries(strata_image_compare PRIVATE strata_io strata_warnings)
+if(MPI_C_FOUND)
+    foreach(_case heart shells inside edgeon fault-data fault-context)
+        add_test(NAME MpiData.${_case}
+                 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_mpi_data.sh
+                         $<TARGET_FILE:strata> $<TARGET_FILE:strata_image_compare>
+                         ${PROJECT_SOURCE_DIR} ${_case})
+        set_tests_properties(MpiData.${_case} PROPERTIES LABELS mpi TIMEOUT 300
+                             SKIP_RETURN_CODE 77)
+    endforeach()
+endif()

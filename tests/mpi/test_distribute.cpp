@@ -1,0 +1,293 @@
+// The pieces of data-parallel rendering that need no MPI (apps/distribute.h): the k-d split
+// into bricks, their visibility order from a camera, the pixel ranges of binary swap and
+// direct send, and compositing in order against a double-precision reference.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "distribute.h"
+
+using namespace strata;
+using namespace strata::cli;
+
+namespace {
+
+Bounds box(glm::dvec3 lo, glm::dvec3 hi) {
+    Bounds b;
+    b.min = lo;
+    b.max = hi;
+    return b;
+}
+
+bool inside(const Bounds& b, glm::dvec3 p) {
+    return glm::all(glm::greaterThanEqual(p, b.min)) && glm::all(glm::lessThan(p, b.max));
+}
+
+// Where the ray o + t d enters the box (t >= 0), or +infinity when it misses it.
+double entry(const Bounds& b, glm::dvec3 o, glm::dvec3 d) {
+    double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < 3; ++a) {
+        if (d[a] == 0.0) {
+            if (o[a] < b.min[a] || o[a] >= b.max[a])
+                return std::numeric_limits<double>::infinity();
+            continue;
+        }
+        double ta = (b.min[a] - o[a]) / d[a], tb = (b.max[a] - o[a]) / d[a];
+        t0 = std::max(t0, std::min(ta, tb));
+        t1 = std::min(t1, std::max(ta, tb));
+    }
+    return t0 < t1 ? t0 : std::numeric_limits<double>::infinity();
+}
+
+std::vector<WorkPoint> uniformPoints(int n, const Bounds& b, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<WorkPoint> points;
+    for (int i = 0; i < n; ++i) {
+        const glm::dvec3 p = b.min + glm::dvec3(u(rng), u(rng), u(rng)) * (b.max - b.min);
+        points.push_back({p, i % 2 ? 10.0 : 0.0, i % 2 ? 0.0 : 1.0});
+    }
+    return points;
+}
+
+}  // namespace
+
+struct SplitCase {
+    int ranks;
+};
+
+class BrickSplit : public ::testing::TestWithParam<SplitCase> {};
+
+TEST_P(BrickSplit, BricksAreDisjointCoverTheSceneAndBalanceTheWork) {
+    const int ranks = GetParam().ranks;
+    const Bounds scene = box({-1.0, 0.0, 2.0}, {3.0, 1.0, 4.0});
+    const auto points = uniformPoints(4000, scene, 7);
+    const BrickTree tree = splitBricks(scene, points, ranks);
+    ASSERT_EQ(tree.ranks(), ranks);
+    // Every point (and every split plane's points) in exactly one brick.
+    std::vector<double> voxels(std::size_t(ranks), 0.0), triangles(std::size_t(ranks), 0.0);
+    double allVoxels = 0.0, allTriangles = 0.0;
+    for (const WorkPoint& p : points) {
+        int count = 0;
+        for (int r = 0; r < ranks; ++r) {
+            if (inside(tree.brick(r), p.position)) {
+                ++count;
+                voxels[std::size_t(r)] += p.voxels;
+                triangles[std::size_t(r)] += p.triangles;
+            }
+        }
+        ASSERT_EQ(count, 1) << "point " << p.position.x << " " << p.position.y;
+        allVoxels += p.voxels;
+        allTriangles += p.triangles;
+    }
+    for (const auto& node : tree.nodes) {
+        if (node.axis < 0)
+            continue;
+        glm::dvec3 onPlane = scene.center();
+        onPlane[node.axis] = node.plane;
+        int count = 0;
+        for (int r = 0; r < ranks; ++r)
+            count += inside(tree.brick(r), onPlane) ? 1 : 0;
+        EXPECT_EQ(count, 1) << "a point on the plane " << node.plane << " of axis " << node.axis;
+    }
+    // Balance: each brick holds 1/ranks of the combined work (voxels and triangles half each),
+    // up to a few points either side of each of the (at most 2) planes that bound it per level.
+    for (int r = 0; r < ranks; ++r) {
+        const double share = 0.5 * voxels[std::size_t(r)] / allVoxels +
+                             0.5 * triangles[std::size_t(r)] / allTriangles;
+        EXPECT_NEAR(share, 1.0 / ranks, 0.01) << "rank " << r;
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Ranks, BrickSplit,
+                         ::testing::Values(SplitCase{1}, SplitCase{2}, SplitCase{3}, SplitCase{4},
+                                           SplitCase{5}, SplitCase{8}));
+
+TEST(BrickSplit, EmptyOfPointsCutsByLength) {
+    const Bounds scene = box({0.0, 0.0, 0.0}, {4.0, 1.0, 1.0});
+    const BrickTree tree = splitBricks(scene, {}, 4);
+    for (int r = 0; r < 4; ++r) {
+        const Bounds b = tree.brick(r);
+        EXPECT_NEAR(b.max.x - b.min.x, 1.0, 1e-5) << "rank " << r;
+    }
+}
+
+TEST(BrickSplit, RefusesAnEmptyScene) {
+    try {
+        splitBricks(Bounds{}, {}, 2);
+        FAIL() << "no error";
+    } catch (const std::exception& e) {
+        EXPECT_STREQ(e.what(),
+                     "--distribute data: the scene has no bounds (no mesh or volume with data)");
+    }
+}
+
+// For many rays from each camera, the bricks a ray meets must come in the visibility order:
+// that is what makes front-to-back "over" of the bricks' images exact.
+TEST(VisibilityOrder, EveryRayMeetsTheBricksInOrder) {
+    const Bounds scene = box({0.0, 0.0, 0.0}, {2.0, 1.0, 1.5});
+    const BrickTree tree = splitBricks(scene, uniformPoints(3000, scene, 3), 7);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::vector<Camera> cameras;
+    for (const glm::dvec3 eye : {glm::dvec3(5.0, 0.5, 0.7), glm::dvec3(-3.0, 4.0, -2.0),
+                                 glm::dvec3(1.0, 0.5, 0.75),    // inside the data
+                                 glm::dvec3(0.3, 0.2, 1.4)}) {  // inside, near a corner
+        Camera c;
+        c.from = eye;
+        c.to = scene.center();
+        if (glm::length(c.to - c.from) < 1e-9)
+            c.to = eye + glm::dvec3(1.0, 0.0, 0.0);
+        cameras.push_back(c);
+    }
+    Camera ortho;
+    ortho.projection = Camera::Projection::Orthographic;
+    ortho.from = {-4.0, -3.0, 5.0};
+    ortho.to = scene.center();
+    cameras.push_back(ortho);
+    // Edge-on: along the z axis, so every plane of x or y contains the view direction.
+    Camera edgeOn = ortho;
+    edgeOn.from = {1.0, 0.5, 10.0};
+    edgeOn.to = {1.0, 0.5, 0.0};
+    edgeOn.up = {0.0, 1.0, 0.0};
+    cameras.push_back(edgeOn);
+    for (std::size_t c = 0; c < cameras.size(); ++c) {
+        const Camera& camera = cameras[c];
+        const std::vector<int> order = tree.visibilityOrder(camera);
+        ASSERT_EQ(order.size(), 7u);
+        std::vector<int> position(7);
+        for (int i = 0; i < 7; ++i)
+            position[std::size_t(order[std::size_t(i)])] = i;
+        const bool orthographic = camera.projection == Camera::Projection::Orthographic;
+        const glm::dvec3 view = glm::normalize(camera.to - camera.from);
+        for (int k = 0; k < 2000; ++k) {
+            glm::dvec3 o = camera.from, d;
+            if (orthographic) {
+                // Parallel rays from a plane behind the scene.
+                o = camera.from + glm::dvec3(u(rng), u(rng), u(rng)) * 3.0;
+                d = view;
+            } else {
+                d = glm::normalize(glm::dvec3(u(rng), u(rng), u(rng)));
+            }
+            std::vector<std::pair<double, int>> met;
+            for (int r = 0; r < 7; ++r) {
+                const double t = entry(tree.brick(r), o, d);
+                if (std::isfinite(t))
+                    met.push_back({t, r});
+            }
+            std::sort(met.begin(), met.end());
+            for (std::size_t i = 1; i < met.size(); ++i) {
+                ASSERT_LT(position[std::size_t(met[i - 1].second)],
+                          position[std::size_t(met[i].second)])
+                    << "camera " << c << ", ray " << k << ": brick " << met[i - 1].second
+                    << " is met first but comes later in the order";
+            }
+        }
+    }
+}
+
+TEST(PixelRanges, PartitionTheImage) {
+    for (const int ranks : {1, 2, 3, 4, 7, 8, 16}) {
+        for (const std::size_t pixels : {std::size_t(1), std::size_t(17), std::size_t(19200)}) {
+            std::vector<int> owner(pixels, 0);
+            for (int r = 0; r < ranks; ++r) {
+                const PixelRange p = isPowerOfTwo(ranks) ? binarySwapRange(r, ranks, pixels)
+                                                         : directSendRange(r, ranks, pixels);
+                ASSERT_LE(p.first + p.count, pixels);
+                for (std::size_t i = p.first; i < p.first + p.count; ++i)
+                    ++owner[i];
+            }
+            for (std::size_t i = 0; i < pixels; ++i)
+                ASSERT_EQ(owner[i], 1) << ranks << " ranks, " << pixels << " pixels, pixel " << i;
+        }
+    }
+}
+
+// Random premultiplied layers composited in order (float) against the same in double.
+TEST(CompositeInOrder, MatchesADoublePrecisionReference) {
+    const int ranks = 6;
+    const std::size_t pixels = 500;
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<std::vector<float>> images(ranks, std::vector<float>(pixels * kPixelFloats));
+    for (auto& image : images) {
+        for (std::size_t p = 0; p < pixels; ++p) {
+            const double a = u(rng) < 0.2 ? 0.0 : u(rng);
+            for (int c = 0; c < 3; ++c)
+                image[p * kPixelFloats + std::size_t(c)] = float(a * u(rng));
+            image[p * kPixelFloats + 3] = float(a);
+            image[p * kPixelFloats + 4] =
+                a > 0.5 ? float(1.0 + 10.0 * u(rng)) : std::numeric_limits<float>::infinity();
+        }
+    }
+    const std::vector<int> order = {3, 0, 5, 1, 4, 2};
+    const std::vector<float> sum = compositeInOrder(images, order);
+    for (std::size_t p = 0; p < pixels; ++p) {
+        double ref[4] = {0, 0, 0, 0};
+        double depth = std::numeric_limits<double>::infinity();
+        for (int r : order) {
+            const float* f = &images[std::size_t(r)][p * kPixelFloats];
+            const double t = 1.0 - ref[3];
+            for (int c = 0; c < 4; ++c)
+                ref[c] += t * double(f[c]);
+            if (!std::isfinite(depth) && std::isfinite(f[4]))
+                depth = f[4];
+        }
+        for (int c = 0; c < 4; ++c) {
+            // Six float blends of values in [0, 1]: a few ulps of 1.
+            ASSERT_NEAR(sum[p * kPixelFloats + std::size_t(c)], ref[c], 2e-6)
+                << "pixel " << p << " channel " << c;
+        }
+        // The depth is the first layer's, front to back, that has one.
+        ASSERT_EQ(double(sum[p * kPixelFloats + 4]), depth) << "pixel " << p;
+    }
+}
+
+// Binary swap's pairwise order (the node holding both halves, bit by bit) gives the same image
+// as compositing in the tree's visibility order: simulated here without MPI, rank by rank.
+TEST(CompositeInOrder, BinarySwapOrderMatchesTheVisibilityOrder) {
+    const int ranks = 8;
+    const std::size_t pixels = 64;
+    const Bounds scene = box({0.0, 0.0, 0.0}, {1.0, 1.0, 1.0});
+    const BrickTree tree = splitBricks(scene, uniformPoints(1000, scene, 9), ranks);
+    Camera camera;
+    camera.from = {0.3, 2.0, 0.8};
+    camera.to = {0.5, 0.5, 0.5};
+    std::mt19937 rng(2);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<std::vector<float>> images(ranks, std::vector<float>(pixels * kPixelFloats));
+    for (auto& image : images) {
+        for (std::size_t p = 0; p < pixels; ++p) {
+            const float a = float(u(rng));
+            for (int c = 0; c < 3; ++c)
+                image[p * kPixelFloats + std::size_t(c)] = a * float(u(rng));
+            image[p * kPixelFloats + 3] = a;
+            image[p * kPixelFloats + 4] = float(u(rng));
+        }
+    }
+    const std::vector<float> expected = compositeInOrder(images, tree.visibilityOrder(camera));
+    // Each round: rank r and r ^ bit composite in the order of the node holding both.
+    std::vector<std::vector<float>> held = images;
+    for (int bit = 1; bit < ranks; bit <<= 1) {
+        std::vector<std::vector<float>> next = held;
+        for (int r = 0; r < ranks; ++r) {
+            const int partner = r ^ bit;
+            const int group = (r / (2 * bit)) * (2 * bit);
+            const int n = tree.node(group, 2 * bit);
+            ASSERT_GE(n, 0);
+            const bool lowFront = tree.lowInFront(n, camera);
+            const bool mineLow = (r & bit) == 0;
+            const auto& front =
+                (lowFront == mineLow) ? held[std::size_t(r)] : held[std::size_t(partner)];
+            const auto& back =
+                (lowFront == mineLow) ? held[std::size_t(partner)] : held[std::size_t(r)];
+            compositeOver(front.data(), back.data(), next[std::size_t(r)].data(), pixels);
+        }
+        held = std::move(next);
+    }
+    for (std::size_t i = 0; i < expected.size(); ++i)
+        ASSERT_NEAR(held[0][i], expected[i], 1e-6) << "float " << i;
+}

@@ -1,0 +1,148 @@
+#!/usr/bin/env bash
+# strata run --distribute data under mpirun on this machine (issue 16): the composite of the
+# ranks' bricks against the one-process image, and failing ranks.
+# Usage: test_mpi_data.sh STRATA IMAGE_COMPARE SOURCE_DIR CASE
+#   CASE: heart | shells | inside | edgeon | fault-data | fault-context
+# Exits 77 (skipped) when mpirun is missing.
+#
+# The bounds, and why (premultiplied linear RGBA, EXR; strata_image_compare MAX MEAN FRACTION):
+# a brick face cuts the ray step it falls in into two, each sampled at its own midpoint, where
+# the one-process ray takes one sample at the step's midpoint; everything else (the global
+# step grid, the fragments, the opaque surfaces, the order of the bricks) is the same, and
+# "over" of convex disjoint bricks in visibility order is exact. So only pixels whose ray
+# crosses a face inside a volume differ, each by at most about one step's contribution (its
+# opacity 1 - exp(-tau dt) times the colour, and the gradient of a shaded volume sampled
+# elsewhere), and early termination at 0.998 per brick adds at most 0.002. Measured at
+# 160x120: the heart (shaded LIC, a texture that changes within a voxel) on 4 ranks differs in
+# 0.6 % of the pixels by more than 1e-4, at most 0.0062, mean 2.7e-6; the shells at most 6e-4.
+# The bounds, about three times the heart's: max 0.02, mean 2e-5, 2 % of the pixels.
+set -euo pipefail
+strata=$1
+compare=$2
+source_dir=$3
+case_name=$4
+if ! command -v mpirun >/dev/null; then
+    echo "SKIP: mpirun not found (Debian: openmpi-bin)"
+    exit 77
+fi
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+mpi=(timeout 240 mpirun --oversubscribe --allow-run-as-root)
+fail() { echo "FAIL: $*"; exit 1; }
+bounds=(0.02 2e-5 0.02)
+
+# render NAME RANKS ARGS...: RANKS 0 is one process without MPI and without --distribute.
+render() {
+    local name=$1 ranks=$2
+    shift 2
+    if [ "$ranks" -eq 0 ]; then
+        "$strata" run "$@" -o "$work/$name" >"$work/$name.log" 2>&1 ||
+            { cat "$work/$name.log"; fail "$name: one process failed"; }
+    else
+        "${mpi[@]}" -n "$ranks" "$strata" run "$@" --distribute data --mpi-timeout 60 \
+            -o "$work/$name" --stats "$work/$name.json" >"$work/$name.log" 2>&1 ||
+            { cat "$work/$name.log"; fail "$name: mpirun -n $ranks failed"; }
+    fi
+}
+
+# same FILE NAME...: each run's FILE against the one-process run's, within the bounds.
+same() {
+    local file=$1
+    shift
+    for name in "$@"; do
+        echo -n "$name: "
+        "$compare" "$work/one/$file" "$work/$name/$file" "${bounds[@]}" ||
+            fail "$name differs from one process beyond the bounds"
+    done
+}
+
+# stats NAME RANKS METHOD: the job's statistics have every rank's figures.
+stats() {
+    python3 - "$work/$1.json" "$2" "$3" <<'PY' || fail "$1: statistics"
+import json, sys
+j = json.load(open(sys.argv[1])); n = int(sys.argv[2]); method = sys.argv[3]
+assert j["distribute"] == "data", j["distribute"]
+assert [r["rank"] for r in j["ranks"]] == list(range(n)), j["ranks"]
+assert j["compositing"] == method, j["compositing"]
+for r in j["ranks"]:
+    assert r["renderMs"] > 0 and r["compositeMs"] >= 0, r
+    assert len(r["brick"]) == 2 and all(lo < hi for lo, hi in zip(*r["brick"])), r["brick"]
+    assert r["brickWork"] > 0, r
+    assert (r["compositeBytesSent"] > 0) == (n > 1), r
+for key in ("imbalance", "renderImbalance", "fragmentImbalance", "voxelImbalance", "workImbalance"):
+    assert j[key] >= 1.0, (key, j[key])
+# The split balances the work points: the largest share is within 10 % of the mean.
+assert j["workImbalance"] < 1.1, j["workImbalance"]
+PY
+}
+
+shells=("$source_dir/tests/mpi/shells.json")
+case $case_name in
+heart)
+    ws=("$source_dir/workspaces/heart.json" --size 160x120 --set heart.format=exr)
+    render one 0 "${ws[@]}"
+    render n1 1 "${ws[@]}"
+    render n2 2 "${ws[@]}"
+    render n4 4 "${ws[@]}"
+    same heart.exr n1 n2 n4
+    stats n4 4 "binary swap"
+    ;;
+shells)
+    render one 0 "${shells[@]}"
+    render n2 2 "${shells[@]}"
+    render n3 3 "${shells[@]}"
+    render n4 4 "${shells[@]}"
+    same shells.exr n2 n3 n4
+    stats n3 3 "direct send"
+    stats n4 4 "binary swap"
+    ;;
+inside)
+    # The eye inside the volume and among the shells: bricks on both sides of it.
+    camera='collect.camera={"projection":"perspective","from":[135.0,100.0,22.0],"to":[170.0,104.0,23.0],"up":[0,0,1],"fovY":70,"near":0.5,"far":2000}'
+    render one 0 "${shells[@]}" --set "$camera"
+    render n3 3 "${shells[@]}" --set "$camera"
+    render n4 4 "${shells[@]}" --set "$camera"
+    same shells.exr n3 n4
+    ;;
+edgeon)
+    # Orthographic along z: every split of x or y (the scene's long sides) is seen edge-on, its
+    # face a line of pixels whose rays run inside the plane (they belong to one brick only).
+    camera='collect.camera={"projection":"orthographic","from":[137.5,104.0,200.0],"to":[137.5,104.0,23.0],"up":[0,1,0],"height":60,"near":0.5,"far":2000}'
+    render one 0 "${shells[@]}" --set "$camera"
+    render n4 4 "${shells[@]}" --set "$camera"
+    same shells.exr n4
+    ;;
+fault-data | fault-context)
+    # Rank 1 cannot open its data file (or its OpenGL context): the job fails with rank 1's
+    # message, nobody waits for it, and no image is written.
+    args=(run "${shells[@]}" --distribute data --mpi-timeout 60 -o "$work/out")
+    if [ "$case_name" = fault-data ]; then
+        bad=("$strata" "${args[@]}" --set anatomy.file=missing.vtk)
+        expected="rank 1: .*missing.vtk"
+    else
+        bad=(env -u DISPLAY -u WAYLAND_DISPLAY STRATA_GL=window "$strata" "${args[@]}")
+        expected="rank 1: .*GLFW window: cannot initialise GLFW"
+    fi
+    start=$(date +%s)
+    set +e
+    "${mpi[@]}" -n 1 "$strata" "${args[@]}" : -n 1 "${bad[@]}" : -n 1 "$strata" "${args[@]}" \
+        >"$work/log" 2>&1
+    rc=$?
+    set -e
+    elapsed=$(( $(date +%s) - start ))
+    cat "$work/log"
+    [ $rc -ne 0 ] && [ $rc -ne 124 ] || fail "exit code $rc, expected a failure and no time-out"
+    grep -q "^strata: error: $expected" "$work/log" || fail "no message naming rank 1"
+    grep -q "^strata: 1 of 3 ranks failed; the other 2 stopped with them" "$work/log" ||
+        fail "no summary"
+    [ "$(grep -c "^strata: error:" "$work/log")" -eq 1 ] || fail "more than rank 1's error"
+    [ ! -e "$work/out" ] || [ -z "$(ls -A "$work/out")" ] ||
+        fail "files written: $(ls -A "$work/out" | tr '\n' ' ')"
+    # Far below --mpi-timeout: the others learnt of the failure instead of waiting.
+    [ $elapsed -lt 50 ] || fail "took $elapsed s"
+    ;;
+*)
+    fail "unknown case $case_name"
+    ;;
+esac
+echo "PASS: $case_name"
