@@ -354,7 +354,8 @@ int runWorkspace(const ProcessorFactory& factory, const RunOptions& options, Mpi
         for (std::size_t a = 0; a < axes.size(); ++a)
             swept[a]->setJson(axes[a].values[item.values[a]], "--sweep " + axes[a].path);
         for (const auto& p : network.processors()) {
-            if (p->info().identifier == "ImageWriter") {
+            if (p->info().identifier == "ImageWriter" ||
+                p->info().identifier == "DeepImageWriter") {
                 if (item.frame >= 0)
                     p->property("frame")->setJson(item.frame, "frame");
                 p->property("suffix")->setJson(item.suffix, "suffix");

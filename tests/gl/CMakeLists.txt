@@ -60,4 +60,9 @@ gtest_discover_tests(strata_annotation_tests DISCOVERY_TIMEOUT 60 PROPERTIES LAB
 add_executable(strata_deep_tests test_deep.cpp)
 target_link_libraries(strata_deep_tests PRIVATE strata_hybrid strata_algorithm strata_warnings
                       OpenEXR::OpenEXR GTest::gtest_main)
+target_include_directories(strata_deep_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(strata_deep_tests PRIVATE
+    STRATA_EXECUTABLE="$<TARGET_FILE:strata>"
+    STRATA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(strata_deep_tests strata)
 gtest_discover_tests(strata_deep_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gl)

@@ -20,6 +20,7 @@
 #include <fstream>
 #include <random>
 
+#include "cli_support.h"
 #include "core/error.h"
 #include "core/output_file.h"
 #include "io/deep_exr.h"
@@ -59,9 +60,9 @@ private:
 class TemporaryFolder {
 public:
     explicit TemporaryFolder(const std::string& name)
-        : path_(fs::temp_directory_path() / ("strata_deep_" + name + "_" +
-                                             std::to_string(::testing::UnitTest::GetInstance()
-                                                                ->random_seed()))) {
+        : path_(fs::temp_directory_path() /
+                ("strata_deep_" + name + "_" +
+                 std::to_string(::testing::UnitTest::GetInstance()->random_seed()))) {
         fs::remove_all(path_);
         fs::create_directories(path_);
     }
@@ -78,7 +79,9 @@ private:
     fs::path path_;
 };
 
-bool haveOiiotool() { return fs::exists("/usr/bin/oiiotool"); }
+bool haveOiiotool() {
+    return fs::exists("/usr/bin/oiiotool");
+}
 
 // Runs oiiotool with `arguments`; fails the test with its output when it fails.
 void oiiotool(const std::string& arguments) {
@@ -368,7 +371,7 @@ TEST(DeepExr, RoundTripIsExact) {
         image.offsets.push_back(image.samples.size());
     }
     image.samples[3].z = image.samples[3].zBack = 3.0e38f;  // extreme, still a float
-    image.samples[4].color = glm::vec4(1e-42f);               // a denormal
+    image.samples[4].color = glm::vec4(1e-42f);             // a denormal
     const std::string path = folder / "made.exr";
     writeDeepExr(image, path);
 
@@ -487,8 +490,7 @@ Image mergeUniform(const DeepImage& a, const DeepImage& b) {
                         const double alpha = -std::expm1(f * std::log1p(-double(s.color.a)));
                         const double scale = s.color.a > 0.0f ? alpha / s.color.a : 0.0;
                         pieces.push_back(
-                            {at[i], at[i + 1],
-                             glm::dvec4(glm::dvec3(s.color) * scale, alpha)});
+                            {at[i], at[i + 1], glm::dvec4(glm::dvec3(s.color) * scale, alpha)});
                     }
                 }
             }
@@ -590,11 +592,44 @@ TEST(DeepExr, MergingTwoHalvesGivesTheWholeScene) {
         EXPECT_NEAR(maxDifference(uniform, expected), worst, 1e-5);
         oiiotool(folder / "merged.exr" + " --flatten -o " + folder / "oiio_flat.exr");
         const double oiioWorst = maxDifference(readImage(folder / "oiio_flat.exr"), expected);
-        std::printf("[ deep ] merge of two halves, %s slab: max error %.3g "
-                    "(oiiotool's own --flatten: %.3g)\n",
-                    row.name, worst, oiioWorst);
+        std::printf(
+            "[ deep ] merge of two halves, %s slab: max error %.3g "
+            "(oiiotool's own --flatten: %.3g)\n",
+            row.name, worst, oiioWorst);
         EXPECT_LE(worst, row.maxBound);
         EXPECT_GE(worst, row.minError);
+    }
+}
+
+// The example workspace, through `strata run` as a user runs it: its deep file flattens to its
+// flat EXR (the background is transparent there, since it is no sample), and --orbit numbers
+// the deep files like the images.
+TEST(DeepExr, ExampleWorkspaceRendersWithStrataRun) {
+    TemporaryFolder folder("example");
+    const std::string workspace =
+        std::string(STRATA_SOURCE_DIR) + "/workspaces/examples/deep_carotid.json";
+    const CliResult r =
+        runStrata("run " + workspace + " --output " + folder.path().string() + " --orbit 2");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    for (const char* frame : {"_0000", "_0001"}) {
+        const DeepImage deep = readDeepExr(folder / (std::string("deep_carotid") + frame + ".exr"));
+        const Image flat = readImage(folder / (std::string("deep_carotid_flat") + frame + ".exr"));
+        ASSERT_EQ(deep.width, flat.width);
+        ASSERT_EQ(deep.height, flat.height);
+        expectTidy(deep, frame);
+        std::size_t volumeSamples = 0;
+        double worst = 0.0;
+        for (int y = 0; y < flat.height; ++y) {
+            for (int x = 0; x < flat.width; ++x) {
+                const glm::dvec4 f = flattenDeepPixel(deep.pixel(x, y));
+                for (int k = 0; k < 4; ++k)
+                    worst = std::max(worst, std::abs(f[k] - double(flat.at(x, y)[k])));
+                for (const DeepSample& s : deep.pixel(x, y))
+                    volumeSamples += s.zBack > s.z ? 1 : 0;
+            }
+        }
+        EXPECT_LE(worst, 2e-6) << frame;           // as FlattenedPixelsAreTheFlatImage
+        EXPECT_GT(volumeSamples, 1000u) << frame;  // the carotid volume is in it
     }
 }
 
