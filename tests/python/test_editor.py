@@ -368,6 +368,54 @@ def test_the_page_edits_the_network(editor, browser, workspace, tmp_path):
     assert strata.load(workspace)["look"].opacity == 0.25
 
 
+def test_the_page_links_properties(editor, browser, workspace):
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.support.ui import Select
+
+    # A second appearance whose opacity the first one's drives.
+    assert editor.request("POST", "/api/edit", {"op": "add", "type": "MeshAppearance",
+                                                "id": "look2", "x": 300, "y": 40})[0] == 200
+    browser.get(editor.page)
+    wait_for(browser, lambda d: len(d.find_elements(By.CSS_SELECTOR, "g.node")) == 6)
+    select_node(browser, "look")
+    menu = wait_for(browser, lambda d: d.find_element(
+        By.CSS_SELECTOR, ".prop[data-path='look.opacity'] select.linkTarget"))
+    # Only properties of the same type (float) are offered, both ways, none of look's own.
+    values = retry(lambda: [o.get_attribute("value") for o in Select(find(
+        browser, ".prop[data-path='look.opacity'] select.linkTarget")).options])
+    assert menu and "to:look2.opacity" in values and "from:look2.opacity" in values
+    assert not any(v.split(":")[1].startswith("look.") for v in values if v)
+    assert "to:look2.color" not in values
+    retry(lambda: Select(find(browser, ".prop[data-path='look.opacity'] select.linkTarget"))
+          .select_by_value("to:look2.opacity"))
+    wait_for(browser, lambda d: d.find_elements(
+        By.CSS_SELECTOR, "path.link[data-from='look.opacity'][data-to='look2.opacity']"))
+    state = editor.request("GET", "/api/state")[1]
+    assert state["workspace"]["links"] == [["look.opacity", "look2.opacity"]]
+    # The link copies the value: set the source, the target follows.
+    editor.request("POST", "/api/edit", {"op": "set", "path": "look.opacity", "value": 0.3})
+    state = editor.request("GET", "/api/state")[1]
+    look2 = next(n for n in state["nodes"] if n["id"] == "look2")
+    assert next(p for p in look2["properties"] if p["identifier"] == "opacity")["value"] == 0.3
+    # Listed under the property, and the same pair is no longer offered.
+    wait_for(browser, lambda d: d.find_elements(
+        By.CSS_SELECTOR, ".prop[data-path='look.opacity'] .links .link"))
+    assert retry(lambda: find(browser, ".prop[data-path='look.opacity'] .links .link").text
+                 ).startswith("→ look2.opacity")
+    values = retry(lambda: [o.get_attribute("value") for o in Select(find(
+        browser, ".prop[data-path='look.opacity'] select.linkTarget")).options])
+    assert "to:look2.opacity" not in values and "from:look2.opacity" in values
+    screenshot(browser, "editor_links")
+    # Remove it with its button; undo brings it back.
+    retry(lambda: find(browser, ".prop[data-path='look.opacity'] .links .unlink").click())
+    wait_for(browser, lambda d: not d.find_elements(By.CSS_SELECTOR, "path.link"))
+    assert editor.request("GET", "/api/state")[1]["workspace"]["links"] == []
+    find(browser, "#undo").click()
+    wait_for(browser, lambda d: d.find_elements(By.CSS_SELECTOR, "path.link"))
+    assert editor.request("GET", "/api/state")[1]["workspace"]["links"] == [
+        ["look.opacity", "look2.opacity"]]
+
+
 def screenshot(driver, name):
     """Kept as test output: <ctest's working folder>/screenshots/NAME.png."""
     folder = pathlib.Path(os.environ.get("STRATA_TEST_OUTPUT", ".")) / "screenshots"

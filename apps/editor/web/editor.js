@@ -177,7 +177,8 @@ function footerText(node) {
 function drawGraph() {
   const moving = drag && drag.kind === "move";
   const key = JSON.stringify([state.nodes.map((n) => [n.id, n.type, n.inports, n.outports]),
-                              state.workspace.connections, state.workspace.editor,
+                              state.workspace.connections, state.workspace.links,
+                              state.workspace.editor,
                               [...selected], selectedEdge, moving ? drag.positions : null]);
   if (key === drawnKey) {
     for (const node of state.nodes) {
@@ -218,6 +219,18 @@ function drawGraph() {
       selected.clear();
       redraw();
     });
+  }
+  // Property links: a dashed line from the source node's head to the target's, drawn under
+  // the nodes; their properties' panels list and remove them.
+  for (const [from, to] of state.workspace.links || []) {
+    const f = layout[from.split(".")[0]], t = layout[to.split(".")[0]];
+    if (!f || !t) continue;
+    const a = { x: f.pos.x + NODE_W, y: f.pos.y + HEAD_H / 2 };
+    const b = { x: t.pos.x + NODE_W, y: t.pos.y + HEAD_H / 2 };
+    const bend = 40 + Math.abs(a.y - b.y) / 4;
+    const path = svg("path", { d: `M${a.x},${a.y} C${a.x + bend},${a.y} ${b.x + bend},${b.y} ${b.x},${b.y}`,
+                               class: "link", "data-from": from, "data-to": to }, edgesGroup);
+    svg("title", {}, path).textContent = `link: ${from} → ${to} (the value is copied on every change)`;
   }
   for (const { node, pos } of Object.values(layout)) {
     const g = svg("g", { class: "node", transform: `translate(${pos.x},${pos.y})`,
@@ -565,7 +578,70 @@ function propertyEditor(node, p) {
     e.textContent = fieldErrors[path];
     box.append(e);
   }
+  box.append(linkControls(node, p, path, label));
   return box;
+}
+
+// The links of one property (each with a button that removes it) and a menu that links it to
+// a property of the same type on another processor, either way: "copy into" makes this
+// property the source, "take from" the target (a two-way link is both).
+function linkControls(node, p, path, label) {
+  const links = state.workspace.links || [];
+  const list = document.createElement("div");
+  list.className = "links";
+  for (const [from, to] of links) {
+    if (from !== path && to !== path) continue;
+    const item = document.createElement("div");
+    item.className = "link";
+    item.dataset.from = from;
+    item.dataset.to = to;
+    const text = document.createElement("span");
+    text.textContent = from === path ? `→ ${to}` : `← ${from}`;
+    text.title = from === path ? `This value is copied into ${to}` : `${from} is copied into this value`;
+    const remove = document.createElement("button");
+    remove.className = "unlink";
+    remove.textContent = "✕";
+    remove.title = "Remove this link";
+    remove.addEventListener("click", () => edit({ op: "unlink", from, to }));
+    item.append(text, remove);
+    list.append(item);
+  }
+  const candidates = [];
+  for (const other of state.nodes) {
+    if (other.id === node.id) continue;
+    for (const q of other.properties) {
+      if (q.type === p.type) candidates.push(`${other.id}.${q.identifier}`);
+    }
+  }
+  if (candidates.length) {
+    const menu = document.createElement("select");
+    menu.className = "linkTarget";
+    menu.title = "Link this property to another processor's property of the same type";
+    menu.innerHTML = "<option value=''>Link…</option>";
+    for (const [direction, title] of [["to", "Copy this value into"], ["from", "Take this value from"]]) {
+      const group = document.createElement("optgroup");
+      group.label = title;
+      for (const c of candidates) {
+        const exists = links.some(([f, t]) => direction === "to" ? f === path && t === c
+                                                                 : f === c && t === path);
+        if (exists) continue;
+        const opt = document.createElement("option");
+        opt.value = `${direction}:${c}`;
+        opt.textContent = c;
+        group.append(opt);
+      }
+      if (group.children.length) menu.append(group);
+    }
+    menu.addEventListener("change", () => {
+      if (!menu.value) return;
+      const [direction, other] = [menu.value.slice(0, menu.value.indexOf(":")),
+                                  menu.value.slice(menu.value.indexOf(":") + 1)];
+      edit(direction === "to" ? { op: "link", from: path, to: other }
+                              : { op: "link", from: other, to: path });
+    });
+    label.append(menu);
+  }
+  return list;
 }
 
 // The camera's fields; any change sends the whole camera as the fields show it (so that edits
@@ -738,7 +814,8 @@ function drawProperties(force) {
   const pane = $("properties");
   const id = selected.size === 1 ? [...selected][0] : null;
   const node = id && state.nodes.find((n) => n.id === id);
-  const key = node ? JSON.stringify([node.id, node.properties.map((p) => p.value), fieldErrors]) : null;
+  const key = node ? JSON.stringify([node.id, node.properties.map((p) => p.value), fieldErrors,
+                                     state.workspace.links]) : null;
   if (!force && key === shownFor) return;
   // Do not rebuild the panel under a field being typed in.
   if (!force && pane.contains(document.activeElement) && document.activeElement.tagName === "INPUT" &&
