@@ -58,3 +58,8 @@ else()
     message(STATUS "strata_bench_peer not built: VTK's RenderingOpenGL2, RenderingVolumeOpenGL2 "
                    "and InteractionStyle modules were not found")
 endif()
+
+# The deep output's cost against the flat resolve (issue 15, item 3; docs/abuffer.md).
+add_executable(strata_bench_deep bench_deep.cpp)
+target_link_libraries(strata_bench_deep PRIVATE strata_hybrid strata_warnings)
+target_compile_definitions(strata_bench_deep PRIVATE STRATA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -62,6 +62,7 @@ uniform uint deepCapacity;  // samples the buffer holds
 uint deepFirst = 0u;
 uint deepReserved = 0u;
 uint deepCount = 0u;
+float deepLastBack = 0.0;  // the last sample's zBack
 
 void deepReserve(uint most) {
     deepReserved = most;
@@ -75,6 +76,7 @@ void deepEmit(vec4 premultiplied, float z, float zBack) {
     }
     uint i = deepFirst + deepCount;
     ++deepCount;
+    deepLastBack = zBack;
     if (i >= deepCapacity) return;  // deepUsed tells C++ to grow and resolve again
     uint at = 6u * i;
     deepSamples[at + 0u] = premultiplied.r;
@@ -248,7 +250,11 @@ void main() {
         float w = (1.0 - sum.a) * a;
         sum += vec4(w * tailColorSum / tailAlphaSum, w);
 #if STRATA_DEEP
-        deepEmit(a * vec4(tailColorSum / tailAlphaSum, 1.0), tailNearest, tailFarthest);
+        // Where the flat composite puts the tail: behind every sample so far (with volumes, a
+        // run may end behind the tail's nearest fragment), so the pixel stays tidy.
+        float tailFront = max(tailNearest, deepLastBack);
+        deepEmit(a * vec4(tailColorSum / tailAlphaSum, 1.0), tailFront,
+                 max(tailFarthest, tailFront));
 #endif
     }
     sum += (1.0 - sum.a) * opaque;

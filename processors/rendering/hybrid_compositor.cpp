@@ -241,8 +241,13 @@ std::shared_ptr<DeepImage> HybridCompositor::downloadDeep(glm::ivec2 size) {
         const std::size_t y = dst / static_cast<std::size_t>(size.x);
         return (static_cast<std::size_t>(size.y) - 1 - y) * static_cast<std::size_t>(size.x) + x;
     };
-    for (std::size_t p = 0; p < pixels; ++p)
-        deep->offsets[p + 1] = deep->offsets[p] + table[glIndex(p)].y;
+    for (std::size_t p = 0; p < pixels; ++p) {
+        const glm::uvec2 run = table[glIndex(p)];
+        if (std::uint64_t(run.x) + run.y > header[0])
+            throw Error(who + ": pixel " + std::to_string(p) + "'s deep samples lie outside the " +
+                        std::to_string(header[0]) + " reserved (a bug)");
+        deep->offsets[p + 1] = deep->offsets[p] + run.y;
+    }
     deep->samples.resize(deep->offsets.back());
     for (std::size_t p = 0; p < pixels; ++p) {
         const glm::uvec2 run = table[glIndex(p)];

@@ -151,6 +151,11 @@ std::vector<SceneSpec> flattenScenes() {
                  rampStyle({0, 2}, kSlabColor, 0.1, 0.1, 2.0)),
           styled(slab([](int) { return 1.0f; }, 1.0, 3),
                  rampStyle({0, 2}, kMidColor, 0.2, 0.2, 2.0))}},
+        {"overflowTailInsideASlab",
+         {quadAt(3.0, kFrontColor, 0.35), quadAt(1.0, kMidColor, 0.5),
+          quadAt(-1.0, kBackColor, 0.6), quadAt(-3.0, kFrontColor, 0.3)},
+         {homogeneous()},
+         2},
         {"terminates",
          {quadAt(5.0, kFrontColor, 0.35), quadAt(-5.0, kBackColor, 0.6)},
          {styled(slab([](int) { return 1.0f; }), rampStyle({0, 2}, kSlabColor, 0.9, 0.9, 2.0))},
@@ -200,10 +205,11 @@ void expectTidy(const DeepImage& deep, const std::string& what) {
 // ---- Flattening the deep pixel gives the flat pixel --------------------------------------
 
 // Every scene of the table: the deep image is tidy and "over" of each pixel's samples (double
-// precision) is the compositor's flat pixel. Tolerance 2e-6: the flat resolve adds each
-// sample's weight (1 - A) a c in float as it goes, a deep sample holds a c (a volume run from
-// nothing), and flattening multiplies by (1 - A) afterwards; the two orders of float rounding
-// differ by a few units in the last place of each of a few hundred steps (about 1e-7 each).
+// precision) is the compositor's flat pixel. Tolerance 5e-7 (measured: at most 8e-8): the flat
+// resolve adds each sample's weight (1 - A) a c in float as it goes, a deep sample holds a c
+// (a volume run composited from nothing) and flattening multiplies by (1 - A) afterwards; the
+// two orders of float rounding differ by about one unit in the last place (6e-8 near 1) per
+// step, and these rays take at most 34 steps.
 TEST(DeepRender, FlattenedPixelsAreTheFlatImage) {
     for (const SceneSpec& spec : flattenScenes()) {
         SCOPED_TRACE(spec.name);
@@ -223,7 +229,7 @@ TEST(DeepRender, FlattenedPixelsAreTheFlatImage) {
                     worst = std::max(worst, std::abs(f[k] - double(flat.at(x, y)[k])));
             }
         }
-        EXPECT_LE(worst, 2e-6) << spec.name;
+        EXPECT_LE(worst, 5e-7) << spec.name;
         std::printf("[ deep ] %-22s %zu samples, flatten max error %.3g\n", spec.name,
                     deep.samples.size(), worst);
     }
@@ -424,7 +430,8 @@ TEST(DeepExr, WrittenByTheNetworkAndFlattenedByOiiotool) {
     ASSERT_EQ(flattened.width, flat.width);
     ASSERT_EQ(flattened.height, flat.height);
     // oiiotool flattens in float, "over" front to back like flattenDeepPixel; the bound is
-    // the float rounding of that against the resolve's (see FlattenedPixelsAreTheFlatImage).
+    // the float rounding of that against the resolve's (see FlattenedPixelsAreTheFlatImage;
+    // measured: max 6e-8, mean 2e-8).
     double worst = 0.0, sum = 0.0;
     for (std::size_t i = 0; i < flat.color.size(); ++i) {
         for (int k = 0; k < 4; ++k) {
@@ -435,8 +442,8 @@ TEST(DeepExr, WrittenByTheNetworkAndFlattenedByOiiotool) {
     }
     std::printf("[ deep ] oiiotool --flatten against the flat EXR: max %.3g, mean %.3g\n", worst,
                 sum / double(flat.color.size() * 4));
-    EXPECT_LE(worst, 2e-6);
-    EXPECT_LE(sum / double(flat.color.size() * 4), 5e-7);
+    EXPECT_LE(worst, 5e-7);
+    EXPECT_LE(sum / double(flat.color.size() * 4), 1e-7);
 }
 
 // "Over" of each pixel's samples after sorting them by Z, then ZBack (the order OpenEXR's
@@ -522,7 +529,8 @@ double maxDifference(const Image& a, const Image& b) {
 // real material up to the fragment. So:
 //   - fragments merge exactly (point samples are never split);
 //   - a homogeneous slab splits exactly: the merge is the whole image within float rounding
-//     (2e-6 as above, plus the tool's log1p/expm1 in float: 1e-5);
+//     (5e-7 as above, plus the tool's split through pow/log in float: bound 1e-5, measured
+//     6e-8);
 //   - a slab whose density varies is an approximation: the error is the difference between the
 //     uniform split and the real material on each side of the fragment. Here the opacity per
 //     unit rises from 0 (back) to 0.6 (front), so the front 3.5 of the 8 units hold far more
@@ -628,7 +636,10 @@ TEST(DeepExr, ExampleWorkspaceRendersWithStrataRun) {
                     volumeSamples += s.zBack > s.z ? 1 : 0;
             }
         }
-        EXPECT_LE(worst, 2e-6) << frame;           // as FlattenedPixelsAreTheFlatImage
+        // As FlattenedPixelsAreTheFlatImage, for rays of up to about 130 steps.
+        std::printf("[ deep ] example frame %s: flatten max error %.3g, %zu volume samples\n",
+                    frame, worst, volumeSamples);
+        EXPECT_LE(worst, 2e-6) << frame;
         EXPECT_GT(volumeSamples, 1000u) << frame;  // the carotid volume is in it
     }
 }
