@@ -636,7 +636,8 @@ TEST(DeepExr, ExampleWorkspaceRendersWithStrataRun) {
                     volumeSamples += s.zBack > s.z ? 1 : 0;
             }
         }
-        // As FlattenedPixelsAreTheFlatImage, for rays of up to about 130 steps.
+        // As FlattenedPixelsAreTheFlatImage, for longer rays (31 steps on average; measured
+        // 2.2e-7).
         std::printf("[ deep ] example frame %s: flatten max error %.3g, %zu volume samples\n",
                     frame, worst, volumeSamples);
         EXPECT_LE(worst, 2e-6) << frame;
