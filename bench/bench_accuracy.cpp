@@ -360,6 +360,9 @@ void lic(const Options& o) {
         network.connect("vectors.volume", l.identifier() + ".vectors");
         network.connect("noise.volume", l.identifier() + ".noise");
         Pipeline::set(l, "integrator", integrator);
+        // Steps in vector voxels and the plain mean: what the reference computes.
+        Pipeline::set(l, "units", "voxels");
+        Pipeline::set(l, "contrast", "none");
         lics.push_back(&l);
     }
     network.compile({"lic_euler", "lic_rk4"}).run();  // uploads, shader compiles

@@ -227,6 +227,9 @@ void runGrid(const Options& o) {
         network.connect("noise.volume", lic.identifier() + ".noise");
         network.connect(lic.identifier() + ".volume", keep.identifier() + ".input");
         lic.property("integrator")->setJson(integrator, "bench");
+        // Steps in vector voxels and the plain mean: what the reference computes.
+        lic.property("units")->setJson("voxels", "bench");
+        lic.property("contrast")->setJson("none", "bench");
         variants.push_back({integrator, &lic, &keep});
     }
     const ExecutionPlan plan = network.compile();
@@ -373,10 +376,13 @@ void runFig5(const Options& o) {
         set(flow, "file", "carotid.vtk");
         set(flow, "field", "vectors");
         set(noise, "type", type);
+        set(noise, "units", "voxels");
         set(noise, "dimensions", Json::array({128, 128, 128}));
         set(noise, "points", 8000);
         set(noise, "splatRadius", 1.5);
         set(lic, "scale", 2.0);
+        set(lic, "units", "voxels");
+        set(lic, "contrast", "none");
         set(lic, "steps", 25);
         set(lic, "stepLength", 0.5);
         set(lic, "kernel", "hann");
@@ -458,6 +464,9 @@ void runCpu(const Options& o) {
     network.connect("vectors.volume", "lic.vectors");
     network.connect("noise.volume", "lic.noise");
     network.connect("lic.volume", "keep.input");
+    // The reference's parameters: 20 steps of 0.5 vector voxels, box kernel, the plain mean.
+    lic.property("units")->setJson("voxels", "bench");
+    lic.property("contrast")->setJson("none", "bench");
     v.set(vectors);
     nz.set(noise);
     const ExecutionPlan plan = network.compile();

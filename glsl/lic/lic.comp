@@ -20,8 +20,9 @@ layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
 // Index-space vectors divided by their top magnitude (|w| <= 1), non-finite ones zero.
 layout(binding = STRATA_TEXTURE_LIC_VECTORS) uniform sampler3D vectors;
 layout(binding = STRATA_TEXTURE_LIC_NOISE) uniform sampler3D noise;
-// x: LIC intensity, y: speed in data units.
-layout(binding = STRATA_IMAGE_LIC_OUTPUT, rg32f) uniform writeonly image3D outputVolume;
+// x: LIC intensity, y: speed in data units, z: gain sum(w) / sqrt(sum(w^2)), w: 1 where the
+// voxel is not empty (LicRawVoxel in lic.h; the contrast step runs on the CPU after readback).
+layout(binding = STRATA_IMAGE_LIC_OUTPUT, rgba32f) uniform writeonly image3D outputVolume;
 
 uniform ivec3 vectorDims;
 uniform ivec3 noiseDims;
@@ -30,9 +31,11 @@ uniform vec3 outputToVector;  // vector index = output index * outputToVector + 
 uniform vec3 outputOffset;
 uniform vec3 vectorToUnit;    // normalised box = vector index * vectorToUnit + unitOffset
 uniform vec3 unitOffset;
-uniform float stepLength;     // vector-index voxels
+uniform float stepLength;     // index units: the step over LicMetricFrame::stepScale
 uniform int steps;            // each way
 uniform mat3 scaledToWorld;   // w -> v_world / topSpeed
+uniform mat3 metric;          // LicMetricFrame::matrix: normalising divides by |metric * w|
+uniform float unnormalizedScale;  // LicMetricFrame::unnormalizedScale
 uniform float stallSpeed;     // |v_world| / topSpeed at or below which the flow stalls
 uniform float topSpeed;       // data units per scaled unit (clamped to the float range)
 
@@ -104,9 +107,9 @@ bool integrand(vec3 p, out vec3 d) {
     float len = length(w);
     if (!(length(scaledToWorld * w) > stallSpeed) || !(len > kTinySpeed)) return false;
 #if STRATA_LIC_NORMALIZE
-    d = w / len;
+    d = w / length(metric * w);
 #else
-    d = w;
+    d = unnormalizedScale * w;
 #endif
     return true;
 }
@@ -153,6 +156,7 @@ void main() {
     }
 
     float weightSum = kernelWeight(0);
+    float squareSum = weightSum * weightSum;
     float sum = weightSum * noiseAt(p);
     for (int direction = 0; direction < 2; ++direction) {
         float h = direction == 0 ? stepLength : -stepLength;
@@ -165,7 +169,8 @@ void main() {
             float w = kernelWeight(n);
             sum += w * noiseAt(q);
             weightSum += w;
+            squareSum += w * w;
         }
     }
-    imageStore(outputVolume, o, vec4(sum / weightSum, speed, 0.0, 0.0));
+    imageStore(outputVolume, o, vec4(sum / weightSum, speed, weightSum / sqrt(squareSum), 1.0));
 }

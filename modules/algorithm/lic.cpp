@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cfloat>
+#include <climits>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -51,6 +52,15 @@ double safeLength(const glm::dvec3& v) {
 
 }  // namespace
 
+int licStepsFor(double length, double maxStep) {
+    if (!(length > 0))
+        return 0;
+    // The tolerance keeps 10 / 0.5 at 20 steps when the quotient rounds up to 20.000000000004;
+    // counts past the int range saturate (callers refuse them).
+    const double steps = std::ceil(length / maxStep * (1 - 1e-12));
+    return steps < INT_MAX ? std::max(1, static_cast<int>(steps)) : INT_MAX;
+}
+
 double licKernelWeight(LicKernel kernel, int s, int steps) {
     if (kernel == LicKernel::Box)
         return 1.0;
@@ -89,8 +99,17 @@ VectorField::VectorField(const Volume& vectors, const std::string& who)
     if (topIndexSpeed > 0) {
         for (glm::dvec3& w : scaled_)
             w /= topIndexSpeed;
-        scaledToWorld_ = indexToWorld * (topIndexSpeed / topSpeed_);
+        indexPerWorldSpeed_ = topIndexSpeed / topSpeed_;
+        scaledToWorld_ = indexToWorld * indexPerWorldSpeed_;
     }
+}
+
+LicMetricFrame VectorField::metricFrame(LicMetric metric) const {
+    if (metric == LicMetric::Index)
+        return {};
+    const glm::dmat3 a(indexToWorld_);
+    const double scale = std::max({glm::length(a[0]), glm::length(a[1]), glm::length(a[2])});
+    return {a / scale, scale, scale * indexPerWorldSpeed_};
 }
 
 glm::dvec3 VectorField::sampleScaled(const glm::dvec3& p) const {
@@ -113,14 +132,17 @@ LicNoiseField::LicNoiseField(const Volume& noise, const std::string& who)
     }
     noise.validate(who);
     values_.resize(noise.voxelCount());
+    double sum = 0;
     for (int k = 0, i = 0; k < dims_.z; ++k) {
         for (int y = 0; y < dims_.y; ++y) {
             for (int x = 0; x < dims_.x; ++x, ++i) {
                 const double v = noise.value(x, y, k);
                 values_[static_cast<std::size_t>(i)] = std::isfinite(v) ? v : 0.0;
+                sum += values_[static_cast<std::size_t>(i)];
             }
         }
     }
+    mean_ = values_.empty() ? 0.0 : sum / static_cast<double>(values_.size());
 }
 
 double LicNoiseField::sample(const glm::dvec3& u) const {
@@ -133,16 +155,18 @@ double LicNoiseField::sample(const glm::dvec3& u) const {
 
 namespace {
 
-// The integrand: the scaled index vector, normalised if asked. False where the flow stalls.
-bool direction(const VectorField& field, const LicParameters& params, double stallSpeed,
-               const glm::dvec3& p, glm::dvec3& out) {
+// The integrand: the scaled index vector, normalised in the metric if asked. False where the
+// flow stalls.
+bool direction(const VectorField& field, const LicParameters& params, const LicMetricFrame& metric,
+               double stallSpeed, const glm::dvec3& p, glm::dvec3& out) {
     if (!field.contains(p))
         return false;
     const glm::dvec3 w = field.sampleScaled(p);
     const double length = glm::length(w);  // |w| <= 1 here, so the squares cannot overflow
     if (!(field.scaledWorldSpeed(w) > stallSpeed) || !(length > kTinySpeed))
         return false;
-    out = params.normalize ? w / length : w;
+    // |matrix w| >= |w| times the ratio of the smallest to the largest spacing: not 0 here.
+    out = params.normalize ? w / glm::length(metric.matrix * w) : metric.unnormalizedScale * w;
     return true;
 }
 
@@ -158,19 +182,22 @@ LicTrace licTrace(const VectorField& field, const LicParameters& params, glm::dv
     LicTrace trace;
     trace.points.reserve(static_cast<std::size_t>(std::max(params.steps, 0)));
     const double stall = stallSpeedOf(field, params);
-    const double h = sign * params.stepLength;
+    const LicMetricFrame metric = field.metricFrame(params.metric);
+    const double h = sign * params.stepLength / metric.stepScale;
+    const auto integrand = [&](const glm::dvec3& q, glm::dvec3& out) {
+        return direction(field, params, metric, stall, q, out);
+    };
     for (int n = 0; n < params.steps; ++n) {
         glm::dvec3 k1, k2, k3, k4, next;
-        if (!direction(field, params, stall, p, k1)) {
+        if (!integrand(p, k1)) {
             trace.stop = field.contains(p) ? LicStop::Stall : LicStop::Domain;
             return trace;
         }
         if (params.integrator == LicIntegrator::Euler) {
             next = p + h * k1;
         } else {
-            if (!direction(field, params, stall, p + 0.5 * h * k1, k2) ||
-                !direction(field, params, stall, p + 0.5 * h * k2, k3) ||
-                !direction(field, params, stall, p + h * k3, k4)) {
+            if (!integrand(p + 0.5 * h * k1, k2) || !integrand(p + 0.5 * h * k2, k3) ||
+                !integrand(p + h * k3, k4)) {
                 trace.stop = field.contains(p + 0.5 * h * k1) && field.contains(p + 0.5 * h * k2) &&
                                      field.contains(p + h * k3)
                                  ? LicStop::Stall
@@ -212,6 +239,7 @@ LicValue licAt(const VectorField& field, const LicNoiseField& noise, const LicPa
     const auto noiseAt = [&](const glm::dvec3& q) { return noise.sample(q * toUnit + offset); };
 
     double weightSum = licKernelWeight(params.kernel, 0, params.steps);
+    double squareSum = weightSum * weightSum;
     double sum = weightSum * noiseAt(p);
     for (int sign : {1, -1}) {
         const LicTrace trace = licTrace(field, params, p, sign);
@@ -220,9 +248,12 @@ LicValue licAt(const VectorField& field, const LicNoiseField& noise, const LicPa
                 licKernelWeight(params.kernel, static_cast<int>(i) + 1, params.steps);
             sum += weight * noiseAt(trace.points[i]);
             weightSum += weight;
+            squareSum += weight * weight;
         }
     }
     value.intensity = sum / weightSum;
+    value.gain = weightSum / std::sqrt(squareSum);
+    value.empty = false;
     return value;
 }
 
@@ -267,27 +298,77 @@ Volume licOutputFrame(const Volume& vectors, glm::ivec3 outputDimensions) {
     return out;
 }
 
-std::shared_ptr<Volume> licVolumeReference(const Volume& vectors, const Volume& noise,
-                                           const LicParameters& params,
-                                           glm::ivec3 outputDimensions) {
+std::vector<LicRawVoxel> licRawReference(const Volume& vectors, const Volume& noise,
+                                         const LicParameters& params, glm::ivec3 outputDimensions) {
     const VectorField field(vectors, "licVolumeReference");
     const LicNoiseField noiseField(noise, "licVolumeReference");
-    auto out = std::make_shared<Volume>(licOutputFrame(vectors, outputDimensions));
-    std::vector<float> values(out->voxelCount() * 2);
+    std::vector<LicRawVoxel> raw(static_cast<std::size_t>(outputDimensions.x) * outputDimensions.y *
+                                 outputDimensions.z);
     std::size_t i = 0;
     for (int z = 0; z < outputDimensions.z; ++z) {
         for (int y = 0; y < outputDimensions.y; ++y) {
-            for (int x = 0; x < outputDimensions.x; ++x, i += 2) {
+            for (int x = 0; x < outputDimensions.x; ++x, ++i) {
                 const glm::dvec3 p =
                     licOutputToVectorIndex({x, y, z}, outputDimensions, vectors.dimensions);
                 const LicValue v = licAt(field, noiseField, params, p);
-                values[i] = static_cast<float>(v.intensity);
                 // Speeds past the float range (|v| of float vectors can reach sqrt(3) FLT_MAX)
                 // saturate.
-                values[i + 1] = static_cast<float>(std::min(v.speed, static_cast<double>(FLT_MAX)));
+                raw[i] = {static_cast<float>(v.intensity),
+                          static_cast<float>(std::min(v.speed, static_cast<double>(FLT_MAX))),
+                          static_cast<float>(v.gain), v.empty ? 0.0f : 1.0f};
             }
         }
     }
+    return raw;
+}
+
+LicContrastStatistics licApplyContrast(const std::vector<LicRawVoxel>& raw, double noiseMean,
+                                       const LicParameters& params, std::vector<float>& out) {
+    out.resize(raw.size() * 2);
+    LicContrastStatistics stats;
+    for (std::size_t i = 0; i < raw.size(); ++i) {
+        out[2 * i] = raw[i].intensity;
+        out[2 * i + 1] = raw[i].speed;
+    }
+    if (params.contrast == LicContrast::None)
+        return stats;
+    const auto z = [&](const LicRawVoxel& r) { return (r.intensity - noiseMean) * r.gain; };
+    // Two passes (mean, then squared deviations): no cancellation for z far from 0.
+    double sum = 0;
+    for (const LicRawVoxel& r : raw) {
+        if (r.filled > 0) {
+            sum += z(r);
+            ++stats.voxels;
+        }
+    }
+    if (stats.voxels == 0)
+        return stats;
+    stats.mean = sum / static_cast<double>(stats.voxels);
+    double squares = 0;
+    for (const LicRawVoxel& r : raw) {
+        if (r.filled > 0)
+            squares += (z(r) - stats.mean) * (z(r) - stats.mean);
+    }
+    stats.deviation = std::sqrt(squares / static_cast<double>(stats.voxels));
+    const double scale = stats.deviation > 0 ? params.contrastDeviation / stats.deviation : 0.0;
+    for (std::size_t i = 0; i < raw.size(); ++i) {
+        if (!(raw[i].filled > 0))
+            continue;
+        const double v = 0.5 + (z(raw[i]) - stats.mean) * scale;
+        if (v < 0 || v > 1)
+            ++stats.clamped;
+        out[2 * i] = static_cast<float>(std::clamp(v, 0.0, 1.0));
+    }
+    return stats;
+}
+
+std::shared_ptr<Volume> licVolumeReference(const Volume& vectors, const Volume& noise,
+                                           const LicParameters& params,
+                                           glm::ivec3 outputDimensions) {
+    const std::vector<LicRawVoxel> raw = licRawReference(vectors, noise, params, outputDimensions);
+    auto out = std::make_shared<Volume>(licOutputFrame(vectors, outputDimensions));
+    std::vector<float> values;
+    licApplyContrast(raw, LicNoiseField(noise, "licVolumeReference").mean(), params, values);
     out->bytes.resize(values.size() * sizeof(float));
     std::memcpy(out->bytes.data(), values.data(), out->bytes.size());
     out->updateStatistics();

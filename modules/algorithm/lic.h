@@ -13,7 +13,10 @@
 //
 // Spaces:
 //   vector index space  p in [0, D-1]^3 for a vector volume of D voxels per axis; streamlines
-//                       are integrated here, step lengths are in its voxels.
+//                       are integrated here. Step lengths are in its voxels (LicMetric::Index)
+//                       or in world units, the data units of the spacing (LicMetric::World):
+//                       the integrand is then the index vector whose world image is a unit
+//                       vector, so a step of h moves the point h data units whatever the grid.
 //   normalised box      u = p / (D-1) in [0, 1]^3 (an axis with D = 1 maps to 0.5); the noise
 //                       volume is sampled there, its voxel j at u = j / (N-1), whatever its own
 //                       spacing or origin, so noise resolution is independent of the flow grid.
@@ -24,20 +27,48 @@ namespace strata {
 
 enum class LicIntegrator { Euler, Rk4 };
 enum class LicKernel { Box, Hann };
+// What a unit of stepLength is: a vector voxel (index space) or a data unit (world space).
+enum class LicMetric { Index, World };
+// None: the kernel-weighted mean of the noise (the paper's "mean value"). Normalize: that mean
+// made independent of the kernel (licNormalizeContrast below).
+enum class LicContrast { None, Normalize };
 
 struct LicParameters {
     LicIntegrator integrator = LicIntegrator::Rk4;
     LicKernel kernel = LicKernel::Box;
-    double stepLength =
-        0.5;         // vector-index voxels per step (at the top index speed if not normalised)
+    LicMetric metric = LicMetric::Index;
+    // Per step, in the metric's units (at the field's top speed if not normalised).
+    double stepLength = 0.5;
     int steps = 20;  // steps each way: 2 * steps + 1 samples at most
-    bool normalize = true;  // unit index speed; off: w = v_index / top |v_index|
+    // On: unit speed in the metric (every streamline equally long); off: proportional to the
+    // speed, the fastest voxel moving stepLength (LicMetricFrame).
+    bool normalize = true;
     double minSpeed = 0.0;  // data units; at or below it the output is empty and traces stop
+    LicContrast contrast = LicContrast::None;
+    double contrastDeviation = 0.15;  // Normalize: the output's standard deviation about 0.5
 };
+
+// Steps each way for a streamline of `length` (each way) in steps of at most `maxStep`:
+// ceil(length / maxStep), 0 for length 0. The step actually taken is length / steps, so the
+// streamline is exactly `length` long (a step that would overshoot is never taken).
+int licStepsFor(double length, double maxStep);
 
 // Kernel weight of sample s in [-steps, steps]: box 1; Hann 0.5 (1 + cos(pi s / (steps + 1))),
 // which is positive at both ends and vanishes just beyond them.
 double licKernelWeight(LicKernel kernel, int s, int steps);
+
+// What one unit of step is in vector index space, for a metric. An index displacement d moves
+// |A d| data units, A = orientation * diag(spacing). Index: matrix I, stepScale 1,
+// unnormalizedScale 1 (the integrand is w or w / |w|). World: matrix A / a with a the largest
+// column length of A (near unit whatever the spacing's magnitude, so floats hold it), stepScale
+// a: a step of h data units is h / a in these units, and the integrand w / |matrix w| moves
+// exactly h; not normalised the integrand is unnormalizedScale * w, which moves the fastest
+// voxel h.
+struct LicMetricFrame {
+    glm::dmat3 matrix{1.0};
+    double stepScale = 1;
+    double unnormalizedScale = 1;
+};
 
 // A vector volume as a double-precision trilinear field in its index space (LIC integrates
 // there; stream lines use it through worldToIndex()). Vectors are world
@@ -79,12 +110,15 @@ public:
     glm::dvec3 indexToWorld(const glm::dvec3& p) const {
         return glm::dvec3(indexToWorld_ * glm::dvec4(p, 1.0));
     }
+    // How the metric measures an index-space displacement d: |matrix d| / ... (LicMetricFrame).
+    LicMetricFrame metricFrame(LicMetric metric) const;
 
 private:
     glm::ivec3 dims_;
     glm::dmat4 indexToWorld_{1.0};
     glm::dmat4 worldToIndex_{1.0};
     double topSpeed_ = 0;
+    double indexPerWorldSpeed_ = 1;  // top |v_index| / top |v_world|
     glm::dmat3 scaledToWorld_{1.0};
     std::vector<glm::dvec3> scaled_;
 };
@@ -94,10 +128,14 @@ class LicNoiseField {
 public:
     explicit LicNoiseField(const Volume& noise, const std::string& who = "LicNoiseField");
     double sample(const glm::dvec3& u) const;
+    // Mean over the voxels (non-finite ones as 0, like everywhere else): the centre the
+    // contrast normalisation scales about.
+    double mean() const { return mean_; }
 
 private:
     glm::ivec3 dims_;
     std::vector<double> values_;
+    double mean_ = 0;
 };
 
 // Where a trace stopped.
@@ -119,6 +157,11 @@ LicTrace licTrace(const VectorField& field, const LicParameters& params, glm::dv
 struct LicValue {
     double intensity = 0;  // kernel-weighted mean of the noise along the streamline
     double speed = 0;      // |v| at the start, in data units
+    // sum(w_s) / sqrt(sum(w_s^2)): for independent noise samples of deviation sigma the mean
+    // has deviation sigma / gain, so (intensity - noise mean) * gain no longer depends on the
+    // kernel's length nor on where the traces stopped. 0 where empty.
+    double gain = 0;
+    bool empty = true;  // the speed at or below minSpeed (or no flow): intensity 0
 };
 
 // LIC at one point in vector index space: empty ({0, speed}) where the speed is at or below
@@ -132,8 +175,37 @@ glm::ivec3 licOutputDimensions(glm::ivec3 vectorDimensions, double scale);
 glm::dvec3 licOutputToVectorIndex(glm::ivec3 o, glm::ivec3 outputDimensions,
                                   glm::ivec3 vectorDimensions);
 
+// What the GPU shader writes per output voxel, before the contrast step: (intensity, speed,
+// gain, 1 if not empty else 0), all float32. The reference makes the same array, so the contrast
+// step below runs on both alike.
+struct LicRawVoxel {
+    float intensity, speed, gain, filled;
+};
+
+struct LicContrastStatistics {
+    std::size_t voxels = 0;   // non-empty voxels the statistics are over
+    double mean = 0;          // of (intensity - noiseMean) * gain over them
+    double deviation = 0;     // standard deviation of the same
+    std::size_t clamped = 0;  // normalised values clamped to 0 or 1
+};
+
+// The contrast step. LicContrast::None: the intensities as they are. Normalize: the paper only
+// takes the mean (Section 4); the mean of n independent samples has 1/sqrt(n) of their
+// contrast, so longer kernels fade into grey. Each non-empty voxel's z = (intensity -
+// noiseMean) * gain (unit deviation for independent samples, whatever the kernel and wherever
+// the traces stopped), then over all non-empty voxels z is standardised to mean 0.5 and
+// standard deviation contrastDeviation, clamped to [0, 1] (a constant z gives 0.5). Empty voxels
+// stay 0. Returns the statistics (computed in double).
+LicContrastStatistics licApplyContrast(const std::vector<LicRawVoxel>& raw, double noiseMean,
+                                       const LicParameters& params, std::vector<float>& out);
+
+// The raw per-voxel values on the CPU (the GPU shader's output, in double then rounded).
+std::vector<LicRawVoxel> licRawReference(const Volume& vectors, const Volume& noise,
+                                         const LicParameters& params, glm::ivec3 outputDimensions);
+
 // The whole LIC volume on the CPU: two float32 components (intensity, speed) per voxel, in the
-// vector volume's world box (same origin and orientation; spacing scaled to the output grid).
+// vector volume's world box (same origin and orientation; spacing scaled to the output grid),
+// after the contrast step.
 std::shared_ptr<Volume> licVolumeReference(const Volume& vectors, const Volume& noise,
                                            const LicParameters& params,
                                            glm::ivec3 outputDimensions);

@@ -51,6 +51,11 @@ NoiseGrid whiteNoise(glm::ivec3 dimensions, std::uint64_t seed) {
 
 NoiseGrid haltonNoise(glm::ivec3 dimensions, int pointCount, double splatRadius,
                       std::uint64_t seed) {
+    return haltonNoise(dimensions, pointCount, glm::dvec3(splatRadius), seed);
+}
+
+NoiseGrid haltonNoise(glm::ivec3 dimensions, int pointCount, glm::dvec3 splatRadius,
+                      std::uint64_t seed) {
     NoiseGrid grid;
     grid.dimensions = dimensions;
     grid.values.assign(static_cast<std::size_t>(dimensions.x) * dimensions.y * dimensions.z, 0.0f);
@@ -60,7 +65,7 @@ NoiseGrid haltonNoise(glm::ivec3 dimensions, int pointCount, double splatRadius,
         shift = {rng.uniform(), rng.uniform(), rng.uniform()};
     }
     const glm::dvec3 toVoxel = glm::dvec3(glm::max(dimensions - 1, glm::ivec3(0)));
-    const double r = splatRadius;
+    const glm::dvec3 r = splatRadius;
     for (int n = 1; n <= pointCount; ++n) {
         const glm::dvec3 p = glm::fract(halton235(static_cast<std::uint64_t>(n)) + shift);
         const glm::dvec3 c = p * toVoxel;
@@ -69,8 +74,8 @@ NoiseGrid haltonNoise(glm::ivec3 dimensions, int pointCount, double splatRadius,
         for (int z = lo.z; z <= hi.z; ++z) {
             for (int y = lo.y; y <= hi.y; ++y) {
                 for (int x = lo.x; x <= hi.x; ++x) {
-                    const glm::dvec3 d = glm::dvec3(x, y, z) - c;
-                    const double q = glm::dot(d, d) / (r * r);
+                    const glm::dvec3 d = (glm::dvec3(x, y, z) - c) / r;
+                    const double q = glm::dot(d, d);
                     if (q >= 1.0)
                         continue;
                     const float w = static_cast<float>((1.0 - q) * (1.0 - q));

@@ -63,6 +63,11 @@ NoiseGrid whiteNoise(glm::ivec3 dimensions, std::uint64_t seed);
 // The unit cube maps onto the grid corners: point p lands at voxel coordinates p * (dims - 1).
 NoiseGrid haltonNoise(glm::ivec3 dimensions, int pointCount, double splatRadius,
                       std::uint64_t seed);
+// The same with a radius per axis (voxels): an ellipsoid in voxels, so that blobs are round in
+// the world on a grid whose spacing differs per axis (NoiseVolume's world units). The profile
+// is (1 - q)^2 with q = sum over axes of (d_a / r_a)^2.
+NoiseGrid haltonNoise(glm::ivec3 dimensions, int pointCount, glm::dvec3 splatRadius,
+                      std::uint64_t seed);
 
 // Separable Gaussian blur with standard deviation `sigma` voxels (kernel radius ceil(3 sigma),
 // weights normalised to sum 1, clamp-to-edge at the borders so a constant stays constant).

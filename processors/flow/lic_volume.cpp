@@ -17,8 +17,10 @@ const ProcessorInfo& LicVolume::processorInfo() {
     static const ProcessorInfo info{
         "LicVolume", "LIC Volume", "Flow",
         "3D line integral convolution of a noise volume along a vector volume (GLSL compute): "
-        "Euler or RK4, box or Hann kernel. Outputs (LIC intensity, speed) per voxel over the "
-        "vector volume's box; intensity 0 where the flow is at or below minSpeed."};
+        "Euler or RK4, box or Hann kernel, streamline length and step in data units (or in "
+        "vector voxels), contrast normalised so long kernels keep their streaks. Outputs (LIC "
+        "intensity, speed) per voxel over the vector volume's box; intensity 0 where the flow "
+        "is at or below minSpeed."};
     return info;
 }
 
@@ -27,19 +29,37 @@ LicVolume::LicVolume(std::string identifier)
       integrator_("integrator", "Integrator", {"euler", "rk4"}, "rk4",
                   "euler: first order, one vector lookup per step; rk4: fourth order, four",
                   InvalidationLevel::Resources),
+      units_("units", "Units", {"world", "voxels"}, "world",
+             "world: length and step in data units (the vector volume's spacing), independent "
+             "of the grid; voxels: steps and stepLength in vector voxels (workspaces saved "
+             "before this property load so)"),
+      length_("length", "Streamline length", 10.0, 0.0, 1e30,
+              "units world: streamline length each way in data units (the streak is twice "
+              "as long)"),
+      step_("step", "Step", 0.5, 1e-9, 1e30,
+            "units world: largest step in data units; the step taken is length / ceil(length "
+            "/ step) (with normalize off: at the field's top speed)"),
       stepLength_("stepLength", "Step length", 0.5, 0.01, 16.0,
-                  "Step in voxels of the vector volume (with normalize off: the step at the "
-                  "field's top speed)"),
+                  "units voxels: step in voxels of the vector volume (with normalize off: the "
+                  "step at the field's top speed)"),
       steps_("steps", "Steps each way", 20, 0, 1000,
-             "Streamline length: steps forward and as many backward (2 steps + 1 samples)"),
+             "units voxels: steps forward and as many backward (2 steps + 1 samples)"),
       kernel_("kernel", "Kernel", {"box", "hann"}, "box",
               "Convolution weights along the streamline: box (equal) or hann "
               "(0.5 (1 + cos(pi s / (steps + 1))), smoother streaks)",
               InvalidationLevel::Resources),
       normalize_("normalize", "Normalize vectors", true,
-                 "On: every streamline has the same length in voxels; off: length grows with "
-                 "speed (slow flow gives short streaks)",
+                 "On: every streamline has the same length (in data units or voxels, as units "
+                 "says); off: length grows with speed (slow flow gives short streaks)",
                  InvalidationLevel::Resources),
+      contrast_("contrast", "Contrast", {"normalize", "none"}, "normalize",
+                "normalize: (mean - noise mean) x sum(w) / sqrt(sum(w^2)) per voxel, then over "
+                "the non-empty voxels mean 0.5 and standard deviation contrastDeviation, "
+                "clamped to [0, 1]: longer kernels do not fade into grey; none: the "
+                "kernel-weighted mean of the noise (the paper)"),
+      contrastDeviation_("contrastDeviation", "Contrast deviation", 0.15, 0.001, 1.0,
+                         "contrast normalize: standard deviation of the output intensity over "
+                         "the non-empty voxels (about 0.5)"),
       minSpeed_("minSpeed", "Min speed", 0.0, 0.0, 1e30,
                 "Speed (data units) at or below which the output is empty (intensity 0) and "
                 "streamlines stop"),
@@ -49,10 +69,15 @@ LicVolume::LicVolume(std::string identifier)
       noise_("noise", "A scalar noise volume, sampled in the vector volume's normalised box"),
       volume_("volume", "(LIC intensity, speed) per voxel, float32, over the vector volume's box") {
     addProperty(integrator_);
+    addProperty(units_);
+    addProperty(length_);
+    addProperty(step_);
     addProperty(stepLength_);
     addProperty(steps_);
     addProperty(kernel_);
     addProperty(normalize_);
+    addProperty(contrast_);
+    addProperty(contrastDeviation_);
     addProperty(minSpeed_);
     addProperty(scale_);
     addPort(vectors_);
@@ -61,6 +86,18 @@ LicVolume::LicVolume(std::string identifier)
 }
 
 LicVolume::~LicVolume() = default;
+
+void LicVolume::loaded(const Json& savedProperties) {
+    // Before units existed, stepLength and steps were vector voxels and the output the plain
+    // mean. A file written since names units whenever it sets them (voxels is not the
+    // default, and world refuses them), so this finds exactly the old files.
+    if (!savedProperties.contains("units") &&
+        (savedProperties.contains("stepLength") || savedProperties.contains("steps"))) {
+        units_.set("voxels");
+        if (!savedProperties.contains("contrast"))
+            contrast_.set("none");
+    }
+}
 
 void LicVolume::initializeResources() {
     gl::Context::shared().makeCurrent();
@@ -78,6 +115,16 @@ std::string dimensionsText(glm::ivec3 d) {
     return std::to_string(d.x) + "x" + std::to_string(d.y) + "x" + std::to_string(d.z);
 }
 
+// The properties of the unit system not in use that differ from their defaults.
+std::string changedOnes(std::initializer_list<const Property*> properties) {
+    std::string names;
+    for (const Property* p : properties) {
+        if (!p->isDefault())
+            names += (names.empty() ? "" : ", ") + p->identifier() + " " + jsonText(p->toJson());
+    }
+    return names;
+}
+
 }  // namespace
 
 void LicVolume::process() {
@@ -93,6 +140,36 @@ void LicVolume::process() {
                     std::to_string(noiseVolume->components) + " components, expected 1");
     }
     noiseVolume->validate("LicVolume");
+
+    LicParameters params;
+    params.metric = units_.get() == "world" ? LicMetric::World : LicMetric::Index;
+    params.normalize = normalize_.get();
+    params.minSpeed = minSpeed_.get();
+    params.contrast = contrast_.get() == "normalize" ? LicContrast::Normalize : LicContrast::None;
+    params.contrastDeviation = contrastDeviation_.get();
+    if (params.metric == LicMetric::World) {
+        if (const std::string names = changedOnes({&stepLength_, &steps_}); !names.empty()) {
+            throw Error("LicVolume: " + names +
+                        " apply to units 'voxels'; with units 'world' set length and step "
+                        "(data units)");
+        }
+        params.steps = licStepsFor(length_.get(), step_.get());
+        if (params.steps > steps_.maxValue()) {
+            throw Error("LicVolume: length " + jsonText(Json(length_.get())) +
+                        " in steps of at most " + jsonText(Json(step_.get())) + " needs " +
+                        std::to_string(params.steps) + " steps each way, more than " +
+                        std::to_string(steps_.maxValue()) + "; use a longer step");
+        }
+        params.stepLength = params.steps > 0 ? length_.get() / params.steps : step_.get();
+    } else {
+        if (const std::string names = changedOnes({&length_, &step_}); !names.empty()) {
+            throw Error("LicVolume: " + names +
+                        " apply to units 'world'; with units 'voxels' set steps and stepLength "
+                        "(vector voxels)");
+        }
+        params.steps = steps_.get();
+        params.stepLength = stepLength_.get();
+    }
 
     const glm::ivec3 vectorDims = field.dimensions();
     const glm::ivec3 noiseDims = noiseVolume->dimensions;
@@ -117,19 +194,23 @@ void LicVolume::process() {
     vectorTexture.upload(GL_RGBA, GL_FLOAT, scaled);
 
     std::vector<float> noiseValues(noiseVolume->voxelCount());
+    double noiseSum = 0;  // the same mean as LicNoiseField::mean()
     for (int z = 0, i = 0; z < noiseDims.z; ++z) {
         for (int y = 0; y < noiseDims.y; ++y) {
             for (int x = 0; x < noiseDims.x; ++x, ++i) {
                 const double v = noiseVolume->value(x, y, z);
                 noiseValues[static_cast<std::size_t>(i)] =
                     std::isfinite(v) ? static_cast<float>(v) : 0.0f;
+                noiseSum += std::isfinite(v) ? v : 0.0;
             }
         }
     }
+    const double noiseMean =
+        noiseValues.empty() ? 0.0 : noiseSum / static_cast<double>(noiseValues.size());
     gl::Texture3D noiseTexture(noiseDims.x, noiseDims.y, noiseDims.z, GL_R32F);
     noiseTexture.upload(GL_RED, GL_FLOAT, noiseValues);
 
-    gl::Texture3D outTexture(outDims.x, outDims.y, outDims.z, GL_RG32F);
+    gl::Texture3D outTexture(outDims.x, outDims.y, outDims.z, GL_RGBA32F);
 
     // The same mappings as the reference (lic.h): output -> vector index -> normalised box.
     glm::vec3 outputToVector, outputOffset, vectorToUnit, unitOffset;
@@ -142,7 +223,7 @@ void LicVolume::process() {
     }
     const double topSpeed = field.topSpeed();
     const double stall =
-        topSpeed > 0 ? std::max(minSpeed_.get() / topSpeed, 1e-20) : static_cast<double>(FLT_MAX);
+        topSpeed > 0 ? std::max(params.minSpeed / topSpeed, 1e-20) : static_cast<double>(FLT_MAX);
 
     vectorTexture.bindTexture(STRATA_TEXTURE_LIC_VECTORS);
     noiseTexture.bindTexture(STRATA_TEXTURE_LIC_NOISE);
@@ -155,9 +236,12 @@ void LicVolume::process() {
     program_.set("outputOffset", outputOffset);
     program_.set("vectorToUnit", vectorToUnit);
     program_.set("unitOffset", unitOffset);
-    program_.set("stepLength", static_cast<float>(stepLength_.get()));
-    program_.set("steps", steps_.get());
+    const LicMetricFrame metric = field.metricFrame(params.metric);
+    program_.set("stepLength", static_cast<float>(params.stepLength / metric.stepScale));
+    program_.set("steps", params.steps);
     program_.set("scaledToWorld", glm::mat3(field.scaledToWorld()));
+    program_.set("metric", glm::mat3(metric.matrix));
+    program_.set("unnormalizedScale", static_cast<float>(metric.unnormalizedScale));
     program_.set("stallSpeed", static_cast<float>(std::min(stall, static_cast<double>(FLT_MAX))));
     program_.set("topSpeed", static_cast<float>(std::min(topSpeed, static_cast<double>(FLT_MAX))));
     // The result is read back right away, so waiting here costs nothing; it also makes the
@@ -173,8 +257,13 @@ void LicVolume::process() {
             .count();
 
     auto out = std::make_shared<Volume>(licOutputFrame(*vectorVolume, outDims));
-    const auto values = outTexture.download<float>(GL_RG, GL_FLOAT);
-    out->bytes.resize(out->voxelCount() * 2 * sizeof(float));
+    const auto downloaded = outTexture.download<float>(GL_RGBA, GL_FLOAT);
+    static_assert(sizeof(LicRawVoxel) == 4 * sizeof(float));
+    std::vector<LicRawVoxel> raw(out->voxelCount());
+    std::memcpy(raw.data(), downloaded.data(), raw.size() * sizeof(LicRawVoxel));
+    std::vector<float> values;
+    const LicContrastStatistics contrast = licApplyContrast(raw, noiseMean, params, values);
+    out->bytes.resize(values.size() * sizeof(float));
     std::memcpy(out->bytes.data(), values.data(), out->bytes.size());
     out->updateStatistics();
 
@@ -185,7 +274,15 @@ void LicVolume::process() {
     statistics_["milliseconds"] =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     statistics_["topSpeed"] = topSpeed;
-    statistics_["samplesPerVoxelMax"] = 2 * steps_.get() + 1;
+    statistics_["stepsEachWay"] = params.steps;
+    statistics_["step"] = params.stepLength;  // in the units' measure
+    statistics_["samplesPerVoxelMax"] = 2 * params.steps + 1;
+    if (params.contrast == LicContrast::Normalize) {
+        statistics_["contrast"] = {{"voxels", contrast.voxels},
+                                   {"mean", contrast.mean},
+                                   {"deviation", contrast.deviation},
+                                   {"clamped", contrast.clamped}};
+    }
     volume_.setData(std::move(out));
 }
 

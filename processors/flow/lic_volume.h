@@ -10,9 +10,19 @@ namespace strata {
 
 // 3D line integral convolution on the GPU (glsl/lic/lic.comp, one invocation per output voxel;
 // modules/algorithm/lic.h is its double-precision reference and defines the spaces). For every
-// output voxel a streamline is traced `steps` steps forward and backward through the vector
-// volume (Euler or RK4, fixed step in vector voxels), the noise volume is sampled along it in the
-// vector volume's normalised box, and the kernel-weighted mean is stored.
+// output voxel a streamline is traced forward and backward through the vector volume (Euler or
+// RK4, fixed step), the noise volume is sampled along it in the vector volume's normalised box,
+// and the kernel-weighted mean is stored.
+//
+// Lengths: with `units` world (the default) the streamline is `length` data units each way in
+// steps of at most `step` data units, whatever the grid; with units voxels it is `steps` steps
+// of `stepLength` vector voxels (the format before world units: saved workspaces that set
+// stepLength or steps without units load so, and with contrast none). Properties of the other
+// unit system must stay at their defaults (an error names them), so none is silently ignored.
+//
+// Contrast: `normalize` (the default) makes the streaks' contrast independent of the kernel
+// (licApplyContrast in lic.h: the mean of n samples has 1/sqrt(n) of their contrast);
+// `none` keeps the plain mean, as the paper does.
 //
 // Output: two float32 components per voxel, (LIC intensity, speed in data units), over the
 // vector volume's box, so a transfer function can colour by intensity and hide still regions.
@@ -30,14 +40,20 @@ public:
     const ProcessorInfo& info() const override { return processorInfo(); }
     void initializeResources() override;
     void process() override;
+    void loaded(const Json& savedProperties) override;
     Json statistics() const override { return statistics_; }
 
 private:
     OptionProperty integrator_;
+    OptionProperty units_;
+    FloatProperty length_;
+    FloatProperty step_;
     FloatProperty stepLength_;
     IntProperty steps_;
     OptionProperty kernel_;
     BoolProperty normalize_;
+    OptionProperty contrast_;
+    FloatProperty contrastDeviation_;
     FloatProperty minSpeed_;
     FloatProperty scale_;
     VolumeInport vectors_;

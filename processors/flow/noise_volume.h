@@ -6,13 +6,20 @@
 namespace strata {
 
 // Noise for 3D LIC, at a resolution of its own (independent of the flow data; LicVolume samples
-// it in the vector volume's normalised box). Output: a float32 scalar volume whose corner
-// samples sit at `origin` and `origin + size` (spacing size / (dimensions - 1); the unit cube
-// by default).
+// it in the vector volume's normalised box). Output: a float32 scalar volume over a box: the
+// `box` input's (connect the vector volume, so noise and flow cover the same box), else the one
+// from `origin` to `origin + size` (the unit cube by default).
 //   white:  uniform values in [0, 1), reproducible per seed (modules/algorithm/noise.h).
-//   halton: sparse noise (the paper's Fig. 5b): `points` points of the Halton sequence in bases
-//           2, 3, 5, each splatted as a soft blob of `splatRadius` voxels.
-// An optional Gaussian blur (`blur`, standard deviation in voxels) softens either kind.
+//   halton: sparse noise (the paper's Fig. 5b): points of the Halton sequence in bases 2, 3, 5,
+//           each splatted as a soft blob.
+// Sizes: with `units` world (the default) the feature size is in data units and the grid
+// follows from the box: white voxels of featureSize, halton blobs of diameter featureSize
+// (round in the world on any box) sampled with splatRadius voxels per radius, coverage the
+// blobs' total volume over the box's. With units voxels, `dimensions`, `points` and
+// `splatRadius` voxels are given directly (the format before: saved workspaces that set
+// dimensions or points without units load so). Properties of the other unit system must stay at
+// their defaults (an error names them). An optional Gaussian blur (`blur`, standard deviation
+// in noise voxels) softens either kind.
 class NoiseVolume : public Processor {
 public:
     explicit NoiseVolume(std::string identifier);
@@ -20,10 +27,14 @@ public:
     static const ProcessorInfo& processorInfo();
     const ProcessorInfo& info() const override { return processorInfo(); }
     void process() override;
+    void loaded(const Json& savedProperties) override;
     Json statistics() const override;
 
 private:
     OptionProperty type_;
+    OptionProperty units_;
+    FloatProperty featureSize_;
+    FloatProperty coverage_;
     IntVec3Property dimensions_;
     IntProperty seed_;
     IntProperty points_;
@@ -31,8 +42,10 @@ private:
     FloatProperty blur_;
     FloatVec3Property origin_;
     FloatVec3Property size_;
+    VolumeInport box_;
     VolumeOutport volume_;
     double milliseconds_ = 0;
+    int pointsUsed_ = 0;
 };
 
 }  // namespace strata

@@ -54,8 +54,23 @@ struct LicNetwork {
         lic->property("integrator")
             ->setJson(p.integrator == LicIntegrator::Rk4 ? "rk4" : "euler", "t");
         lic->property("kernel")->setJson(p.kernel == LicKernel::Hann ? "hann" : "box", "t");
-        lic->property("stepLength")->setJson(p.stepLength, "t");
-        lic->property("steps")->setJson(p.steps, "t");
+        lic->property("contrast")
+            ->setJson(p.contrast == LicContrast::Normalize ? "normalize" : "none", "t");
+        lic->property("contrastDeviation")->setJson(p.contrastDeviation, "t");
+        if (p.metric == LicMetric::World) {
+            // length / step: the steps and step the reference is given.
+            lic->property("units")->setJson("world", "t");
+            lic->property("stepLength")->resetToDefault();
+            lic->property("steps")->resetToDefault();
+            lic->property("length")->setJson(p.stepLength * p.steps, "t");
+            lic->property("step")->setJson(p.stepLength, "t");
+        } else {
+            lic->property("units")->setJson("voxels", "t");
+            lic->property("length")->resetToDefault();
+            lic->property("step")->resetToDefault();
+            lic->property("stepLength")->setJson(p.stepLength, "t");
+            lic->property("steps")->setJson(p.steps, "t");
+        }
         lic->property("normalize")->setJson(p.normalize, "t");
         lic->property("minSpeed")->setJson(p.minSpeed, "t");
         lic->property("scale")->setJson(scale, "t");
@@ -118,6 +133,9 @@ struct GpuCase {
     LicKernel kernel;
     bool normalize;
     double scale;
+    LicMetric metric = LicMetric::Index;
+    LicContrast contrast = LicContrast::None;
+    glm::dvec3 spacing{1.0};
 };
 
 class LicGpu : public ::testing::TestWithParam<GpuCase> {};
@@ -133,20 +151,40 @@ constexpr double kSpeedTolerance = 1e-5;
 
 TEST_P(LicGpu, MatchesTheCpuReference) {
     const GpuCase& c = GetParam();
-    const auto vectors = makeVectorVolume({24, 24, 24}, swirl);
+    // The swirl in world coordinates (index * spacing), so other spacings change the grid only.
+    const auto vectors = makeVectorVolume(
+        {24, 24, 24}, [&](glm::dvec3 p) { return swirl(p * c.spacing / c.spacing.y); }, c.spacing);
     const auto noise = whiteNoiseVolume({20, 20, 20});
     LicParameters params;
     params.integrator = c.integrator;
     params.kernel = c.kernel;
     params.normalize = c.normalize;
+    params.metric = c.metric;
+    params.contrast = c.contrast;
     params.stepLength = 0.5;
     params.steps = 20;
     LicNetwork net;
     net.set(params, c.scale);
     const Volume& gpu = net.run(vectors, noise);
-    const auto cpu = licVolumeReference(*vectors, *noise, params,
-                                        licOutputDimensions(vectors->dimensions, c.scale));
-    const Difference d = compare(gpu, *cpu, kIntensityTolerance, kSpeedTolerance);
+    const glm::ivec3 outDims = licOutputDimensions(vectors->dimensions, c.scale);
+    const auto cpu = licVolumeReference(*vectors, *noise, params, outDims);
+    // Normalised intensities are (mean - noise mean) x gain x contrastDeviation / deviation + a
+    // shift: the mean's tolerance scaled by the largest such factor, twice (the shift is an
+    // average of the same differences).
+    double tolerance = kIntensityTolerance;
+    if (c.contrast == LicContrast::Normalize) {
+        const auto raw = licRawReference(*vectors, *noise, params, outDims);
+        std::vector<float> out;
+        const LicContrastStatistics stats =
+            licApplyContrast(raw, LicNoiseField(*noise).mean(), params, out);
+        double gain = 0;
+        for (const LicRawVoxel& v : raw)
+            gain = std::max(gain, double(v.gain));
+        tolerance *= 2 * gain * params.contrastDeviation / stats.deviation;
+        EXPECT_NEAR(net.lic->statistics()["contrast"]["deviation"].get<double>(), stats.deviation,
+                    1e-4 * stats.deviation);
+    }
+    const Difference d = compare(gpu, *cpu, tolerance, kSpeedTolerance);
     EXPECT_EQ(d.nonFinite, 0u);
     std::printf("[ %s ] max |intensity difference| %.3g, max relative speed difference %.3g\n",
                 c.name, d.maxIntensity, d.maxSpeedRelative);
@@ -162,7 +200,35 @@ INSTANTIATE_TEST_SUITE_P(
                       GpuCase{"Rk4Hann", LicIntegrator::Rk4, LicKernel::Hann, true, 1.0},
                       GpuCase{"EulerHannUnnormalized", LicIntegrator::Euler, LicKernel::Hann, false,
                               1.0},
-                      GpuCase{"Rk4Scaled", LicIntegrator::Rk4, LicKernel::Box, true, 1.5}),
+                      GpuCase{"Rk4Scaled", LicIntegrator::Rk4, LicKernel::Box, true, 1.5},
+                      // World units on an anisotropic grid: the world metric's normalisation.
+                      GpuCase{"Rk4WorldAnisotropic",
+                              LicIntegrator::Rk4,
+                              LicKernel::Hann,
+                              true,
+                              1.0,
+                              LicMetric::World,
+                              LicContrast::None,
+                              {0.5, 1.0, 2.0}},
+                      // (With spacing 2 along z a trace of the last layer grazes the border
+                      // and one step lands within float rounding of the slack, where float and
+                      // double may stop one step apart: a border case, not this variant's.)
+                      GpuCase{"EulerWorldUnnormalized",
+                              LicIntegrator::Euler,
+                              LicKernel::Box,
+                              false,
+                              1.0,
+                              LicMetric::World,
+                              LicContrast::None,
+                              {0.5, 1.0, 1.0}},
+                      GpuCase{"Rk4WorldContrast",
+                              LicIntegrator::Rk4,
+                              LicKernel::Hann,
+                              true,
+                              1.5,
+                              LicMetric::World,
+                              LicContrast::Normalize,
+                              {0.7, 0.7, 1.4}}),
     [](const auto& row) { return std::string(row.param.name); });
 
 TEST(LicGpuUniform, EqualsTheOneDimensionalBoxFilter) {
@@ -357,7 +423,7 @@ TEST(LicCaching, CameraAndTransferFunctionChangesDoNotRecomputeTheLic) {
     network.connect("compose.image", "capture.image");
     vectors.set(makeVectorVolume(
         {16, 16, 8}, [](glm::dvec3 p) { return glm::dvec3(-(p.y - 7.5), p.x - 7.5, 0.5); }));
-    noise.property("dimensions")->setJson(Json::array({16, 16, 16}), "t");
+    noise.property("featureSize")->setJson(0.2, "t");  // halton: voxels of 0.2 / 3, 16^3
     iso.property("isoValue")->setJson(0.5, "t");
     look.property("opacity")->setJson(0.4, "t");
     licLook.property("scalar")->setJson("x", "t");  // component 0: the LIC intensity
@@ -409,11 +475,94 @@ TEST(LicCaching, CameraAndTransferFunctionChangesDoNotRecomputeTheLic) {
     EXPECT_TRUE(s.didRun("tubes"));
 
     // A LIC property does recompute the LIC (and what follows), but not the noise.
-    lic.property("steps")->setJson(10, "t");
+    lic.property("length")->setJson(5.0, "t");
     s = network.compile().run();
     EXPECT_TRUE(s.didRun("lic"));
     EXPECT_TRUE(s.didRun("iso"));
     EXPECT_FALSE(s.didRun("noise"));
+}
+
+// World units and the old voxel properties: each system refuses the other's, the error says
+// which; a workspace entry from before units existed loads as voxels with the plain mean.
+TEST(LicUnits, EachSystemRefusesTheOthersPropertiesAndOldFilesLoadAsVoxels) {
+    LicNetwork net;
+    const auto vectors =
+        makeVectorVolume({8, 8, 4}, [](glm::dvec3) { return glm::dvec3(1, 0, 0); });
+    const auto noise = whiteNoiseVolume({8, 8, 4});
+    const auto message = [&] {
+        try {
+            net.run(vectors, noise);
+        } catch (const Error& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    net.lic->property("steps")->setJson(25, "t");
+    EXPECT_EQ(message(),
+              "processor 'lic' (LicVolume) failed: LicVolume: steps 25 apply to units "
+              "'voxels'; with units 'world' set length and step (data units)");
+    net.lic->property("steps")->resetToDefault();
+    net.lic->property("length")->setJson(600.0, "t");
+    net.lic->property("step")->setJson(0.5, "t");
+    EXPECT_EQ(message(),
+              "processor 'lic' (LicVolume) failed: LicVolume: length 600 in steps of "
+              "at most 0.5 needs 1200 steps each way, more than 1000; use a longer "
+              "step");
+    net.lic->property("units")->setJson("voxels", "t");
+    EXPECT_EQ(message(),
+              "processor 'lic' (LicVolume) failed: LicVolume: length 600 apply to "
+              "units 'world'; with units 'voxels' set steps and stepLength (vector "
+              "voxels)");
+    net.lic->property("length")->setJson(3.0, "t");
+    net.lic->property("units")->setJson("world", "t");
+    EXPECT_EQ(message(), "no error");
+    EXPECT_EQ(net.lic->statistics()["stepsEachWay"], 6);
+
+    LicVolume old("old");
+    old.loaded(Json{{"stepLength", 0.5}, {"steps", 25}, {"kernel", "hann"}});
+    EXPECT_EQ(old.property("units")->toJson(), "voxels");
+    EXPECT_EQ(old.property("contrast")->toJson(), "none");
+    LicVolume oldContrast("oldContrast");
+    oldContrast.loaded(Json{{"steps", 25}, {"contrast", "normalize"}});
+    EXPECT_EQ(oldContrast.property("contrast")->toJson(), "normalize");
+    LicVolume fresh("fresh");
+    fresh.loaded(Json{{"length", 12.0}});
+    EXPECT_EQ(fresh.property("units")->toJson(), "world");
+    EXPECT_EQ(fresh.property("contrast")->toJson(), "normalize");
+}
+
+// On the GPU, world units on two grids of the same field and box give the same LIC (the CPU
+// version of this, with its reasoning, is in test_lic_world.cpp).
+TEST(LicUnits, WorldUnitsGiveTheSameLicOnTwoGridsOnTheGpu) {
+    const auto over = [](glm::ivec3 dims) {
+        const glm::dvec3 spacing = glm::dvec3(16, 16, 4) / glm::dvec3(dims - 1);
+        return makeVectorVolume(
+            dims,
+            [&](glm::dvec3 p) {
+                const glm::dvec3 w = p * spacing;
+                return glm::dvec3(-(w.y - 8), w.x - 8, 0.2);
+            },
+            spacing);
+    };
+    const auto noise = whiteNoiseVolume({17, 17, 5}, 4);
+    LicParameters params;
+    params.metric = LicMetric::World;
+    params.stepLength = 0.5;
+    params.steps = 8;
+    LicNetwork coarseNet, fineNet;
+    coarseNet.set(params);
+    fineNet.set(params);
+    const Volume& coarse = coarseNet.run(over({17, 17, 5}), noise);
+    const Volume& fine = fineNet.run(over({33, 33, 3}), noise);
+    double largest = 0;
+    for (int y = 0; y < 17; ++y) {
+        for (int x = 0; x < 17; ++x) {
+            largest = std::max(largest,
+                               std::abs(coarse.value(x, y, 4, 0) - fine.value(2 * x, 2 * y, 2, 0)));
+        }
+    }
+    // Float positions on two grids round differently: the GPU-against-reference tolerance.
+    EXPECT_LT(largest, kIntensityTolerance);
 }
 
 }  // namespace

@@ -20,23 +20,26 @@ def build_heart(source_dir):
     net.add("VolumeSource", "flow", file="../data/carotid.vtk", field="vectors")
     net.add("IsoSurface", "vessel", isoValue=190.0)
     net.add("MeshAppearance", "vesselLook", color=(0.6, 0.2, 0.2), opacity=0.4)
-    net.add("NoiseVolume", "noise", type="halton", dimensions=(128, 128, 128), points=8000)
-    net.add("LicVolume", "lic", integrator="rk4", stepLength=0.5, steps=25, kernel="hann",
-            minSpeed=2.0, scale=2.0)
-    look = net.add("VolumeAppearance", "licLook", scalar="x", samplingRate=2.0, shading=True)
-    look.transferFunction = {"range": (0.0, 0.1), "points": [
-        (0.0, 1.0, 1.0, 1.0, 0.0), (0.006, 1.0, 0.9, 0.5, 0.0), (0.02, 1.0, 0.95, 0.6, 0.3),
-        (0.04, 1.0, 1.0, 0.8, 0.8), (0.08, 1.0, 1.0, 0.95, 1.0)]}
+    # World units: blobs 2 data units across covering 15 % of the flow's box, streamlines 15
+    # data units each way; contrast normalised (the default).
+    net.add("NoiseVolume", "noise", type="halton", featureSize=2.0, coverage=0.15)
+    net.add("LicVolume", "lic", integrator="rk4", length=15.0, kernel="hann", minSpeed=2.0,
+            scale=2.0)
+    look = net.add("VolumeAppearance", "licLook", scalar="x", samplingRate=2.0)
+    look.transferFunction = {"range": (0.0, 1.0), "points": [
+        (0.0, 1.0, 1.0, 1.0, 0.0), (0.55, 1.0, 0.9, 0.5, 0.0), (0.7, 1.0, 0.95, 0.6, 0.3),
+        (0.85, 1.0, 1.0, 0.8, 0.8), (1.0, 1.0, 1.0, 0.95, 1.0)]}
     collect = net.add("FragmentCollector", "collect", size=(800, 600))
     collect.camera = {"projection": "perspective", "from": (206.5, -4.0, 88.25),
                       "to": (137.5, 104.0, 23.0), "up": (0.0, 0.0, 1.0), "fovY": 30.0,
                       "near": 1.0, "far": 2000.0}
     net.add("HybridCompositor", "compose", background=np.array([0.05, 0.05, 0.07, 1.0]))
-    net.add("ColorLegend", "legend", title="LIC intensity", units="noise density", ticks=5,
-            triad=True)
+    net.add("ColorLegend", "legend", title="LIC intensity", units="normalised", ticks=5,
+            length=0.3, triad=True)
     net.add("ImageWriter", "heart")
     for a, b in [("anatomy.volume", "vessel.volume"), ("vessel.mesh", "vesselLook.input"),
-                 ("vesselLook.output", "collect.meshes"), ("flow.volume", "lic.vectors"),
+                 ("vesselLook.output", "collect.meshes"), ("flow.volume", "noise.box"),
+                 ("flow.volume", "lic.vectors"),
                  ("noise.volume", "lic.noise"), ("lic.volume", "licLook.input"),
                  ("collect.fragments", "compose.fragments"), ("licLook.output", "compose.volumes"),
                  ("compose.image", "legend.input"), ("collect.fragments", "legend.camera"),

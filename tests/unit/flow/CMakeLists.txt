@@ -1,6 +1,7 @@
 add_executable(strata_flow_tests
     test_noise.cpp
     test_lic_reference.cpp
+    test_lic_world.cpp
     test_streamlines.cpp
     test_iso_surface.cpp
 )

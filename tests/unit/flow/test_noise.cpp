@@ -171,6 +171,7 @@ TEST(NoiseVolumeProcessor, OutputsTheGeneratorsValuesOverTheBox) {
     auto& capture = network.emplace<test::Capture<Volume>>("capture");
     network.connect("noise.volume", "capture.input");
     noise.property("type")->setJson("white", "t");
+    noise.property("units")->setJson("voxels", "t");
     noise.property("dimensions")->setJson(Json::array({5, 4, 1}), "t");
     noise.property("seed")->setJson(9, "t");
     noise.property("origin")->setJson(Json::array({1, 2, 3}), "t");
@@ -186,7 +187,8 @@ TEST(NoiseVolumeProcessor, OutputsTheGeneratorsValuesOverTheBox) {
     EXPECT_EQ(v.worldBounds().max, glm::dvec3(3, 5, 3));
     const NoiseGrid expected = whiteNoise({5, 4, 1}, 9);
     for (int y = 0; y < 4; ++y) {
-        for (int x = 0; x < 5; ++x) EXPECT_EQ(float(v.value(x, y, 0)), expected.values[expected.index(x, y, 0)]);
+        for (int x = 0; x < 5; ++x)
+            EXPECT_EQ(float(v.value(x, y, 0)), expected.values[expected.index(x, y, 0)]);
     }
 
     noise.property("type")->setJson("halton", "t");
@@ -202,6 +204,136 @@ TEST(NoiseVolumeProcessor, OutputsTheGeneratorsValuesOverTheBox) {
     EXPECT_EQ(values, halton.values);
     EXPECT_GT(capture.data->valueRange.y, 0.0);
     EXPECT_LE(capture.data->valueRange.y, 1.0);
+}
+
+// World units over an anisotropic box (the carotid's 75 x 48 x 44): cubic voxels, and halton
+// blobs that are round in the world: every voxel holds the closed-form profile of its world
+// distance from the blob's centre.
+TEST(NoiseVolumeProcessor, WorldFeatureSizeGivesRoundFeaturesOnAnAnisotropicBox) {
+    Network network;
+    auto& box = network.emplace<test::VolumeInput>("box");
+    auto& noise = network.emplace<NoiseVolume>("noise");
+    auto& capture = network.emplace<test::Capture<Volume>>("capture");
+    network.connect("box.volume", "noise.box");
+    network.connect("noise.volume", "capture.input");
+    // A flow grid of 76 x 25 x 45 with spacing (1, 2, 1) at (100, 80, 1): box 75 x 48 x 44.
+    box.set(test::makeVectorVolume(
+        {76, 25, 45}, [](glm::dvec3) { return glm::dvec3(1, 0, 0); }, glm::dvec3(1, 2, 1),
+        glm::dvec3(100, 80, 1)));
+    noise.property("featureSize")->setJson(3.0, "t");  // blob diameter 3, 1.5 voxels per radius
+    noise.property("coverage")->setJson(0.0001, "t");  // 75 x 48 x 44 x 1e-4 / (pi 27 / 6): 1
+    noise.property("seed")->setJson(0, "t");           // the first Halton point, unshifted
+    network.compile().run();
+    const Volume& v = *capture.data;
+    EXPECT_EQ(noise.statistics()["points"], 1);
+    // round(extent / 1) + 1 voxels of 1 (3 / (2 x 1.5)) per axis.
+    EXPECT_EQ(v.dimensions, glm::ivec3(76, 49, 45));
+    EXPECT_EQ(v.spacing, glm::dvec3(1.0));
+    EXPECT_EQ(v.origin, glm::dvec3(100, 80, 1));
+    EXPECT_EQ(v.worldBounds().max, glm::dvec3(175, 128, 45));
+    const glm::dvec3 centre = v.origin + halton235(1) * glm::dvec3(75, 48, 44);
+    for (int z = 0; z < v.dimensions.z; ++z) {
+        for (int y = 0; y < v.dimensions.y; ++y) {
+            for (int x = 0; x < v.dimensions.x; ++x) {
+                const glm::dvec3 world = v.origin + glm::dvec3(x, y, z) * v.spacing;
+                const double q = std::pow(glm::length(world - centre) / 1.5, 2);
+                const double expected = q < 1 ? (1 - q) * (1 - q) : 0.0;
+                ASSERT_NEAR(v.value(x, y, z), expected, 1e-6) << x << " " << y << " " << z;
+            }
+        }
+    }
+
+    // A box whose extents are not whole voxels: spacing within half a voxel over the extent
+    // per axis (here 1.3 %), blobs still round (radii per axis from the actual spacing).
+    box.set(test::makeVectorVolume(
+        {20, 12, 9}, [](glm::dvec3) { return glm::dvec3(1, 0, 0); }, glm::dvec3(1.9, 1.3, 0.7)));
+    noise.property("featureSize")->setJson(2.0, "t");  // voxels of 2 / 3
+    network.compile().run();
+    const Volume& w = *capture.data;
+    const glm::dvec3 extent(19 * 1.9, 11 * 1.3, 8 * 0.7);
+    for (int a = 0; a < 3; ++a) {
+        EXPECT_EQ(w.dimensions[a], std::lround(extent[a] * 1.5) + 1) << a;
+        EXPECT_NEAR(w.spacing[a], 2.0 / 3.0, 0.5 * (2.0 / 3.0) * (2.0 / 3.0) / extent[a]) << a;
+    }
+    const glm::dvec3 c = halton235(1) * extent;
+    for (int z = 0; z < w.dimensions.z; ++z) {
+        for (int y = 0; y < w.dimensions.y; ++y) {
+            for (int x = 0; x < w.dimensions.x; ++x) {
+                const double q =
+                    std::pow(glm::length(glm::dvec3(x, y, z) * w.spacing - c) / 1.0, 2);
+                ASSERT_NEAR(w.value(x, y, z), q < 1 ? (1 - q) * (1 - q) : 0.0, 1e-6);
+            }
+        }
+    }
+}
+
+// The same world feature size over boxes of other sizes: the same voxel size, and the number of
+// points grows with the box volume (coverage).
+TEST(NoiseVolumeProcessor, WorldUnitsDoNotDependOnTheBoxSize) {
+    Network network;
+    auto& box = network.emplace<test::VolumeInput>("box");
+    auto& noise = network.emplace<NoiseVolume>("noise");
+    auto& capture = network.emplace<test::Capture<Volume>>("capture");
+    network.connect("box.volume", "noise.box");
+    network.connect("noise.volume", "capture.input");
+    noise.property("featureSize")->setJson(1.5, "t");
+    noise.property("coverage")->setJson(0.1, "t");
+    const auto flowOf = [](glm::ivec3 dims, double spacing) {
+        return test::makeVectorVolume(
+            dims, [](glm::dvec3) { return glm::dvec3(1, 0, 0); }, glm::dvec3(spacing));
+    };
+    box.set(flowOf({31, 21, 11}, 1.0));
+    network.compile().run();
+    const glm::dvec3 small = capture.data->spacing;
+    const int smallPoints = noise.statistics()["points"];
+    box.set(flowOf({31, 21, 11}, 2.0));  // twice the box on every axis, same voxel count
+    network.compile().run();
+    EXPECT_EQ(capture.data->spacing, small);
+    EXPECT_EQ(capture.data->dimensions, glm::ivec3(121, 81, 41));
+    const int largePoints = noise.statistics()["points"];
+    // 30 x 20 x 10 x 0.1 / (pi 1.5^3 / 6) = 339.5 -> 340; eight times the volume: 2716.
+    EXPECT_EQ(smallPoints, 340);
+    EXPECT_EQ(largePoints, 2716);
+}
+
+TEST(NoiseVolumeProcessor, UnitsRefuseTheOtherSystemsPropertiesAndOldFilesLoadAsVoxels) {
+    Network network;
+    auto& noise = network.emplace<NoiseVolume>("noise");
+    network.emplace<test::Capture<Volume>>("capture");
+    network.connect("noise.volume", "capture.input");
+    const auto message = [&] {
+        try {
+            network.compile().run();
+        } catch (const Error& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    noise.property("dimensions")->setJson(Json::array({16, 16, 16}), "t");
+    EXPECT_EQ(message(),
+              "processor 'noise' (NoiseVolume) failed: NoiseVolume: dimensions [16, 16, 16] apply "
+              "to units 'voxels'; with units 'world' set featureSize and coverage (data units)");
+    noise.property("units")->setJson("voxels", "t");
+    noise.property("featureSize")->setJson(0.1, "t");
+    EXPECT_EQ(message(),
+              "processor 'noise' (NoiseVolume) failed: NoiseVolume: featureSize 0.1 apply to "
+              "units 'world'; with units 'voxels' set dimensions and points");
+    noise.property("units")->setJson("world", "t");
+    noise.property("dimensions")->resetToDefault();
+    noise.property("featureSize")->setJson(0.001, "t");
+    EXPECT_EQ(message(),
+              "processor 'noise' (NoiseVolume) failed: NoiseVolume: featureSize 0.001 over the box "
+              "1 x 1 x 1 needs more than 512 voxels on an axis; use a featureSize of at least "
+              "0.005870841487279843");
+
+    // A saved entry that sets the grid in voxels and says nothing about units is from before
+    // units existed; one that says nothing at all gets today's defaults.
+    NoiseVolume old("old");
+    old.loaded(Json{{"dimensions", {128, 128, 128}}, {"points", 8000}});
+    EXPECT_EQ(old.property("units")->toJson(), "voxels");
+    NoiseVolume fresh("fresh");
+    fresh.loaded(Json::object());
+    EXPECT_EQ(fresh.property("units")->toJson(), "world");
 }
 
 }  // namespace
