@@ -12,7 +12,10 @@
 #include "../unit/flow/flow_test_support.h"
 #include "algorithm/lic.h"
 #include "algorithm/noise.h"
+#include "core/processor_factory.h"
+#include "core/workspace.h"
 #include "gl/context.h"
+#include "hybrid/hybrid_module.h"
 #include "processors/flow/lic_volume.h"
 #include "processors/flow/noise_volume.h"
 #include "processors/flow/stream_tubes.h"
@@ -563,6 +566,44 @@ TEST(LicUnits, WorldUnitsGiveTheSameLicOnTwoGridsOnTheGpu) {
     }
     // Float positions on two grids round differently: the GPU-against-reference tolerance.
     EXPECT_LT(largest, kIntensityTolerance);
+}
+
+// Through the workspace format: a version-1 file from before units loads both processors as
+// voxels (and the plain mean); a network in world units saved and loaded again stays in world
+// units, whatever it changed (the loader's rule looks only at the voxel-only properties, which
+// world units refuse to have changed).
+TEST(LicUnits, WorkspacesKeepTheirUnitsThroughSavingAndLoading) {
+    ProcessorFactory factory;
+    registerHybridModule(factory);
+    const auto load = [&](const std::string& text) {
+        auto network = std::make_unique<Network>();
+        Workspace::loadFromString(*network, factory, text, "test.json", ".");
+        return network;
+    };
+    const auto old = load(
+        R"({"strata": 1, "processors": [)"
+        R"({"id": "noise", "type": "NoiseVolume", "properties": {"dimensions": [128, 128, 128],)"
+        R"( "points": 8000}},)"
+        R"({"id": "lic", "type": "LicVolume", "properties": {"stepLength": 0.5, "steps": 25}}]})");
+    EXPECT_EQ(old->find("noise")->property("units")->toJson(), "voxels");
+    EXPECT_EQ(old->find("lic")->property("units")->toJson(), "voxels");
+    EXPECT_EQ(old->find("lic")->property("contrast")->toJson(), "none");
+    // Saved again, it says so and loads the same.
+    const std::string saved = Workspace::toString(*old);
+    EXPECT_EQ(Workspace::toString(*load(saved)), saved);
+
+    Network world;
+    auto& noise = world.emplace<NoiseVolume>("noise");
+    auto& lic = world.emplace<LicVolume>("lic");
+    noise.property("featureSize")->setJson(2.0, "t");
+    lic.property("length")->setJson(15.0, "t");
+    lic.property("contrastDeviation")->setJson(0.2, "t");
+    const std::string worldSaved = Workspace::toString(world);
+    const auto back = load(worldSaved);
+    EXPECT_EQ(back->find("noise")->property("units")->toJson(), "world");
+    EXPECT_EQ(back->find("lic")->property("units")->toJson(), "world");
+    EXPECT_EQ(back->find("lic")->property("contrast")->toJson(), "normalize");
+    EXPECT_EQ(Workspace::toString(*back), worldSaved);
 }
 
 }  // namespace
