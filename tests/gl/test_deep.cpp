@@ -323,6 +323,48 @@ TEST(DeepRender, SamplesAreTheFragmentsTheVolumeRunsAndTheOpaqueSurface) {
     }
 }
 
+// Every layout, and a capture appended to another's fragment list: the deep output reads what
+// the resolve gathers, so each gives the same samples (5 fragments a pixel here) and flattens
+// to its flat image.
+TEST(DeepRender, EveryLayoutAndAnAppendedCapture) {
+    const std::vector<std::shared_ptr<Mesh>> quads = {
+        quadAt(5.0, kFrontColor, 0.35), quadAt(2.0, kMidColor, 0.5), quadAt(-1.0, kBackColor, 0.6),
+        quadAt(-3.0, kFrontColor, 0.3), quadAt(-4.0, kMidColor, 0.45)};
+    for (const char* layout : {"linkedList", "pagedList", "layered", "counted"}) {
+        for (bool append : {false, true}) {
+            const std::string what = std::string(layout) + (append ? ", appended" : "");
+            SCOPED_TRACE(what);
+            DeepScene s({"layouts", quads, {}});
+            Network& n = s.scene.network();
+            VolumeScene::set(s.scene.collect(), "layout", layout);
+            if (append) {
+                n.emplace<FragmentCollector>("collect2");
+                for (const char* p : {"layout", "camera", "size"})
+                    n.link(std::string("collect.") + p, std::string("collect2.") + p);
+                for (const char* m : {"m3", "m4"}) {
+                    n.disconnect(n.outport(std::string(m) + ".mesh"), n.inport("collect.meshes"));
+                    n.connect(std::string(m) + ".mesh", "collect2.meshes");
+                }
+                n.disconnect(n.outport("collect.fragments"), n.inport("compose.fragments"));
+                n.connect("collect.fragments", "collect2.append");
+                n.connect("collect2.fragments", "compose.fragments");
+                VolumeScene::set(*n.find("collect2"), "layout", layout);
+            }
+            const Image& flat = s.scene.render();
+            const DeepImage& deep = *s.deep->image;
+            expectTidy(deep, what);
+            for (int y = 0; y < flat.height; ++y) {
+                for (int x = 0; x < flat.width; ++x) {
+                    ASSERT_EQ(deep.sampleCount(x, y), 5u) << x << "," << y;
+                    const glm::dvec4 f = flattenDeepPixel(deep.pixel(x, y));
+                    for (int k = 0; k < 4; ++k)
+                        ASSERT_NEAR(f[k], flat.at(x, y)[k], 5e-7);
+                }
+            }
+        }
+    }
+}
+
 // The deep variant is a resolve of its own; the flat image it makes is the same to the bit.
 TEST(DeepRender, TheFlatImageDoesNotChange) {
     for (const SceneSpec& spec : flattenScenes()) {
