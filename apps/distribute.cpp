@@ -562,7 +562,10 @@ RunStatistics DataParallelRun::renderFrame() {
             m.voxels = record.statistics.value("volumeVoxels", std::uint64_t(0));
         }
     }
-    m.renderMs += millisecondsSince(renderStart);
+    const double frameRenderMs = millisecondsSince(renderStart);
+    m.renderMs += frameRenderMs;
+    double frameCompositeMs = 0.0;
+    std::uint64_t frameBytes = 0;
 
     // Every rank rendered its brick (or the job stops here), then the images are composited.
     if (m.job)
@@ -575,6 +578,8 @@ RunStatistics DataParallelRun::renderFrame() {
         CompositeFigures figures;
         compositeAcrossRanks(m.job, m.tree, list->camera, images[i], figures);
         m.compositeMs += figures.milliseconds;
+        frameCompositeMs += figures.milliseconds;
+        frameBytes += figures.bytesSent;
         m.compositeBytes += figures.bytesSent;
         m.method = figures.method;
         if (m.rank != 0)
@@ -600,6 +605,20 @@ RunStatistics DataParallelRun::renderFrame() {
         out.setData(std::move(image));
     }
     ++m.frames;
+    // This frame's figures of this rank, among the processors' records (the benchmark takes
+    // medians over frames from them).
+    ProcessorRunRecord record;
+    record.identifier = "distribute";
+    record.type = "DataParallel";
+    record.milliseconds = frameRenderMs + frameCompositeMs;
+    record.statistics = {{"rank", m.rank},
+                         {"renderMs", frameRenderMs},
+                         {"compositeMs", frameCompositeMs},
+                         {"compositeBytesSent", frameBytes},
+                         {"compositing", m.method},
+                         {"fragments", m.fragments},
+                         {"volumeVoxels", m.voxels}};
+    stats.ran.push_back(std::move(record));
     if (m.rank == 0)
         add(m.plan->run());
     stats.milliseconds = millisecondsSince(start);
