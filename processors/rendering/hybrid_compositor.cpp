@@ -271,8 +271,14 @@ void HybridCompositor::process() {
     const std::size_t samples = static_cast<std::size_t>(captureSize.x) * captureSize.y;
     const ABuffer* abuffer = list.abuffer.get();
     const bool deep = deep_.isRead();
-    if (deep)
+    if (deep) {
         checkDeep(list);
+    } else if (deepCapacity_ > 0) {
+        // Nothing reads the deep output any more: its buffers go.
+        deepSamples_ = gl::Buffer();
+        deepPixels_ = gl::Buffer();
+        deepCapacity_ = 0;
+    }
 
     const auto lastImage = image_.getData();
     ensureTargets(targets_, size, 1 + (lastImage && lastImage->texture == targets_.color ? 1 : 0));
@@ -402,6 +408,7 @@ void HybridCompositor::process() {
     if (deep) {
         deepImage = downloadDeep(size);
         statistics_["deepSamples"] = deepImage->samples.size();
+        statistics_["deepBytesAllocated"] = deepSamples_.size() + deepPixels_.size();
     }
     for (const auto& [pass, ms] : timers_.collect())
         statistics_["gpuMilliseconds"][pass] = ms;

@@ -388,6 +388,16 @@ TEST(DeepRender, TheFlatImageDoesNotChange) {
         }
         EXPECT_FALSE(flatOnly.compose().statistics()["downloaded"]["deep"].get<bool>());
         EXPECT_TRUE(s.scene.compose().statistics()["downloaded"]["deep"].get<bool>());
+        EXPECT_EQ(s.scene.compose().statistics()["deepSamples"].get<std::size_t>(),
+                  s.deep->image->samples.size());
+        // Disconnected, the deep output computes nothing and keeps no buffers.
+        s.scene.network().disconnect(s.scene.network().outport("compose.deep"),
+                                     s.scene.network().inport("deepCapture.deep"));
+        s.scene.network().remove("deepCapture");
+        s.scene.compose().invalidate(InvalidationLevel::Output);
+        s.scene.render();
+        EXPECT_FALSE(s.scene.compose().statistics().contains("deepBytesAllocated"));
+        EXPECT_FALSE(s.scene.compose().statistics()["downloaded"]["deep"].get<bool>());
     }
 }
 
@@ -685,6 +695,24 @@ TEST(DeepExr, ExampleWorkspaceRendersWithStrataRun) {
         EXPECT_LE(worst, 2e-6) << frame;
         EXPECT_GT(volumeSamples, 1000u) << frame;  // the carotid volume is in it
     }
+}
+
+// A refused setting through the command line: exit status 1, the compositor's one-line
+// message, and no deep file.
+TEST(DeepRefusals, StrataRunSaysWhichSettingAndWritesNoDeepFile) {
+    TemporaryFolder folder("cli");
+    const std::string workspace =
+        std::string(STRATA_SOURCE_DIR) + "/workspaces/examples/deep_carotid.json";
+    const CliResult r = runStrata("run " + workspace + " --output " + folder.path().string() +
+                                  " --set collect.samples=4");
+    EXPECT_EQ(r.exitCode, 1) << r.output;
+    EXPECT_NE(r.output.find("HybridCompositor 'compose': the deep output needs one sample per "
+                            "pixel, the FragmentCollector's samples is 4"),
+              std::string::npos)
+        << r.output;
+    EXPECT_FALSE(fs::exists(folder / "deep_carotid.exr"));
+    for (const auto& entry : fs::directory_iterator(folder.path()))
+        EXPECT_EQ(entry.path().extension(), ".png") << entry.path();  // no .exr, no temporary
 }
 
 // ---- Refusals -----------------------------------------------------------------------------
