@@ -661,6 +661,40 @@ TEST(DeepExr, MergingTwoHalvesGivesTheWholeScene) {
     }
 }
 
+// Two overlapping volumes rendered separately (half A: the slab t in [6, 14] and a quad in
+// front; half B: a second, redder slab t in [3, 11]), merged by oiiotool --deepmerge, against
+// both cast together. The merge splits each file's volume sample at the other's ends and
+// combines the coincident pieces of uniform material (opacities multiply, colours mix in
+// proportion to optical depth: "Interpreting OpenEXR Deep Pixels"), which is what Strata's
+// joint integration of two homogeneous media gives, so only float rounding separates them
+// (bound 1e-5, as for the homogeneous slab above).
+TEST(DeepExr, MergingTwoOverlappingVolumesGivesBothCastTogether) {
+    if (!haveOiiotool())
+        GTEST_SKIP() << "oiiotool (openimageio-tools) is not installed";
+    TemporaryFolder folder("merge_volumes");
+    auto first =
+        styled(slab([](int) { return 1.0f; }), rampStyle({0, 2}, kSlabColor, 0.08, 0.08, 2.0));
+    auto second = styled(slab([](int) { return 1.0f; }, -1.0),
+                         rampStyle({0, 2}, glm::dvec3(0.9, 0.3, 0.1), 0.12, 0.12, 2.0));
+    const auto front = quadAt(8.0, kFrontColor, 0.35);
+    const Image expected = DeepScene({"whole", {front}, {first, second}}).scene.render();
+    const SceneSpec halfA{"halfA", {front}, {first}};
+    const SceneSpec halfB{"halfB", {}, {second}};
+    for (const SceneSpec* half : {&halfA, &halfB}) {
+        DeepScene s(*half);
+        s.scene.network().outputPlaces().setDirectory(folder.path());
+        s.scene.network().emplace<DeepImageWriter>(half->name);
+        s.scene.network().connect("compose.deep", std::string(half->name) + ".deep");
+        s.scene.render();
+    }
+    oiiotool(folder / "halfA.exr" + " " + folder / "halfB.exr" + " --deepmerge -o " +
+             folder / "merged.exr");
+    const Image flattened = flattenSorted(readDeepExr(folder / "merged.exr"));
+    const double worst = maxDifference(flattened, expected);
+    std::printf("[ deep ] merge of two overlapping volumes: max error %.3g\n", worst);
+    EXPECT_LE(worst, 1e-5);
+}
+
 // The example workspace, through `strata run` as a user runs it: its deep file flattens to its
 // flat EXR (the background is transparent there, since it is no sample), and --orbit numbers
 // the deep files like the images.
