@@ -218,8 +218,9 @@ void main() {
     }
     sortKept();
 #if STRATA_DEEP
-    // Fragments, volume runs (at most one before each fragment, one after each volume's exit
-    // and one at the end), the tail and the opaque surface.
+    // Fragments, volume runs (at most one before each fragment, one each time the ray leaves
+    // every volume, which takes an exit of its own each time, and one at the end), the tail and
+    // the opaque surface.
     deepReserve(STRATA_VOLUMES > 0 ? 2u * keptCount + uint(STRATA_VOLUMES) + 3u : keptCount + 2u);
 #endif
 

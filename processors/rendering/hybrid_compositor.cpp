@@ -171,6 +171,14 @@ void HybridCompositor::checkDeep(const FragmentList& list) const {
                     std::to_string(list.samplesPerAxis * list.samplesPerAxis) +
                     " (deep pixels of sub-sample rays cannot be averaged; set samples to 1)");
     }
+    // Both exist only to measure what they cost, and both would break the samples' depth
+    // order: unsorted fragments, a ray step reaching past the fragment composited after it.
+    if (!sort_.get())
+        throw Error(who + ": the deep output needs sorted fragments (sort is off)");
+    if (!stepSplitting_.get() && raycaster_.count() > 0)
+        throw Error(who +
+                    ": the deep output needs stepSplitting on (off, a ray step that a "
+                    "fragment falls in would overlap the fragment's sample)");
     if (list.overflow == OverflowPolicy::Mark) {
         throw Error(who +
                     ": the deep output cannot show marked pixels, the FragmentCollector's "
@@ -271,9 +279,7 @@ void HybridCompositor::process() {
     const std::size_t samples = static_cast<std::size_t>(captureSize.x) * captureSize.y;
     const ABuffer* abuffer = list.abuffer.get();
     const bool deep = deep_.isRead();
-    if (deep) {
-        checkDeep(list);
-    } else if (deepCapacity_ > 0) {
+    if (!deep && deepCapacity_ > 0) {
         // Nothing reads the deep output any more: its buffers go.
         deepSamples_ = gl::Buffer();
         deepPixels_ = gl::Buffer();
@@ -315,6 +321,8 @@ void HybridCompositor::process() {
         }
     }
     raycaster_.prepare(volumes, "HybridCompositor '" + identifier() + "'", list.clipBox);
+    if (deep)
+        checkDeep(list);
     const gl::Program& program = resolveProgram(list, raycaster_.count(), deep);
     if (deep) {
         prepareDeep(list, raycaster_.count());

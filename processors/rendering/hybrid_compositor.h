@@ -33,11 +33,12 @@ namespace strata {
 //
 // The `deep` outport (computed only while something reads it: the resolve variant with
 // STRATA_DEEP) holds every pixel's samples as the composite used them: each fragment a point
-// sample, each run of volume steps between two fragments (or the ray's entry, a volume's exit,
-// its end) one volume sample [z, zBack] of that run's premultiplied colour and alpha, the
-// overflow tail over its fragments' depth range, the opaque surface with alpha 1; "over" of
-// them front to back is the image before the background (no sample). Supersampled captures
-// and the `mark` overflow policy are refused for it (docs/abuffer.md#deep-output).
+// sample, each run of volume steps between two events (a fragment, the ray's entry, the ray
+// leaving every volume, its end) one volume sample [z, zBack] of that run's premultiplied
+// colour and alpha, the overflow tail over its fragments' depth range, the opaque surface with
+// alpha 1; "over" of them front to back is the image before the background (no sample).
+// Supersampled captures and the `mark` overflow policy are refused for it
+// (docs/abuffer.md#deep-output).
 class HybridCompositor : public Processor {
 public:
     explicit HybridCompositor(std::string identifier);

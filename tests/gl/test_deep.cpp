@@ -787,6 +787,26 @@ TEST(DeepRefusals, SupersamplingAndMarkedOverflowNameTheirProperty) {
             << message;
         expectOneLine(message);
     }
+    // sort and stepSplitting off (settings that only measure what they cost) would break the
+    // depth order of the samples.
+    {
+        DeepScene s(specs[0]);
+        VolumeScene::set(s.scene.compose(), "sort", false);
+        const std::string message = errorOf([&] { s.scene.render(); });
+        EXPECT_NE(message.find("HybridCompositor 'compose': the deep output needs sorted "
+                               "fragments (sort is off)"),
+                  std::string::npos)
+            << message;
+    }
+    {
+        DeepScene s(specs[3]);
+        VolumeScene::set(s.scene.compose(), "stepSplitting", false);
+        const std::string message = errorOf([&] { s.scene.render(); });
+        EXPECT_NE(message.find("HybridCompositor 'compose': the deep output needs stepSplitting "
+                               "on"),
+                  std::string::npos)
+            << message;
+    }
     // Without the deep output both render as before.
     {
         VolumeScene plain(1, 0);
