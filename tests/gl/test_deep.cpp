@@ -749,6 +749,22 @@ TEST(DeepRefusals, StrataRunSaysWhichSettingAndWritesNoDeepFile) {
         EXPECT_EQ(entry.path().extension(), ".png") << entry.path();  // no .exr, no temporary
 }
 
+// Data-parallel rendering composites the bricks' flat images only; a deep output would hold
+// one brick, so it is refused before anything renders.
+TEST(DeepRefusals, DistributeDataRefusesTheDeepOutput) {
+    TemporaryFolder folder("distribute");
+    const std::string workspace =
+        std::string(STRATA_SOURCE_DIR) + "/workspaces/examples/deep_carotid.json";
+    const CliResult r = runStrata("run " + workspace + " --output " + folder.path().string() +
+                                  " --distribute data");
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+    EXPECT_NE(r.output.find("--distribute data: HybridCompositor 'compose': its deep output is "
+                            "read, but deep images of bricks are not composited; disconnect it"),
+              std::string::npos)
+        << r.output;
+    EXPECT_TRUE(fs::is_empty(folder.path()));
+}
+
 // ---- Refusals -----------------------------------------------------------------------------
 
 std::string errorOf(const std::function<void()>& f) {
