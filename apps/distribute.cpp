@@ -151,10 +151,9 @@ void splitNode(BrickTree& tree, int n, const Bounds& scene, std::vector<WorkPoin
             }
         }
     }
-    // A plane outside the brick would leave a side empty of space: keep it strictly inside.
-    const double lo = node.box.min[axis], hi = node.box.max[axis];
-    if (!(plane > lo && plane < hi))
-        plane = lo + fraction * (hi - lo);
+    // A plane outside the brick's part of the scene would leave a side empty: keep it inside.
+    if (!(plane > inside.min[axis] && plane < inside.max[axis]))
+        plane = inside.min[axis] + fraction * extent[axis];
 
     BrickTree::Node low, high;
     low.firstRank = node.firstRank;
@@ -188,14 +187,24 @@ BrickTree splitBricks(const Bounds& scene, const std::vector<WorkPoint>& points,
     if (scene.empty())
         throw Error("--distribute data: the scene has no bounds (no mesh or volume with data)");
     BrickTree tree;
+    tree.scene = scene;
     BrickTree::Node root;
     root.ranks = ranks;
-    const double pad = 1e-6 * std::max(glm::length(scene.size()), 1e-30);
-    root.box.min = scene.min - pad;
-    root.box.max = scene.max + pad;
+    // Open outer faces: a fragment at a silhouette may be interpolated a little outside the
+    // scene's box (by more than 1e-4 world units, seen on llvmpipe), and must still fall in a
+    // brick. Finite, so that the clip box stays a number in JSON and in GLSL.
+    root.box.min = glm::dvec3(-kOpenFace);
+    root.box.max = glm::dvec3(kOpenFace);
     tree.nodes.push_back(root);
-    splitNode(tree, 0, root.box, points);
+    splitNode(tree, 0, scene, points);
     return tree;
+}
+
+Bounds BrickTree::brickInScene(int rank) const {
+    Bounds b = brick(rank);
+    b.min = glm::max(b.min, scene.min);
+    b.max = glm::min(b.max, scene.max);
+    return b;
 }
 
 void compositeOver(const float* front, const float* back, float* out, std::size_t pixels) {
@@ -657,7 +666,7 @@ Json dataParallelSummary(const Json& ranks) {
 Json DataParallelRun::statistics() const {
     const Impl& m = *impl_;
     Json j;
-    j["brick"] = m.tree.nodes.empty() ? Json() : boundsJson(m.tree.brick(m.rank));
+    j["brick"] = m.tree.nodes.empty() ? Json() : boundsJson(m.tree.brickInScene(m.rank));
     j["brickVoxels"] = m.workVoxels;
     j["brickTriangles"] = m.workTriangles;
     j["fragments"] = m.fragments;

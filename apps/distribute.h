@@ -52,10 +52,14 @@ struct BrickTree {
         Bounds box;
     };
     std::vector<Node> nodes;
+    Bounds scene;  // the box that was split
 
     int ranks() const { return nodes.empty() ? 0 : nodes[0].ranks; }
     const Node& leaf(int rank) const;
     Bounds brick(int rank) const { return leaf(rank).box; }
+    // The brick within the scene's box (the outer faces of the bricks are open, at
+    // kOpenFace): for statistics.
+    Bounds brickInScene(int rank) const;
     // The node holding exactly ranks [first, first + count); -1 when there is none.
     int node(int first, int count) const;
     // Whether the low child of `node` is in front of the high one for this camera: the side
@@ -71,9 +75,10 @@ struct BrickTree {
 // the brick clipped to the scene) where the weight below the plane is count/2 of the node's
 // ranks over count of its weight, with voxels and triangles each counting half (their shares
 // of the node's totals; only one of them when the other is absent). Without work points in a
-// node the brick is cut at that fraction of its length. The outer faces of the root are the
-// scene's box padded by 1e-6 of its diagonal on each side, so that nothing on the scene's
-// bounds falls outside every half-open brick.
+// node the brick is cut at that fraction of its length (within the scene). The root's faces
+// are open (at -kOpenFace and kOpenFace), so that every point belongs to exactly one brick,
+// also one a little outside the scene's box.
+constexpr double kOpenFace = 1e30;
 BrickTree splitBricks(const Bounds& scene, const std::vector<WorkPoint>& points, int ranks);
 
 // Five floats a pixel: premultiplied RGBA and the depth (+infinity: none).

@@ -170,11 +170,16 @@ void FragmentCollector::drawMeshes(const gl::Program& program,
     setClipBoxUniforms(program, clipBox);
     const std::string who = "FragmentCollector '" + identifier() + "'";
     for (const auto& mesh : meshes) {
-        // A mesh whose bounds miss the clip box has no fragment inside it.
+        // A mesh whose bounds miss the clip box has no fragment inside it. With a margin: the
+        // rasterizer's interpolated positions stray a little outside a mesh's box at
+        // silhouettes (more than 1e-4 world units on llvmpipe), and such a fragment must still
+        // reach the box it falls in.
         if (!clipBox.empty()) {
             const Bounds b = mesh->bounds();
-            if (b.empty() || glm::any(glm::lessThan(b.max, clipBox.min)) ||
-                glm::any(glm::greaterThan(b.min, clipBox.max)))
+            const glm::dvec3 margin(0.01 * glm::length(b.size()) +
+                                    1e-5 * glm::length(glm::abs(b.min) + glm::abs(b.max)));
+            if (b.empty() || glm::any(glm::lessThan(b.max + margin, clipBox.min)) ||
+                glm::any(glm::greaterThan(b.min - margin, clipBox.max)))
                 continue;
         }
         const MeshCache::Draw draw = meshCache_.get(mesh, allocations_, who);

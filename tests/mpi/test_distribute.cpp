@@ -110,8 +110,22 @@ TEST(BrickSplit, EmptyOfPointsCutsByLength) {
     const Bounds scene = box({0.0, 0.0, 0.0}, {4.0, 1.0, 1.0});
     const BrickTree tree = splitBricks(scene, {}, 4);
     for (int r = 0; r < 4; ++r) {
-        const Bounds b = tree.brick(r);
-        EXPECT_NEAR(b.max.x - b.min.x, 1.0, 1e-5) << "rank " << r;
+        const Bounds b = tree.brickInScene(r);
+        EXPECT_NEAR(b.max.x - b.min.x, 1.0, 1e-9) << "rank " << r;
+    }
+}
+
+// A point a little outside the scene's box (a fragment interpolated past a silhouette) still
+// belongs to exactly one brick: the outer faces are open.
+TEST(BrickSplit, PointsOutsideTheSceneBelongToOneBrick) {
+    const Bounds scene = box({0.0, 0.0, 0.0}, {1.0, 1.0, 1.0});
+    const BrickTree tree = splitBricks(scene, uniformPoints(500, scene, 4), 4);
+    for (const glm::dvec3 p : {glm::dvec3(-1e-3, 0.5, 0.5), glm::dvec3(1.0, 1.0, 1.0),
+                               glm::dvec3(0.5, 1.001, -0.001), glm::dvec3(-5.0, 7.0, 9.0)}) {
+        int count = 0;
+        for (int r = 0; r < 4; ++r)
+            count += inside(tree.brick(r), p) ? 1 : 0;
+        EXPECT_EQ(count, 1) << p.x << " " << p.y << " " << p.z;
     }
 }
 

@@ -2,7 +2,7 @@
 # strata run --distribute data under mpirun on this machine (issue 16): the composite of the
 # ranks' bricks against the one-process image, and failing ranks.
 # Usage: test_mpi_data.sh STRATA IMAGE_COMPARE SOURCE_DIR CASE
-#   CASE: heart | shells | inside | edgeon | fault-data | fault-context
+#   CASE: heart | shells | inside | edgeon | orbit | fault-data | fault-context
 # Exits 77 (skipped) when mpirun is missing.
 #
 # The bounds, and why (premultiplied linear RGBA, EXR; strata_image_compare MAX MEAN FRACTION):
@@ -45,13 +45,14 @@ render() {
     fi
 }
 
-# same FILE NAME...: each run's FILE against the one-process run's, within the bounds.
+# same FILE NAME...: each run's FILE against the one-process run's (in $reference, default
+# one), within the bounds.
 same() {
     local file=$1
     shift
     for name in "$@"; do
-        echo -n "$name: "
-        "$compare" "$work/one/$file" "$work/$name/$file" "${bounds[@]}" ||
+        echo -n "$name $file: "
+        "$compare" "$work/${reference:-one}/$file" "$work/$name/$file" "${bounds[@]}" ||
             fail "$name differs from one process beyond the bounds"
     done
 }
@@ -81,19 +82,16 @@ case $case_name in
 heart)
     ws=("$source_dir/workspaces/heart.json" --size 160x120 --set heart.format=exr)
     render one 0 "${ws[@]}"
-    render n1 1 "${ws[@]}"
     render n2 2 "${ws[@]}"
     render n4 4 "${ws[@]}"
-    same heart.exr n1 n2 n4
+    same heart.exr n2 n4
     stats n4 4 "binary swap"
     ;;
 shells)
     render one 0 "${shells[@]}"
     render n2 2 "${shells[@]}"
-    render n3 3 "${shells[@]}"
     render n4 4 "${shells[@]}"
-    same shells.exr n2 n3 n4
-    stats n3 3 "direct send"
+    same shells.exr n2 n4
     stats n4 4 "binary swap"
     ;;
 inside)
@@ -103,14 +101,50 @@ inside)
     render n3 3 "${shells[@]}" --set "$camera"
     render n4 4 "${shells[@]}" --set "$camera"
     same shells.exr n3 n4
+    stats n3 3 "direct send"
     ;;
 edgeon)
     # Orthographic along z: every split of x or y (the scene's long sides) is seen edge-on, its
     # face a line of pixels whose rays run inside the plane (they belong to one brick only).
     camera='collect.camera={"projection":"orthographic","from":[137.5,104.0,200.0],"to":[137.5,104.0,23.0],"up":[0,1,0],"height":60,"near":0.5,"far":2000}'
+    # One rank too: its one brick is the whole space, so the image is one process's, bit
+    # for bit (the bound holds trivially; the test's output shows max 0).
     render one 0 "${shells[@]}" --set "$camera"
+    render n1 1 "${shells[@]}" --set "$camera"
     render n4 4 "${shells[@]}" --set "$camera"
-    same shells.exr n4
+    same shells.exr n1 n4
+    ;;
+orbit)
+    # Several frames: the camera moves round the bricks, so their visibility order changes; one
+    # progress line per frame for the job.
+    anim=(--orbit 4 --frames 1:4:2)
+    render one 0 "${shells[@]}" "${anim[@]}"
+    render n4 4 "${shells[@]}" "${anim[@]}"
+    same shells_0001.exr n4
+    same shells_0003.exr n4
+    for k in 1 2; do
+        [ "$(grep -c "^frame $k/2 " "$work/n4.log")" -eq 1 ] ||
+            { cat "$work/n4.log"; fail "progress line 'frame $k/2' not exactly once"; }
+    done
+    # Early fragment discarding while the camera moves: each brick discards behind its own
+    # opaque-enough depth of the last frame, which is never nearer than the whole image's, so
+    # a brick discards no more than one process does (measured at frame 3: one process's mean
+    # error 3.7e-4, the 4 bricks' 1.4e-6).
+    discard=(--set collect.earlyDiscard=true --interactive)
+    render n4-discard 4 "${shells[@]}" "${anim[@]}" "${discard[@]}"
+    python3 - "$work/n4-discard.json" <<'PY' || fail "n4-discard: nothing discarded"
+import json, sys
+j = json.load(open(sys.argv[1]))
+discarded = sum(p.get("statistics", {}).get("discardedFragments", 0)
+                for r in j["ranks"] for f in r["frames"] for p in f["ran"])
+assert discarded > 0, discarded
+print("fragments discarded by the bricks:", discarded)
+PY
+    # The mean bound of one process's discarding (docs/early_discard.md: what hides behind a
+    # 0.99-opaque pixel, silhouettes moved by a pixel) holds for the bricks too.
+    echo -n "4 ranks, discarding: "
+    "$compare" "$work/one/shells_0003.exr" "$work/n4-discard/shells_0003.exr" 1 0.01 1 ||
+        fail "4 ranks with discarding beyond the bound"
     ;;
 fault-data | fault-context)
     # Rank 1 cannot open its data file (or its OpenGL context): the job fails with rank 1's
