@@ -28,7 +28,7 @@ gtest_discover_tests(strata_distribute_tests DISCOVERY_TIMEOUT 60)
 add_executable(strata_image_compare image_compare.cpp)
 target_link_libraries(strata_image_compare PRIVATE strata_io strata_warnings)
 if(MPI_C_FOUND)
-    foreach(_case heart shells inside edgeon orbit fault-data fault-context)
+    foreach(_case heart shells inside edgeon orbit fault-data fault-context silent)
         add_test(NAME MpiData.${_case}
                  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_mpi_data.sh
                          $<TARGET_FILE:strata> $<TARGET_FILE:strata_image_compare>

@@ -2,7 +2,7 @@
 # strata run --distribute data under mpirun on this machine (issue 16): the composite of the
 # ranks' bricks against the one-process image, and failing ranks.
 # Usage: test_mpi_data.sh STRATA IMAGE_COMPARE SOURCE_DIR CASE
-#   CASE: heart | shells | inside | edgeon | orbit | fault-data | fault-context
+#   CASE: heart | shells | inside | edgeon | orbit | fault-data | fault-context | silent
 # Exits 77 (skipped) when mpirun is missing.
 #
 # The bounds, and why (premultiplied linear RGBA, EXR; strata_image_compare MAX MEAN FRACTION):
@@ -174,6 +174,37 @@ fault-data | fault-context)
         fail "files written: $(ls -A "$work/out" | tr '\n' ' ')"
     # Far below --mpi-timeout: the others learnt of the failure instead of waiting.
     [ $elapsed -lt 50 ] || fail "took $elapsed s"
+    ;;
+silent)
+    # Rank 1 stops (SIGSTOP) in the middle of an orbit: rank 0 must give up after
+    # --mpi-timeout at the frame's agreement (or in a compositing round) and end the job.
+    long=(run "${shells[@]}" --distribute data --size 48x36 --orbit 300 --mpi-timeout 4)
+    start=$(date +%s)
+    timeout 120 mpirun --oversubscribe --allow-run-as-root -n 2 "$strata" "${long[@]}" \
+        -o "$work/out" >"$work/log" 2>&1 &
+    job=$!
+    for _ in $(seq 1 3000); do
+        [ -e "$work/out/shells_0001.exr" ] && break
+        sleep 0.01
+    done
+    stopped=""
+    for pid in $(pgrep -f -- "--orbit 300 --mpi-timeout 4" || true); do
+        if tr '\0' '\n' <"/proc/$pid/environ" 2>/dev/null | grep -qx "OMPI_COMM_WORLD_RANK=1"; then
+            kill -STOP "$pid" && stopped=$pid
+        fi
+    done
+    [ -n "$stopped" ] || { kill $job; fail "rank 1 not found"; }
+    set +e
+    wait $job
+    rc=$?
+    set -e
+    elapsed=$(( $(date +%s) - start ))
+    kill -CONT "$stopped" 2>/dev/null || true
+    grep -v "^frame\|^wrote" "$work/log" || true
+    [ $rc -ne 0 ] && [ $rc -ne 124 ] || fail "exit code $rc with a stopped rank"
+    grep -q "^strata: error: rank 0: no word from rank(s) 1 for 4 s (--mpi-timeout)" "$work/log" ||
+        fail "no time-out message"
+    [ $elapsed -lt 100 ] || fail "took $elapsed s"
     ;;
 *)
     fail "unknown case $case_name"
