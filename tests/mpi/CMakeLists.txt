@@ -27,6 +27,10 @@ gtest_discover_tests(strata_distribute_tests DISCOVERY_TIMEOUT 60)
 # strata run --distribute data under mpirun on 1, 2, 3 and 4 ranks against one process.
 add_executable(strata_image_compare image_compare.cpp)
 target_link_libraries(strata_image_compare PRIVATE strata_io strata_warnings)
+# The clip box on its own and the refusals need no MPI.
+add_test(NAME MpiData.clipbox
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_mpi_data.sh $<TARGET_FILE:strata>
+                 $<TARGET_FILE:strata_image_compare> ${PROJECT_SOURCE_DIR} clipbox)
 if(MPI_C_FOUND)
     foreach(_case heart shells inside edgeon orbit fault-data fault-context silent)
         add_test(NAME MpiData.${_case}

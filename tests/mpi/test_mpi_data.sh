@@ -2,7 +2,8 @@
 # strata run --distribute data under mpirun on this machine (issue 16): the composite of the
 # ranks' bricks against the one-process image, and failing ranks.
 # Usage: test_mpi_data.sh STRATA IMAGE_COMPARE SOURCE_DIR CASE
-#   CASE: heart | shells | inside | edgeon | orbit | fault-data | fault-context | silent
+#   CASE: heart | shells | inside | edgeon | orbit | fault-data | fault-context | silent |
+#         clipbox (one process, no mpirun: the clip box on its own and the refusals)
 # Exits 77 (skipped) when mpirun is missing.
 #
 # The bounds, and why (premultiplied linear RGBA, EXR; strata_image_compare MAX MEAN FRACTION):
@@ -21,7 +22,7 @@ strata=$1
 compare=$2
 source_dir=$3
 case_name=$4
-if ! command -v mpirun >/dev/null; then
+if [ "$case_name" != clipbox ] && ! command -v mpirun >/dev/null; then
     echo "SKIP: mpirun not found (Debian: openmpi-bin)"
     exit 77
 fi
@@ -205,6 +206,38 @@ silent)
     grep -q "^strata: error: rank 0: no word from rank(s) 1 for 4 s (--mpi-timeout)" "$work/log" ||
         fail "no time-out message"
     [ $elapsed -lt 100 ] || fail "took $elapsed s"
+    ;;
+clipbox)
+    # A box holding the whole scene renders the unclipped image, bit for bit; half of it less.
+    render one 0 "${shells[@]}"
+    render all 0 "${shells[@]}" --set 'collect.clipBox=[0,0,-100,300,300,200]'
+    render half 0 "${shells[@]}" --set 'collect.clipBox=[0,0,-100,137.5,300,200]'
+    echo -n "whole box: "
+    "$compare" "$work/one/shells.exr" "$work/all/shells.exr" 0 0 0 || fail "a box round everything clips"
+    echo -n "half box: "
+    if "$compare" "$work/one/shells.exr" "$work/half/shells.exr" 0.05 1 1; then
+        fail "half of the scene clipped away changed little"
+    fi
+    # Refusals, each naming the property and the value (exit 1: runtime; 2: usage).
+    expect() {  # CODE MESSAGE ARGS...
+        local code=$1 message=$2
+        shift 2
+        set +e
+        "$strata" run "$@" -o "$work/refused" >"$work/refused.log" 2>&1
+        local rc=$?
+        set -e
+        [ $rc -eq "$code" ] || { cat "$work/refused.log"; fail "exit $rc, expected $code"; }
+        grep -qF -- "$message" "$work/refused.log" || { cat "$work/refused.log"; fail "no '$message'"; }
+    }
+    expect 1 "FragmentCollector 'collect': clipBox [1, 2, 3] has 3 numbers, expected 6 ([xmin, ymin, zmin, xmax, ymax, zmax]) or none" \
+        "${shells[@]}" --set 'collect.clipBox=[1,2,3]'
+    expect 1 "FragmentCollector 'collect': clipBox [0, 0, 0, 1, -1, 1]: each minimum must be below its maximum" \
+        "${shells[@]}" --set 'collect.clipBox=[0,0,0,1,-1,1]'
+    expect 2 "--distribute data: FragmentCollector 'collect' has samples 4; bricks are composited exactly only per sample, use samples 1" \
+        "${shells[@]}" --distribute data --set collect.samples=4
+    expect 2 "--distribute data: FragmentCollector 'collect' sets a clipBox; the bricks are the clip boxes here" \
+        "${shells[@]}" --distribute data --set 'collect.clipBox=[0,0,0,1,1,1]'
+    [ ! -e "$work/refused" ] || [ -z "$(ls -A "$work/refused")" ] || fail "a refused run wrote files"
     ;;
 *)
     fail "unknown case $case_name"
