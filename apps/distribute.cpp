@@ -511,13 +511,7 @@ DataParallelRun::DataParallelRun(Network& network, const ExecutionPlan& plan, Mp
                              "': its deep output is read, but deep images of bricks are not "
                              "composited; disconnect it");
         }
-        // The bricks' images are composited over a transparent background, which is applied
-        // once, after compositing.
-        Property* background = c->property("background");
-        const Json bg = background->toJson();
-        m.backgrounds.emplace_back(bg[0].get<double>(), bg[1].get<double>(), bg[2].get<double>(),
-                                   bg[3].get<double>());
-        background->setJson(Json::array({0.0, 0.0, 0.0, 0.0}), "--distribute data");
+        m.backgrounds.emplace_back(0.0);
         network.outport(c->identifier() + ".image").setReadOutside(true);
         m.compositorTargets.push_back(c->identifier());
     }
@@ -539,6 +533,29 @@ DataParallelRun::~DataParallelRun() = default;
 
 RunStatistics DataParallelRun::renderFrame() {
     Impl& m = *impl_;
+    // The bricks' images are composited over a transparent background, which is applied once,
+    // after compositing. The property keeps the user's value between frames (a sweep or a
+    // camera path may set it, also to transparent), and is transparent only during the render.
+    struct Transparent {
+        Impl& m;
+        explicit Transparent(Impl& impl) : m(impl) {
+            for (std::size_t i = 0; i < m.compositors.size(); ++i) {
+                Property* background = m.compositors[i]->property("background");
+                const Json bg = background->toJson();
+                m.backgrounds[i] = glm::dvec4(bg[0].get<double>(), bg[1].get<double>(),
+                                              bg[2].get<double>(), bg[3].get<double>());
+                background->setJson(Json::array({0.0, 0.0, 0.0, 0.0}), "--distribute data");
+            }
+        }
+        ~Transparent() {
+            for (std::size_t i = 0; i < m.compositors.size(); ++i) {
+                const glm::dvec4 bg = m.backgrounds[i];
+                m.compositors[i]
+                    ->property("background")
+                    ->setJson(Json::array({bg.r, bg.g, bg.b, bg.a}), "--distribute data");
+            }
+        }
+    } transparent(m);
     RunStatistics stats;
     const auto start = Clock::now();
     auto add = [&](const RunStatistics& s) {

@@ -89,10 +89,14 @@ heart)
     stats n4 4 "binary swap"
     ;;
 shells)
-    render one 0 "${shells[@]}"
-    render n2 2 "${shells[@]}"
-    render n4 4 "${shells[@]}"
-    same shells.exr n2 n4
+    # With a sweep of the background, also to transparent: it is applied once, after
+    # compositing, whatever value each item gives it.
+    sweep=(--sweep 'compose.background=[0.05,0.05,0.07,1],[0,0,0,0]')
+    render one 0 "${shells[@]}" "${sweep[@]}"
+    render n2 2 "${shells[@]}" "${sweep[@]}"
+    render n4 4 "${shells[@]}" "${sweep[@]}"
+    same "shells_compose.background=0.05_0.05_0.07_1.exr" n2 n4
+    same "shells_compose.background=0_0_0_0.exr" n2 n4
     stats n4 4 "binary swap"
     ;;
 inside)
