@@ -218,6 +218,11 @@ clipbox)
     render half 0 "${shells[@]}" --set 'collect.clipBox=[0,0,-100,137.5,300,200]'
     echo -n "whole box: "
     "$compare" "$work/one/shells.exr" "$work/all/shells.exr" 0 0 0 || fail "a box round everything clips"
+    # --distribute data without a launcher: one brick, the whole space, the same image.
+    "$strata" run "${shells[@]}" --distribute data -o "$work/data1" >"$work/data1.log" 2>&1 ||
+        { cat "$work/data1.log"; fail "--distribute data on one process failed"; }
+    echo -n "--distribute data, one process: "
+    "$compare" "$work/one/shells.exr" "$work/data1/shells.exr" 0 0 0 || fail "one brick differs"
     echo -n "half box: "
     if "$compare" "$work/one/shells.exr" "$work/half/shells.exr" 0.05 1 1; then
         fail "half of the scene clipped away changed little"
