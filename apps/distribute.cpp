@@ -389,8 +389,9 @@ struct DataParallelRun::Impl {
     std::vector<glm::dvec4> backgrounds;  // straight RGBA, each compositor's own
     std::vector<std::string> upstreamTargets;
     std::vector<std::string> compositorTargets;
-    // The split, kept while the inputs stay the same objects.
-    std::vector<const void*> splitInputs;
+    // The split, kept while the inputs stay the same objects (held, so that a new object
+    // cannot take an old one's address).
+    std::vector<std::shared_ptr<const void>> splitInputs;
     BrickTree tree;
     double workVoxels = 0.0, workTriangles = 0.0;  // this rank's share of the work points
     // Figures over all frames.
@@ -428,11 +429,8 @@ struct DataParallelRun::Impl {
         std::vector<std::shared_ptr<const Mesh>> meshes;
         std::vector<std::shared_ptr<const Volume>> volumes;
         sceneInputs(meshes, volumes);
-        std::vector<const void*> inputs;
-        for (const auto& m : meshes)
-            inputs.push_back(m.get());
-        for (const auto& v : volumes)
-            inputs.push_back(v.get());
+        std::vector<std::shared_ptr<const void>> inputs(meshes.begin(), meshes.end());
+        inputs.insert(inputs.end(), volumes.begin(), volumes.end());
         if (!tree.nodes.empty() && inputs == splitInputs)
             return;
         const auto start = Clock::now();

@@ -89,14 +89,18 @@ heart)
     stats n4 4 "binary swap"
     ;;
 shells)
-    # With a sweep of the background, also to transparent: it is applied once, after
-    # compositing, whatever value each item gives it.
-    sweep=(--sweep 'compose.background=[0.05,0.05,0.07,1],[0,0,0,0]')
+    # With a sweep of the background, also to transparent (it is applied once, after
+    # compositing, whatever value each item gives it), and of an iso value (new meshes: the
+    # bricks are split again).
+    sweep=(--sweep 'compose.background=[0.05,0.05,0.07,1],[0,0,0,0]' --sweep inner.isoValue=330,420)
     render one 0 "${shells[@]}" "${sweep[@]}"
     render n2 2 "${shells[@]}" "${sweep[@]}"
     render n4 4 "${shells[@]}" "${sweep[@]}"
-    same "shells_compose.background=0.05_0.05_0.07_1.exr" n2 n4
-    same "shells_compose.background=0_0_0_0.exr" n2 n4
+    for bg in 0.05_0.05_0.07_1 0_0_0_0; do
+        for iso in 330 420; do
+            same "shells_compose.background=${bg}_inner.isoValue=$iso.exr" n2 n4
+        done
+    done
     stats n4 4 "binary swap"
     ;;
 inside)
