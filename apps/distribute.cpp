@@ -401,7 +401,7 @@ struct DataParallelRun::Impl {
     double inputsMs = 0.0, renderMs = 0.0, compositeMs = 0.0, splitMs = 0.0;
     std::uint64_t compositeBytes = 0;
     std::string method = "none";
-    std::uint64_t fragments = 0, voxels = 0;
+    std::uint64_t fragments = 0, voxels = 0, drawnTriangles = 0;
     double work = 0.0;  // this brick's share of the split's weight (voxels and triangles)
 
     // Every volume and mesh of the scene (the collectors' meshes and volumes, the compositors'
@@ -586,6 +586,8 @@ RunStatistics DataParallelRun::renderFrame() {
         images.push_back(std::move(packed));
     }
     for (const auto& record : rendered.ran) {
+        if (record.type == "FragmentCollector")
+            m.drawnTriangles = record.statistics.value("drawnTriangles", std::uint64_t(0));
         if (record.type == "HybridCompositor") {
             m.fragments = record.statistics.value("fragments", std::uint64_t(0));
             m.voxels = record.statistics.value("volumeVoxels", std::uint64_t(0));
@@ -686,6 +688,7 @@ Json DataParallelRun::statistics() const {
     j["brickTriangles"] = m.workTriangles;
     j["fragments"] = m.fragments;
     j["volumeVoxels"] = m.voxels;
+    j["drawnTriangles"] = m.drawnTriangles;
     j["brickWork"] = m.work;
     j["inputsMs"] = m.inputsMs;
     j["splitMs"] = m.splitMs;

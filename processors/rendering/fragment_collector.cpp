@@ -140,6 +140,85 @@ const gl::Program& FragmentCollector::captureProgram(const ABuffer& storage, boo
     return capturePrograms_.get(defines);
 }
 
+namespace {
+
+// The margin a clip box test of a mesh's (or a triangle's) bounds keeps: the rasterizer's
+// interpolated positions stray a little outside a mesh's box at silhouettes (more than 1e-4
+// world units on llvmpipe), and such a fragment must still reach the box it falls in.
+glm::dvec3 clipMargin(const Bounds& meshBounds) {
+    return glm::dvec3(0.01 * glm::length(meshBounds.size()) +
+                      1e-5 * glm::length(glm::abs(meshBounds.min) + glm::abs(meshBounds.max)));
+}
+
+// The triangles of `mesh` whose bounds, with `margin`, reach `box`, with only the vertices they
+// use; the material is the mesh's.
+std::shared_ptr<const Mesh> clipTriangles(const Mesh& mesh, const Bounds& box, glm::dvec3 margin) {
+    auto out = std::make_shared<Mesh>();
+    out->color = mesh.color;
+    out->opacity = mesh.opacity;
+    std::vector<std::uint32_t> remap(mesh.positions.size(), UINT32_MAX);
+    const glm::vec3 lo(box.min - margin), hi(box.max + margin);
+    for (const glm::uvec3& t : mesh.triangles) {
+        const glm::vec3 a = mesh.positions[t.x], b = mesh.positions[t.y], c = mesh.positions[t.z];
+        const glm::vec3 tmin = glm::min(a, glm::min(b, c)), tmax = glm::max(a, glm::max(b, c));
+        if (glm::any(glm::lessThan(tmax, lo)) || glm::any(glm::greaterThan(tmin, hi)))
+            continue;
+        glm::uvec3 kept;
+        for (int k = 0; k < 3; ++k) {
+            std::uint32_t& index = remap[t[k]];
+            if (index == UINT32_MAX) {
+                index = static_cast<std::uint32_t>(out->positions.size());
+                out->positions.push_back(mesh.positions[t[k]]);
+                if (!mesh.normals.empty())
+                    out->normals.push_back(mesh.normals[t[k]]);
+                if (!mesh.colors.empty())
+                    out->colors.push_back(mesh.colors[t[k]]);
+                if (!mesh.scalars.empty())
+                    out->scalars.push_back(mesh.scalars[t[k]]);
+            }
+            kept[k] = index;
+        }
+        out->triangles.push_back(kept);
+    }
+    return out;
+}
+
+}  // namespace
+
+// With a clip box, each mesh's triangles that can reach it (kept from frame to frame while the
+// mesh and the box stay the same); without one, the meshes themselves.
+std::vector<std::shared_ptr<const Mesh>> FragmentCollector::clippedMeshes(
+    const std::vector<std::shared_ptr<const Mesh>>& meshes, const Bounds& clip) {
+    if (clip.empty()) {
+        clipped_.clear();
+        return meshes;
+    }
+    std::vector<ClippedMesh> kept;
+    std::vector<std::shared_ptr<const Mesh>> out;
+    for (const auto& mesh : meshes) {
+        std::shared_ptr<const Mesh> part;
+        for (const ClippedMesh& c : clipped_) {
+            if (c.source.lock() == mesh && c.box.min == clip.min && c.box.max == clip.max)
+                part = c.clipped;
+        }
+        if (!part) {
+            const Bounds b = mesh->bounds();
+            const glm::dvec3 margin = clipMargin(b);
+            // A mesh whose bounds miss the box has no fragment inside it.
+            if (b.empty() || glm::any(glm::lessThan(b.max + margin, clip.min)) ||
+                glm::any(glm::greaterThan(b.min - margin, clip.max)))
+                part = std::make_shared<Mesh>();
+            else
+                part = clipTriangles(*mesh, clip, margin);
+        }
+        kept.push_back({mesh, clip, part});
+        if (!part->triangles.empty())
+            out.push_back(part);
+    }
+    clipped_ = std::move(kept);
+    return out;
+}
+
 Bounds FragmentCollector::clipBox() const {
     const std::vector<double>& v = clipBox_.get();
     Bounds box;
@@ -170,18 +249,6 @@ void FragmentCollector::drawMeshes(const gl::Program& program,
     setClipBoxUniforms(program, clipBox);
     const std::string who = "FragmentCollector '" + identifier() + "'";
     for (const auto& mesh : meshes) {
-        // A mesh whose bounds miss the clip box has no fragment inside it. With a margin: the
-        // rasterizer's interpolated positions stray a little outside a mesh's box at
-        // silhouettes (more than 1e-4 world units on llvmpipe), and such a fragment must still
-        // reach the box it falls in.
-        if (!clipBox.empty()) {
-            const Bounds b = mesh->bounds();
-            const glm::dvec3 margin(0.01 * glm::length(b.size()) +
-                                    1e-5 * glm::length(glm::abs(b.min) + glm::abs(b.max)));
-            if (b.empty() || glm::any(glm::lessThan(b.max + margin, clipBox.min)) ||
-                glm::any(glm::greaterThan(b.min - margin, clipBox.max)))
-                continue;
-        }
         const MeshCache::Draw draw = meshCache_.get(mesh, allocations_, who);
         if (draw.indexCount == 0)
             continue;
@@ -314,9 +381,12 @@ void FragmentCollector::process() {
     }
     std::vector<std::shared_ptr<const Mesh>> opaque, transparent;
     const bool prePass = opaqueMeshes_.get() == "prePass";
-    std::size_t triangles = 0;
-    for (const auto& mesh : allMeshes) {
+    std::size_t triangles = 0, drawnTriangles = 0;
+    for (const auto& mesh : allMeshes)
         triangles += mesh->triangles.size();
+    const std::vector<std::shared_ptr<const Mesh>> drawn = clippedMeshes(allMeshes, clip);
+    for (const auto& mesh : drawn) {
+        drawnTriangles += mesh->triangles.size();
         if (mesh->isOpaque() && prePass) {
             opaque.push_back(mesh);
         } else if (mesh->opacity > 0.0f) {
@@ -395,6 +465,7 @@ void FragmentCollector::process() {
     stats["prePassMeshes"] = opaque.size();
     stats["triangles"] = triangles;
     if (!clip.empty()) {
+        stats["drawnTriangles"] = drawnTriangles;  // of the meshes' triangles that reach the box
         stats["clipBox"] = {{clip.min.x, clip.min.y, clip.min.z},
                             {clip.max.x, clip.max.y, clip.max.z}};
     }
@@ -428,7 +499,7 @@ void FragmentCollector::process() {
     gl::Framebuffer::bindDefault();
     // Forget GPU copies of geometry that none of the inputs uses any more; after the draws, so
     // that a restyled copy of a mesh found its geometry first.
-    meshCache_.keepOnly(allMeshes);
+    meshCache_.keepOnly(drawn);
     stats["bytesAllocatedThisFrame"] = allocations_.bytes();
     stats["geometryUploads"] = meshCache_.geometryUploads();
     stats["shaderVariants"] = capturePrograms_.size();

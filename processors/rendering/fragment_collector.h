@@ -41,11 +41,12 @@ namespace strata {
 // factor and the compositor resolves every sub-sample exactly, then averages them.
 //
 // Clipping (property clipBox, [xmin, ymin, zmin, xmax, ymax, zmax] in world units; [] is off):
-// only what lies inside the box is rendered, half-open (min <= p < max): mesh fragments outside
-// it are dropped in the opaque pre-pass and the capture, meshes whose bounds miss it are not
-// drawn, and the fragment list carries the box to the compositor, whose ray caster casts each
-// ray only inside it and uploads only the voxels it needs. `strata run --distribute data` gives
-// every rank its brick this way; on its own it cuts a scene open (fit still frames the whole).
+// only what lies inside the box is rendered, half-open (min <= p < max): only the triangles
+// whose bounds reach it are drawn (kept while the mesh and the box stay the same), fragments
+// outside it are dropped in the opaque pre-pass and the capture, and the fragment list carries the
+// box to the compositor, whose ray caster casts each ray only inside it and uploads only the voxels
+// it needs. `strata run --distribute data` gives every rank its brick this way; on its own it cuts
+// a scene open (fit still frames the whole).
 //
 // Early fragment discarding (property earlyDiscard, the paper's heuristic): while cameraMoving
 // is on, fragments farther than the previous frame's opaque-enough depth times (1 + margin) are
@@ -82,6 +83,8 @@ private:
     // The clip box of clipBox_ (empty when it is []); throws Error naming the value when it is
     // not 6 numbers with min below max.
     Bounds clipBox() const;
+    std::vector<std::shared_ptr<const Mesh>> clippedMeshes(
+        const std::vector<std::shared_ptr<const Mesh>>& meshes, const Bounds& clip);
 
     IntVec2Property size_;
     IntProperty samples_;
@@ -120,6 +123,13 @@ private:
     ABufferLayout* current_ = nullptr;
     GpuAllocations allocations_;  // this frame's: bytesAllocatedThisFrame
     std::shared_ptr<EarlyDiscardState> discardState_;
+    // Each mesh's triangles that reach the clip box, as drawn last frame.
+    struct ClippedMesh {
+        std::weak_ptr<const Mesh> source;
+        Bounds box;
+        std::shared_ptr<const Mesh> clipped;
+    };
+    std::vector<ClippedMesh> clipped_;
     // The opaque pass's targets, handed on in the FragmentList and reused by the next frame when
     // nothing but this collector and its last output holds them (see reusableTarget).
     std::shared_ptr<gl::Texture2D> opaqueColor_, opaqueDepth_, depthBuffer_;
