@@ -54,8 +54,9 @@ public:
     // Ghost voxels kept around a clip box's voxels when cropping: a sample at index point p
     // interpolates voxels floor(p) and floor(p) + 1, and the shading's central differences
     // sample p - 1 and p + 1, so a sample inside the box reads up to floor(p) - 1 and
-    // floor(p) + 2. Two voxels on each side cover both, and the cropped texture then returns
-    // exactly the values of the whole one wherever a ray inside the box samples it.
+    // floor(p) + 2. Two voxels on each side cover both: the cropped texture holds every voxel
+    // a ray inside the box reads (the weights may differ in their last bits, as the texture
+    // coordinates are those of a smaller texture).
     static constexpr int kGhostVoxels = 2;
 
 private:
