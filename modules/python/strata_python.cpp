@@ -597,12 +597,22 @@ private:
         network_->emplace<HeldData<T>>(id).setData(std::move(data));
     }
 
-    // Python reads what it likes after a run, so every output is downloaded to the CPU (a
-    // compositor's image otherwise stays on the GPU when nothing in the network reads it).
+    // Python reads what it likes after a run, so every output it can read is downloaded to the
+    // CPU (a compositor's image otherwise stays on the GPU when nothing in the network reads
+    // it). Outputs Python cannot read (a compositor's deep image) are left alone: marking them
+    // read would make their producer compute them, and refuse settings (samples > 1) that only
+    // they cannot take.
     void readAllOutputs() {
         for (const auto& p : network_->processors())
             for (OutportBase* out : p->outports())
-                out->setReadOutside(true);
+                if (readableFromPython(*out))
+                    out->setReadOutside(true);
+    }
+    static bool readableFromPython(const OutportBase& port) {
+        return dynamic_cast<const Outport<Image>*>(&port) ||
+               dynamic_cast<const Outport<Volume>*>(&port) ||
+               dynamic_cast<const Outport<Mesh>*>(&port) ||
+               dynamic_cast<const Outport<Molecule>*>(&port);
     }
 
     void checkSavable() const {

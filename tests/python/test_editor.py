@@ -288,7 +288,7 @@ def wait_for(driver, condition, timeout=60):
     return WebDriverWait(driver, timeout, poll_frequency=0.05).until(condition)
 
 
-def retry(action, attempts=10):
+def retry(action, attempts=50):
     """The page redraws the graph whenever the server's state changes (a render finished), so
     an element found a moment ago may have been replaced: find it again and retry."""
     from selenium.common.exceptions import StaleElementReferenceException
@@ -454,11 +454,21 @@ def type_into(browser, selector, text, index=0):
 
 
 def drag_connect(browser, source, target):
+    from selenium.common.exceptions import StaleElementReferenceException
     from selenium.webdriver.common.action_chains import ActionChains
 
-    retry(lambda: ActionChains(browser).click_and_hold(find(
-        browser, f"circle[data-port='{source}']")).move_to_element(find(
-            browser, f"circle[data-port='{target}']")).release().perform())
+    def act():
+        try:
+            ActionChains(browser).click_and_hold(find(
+                browser, f"circle[data-port='{source}']")).move_to_element(find(
+                    browser, f"circle[data-port='{target}']")).release().perform()
+        except StaleElementReferenceException:
+            # The press may have happened before the target went stale: let the button go, or
+            # every later try starts with the button still down (and fails the same way).
+            ActionChains(browser).release().perform()
+            raise
+
+    retry(act)
 
 
 def select_node(browser, node_id):
