@@ -16,6 +16,7 @@
 #include "ports/image_port.h"
 #include "ports/mesh_port.h"
 #include "ports/volume_port.h"
+#include "processors/rendering/hybrid_compositor.h"
 
 namespace strata::cli {
 
@@ -242,6 +243,49 @@ PixelRange binarySwapRange(int rank, int ranks, std::size_t pixels) {
         }
     }
     return r;
+}
+
+// This mirrors glsl/abuffer/downsample.comp operation for operation, so that the data-parallel
+// image of a supersampled capture is the one-process image (up to the bricks' ray steps, as
+// with samples 1), not a second filter that merely resembles it: the colour is a float sum of
+// the sub-samples in the shader's order, then divided by float(n * n); the depth the running
+// minimum from +infinity (min(a, b) as GLSL defines it: b < a ? b : a). The shader's rows run
+// from the bottom (GL), an Image's from the top, so its j = 0 (the square's bottom row) is
+// the last of the square's rows here. Change the two together.
+std::vector<float> downsampleSubsamples(const std::vector<float>& samples, int width, int height,
+                                        int samplesPerAxis) {
+    const int n = samplesPerAxis;
+    const std::size_t fine = std::size_t(width) * std::size_t(n);
+    if (n < 1 || samples.size() != fine * std::size_t(height) * std::size_t(n) * kPixelFloats)
+        throw Error("downsampleSubsamples: " + std::to_string(samples.size() / kPixelFloats) +
+                    " sub-samples for " + std::to_string(width) + "x" + std::to_string(height) +
+                    " pixels of " + std::to_string(n) + "x" + std::to_string(n));
+    std::vector<float> out(std::size_t(width) * std::size_t(height) * kPixelFloats);
+    const float count = float(n * n);
+    for (int y = 0; y < height; ++y) {
+        for (int x = 0; x < width; ++x) {
+            float sum[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+            float nearest = std::numeric_limits<float>::infinity();
+            for (int j = 0; j < n; ++j) {
+                const std::size_t row = std::size_t(y) * std::size_t(n) + std::size_t(n - 1 - j);
+                for (int i = 0; i < n; ++i) {
+                    const float* s =
+                        samples.data() +
+                        (row * fine + std::size_t(x) * std::size_t(n) + std::size_t(i)) *
+                            kPixelFloats;
+                    for (int c = 0; c < 4; ++c)
+                        sum[c] += s[c];
+                    nearest = s[4] < nearest ? s[4] : nearest;
+                }
+            }
+            float* o =
+                out.data() + (std::size_t(y) * std::size_t(width) + std::size_t(x)) * kPixelFloats;
+            for (int c = 0; c < 4; ++c)
+                o[c] = sum[c] / count;
+            o[4] = nearest;
+        }
+    }
+    return out;
 }
 
 std::vector<float> compositeInOrder(const std::vector<std::vector<float>>& images,
@@ -487,12 +531,6 @@ DataParallelRun::DataParallelRun(Network& network, const ExecutionPlan& plan, Mp
         throw UsageError("--distribute data: " + workspace +
                          " has no HybridCompositor feeding a writer; nothing to composite");
     for (Processor* c : m.collectors) {
-        const int samples = c->property("samples")->toJson().get<int>();
-        if (samples != 1) {
-            throw UsageError("--distribute data: FragmentCollector '" + c->identifier() +
-                             "' has samples " + std::to_string(samples) +
-                             "; bricks are composited exactly only per sample, use samples 1");
-        }
         if (!c->property("clipBox")->toJson().empty()) {
             throw UsageError("--distribute data: FragmentCollector '" + c->identifier() +
                              "' sets a clipBox; the bricks are the clip boxes here");
@@ -509,6 +547,13 @@ DataParallelRun::DataParallelRun(Network& network, const ExecutionPlan& plan, Mp
                              "': its deep output is read, but deep images of bricks are not "
                              "composited; disconnect it");
         }
+        // A supersampled capture is composited per sub-sample: the compositor hands out its
+        // resolve before the downsample, which rank 0 does after compositing.
+        if (auto* compositor = dynamic_cast<HybridCompositor*>(c))
+            compositor->setSubsampleOutput(true);
+        else
+            throw Error("--distribute data: processor '" + c->identifier() +
+                        "' is not a HybridCompositor");
         m.backgrounds.emplace_back(0.0);
         network.outport(c->identifier() + ".image").setReadOutside(true);
         m.compositorTargets.push_back(c->identifier());
@@ -527,7 +572,12 @@ DataParallelRun::DataParallelRun(Network& network, const ExecutionPlan& plan, Mp
                             m.upstreamTargets.end());
 }
 
-DataParallelRun::~DataParallelRun() = default;
+DataParallelRun::~DataParallelRun() {
+    // The network may render on after this run (nothing does today): as one process again.
+    for (Processor* c : impl_->compositors)
+        if (auto* compositor = dynamic_cast<HybridCompositor*>(c))
+            compositor->setSubsampleOutput(false);
+}
 
 RunStatistics DataParallelRun::renderFrame() {
     Impl& m = *impl_;
@@ -621,17 +671,36 @@ RunStatistics DataParallelRun::renderFrame() {
         const glm::vec4 background(glm::vec3(glm::dvec3(bg) * bg.a), float(bg.a));
         auto& out = static_cast<ImageOutport&>(m.network->outport(c->identifier() + ".image"));
         const Image& brickImage = *out.getData();
+        // The background first, per sub-sample, as the resolve applies it on one process;
+        // then the box filter, as downsample.comp runs after the resolve.
+        std::vector<float>& sum = images[i];
+        const std::size_t subsamples = sum.size() / kPixelFloats;
+        for (std::size_t p = 0; p < subsamples; ++p) {
+            float* s = sum.data() + p * kPixelFloats;
+            const glm::vec4 c4 = glm::vec4(s[0], s[1], s[2], s[3]) + (1.0f - s[3]) * background;
+            for (int k = 0; k < 4; ++k)
+                s[k] = c4[k];
+        }
+        const int n = list->samplesPerAxis;
+        const int width = brickImage.width / n, height = brickImage.height / n;
+        if (n > 1) {
+            if (brickImage.width != width * n || brickImage.height != height * n)
+                throw Error("--distribute data: HybridCompositor '" + c->identifier() +
+                            "' gave a " + std::to_string(brickImage.width) + "x" +
+                            std::to_string(brickImage.height) + " image for " +
+                            std::to_string(n * n) + " samples per pixel (a bug)");
+            sum = downsampleSubsamples(sum, width, height, n);
+        }
         auto image = std::make_shared<Image>();
-        image->width = brickImage.width;
-        image->height = brickImage.height;
-        image->color.resize(brickImage.color.size());
-        image->depth.resize(brickImage.color.size());
-        const std::vector<float>& sum = images[i];
-        for (std::size_t p = 0; p < image->color.size(); ++p) {
-            const glm::vec4 c4(sum[p * kPixelFloats], sum[p * kPixelFloats + 1],
-                               sum[p * kPixelFloats + 2], sum[p * kPixelFloats + 3]);
-            image->color[p] = c4 + (1.0f - c4.a) * background;
-            image->depth[p] = sum[p * kPixelFloats + 4];
+        image->width = width;
+        image->height = height;
+        const std::size_t pixels = std::size_t(width) * std::size_t(height);
+        image->color.resize(pixels);
+        image->depth.resize(pixels);
+        for (std::size_t p = 0; p < pixels; ++p) {
+            const float* s = sum.data() + p * kPixelFloats;
+            image->color[p] = glm::vec4(s[0], s[1], s[2], s[3]);
+            image->depth[p] = s[4];
         }
         out.setData(std::move(image));
     }

@@ -88,6 +88,15 @@ constexpr int kPixelFloats = 5;
 // front + (1 - front alpha) back; depth the front's where it is finite, else the back's.
 void compositeOver(const float* front, const float* back, float* out, std::size_t pixels);
 
+// The box filter of glsl/abuffer/downsample.comp, on the CPU: `samples` is an image of
+// (width * samplesPerAxis) x (height * samplesPerAxis) sub-samples, kPixelFloats each, rows
+// from the top; the result is width x height pixels, each the mean of its sub-samples'
+// premultiplied colours and the nearest of their depths. For --distribute data, whose bricks
+// are composited per sub-sample and filtered after compositing, so that the image is what one
+// process's GPU pass makes (the same sums in the same order: see the definition).
+std::vector<float> downsampleSubsamples(const std::vector<float>& samples, int width, int height,
+                                        int samplesPerAxis);
+
 // The pixels [first, first + count) a rank ends up owning.
 struct PixelRange {
     std::size_t first = 0;
@@ -128,8 +137,11 @@ Json dataParallelSummary(const Json& ranks);
 // rank's brick, renders up to the HybridCompositors (their background made transparent),
 // composites their images across the ranks, applies each compositor's background once, and on
 // rank 0 hands the result to the processors after the compositor (legend, writers), which run
-// only there. Throws UsageError for a workspace it cannot split exactly (supersampling, a
-// depth-complexity output read downstream, no HybridCompositor).
+// only there. A supersampled capture (samples > 1) is composited per sub-sample (the
+// compositors' setSubsampleOutput) and box filtered on rank 0 after compositing and after the
+// background, as one process filters after its resolve. Throws UsageError for a workspace it
+// cannot split exactly (a depth-complexity or deep output read downstream, a collector with
+// its own clip box, no HybridCompositor).
 class DataParallelRun {
 public:
     DataParallelRun(Network& network, const ExecutionPlan& plan, MpiJob* job,

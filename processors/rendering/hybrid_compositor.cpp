@@ -275,7 +275,10 @@ void HybridCompositor::process() {
     const glm::ivec2 captureSize = list.size;
     const glm::ivec2 size = list.imageSize();
     const bool supersampled = list.samplesPerAxis > 1;
-    const std::size_t pixels = static_cast<std::size_t>(size.x) * size.y;
+    // setSubsampleOutput: the outputs are the resolve's, at the capture's size, not filtered.
+    const bool subsampleOut = supersampled && subsampleOutput_;
+    const glm::ivec2 outSize = subsampleOut ? captureSize : size;
+    const std::size_t outPixels = static_cast<std::size_t>(outSize.x) * outSize.y;
     const std::size_t samples = static_cast<std::size_t>(captureSize.x) * captureSize.y;
     const ABuffer* abuffer = list.abuffer.get();
     const bool deep = deep_.isRead();
@@ -355,7 +358,7 @@ void HybridCompositor::process() {
                            GL_TEXTURE_2D, 0, 0, 0, 0, captureSize.x, captureSize.y, 1);
         list.earlyDiscard->valid = true;
     }
-    if (supersampled) {
+    if (supersampled && !subsampleOut) {
         timers_.begin("downsample");
         downsample(list);
         timers_.end();
@@ -369,30 +372,34 @@ void HybridCompositor::process() {
     const std::uint64_t totalCount = words[STRATA_COUNTER_RESOLVED_FRAGMENTS];
     const std::uint64_t coveredPixels = words[STRATA_COUNTER_COVERED_PIXELS];
     const std::uint32_t maxCount = words[STRATA_COUNTER_MAX_COMPLEXITY];
+    // The outputs' textures: the downsample's (or the resolve's, samples 1), or with
+    // setSubsampleOutput the resolve's at the capture's size. The sub-sample colour is not
+    // handed out as a texture: an image holding it would make the next frame allocate it anew.
+    Targets& out = subsampleOut ? samples_ : targets_;
     auto image = std::make_shared<Image>();
-    image->width = size.x;
-    image->height = size.y;
-    image->texture = targets_.color;
+    image->width = outSize.x;
+    image->height = outSize.y;
+    if (!subsampleOut)
+        image->texture = targets_.color;
     if (image_.isRead()) {
-        const auto colors = targets_.color->download<glm::vec4>(GL_RGBA, GL_FLOAT);
-        const auto depths = targets_.depth.download<float>(GL_RED, GL_FLOAT);
-        image->color.resize(pixels);
-        image->depth.resize(pixels);
-        forEachRowFlipped(size, [&](std::size_t src, std::size_t dst) {
+        const auto colors = out.color->download<glm::vec4>(GL_RGBA, GL_FLOAT);
+        const auto depths = out.depth.download<float>(GL_RED, GL_FLOAT);
+        image->color.resize(outPixels);
+        image->depth.resize(outPixels);
+        forEachRowFlipped(outSize, [&](std::size_t src, std::size_t dst) {
             image->color[dst] = colors[src];
             image->depth[dst] = depths[src];
         });
     }
     auto complexityImage = std::make_shared<Image>();
-    complexityImage->width = size.x;
-    complexityImage->height = size.y;
+    complexityImage->width = outSize.x;
+    complexityImage->height = outSize.y;
     if (depthComplexity_.isRead()) {
-        const auto counts =
-            targets_.complexity.download<std::uint32_t>(GL_RED_INTEGER, GL_UNSIGNED_INT);
+        const auto counts = out.complexity.download<std::uint32_t>(GL_RED_INTEGER, GL_UNSIGNED_INT);
         const TransferFunction& map = complexityMap_.get();
-        complexityImage->color.resize(pixels);
-        complexityImage->depth.resize(pixels);
-        forEachRowFlipped(size, [&](std::size_t src, std::size_t dst) {
+        complexityImage->color.resize(outPixels);
+        complexityImage->depth.resize(outPixels);
+        forEachRowFlipped(outSize, [&](std::size_t src, std::size_t dst) {
             complexityImage->color[dst] = glm::vec4(glm::vec3(map.sample(counts[src])), 1.0f);
             complexityImage->depth[dst] = float(counts[src]);
         });
@@ -403,6 +410,8 @@ void HybridCompositor::process() {
     statistics_["fragments"] = totalCount;
     statistics_["maxDepthComplexity"] = maxCount;
     statistics_["samples"] = list.samplesPerAxis * list.samplesPerAxis;
+    if (subsampleOut)
+        statistics_["subsampleOutput"] = {outSize.x, outSize.y};
     // Per ray: per sub-sample when supersampled, so the figures compare across samples.
     statistics_["meanDepthComplexity"] = samples ? double(totalCount) / double(samples) : 0.0;
     statistics_["meanDepthComplexityCovered"] =

@@ -29,7 +29,8 @@ namespace strata {
 // A supersampled capture (the collector's samples > 1) is resolved per sub-sample exactly as
 // above, at the capture's size, then a second pass (glsl/abuffer/downsample.comp) makes the
 // outputs at the image size: the box-filtered mean of the premultiplied colours, the nearest
-// sub-sample's depth and the largest sub-sample's fragment count.
+// sub-sample's depth and the largest sub-sample's fragment count. (setSubsampleOutput, for the
+// data-parallel run only, skips that pass and outputs the sub-samples themselves.)
 //
 // The `deep` outport (computed only while something reads it: the resolve variant with
 // STRATA_DEEP) holds every pixel's samples as the composite used them: each fragment a point
@@ -49,6 +50,14 @@ public:
     void initializeResources() override;
     void process() override;
     Json statistics() const override { return statistics_; }
+
+    // Not a property: for `strata run --distribute data` (apps/distribute.cpp) only. While on,
+    // a supersampled capture's outputs are the resolve's own, at the capture's size (every
+    // sub-sample: premultiplied colour and ray depth, and the fragment counts), and no
+    // downsample runs, so that the ranks' bricks can be composited per sub-sample and box
+    // filtered after compositing. Off (the default), or with samples 1, nothing changes.
+    void setSubsampleOutput(bool on) { subsampleOutput_ = on; }
+    bool subsampleOutput() const { return subsampleOutput_; }
 
 private:
     const gl::Program& resolveProgram(const FragmentList& list, int volumes, bool deep);
@@ -99,6 +108,7 @@ private:
     VolumeRaycaster raycaster_;
     gl::GpuTimers timers_;
     Json statistics_ = Json::object();
+    bool subsampleOutput_ = false;
 };
 
 }  // namespace strata

@@ -8,6 +8,7 @@
 #include <limits>
 #include <random>
 
+#include "core/error.h"
 #include "distribute.h"
 
 using namespace strata;
@@ -304,4 +305,74 @@ TEST(CompositeInOrder, BinarySwapOrderMatchesTheVisibilityOrder) {
     }
     for (std::size_t i = 0; i < expected.size(); ++i)
         ASSERT_NEAR(held[0][i], expected[i], 1e-6) << "float " << i;
+}
+
+namespace {
+
+// One sub-sample: premultiplied RGBA and depth.
+void put(std::vector<float>& image, std::size_t index, glm::vec4 c, float depth) {
+    for (int k = 0; k < 4; ++k)
+        image[index * kPixelFloats + std::size_t(k)] = c[k];
+    image[index * kPixelFloats + 4] = depth;
+}
+
+}  // namespace
+
+// The box filter of a supersampled composite (downsample.comp's, on the CPU): each pixel the
+// mean of its own n x n sub-samples' premultiplied colours and the nearest of their depths.
+TEST(DownsampleSubsamples, MeanColourNearestDepthOfEachPixelsOwnSubsamples) {
+    const float inf = std::numeric_limits<float>::infinity();
+    for (int n : {1, 2, 3, 4}) {
+        const int width = 3, height = 2, fine = width * n;
+        std::vector<float> samples(std::size_t(fine) * std::size_t(height * n) * kPixelFloats);
+        std::mt19937 random(7u + unsigned(n));
+        std::uniform_real_distribution<float> u(0.0f, 1.0f);
+        std::vector<glm::dvec4> sums(std::size_t(width * height), glm::dvec4(0.0));
+        std::vector<float> nearest(std::size_t(width * height), inf);
+        for (int y = 0; y < height * n; ++y) {
+            for (int x = 0; x < fine; ++x) {
+                const float a = u(random);
+                const glm::vec4 c(u(random) * a, u(random) * a, u(random) * a, a);
+                // Some sub-samples met nothing.
+                const float depth = u(random) < 0.3f ? inf : 10.0f + 100.0f * u(random);
+                put(samples, std::size_t(y) * std::size_t(fine) + std::size_t(x), c, depth);
+                const std::size_t pixel =
+                    std::size_t(y / n) * std::size_t(width) + std::size_t(x / n);
+                sums[pixel] += glm::dvec4(c);
+                nearest[pixel] = std::min(nearest[pixel], depth);
+            }
+        }
+        const std::vector<float> out = downsampleSubsamples(samples, width, height, n);
+        ASSERT_EQ(out.size(), std::size_t(width * height) * kPixelFloats);
+        for (std::size_t p = 0; p < std::size_t(width * height); ++p) {
+            for (int k = 0; k < 4; ++k)
+                EXPECT_NEAR(out[p * kPixelFloats + std::size_t(k)], sums[p][k] / double(n * n),
+                            1e-6)
+                    << "n " << n << " pixel " << p << " channel " << k;
+            EXPECT_EQ(out[p * kPixelFloats + 4], nearest[p]) << "n " << n << " pixel " << p;
+        }
+        if (n == 1) {
+            EXPECT_EQ(out, samples);
+        }
+    }
+}
+
+TEST(DownsampleSubsamples, AnInteriorPixelKeepsItsColourAndAnEmptyOneStaysEmpty) {
+    const float inf = std::numeric_limits<float>::infinity();
+    std::vector<float> samples(std::size_t(4 * 2) * kPixelFloats);  // 2x1 pixels of 2x2
+    const glm::vec4 surface(0.3f, 0.2f, 0.1f, 0.5f);
+    for (int y = 0; y < 2; ++y) {
+        put(samples, std::size_t(y) * 4 + 0, surface, 5.0f + float(y));
+        put(samples, std::size_t(y) * 4 + 1, surface, 7.0f);
+        put(samples, std::size_t(y) * 4 + 2, glm::vec4(0.0f), inf);
+        put(samples, std::size_t(y) * 4 + 3, glm::vec4(0.0f), inf);
+    }
+    const std::vector<float> out = downsampleSubsamples(samples, 2, 1, 2);
+    for (int k = 0; k < 4; ++k) {
+        EXPECT_FLOAT_EQ(out[std::size_t(k)], surface[k]);
+        EXPECT_EQ(out[kPixelFloats + std::size_t(k)], 0.0f);
+    }
+    EXPECT_EQ(out[4], 5.0f);
+    EXPECT_EQ(out[kPixelFloats + 4], inf);
+    EXPECT_THROW(downsampleSubsamples(samples, 2, 2, 2), Error);
 }

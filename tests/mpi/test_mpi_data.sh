@@ -2,8 +2,8 @@
 # strata run --distribute data under mpirun on this machine (issue 16): the composite of the
 # ranks' bricks against the one-process image, and failing ranks.
 # Usage: test_mpi_data.sh STRATA IMAGE_COMPARE SOURCE_DIR CASE
-#   CASE: heart | shells | inside | edgeon | orbit | fault-data | fault-context | silent |
-#         clipbox (one process, no mpirun: the clip box on its own and the refusals)
+#   CASE: heart | shells | supersampled | inside | edgeon | orbit | fault-data | fault-context |
+#         silent | clipbox (one process, no mpirun: the clip box on its own and the refusals)
 # Exits 77 (skipped) when mpirun is missing.
 #
 # The bounds, and why (premultiplied linear RGBA, EXR; strata_image_compare MAX MEAN FRACTION):
@@ -17,6 +17,13 @@
 # 160x120: the heart (shaded LIC, a texture that changes within a voxel) on 4 ranks differs in
 # 0.6 % of the pixels by more than 1e-4, at most 0.0062, mean 2.7e-6; the shells at most 6e-4.
 # The bounds, about three times the heart's: max 0.02, mean 2e-5, 2 % of the pixels.
+# Supersampling (the heart ships with samples 4; the supersampled case sets it on the shells)
+# changes none of this: the bricks are composited per sub-sample and box filtered after
+# compositing (apps/distribute.cpp, with downsample.comp's arithmetic), so each sub-sample is
+# the samples-1 case and the mean of sub-samples differs by no more than they do. Measured
+# (160x120, samples 4): the heart on 2 ranks at most 0.0023, mean 4.1e-7, 0.10 % of the pixels
+# above 1e-4; on 4 ranks at most 0.0066, mean 2.6e-6, 0.81 %; the shells on 2 and 4 ranks at
+# most 5.1e-4, with samples 9 on 3 ranks 4.7e-4.
 set -euo pipefail
 strata=$1
 compare=$2
@@ -102,6 +109,19 @@ shells)
         done
     done
     stats n4 4 "binary swap"
+    ;;
+supersampled)
+    # samples 4 and 9 (2x2 and 3x3 sub-samples a pixel): the bricks composited per sub-sample,
+    # box filtered on rank 0; binary swap (2, 4 ranks) and direct send (3 ranks).
+    render one 0 "${shells[@]}" --set collect.samples=4
+    render n2 2 "${shells[@]}" --set collect.samples=4
+    render n4 4 "${shells[@]}" --set collect.samples=4
+    same shells.exr n2 n4
+    stats n4 4 "binary swap"
+    render one9 0 "${shells[@]}" --set collect.samples=9
+    render n3-9 3 "${shells[@]}" --set collect.samples=9
+    reference=one9 same shells.exr n3-9
+    stats n3-9 3 "direct send"
     ;;
 inside)
     # The eye inside the volume and among the shells: bricks on both sides of it.
@@ -227,6 +247,15 @@ clipbox)
         { cat "$work/data1.log"; fail "--distribute data on one process failed"; }
     echo -n "--distribute data, one process: "
     "$compare" "$work/one/shells.exr" "$work/data1/shells.exr" 0 0 0 || fail "one brick differs"
+    # Supersampled, one brick: composited per sub-sample (nothing to composite with) and box
+    # filtered on the CPU as downsample.comp does on the GPU: the same image, bit for bit.
+    render ss4 0 "${shells[@]}" --set collect.samples=4
+    "$strata" run "${shells[@]}" --set collect.samples=4 --distribute data -o "$work/data1-ss4" \
+        >"$work/data1-ss4.log" 2>&1 ||
+        { cat "$work/data1-ss4.log"; fail "--distribute data with samples 4 on one process failed"; }
+    echo -n "--distribute data, samples 4, one process: "
+    "$compare" "$work/ss4/shells.exr" "$work/data1-ss4/shells.exr" 0 0 0 ||
+        fail "one supersampled brick differs"
     echo -n "half box: "
     if "$compare" "$work/one/shells.exr" "$work/half/shells.exr" 0.05 1 1; then
         fail "half of the scene clipped away changed little"
@@ -246,8 +275,6 @@ clipbox)
         "${shells[@]}" --set 'collect.clipBox=[1,2,3]'
     expect 1 "FragmentCollector 'collect': clipBox [0, 0, 0, 1, -1, 1]: each minimum must be below its maximum" \
         "${shells[@]}" --set 'collect.clipBox=[0,0,0,1,-1,1]'
-    expect 2 "--distribute data: FragmentCollector 'collect' has samples 4; bricks are composited exactly only per sample, use samples 1" \
-        "${shells[@]}" --distribute data --set collect.samples=4
     expect 2 "--distribute data: FragmentCollector 'collect' sets a clipBox; the bricks are the clip boxes here" \
         "${shells[@]}" --distribute data --set 'collect.clipBox=[0,0,0,1,1,1]'
     [ ! -e "$work/refused" ] || [ -z "$(ls -A "$work/refused")" ] || fail "a refused run wrote files"

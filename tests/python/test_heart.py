@@ -29,7 +29,8 @@ def build_heart(source_dir):
     look.transferFunction = {"range": (0.0, 1.0), "points": [
         (0.0, 1.0, 1.0, 1.0, 0.0), (0.55, 1.0, 0.9, 0.5, 0.0), (0.7, 1.0, 0.95, 0.6, 0.3),
         (0.85, 1.0, 1.0, 0.8, 0.8), (1.0, 1.0, 1.0, 0.95, 1.0)]}
-    collect = net.add("FragmentCollector", "collect", size=(800, 600))
+    # Supersampled: a 2x2 grid of sub-samples per pixel, box filtered (docs/design.md).
+    collect = net.add("FragmentCollector", "collect", samples=4, size=(800, 600))
     collect.camera = {"projection": "perspective", "from": (206.5, -4.0, 88.25),
                       "to": (137.5, 104.0, 23.0), "up": (0.0, 0.0, 1.0), "fovY": 30.0,
                       "near": 1.0, "far": 2000.0}
