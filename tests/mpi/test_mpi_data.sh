@@ -37,6 +37,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 mpi=(timeout 240 mpirun --oversubscribe --allow-run-as-root)
 fail() { echo "FAIL: $*"; exit 1; }
+source "$(dirname "$0")/mpi_test_support.sh"
 bounds=(0.02 2e-5 0.02)
 
 # render NAME RANKS ARGS...: RANKS 0 is one process without MPI and without --distribute.
@@ -212,17 +213,7 @@ silent)
     timeout 120 mpirun --oversubscribe --allow-run-as-root -n 2 "$strata" "${long[@]}" \
         -o "$work/out" >"$work/log" 2>&1 &
     job=$!
-    for _ in $(seq 1 3000); do
-        [ -e "$work/out/shells_0001.exr" ] && break
-        sleep 0.01
-    done
-    stopped=""
-    for pid in $(pgrep -f -- "--orbit 300 --mpi-timeout 4" || true); do
-        if tr '\0' '\n' <"/proc/$pid/environ" 2>/dev/null | grep -qx "OMPI_COMM_WORLD_RANK=1"; then
-            kill -STOP "$pid" && stopped=$pid
-        fi
-    done
-    [ -n "$stopped" ] || { kill $job; fail "rank 1 not found"; }
+    stop_rank_one "$work/out/shells_0001.exr" "--orbit 300 --mpi-timeout 4" || { kill $job; fail "rank 1 not found"; }
     set +e
     wait $job
     rc=$?

@@ -18,6 +18,7 @@ mpi=(mpirun --oversubscribe --allow-run-as-root)
 # Small and quick: a mesh and a volume, 48x36, six orbit frames.
 args=(run "$source_dir/workspaces/heart_tubes.json" --size 48x36 --orbit 6 --mpi-timeout 60)
 fail() { echo "FAIL: $*"; exit 1; }
+source "$(dirname "$0")/mpi_test_support.sh"
 
 # Every file of folder $1 equal, byte for byte, to the one of the same name in folder $2, and
 # the same names in both.
@@ -94,17 +95,7 @@ silent)
     start=$(date +%s)
     "${mpi[@]}" -n 2 "$strata" "${long[@]}" -o "$work/out" >"$work/log" 2>&1 &
     job=$!
-    for _ in $(seq 1 3000); do
-        [ -e "$work/out/heart_tubes_0001.png" ] && break
-        sleep 0.01
-    done
-    stopped=""
-    for pid in $(pgrep -f -- "--orbit 200 --mpi-timeout 4" || true); do
-        if tr '\0' '\n' <"/proc/$pid/environ" 2>/dev/null | grep -qx "OMPI_COMM_WORLD_RANK=1"; then
-            kill -STOP "$pid" && stopped=$pid
-        fi
-    done
-    [ -n "$stopped" ] || { kill $job; fail "rank 1 not found"; }
+    stop_rank_one "$work/out/heart_tubes_0001.png" "--orbit 200 --mpi-timeout 4" || { kill $job; fail "rank 1 not found"; }
     set +e
     timeout 120 tail --pid=$job -f /dev/null
     wait $job
