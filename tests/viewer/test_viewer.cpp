@@ -291,6 +291,29 @@ TEST(RunAnimation, CameraPathAnimatesASeriesTime) {
                           "values, one per keyframe"),
               std::string::npos)
         << output;
+    // A property that does not exist, checked when the workspace loads.
+    text.replace(text.find(R"("series.time": [0, 1])"), 21, R"("series.tyme": [0, 1, 2])");
+    std::ofstream(dir / "bad.json", std::ios::trunc) << text;
+    output.clear();
+    EXPECT_EQ(runCommand(std::string(STRATA_EXECUTABLE) + " run " + (dir / "bad.json").string() +
+                             " --path steps",
+                         output),
+              1);
+    EXPECT_NE(output.find("bad.json: cameraPaths.steps.properties.series.tyme: VolumeSource "
+                          "'series' has no property 'tyme'"),
+              std::string::npos)
+        << output;
+    // A sweep of the property the path animates is refused before anything renders.
+    output.clear();
+    EXPECT_EQ(
+        runCommand(std::string(STRATA_EXECUTABLE) + " run " + (dir / "w.json").string() +
+                       " --path steps --sweep series.time=0,1 --output " + (dir / "out").string(),
+                   output),
+        2);
+    EXPECT_NE(output.find("--sweep series.time: camera path 'steps' animates that property"),
+              std::string::npos)
+        << output;
+    EXPECT_FALSE(fs::exists(dir / "out" / "image_0000.exr"));
     fs::remove_all(dir);
 }
 
