@@ -1,18 +1,31 @@
 // The HTTP side of `strata edit` (cpp-httplib, Debian's libcpp-httplib-dev): the page, its
-// assets and a JSON API over an editor::Session. Security, as Jupyter does it: a random token
-// in the printed URL is required on every request; requests whose Host or Origin is not this
-// server's are refused (DNS rebinding, cross-site requests); it listens on 127.0.0.1 unless
-// told otherwise; files are listed only from the data search path and saved only into the
-// workspace's folder.
+// assets and a JSON API over an editor::Session. The threat model and what each check stops
+// are in docs/editor.md; in short:
+// - a random token in the printed URL is required on every API request, compared in constant
+//   time; the page keeps it in memory (no cookie, which every port of the host would receive);
+// - requests whose Host or Origin is not this server's are refused (DNS rebinding, cross-site
+//   requests), and so are those a browser marks as not same-origin (Sec-Fetch-Site);
+// - no other page may frame it (frame-ancestors 'none', X-Frame-Options) and the page may load
+//   nothing but its own script, style and images (Content-Security-Policy);
+// - every body is parsed with the depth-limited parser, every answer is one line of JSON with
+//   invalid UTF-8 replaced, and every exception ends at the request boundary as a 4xx or 500;
+// - a bounded pool of workers with read and write time-outs per connection, and a cap on event
+//   streams, so slow or many clients cannot starve the page;
+// - it listens on 127.0.0.1 unless told otherwise (and warns when told); files are read only
+//   inside the data search path and saved only into the workspace's folder, symbolic links
+//   resolved (Session, SearchPath).
 #include "editor/server.h"
 
 #include <httplib.h>
+#include <ifaddrs.h>
+#include <netdb.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <fstream>
 #include <iostream>
@@ -22,6 +35,7 @@
 
 #include "core/error.h"
 #include "core/install_paths.h"
+#include "core/property.h"
 #include "editor/session.h"
 
 extern char** environ;
@@ -49,21 +63,74 @@ std::string readFile(const fs::path& file) {
     return text.str();
 }
 
+// One line of JSON; text from a request (a path, a Host) may hold invalid UTF-8, which is
+// replaced rather than thrown on.
 void sendJson(httplib::Response& res, const Json& j, int status = 200) {
     res.status = status;
-    res.set_content(j.dump(), "application/json");
+    res.set_content(j.dump(-1, ' ', false, Json::error_handler_t::replace), "application/json");
 }
 
 void sendError(httplib::Response& res, const std::string& message, int status = 400) {
     sendJson(res, {{"error", message}}, status);
 }
 
+// Bodies are parsed as workspaces are: no duplicate keys, no 1e999, at most 64 levels deep
+// (a deeper body would exhaust the stack of whatever walks it), valid UTF-8.
 Json parseBody(const httplib::Request& req) {
-    try {
-        return req.body.empty() ? Json::object() : Json::parse(req.body);
-    } catch (const Json::parse_error& e) {
-        throw Error(std::string("the request is not JSON: ") + e.what());
+    return req.body.empty() ? Json::object() : parseJsonDocument(req.body, "the request body");
+}
+
+// Equal strings, in a time that does not depend on where they differ.
+bool sameSecret(const std::string& given, const std::string& secret) {
+    unsigned char difference = given.size() == secret.size() ? 0 : 1;
+    for (std::size_t i = 0; i < secret.size(); ++i)
+        difference |= static_cast<unsigned char>(secret[i] ^ (i < given.size() ? given[i] : 0));
+    return difference == 0;
+}
+
+bool isIpv6(const std::string& host) {
+    return host.find(':') != std::string::npos;
+}
+
+// "host:port", bracketed for an IPv6 address as URLs and Host headers write it.
+std::string authorityOf(const std::string& host, int port) {
+    return (isIpv6(host) ? "[" + host + "]" : host) + ":" + std::to_string(port);
+}
+
+bool isLoopback(const std::string& host) {
+    return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
+}
+
+bool isWildcard(const std::string& host) {
+    return host == "0.0.0.0" || host == "::";
+}
+
+// The names a browser may use for this machine when the server listens on every address: its
+// host name and the address of each interface.
+std::vector<std::string> machineNames() {
+    std::vector<std::string> names;
+    char name[256] = {};
+    if (gethostname(name, sizeof name - 1) == 0 && name[0])
+        names.emplace_back(name);
+    ifaddrs* list = nullptr;
+    if (getifaddrs(&list) == 0) {
+        for (const ifaddrs* a = list; a; a = a->ifa_next) {
+            if (!a->ifa_addr ||
+                (a->ifa_addr->sa_family != AF_INET && a->ifa_addr->sa_family != AF_INET6))
+                continue;
+            char text[NI_MAXHOST] = {};
+            const socklen_t size =
+                a->ifa_addr->sa_family == AF_INET ? sizeof(sockaddr_in) : sizeof(sockaddr_in6);
+            if (getnameinfo(a->ifa_addr, size, text, sizeof text, nullptr, 0, NI_NUMERICHOST) ==
+                0) {
+                std::string address = text;
+                address = address.substr(0, address.find('%'));  // no zone index
+                names.push_back(address);
+            }
+        }
+        freeifaddrs(list);
     }
+    return names;
 }
 
 // Runs `handler`, turning engine errors into 400 responses with the engine's message.
@@ -78,22 +145,6 @@ httplib::Server::Handler guarded(F handler) {
     };
 }
 
-// The value of cookie `name` in a Cookie header ("a=1; b=2"), or empty.
-std::string cookieValue(const std::string& header, const std::string& name) {
-    std::size_t start = 0;
-    while (start < header.size()) {
-        std::size_t end = header.find(';', start);
-        if (end == std::string::npos)
-            end = header.size();
-        std::string item = header.substr(start, end - start);
-        item.erase(0, item.find_first_not_of(' '));
-        if (item.compare(0, name.size() + 1, name + "=") == 0)
-            return item.substr(name.size() + 1);
-        start = end + 1;
-    }
-    return {};
-}
-
 void openBrowser(const std::string& url) {
     const char* argv[] = {"xdg-open", url.c_str(), nullptr};
     pid_t pid = 0;
@@ -104,11 +155,26 @@ void openBrowser(const std::string& url) {
     std::thread([pid] { waitpid(pid, nullptr, 0); }).detach();
 }
 
+// The limits that keep the server answering whatever its clients do (docs/editor.md).
+constexpr int kWorkers = 64;               // requests served at once
+constexpr int kEventStreams = 16;          // open /api/events streams at once
+constexpr time_t kReadTimeoutSeconds = 5;  // a client silent that long mid-request is dropped
+constexpr time_t kWriteTimeoutSeconds = 5;
+constexpr std::size_t kMaxBody = std::size_t(1) << 20;
+
+const char* const kContentSecurityPolicy =
+    "default-src 'none'; script-src 'self'; style-src 'self' 'unsafe-inline'; "
+    "img-src 'self' data: blob:; connect-src 'self'; frame-ancestors 'none'; base-uri 'none'; "
+    "form-action 'none'";
+
 }  // namespace
 
 int edit(const ProcessorFactory& factory, const EditOptions& options) {
     if (options.port < 0 || options.port > 65535)
         throw UsageError("--port " + std::to_string(options.port) + ": expected 0 to 65535");
+    std::string host = options.host;
+    if (host.size() > 2 && host.front() == '[' && host.back() == ']')
+        host = host.substr(1, host.size() - 2);  // --host [::1]
     // SIGINT and SIGTERM go to one thread that stops the server; blocked before any thread
     // starts so that every thread inherits the mask.
     sigset_t signals;
@@ -125,37 +191,72 @@ int edit(const ProcessorFactory& factory, const EditOptions& options) {
     Session session(factory, options.workspace);
     const std::string token = randomToken();
     httplib::Server server;
+    server.new_task_queue = [] { return new httplib::ThreadPool(kWorkers); };
+    server.set_read_timeout(kReadTimeoutSeconds, 0);
+    server.set_write_timeout(kWriteTimeoutSeconds, 0);
+    server.set_keep_alive_timeout(kReadTimeoutSeconds);
     int port = options.port;
     if (port == 0) {
-        port = server.bind_to_any_port(options.host);
+        port = server.bind_to_any_port(host);
         if (port < 0)
-            throw Error("strata edit: cannot listen on " + options.host);
-    } else if (!server.bind_to_port(options.host, port)) {
-        throw Error("strata edit: cannot listen on " + options.host + ":" + std::to_string(port) +
+            throw Error("strata edit: cannot listen on " + host);
+    } else if (!server.bind_to_port(host, port)) {
+        throw Error("strata edit: cannot listen on " + authorityOf(host, port) +
                     " (in use? try --port 0 for any free port)");
     }
-    const std::string authority = options.host + ":" + std::to_string(port);
-    const std::string cookieName = "strata_token_" + std::to_string(port);
-    std::vector<std::string> hosts{authority, "localhost:" + std::to_string(port),
-                                   "127.0.0.1:" + std::to_string(port)};
+    const std::string authority = authorityOf(host, port);
+    std::vector<std::string> hosts{authority, authorityOf("localhost", port),
+                                   authorityOf("127.0.0.1", port), authorityOf("::1", port)};
+    if (!isLoopback(host)) {
+        if (isWildcard(host))
+            for (const std::string& name : machineNames())
+                hosts.push_back(authorityOf(name, port));
+        std::cerr << "strata edit: warning: listening on " << host
+                  << ", not on this machine's loopback: anyone who can reach this address and "
+                     "has the token can edit the network and read the data search path's "
+                     "files, and the traffic (the token too) is not encrypted; prefer the "
+                     "default 127.0.0.1 with an SSH tunnel\n";
+    }
 
     // Request bodies are edits and names: a megabyte is far more than any needs (a paste of a
     // whole workspace included); larger ones are refused with 413 before they are read.
-    server.set_payload_max_length(std::size_t(1) << 20);
+    server.set_payload_max_length(kMaxBody);
+    server.set_default_headers({{"Cache-Control", "no-store"},
+                                {"X-Content-Type-Options", "nosniff"},
+                                {"X-Frame-Options", "DENY"},
+                                {"Content-Security-Policy", kContentSecurityPolicy},
+                                {"Referrer-Policy", "no-referrer"},
+                                {"Cross-Origin-Resource-Policy", "same-origin"},
+                                {"Cross-Origin-Opener-Policy", "same-origin"}});
+    server.set_exception_handler(
+        [](const httplib::Request&, httplib::Response& res, std::exception_ptr thrown) {
+            std::string what = "unknown";
+            try {
+                std::rethrow_exception(thrown);
+            } catch (const std::exception& e) {
+                what = e.what();
+            } catch (...) {
+            }
+            sendError(res, "internal error: " + what, 500);
+        });
     server.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
         if (!res.body.empty())
             return;
-        if (res.status == 413)
-            sendError(res, "refused: the request body is larger than 1 MiB", 413);
-        else if (res.status == 404)
-            sendError(res, "no such page: " + req.path, 404);
-        else
-            sendError(res, "refused: HTTP " + std::to_string(res.status), res.status);
+        try {
+            if (res.status == 413)
+                sendError(res, "refused: the request body is larger than 1 MiB", 413);
+            else if (res.status == 404)
+                sendError(res, "no such page: " + req.path, 404);
+            else
+                sendError(res, "refused: HTTP " + std::to_string(res.status), res.status);
+        } catch (...) {
+            res.body.clear();  // an answer without a body rather than a dead server
+        }
     });
     server.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
-        const std::string host = req.get_header_value("Host");
-        if (std::find(hosts.begin(), hosts.end(), host) == hosts.end()) {
-            sendError(res, "refused: the Host '" + host + "' is not this server", 403);
+        const std::string hostHeader = req.get_header_value("Host");
+        if (std::find(hosts.begin(), hosts.end(), hostHeader) == hosts.end()) {
+            sendError(res, "refused: the Host '" + hostHeader + "' is not this server", 403);
             return httplib::Server::HandlerResponse::Handled;
         }
         if (req.has_header("Origin")) {
@@ -168,29 +269,33 @@ int edit(const ProcessorFactory& factory, const EditOptions& options) {
                 return httplib::Server::HandlerResponse::Handled;
             }
         }
-        // The token comes in the URL (the page, the event stream, the preview image), a header
-        // (the page's requests) or the cookie the page's load set (its script and style).
-        std::string given = req.has_header("X-Strata-Token")
-                                ? req.get_header_value("X-Strata-Token")
-                                : req.get_param_value("token");
-        if (given.empty())
-            given = cookieValue(req.get_header_value("Cookie"), cookieName);
-        if (given != token) {
+        // A browser says where a request comes from: another port of this host is "same-site",
+        // a link in another program "none" (the printed URL, opened).
+        if (req.has_header("Sec-Fetch-Site")) {
+            const std::string site = req.get_header_value("Sec-Fetch-Site");
+            if (site != "same-origin" && site != "none") {
+                sendError(res, "refused: a " + site + " request (Sec-Fetch-Site)", 403);
+                return httplib::Server::HandlerResponse::Handled;
+            }
+        }
+        // The page and its script and style hold no secret: they load without the token and
+        // take it from the address bar or the tab's storage. Everything under /api/ needs it,
+        // in a header (the page's requests) or the URL (the event stream, the preview image).
+        if (req.path.rfind("/api/", 0) != 0)
+            return httplib::Server::HandlerResponse::Unhandled;
+        const std::string given = req.has_header("X-Strata-Token")
+                                      ? req.get_header_value("X-Strata-Token")
+                                      : req.get_param_value("token");
+        if (!sameSecret(given, token)) {
             sendError(res,
                       "refused: the token is missing or wrong (use the URL strata edit printed)",
                       403);
             return httplib::Server::HandlerResponse::Handled;
         }
-        res.set_header("Cache-Control", "no-store");
-        res.set_header("X-Content-Type-Options", "nosniff");
         return httplib::Server::HandlerResponse::Unhandled;
     });
 
     server.Get("/", [&](const httplib::Request&, httplib::Response& res) {
-        // Strict: a cross-site request never carries it. Named by port: cookies are shared by
-        // every port of a host.
-        res.set_header("Set-Cookie",
-                       cookieName + "=" + token + "; Path=/; HttpOnly; SameSite=Strict");
         res.set_content(page, "text/html; charset=utf-8");
     });
     server.Get("/editor.js", [&](const httplib::Request&, httplib::Response& res) {
@@ -214,10 +319,26 @@ int edit(const ProcessorFactory& factory, const EditOptions& options) {
     server.Post("/api/redo", guarded([&](const httplib::Request&, httplib::Response& res) {
                     sendJson(res, session.redo());
                 }));
-    server.Post("/api/save", guarded([&](const httplib::Request& req, httplib::Response& res) {
-                    const Json body = parseBody(req);
-                    sendJson(res, session.save(body.value("name", std::string())));
+    server.Post("/api/cancel", guarded([&](const httplib::Request&, httplib::Response& res) {
+                    sendJson(res, session.cancel());
                 }));
+    server.Post("/api/render", guarded([&](const httplib::Request&, httplib::Response& res) {
+                    sendJson(res, session.render());
+                }));
+    server.Post(
+        "/api/save", guarded([&](const httplib::Request& req, httplib::Response& res) {
+            const Json body = parseBody(req);
+            if (!body.is_object())
+                throw Error("save: the body must be an object {\"name\": ...}");
+            for (auto it = body.begin(); it != body.end(); ++it)
+                if (it.key() != "name")
+                    throw Error("save: unknown field '" + it.key() +
+                                "' (the body is {} or {\"name\": \"other.json\"})");
+            const Json name = body.value("name", Json(""));
+            if (!name.is_string())
+                throw Error("save: \"name\" must be a string, got " + describeJsonValue(name));
+            sendJson(res, session.save(name.get<std::string>()));
+        }));
     server.Post("/api/camera", guarded([&](const httplib::Request& req, httplib::Response& res) {
                     sendJson(res, session.camera(parseBody(req)));
                 }));
@@ -241,8 +362,18 @@ int edit(const ProcessorFactory& factory, const EditOptions& options) {
         res.set_header("X-Strata-Render", std::to_string(number));
         res.set_content(png, "image/png");
     });
-    // Server-sent events: "change" whenever the state changed (an edit, a finished render).
-    server.Get("/api/events", [&](const httplib::Request&, httplib::Response& res) {
+    // Server-sent events: "change" whenever the state changed (an edit, a render's progress).
+    // Each open stream holds a worker, so their number is capped below the pool's size.
+    auto streams = std::make_shared<std::atomic<int>>(0);
+    server.Get("/api/events", [&, streams](const httplib::Request&, httplib::Response& res) {
+        if (streams->fetch_add(1) >= kEventStreams) {
+            streams->fetch_sub(1);
+            sendError(res,
+                      "refused: " + std::to_string(kEventStreams) +
+                          " event streams are open already (close other editor tabs)",
+                      503);
+            return;
+        }
         res.set_chunked_content_provider(
             "text/event-stream",
             [&session, seen = std::uint64_t(0)](std::size_t, httplib::DataSink& sink) mutable {
@@ -258,7 +389,8 @@ int edit(const ProcessorFactory& factory, const EditOptions& options) {
                     message = ": still here\n\n";
                 }
                 return sink.write(message.data(), message.size());
-            });
+            },
+            [streams](bool) { streams->fetch_sub(1); });
     });
 
     std::atomic<bool> signalled{false};

@@ -20,9 +20,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The shared OpenGL context can be current on one thread at a time: whoever holds the session's
-// lock and may create or destroy GL objects (a render, removing a processor, undo) makes it
-// current and leaves none current afterwards.
+// The shared OpenGL context can be current on one thread at a time, and in the editor that is
+// the engine thread: every task and render takes its turn there and leaves none current.
 class GlTurn {
 public:
     GlTurn() {
@@ -61,20 +60,42 @@ double number(const Json& request, const char* name, double fallback) {
     return value.get<double>();
 }
 
-// The first Image outport of the first HybridCompositor, else of any processor.
+// What the workspace writes: the image a sink (a processor without outputs: ImageWriter, a
+// plugin's writer) takes; else the end of an image chain (an Image outport connected to
+// nothing: the compositor's image, or the legend drawn over it); else any Image outport.
 std::string defaultPreview(const Network& network) {
+    for (const Connection& c : network.connections())
+        if (c.from->dataTypeName() == "Image" && c.to->owner()->outports().empty())
+            return c.from->path();
     std::string any;
     for (const auto& p : network.processors()) {
         for (const OutportBase* out : p->outports()) {
             if (out->dataTypeName() != "Image")
                 continue;
-            if (p->info().identifier == "HybridCompositor")
+            const bool feedsAnother =
+                std::any_of(network.connections().begin(), network.connections().end(),
+                            [&](const Connection& c) { return c.from == out; });
+            if (!feedsAnother)
                 return out->path();
             if (any.empty())
                 any = out->path();
         }
     }
     return any;
+}
+
+// A save-as name: a plain file name ending in .json, printable, no folder part, no link.
+void checkSaveName(const std::string& name) {
+    const fs::path relative(name);
+    const bool printable = std::all_of(name.begin(), name.end(), [](char c) {
+        const auto u = static_cast<unsigned char>(c);
+        return u >= 0x20 && u != 0x7f && c != '\\' && c != '/';
+    });
+    if (!printable || relative.filename() != relative || relative.extension() != ".json" ||
+        name.front() == '.' || name.size() > 255)
+        throw Error("save as: " + describeJsonValue(Json(name)) +
+                    ": give a file name ending in .json (no folder, no control characters or "
+                    "backslashes), saved in the workspace's folder");
 }
 
 }  // namespace
@@ -96,8 +117,11 @@ void Session::checkFileValue(const Property& property, const Json& value,
 }
 
 Session::Session(const ProcessorFactory& factory, fs::path file)
-    : factory_(factory), file_(std::move(file)), network_(std::make_unique<Network>()) {
+    : factory_(factory), network_(std::make_unique<Network>()), file_(std::move(file)) {
     std::error_code ec;
+    // The editor reads only inside the data search path, symbolic links resolved (SearchPath's
+    // confined rule), whatever a workspace or an edit names.
+    network_->searchPath().setConfined(true);
     if (fs::exists(file_, ec)) {
         if (!fs::is_regular_file(file_, ec))
             throw Error(file_.string() + ": not a workspace file");
@@ -114,41 +138,101 @@ Session::Session(const ProcessorFactory& factory, fs::path file)
     }
     keepPreview();
     renderPending_ = !previewPort_.empty();
-    cachedState_ = stateLocked();
-    renderThread_ = std::thread([this] { renderLoop(); });
+    changed();
+    engine_ = std::thread([this] { engineLoop(); });
 }
 
 Session::~Session() {
     stop();
-    std::lock_guard<std::mutex> lock(mutex_);
-    GlTurn gl;
-    network_.reset();
 }
 
 void Session::stop() {
     {
-        std::lock_guard<std::mutex> lock(mutex_);
+        std::lock_guard<std::mutex> lock(queueMutex_);
         stopping_ = true;
     }
-    renderWanted_.notify_all();
-    rendered_.notify_all();
-    if (renderThread_.joinable())
-        renderThread_.join();
+    interrupt_ = true;
+    wake_.notify_all();
+    changedCv_.notify_all();
+    if (engine_.joinable())
+        engine_.join();
 }
 
 bool Session::stopped() {
-    std::lock_guard<std::mutex> lock(mutex_);
     return stopping_;
 }
 
+Json Session::onEngine(std::function<Json()> work) {
+    std::future<Json> answer;
+    {
+        std::lock_guard<std::mutex> lock(queueMutex_);
+        if (stopping_)
+            throw Error("the editor is stopping");
+        tasks_.push_back({std::move(work), {}});
+        answer = tasks_.back().result.get_future();
+        interrupt_ = true;
+    }
+    wake_.notify_all();
+    return answer.get();
+}
+
+void Session::engineLoop() {
+    for (;;) {
+        std::optional<Task> task;
+        {
+            std::unique_lock<std::mutex> lock(queueMutex_);
+            wake_.wait(lock, [this] { return !tasks_.empty() || renderPending_ || stopping_; });
+            if (stopping_)
+                break;
+            if (!tasks_.empty()) {
+                task.emplace(std::move(tasks_.front()));
+                tasks_.pop_front();
+                interrupt_ = !tasks_.empty();
+            }
+        }
+        if (task) {
+            try {
+                GlTurn gl;
+                task->result.set_value(task->work());
+            } catch (...) {
+                task->result.set_exception(std::current_exception());
+            }
+        } else {
+            renderPreview();
+        }
+    }
+    // Stopping: refuse what still waits, and let go of the GL objects on this thread.
+    std::deque<Task> left;
+    {
+        std::lock_guard<std::mutex> lock(queueMutex_);
+        left.swap(tasks_);
+    }
+    for (Task& t : left)
+        t.result.set_exception(std::make_exception_ptr(Error("the editor is stopping")));
+    GlTurn gl;
+    network_.reset();
+}
+
+fs::path Session::file() {
+    std::lock_guard<std::mutex> lock(stateMutex_);
+    return file_;
+}
+
 void Session::changed() {
-    ++changeNumber_;
-    Json snapshot = stateLocked();
+    Json snapshot = stateOnEngine();
+    std::string text = Workspace::toString(*network_);
+    std::vector<fs::path> folders = network_->searchPath().directories();
     {
         std::lock_guard<std::mutex> lock(stateMutex_);
+        snapshot["dirty"] = text != savedText_;
+        snapshot["file"] = file_.string();
         cachedState_ = std::move(snapshot);
+        currentText_ = std::move(text);
+        folders_ = std::move(folders);
+        ++changeNumber_;
+        cachedState_["change"] = changeNumber_;
     }
-    rendered_.notify_all();
+    changedCv_.notify_all();
 }
 
 std::string Session::autoIdentifier(const std::string& type) const {
@@ -162,7 +246,7 @@ std::string Session::autoIdentifier(const std::string& type) const {
     }
 }
 
-Json Session::stateLocked() {
+Json Session::stateOnEngine() {
     Json nodes = Json::array();
     for (const auto& p : network_->processors()) {
         Json node = describeProcessor(*p, factory_.module(p->info().identifier), true);
@@ -174,29 +258,46 @@ Json Session::stateLocked() {
             node["error"] = it->second;
         nodes.push_back(std::move(node));
     }
-    const std::string current = Workspace::toString(*network_);
+    bool pending = false;
+    {
+        std::lock_guard<std::mutex> lock(queueMutex_);
+        pending = renderPending_;
+    }
     Json j;
-    j["file"] = file_.string();
-    j["dirty"] = current != savedText_;
+    j["file"] = "";
+    j["dirty"] = false;
     j["canUndo"] = !undo_.empty();
     j["canRedo"] = !redo_.empty();
     j["workspace"] = Workspace::toJson(*network_);
     j["nodes"] = std::move(nodes);
-    j["preview"] = {{"port", previewPort_},
-                    {"number", renderNumber_},
-                    {"error", renderError_},
-                    {"pending", renderPending_}};
-    j["change"] = changeNumber_;
+    j["preview"] = {{"port", previewPort_}, {"number", 0},        {"error", renderError_},
+                    {"pending", pending},   {"running", nullptr}, {"cancelled", false}};
+    j["change"] = 0;
     return j;
 }
 
 Json Session::state() {
-    // The snapshot the last change left: never waits for a render in progress.
+    // The snapshot the last change left, with the render's progress as of now: never waits
+    // for a render in progress.
     std::lock_guard<std::mutex> lock(stateMutex_);
-    return cachedState_;
+    Json j = cachedState_;
+    j["preview"]["number"] = renderNumber_;
+    j["preview"]["cancelled"] = cancelled_;
+    if (running_) {
+        using Ms = std::chrono::duration<double, std::milli>;
+        const auto now = std::chrono::steady_clock::now();
+        j["preview"]["running"] = {{"id", running_->id},
+                                   {"type", running_->type},
+                                   {"index", running_->index},
+                                   {"count", running_->count},
+                                   {"elapsedMs", Ms(now - running_->since).count()},
+                                   {"renderElapsedMs", Ms(now - running_->renderSince).count()}};
+        j["preview"]["pending"] = true;
+    }
+    return j;
 }
 
-// The preview keeps its port while the network has it (else the first compositor's image), and
+// The preview keeps its port while the network has it (else what the workspace writes), and
 // that port keeps a CPU copy of its image for the page.
 void Session::keepPreview() {
     const auto dot = previewPort_.find('.');
@@ -210,23 +311,36 @@ void Session::keepPreview() {
 
 void Session::restore(const std::string& workspaceText) {
     auto network = std::make_unique<Network>();
+    network->searchPath().setConfined(true);
     network->searchPath().setWorkspaceDirectory(network_->searchPath().workspaceDirectory());
-    Workspace::loadFromString(*network, factory_, workspaceText, file_.filename().string(),
+    Workspace::loadFromString(*network, factory_, workspaceText, file().filename().string(),
                               network_->searchPath().workspaceDirectory());
-    GlTurn gl;
     network_ = std::move(network);
     keepPreview();
     lastMilliseconds_.clear();
     errors_.clear();
 }
 
+// While a slider is dragged the collectors discard early, as while the camera moves; the
+// value set on release renders the exact frame.
+void Session::setDragging(bool dragging) {
+    if (dragging == dragging_)
+        return;
+    dragging_ = dragging;
+    for (const auto& p : network_->processors())
+        if (Property* moving = p->property("cameraMoving"); moving && moving->typeName() == "bool")
+            moving->setJson(dragging, p->identifier() + ".cameraMoving");
+}
+
 Json Session::edit(const Json& request) {
-    std::unique_lock<std::mutex> lock(mutex_);
+    return onEngine([this, request] { return applyEdit(request); });
+}
+
+Json Session::applyEdit(const Json& request) {
     const std::string op = text(request, "op");
     const std::string before = Workspace::toString(*network_);
     std::string mergeKey;
     try {
-        GlTurn gl;
         if (op == "add") {
             const std::string type = text(request, "type");
             const std::string id =
@@ -259,6 +373,7 @@ Json Session::edit(const Json& request) {
             Property& property = network_->property(path);
             checkFileValue(property, field(request, "value"), path);
             property.setJson(field(request, "value"), path);
+            setDragging(request.contains("dragging") && request["dragging"] == true);
             mergeKey = "set:" + path;
         } else if (op == "reset") {
             network_->property(text(request, "path")).resetToDefault();
@@ -338,7 +453,6 @@ Json Session::edit(const Json& request) {
             // Its producer must run again to give a CPU copy of what stayed on the GPU.
             network_->get(port.substr(0, port.find('.'))).invalidate(InvalidationLevel::Output);
             changed();
-            lock.unlock();
             requestRender();
             return state();
         } else {
@@ -359,63 +473,77 @@ Json Session::edit(const Json& request) {
     redo_.clear();
     keepPreview();
     changed();
-    lock.unlock();
     requestRender();
     return state();
 }
 
 Json Session::undo() {
-    {
-        std::lock_guard<std::mutex> lock(mutex_);
+    return onEngine([this] {
         if (undo_.empty())
             throw Error("undo: nothing to undo");
         redo_.push_back(Workspace::toString(*network_));
         restore(undo_.back());
         undo_.pop_back();
         lastMergeKey_.clear();
+        dragging_ = false;
         changed();
-    }
-    requestRender();
-    return state();
+        requestRender();
+        return state();
+    });
 }
 
 Json Session::redo() {
-    {
-        std::lock_guard<std::mutex> lock(mutex_);
+    return onEngine([this] {
         if (redo_.empty())
             throw Error("redo: nothing to redo");
         undo_.push_back(Workspace::toString(*network_));
         restore(redo_.back());
         redo_.pop_back();
         lastMergeKey_.clear();
+        dragging_ = false;
         changed();
-    }
-    requestRender();
-    return state();
+        requestRender();
+        return state();
+    });
 }
 
 Json Session::save(const std::string& name) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    fs::path target = file_;
+    std::lock_guard<std::mutex> saving(saveMutex_);
+    fs::path target;
+    std::string text;
+    {
+        std::lock_guard<std::mutex> lock(stateMutex_);
+        target = file_;
+        text = currentText_;
+    }
     if (!name.empty()) {
         // Save as: a .json name inside the workspace's folder (the editor writes nowhere else).
-        const fs::path relative(name);
-        if (relative.is_absolute() || relative.filename() != relative ||
-            relative.extension() != ".json" || name.front() == '.')
-            throw Error("save as: '" + name +
-                        "': give a file name ending in .json, saved in the workspace's folder");
-        target = (file_.parent_path().empty() ? fs::path(".") : file_.parent_path()) / relative;
+        checkSaveName(name);
+        target = (target.parent_path().empty() ? fs::path(".") : target.parent_path()) / name;
     }
-    Workspace::save(*network_, target);
-    file_ = target;
-    savedText_ = Workspace::toString(*network_);
-    changed();
-    return stateLocked();
+    // Never through a symbolic link (writeOutputFile follows one, and it may lead anywhere);
+    // the session's own file is the one its user named, link or not.
+    std::error_code ec;
+    if (!name.empty() && fs::is_symlink(fs::symlink_status(target, ec)))
+        throw Error("save as: '" + name +
+                    "' is a symbolic link in the workspace's folder; the editor does not write "
+                    "through links (choose another name)");
+    writeOutputFile(target, text);
+    {
+        std::lock_guard<std::mutex> lock(stateMutex_);
+        file_ = target;
+        savedText_ = text;
+        cachedState_["file"] = file_.string();
+        cachedState_["dirty"] = currentText_ != savedText_;
+        ++changeNumber_;
+        cachedState_["change"] = changeNumber_;
+    }
+    changedCv_.notify_all();
+    return state();
 }
 
 Json Session::camera(const Json& request) {
-    {
-        std::lock_guard<std::mutex> lock(mutex_);
+    return onEngine([this, request] {
         const std::string id = text(request, "id");
         Processor& collector = network_->get(id);
         auto* property = dynamic_cast<CameraProperty*>(collector.property("camera"));
@@ -432,7 +560,6 @@ Json Session::camera(const Json& request) {
             if (!fit || !fragments)
                 throw Error("camera: '" + id + "' cannot fit its camera");
             const Json fitBefore = fit->toJson();
-            GlTurn gl;
             fit->setJson(true, id + ".fit");
             try {
                 network_->compile({id}).run();
@@ -464,52 +591,95 @@ Json Session::camera(const Json& request) {
         lastMergeKey_ = action == "release" || action == "fit" ? std::string() : key;
         redo_.clear();
         changed();
+        requestRender();
+        return state();
+    });
+}
+
+Json Session::cancel() {
+    {
+        std::lock_guard<std::mutex> lock(queueMutex_);
+        renderPending_ = false;
+        userCancel_ = true;
     }
+    {
+        std::lock_guard<std::mutex> lock(stateMutex_);
+        cancelled_ = running_.has_value() || cancelled_;
+        cachedState_["preview"]["pending"] = false;
+        ++changeNumber_;
+        cachedState_["change"] = changeNumber_;
+    }
+    changedCv_.notify_all();
+    return state();
+}
+
+Json Session::render() {
     requestRender();
     return state();
 }
 
 void Session::requestRender() {
     {
-        std::lock_guard<std::mutex> lock(mutex_);
+        std::lock_guard<std::mutex> lock(queueMutex_);
         renderPending_ = true;
-        changed();  // the state says a render is pending
+        userCancel_ = false;
     }
-    renderWanted_.notify_one();
+    {
+        std::lock_guard<std::mutex> lock(stateMutex_);
+        cancelled_ = false;
+        cachedState_["preview"]["pending"] = true;  // the state says a render is pending
+        ++changeNumber_;
+        cachedState_["change"] = changeNumber_;
+    }
+    changedCv_.notify_all();
+    wake_.notify_all();
 }
 
-void Session::renderLoop() {
-    for (;;) {
-        {
-            std::unique_lock<std::mutex> lock(mutex_);
-            renderWanted_.wait(lock, [this] { return renderPending_ || stopping_; });
-            if (stopping_)
-                return;
-        }
-        renderOnce();
+void Session::renderPreview() {
+    {
+        // Every request made until now is served by this render: newer edits supersede
+        // queued ones.
+        std::lock_guard<std::mutex> lock(queueMutex_);
+        renderPending_ = false;
     }
-}
-
-void Session::renderOnce() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    // Every request made until now is served by this render: newer edits supersede queued ones.
-    renderPending_ = false;
     if (previewPort_.empty()) {
         renderError_.clear();
+        changed();
         return;
     }
     const std::string producer = previewPort_.substr(0, previewPort_.find('.'));
+    const auto renderSince = std::chrono::steady_clock::now();
+    RunControl control;
+    control.cancelled = [this] { return interrupt_.load() || userCancel_.load(); };
+    control.starting = [this, renderSince](const Processor& p, std::size_t index,
+                                           std::size_t count) {
+        {
+            std::lock_guard<std::mutex> lock(stateMutex_);
+            running_ = Running{
+                p.identifier(), p.info().identifier, index, count, std::chrono::steady_clock::now(),
+                renderSince};
+            ++changeNumber_;
+        }
+        changedCv_.notify_all();
+    };
+    bool finished = false;
     GlTurn gl;
     try {
         const ExecutionPlan plan = network_->compile({producer});
         errors_.clear();
         try {
-            const RunStatistics stats = plan.run();
+            const RunStatistics stats = plan.run(control);
             for (const auto& record : stats.ran)
                 lastMilliseconds_[record.identifier] = record.milliseconds;
             renderError_.clear();
+            finished = true;
+        } catch (const RunCancelled&) {
+            std::lock_guard<std::mutex> lock(queueMutex_);
+            if (!userCancel_)
+                renderPending_ = true;  // a task came first: go on after it
         } catch (const Error& e) {
             renderError_ = e.what();
+            finished = true;
             for (Processor* p : plan.order()) {
                 if (!p->isValid()) {
                     errors_[p->identifier()] = e.what();
@@ -517,40 +687,56 @@ void Session::renderOnce() {
                 }
             }
         }
-        if (renderError_.empty()) {
-            const auto* port = static_cast<const Outport<Image>*>(&network_->outport(previewPort_));
-            if (port->getData() && port->getData()->hasPixels())
-                previewPng_ = encodeImage(*port->getData(), ImageFormat::Png, previewPort_);
-        }
     } catch (const Error& e) {
         renderError_ = e.what();  // the network cannot run yet (an inport left unconnected)
+        finished = true;
     }
-    ++renderNumber_;
+    std::string png;
+    if (finished && renderError_.empty()) {
+        const auto* port = static_cast<const Outport<Image>*>(&network_->outport(previewPort_));
+        try {
+            if (port->getData() && port->getData()->hasPixels())
+                png = encodeImage(*port->getData(), ImageFormat::Png, previewPort_);
+        } catch (const Error& e) {
+            renderError_ = e.what();
+        }
+    }
+    {
+        std::lock_guard<std::mutex> lock(stateMutex_);
+        running_.reset();
+        if (finished) {
+            if (!png.empty())
+                previewPng_ = std::move(png);
+            ++renderNumber_;
+        } else if (userCancel_) {
+            cancelled_ = true;
+        }
+    }
     changed();
 }
 
 std::pair<std::uint64_t, std::string> Session::preview() {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<std::mutex> lock(stateMutex_);
     return {renderNumber_, previewPng_};
 }
 
 std::uint64_t Session::waitForRender(std::uint64_t seen, std::chrono::milliseconds timeout) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    rendered_.wait_for(lock, timeout, [&] { return renderNumber_ > seen || stopping_; });
+    std::unique_lock<std::mutex> lock(stateMutex_);
+    changedCv_.wait_for(lock, timeout, [&] { return renderNumber_ > seen || stopped(); });
     return renderNumber_;
 }
 
 std::uint64_t Session::waitForChange(std::uint64_t seen, std::chrono::milliseconds timeout) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    rendered_.wait_for(lock, timeout, [&] { return changeNumber_ > seen || stopping_; });
+    std::unique_lock<std::mutex> lock(stateMutex_);
+    changedCv_.wait_for(lock, timeout, [&] { return changeNumber_ > seen || stopped(); });
     return changeNumber_;
 }
 
 Json Session::files(const std::vector<std::string>& extensions) {
     std::vector<fs::path> folders;
     {
-        std::lock_guard<std::mutex> lock(mutex_);
-        folders = network_->searchPath().directories();
+        std::lock_guard<std::mutex> lock(stateMutex_);
+        folders = folders_;
     }
     Json out = Json::array();
     std::error_code ec;
@@ -569,6 +755,10 @@ Json Session::files(const std::vector<std::string>& extensions) {
             }
             if (!it->is_regular_file(ec))
                 continue;
+            // A link is listed only where it stays inside the folder (the confined search
+            // path would refuse to read it otherwise).
+            if (it->is_symlink(ec) && !isWithinFolder(it->path(), folder))
+                continue;
             std::string ext = it->path().extension().string();
             std::transform(ext.begin(), ext.end(), ext.begin(),
                            [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
@@ -584,37 +774,38 @@ Json Session::files(const std::vector<std::string>& extensions) {
 }
 
 Json Session::histogram(const std::string& path) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    const OutportBase& port = network_->outport(path);
-    const auto* volumePort = dynamic_cast<const Outport<Volume>*>(&port);
-    if (!volumePort)
-        throw Error("histogram: " + path + " is not a volume outport");
-    const auto& volume = volumePort->getData();
-    if (!volume || volume->voxelCount() == 0)
-        return nullptr;
-    const int bins = 64;
-    const glm::dvec2 range = volume->valueRange;
-    std::vector<std::uint64_t> counts(bins, 0);
-    const std::size_t n = volume->voxelCount();
-    const std::size_t stride = std::max<std::size_t>(1, n / 1000000);
-    const int nx = volume->dimensions.x, ny = volume->dimensions.y;
-    for (std::size_t i = 0; i < n; i += stride) {
-        const int x = static_cast<int>(i % nx), y = static_cast<int>((i / nx) % ny),
-                  z = static_cast<int>(i / (static_cast<std::size_t>(nx) * ny));
-        double v = 0.0;
-        if (volume->components == 1) {
-            v = volume->value(x, y, z);
-        } else {
-            for (int c = 0; c < volume->components; ++c)
-                v += std::pow(volume->value(x, y, z, c), 2);
-            v = std::sqrt(v);
+    return onEngine([this, path]() -> Json {
+        const OutportBase& port = network_->outport(path);
+        const auto* volumePort = dynamic_cast<const Outport<Volume>*>(&port);
+        if (!volumePort)
+            throw Error("histogram: " + path + " is not a volume outport");
+        const auto& volume = volumePort->getData();
+        if (!volume || volume->voxelCount() == 0)
+            return nullptr;
+        const int bins = 64;
+        const glm::dvec2 range = volume->valueRange;
+        std::vector<std::uint64_t> counts(bins, 0);
+        const std::size_t n = volume->voxelCount();
+        const std::size_t stride = std::max<std::size_t>(1, n / 1000000);
+        const int nx = volume->dimensions.x, ny = volume->dimensions.y;
+        for (std::size_t i = 0; i < n; i += stride) {
+            const int x = static_cast<int>(i % nx), y = static_cast<int>((i / nx) % ny),
+                      z = static_cast<int>(i / (static_cast<std::size_t>(nx) * ny));
+            double v = 0.0;
+            if (volume->components == 1) {
+                v = volume->value(x, y, z);
+            } else {
+                for (int c = 0; c < volume->components; ++c)
+                    v += std::pow(volume->value(x, y, z, c), 2);
+                v = std::sqrt(v);
+            }
+            if (!std::isfinite(v))
+                continue;
+            const double t = range.y > range.x ? (v - range.x) / (range.y - range.x) : 0.0;
+            counts[static_cast<std::size_t>(std::clamp(static_cast<int>(t * bins), 0, bins - 1))]++;
         }
-        if (!std::isfinite(v))
-            continue;
-        const double t = range.y > range.x ? (v - range.x) / (range.y - range.x) : 0.0;
-        counts[static_cast<std::size_t>(std::clamp(static_cast<int>(t * bins), 0, bins - 1))]++;
-    }
-    return {{"range", {range.x, range.y}}, {"counts", counts}};
+        return {{"range", {range.x, range.y}}, {"counts", counts}};
+    });
 }
 
 }  // namespace strata::editor

@@ -1,9 +1,13 @@
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <deque>
 #include <filesystem>
+#include <functional>
+#include <future>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -20,12 +24,15 @@ namespace strata::editor {
 
 // One network held in memory for `strata edit`, edited through the same engine calls as the
 // command line (Workspace::applyAssignment's setJson, Network::connect, ...), with undo and
-// redo, atomic saves, and a render thread for the live preview.
+// redo, atomic saves, and a live preview.
 //
-// Threads: HTTP handlers call edit(), state(), undo(), ...; the render thread runs the preview's
-// part of the network. Both hold `mutex_` while touching the network, so an edit waits for a
-// render in progress, and a render request made while one runs supersedes older requests (only
-// the newest is rendered).
+// Threads: one engine thread owns the network and the OpenGL context; nothing else touches
+// either. HTTP handlers hand it their edits, undo, redo, camera moves and histograms as tasks
+// and wait for the answer; between tasks it renders the preview. A task that arrives during a
+// render stops it at the next safe point (between processors: the processors that ran keep
+// their results), is applied, and the render goes on from there. What the page reads — the
+// state, the preview image, the saved text — is a snapshot the engine thread publishes after
+// every change, so state(), preview(), save() and files() never wait for a render.
 //
 // Undo: every edit records the workspace text before it (Workspace::toString holds everything
 // that is saved); undo and redo reload the network from such a text. Consecutive moves of the
@@ -39,31 +46,41 @@ public:
     Session& operator=(const Session&) = delete;
 
     // The whole state the page shows: the workspace, every node with its description, values,
-    // last run time and error, the file, unsaved edits, undo/redo, the preview.
+    // last run time and error, the file, unsaved edits, undo/redo, the preview and the render
+    // in progress ("running": the processor, its place in the plan, the time it has run).
     Json state();
     // Applies one edit ({"op": "add" | "remove" | "connect" | "disconnect" | "set" | "reset" |
     // "move" | "link" | "unlink" | "paste" | "preview", ...}). Throws Error with the engine's
-    // message when it is refused; the network is then as before.
+    // message when it is refused; the network is then as before. A "set" with "dragging": true
+    // (a slider on its way) previews with the collectors' early discarding, as a camera drag
+    // does; the set without it renders the exact still frame.
     Json edit(const Json& request);
     Json undo();
     Json redo();
-    // Saves to the session's file, or (save as) to `name` inside the workspace's folder.
+    // Saves to the session's file, or (save as) to `name` inside the workspace's folder: a
+    // plain file name ending in .json, not a symbolic link. Writes the text of the last change,
+    // so it never waits for a render.
     Json save(const std::string& name);
     // Camera interaction on a FragmentCollector: {"id", "action": "orbit" | "pan" | "zoom" |
     // "release" | "fit", "dx", "dy", "factor"}; moving ones set cameraMoving (early discarding
     // applies), "release" clears it and renders the exact still frame; "fit" frames every input
     // from the current view direction (the collector's fit, kept as its camera).
     Json camera(const Json& request);
+    // Stops the render in progress at the next safe point and renders nothing until the next
+    // edit or render(); the state says "cancelled".
+    Json cancel();
+    // Renders the preview again (after a cancel).
+    Json render();
 
     // The newest preview image as PNG bytes, with its render number; empty before the first.
     std::pair<std::uint64_t, std::string> preview();
     // Waits until the render number exceeds `seen` or the timeout passes; returns the number.
     std::uint64_t waitForRender(std::uint64_t seen, std::chrono::milliseconds timeout);
-    // Bumps on every change of the state (edits, renders).
+    // Bumps on every change of the state (edits, renders, the next processor of a render).
     std::uint64_t waitForChange(std::uint64_t seen, std::chrono::milliseconds timeout);
 
     // The files the data search path offers for `extensions` (empty: all), as names relative
-    // to their folder of the search path.
+    // to their folder of the search path; symbolic links that lead out of it are not listed.
     Json files(const std::vector<std::string>& extensions);
     // Histogram (64 bins over the value range) of the volume on outport `path` after its last
     // run, for the transfer-function editor; null if there is none.
@@ -73,41 +90,69 @@ public:
     bool stopped();
 
 private:
+    struct Task {
+        std::function<Json()> work;
+        std::promise<Json> result;
+    };
+    struct Running {
+        std::string id, type;
+        std::size_t index = 0, count = 0;
+        std::chrono::steady_clock::time_point since, renderSince;
+    };
+
+    // Runs `work` on the engine thread and returns its answer (or rethrows its error).
+    Json onEngine(std::function<Json()> work);
+    void engineLoop();
+    void renderPreview();
+    void requestRender();
+    Json applyEdit(const Json& request);
+
     void restore(const std::string& text);
     void keepPreview();
+    void setDragging(bool dragging);
     void checkFileValue(const Property& property, const Json& value,
                         const std::string& where) const;
-    void requestRender();
-    void renderLoop();
-    void renderOnce();
     std::string autoIdentifier(const std::string& type) const;
     void changed();
-    Json stateLocked();
+    Json stateOnEngine();
+    std::filesystem::path file();
 
     const ProcessorFactory& factory_;
-    std::filesystem::path file_;
+
+    // The engine thread's own: the network and everything derived from it.
     std::unique_ptr<Network> network_;
-    std::string savedText_;
     std::vector<std::string> undo_, redo_;
     std::string lastMergeKey_;
-
     std::string previewPort_;  // "processor.outport" of an Image, or empty
     std::map<std::string, double> lastMilliseconds_;
     std::map<std::string, std::string> errors_;
     std::string renderError_;
+    bool dragging_ = false;
 
-    std::mutex mutex_;
-    // state() answers from this snapshot, refreshed on every change, under its own lock.
-    std::mutex stateMutex_;
-    Json cachedState_;
-    std::condition_variable renderWanted_;
-    std::condition_variable rendered_;
+    // The task queue, under queueMutex_.
+    std::mutex queueMutex_;
+    std::condition_variable wake_;
+    std::deque<Task> tasks_;
     bool renderPending_ = false;
-    bool stopping_ = false;
+    std::atomic<bool> stopping_{false};
+    std::atomic<bool> interrupt_{false};   // a task waits: stop the render at the next safe point
+    std::atomic<bool> userCancel_{false};  // the user's Cancel
+
+    // What the page reads, published by the engine thread, under stateMutex_.
+    std::mutex stateMutex_;
+    std::condition_variable changedCv_;
+    Json cachedState_;
+    std::string currentText_, savedText_;
+    std::filesystem::path file_;
+    std::vector<std::filesystem::path> folders_;
+    std::optional<Running> running_;
+    bool cancelled_ = false;
     std::uint64_t renderNumber_ = 0;
     std::uint64_t changeNumber_ = 0;
     std::string previewPng_;
-    std::thread renderThread_;
+
+    std::mutex saveMutex_;  // one save at a time
+    std::thread engine_;
 };
 
 }  // namespace strata::editor

@@ -23,7 +23,8 @@ Json RunStatistics::toJson() const {
         p["id"] = record.identifier;
         p["type"] = record.type;
         p["milliseconds"] = record.milliseconds;
-        if (!record.statistics.empty()) p["statistics"] = record.statistics;
+        if (!record.statistics.empty())
+            p["statistics"] = record.statistics;
         processors.push_back(std::move(p));
     }
     j["ran"] = std::move(processors);
@@ -38,15 +39,31 @@ bool ExecutionPlan::contains(const Processor* processor) const {
 }
 
 RunStatistics ExecutionPlan::run() const {
+    return run(RunControl{});
+}
+
+RunStatistics ExecutionPlan::run(const RunControl& control) const {
     assert(network_->revision() == revision_ && "running a stale plan: recompile after edits");
     using Clock = std::chrono::steady_clock;
     RunStatistics stats;
     const auto start = Clock::now();
+    const auto toRun = static_cast<std::size_t>(
+        std::count_if(order_.begin(), order_.end(), [](Processor* p) { return !p->isValid(); }));
+    std::size_t index = 0;
     for (Processor* processor : order_) {
-        if (processor->isValid()) continue;
+        if (processor->isValid())
+            continue;
+        if (control.cancelled && control.cancelled())
+            throw RunCancelled("the run was cancelled before processor '" +
+                               processor->identifier() + "' (" + processor->info().identifier +
+                               ")");
+        if (control.starting)
+            control.starting(*processor, ++index, std::max(index, toRun));
         const auto before = Clock::now();
         try {
             processor->run();
+        } catch (const RunCancelled&) {
+            throw;
         } catch (const std::exception& e) {
             throw Error("processor '" + processor->identifier() + "' (" +
                         processor->info().identifier + ") failed: " + e.what());
@@ -60,8 +77,8 @@ RunStatistics ExecutionPlan::run() const {
 }
 
 static std::string dotNode(const Processor& p) {
-    return "  \"" + p.identifier() + "\" [label=\"" + p.identifier() + "\\n" +
-           p.info().identifier + "\"];\n";
+    return "  \"" + p.identifier() + "\" [label=\"" + p.identifier() + "\\n" + p.info().identifier +
+           "\"];\n";
 }
 
 static std::string dotEdge(const Connection& c) {
@@ -76,15 +93,18 @@ std::string ExecutionPlan::toDot() const {
                order_[i]->identifier() + "\\n" + order_[i]->info().identifier + "\"];\n";
     }
     for (const auto& c : network_->connections()) {
-        if (contains(c.from->owner()) && contains(c.to->owner())) dot += dotEdge(c);
+        if (contains(c.from->owner()) && contains(c.to->owner()))
+            dot += dotEdge(c);
     }
     return dot + "}\n";
 }
 
 std::string Network::toDot() const {
     std::string dot = "digraph network {\n  rankdir=TB;\n  node [shape=box];\n";
-    for (const auto& p : processors_) dot += dotNode(*p);
-    for (const auto& c : connections_) dot += dotEdge(c);
+    for (const auto& p : processors_)
+        dot += dotNode(*p);
+    for (const auto& c : connections_)
+        dot += dotEdge(c);
     for (const auto& l : links_) {
         dot += "  \"" + l.from->owner()->identifier() + "\" -> \"" + l.to->owner()->identifier() +
                "\" [style=dashed, label=\"" + l.from->identifier() + " = " + l.to->identifier() +

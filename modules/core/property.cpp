@@ -42,15 +42,45 @@ void Property::removeObserver(int handle) {
 }
 
 void Property::changed() {
-    if (owner_) owner_->invalidate(level_);
+    if (owner_)
+        owner_->invalidate(level_);
     // Copy: an observer (a property link) may add or remove observers while running.
     const auto observers = observers_;
-    for (const auto& [handle, observer] : observers) observer(*this);
+    for (const auto& [handle, observer] : observers)
+        observer(*this);
 }
 
+namespace {
+
+// The compact JSON of `value`, cut once it passes `limit` bytes: the recursion ends after at
+// most `limit` levels however deep the value is, and invalid UTF-8 shows as U+FFFD.
+void boundedDump(const Json& value, std::string& out, std::size_t limit) {
+    if (out.size() > limit)
+        return;
+    if (value.is_array() || value.is_object()) {
+        out += value.is_array() ? '[' : '{';
+        bool first = true;
+        for (auto it = value.begin(); it != value.end() && out.size() <= limit; ++it) {
+            if (!first)
+                out += ',';
+            first = false;
+            if (value.is_object())
+                out += Json(it.key()).dump(-1, ' ', false, Json::error_handler_t::replace) + ':';
+            boundedDump(it.value(), out, limit);
+        }
+        out += value.is_array() ? ']' : '}';
+        return;
+    }
+    out += value.dump(-1, ' ', false, Json::error_handler_t::replace);
+}
+
+}  // namespace
+
 std::string describeJsonValue(const Json& value) {
-    std::string text = value.dump();
-    if (text.size() > 40) text = text.substr(0, 37) + "...";
+    std::string text;
+    boundedDump(value, text, 40);
+    if (text.size() > 40)
+        text = text.substr(0, 37) + "...";
     const char* kind = value.is_string()    ? "string "
                        : value.is_boolean() ? "boolean "
                        : value.is_number()  ? "number "
@@ -61,24 +91,28 @@ std::string describeJsonValue(const Json& value) {
 }
 
 std::string jsonText(const Json& value) {
-    if (value.is_number_float()) return formatNumber(value.get<double>());
+    if (value.is_number_float())
+        return formatNumber(value.get<double>());
     if (value.is_array()) {
         std::string out = "[";
-        for (std::size_t i = 0; i < value.size(); ++i) out += (i ? ", " : "") + jsonText(value[i]);
+        for (std::size_t i = 0; i < value.size(); ++i)
+            out += (i ? ", " : "") + jsonText(value[i]);
         return out + "]";
     }
     return value.dump();
 }
 
 bool PropertyTraits<bool>::fromJson(const Json& j, const std::string& where) {
-    if (!j.is_boolean()) throw Error(where + ": expected true or false, got " + describeJsonValue(j));
+    if (!j.is_boolean())
+        throw Error(where + ": expected true or false, got " + describeJsonValue(j));
     return j.get<bool>();
 }
 
 int PropertyTraits<int>::fromJson(const Json& j, const std::string& where) {
     if (j.is_number_integer()) {
         const auto v = j.get<std::int64_t>();
-        if (v >= INT32_MIN && v <= INT32_MAX) return static_cast<int>(v);
+        if (v >= INT32_MIN && v <= INT32_MAX)
+            return static_cast<int>(v);
     }
     if (j.is_number_unsigned() && j.get<std::uint64_t>() <= INT32_MAX) {
         return static_cast<int>(j.get<std::uint64_t>());
@@ -87,14 +121,17 @@ int PropertyTraits<int>::fromJson(const Json& j, const std::string& where) {
 }
 
 double PropertyTraits<double>::fromJson(const Json& j, const std::string& where) {
-    if (!j.is_number()) throw Error(where + ": expected a number, got " + describeJsonValue(j));
+    if (!j.is_number())
+        throw Error(where + ": expected a number, got " + describeJsonValue(j));
     const double v = j.get<double>();
-    if (!std::isfinite(v)) throw Error(where + ": expected a finite number, got " + j.dump());
+    if (!std::isfinite(v))
+        throw Error(where + ": expected a finite number, got " + j.dump());
     return v;
 }
 
 std::string PropertyTraits<std::string>::fromJson(const Json& j, const std::string& where) {
-    if (!j.is_string()) throw Error(where + ": expected a string, got " + describeJsonValue(j));
+    if (!j.is_string())
+        throw Error(where + ": expected a string, got " + describeJsonValue(j));
     return j.get<std::string>();
 }
 
@@ -113,7 +150,8 @@ Json OptionProperty::describe() const {
 
 void OptionProperty::validate(const std::string& value, const std::string& where) const {
     for (const auto& option : options_) {
-        if (option == value) return;
+        if (option == value)
+            return;
     }
     throw Error(where + ": '" + value + "' is not one of " + joinList(options_));
 }
@@ -132,10 +170,11 @@ Json FilePathProperty::describe() const {
 
 std::string FilePathProperty::resolve() const {
     const std::string who = owner() ? owner()->info().identifier : path();
-    if (get().empty()) throw Error(who + ": property '" + identifier() + "' names no file");
+    if (get().empty())
+        throw Error(who + ": property '" + identifier() + "' names no file");
     const SearchPath fallback;
-    const SearchPath& searchPath = owner() && owner()->network() ? owner()->network()->searchPath()
-                                                                 : fallback;
+    const SearchPath& searchPath =
+        owner() && owner()->network() ? owner()->network()->searchPath() : fallback;
     return searchPath.resolve(get(), who).string();
 }
 

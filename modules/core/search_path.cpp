@@ -1,5 +1,6 @@
 #include "search_path.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <sstream>
 
@@ -48,23 +49,41 @@ bool isWithinFolder(const fs::path& file, const fs::path& folder) {
 }
 
 bool SearchPath::contains(const std::string& file) const {
-    const fs::path path(file);
     const auto folders = directories();
-    for (const auto& base : folders) {
-        const fs::path candidate = path.is_absolute() ? path : base / path;
-        for (const auto& folder : folders)
-            if (isWithinFolder(candidate, folder))
-                return true;
-        if (path.is_absolute())
-            break;
+    const auto inside = [&](const fs::path& candidate) {
+        return std::any_of(folders.begin(), folders.end(), [&](const fs::path& folder) {
+            return isWithinFolder(candidate, folder);
+        });
+    };
+    const fs::path path(file);
+    if (path.is_absolute())
+        return inside(path);
+    // The file resolve() would open decides (the first folder that has it); a name that exists
+    // nowhere yet must stay inside wherever it could later appear.
+    std::error_code ec;
+    for (const auto& folder : folders) {
+        const fs::path candidate = folder / path;
+        if (fs::is_regular_file(candidate, ec))
+            return inside(candidate);
     }
-    return false;
+    return !folders.empty() && std::all_of(folders.begin(), folders.end(),
+                                           [&](const fs::path& f) { return inside(f / path); });
 }
 
 fs::path SearchPath::resolve(const std::string& file, const std::string& who) const {
     std::error_code ec;
     const fs::path path(file);
+    const auto refuseOutside = [&] {
+        std::vector<std::string> listed;
+        for (const auto& dir : directories())
+            listed.push_back(dir.string());
+        throw Error(who + ": '" + file +
+                    "' leads outside the data search path (a symbolic link or '..'; searched: " +
+                    joinList(listed) + "); only files inside it are read here");
+    };
     if (path.is_absolute()) {
+        if (confined_ && !contains(file))
+            refuseOutside();
         if (fs::is_regular_file(path, ec))
             return path;
         if (fs::exists(path, ec))
@@ -74,8 +93,11 @@ fs::path SearchPath::resolve(const std::string& file, const std::string& who) co
     std::vector<std::string> searched;
     for (const auto& dir : directories()) {
         const fs::path candidate = dir / path;
-        if (fs::is_regular_file(candidate, ec))
+        if (fs::is_regular_file(candidate, ec)) {
+            if (confined_ && !contains(file))
+                refuseOutside();
             return candidate.lexically_normal();
+        }
         searched.push_back(dir.string());
     }
     throw Error(who + ": file '" + file + "' not found (searched: " + joinList(searched) + ")");

@@ -17,11 +17,20 @@ public:
     const std::filesystem::path& workspaceDirectory() const { return workspaceDirectory_; }
     std::vector<std::filesystem::path> directories() const;
 
+    // Confined (the editor's networks): resolve() opens only what contains() allows; everything
+    // else is refused. Off by default: a workspace run from the command line names what its user
+    // chose.
+    void setConfined(bool confined) { confined_ = confined; }
+    bool confined() const { return confined_; }
+
     // Whether `file` (absolute, or relative to one of directories()) names a place inside one
-    // of directories(), symbolic links followed: what an editor may let a user read.
+    // of directories() once symbolic links and '..' are resolved — judged on the file resolve()
+    // would open when it exists (the first folder that has it), else on every place it could
+    // appear. What an editor may let a user read; the rule confined resolve() holds.
     bool contains(const std::string& file) const;
 
-    // The first existing regular file; throws Error "<who>: file 'x' not found (searched: ...)".
+    // The first existing regular file; throws Error "<who>: file 'x' not found (searched: ...)",
+    // and when confined "<who>: 'x' leads outside the data search path ..." for one outside.
     std::filesystem::path resolve(const std::string& file, const std::string& who) const;
 
     // The project's data folder (compiled in; STRATA_PROJECT_DATA overrides it).
@@ -29,6 +38,7 @@ public:
 
 private:
     std::filesystem::path workspaceDirectory_;
+    bool confined_ = false;
 };
 
 // Whether `file` lies inside `folder` (at any depth) once both are made canonical, symbolic

@@ -8,10 +8,15 @@
 #include <sstream>
 #include <thread>
 
+#include <condition_variable>
+#include <mutex>
+
 #include "core/error.h"
 #include "core/workspace.h"
 #include "editor/session.h"
+#include "gl/context.h"
 #include "hybrid/hybrid_module.h"
+#include "ports/image_port.h"
 
 namespace strata::editor {
 namespace {
@@ -30,6 +35,67 @@ const char* kWorkspace = R"({
   ],
   "connections": [["mesh.mesh", "look.input"], ["look.output", "collect.meshes"],
                   ["collect.fragments", "compose.fragments"]],
+  "links": []
+})";
+
+// A processor that makes an image only when the test lets it: it says when it started and
+// waits for release(), so a test knows a render is in flight and where it stands.
+struct Gate {
+    std::mutex mutex;
+    std::condition_variable cv;
+    int entered = 0;
+    bool open = false;
+
+    void pass() {
+        std::unique_lock<std::mutex> lock(mutex);
+        ++entered;
+        cv.notify_all();
+        cv.wait(lock, [this] { return open; });
+    }
+    void waitEntered(int count) {
+        std::unique_lock<std::mutex> lock(mutex);
+        ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(120), [&] { return entered >= count; }))
+            << "the render never reached the gate";
+    }
+    void release() {
+        std::lock_guard<std::mutex> lock(mutex);
+        open = true;
+        cv.notify_all();
+    }
+};
+Gate* gGate = nullptr;
+
+// GatedImage waits at the gate, then makes a 2x2 image (from its input, when connected).
+class GatedImage : public Processor {
+public:
+    explicit GatedImage(std::string identifier)
+        : Processor(std::move(identifier)),
+          input_("input", "An image, optional", true),
+          output_("image", "The image") {
+        addPort(input_);
+        addPort(output_);
+    }
+    static const ProcessorInfo& processorInfo() {
+        static const ProcessorInfo info{"GatedImage", "Gated Image", "Test", "Waits at a gate."};
+        return info;
+    }
+    const ProcessorInfo& info() const override { return processorInfo(); }
+    void process() override {
+        if (gGate && !input_.hasData())
+            gGate->pass();
+        auto image = std::make_shared<Image>(2, 2);
+        output_.setData(image);
+    }
+
+private:
+    ImageInport input_;
+    ImageOutport output_;
+};
+
+const char* kGated = R"({
+  "strata": 1,
+  "processors": [{"id": "first", "type": "GatedImage"}, {"id": "second", "type": "GatedImage"}],
+  "connections": [["first.image", "second.input"]],
   "links": []
 })";
 
@@ -54,6 +120,16 @@ protected:
         std::ofstream(file) << kWorkspace;
     }
     void TearDown() override { fs::remove_all(folder); }
+
+    // The state once no render is pending or running any more.
+    static Json settled(Session& session) {
+        for (;;) {
+            const Json state = session.state();
+            if (!state["preview"]["pending"].get<bool>())
+                return state;
+            session.waitForChange(state["change"].get<std::uint64_t>(), std::chrono::seconds(120));
+        }
+    }
 
     Json value(Session& session, const std::string& id, const std::string& property) {
         const Json state = session.state();  // held: the loop reads into it
@@ -203,6 +279,161 @@ TEST_F(SessionTest, EditsFromSeveralThreadsWhileRendering) {
     session.waitForRender(n, std::chrono::seconds(120));
     EXPECT_EQ(session.state()["preview"]["error"], "");
     EXPECT_FALSE(session.preview().second.empty());
+}
+
+TEST_F(SessionTest, PreviewSwitchingKeepsTheContextOnTheEngineThread) {
+    // The preview edit once returned while the request thread held the GL context, and the
+    // render thread then aborted on EGL_BAD_ACCESS. Now no request thread ever holds it.
+    Session session(factory, file);
+    session.edit({{"op", "add"}, {"type", "HybridCompositor"}, {"id", "second"}});
+    session.edit({{"op", "connect"}, {"from", "collect.fragments"}, {"to", "second.fragments"}});
+    for (int i = 0; i < 12; ++i) {
+        const std::string port = i % 2 ? "compose.image" : "second.image";
+        const Json state = session.edit({{"op", "preview"}, {"port", port}});
+        EXPECT_EQ(state["preview"]["port"], port);
+        EXPECT_EQ(gl::Context::current(), nullptr) << "the request thread holds the GL context";
+        session.state();
+    }
+    session.edit({{"op", "remove"}, {"ids", {"second"}}});
+    EXPECT_EQ(gl::Context::current(), nullptr);
+    session.undo();
+    EXPECT_EQ(gl::Context::current(), nullptr);
+    const Json state = settled(session);
+    EXPECT_EQ(state["preview"]["error"], "");
+    EXPECT_FALSE(session.preview().second.empty());
+}
+
+TEST_F(SessionTest, TheDefaultPreviewIsWhatAWriterWrites) {
+    std::ofstream(file) << R"({"strata": 1, "processors": [
+        {"id": "compose", "type": "HybridCompositor"},
+        {"id": "legend", "type": "ColorLegend"},
+        {"id": "final", "type": "ImageWriter"}],
+      "connections": [["compose.image", "legend.input"], ["legend.image", "final.image"]],
+      "links": []})";
+    Session session(factory, file);
+    EXPECT_EQ(session.state()["preview"]["port"], "legend.image");
+}
+
+class GatedSessionTest : public SessionTest {
+protected:
+    void SetUp() override {
+        SessionTest::SetUp();
+        factory.registerProcessor<GatedImage>();
+        std::ofstream(file) << kGated;
+        gGate = &gate;
+    }
+    void TearDown() override {
+        gate.release();
+        gGate = nullptr;
+        SessionTest::TearDown();
+    }
+    Gate gate;
+};
+
+TEST_F(GatedSessionTest, TheStateShowsTheRunningProcessorAndSaveDoesNotWait) {
+    Session session(factory, file);
+    gate.waitEntered(1);  // the render is in "first" now, and stays there
+    const Json running = session.state()["preview"]["running"];
+    ASSERT_TRUE(running.is_object()) << session.state()["preview"].dump();
+    EXPECT_EQ(running["id"], "first");
+    EXPECT_EQ(running["type"], "GatedImage");
+    EXPECT_EQ(running["index"], 1);
+    EXPECT_EQ(running["count"], 2);
+    EXPECT_GE(running["elapsedMs"].get<double>(), 0.0);
+    // Neither a save nor the file list waits for the render (it would wait forever here).
+    const Json saved = session.save("copy.json");
+    EXPECT_FALSE(saved["dirty"].get<bool>());
+    Network network;
+    Workspace::load(network, factory, folder / "copy.json");
+    EXPECT_EQ(network.processors().size(), 2u);
+    EXPECT_FALSE(session.files({".json"}).empty());
+    EXPECT_TRUE(session.state()["preview"]["running"].is_object());
+    gate.release();
+    session.waitForRender(0, std::chrono::seconds(120));
+    EXPECT_TRUE(session.state()["preview"]["running"].is_null());
+}
+
+TEST_F(GatedSessionTest, CancelStopsAtTheNextProcessorAndRenderGoesOn) {
+    Session session(factory, file);
+    gate.waitEntered(1);
+    session.cancel();
+    gate.release();  // "first" finishes; the run stops before "second"
+    // Wait for the engine to settle: no render running any more.
+    for (int i = 0; i < 1200 && !session.state()["preview"]["running"].is_null(); ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    const Json state = session.state();
+    EXPECT_TRUE(state["preview"]["running"].is_null());
+    EXPECT_TRUE(state["preview"]["cancelled"].get<bool>());
+    EXPECT_EQ(state["preview"]["number"], 0) << "a cancelled render is not a finished one";
+    EXPECT_TRUE(session.preview().second.empty());
+    bool firstValid = false, secondValid = true;
+    for (const auto& node : state["nodes"]) {
+        if (node["id"] == "first")
+            firstValid = node["valid"].get<bool>();
+        if (node["id"] == "second")
+            secondValid = node["valid"].get<bool>();
+    }
+    EXPECT_TRUE(firstValid) << "what ran before the cancel keeps its result";
+    EXPECT_FALSE(secondValid);
+    // Render again: only "second" is left to run.
+    session.render();
+    EXPECT_EQ(session.waitForRender(0, std::chrono::seconds(120)), 1u);
+    EXPECT_FALSE(session.state()["preview"]["cancelled"].get<bool>());
+    EXPECT_FALSE(session.preview().second.empty());
+    EXPECT_EQ(gate.entered, 1) << "the first processor ran again";
+}
+
+TEST_F(GatedSessionTest, AnEditDuringARenderIsAppliedAndTheRenderGoesOn) {
+    Session session(factory, file);
+    gate.waitEntered(1);
+    std::atomic<bool> applied{false};
+    std::thread editor([&] {
+        session.edit({{"op", "move"}, {"positions", {{"first", {10, 20}}}}});
+        applied = true;
+    });
+    // The edit waits for the safe point after "first": while the gate is shut it cannot be
+    // applied, however long the test looks.
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    EXPECT_FALSE(applied.load());
+    gate.release();
+    editor.join();
+    EXPECT_TRUE(applied.load());
+    EXPECT_TRUE(session.state()["dirty"].get<bool>());
+    // The interrupted render resumes and finishes (not cancelled).
+    EXPECT_GE(session.waitForRender(0, std::chrono::seconds(120)), 1u);
+    EXPECT_FALSE(session.state()["preview"]["cancelled"].get<bool>());
+    EXPECT_FALSE(session.preview().second.empty());
+}
+
+TEST_F(SessionTest, FilesAndSavesStayInsideTheirFolders) {
+    // A link inside the workspace's folder to a file outside, and a folder next to it.
+    const fs::path outside = folder.parent_path() / (folder.filename().string() + "_outside");
+    fs::create_directories(outside);
+    std::ofstream(outside / "secret.vtp") << "not for the editor";
+    std::ofstream(outside / "target.json") << "keep me";
+    fs::create_symlink(outside / "secret.vtp", folder / "link.vtp");
+    fs::create_symlink(outside / "target.json", folder / "link.json");
+    Session session(factory, file);
+    for (const auto& f : session.files({".vtp"}))
+        EXPECT_NE(f["name"], "link.vtp") << "a link that leads out is listed";
+    const auto refused = [&](const Json& value) {
+        try {
+            session.edit({{"op", "set"}, {"path", "mesh.file"}, {"value", value}});
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find("outside the data search path"), std::string::npos)
+                << e.what();
+            return true;
+        }
+        return false;
+    };
+    EXPECT_TRUE(refused("link.vtp"));
+    EXPECT_TRUE(refused("../" + outside.filename().string() + "/secret.vtp"));
+    EXPECT_TRUE(refused((outside / "secret.vtp").string()));
+    // Save as: not through a link, no control characters or backslashes.
+    for (const std::string name : {"link.json", "a\nb.json", "a\\b.json", "tab\t.json", ".x.json"})
+        EXPECT_THROW(session.save(name), Error) << name;
+    EXPECT_EQ(read(outside / "target.json"), "keep me");
+    fs::remove_all(outside);
 }
 
 }  // namespace

@@ -37,11 +37,11 @@ WORKSPACE = {
 
 
 class Editor:
-    def __init__(self, exe, workspace, *extra):
+    def __init__(self, exe, workspace, *extra, env=None):
         self.process = subprocess.Popen([exe, "edit", str(workspace), "--port", "0",
                                          "--no-browser", *extra],
                                         stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                        text=True)
+                                        text=True, env=env)
         line = self.process.stdout.readline()
         match = re.search(r"(http://127\.0\.0\.1:(\d+))/\?token=([0-9a-f]+)", line)
         assert match, (line, self.process.stderr.read() if self.process.poll() is not None else "")
@@ -494,7 +494,10 @@ def test_heart_in_the_browser(strata_exe, browser, source_dir, tmp_path):
             p["properties"]["size"] = [160, 120]
     workspace = tmp_path / "workspaces" / "heart.json"
     workspace.write_text(json.dumps(heart))
-    editor = Editor(strata_exe, workspace)
+    # Its "../data/carotid.vtk" is read from the copy's data folder only when that folder is in
+    # the data search path: the editor reads nothing outside it (a folder next to the
+    # workspace's is not in it by itself).
+    editor = Editor(strata_exe, workspace, env={**os.environ, "STRATA_DATA": str(tmp_path / "data")})
     try:
         browser.get(editor.page)
         wait_for(browser, lambda d: len(d.find_elements("css selector", "g.node")) == 11)

@@ -5,6 +5,7 @@ add_executable(strata_unit_tests
     test_all_processors.cpp
     test_cli.cpp
     test_output_file.cpp
+    test_search_path.cpp
     test_camera_frame.cpp
 )
 target_link_libraries(strata_unit_tests PRIVATE strata_hybrid strata_warnings GTest::gtest_main)

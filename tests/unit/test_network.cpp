@@ -35,6 +35,37 @@ TEST(ExecutionPlan, RunsEachProcessorOnceThenNothing) {
     EXPECT_EQ(c.sink.calls, 1);
 }
 
+TEST(ExecutionPlan, ARunControlIsToldEachProcessorAndStopsBetweenThem) {
+    Chain c;
+    const ExecutionPlan plan = c.network.compile();
+    std::vector<std::string> told;
+    RunControl control;
+    control.starting = [&](const Processor& p, std::size_t index, std::size_t count) {
+        told.push_back(p.identifier() + " " + std::to_string(index) + "/" + std::to_string(count));
+    };
+    // Stop before the third processor: the first two keep their results.
+    control.cancelled = [&] { return told.size() == 2; };
+    try {
+        plan.run(control);
+        FAIL() << "the run was not cancelled";
+    } catch (const RunCancelled& e) {
+        EXPECT_STREQ(e.what(), "the run was cancelled before processor 'sink' (SumSink)");
+    }
+    EXPECT_EQ(told, (std::vector<std::string>{"source 1/3", "filter 2/3"}));
+    EXPECT_TRUE(c.source.isValid());
+    EXPECT_TRUE(c.filter.isValid());
+    EXPECT_FALSE(c.sink.isValid());
+    // The next run goes on from there: only the sink runs.
+    told.clear();
+    control.cancelled = nullptr;
+    const RunStatistics rest = plan.run(control);
+    ASSERT_EQ(rest.ran.size(), 1u);
+    EXPECT_EQ(rest.ran[0].identifier, "sink");
+    EXPECT_EQ(told, (std::vector<std::string>{"sink 1/1"}));
+    EXPECT_EQ(c.source.calls, 1);
+    EXPECT_DOUBLE_EQ(c.sink.result, 1.0);
+}
+
 TEST(ExecutionPlan, ProcessorNoSinkNeedsIsNotRun) {
     Chain c;
     c.network.compile().run();
@@ -107,7 +138,8 @@ TEST(ExecutionPlan, FailureIsRethrownWithTheProcessor) {
         c.network.compile().run();
         FAIL() << "expected an error";
     } catch (const Error& e) {
-        EXPECT_STREQ(e.what(), "processor 'source' (NumberSource) failed: NumberSource: told to fail");
+        EXPECT_STREQ(e.what(),
+                     "processor 'source' (NumberSource) failed: NumberSource: told to fail");
     }
     EXPECT_EQ(c.filter.calls, 0);
     // Fixing the cause lets the next run go through.
@@ -172,7 +204,7 @@ TEST(Network, IncompatibleConnectionNamesBothPortsAndTypes) {
 TEST(Network, SingleInportTakesOneConnection) {
     Chain c;
     EXPECT_THROW(c.network.connect("unused.out", "filter.in"), Error);
-    EXPECT_NO_THROW(c.network.connect("unused.out", "sink.in"));  // multi-inport
+    EXPECT_NO_THROW(c.network.connect("unused.out", "sink.in"));      // multi-inport
     EXPECT_THROW(c.network.connect("unused.out", "sink.in"), Error);  // twice
 }
 
@@ -188,7 +220,8 @@ TEST(Network, UnknownNamesSuggestCloseMatches) {
         c.network.connect("source.output", "filter.in");
         FAIL();
     } catch (const Error& e) {
-        EXPECT_STREQ(e.what(), "network: NumberSource 'source' has no outport 'output' (outports: out)");
+        EXPECT_STREQ(e.what(),
+                     "network: NumberSource 'source' has no outport 'output' (outports: out)");
     }
 }
 
