@@ -47,18 +47,23 @@ RunStatistics ExecutionPlan::run(const RunControl& control) const {
     using Clock = std::chrono::steady_clock;
     RunStatistics stats;
     const auto start = Clock::now();
-    const auto toRun = static_cast<std::size_t>(
-        std::count_if(order_.begin(), order_.end(), [](Processor* p) { return !p->isValid(); }));
     std::size_t index = 0;
-    for (Processor* processor : order_) {
+    for (auto it = order_.begin(); it != order_.end(); ++it) {
+        Processor* processor = *it;
         if (processor->isValid())
             continue;
         if (control.cancelled && control.cancelled())
             throw RunCancelled("the run was cancelled before processor '" +
                                processor->identifier() + "' (" + processor->info().identifier +
                                ")");
-        if (control.starting)
-            control.starting(*processor, ++index, std::max(index, toRun));
+        if (control.starting) {
+            // Counted now, not at the start: a processor's new output invalidates those after
+            // it that were valid.
+            const auto after = static_cast<std::size_t>(std::count_if(
+                it + 1, order_.end(), [](const Processor* p) { return !p->isValid(); }));
+            ++index;
+            control.starting(*processor, index, index + after);
+        }
         const auto before = Clock::now();
         try {
             processor->run();

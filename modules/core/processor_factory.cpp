@@ -62,7 +62,9 @@ std::unique_ptr<Processor> ProcessorFactory::create(const std::string& type,
 }
 
 Json ProcessorFactory::describe(const std::string& type) const {
-    return describeProcessor(*create(type, "info"), entries_.at(type).module);
+    // create() explains an unknown type (did you mean, is its module loaded) before module().
+    auto processor = create(type, "info");
+    return describeProcessor(*processor, module(type));
 }
 
 Json describeProcessor(const Processor& processor, const std::string& module, bool values) {

@@ -31,6 +31,16 @@ def test_processors_are_listed_with_their_help():
     assert "opacity" in dir(look)
 
 
+def test_an_unknown_type_is_explained_and_errors_are_strata_errors():
+    with pytest.raises(strata.Error) as raised:
+        strata.describe("MeshAppearence")
+    assert str(raised.value).startswith("unknown processor type 'MeshAppearence' (did you mean: "
+                                        "MeshAppearance?)"), raised.value
+    assert type(raised.value).__module__ == "strata" and type(raised.value).__name__ == "Error"
+    assert "strata.Error: unknown processor type" in "".join(
+        __import__("traceback").format_exception_only(raised.type, raised.value))
+
+
 def test_every_property_type_round_trips():
     seen = set()
     for type_name, p in all_properties():

@@ -4,7 +4,7 @@
 // server sends back (GET /api/state, refreshed on each server-sent "change" event).
 "use strict";
 
-const token = new URLSearchParams(location.search).get("token") || "";
+const token = takeToken();
 const $ = (id) => document.getElementById(id);
 const SVG = "http://www.w3.org/2000/svg";
 const NODE_W = 190, HEAD_H = 34, PORT_H = 18;
@@ -20,13 +20,41 @@ let fieldErrors = {};    // property path -> message
 
 // --- Requests ---------------------------------------------------------------------------------
 
+// The token comes once in the address strata edit printed (?token=). The page keeps it in memory
+// and in this tab's sessionStorage, which is per origin (a page served from another port cannot
+// read it), and takes it out of the address bar, so that it stays out of the history and of
+// copied links; a reload finds it in sessionStorage. The preview image and the event stream
+// cannot send headers: their URLs carry it.
+function takeToken() {
+  const url = new URL(location.href);
+  const given = url.searchParams.get("token");
+  if (!given) {
+    try { return sessionStorage.getItem("strataToken") || ""; } catch (e) { return ""; }
+  }
+  try { sessionStorage.setItem("strataToken", given); } catch (e) { /* memory only */ }
+  url.searchParams.delete("token");
+  history.replaceState(history.state, "", url.pathname + url.search + url.hash);
+  return given;
+}
+
+const UNREACHABLE = "The editor's server cannot be reached: has strata edit stopped? " +
+                    "Unsaved edits are held by the server, not by this page.";
+
 async function api(method, path, body) {
-  const response = await fetch(path, {
-    method, headers: { "X-Strata-Token": token, "Content-Type": "application/json" },
-    body: body === undefined ? undefined : JSON.stringify(body),
-  });
-  const data = await response.json();
-  if (!response.ok) throw new Error(data.error || response.statusText);
+  let response, text;
+  try {
+    response = await fetch(path, {
+      method, headers: { "X-Strata-Token": token, "Content-Type": "application/json" },
+      body: body === undefined ? undefined : JSON.stringify(body),
+    });
+    text = await response.text();
+  } catch (e) {
+    throw new Error(UNREACHABLE);  // fetch says only "Failed to fetch"
+  }
+  let data = null;
+  try { data = JSON.parse(text); } catch (e) { /* not JSON: an error page */ }
+  if (!response.ok)
+    throw new Error((data && data.error) || `${path}: ${response.status} ${response.statusText}`);
   return data;
 }
 
@@ -46,6 +74,11 @@ async function edit(request) {
     say(e.message, true);
     return false;
   }
+}
+
+// A request without a body whose answer is the state (undo, redo, cancel, render).
+async function post(path) {
+  try { show(await api("POST", path)); say(""); } catch (e) { say(e.message, true); }
 }
 
 // --- Colours per data type --------------------------------------------------------------------
@@ -89,8 +122,9 @@ function buildPalette() {
 }
 
 // A new node goes to the right of the rightmost node in the top row of the visible area (left
-// of the view if the graph is empty), so that nodes never land on each other.
-function addNode(type) {
+// of the view if the graph is empty), so that nodes never land on each other. The new node is
+// selected, so that its properties show.
+async function addNode(type) {
   const rect = $("graph").getBoundingClientRect();
   const top = (40 - view.y) / view.k;
   let x = (40 - view.x) / view.k, y = top;
@@ -105,7 +139,13 @@ function addNode(type) {
       y = Math.max(...placed.map((l) => l.pos.y + nodeHeight(l.node))) + 40;
     }
   }
-  edit({ op: "add", type, x: Math.round(x), y: Math.round(y) });
+  const before = new Set(state.nodes.map((n) => n.id));
+  if (!await edit({ op: "add", type, x: Math.round(x), y: Math.round(y) })) return;
+  const added = state.nodes.map((n) => n.id).filter((id) => !before.has(id));
+  if (!added.length) return;
+  selected = new Set(added);
+  selectedEdge = null;
+  redraw();
 }
 
 // --- The graph --------------------------------------------------------------------------------
@@ -166,9 +206,21 @@ let layout = {}; // id -> {node, pos}
 let drawnKey = null;
 
 function footerText(node) {
-  return node.error ? "failed: " + node.error.slice(0, 28) + "…"
+  const running = state.preview.running;
+  return running && running.id === node.id ? `running ${seconds(runningElapsed().node)}`
+       : node.error ? "failed: " + node.error.slice(0, 28) + "…"
        : node.milliseconds !== undefined ? `${node.milliseconds.toFixed(1)} ms`
        : node.valid ? "" : "not run";
+}
+
+// The processor the render runs now (a class on its node), and each node's footer.
+function drawNodeStatus(g, node) {
+  const running = state.preview.running;
+  g.classList.toggle("failed", !!node.error);
+  g.classList.toggle("running", !!running && running.id === node.id);
+  const foot = g.querySelector("text.foot");
+  foot.textContent = footerText(node);
+  foot.setAttribute("class", "foot " + (node.error ? "error" : "time"));
 }
 
 // Rebuilds the graph's elements only when its structure changed (nodes, ports, positions,
@@ -184,10 +236,7 @@ function drawGraph() {
     for (const node of state.nodes) {
       const g = $("nodes").querySelector(`g.node[data-id="${CSS.escape(node.id)}"]`);
       if (!g) continue;
-      g.classList.toggle("failed", !!node.error);
-      const foot = g.querySelector("text.foot");
-      foot.textContent = footerText(node);
-      foot.setAttribute("class", "foot " + (node.error ? "error" : "time"));
+      drawNodeStatus(g, node);
       g.querySelector("title").textContent = node.error ? node.error : `${node.type}: ${node.help}`;
     }
     return;
@@ -236,7 +285,6 @@ function drawGraph() {
     const g = svg("g", { class: "node", transform: `translate(${pos.x},${pos.y})`,
                          "data-id": node.id }, nodesGroup);
     if (selected.has(node.id)) g.classList.add("selected");
-    if (node.error) g.classList.add("failed");
     const h = nodeHeight(node);
     svg("rect", { class: "body", width: NODE_W, height: h }, g);
     const head = svg("rect", { class: "head", width: NODE_W, height: HEAD_H }, g);
@@ -263,11 +311,15 @@ function drawGraph() {
       label.textContent = p.id;
       dot.addEventListener("mousedown", (ev) => startConnect(ev, `${node.id}.${p.id}`, c, pos));
     });
-    const foot = svg("text", { x: 8, y: h - 7, class: "foot " + (node.error ? "error" : "time") }, g);
-    foot.textContent = footerText(node);
+    svg("text", { x: 8, y: h - 7, class: "foot" }, g);
+    drawNodeStatus(g, node);
     head.addEventListener("mousedown", (ev) => startMove(ev, node.id));
     g.querySelector("rect.body").addEventListener("mousedown", (ev) => startMove(ev, node.id));
   }
+  drawView();
+}
+
+function drawView() {
   $("viewport").setAttribute("transform", `translate(${view.x},${view.y}) scale(${view.k})`);
 }
 
@@ -315,7 +367,7 @@ function setupGraph() {
     if (drag.kind === "pan") {
       view.x = drag.view.x + ev.clientX - drag.x;
       view.y = drag.view.y + ev.clientY - drag.y;
-      $("viewport").setAttribute("transform", `translate(${view.x},${view.y}) scale(${view.k})`);
+      drawView();
     } else if (drag.kind === "move") {
       const p = toGraph(ev);
       for (const id of Object.keys(drag.positions)) {
@@ -369,26 +421,31 @@ function setupGraph() {
     ev.preventDefault();
     const rect = graph.getBoundingClientRect();
     const mx = ev.clientX - rect.left, my = ev.clientY - rect.top;
-    const k = Math.min(3, Math.max(0.2, view.k * Math.exp(-ev.deltaY * 0.0015)));
+    // Down to 0.2, or further if a fit of a large graph went further.
+    const k = Math.min(3, Math.max(Math.min(0.2, view.k), view.k * Math.exp(-ev.deltaY * 0.0015)));
     view.x = mx - (mx - view.x) * (k / view.k);
     view.y = my - (my - view.y) * (k / view.k);
     view.k = k;
-    $("viewport").setAttribute("transform", `translate(${view.x},${view.y}) scale(${view.k})`);
+    drawView();
   }, { passive: false });
+  $("fitGraph").addEventListener("click", fitGraph);
 }
 
-// Shows every node (on load).
-function fitView() {
+// Fits every node into the view, centred (on load, with the Fit graph button and the F key).
+// No smallest zoom: a large graph is small but whole; no more than 1.2 for a small one.
+function fitGraph() {
   const all = Object.values(layout);
   if (!all.length) return;
   const rect = $("graph").getBoundingClientRect();
+  const margin = 20, top = 44;  // below the Fit graph button
   const x0 = Math.min(...all.map((l) => l.pos.x)), y0 = Math.min(...all.map((l) => l.pos.y));
   const x1 = Math.max(...all.map((l) => l.pos.x + NODE_W));
   const y1 = Math.max(...all.map((l) => l.pos.y + nodeHeight(l.node)));
-  view.k = Math.min(1.2, Math.max(0.75, Math.min((rect.width - 40) / (x1 - x0), (rect.height - 40) / (y1 - y0))));
-  view.x = 20 - x0 * view.k;
-  view.y = 20 - y0 * view.k;
-  $("viewport").setAttribute("transform", `translate(${view.x},${view.y}) scale(${view.k})`);
+  const width = rect.width - 2 * margin, height = rect.height - top - margin;
+  view.k = Math.max(0.01, Math.min(1.2, width / (x1 - x0), height / (y1 - y0)));
+  view.x = margin + (width - (x1 - x0) * view.k) / 2 - x0 * view.k;
+  view.y = top + (height - (y1 - y0) * view.k) / 2 - y0 * view.k;
+  drawView();
 }
 
 // --- Keys: delete, copy, paste, undo, redo, save ----------------------------------------------
@@ -399,6 +456,8 @@ function setupKeys() {
     const mod = ev.ctrlKey || ev.metaKey;
     if (mod && ev.key.toLowerCase() === "s") { ev.preventDefault(); save(""); return; }
     if (inField) return;
+    const onGraph = [$("graph"), document.body].includes(document.activeElement);
+    if (!mod && !ev.altKey && ev.key.toLowerCase() === "f" && onGraph) { fitGraph(); return; }
     if (mod && ev.key.toLowerCase() === "z") { ev.preventDefault(); ev.shiftKey ? redo() : undo(); }
     else if (mod && ev.key.toLowerCase() === "y") { ev.preventDefault(); redo(); }
     else if (mod && ev.key.toLowerCase() === "c") copy();
@@ -437,12 +496,8 @@ async function paste() {
   redraw();
 }
 
-async function undo() {
-  try { show(await api("POST", "/api/undo")); say(""); } catch (e) { say(e.message, true); }
-}
-async function redo() {
-  try { show(await api("POST", "/api/redo")); say(""); } catch (e) { say(e.message, true); }
-}
+const undo = () => post("/api/undo");
+const redo = () => post("/api/redo");
 async function save(name) {
   try {
     show(await api("POST", "/api/save", { name }));
@@ -469,6 +524,50 @@ async function setProperty(path, value) {
   } catch (e) {
     fieldErrors[path] = e.message;
     drawProperties(true);
+  }
+}
+
+// A slider acts while it is dragged: each move sends a set marked "dragging" (the server renders
+// a cheaper preview), at most one in flight, then the newest value if it moved on; the release
+// sends the plain set, after the one in flight, and the server renders the still frame. The
+// panel is not rebuilt under a held slider (the drag would lose its element).
+let sliderHeld = null;                 // the path of the slider the pointer holds
+const sliders = {};                    // path -> {busy, sent, moving, released}
+
+function slide(path, value, released) {
+  const s = sliders[path] || (sliders[path] = { busy: false });
+  if (released) s.released = value;
+  else s.moving = value;
+  pumpSlider(path, s);
+}
+
+function setupSliders() {
+  // Later than the release's change event (the same task), which must still find its slider.
+  const letGo = () => setTimeout(() => {
+    sliderHeld = null;
+    if (state) drawProperties(false);
+  });
+  window.addEventListener("pointerup", letGo);
+  window.addEventListener("pointercancel", letGo);
+}
+
+async function pumpSlider(path, s) {
+  while (!s.busy) {
+    if (s.released !== undefined) {
+      const value = s.released;
+      s.released = s.moving = s.sent = undefined;
+      s.busy = true;
+      await setProperty(path, value);
+    } else if (s.moving !== undefined && s.moving !== s.sent) {
+      const value = s.sent = s.moving;
+      s.busy = true;
+      try {
+        show(await api("POST", "/api/edit", { op: "set", path, value, dragging: true }));
+      } catch (e) { say(e.message, true); }
+    } else {
+      return;
+    }
+    s.busy = false;
   }
 }
 
@@ -507,8 +606,12 @@ function propertyEditor(node, p) {
     slider.type = "range";
     slider.min = p.min; slider.max = p.max; slider.step = step; slider.value = v;
     const field = number(v, p.type === "int" ? 1 : "any", (x) => setProperty(path, x));
-    slider.addEventListener("input", () => { field.value = slider.value; });
-    slider.addEventListener("change", () => setProperty(path, Number(slider.value)));
+    slider.addEventListener("pointerdown", () => { sliderHeld = path; });
+    slider.addEventListener("input", () => {
+      field.value = slider.value;
+      slide(path, Number(slider.value), false);
+    });
+    slider.addEventListener("change", () => slide(path, Number(slider.value), true));
     row.append(slider, field);
   } else if (p.type === "option") {
     const s = document.createElement("select");
@@ -691,33 +794,142 @@ function cameraEditor(path, camera) {
   return box;
 }
 
-// The transfer-function editor: control points (value, opacity) over the histogram of the
-// volume the processor's input receives. Drag a point; double-click empty space to add one;
-// right-click a point to delete it; click a point to pick its colour.
+// The colour maps a transfer function can name (modules/data/color_maps.cpp, docs/workspaces.md).
+// The renderer samples each map 33 times; the page keeps every fourth sample (linear RGB), enough
+// to draw a map's colour bar.
+const COLOR_MAPS = {
+  viridis: [[0.058, 0, 0.089], [0.063, 0.026, 0.199], [0.043, 0.085, 0.259], [0.025, 0.17, 0.272],
+            [0.015, 0.281, 0.264], [0.021, 0.425, 0.216], [0.112, 0.585, 0.121],
+            [0.418, 0.718, 0.03], [0.985, 0.8, 0.018]],
+  magma: [[0, 0, 0.001], [0.012, 0.005, 0.062], [0.082, 0.006, 0.201], [0.226, 0.019, 0.221],
+          [0.472, 0.038, 0.192], [0.796, 0.083, 0.125], [0.97, 0.248, 0.121],
+          [0.993, 0.554, 0.248], [0.971, 0.981, 0.522]],
+  coolWarm: [[0.043, 0.073, 0.528], [0.122, 0.224, 0.823], [0.268, 0.434, 0.99],
+             [0.483, 0.629, 0.946], [0.724, 0.719, 0.715], [0.91, 0.549, 0.412],
+             [0.904, 0.316, 0.194], [0.721, 0.114, 0.071], [0.456, 0.001, 0.02]],
+  grey: [[0, 0, 0], [0.014, 0.014, 0.014], [0.051, 0.051, 0.051], [0.116, 0.116, 0.116],
+         [0.214, 0.214, 0.214], [0.349, 0.349, 0.349], [0.523, 0.523, 0.523],
+         [0.739, 0.739, 0.739], [1, 1, 1]],
+  electrostatics: [[1, 0, 0], [1, 0.051, 0.051], [1, 0.214, 0.214], [1, 0.523, 0.523], [1, 1, 1],
+                   [0.523, 0.523, 1], [0.214, 0.214, 1], [0.051, 0.051, 1], [0, 0, 1]],
+};
+
+// Piecewise linear through [x, ...y] rows (ascending x), ends held.
+function interpolate(rows, x) {
+  if (!rows.length) return null;
+  if (x <= rows[0][0]) return rows[0].slice(1);
+  for (let i = 1; i < rows.length; ++i) {
+    if (x > rows[i][0]) continue;
+    const a = rows[i - 1], b = rows[i], span = b[0] - a[0];
+    const t = span > 0 ? (x - a[0]) / span : 1;
+    return a.slice(1).map((y, k) => y + t * (b[k + 1] - y));
+  }
+  return rows[rows.length - 1].slice(1);
+}
+
+// A map this page does not know (a newer server's) draws grey.
+function colorMapAt(name, t) {
+  const stops = COLOR_MAPS[name] || [[0.5, 0.5, 0.5]];
+  return interpolate(stops.map((c, i) => [i / Math.max(1, stops.length - 1), ...c]), t);
+}
+
+// The volume whose values a processor's transfer function colours: one on a single (not multi)
+// volume inport, the last connected one (StreamTubes colours by its scalars when they are
+// connected, else by its vectors' speed). A mesh's scalars, a multi inport's several volumes (the
+// compositor's) and a legend's map have no histogram to show.
+function histogramPort(node) {
+  let port = null;
+  for (const inport of node.inports || []) {
+    if (inport.type !== "Volume" || inport.multi) continue;
+    const inbound = state.workspace.connections.find(([, to]) => to === `${node.id}.${inport.id}`);
+    if (inbound) port = inbound[0];
+  }
+  return port;
+}
+
+// The transfer-function editor, for both forms a workspace stores (docs/workspaces.md): control
+// points [value, r, g, b, opacity], or a named colour map over a range with opacity points
+// [value, opacity] (none: opaque). The chooser picks a map, or turns a map into points to edit
+// one by one. The canvas shows the colours as a bar and the opacity as a curve over the histogram
+// of the volume the processor colours: drag a point; double-click empty space to add one;
+// right-click a point to delete it; click a point of a point list to pick its colour.
 function transferFunctionEditor(node, path, tf) {
+  let current = JSON.parse(JSON.stringify(tf));
+  const isPreset = typeof current.preset === "string";
+  // The points the canvas edits, and where each keeps its opacity.
+  const points = () => isPreset ? current.alpha || [] : current.points;
+  const A = isPreset ? 1 : 4;
   const box = document.createElement("div");
   box.className = "tf";
+  const chooser = document.createElement("select");
+  chooser.className = "preset";
+  chooser.title = "A named colour map, or a list of points";
+  const known = !isPreset || current.preset in COLOR_MAPS;
+  const names = [...Object.keys(COLOR_MAPS), ...(known ? [] : [current.preset])];
+  for (const name of [...names, ...(known ? ["points"] : [])]) {
+    const opt = document.createElement("option");
+    opt.value = name;
+    opt.textContent = name !== "points" ? name : isPreset ? "points (from this map)" : "points";
+    opt.selected = name === (isPreset ? current.preset : "points");
+    chooser.append(opt);
+  }
+  // The other form needs the other editor: rebuilt once the server has the value.
+  chooser.addEventListener("change", () => {
+    commit(chooser.value === "points" ? asPoints() : asPreset(chooser.value), true);
+  });
   const canvas = document.createElement("canvas");
   canvas.width = 340; canvas.height = 120;
   const colour = document.createElement("input");
   colour.type = "color";
   colour.title = "colour of the selected point";
+  colour.hidden = isPreset;
   const lo = number(tf.range[0], "any", (x) => commit({ ...current, range: [x, current.range[1]] }));
   const hi = number(tf.range[1], "any", (x) => commit({ ...current, range: [current.range[0], x] }));
+  lo.className = "rangeLow"; hi.className = "rangeHigh";
   const row = document.createElement("div");
   row.className = "row";
-  row.append("range", lo, hi, colour);
-  box.append(canvas, row);
-  let current = JSON.parse(JSON.stringify(tf));
+  row.append(chooser, "range", lo, hi, colour);
+  const hint = document.createElement("div");
+  hint.className = "hint";
+  hint.textContent = isPreset ? "The curve is the opacity: double-click to add a point, " +
+                                "right-click to remove one (none: opaque)."
+                              : "Double-click to add a point, right-click to remove one, " +
+                                "click one to pick its colour.";
+  box.append(row, canvas, hint);
   let histogram = null, active = -1, dragging = false;
-  const inbound = state.workspace.connections.find(([, to]) => to.startsWith(node.id + "."));
-  if (inbound) {
-    api("GET", `/api/histogram?port=${encodeURIComponent(inbound[0])}`).then((h) => { histogram = h; paint(); })
-      .catch(() => {});
+  const port = histogramPort(node);
+  if (port) {
+    api("GET", `/api/histogram?port=${encodeURIComponent(port)}`)
+      .then((h) => { histogram = h; paint(); }).catch(() => {});
   }
+  const BAR = 12;  // the colour bar's height at the bottom
   const span = () => (current.range[1] - current.range[0]) || 1;
   const px = (value) => ((value - current.range[0]) / span()) * canvas.width;
-  const py = (alpha) => canvas.height - 6 - alpha * (canvas.height - 12);
+  const bottom = canvas.height - BAR - 4;  // opacity 0
+  const tall = canvas.height - BAR - 10;   // opacity 0 to 1
+  const py = (alpha) => bottom - alpha * tall;
+  const toValue = (x) => current.range[0] + x / canvas.width * span();
+  const toAlpha = (y) => Math.min(1, Math.max(0, (bottom - y) / tall));
+  const colourAt = (value) => isPreset
+    ? colorMapAt(current.preset, (value - current.range[0]) / span())
+    : (interpolate(current.points, value) || [0, 0, 0]).slice(0, 3);
+  const alphaAt = (value) => points().length
+    ? interpolate(points().map((p) => [p[0], p[A]]), value)[0] : 1;
+  // A colour map's points: its colours at each of its samples and each opacity point.
+  function asPoints() {
+    const stops = COLOR_MAPS[current.preset].length;
+    const values = [...Array(stops).keys()].map((i) => current.range[0] + span() * i / (stops - 1));
+    for (const [v] of points()) if (!values.includes(v)) values.push(v);
+    values.sort((a, b) => a - b);
+    return { range: current.range, points: values.map((v) => [v, ...colourAt(v), alphaAt(v)]) };
+  }
+  // A named map over the same range with the same opacity (a point list's opacity at its points).
+  function asPreset(name) {
+    const next = { preset: name, range: current.range };
+    const alpha = points().map((p) => [p[0], p[A]]);
+    if (alpha.some(([, a]) => a !== 1)) next.alpha = alpha;
+    return next;
+  }
   function paint() {
     const g = canvas.getContext("2d");
     g.clearRect(0, 0, canvas.width, canvas.height);
@@ -728,20 +940,28 @@ function transferFunctionEditor(node, path, tf) {
       histogram.counts.forEach((c, i) => {
         const v0 = h0 + (h1 - h0) * i / histogram.counts.length;
         const v1 = h0 + (h1 - h0) * (i + 1) / histogram.counts.length;
-        const hgt = Math.log1p(c) / max * (canvas.height - 12);
-        g.fillRect(px(v0), canvas.height - 6 - hgt, Math.max(1, px(v1) - px(v0)), hgt);
+        const hgt = Math.log1p(c) / max * tall;
+        g.fillRect(px(v0), bottom - hgt, Math.max(1, px(v1) - px(v0)), hgt);
       });
     }
+    for (let x = 0; x < canvas.width; x += 2) {
+      g.fillStyle = toHex(colourAt(toValue(x + 1)));
+      g.fillRect(x, canvas.height - BAR, 2, BAR);
+    }
     g.strokeStyle = "#333";
+    g.setLineDash(points().length ? [] : [4, 3]);
     g.beginPath();
-    current.points.forEach((p, i) => (i ? g.lineTo : g.moveTo).call(g, px(p[0]), py(p[4])));
+    g.moveTo(0, py(alphaAt(current.range[0])));
+    points().forEach((p) => g.lineTo(px(p[0]), py(p[A])));
+    g.lineTo(canvas.width, py(alphaAt(current.range[1])));
     g.stroke();
-    current.points.forEach((p, i) => {
-      g.fillStyle = toHex(p.slice(1, 4));
+    g.setLineDash([]);
+    points().forEach((p, i) => {
+      g.fillStyle = isPreset ? "#fff" : toHex(p.slice(1, 4));
       g.strokeStyle = i === active ? "#2f6fed" : "#333";
       g.lineWidth = i === active ? 3 : 1;
       g.beginPath();
-      g.arc(px(p[0]), py(p[4]), 6, 0, 2 * Math.PI);
+      g.arc(px(p[0]), py(p[A]), 6, 0, 2 * Math.PI);
       g.fill();
       g.stroke();
     });
@@ -750,28 +970,38 @@ function transferFunctionEditor(node, path, tf) {
   function pointAt(ev) {
     const r = canvas.getBoundingClientRect();
     const x = (ev.clientX - r.left) * canvas.width / r.width, y = (ev.clientY - r.top) * canvas.height / r.height;
-    return { x, y, index: current.points.findIndex((p) => Math.hypot(px(p[0]) - x, py(p[4]) - y) < 8) };
+    return { x, y, index: points().findIndex((p) => Math.hypot(px(p[0]) - x, py(p[A]) - y) < 8) };
   }
-  const toValue = (x) => current.range[0] + x / canvas.width * span();
-  const toAlpha = (y) => Math.min(1, Math.max(0, (canvas.height - 6 - y) / (canvas.height - 12)));
-  function commit(next) { current = next; paint(); setProperty(path, next); }
+  // A copy of the current function with its points replaced.
+  function withPoints(list) {
+    const next = JSON.parse(JSON.stringify(current));
+    if (!isPreset) next.points = list;
+    else if (list.length) next.alpha = list;
+    else delete next.alpha;
+    return next;
+  }
+  function commit(next, rebuild) {
+    current = next;
+    paint();
+    setProperty(path, next).then(() => { if (rebuild) drawProperties(true); });
+  }
   canvas.addEventListener("mousedown", (ev) => {
     const hit = pointAt(ev);
     if (ev.button === 0 && hit.index >= 0) {
       active = hit.index;
       dragging = true;
-      colour.value = toHex(current.points[active].slice(1, 4));
+      if (!isPreset) colour.value = toHex(points()[active].slice(1, 4));
       paint();
     }
   });
   canvas.addEventListener("mousemove", (ev) => {
     if (!dragging || active < 0) return;
-    const hit = pointAt(ev);
-    const p = current.points[active];
-    const left = active > 0 ? current.points[active - 1][0] : -Infinity;
-    const right = active < current.points.length - 1 ? current.points[active + 1][0] : Infinity;
+    const hit = pointAt(ev), list = points();
+    const p = list[active];
+    const left = active > 0 ? list[active - 1][0] : -Infinity;
+    const right = active < list.length - 1 ? list[active + 1][0] : Infinity;
     p[0] = Math.min(right, Math.max(left, toValue(hit.x)));
-    p[4] = toAlpha(hit.y);
+    p[A] = toAlpha(hit.y);
     paint();
   });
   canvas.addEventListener("mouseup", () => {
@@ -780,30 +1010,28 @@ function transferFunctionEditor(node, path, tf) {
   canvas.addEventListener("dblclick", (ev) => {
     const hit = pointAt(ev);
     if (hit.index >= 0) return;
-    const value = toValue(hit.x);
-    const next = JSON.parse(JSON.stringify(current));
-    let i = next.points.findIndex((p) => p[0] > value);
-    if (i < 0) i = next.points.length;
-    const near = next.points[Math.max(0, i - 1)] || [value, 1, 1, 1, 0];
-    next.points.splice(i, 0, [value, near[1], near[2], near[3], toAlpha(hit.y)]);
+    const value = toValue(hit.x), list = JSON.parse(JSON.stringify(points()));
+    let i = list.findIndex((p) => p[0] > value);
+    if (i < 0) i = list.length;
+    const alpha = toAlpha(hit.y);
+    list.splice(i, 0, isPreset ? [value, alpha] : [value, ...colourAt(value), alpha]);
     active = i;
-    commit(next);
+    commit(withPoints(list));
   });
   canvas.addEventListener("contextmenu", (ev) => {
     ev.preventDefault();
     const hit = pointAt(ev);
-    if (hit.index < 0 || current.points.length <= 1) return;
-    const next = JSON.parse(JSON.stringify(current));
-    next.points.splice(hit.index, 1);
+    if (hit.index < 0 || (!isPreset && points().length <= 1)) return;
+    const list = JSON.parse(JSON.stringify(points()));
+    list.splice(hit.index, 1);
     active = -1;
-    commit(next);
+    commit(withPoints(list));
   });
   colour.addEventListener("change", () => {
-    if (active < 0) return;
-    const next = JSON.parse(JSON.stringify(current));
-    const [r, g, b] = fromHex(colour.value);
-    next.points[active].splice(1, 3, r, g, b);
-    commit(next);
+    if (active < 0 || isPreset) return;
+    const list = JSON.parse(JSON.stringify(points()));
+    list[active].splice(1, 3, ...fromHex(colour.value));
+    commit(withPoints(list));
   });
   paint();
   return box;
@@ -817,6 +1045,7 @@ function drawProperties(force) {
   const key = node ? JSON.stringify([node.id, node.properties.map((p) => p.value), fieldErrors,
                                      state.workspace.links]) : null;
   if (!force && key === shownFor) return;
+  if (!force && sliderHeld) return;
   // Do not rebuild the panel under a field being typed in.
   if (!force && pane.contains(document.activeElement) && document.activeElement.tagName === "INPUT" &&
       document.activeElement.type !== "range" && key && shownFor && JSON.parse(shownFor)[0] === id) return;
@@ -859,15 +1088,66 @@ function drawPreview() {
     }
     select.dataset.options = options;
   }
-  const status = $("previewStatus");
-  status.textContent = state.preview.error ? "error" : state.preview.pending ? "rendering…" : "";
-  status.title = state.preview.error || "";
+  drawProgress();
   if (state.preview.error) say(state.preview.error, true);
-  if (state.preview.number !== shownRender && !state.preview.error && state.preview.port) {
+  // Only an image that exists: after a render (0 is none yet) whose producer ran (one with an
+  // inport left open does not).
+  const port = state.preview.port;
+  const producer = port && state.nodes.find((n) => n.id === port.slice(0, port.indexOf(".")));
+  if (state.preview.number !== shownRender && state.preview.number > 0 && !state.preview.error &&
+      producer && producer.valid) {
     shownRender = state.preview.number;
     $("preview").src = `/api/preview.png?token=${encodeURIComponent(token)}&n=${shownRender}`;
     $("preview").dataset.render = shownRender;
   }
+}
+
+// The render's progress: the processor running now (state.preview.running: its index in the
+// render's plan, and how long it and the whole render had run when the state was taken), the
+// time ticking on here between states, Cancel while it runs, and Render after a cancel.
+let runningSince = { state: null, at: 0 };  // the state whose running times hold at `at`
+let renderShown = { number: -1, ms: 0 };    // the time shown never counts back in one render
+let lastPoll = 0;
+
+function runningElapsed() {
+  const running = state.preview.running;
+  if (!running) return { node: 0, render: 0 };
+  if (runningSince.state !== state) runningSince = { state, at: performance.now() };
+  const since = performance.now() - runningSince.at;
+  let render = running.renderElapsedMs + since;
+  if (renderShown.number === state.preview.number) render = Math.max(render, renderShown.ms);
+  renderShown = { number: state.preview.number, ms: render };
+  return { node: running.elapsedMs + since, render };
+}
+
+const seconds = (ms) => `${(ms / 1000).toFixed(1)} s`;
+
+function drawProgress() {
+  const preview = state.preview, running = preview.running;
+  const status = $("previewStatus");
+  if (preview.error) status.textContent = "error";
+  else if (running) status.textContent = `Rendering ${running.id} (${running.type}), ` +
+                                         `${running.index} of ${running.count} — ` +
+                                         seconds(runningElapsed().render);
+  else if (preview.pending) status.textContent = "rendering…";
+  else if (preview.cancelled) status.textContent = "Render cancelled";
+  else status.textContent = "";
+  status.title = preview.error ||
+                 (running ? `${running.id} has run ${seconds(runningElapsed().node)}` : "");
+  $("cancelRender").hidden = !running;
+  $("render").hidden = !(preview.cancelled && !running && !preview.pending);
+}
+
+// While a render runs: the elapsed times tick, and the state is asked for now and then in case
+// no change event comes between processors.
+function tickProgress() {
+  if (!state || !state.preview.running) return;
+  drawProgress();
+  const id = state.preview.running.id, node = state.nodes.find((n) => n.id === id);
+  const g = $("nodes").querySelector(`g.node[data-id="${CSS.escape(id)}"]`);
+  if (g && node) drawNodeStatus(g, node);
+  const now = performance.now();
+  if (now - runningSince.at > 1000 && now - lastPoll > 1000) { lastPoll = now; refresh(); }
 }
 
 function collectorId() {
@@ -877,6 +1157,9 @@ function collectorId() {
 
 function setupPreview() {
   $("previewPort").addEventListener("change", () => edit({ op: "preview", port: $("previewPort").value }));
+  $("cancelRender").addEventListener("click", () => post("/api/cancel"));
+  $("render").addEventListener("click", () => post("/api/render"));
+  setInterval(tickProgress, 100);
   const img = $("preview");
   let last = null, inFlight = false, pending = null;
   async function send(request) {
@@ -958,15 +1241,18 @@ async function main() {
   $("redo").addEventListener("click", redo);
   setupGraph();
   setupKeys();
+  setupSliders();
   setupPreview();
   await refresh();
-  fitView();
+  fitGraph();
   const events = new EventSource(`/api/events?token=${encodeURIComponent(token)}`);
   let seen = -1;
   events.addEventListener("change", (ev) => {
     const n = JSON.parse(ev.data).change;
     if (n !== seen) { seen = n; refresh(); }
   });
+  // The stream retries by itself; the state request says whether the server is gone.
+  events.addEventListener("error", () => refresh());
   window.addEventListener("beforeunload", (ev) => { if (state && state.dirty) ev.preventDefault(); });
 }
 

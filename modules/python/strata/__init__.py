@@ -27,6 +27,7 @@ __version__: str = _strata.version()
 
 Error = _strata.Error
 Error.__doc__ = "An error the engine reported: the message names the file, processor or property."
+Error.__module__ = "strata"  # shown as strata.Error in tracebacks, not strata._strata.Error
 
 
 class PropertyError(Error, ValueError):
