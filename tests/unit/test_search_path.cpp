@@ -75,8 +75,8 @@ TEST_F(SearchPathTest, ConfinedResolveRefusesWhatLeadsOut) {
     EXPECT_EQ(path.resolve("../data/x.vtp", "test"), (root / "data" / "x.vtp").lexically_normal());
     EXPECT_NO_THROW(path.resolve("out_link.vtp", "test"));
     path.setConfined(true);
-    for (const std::string name : {std::string("../data/x.vtp"), std::string("out_link.vtp"),
-                                   (root / "elsewhere" / "secret.vtp").string()}) {
+    for (const std::string& name : {std::string("../data/x.vtp"), std::string("out_link.vtp"),
+                                    (root / "elsewhere" / "secret.vtp").string()}) {
         try {
             path.resolve(name, "MeshSource");
             ADD_FAILURE() << name << " was resolved";
