@@ -6,7 +6,6 @@ The server's API itself is tested in test_editor.py, whose helpers this file sha
 import json
 import os
 import shutil
-import tempfile
 import threading
 import time
 
@@ -126,7 +125,7 @@ def test_every_processor_types_panel_renders(empty_editor, browser, run_cli):
         wait_for(browser, lambda d: d.find_elements("css selector", "#properties h3") and
                  d.find_element("css selector", "#properties h3").text.startswith(node_id + " "))
         expected = [f"{node_id}.{p['identifier']}" for p in description["properties"]]
-        wait_for(browser, lambda d: panel_paths(d) == expected, timeout=10)
+        wait_for(browser, lambda d: panel_paths(d) == expected)
         assert browser.find_elements(
             "css selector", f"g.node.selected[data-id='{node_id}']"), type_name
         assert console_errors(browser) == [], type_name
@@ -156,7 +155,7 @@ def test_the_shipped_workspaces_colour_maps_show_as_presets(strata_exe, browser,
         for node in nodes:
             select_node(browser, node["id"])
             expected = [f"{node['id']}.{p['identifier']}" for p in node["properties"]]
-            wait_for(browser, lambda d: panel_paths(d) == expected, timeout=10)
+            wait_for(browser, lambda d: panel_paths(d) == expected)
             for p in node["properties"]:
                 if p["type"] == "transferFunction" and "preset" in p["value"]:
                     chooser = preset_editor(node["id"], p["identifier"]) + " select.preset"
@@ -385,20 +384,6 @@ def test_a_slider_acts_while_dragged_and_sets_the_still_value_on_release(scene_e
     assert console_errors(browser) == []
 
 
-def server_can_cancel(strata_exe=os.environ.get("STRATA_EXE")):
-    """Whether this strata edit has POST /api/cancel (404 before it had)."""
-    if not strata_exe:
-        return False
-    with tempfile.TemporaryDirectory() as folder:
-        e = Editor(strata_exe, os.path.join(folder, "empty.json"))
-        try:
-            return e.request("POST", "/api/cancel")[0] != 404
-        finally:
-            e.stop()
-
-
-# A string condition: evaluated only when the test is about to run.
-@pytest.mark.skipif("not server_can_cancel()", reason="this strata edit has no /api/cancel")
 def test_cancel_a_render(strata_exe, browser, source_dir, tmp_path):
     editor = heart_editor(strata_exe, source_dir, tmp_path, (320, 240), samples=4)
     status = "#previewStatus"
@@ -416,6 +401,10 @@ def test_cancel_a_render(strata_exe, browser, source_dir, tmp_path):
         assert " of " in text and text.endswith(" s"), text
         running = state_of(editor)["preview"]["running"]
         assert running and 1 <= running["index"] <= running["count"], running
+        # A save during the render answers at once: its answer still shows the render running.
+        code, saved = editor.request("POST", "/api/save", {})
+        assert code == 200 and not saved["dirty"], saved
+        assert saved["preview"]["running"], "the save waited for the render"
         screenshot(browser, "editor_rendering")
         cancel = find(browser, "#cancelRender")
         assert cancel.is_displayed() and not find(browser, "#render").is_displayed()
@@ -462,3 +451,23 @@ def test_a_stopped_server_is_named_not_failed_to_fetch(scene_editor, browser):
              timeout=30)
     message = find(browser, "#message").get_attribute("title")
     assert "Failed to fetch" not in message and "Unsaved edits" in message, message
+
+
+def test_switching_the_preview_50_times_keeps_the_server_up(scene_editor, browser):
+    from selenium.webdriver.support.ui import Select
+
+    browser.get(scene_editor.page)
+    wait_for(browser, lambda d: len(d.find_elements("css selector", "g.node")) == 5)
+    ports = retry(lambda: [o.get_attribute("value") for o in
+                           Select(find(browser, "#previewPort")).options])
+    assert "compose.image" in ports and "compose.depthComplexity" in ports, ports
+    for i in range(50):
+        port = "compose.depthComplexity" if i % 2 == 0 else "compose.image"
+        browser.execute_script(
+            "const s = document.getElementById('previewPort'); s.value = arguments[0];"
+            "s.dispatchEvent(new Event('change'));", port)
+        wait_for(browser, lambda d: state_of(scene_editor)["preview"]["port"] == port)
+    assert scene_editor.process.poll() is None, "the server died"
+    state = scene_editor.wait_render(-1)
+    assert state["preview"]["port"] == "compose.image" and state["preview"]["error"] == ""
+    assert console_errors(browser) == []
