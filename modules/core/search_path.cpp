@@ -48,42 +48,51 @@ bool isWithinFolder(const fs::path& file, const fs::path& folder) {
     return !ec && !relative.empty() && *relative.begin() != "..";
 }
 
+namespace {
+
+// Whether `candidate` lies inside one of `folders`, links and '..' resolved.
+bool insideAny(const fs::path& candidate, const std::vector<fs::path>& folders) {
+    return std::any_of(folders.begin(), folders.end(),
+                       [&](const fs::path& folder) { return isWithinFolder(candidate, folder); });
+}
+
+}  // namespace
+
 bool SearchPath::contains(const std::string& file) const {
     const auto folders = directories();
-    const auto inside = [&](const fs::path& candidate) {
-        return std::any_of(folders.begin(), folders.end(), [&](const fs::path& folder) {
-            return isWithinFolder(candidate, folder);
-        });
-    };
     const fs::path path(file);
     if (path.is_absolute())
-        return inside(path);
+        return insideAny(path, folders);
     // The file resolve() would open decides (the first folder that has it); a name that exists
     // nowhere yet must stay inside wherever it could later appear.
     std::error_code ec;
     for (const auto& folder : folders) {
         const fs::path candidate = folder / path;
         if (fs::is_regular_file(candidate, ec))
-            return inside(candidate);
+            return insideAny(candidate, folders);
     }
-    return !folders.empty() && std::all_of(folders.begin(), folders.end(),
-                                           [&](const fs::path& f) { return inside(f / path); });
+    return !folders.empty() && std::all_of(folders.begin(), folders.end(), [&](const fs::path& f) {
+        return insideAny(f / path, folders);
+    });
 }
 
 fs::path SearchPath::resolve(const std::string& file, const std::string& who) const {
     std::error_code ec;
     const fs::path path(file);
-    const auto refuseOutside = [&] {
+    const auto folders = directories();
+    // Confined: the file found must lie inside the search path (what contains() judges).
+    const auto checkInside = [&](const fs::path& found) {
+        if (!confined_ || insideAny(found, folders))
+            return;
         std::vector<std::string> listed;
-        for (const auto& dir : directories())
+        for (const auto& dir : folders)
             listed.push_back(dir.string());
         throw Error(who + ": '" + file +
                     "' leads outside the data search path (a symbolic link or '..'; searched: " +
                     joinList(listed) + "); only files inside it are read here");
     };
     if (path.is_absolute()) {
-        if (confined_ && !contains(file))
-            refuseOutside();
+        checkInside(path);
         if (fs::is_regular_file(path, ec))
             return path;
         if (fs::exists(path, ec))
@@ -91,11 +100,10 @@ fs::path SearchPath::resolve(const std::string& file, const std::string& who) co
         throw Error(who + ": file '" + file + "' not found");
     }
     std::vector<std::string> searched;
-    for (const auto& dir : directories()) {
+    for (const auto& dir : folders) {
         const fs::path candidate = dir / path;
         if (fs::is_regular_file(candidate, ec)) {
-            if (confined_ && !contains(file))
-                refuseOutside();
+            checkInside(candidate);
             return candidate.lexically_normal();
         }
         searched.push_back(dir.string());
