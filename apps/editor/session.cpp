@@ -220,15 +220,21 @@ fs::path Session::file() {
 
 void Session::changed() {
     Json snapshot = stateOnEngine();
-    std::string text = Workspace::toString(*network_);
+    std::string text = formatJson(snapshot["workspace"]);  // Workspace::toString, not built twice
     std::vector<fs::path> folders = network_->searchPath().directories();
-    {
-        std::lock_guard<std::mutex> lock(stateMutex_);
+    publish([&] {
         snapshot["dirty"] = text != savedText_;
         snapshot["file"] = file_.string();
         cachedState_ = std::move(snapshot);
         currentText_ = std::move(text);
         folders_ = std::move(folders);
+    });
+}
+
+void Session::publish(const std::function<void()>& update) {
+    {
+        std::lock_guard<std::mutex> lock(stateMutex_);
+        update();
         ++changeNumber_;
         cachedState_["change"] = changeNumber_;
     }
@@ -316,6 +322,7 @@ void Session::restore(const std::string& workspaceText) {
     Workspace::loadFromString(*network, factory_, workspaceText, file().filename().string(),
                               network_->searchPath().workspaceDirectory());
     network_ = std::move(network);
+    dragging_ = false;  // the restored network's cameraMoving is what it saved
     keepPreview();
     lastMilliseconds_.clear();
     errors_.clear();
@@ -485,7 +492,6 @@ Json Session::undo() {
         restore(undo_.back());
         undo_.pop_back();
         lastMergeKey_.clear();
-        dragging_ = false;
         changed();
         requestRender();
         return state();
@@ -500,7 +506,6 @@ Json Session::redo() {
         restore(redo_.back());
         redo_.pop_back();
         lastMergeKey_.clear();
-        dragging_ = false;
         changed();
         requestRender();
         return state();
@@ -529,16 +534,12 @@ Json Session::save(const std::string& name) {
                     "' is a symbolic link in the workspace's folder; the editor does not write "
                     "through links (choose another name)");
     writeOutputFile(target, text);
-    {
-        std::lock_guard<std::mutex> lock(stateMutex_);
+    publish([&] {
         file_ = target;
         savedText_ = text;
         cachedState_["file"] = file_.string();
         cachedState_["dirty"] = currentText_ != savedText_;
-        ++changeNumber_;
-        cachedState_["change"] = changeNumber_;
-    }
-    changedCv_.notify_all();
+    });
     return state();
 }
 
@@ -602,14 +603,10 @@ Json Session::cancel() {
         renderPending_ = false;
         userCancel_ = true;
     }
-    {
-        std::lock_guard<std::mutex> lock(stateMutex_);
+    publish([this] {
         cancelled_ = running_.has_value() || cancelled_;
         cachedState_["preview"]["pending"] = false;
-        ++changeNumber_;
-        cachedState_["change"] = changeNumber_;
-    }
-    changedCv_.notify_all();
+    });
     return state();
 }
 
@@ -624,14 +621,10 @@ void Session::requestRender() {
         renderPending_ = true;
         userCancel_ = false;
     }
-    {
-        std::lock_guard<std::mutex> lock(stateMutex_);
+    publish([this] {
         cancelled_ = false;
         cachedState_["preview"]["pending"] = true;  // the state says a render is pending
-        ++changeNumber_;
-        cachedState_["change"] = changeNumber_;
-    }
-    changedCv_.notify_all();
+    });
     wake_.notify_all();
 }
 
@@ -653,14 +646,11 @@ void Session::renderPreview() {
     control.cancelled = [this] { return interrupt_.load() || userCancel_.load(); };
     control.starting = [this, renderSince](const Processor& p, std::size_t index,
                                            std::size_t count) {
-        {
-            std::lock_guard<std::mutex> lock(stateMutex_);
+        publish([&] {
             running_ = Running{
                 p.identifier(), p.info().identifier, index, count, std::chrono::steady_clock::now(),
                 renderSince};
-            ++changeNumber_;
-        }
-        changedCv_.notify_all();
+        });
     };
     bool finished = false;
     GlTurn gl;

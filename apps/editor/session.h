@@ -113,7 +113,10 @@ private:
     void checkFileValue(const Property& property, const Json& value,
                         const std::string& where) const;
     std::string autoIdentifier(const std::string& type) const;
+    // Republishes the page's snapshot from the network (engine thread).
     void changed();
+    // Applies `update` to what the page reads, under its lock, and counts it as a change.
+    void publish(const std::function<void()>& update);
     Json stateOnEngine();
     std::filesystem::path file();
 
