@@ -264,20 +264,29 @@ def test_a_new_workspace_and_files_from_the_search_path(strata_exe, tmp_path):
 # --- In the browser ---------------------------------------------------------------------------
 
 
-@pytest.fixture()
-def browser():
+def chromium(window="1400,900", console_log=False):
+    """Headless Chromium through chromedriver (Debian's packages); skips when they are not
+    installed. With `console_log` the page's console is kept for driver.get_log("browser")."""
     webdriver = pytest.importorskip("selenium.webdriver")
     if not shutil.which("chromedriver") or not os.path.exists("/usr/bin/chromium"):
         pytest.skip("Chromium and chromedriver are not installed")
     options = webdriver.ChromeOptions()
     options.binary_location = "/usr/bin/chromium"
-    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--window-size=1400,900",
+    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", f"--window-size={window}",
                  "--disable-dev-shm-usage"):
         options.add_argument(flag)
+    if console_log:
+        options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
     from selenium.webdriver.chrome.service import Service
 
     driver = webdriver.Chrome(service=Service(shutil.which("chromedriver")), options=options)
     driver.set_script_timeout(60)
+    return driver
+
+
+@pytest.fixture()
+def browser():
+    driver = chromium()
     yield driver
     driver.quit()
 
@@ -497,7 +506,8 @@ def test_heart_in_the_browser(strata_exe, browser, source_dir, tmp_path):
     # Its "../data/carotid.vtk" is read from the copy's data folder only when that folder is in
     # the data search path: the editor reads nothing outside it (a folder next to the
     # workspace's is not in it by itself).
-    editor = Editor(strata_exe, workspace, env={**os.environ, "STRATA_DATA": str(tmp_path / "data")})
+    editor = Editor(strata_exe, workspace,
+                    env={**os.environ, "STRATA_DATA": str(tmp_path / "data")})
     try:
         browser.get(editor.page)
         wait_for(browser, lambda d: len(d.find_elements("css selector", "g.node")) == 11)

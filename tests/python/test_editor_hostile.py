@@ -229,7 +229,8 @@ def test_deep_and_huge_json(setup):
         '{"op": "set", "path": "look.opacity", "value": ' + deep + "}",
         '{"op": "paste", "processors": ' + deep + "}",
         '{"id": "collect", "action": "orbit", "dx": ' + deep + "}",
-        '{"op": "set", "path": "look.opacity", "value": ' + '{"a":' * 70000 + "1" + "}" * 70000 + "}",
+        '{"op": "set", "path": "look.opacity", "value": ' + '{"a":' * 70000 + "1" + "}" * 70000
+        + "}",
         '{"op": "set", "path": "look.opacity", "value": [' + ",".join(["1"] * 200000) + "]}",
         '{"op": "set", "path": "look.opacity", "value": 1e999}',
         '{"op": "set", "op": "add"}',
@@ -296,7 +297,8 @@ def test_many_parallel_requests_and_event_streams(setup):
             assert first.startswith(b"HTTP/1.1 "), first
             if b" 503 " in first.split(b"\r\n")[0]:
                 refused += 1
-                assert b"event streams are open already" in first or b"event streams" in s.recv(4096)
+                assert (b"event streams are open already" in first
+                        or b"event streams are open already" in s.recv(4096))
                 s.close()
             else:
                 assert b" 200 " in first.split(b"\r\n")[0], first

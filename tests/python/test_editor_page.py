@@ -4,14 +4,13 @@ progress and cancel, the token out of the address bar, and a plain word when the
 The server's API itself is tested in test_editor.py, whose helpers this file shares."""
 
 import json
-import os
 import shutil
 import threading
 import time
 
 import pytest
 
-from test_editor import WORKSPACE, Editor, find, retry, screenshot, select_node, wait_for
+from test_editor import WORKSPACE, Editor, chromium, find, retry, screenshot, select_node, wait_for
 
 # The console's errors the tests allow: none. A refused request (HTTP 4xx) logs one as well, so
 # a test that expects one names it.
@@ -21,19 +20,7 @@ NO_ERRORS = ()
 @pytest.fixture()
 def browser():
     """Chromium at the 1280 x 720 a laptop shows, with its console log kept."""
-    webdriver = pytest.importorskip("selenium.webdriver")
-    if not shutil.which("chromedriver") or not os.path.exists("/usr/bin/chromium"):
-        pytest.skip("Chromium and chromedriver are not installed")
-    options = webdriver.ChromeOptions()
-    options.binary_location = "/usr/bin/chromium"
-    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--window-size=1280,720",
-                 "--disable-dev-shm-usage"):
-        options.add_argument(flag)
-    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
-    from selenium.webdriver.chrome.service import Service
-
-    driver = webdriver.Chrome(service=Service(shutil.which("chromedriver")), options=options)
-    driver.set_script_timeout(60)
+    driver = chromium("1280,720", console_log=True)
     yield driver
     driver.quit()
 
