@@ -196,13 +196,15 @@ def test_paths_stay_inside_their_folders(setup):
         status, answer = editor.request("POST", "/api/edit", {"op": "paste", "processors": [
             {"id": "m", "type": "MeshSource", "properties": {"file": name}}]})
         assert status == 400, (name, answer)
-    for name in ["../escape.json", "/tmp/escape.json", "out_link.json", "out_dir/x.json",
-                 "a\nb.json", "a\\b.json", "bell\x07.json", ".hidden.json", "x.txt", "",
-                 "x" * 300 + ".json"]:
-        if not name:
-            continue
+    for name in ["../escape.json", "/tmp/escape.json", "out_dir/x.json", "a\nb.json", "a\\b.json",
+                 "bell\x07.json", ".hidden.json", "x.txt", "x" * 300 + ".json"]:
         status, answer = editor.request("POST", "/api/save", {"name": name})
-        assert status == 400, (name, status, answer)
+        assert status == 400 and "give a file name ending in .json" in answer["error"], \
+            (name, status, answer)
+    status, answer = editor.request("POST", "/api/save", {"name": "out_link.json"})
+    assert status == 400 and answer["error"] == (
+        "save as: 'out_link.json' is a symbolic link in the workspace's folder; the editor does "
+        "not write through links (choose another name)"), answer
     status, answer = editor.request("POST", "/api/save", {"name": ["a.json"]})
     assert status == 400 and "string" in answer["error"]
     status, files = editor.request("GET", "/api/files")
@@ -224,20 +226,22 @@ def test_deep_and_huge_json(setup):
     editor, folder, outside, unchanged = setup
     port, token = editor.port, editor.token
     deep = "[" * 100000 + "]" * 100000
-    bodies = [
-        '{"op": ' + deep + "}",
-        '{"op": "set", "path": "look.opacity", "value": ' + deep + "}",
-        '{"op": "paste", "processors": ' + deep + "}",
-        '{"id": "collect", "action": "orbit", "dx": ' + deep + "}",
-        '{"op": "set", "path": "look.opacity", "value": ' + '{"a":' * 70000 + "1" + "}" * 70000
-        + "}",
-        '{"op": "set", "path": "look.opacity", "value": [' + ",".join(["1"] * 200000) + "]}",
-        '{"op": "set", "path": "look.opacity", "value": 1e999}',
-        '{"op": "set", "op": "add"}',
-        "{" * 10,
-        "",
+    nested = "nested deeper than 64 levels"
+    bodies = [  # each with what its refusal says
+        ('{"op": ' + deep + "}", nested),
+        ('{"op": "set", "path": "look.opacity", "value": ' + deep + "}", nested),
+        ('{"op": "paste", "processors": ' + deep + "}", nested),
+        ('{"id": "collect", "action": "orbit", "dx": ' + deep + "}", nested),
+        ('{"op": "set", "path": "look.opacity", "value": ' + '{"a":' * 70000 + "1" + "}" * 70000
+         + "}", nested),
+        ('{"op": "set", "path": "look.opacity", "value": [' + ",".join(["1"] * 200000) + "]}",
+         None),
+        ('{"op": "set", "path": "look.opacity", "value": 1e999}', "1e999"),
+        ('{"op": "set", "op": "add"}', 'duplicate key "op"'),
+        ("{" * 10, "the request body"),
+        ("", None),
     ]
-    for body in bodies:
+    for body, says in bodies:
         for path in (b"/api/edit", b"/api/camera", b"/api/save"):
             if path == b"/api/save" and not body:
                 continue  # an empty body is a plain save
@@ -245,6 +249,8 @@ def test_deep_and_huge_json(setup):
                                                                 body=body.encode()))
             assert status in (400, 413), (path, body[:40], status, answer[:200])
             assert answer.count(b"\n") == 0 and len(answer) < 2000, answer[:200]
+            if says:
+                assert says in json.loads(answer)["error"], (path, body[:40], answer[:300])
     status, _, answer = raw_request(port, request_bytes(
         "POST", b"/api/edit", port, token=token, body=b'{"op": "set", "value": "' +
         b"x" * (2 << 20) + b'"}'))
