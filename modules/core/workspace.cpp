@@ -251,6 +251,29 @@ void Workspace::loadFromString(Network& network, const ProcessorFactory& factory
     Loader(network, factory, sourceName).load(root);
 }
 
+namespace {
+
+// A link target that holds its source's value is written by the source alone: loading the link
+// copies the value again (links load after properties), so writing it twice would only make a
+// one-value edit change two places in the file. Only a source that is no link's target counts: in
+// a chain or a cycle of links the later targets are written, so no value rests on an omission.
+bool followsLink(const Network& network, const Property& property) {
+    const auto isTarget = [&](const Property* p) {
+        for (const auto& l : network.links()) {
+            if (l.to == p)
+                return true;
+        }
+        return false;
+    };
+    for (const auto& l : network.links()) {
+        if (l.to == &property && !isTarget(l.from) && l.from->toJson() == property.toJson())
+            return true;
+    }
+    return false;
+}
+
+}  // namespace
+
 Json Workspace::toJson(const Network& network) {
     Json root;
     root["strata"] = kVersion;
@@ -261,7 +284,7 @@ Json Workspace::toJson(const Network& network) {
         entry["type"] = p->info().identifier;
         Json properties = Json::object();
         for (const Property* property : p->properties()) {
-            if (!property->isDefault())
+            if (!property->isDefault() && !followsLink(network, *property))
                 properties[property->identifier()] = property->toJson();
         }
         if (!properties.empty())

@@ -74,8 +74,25 @@ TEST(Workspace, SavesOnlyNonDefaultProperties) {
     const Json j = Workspace::toJson(n);
     EXPECT_EQ(j["processors"][0]["properties"], Json({{"value", 2.5}}));
     EXPECT_FALSE(j["processors"][3].contains("properties"));
-    // b's value came from the link, so it differs from the default and is saved.
-    EXPECT_EQ(j["processors"][2]["properties"]["value"], 2.5);
+    // b's value came from the link, which loading copies again: written once, by the source.
+    EXPECT_FALSE(j["processors"][2].contains("properties"));
+}
+
+TEST(Workspace, LinkTargetsAreWrittenOnlyWhereTheLinkDoesNotGiveThem) {
+    Network n;
+    load(n, kWorkspace);
+    n.link("b.value", "f.offset");  // a chain a -> b -> f: f's source is itself a target
+    Json j = Workspace::toJson(n);
+    EXPECT_FALSE(j["processors"][2].contains("properties"));
+    EXPECT_EQ(j["processors"][1]["properties"]["offset"], 2.5);
+    Network back;
+    load(back, Workspace::toString(n));
+    EXPECT_EQ(Workspace::toString(back), Workspace::toString(n));
+    EXPECT_DOUBLE_EQ(back.property("f.offset").toJson().get<double>(), 2.5);
+    // A target moved away from its source after linking keeps its own value in the file.
+    n.property("b.value").setJson(7.0, "b.value");
+    j = Workspace::toJson(n);
+    EXPECT_EQ(j["processors"][2]["properties"]["value"], 7.0);
 }
 
 TEST(Workspace, SaveToFileIsAtomicAndReadable) {
