@@ -298,6 +298,10 @@ Json Session::state() {
                                    {"count", running_->count},
                                    {"elapsedMs", Ms(now - running_->since).count()},
                                    {"renderElapsedMs", Ms(now - running_->renderSince).count()}};
+        if (!running_->stage.empty()) {
+            j["preview"]["running"]["stage"] = running_->stage;
+            j["preview"]["running"]["fraction"] = running_->fraction;
+        }
         j["preview"]["pending"] = true;
     }
     return j;
@@ -598,13 +602,17 @@ Json Session::camera(const Json& request) {
 }
 
 Json Session::cancel() {
+    bool wasPending = false;
     {
         std::lock_guard<std::mutex> lock(queueMutex_);
+        wasPending = renderPending_;
         renderPending_ = false;
         userCancel_ = true;
     }
-    publish([this] {
-        cancelled_ = running_.has_value() || cancelled_;
+    publish([&] {
+        // A render that was asked for but had not started is cancelled too: the page offers
+        // Render again, as after stopping one that ran.
+        cancelled_ = running_.has_value() || wasPending || cancelled_;
         cachedState_["preview"]["pending"] = false;
     });
     return state();
@@ -644,6 +652,17 @@ void Session::renderPreview() {
     const auto renderSince = std::chrono::steady_clock::now();
     RunControl control;
     control.cancelled = [this] { return interrupt_.load() || userCancel_.load(); };
+    // Inside a processor (the compositor's bands) only the user's Cancel and stopping count: a
+    // waiting task is served after the processor, so its started work is not thrown away.
+    control.cancelledInside = [this] { return userCancel_.load() || stopping_.load(); };
+    control.progress = [this](const Processor&, double fraction, const std::string& stage) {
+        publish([&] {
+            if (running_) {
+                running_->fraction = fraction;
+                running_->stage = stage;
+            }
+        });
+    };
     control.starting = [this, renderSince](const Processor& p, std::size_t index,
                                            std::size_t count) {
         publish([&] {

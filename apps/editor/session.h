@@ -98,6 +98,8 @@ private:
         std::string id, type;
         std::size_t index = 0, count = 0;
         std::chrono::steady_clock::time_point since, renderSince;
+        std::string stage;      // the processor's own progress, where it reports one
+        double fraction = 0.0;  // of that stage
     };
 
     // Runs `work` on the engine thread and returns its answer (or rethrows its error).

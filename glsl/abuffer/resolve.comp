@@ -30,6 +30,7 @@ uniform vec4 markColor;           // premultiplied, for STRATA_OVERFLOW_MARK
 uniform float terminationOpacity; // stop compositing once this opaque
 uniform float depthOpacity;       // the output depth is where accumulated opacity reaches this
 uniform bool hasFragments;        // false when the capture stored no transparent fragments
+uniform ivec2 bandOrigin;         // this dispatch's first pixel (a followed run goes by bands)
 uniform uint keepLimit;           // fragments per pixel to keep (<= STRATA_MAX_FRAGMENTS)
 
 #ifndef STRATA_DEEP
@@ -202,7 +203,7 @@ void sortKept() {
 #endif
 
 void main() {
-    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
+    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy) + bandOrigin;
     if (any(greaterThanEqual(pixel, abufferSize))) return;
 
     vec4 opaque = imageLoad(opaqueColor, pixel);

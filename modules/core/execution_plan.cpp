@@ -31,6 +31,44 @@ Json RunStatistics::toJson() const {
     return j;
 }
 
+namespace {
+
+// The run in progress on this thread, for runCheckpoint: a processor's process() does not see
+// the plan that runs it. Saved and restored around each processor, so a run inside a run (a
+// processor that runs a network of its own) reports to its own control.
+struct CurrentRun {
+    const RunControl* control = nullptr;
+    const Processor* processor = nullptr;
+};
+thread_local CurrentRun currentRun;
+
+bool follows(const RunControl* control) {
+    return control && (control->cancelled || control->cancelledInside || control->progress);
+}
+
+std::string cancelledMessage(const Processor& processor, const std::string& where) {
+    return "the run was cancelled " + where + " processor '" + processor.identifier() + "' (" +
+           processor.info().identifier + ")";
+}
+
+}  // namespace
+
+void runCheckpoint(double fraction, const std::string& stage) {
+    const CurrentRun run = currentRun;
+    if (!run.control || !run.processor)
+        return;
+    if (run.control->progress)
+        run.control->progress(*run.processor, std::clamp(fraction, 0.0, 1.0), stage);
+    const auto& cancelled =
+        run.control->cancelledInside ? run.control->cancelledInside : run.control->cancelled;
+    if (cancelled && cancelled())
+        throw RunCancelled(cancelledMessage(*run.processor, "during the " + stage + " of"));
+}
+
+bool runIsFollowed() {
+    return currentRun.processor && follows(currentRun.control);
+}
+
 ExecutionPlan::ExecutionPlan(const Network& network, std::vector<Processor*> order)
     : network_(&network), revision_(network.revision()), order_(std::move(order)) {}
 
@@ -53,9 +91,7 @@ RunStatistics ExecutionPlan::run(const RunControl& control) const {
         if (processor->isValid())
             continue;
         if (control.cancelled && control.cancelled())
-            throw RunCancelled("the run was cancelled before processor '" +
-                               processor->identifier() + "' (" + processor->info().identifier +
-                               ")");
+            throw RunCancelled(cancelledMessage(*processor, "before"));
         if (control.starting) {
             // Counted now, not at the start: a processor's new output invalidates those after
             // it that were valid.
@@ -65,6 +101,11 @@ RunStatistics ExecutionPlan::run(const RunControl& control) const {
             control.starting(*processor, index, index + after);
         }
         const auto before = Clock::now();
+        struct Scope {
+            CurrentRun saved = currentRun;
+            ~Scope() { currentRun = saved; }
+        } scope;
+        currentRun = {&control, processor};
         try {
             processor->run();
         } catch (const RunCancelled&) {

@@ -37,15 +37,35 @@ public:
 };
 
 // How a caller follows and stops a run (the editor's progress and Cancel button, Python's
-// Ctrl-C). Both are called on the running thread, between processors: the safe points where a
-// run can stop without leaving a processor half done.
+// Ctrl-C and progress bar). Every function is called on the running thread, at safe points: where
+// a run can stop without leaving a processor half done. They are between processors, and inside
+// a processor wherever it calls runCheckpoint (the compositor between bands of rows).
 struct RunControl {
-    // Asked before each processor; true stops the run with RunCancelled.
+    // Asked at each safe point; true stops the run with RunCancelled.
     std::function<bool()> cancelled;
+    // Asked instead of `cancelled` at the safe points inside a processor, when set: a caller
+    // that stops a run only to serve something else first (the editor's next edit) lets a
+    // processor's started work finish, and stops it inside only for the user's Cancel.
+    std::function<bool()> cancelledInside;
     // Told before each processor that runs: it, its 1-based place among the processors that
     // will run, and their count.
     std::function<void(const Processor&, std::size_t index, std::size_t count)> starting;
+    // Told by a processor that reports its own progress: the fraction of its work done (0 to 1)
+    // and what it is doing ("resolve").
+    std::function<void(const Processor&, double fraction, const std::string& stage)> progress;
 };
+
+// A safe point inside a processor's process(), for work long enough that a user waits on it.
+// Tells the RunControl of the run in progress on this thread how far the processor is, then
+// throws RunCancelled if the control asks to stop, so call it only where stopping leaves the
+// processor able to run again (its outputs keep their last results; it stays invalid). Does
+// nothing outside ExecutionPlan::run or when the run has no control.
+void runCheckpoint(double fraction, const std::string& stage);
+
+// Whether the run in progress on this thread has a control that follows or can stop it: a
+// processor may split its work into pieces with runCheckpoint between them only then, so an
+// unfollowed run (strata run, a benchmark) keeps its single pass.
+bool runIsFollowed();
 
 // The compiled, immutable form of a network: the processors that feed the requested sinks, in
 // topological order. Running it processes only the invalid ones; a processor whose outputs

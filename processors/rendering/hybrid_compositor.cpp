@@ -1,5 +1,8 @@
 #include "hybrid_compositor.h"
 
+#include <algorithm>
+
+#include "core/execution_plan.h"
 #include "core/logging.h"
 #include "data/camera_fit.h"
 #include "data/color_maps.h"
@@ -267,6 +270,34 @@ std::shared_ptr<DeepImage> HybridCompositor::downloadDeep(glm::ivec2 size) {
     return deep;
 }
 
+void HybridCompositor::resolveInBands(const gl::Program& program, glm::ivec2 captureSize) {
+    // A followed run (the editor's progress and Cancel, Python's Ctrl-C) resolves the frame in
+    // bands of rows, each finished before the next, so that the run reports how far it is and
+    // can stop between them: the resolve is most of a frame's time (1.75 s of the heart's 3.5 s
+    // on llvmpipe). Every pixel is resolved once either way, so the image is the same; an
+    // unfollowed run keeps one dispatch and no waits.
+    constexpr int kBands = 16;
+    const int groupRows = static_cast<int>(program.workGroupSize().y);
+    const int bands = runIsFollowed() ? kBands : 1;
+    const int groups = (captureSize.y + groupRows - 1) / groupRows;
+    const int bandRows = std::max(1, (groups + bands - 1) / bands) * groupRows;
+    try {
+        for (int y = 0; y < captureSize.y; y += bandRows) {
+            const int rows = std::min(bandRows, captureSize.y - y);
+            program.set("bandOrigin", glm::ivec2(0, y));
+            program.dispatchCovering(glm::uvec3(captureSize.x, rows, 1));
+            if (bands > 1) {
+                glFinish();
+                runCheckpoint(double(y + rows) / double(captureSize.y), "resolve");
+            }
+        }
+    } catch (...) {
+        timers_.end();
+        timers_.collect();  // the cancelled frame's passes are not reported
+        throw;
+    }
+}
+
 void HybridCompositor::process() {
     gl::Context::shared().makeCurrent();
     const FragmentList& list = *fragments_.getData();
@@ -347,7 +378,7 @@ void HybridCompositor::process() {
     program.set("markColor", list.markColor);
     program.set("terminationOpacity", static_cast<float>(terminationOpacity_.get()));
     program.set("depthOpacity", static_cast<float>(depthOpacity_.get()));
-    program.dispatchCovering(glm::uvec3(captureSize.x, captureSize.y, 1));
+    resolveInBands(program, captureSize);
     glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT |
                     (supersampled ? GL_SHADER_IMAGE_ACCESS_BARRIER_BIT : 0));
     timers_.end();

@@ -66,6 +66,8 @@ private:
     void prepareDeep(const FragmentList& list, int volumes);
     std::shared_ptr<DeepImage> downloadDeep(glm::ivec2 size);
     void downsample(const FragmentList& list);
+    // The resolve's dispatch: in bands with a safe point after each when the run is followed.
+    void resolveInBands(const gl::Program& program, glm::ivec2 captureSize);
 
     ColorAlphaProperty background_;
     IntProperty maxFragments_;

@@ -12,6 +12,7 @@
 #include <mutex>
 
 #include "core/error.h"
+#include "core/execution_plan.h"
 #include "core/workspace.h"
 #include "editor/session.h"
 #include "gl/context.h"
@@ -89,6 +90,32 @@ public:
 
 private:
     ImageInport input_;
+    ImageOutport output_;
+};
+
+// SteppedImage reports its own progress, as the compositor does between bands of rows: half
+// way, then it waits at the gate, then all done.
+class SteppedImage : public Processor {
+public:
+    explicit SteppedImage(std::string identifier)
+        : Processor(std::move(identifier)), output_("image", "The image") {
+        addPort(output_);
+    }
+    static const ProcessorInfo& processorInfo() {
+        static const ProcessorInfo info{"SteppedImage", "Stepped Image", "Test",
+                                        "Reports its progress."};
+        return info;
+    }
+    const ProcessorInfo& info() const override { return processorInfo(); }
+    void process() override {
+        runCheckpoint(0.5, "half");
+        if (gGate)
+            gGate->pass();
+        runCheckpoint(1.0, "all");
+        output_.setData(std::make_shared<Image>(2, 2));
+    }
+
+private:
     ImageOutport output_;
 };
 
@@ -381,6 +408,42 @@ TEST_F(GatedSessionTest, CancelStopsAtTheNextProcessorAndRenderGoesOn) {
     EXPECT_FALSE(session.state()["preview"]["cancelled"].get<bool>());
     EXPECT_FALSE(session.preview().second.empty());
     EXPECT_EQ(gate.entered, 1) << "the first processor ran again";
+}
+
+// A processor's own progress shows in the state; an edit waits for the processor to finish
+// (its started work is kept), while Cancel stops it at its next safe point inside.
+TEST_F(GatedSessionTest, AProcessorsOwnProgressShowsAndCancelStopsItInside) {
+    factory.registerProcessor<SteppedImage>();
+    std::ofstream(file) << R"({"strata": 1, "processors": [{"id": "s", "type": "SteppedImage"}]})";
+    {
+        Session session(factory, file);
+        gate.waitEntered(1);
+        const Json running = session.state()["preview"]["running"];
+        ASSERT_TRUE(running.is_object());
+        EXPECT_EQ(running["stage"], "half");
+        EXPECT_DOUBLE_EQ(running["fraction"].get<double>(), 0.5);
+        std::thread editor([&] { session.edit({{"op", "move"}, {"positions", {{"s", {1, 2}}}}}); });
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        gate.release();
+        editor.join();
+        EXPECT_GE(session.waitForRender(0, std::chrono::seconds(120)), 1u);
+        EXPECT_FALSE(session.state()["preview"]["cancelled"].get<bool>());
+        EXPECT_FALSE(session.preview().second.empty());
+        EXPECT_EQ(gate.entered, 1) << "the edit made the processor start over";
+    }
+    gate.open = false;
+    gate.entered = 0;
+    Session session(factory, file);
+    gate.waitEntered(1);
+    session.cancel();
+    gate.release();  // the processor goes on to its next safe point, and stops there
+    for (int i = 0; i < 1200 && !session.state()["preview"]["running"].is_null(); ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    const Json state = session.state();
+    EXPECT_TRUE(state["preview"]["cancelled"].get<bool>());
+    EXPECT_EQ(state["preview"]["number"], 0);
+    EXPECT_TRUE(session.preview().second.empty());
+    EXPECT_FALSE(state["nodes"][0]["valid"].get<bool>());
 }
 
 TEST_F(GatedSessionTest, AnEditDuringARenderIsAppliedAndTheRenderGoesOn) {

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "core/execution_plan.h"
 #include "core/logging.h"
 #include "gl/context.h"
 #include "gl/shader.h"
@@ -426,6 +427,60 @@ TEST(VolumeCamera, InsideTheVolume) {
         },
         kTolerance, "camera inside", &checked);
     EXPECT_GT(checked, 150);  // of 192: few rays are near a half step
+}
+
+// ---- A followed run: progress and cancel inside the compositor (issue 24) --------------------
+
+// A run that the editor or Python follows resolves by bands of rows with a safe point after
+// each: the image is the one unfollowed run gives, bit for bit, including the last band that
+// the frame's height cuts short (37 rows); Cancel stops it inside the resolve and leaves the
+// compositor able to run again.
+TEST(VolumeFollowedRun, ResolvesByBandsToTheSameImageAndStopsInside) {
+    VolumeScene scene(1, 1);
+    const glm::ivec2 size(40, 37);
+    scene.setCamera(perspective({0.5, -0.25, 12.0}, 0.1), size);
+    scene.setVolume(0, centredBox(2.0));
+    scene.setMesh(0, quadAt(-2.0, glm::dvec3(0.9, 0.3, 0.6), 0.4, 3.0));
+    const Image plain = scene.render();
+    ASSERT_EQ(plain.color.size(), std::size_t(40 * 37));
+    ASSERT_NE(plain.color.front(), plain.color[20 * 40 + 20]);  // background, box and quad
+    runCheckpoint(0.5, "outside");  // outside a run: nothing to tell, nothing to stop
+
+    std::vector<double> fractions;
+    RunControl control;
+    control.cancelled = [] { return false; };
+    control.progress = [&](const Processor& p, double fraction, const std::string& stage) {
+        EXPECT_EQ(p.identifier(), "compose");
+        EXPECT_EQ(stage, "resolve");
+        fractions.push_back(fraction);
+    };
+    scene.compose().invalidate(InvalidationLevel::Output);
+    scene.network().compile().run(control);
+    ASSERT_EQ(fractions.size(), 5u);  // 37 rows in work groups of 8: five bands
+    for (std::size_t i = 1; i < fractions.size(); ++i)
+        EXPECT_GT(fractions[i], fractions[i - 1]);
+    EXPECT_DOUBLE_EQ(fractions.back(), 1.0);
+    EXPECT_EQ(scene.render().color, plain.color);
+    EXPECT_EQ(scene.render().depth, plain.depth);
+
+    // Cancel after the second band: the run stops there, the compositor stays invalid and the
+    // next run gives the whole image again.
+    int bands = 0;
+    control.progress = [&](const Processor&, double, const std::string&) { ++bands; };
+    control.cancelledInside = [&] { return bands >= 2; };
+    scene.compose().invalidate(InvalidationLevel::Output);
+    try {
+        scene.network().compile().run(control);
+        ADD_FAILURE() << "the run was not cancelled";
+    } catch (const RunCancelled& e) {
+        EXPECT_STREQ(e.what(),
+                     "the run was cancelled during the resolve of processor 'compose' "
+                     "(HybridCompositor)");
+    }
+    EXPECT_EQ(bands, 2);
+    EXPECT_FALSE(scene.compose().isValid());
+    EXPECT_EQ(scene.render().color, plain.color);
+    EXPECT_TRUE(scene.compose().statistics()["gpuMilliseconds"].contains("resolve"));
 }
 
 // The camera inside a closed transparent box mesh, [-6, 6]^3, with the volume in front of it:

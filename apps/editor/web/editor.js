@@ -1121,13 +1121,17 @@ function runningElapsed() {
 }
 
 const seconds = (ms) => `${(ms / 1000).toFixed(1)} s`;
+// A processor's own progress, where it reports one (the compositor's resolve, by bands of rows).
+const stageText = (running) => running.stage === undefined ? "" :
+  `, ${running.stage} ${Math.round(running.fraction * 100)} %`;
 
 function drawProgress() {
   const preview = state.preview, running = preview.running;
   const status = $("previewStatus");
   if (preview.error) status.textContent = "error";
   else if (running) status.textContent = `Rendering ${running.id} (${running.type}), ` +
-                                         `${running.index} of ${running.count} — ` +
+                                         `${running.index} of ${running.count}` +
+                                         stageText(running) + " — " +
                                          seconds(runningElapsed().render);
   else if (preview.pending) status.textContent = "rendering…";
   else if (preview.cancelled) status.textContent = "Render cancelled";
