@@ -82,6 +82,38 @@ private:
     std::lock_guard<std::mutex> lock_;
 };
 
+// A run's progress callback is Python code called while this thread holds the engine: a second
+// run from it would wait for itself, and an edit would change the network under the processor
+// that runs. The calls that would are refused while one is in progress on this thread.
+thread_local int callbackDepth = 0;
+struct CallbackScope {
+    CallbackScope() { ++callbackDepth; }
+    ~CallbackScope() { --callbackDepth; }
+    CallbackScope(const CallbackScope&) = delete;
+    CallbackScope& operator=(const CallbackScope&) = delete;
+};
+bool inCallback() {
+    return callbackDepth > 0;
+}
+void refuseInCallback(const char* call) {
+    if (inCallback()) {
+        throw Error(std::string(call) +
+                    ": not from a progress callback, which is called while the network runs "
+                    "(change the network after run() returns)");
+    }
+}
+
+// "strata.Volume" for the module's own classes (whose Python module is strata._strata),
+// else the type's qualified name.
+std::string pythonTypeName(const py::handle& value) {
+    const py::handle type = py::type::handle_of(value);
+    const std::string module = py::str(type.attr("__module__"));
+    const std::string name = py::str(type.attr("__qualname__"));
+    if (module == "strata._strata" || module == "strata")
+        return "strata." + name;
+    return module == "builtins" ? name : module + "." + name;
+}
+
 py::object jsonModule() {
     return py::module_::import("json");
 }
@@ -422,6 +454,11 @@ public:
         network_->searchPath().setWorkspaceDirectory(std::filesystem::current_path(ec));
     }
     ~PyNetwork() {
+        if (inCallback()) {
+            // Dropped in a progress callback: this thread holds the engine and its context.
+            network_.reset();
+            return;
+        }
         py::gil_scoped_release release;
         EngineLock lock;
         if (gl::Context::hasShared())
@@ -440,10 +477,12 @@ public:
     }
 
     void add(const std::string& type, const std::string& id) {
+        refuseInCallback("add");
         network_->add(factory().create(type, id));
         readAllOutputs();
     }
     void addHeld(const std::string& id, const py::object& data) {
+        refuseInCallback("add_data");
         if (py::isinstance<PyVolume>(data))
             addHeldOf<Volume>(id, data.cast<PyVolume&>().volume);
         else if (py::isinstance<PyMesh>(data))
@@ -454,9 +493,10 @@ public:
             throw Error("add_data: '" + id +
                         "': expected a strata.Volume, strata.Mesh or "
                         "strata.Molecule, got " +
-                        std::string(py::str(data.get_type())));
+                        pythonTypeName(data));
     }
     void setHeld(const std::string& id, const py::object& data) {
+        refuseInCallback("set_data");
         Processor& p = network_->get(id);
         if (auto* v = dynamic_cast<HeldData<Volume>*>(&p); v && py::isinstance<PyVolume>(data))
             v->setData(data.cast<PyVolume&>().volume);
@@ -466,10 +506,13 @@ public:
                  a && py::isinstance<PyMolecule>(data))
             a->setData(data.cast<PyMolecule&>().molecule);
         else
-            throw Error("set_data: '" + id + "' is a " + p.info().identifier +
-                        " node, which does not take a " + std::string(py::str(data.get_type())));
+            throw Error("set_data: '" + id + "' is a " + p.info().identifier + " node, not " +
+                        (dynamic_cast<const HeldDataBase*>(&p)
+                             ? "one that holds a " + pythonTypeName(data)
+                             : std::string("a data node (set_data takes a node add_data made)")));
     }
     void remove(const std::string& id) {
+        refuseInCallback("remove");
         py::gil_scoped_release release;
         EngineLock lock;
         if (gl::Context::hasShared())
@@ -477,12 +520,20 @@ public:
         network_->get(id);  // unknown identifiers are errors, with suggestions
         network_->remove(id);
     }
-    void connect(const std::string& from, const std::string& to) { network_->connect(from, to); }
+    void connect(const std::string& from, const std::string& to) {
+        refuseInCallback("connect");
+        network_->connect(from, to);
+    }
     void disconnect(const std::string& from, const std::string& to) {
+        refuseInCallback("disconnect");
         network_->disconnect(network_->outport(from), network_->inport(to));
     }
-    void link(const std::string& from, const std::string& to) { network_->link(from, to); }
+    void link(const std::string& from, const std::string& to) {
+        refuseInCallback("link");
+        network_->link(from, to);
+    }
     void unlink(const std::string& from, const std::string& to) {
+        refuseInCallback("unlink");
         network_->unlink(network_->property(from), network_->property(to));
     }
 
@@ -510,6 +561,7 @@ public:
         return toPython(network_->property(path).toJson());
     }
     void setProperty(const std::string& path, const std::string& jsonText) {
+        refuseInCallback("set_property");
         Json value;
         try {
             value = Json::parse(jsonText);
@@ -518,16 +570,77 @@ public:
         }
         network_->property(path).setJson(value, path);
     }
-    void resetProperty(const std::string& path) { network_->property(path).resetToDefault(); }
+    void resetProperty(const std::string& path) {
+        refuseInCallback("reset_property");
+        network_->property(path).resetToDefault();
+    }
 
-    py::object run(const std::vector<std::string>& targets) {
+    // Runs with a RunControl that Python follows: Ctrl-C (a pending signal, which Python's own
+    // handler turns into KeyboardInterrupt) and an exception from `progress` stop the run at the
+    // next safe point, between processors or inside the compositor's resolve, and are raised
+    // here once the engine is left as the run left it (what ran keeps its results, the rest is
+    // invalid, so the next run goes on). `progress`, when not None, is called with a dict:
+    // {"processor", "type", "index", "count"} before each processor, plus {"stage",
+    // "fraction"} when the processor reports its own progress.
+    py::object run(const std::vector<std::string>& targets, const py::object& progress) {
+        refuseInCallback("run");
+        std::optional<py::error_already_set> raised;  // destroyed under the GIL by pybind11
+        py::dict current;
+        const bool follow = !progress.is_none();
+        // Each call takes the GIL, as Python's signal handlers and the callback need it.
+        const auto call = [&](const py::dict& event) {
+            if (raised || !follow)
+                return;
+            py::gil_scoped_acquire gil;
+            CallbackScope scope;
+            try {
+                progress(event);
+            } catch (py::error_already_set& e) {
+                raised.emplace(std::move(e));
+            }
+        };
+        RunControl control;
+        control.cancelled = [&] {
+            if (raised)
+                return true;
+            py::gil_scoped_acquire gil;
+            if (PyErr_CheckSignals() != 0)  // runs the handlers: KeyboardInterrupt is now set
+                raised.emplace();
+            return raised.has_value();
+        };
+        control.starting = [&](const Processor& p, std::size_t index, std::size_t count) {
+            if (!follow)
+                return;
+            py::gil_scoped_acquire gil;
+            current = py::dict();
+            current["processor"] = p.identifier();
+            current["type"] = p.info().identifier;
+            current["index"] = index;
+            current["count"] = count;
+            call(
+                py::reinterpret_steal<py::dict>(PyDict_Copy(current.ptr())));  // the callback's own
+        };
+        control.progress = [&](const Processor&, double fraction, const std::string& stage) {
+            if (!follow)
+                return;
+            py::gil_scoped_acquire gil;
+            py::dict event = py::reinterpret_steal<py::dict>(PyDict_Copy(current.ptr()));
+            event["stage"] = stage;
+            event["fraction"] = fraction;
+            call(event);
+        };
         Json stats;
-        {
+        try {
             py::gil_scoped_release release;
             EngineLock lock;
             const ExecutionPlan plan = network_->compile(targets);
-            stats = plan.run().toJson();
+            stats = plan.run(control).toJson();
+        } catch (const RunCancelled&) {
+            if (!raised)
+                throw;
         }
+        if (raised)
+            throw *raised;
         return toPython(stats);
     }
 
@@ -831,7 +944,7 @@ PYBIND11_MODULE(_strata, m) {
         .def("get_property", &PyNetwork::getProperty, py::arg("path"))
         .def("set_property", &PyNetwork::setProperty, py::arg("path"), py::arg("json"))
         .def("reset_property", &PyNetwork::resetProperty, py::arg("path"))
-        .def("run", &PyNetwork::run, py::arg("targets"))
+        .def("run", &PyNetwork::run, py::arg("targets"), py::arg("progress") = py::none())
         .def("output", &PyNetwork::output, py::arg("path"))
         .def("statistics", &PyNetwork::statistics, py::arg("id"))
         .def("save", &PyNetwork::save, py::arg("path"))

@@ -108,6 +108,15 @@ def test_mesh_from_arrays_covers_its_pixels():
     np.testing.assert_allclose(image.color[covered][:, 3], 0.5, atol=0.5 / 255)
     assert (image.color[~covered] == 0.0).all()
 
+    # set_data names the node and what it holds, and speaks of strata.Volume, not of its
+    # extension module's class.
+    with pytest.raises(strata.Error, match=r"^set_data: 'square' is a .* node, not one that "
+                                           r"holds a strata\.Volume$"):
+        net.set_data("square", strata.Volume(np.zeros((2, 2, 2), np.float32)))
+    with pytest.raises(strata.Error, match=r"^set_data: 'compose' is a HybridCompositor node, "
+                                           r"not a data node \(set_data takes a node add_data"):
+        net.set_data("compose", strata.Volume(np.zeros((2, 2, 2), np.float32)))
+
     mesh = net.output("square.mesh")
     np.testing.assert_allclose(mesh.vertices, vertices)
     np.testing.assert_array_equal(mesh.triangles, triangles)

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import json as _json
 import os as _os
-from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
 from . import _strata
 
@@ -32,6 +32,46 @@ Error.__module__ = "strata"  # shown as strata.Error in tracebacks, not strata._
 
 class PropertyError(Error, ValueError):
     """A property value the engine refused (wrong type, out of range, unknown option)."""
+
+
+# --- Progress -------------------------------------------------------------------------------
+
+
+class _ProgressBar:
+    """run()'s default progress: a tqdm bar on standard error, shown only when that is a
+    terminal and the run has lasted a second (a quick run, a script's log, a notebook's cell
+    stay quiet). The bar counts processors; a processor's own progress fills its step."""
+
+    def __init__(self, delay: float = 1.0):
+        import sys
+        import time
+        self._clock = time.monotonic
+        self._start = self._clock()
+        self._delay = delay
+        self._bar: Any = None
+        stream = sys.stderr
+        self._shown = bool(stream is not None and hasattr(stream, "isatty") and stream.isatty())
+
+    def __call__(self, event: Dict[str, Any]) -> None:
+        if not self._shown or self._clock() - self._start < self._delay:
+            return
+        if self._bar is None:
+            try:
+                from tqdm import tqdm
+            except ImportError:  # no bar without tqdm; the run is the same
+                self._shown = False
+                return
+            self._bar = tqdm(total=event["count"], unit="node", leave=False,
+                             bar_format="{l_bar}{bar}| {n:.1f}/{total} [{elapsed}]")
+        self._bar.total = event["count"]
+        self._bar.n = event["index"] - 1 + event.get("fraction", 0.0)
+        stage = f" {event['stage']}" if "stage" in event else ""
+        self._bar.set_description(f"{event['processor']}{stage}", refresh=False)
+        self._bar.refresh()
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
 
 
 # --- Data -----------------------------------------------------------------------------------
@@ -563,12 +603,33 @@ class Network:
     def links(self) -> List[Tuple[str, str]]:
         return [tuple(link) for link in self._net.links()]
 
-    def run(self, *targets: str) -> Dict[str, Any]:
+    def run(self, *targets: str,
+            progress: Union[None, bool, Callable[[Dict[str, Any]], None]] = None
+            ) -> Dict[str, Any]:
         """Runs what is invalid among the processors that feed `targets` (every sink and every
         processor whose outputs nobody reads when none are given); returns the run's
         statistics ({"ran": [{"id", "type", "milliseconds", "statistics"}, ...],
-        "milliseconds": ...})."""
-        return self._net.run(list(targets) if targets else self._sinks())
+        "milliseconds": ...}).
+
+        Ctrl-C (KeyboardInterrupt) stops the run at the next safe point, between processors or
+        inside the compositor's resolve (within about a second); what ran keeps its results,
+        so the next run goes on from there.
+
+        `progress`: None (the default) shows a progress bar on a terminal's standard error
+        once a run has lasted a second (with tqdm); False shows none; a callable is called
+        with a dict before each processor, {"processor", "type", "index", "count"}, and with
+        "stage" and "fraction" (0 to 1) added while a processor reports its own progress. An
+        exception it raises stops the run and is raised by run(). It must not change or run
+        a network (strata.Error says so)."""
+        callback = _ProgressBar() if progress is None else (progress or None)
+        if callback is not None and not callable(callback):
+            raise TypeError("run(progress=...): expected None, False or a callable, got "
+                            + type(progress).__name__)
+        try:
+            return self._net.run(list(targets) if targets else self._sinks(), callback)
+        finally:
+            if isinstance(callback, _ProgressBar):
+                callback.close()
 
     def _sinks(self) -> List[str]:
         # Every processor nothing else reads from: the sinks, and the ends of a network made in
