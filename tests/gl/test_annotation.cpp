@@ -310,7 +310,9 @@ TEST(ColorLegendRender, MatchesTheReferenceAndTheMap) {
     }
 
     const std::string referencePath = std::string(STRATA_TEST_REFERENCE_DIR) + "/legend.png";
-    if (const char* update = std::getenv("STRATA_UPDATE_REFERENCES"); update && *update) {
+    // Only STRATA_UPDATE_REFERENCES=1 (scripts/update_references.sh) rewrites the reference.
+    if (const char* update = std::getenv("STRATA_UPDATE_REFERENCES");
+        update && std::string(update) == "1") {
         writeImage(image, referencePath, ImageFormat::Png, "test");
     }
     const Image reference = readImage(referencePath, "test");

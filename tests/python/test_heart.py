@@ -2,14 +2,18 @@
 
 Both run the same engine on the same renderer, so the images must agree to the bit: the
 compositor sorts every pixel's fragments, so the order in which the GPU stored them does not
-reach the image. Compared in float (OpenEXR from the command, the image's own floats here).
+reach the image. Compared in float (OpenEXR from the command, the image's own floats here),
+and against the stored reference of the shipped heart (tests/regression/shipped/), which an
+engine-against-engine comparison cannot replace: both sides would change together.
 """
+
+import json
 
 import numpy as np
 
 import strata
 
-SIZE = (96, 72)  # small: llvmpipe renders it in about a second
+SIZE = (160, 120)  # the regression reference's size; llvmpipe renders it in about a second
 
 
 def build_heart(source_dir):
@@ -70,12 +74,19 @@ def test_image_matches_the_command(source_dir, run_cli, tmp_path):
     image = net.output("legend.image")  # the compositor's image with its legend drawn in
     assert image.shape == (SIZE[1], SIZE[0])
     assert image.color.dtype == np.float32 and image.color.shape == (SIZE[1], SIZE[0], 4)
-    assert image.color[..., :3].mean() > 0.02, "the heart rendered black"
     np.testing.assert_array_equal(image.color, expected.color)
     np.testing.assert_array_equal(image.depth, expected.depth)
-    # The PNG the ImageWriter wrote from Python holds what to_srgb8 gives.
+    # The PNG the ImageWriter wrote from Python holds what to_srgb8 gives, every channel.
     png = strata.read_image(tmp_path / "py" / "heart.png")
-    np.testing.assert_allclose(png.color[..., 3], image.to_srgb8()[..., 3] / 255.0, atol=1e-6)
+    np.testing.assert_array_equal(png.to_srgb8(), image.to_srgb8())
+    # And it is the stored reference, within the tolerance the regression test states.
+    regression = source_dir / "tests" / "regression"
+    case = next(c for c in json.loads((regression / "shipped.json").read_text())["cases"]
+                if c["workspace"] == "heart.json")
+    reference = strata.read_image(regression / "shipped" / "heart" / "heart_s4.png")
+    difference = np.abs(reference.to_srgb8().astype(int) - png.to_srgb8().astype(int))
+    assert difference.max() <= case["tolerance"]["max"]
+    assert difference.mean() <= case["tolerance"]["mean"]
 
 
 def test_only_invalid_processors_run_again(source_dir, tmp_path):
