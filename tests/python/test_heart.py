@@ -119,3 +119,36 @@ def test_saved_from_python_runs_with_the_command(source_dir, run_cli, tmp_path):
     again = strata.load(saved)
     assert again["vesselLook"].opacity == 0.25
     assert again.to_json() == net.to_json()
+
+
+def test_the_docs_node_by_node_example_is_framed(source_dir, tmp_path):
+    # docs/python.md's example as printed (its size made small): the collector is given no
+    # camera, so it frames the vessel; with the default camera at (0, 0, 5) it showed nothing.
+    net = strata.Network()
+    net.workspace_directory = source_dir / "workspaces"
+    net.add("VolumeSource", "anatomy", file="../data/carotid.vtk", field="scalars")
+    net.add("IsoSurface", "vessel", isoValue=190.0)
+    net.add("MeshAppearance", "vesselLook", color=(0.6, 0.2, 0.2), opacity=0.4)
+    net.add("FragmentCollector", "collect", size=(80, 60))
+    net.add("HybridCompositor", "compose", background=(0.05, 0.05, 0.07, 1.0))
+    net.connect("anatomy.volume", "vessel.volume")
+    net.connect("vessel.mesh", "vesselLook.input")
+    net.connect("vesselLook.output", "collect.meshes")
+    net.connect("collect.fragments", "compose.fragments")
+    assert net["collect"].fit
+    net.run(progress=False)
+    image = net.output("compose.image")
+    background = np.array([0.05, 0.05, 0.07, 1.0], np.float32)
+    covered = np.abs(image.color - background).max(axis=2) > 0.02
+    assert covered.mean() > 0.1, "the vessel fills a good part of a framed view"
+    rows, columns = np.nonzero(covered)
+    # Framed: the vessel spans most of the view one way or the other, and the fit's margin
+    # keeps it off at least one pair of opposite edges.
+    assert np.ptp(rows) > 0.6 * 60 or np.ptp(columns) > 0.6 * 80
+    assert not (covered[0].any() and covered[-1].any() and covered[:, 0].any()
+                and covered[:, -1].any())
+    # A camera the user sets is used as given: the framing add() turned on stops.
+    net["collect"].camera = {"from": (0.0, 0.0, 5.0), "to": (0.0, 0.0, 0.0)}
+    assert not net["collect"].fit
+    net.save(tmp_path / "mine.json")
+    assert '"fit"' not in (tmp_path / "mine.json").read_text()

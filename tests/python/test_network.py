@@ -63,7 +63,9 @@ def test_every_property_type_round_trips():
             proc[name] = not value
             assert proc[name] == (not value)
         proc.reset(name)
-        assert proc[name] == value
+        # add() turns a camera-less collector's fit on; reset gives the property's default.
+        framing = (type_name, name) == ("FragmentCollector", "fit")
+        assert proc[name] == (False if framing else value), (type_name, name)
     assert {"bool", "int", "float", "string", "option", "file", "vec3", "vec4", "ivec2", "ivec3",
             "camera", "transferFunction", "floatList"} <= seen, seen
 

@@ -416,6 +416,11 @@ class Processor:
             self._network._net.set_property(path, text)
         except Error as e:
             raise PropertyError(str(e)) from None
+        if name in ("camera", "fit") and self._id in self._network._framing:
+            # A camera given after add() is the user's own: the framing add() turned on stops.
+            self._network._framing.discard(self._id)
+            if name == "camera":
+                self._network._net.set_property(f"{self._id}.fit", "false")
 
     def set(self, /, **properties: Any) -> "Processor":
         """Sets several properties; returns the processor."""
@@ -524,13 +529,19 @@ class Network:
 
     def __init__(self, _native: "Optional[_strata.Network]" = None):
         self._net = _native if _native is not None else _strata.Network()
+        # FragmentCollectors that add() gave `fit` because no camera was given.
+        self._framing: set = set()
 
     @classmethod
     def load(cls, path: Union[str, "_os.PathLike[str]"]) -> "Network":
         return cls(_strata.Network.load(_os.fspath(path)))
 
     def add(self, type: str, id: str, /, **properties: Any) -> Processor:
-        """Adds a processor of a registered type (see strata.processors()) and sets properties."""
+        """Adds a processor of a registered type (see strata.processors()) and sets properties.
+
+        A FragmentCollector added with neither `camera` nor `fit` frames what it sees (`fit`
+        on: the camera keeps its direction and takes in every mesh and volume), as a workspace
+        collector without them does; setting its camera afterwards turns that off again."""
         self._net.add(type, id)
         processor = self[id]
         try:
@@ -538,6 +549,9 @@ class Network:
         except Exception:
             self._net.remove(id)
             raise
+        if type == "FragmentCollector" and not {"camera", "fit"} & properties.keys():
+            self._net.set_property(f"{id}.fit", "true")
+            self._framing.add(id)
         return processor
 
     def add_data(self, id: str, data: Union[Volume, Mesh, Molecule]) -> Processor:
@@ -559,6 +573,7 @@ class Network:
     def remove(self, id: str) -> None:
         """Removes the processor with its connections and links."""
         self._net.remove(id)
+        self._framing.discard(id)
 
     def connect(self, from_port: str, to_port: str) -> None:
         """Connects "processor.outport" to "processor.inport"."""
