@@ -157,8 +157,8 @@ def test_the_gil_is_released_while_rendering():
     net = strata.Network()
     values = np.random.default_rng(1).random((48, 48, 48), dtype=np.float32)
     net.add_data("noise", strata.Volume(values))
-    net.add("VolumeAppearance", "look", samplingRate=16.0)
-    net.add("FragmentCollector", "collect", size=(256, 256),
+    net.add("VolumeAppearance", "look", samplingRate=4.0)
+    net.add("FragmentCollector", "collect", size=(64, 64),
             camera={"from": (23.5, 23.5, 120.0), "to": (23.5, 23.5, 23.5)})
     net.add("HybridCompositor", "compose", terminationOpacity=1.0)
     net.connect("noise.volume", "look.input")
@@ -172,21 +172,28 @@ def test_the_gil_is_released_while_rendering():
     def count():
         running.set()
         while not done.is_set():
-            ticks.append(time.monotonic())
-            time.sleep(0.001)
+            ticks.append(1)
+            time.sleep(0)  # lets the GIL go at once
+
+    # Order, not time: the compositor reports each of its 8 bands while it is known to be in
+    # the middle of the render; between the first report and the last the engine resolved 7
+    # bands in C++, and the other thread ticked meanwhile, which it could not with the GIL held.
+    at_bands = []
+
+    def follow(event):
+        if event.get("stage") == "resolve":
+            at_bands.append(len(ticks))
 
     counter = threading.Thread(target=count)
     counter.start()
     running.wait()
-    start = time.monotonic()
-    net.run()
-    end = time.monotonic()
-    done.set()
-    counter.join()
-    during = [t for t in ticks if start < t < end]
-    # With the GIL held the counter could not tick at all during the run.
-    assert end - start > 0.05, "the render was too quick to tell"
-    assert len(during) >= 10, (len(during), end - start)
+    try:
+        net.run(progress=follow)
+    finally:
+        done.set()
+        counter.join()
+    assert len(at_bands) == 8
+    assert at_bands[-1] > at_bands[0], at_bands
 
 
 def test_runs_from_another_thread():
