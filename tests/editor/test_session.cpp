@@ -366,7 +366,8 @@ TEST_F(GatedSessionTest, TheStateShowsTheRunningProcessorAndSaveDoesNotWait) {
     EXPECT_EQ(running["type"], "GatedImage");
     EXPECT_EQ(running["index"], 1);
     EXPECT_EQ(running["count"], 2);
-    EXPECT_GE(running["elapsedMs"].get<double>(), 0.0);
+    // The render began no later than its running processor (the fields are not swapped).
+    EXPECT_GE(running["renderElapsedMs"].get<double>(), running["elapsedMs"].get<double>());
     // Neither a save nor the file list waits for the render (it would wait forever here).
     const Json saved = session.save("copy.json");
     EXPECT_FALSE(saved["dirty"].get<bool>());
