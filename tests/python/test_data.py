@@ -69,7 +69,7 @@ def test_vector_volume_and_bad_arrays():
     assert v.components == 3 and v.array.shape == (4, 5, 6, 3)
     with pytest.raises(strata.Error, match="expected a 3-D array"):
         strata.Volume(np.zeros((4, 4)))
-    with pytest.raises(strata.Error, match="voxels must be numbers"):
+    with pytest.raises(strata.Error, match="voxels: expected real numbers, got dtype <U1"):
         strata.Volume(np.array([[["a"]]]))
     with pytest.raises(strata.Error, match="axis 0 has 0 samples"):
         strata.Volume(np.zeros((0, 2, 2), np.float32))
@@ -224,3 +224,63 @@ def test_images_show_themselves_and_save(tmp_path):
     with pytest.raises(strata.Error, match="'tiff'.*png.*exr|png.*exr.*tiff"):
         image.save(tmp_path / "square.tiff")
     assert not image.color.flags.writeable
+
+
+TRIANGLE = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]
+CUBE = np.zeros((4, 4, 4), np.float32)
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda: strata.Mesh([[0, 0, 0], [np.inf, 0, 0], [0, 1, 0]], [[0, 1, 2]]),
+     r"strata\.Mesh: vertices\[1\]\[0\] = inf is not a finite number"),
+    (lambda: strata.Mesh([[0, 0, 0], [0, np.nan, 0], [0, 1, 0]], [[0, 1, 2]]),
+     r"strata\.Mesh: vertices\[1\]\[1\] = nan is not a finite number"),
+    (lambda: strata.Mesh(TRIANGLE, [[0, 1, 2.5]]),
+     r"strata\.Mesh: triangles: expected integers, got dtype float64"),
+    (lambda: strata.Mesh(np.array(TRIANGLE, complex), [[0, 1, 2]]),
+     r"strata\.Mesh: vertices: expected real numbers, got dtype complex128"),
+    (lambda: strata.Mesh(TRIANGLE, [[0, 1, 2]], normals=[[0, 0, np.inf]] * 3),
+     r"strata\.Mesh: normals\[0\]\[2\] = inf"),
+    (lambda: strata.Mesh(TRIANGLE, [[0, 1, 2]], colors=[[np.nan, 0, 0, 1]] * 3),
+     r"strata\.Mesh: colors\[0\]\[0\] = nan"),
+    (lambda: strata.Mesh(TRIANGLE, [[0, 1, 2]], scalars=[0.0, np.inf, 1.0]),
+     r"strata\.Mesh: scalars\[1\] = inf"),
+    (lambda: strata.Mesh([["a", "b", "c"]] * 3, [[0, 1, 2]]),
+     r"strata\.Mesh: vertices: expected real numbers, got dtype <U1"),
+    (lambda: strata.Volume(CUBE, spacing=(0, 1, 1)),
+     r"strata\.Volume: spacing\[0\] = 0\.0: a spacing must be a finite number above 0"),
+    (lambda: strata.Volume(CUBE, spacing=(1, -2, 1)), r"strata\.Volume: spacing\[1\] = -2\.0"),
+    (lambda: strata.Volume(CUBE, spacing=(1, 1, np.inf)), r"strata\.Volume: spacing\[2\] = inf"),
+    (lambda: strata.Volume(CUBE, origin=(np.nan, 0, 0)),
+     r"strata\.Volume: origin\[0\] = nan is not a finite number"),
+    (lambda: strata.Volume(CUBE.astype(np.complex64)),
+     r"strata\.Volume: voxels: expected real numbers, got dtype complex64"),
+    (lambda: strata.Volume(np.full((2, 2, 2), 1e300)),
+     r"strata\.Volume: voxels: 1e\+300 does not fit float32"),
+], ids=["inf vertex", "nan vertex", "float index", "complex vertices", "inf normal",
+        "nan colour", "inf scalar", "string vertices", "zero spacing", "negative spacing",
+        "inf spacing", "nan origin", "complex voxels", "beyond float32"])
+def test_bad_inputs_are_refused_with_one_line(make, message):
+    with _no_warnings():
+        with pytest.raises(strata.Error, match="^" + message) as raised:
+            make()
+    assert "\n" not in str(raised.value)
+
+
+class _no_warnings:
+    """numpy's ComplexWarning and overflow warnings must not come before the refusal."""
+
+    def __enter__(self):
+        import warnings
+        self._catch = warnings.catch_warnings()
+        self._catch.__enter__()
+        warnings.simplefilter("error")
+
+    def __exit__(self, *exc):
+        return self._catch.__exit__(*exc)
+
+
+def test_non_finite_voxels_are_kept_for_the_ray_caster_to_skip():
+    # Documented: NaN and inf voxels are empty space, counted and warned about once per run.
+    volume = strata.Volume(np.full((2, 2, 2), np.nan, np.float32))
+    assert np.isnan(volume.array).all()

@@ -13,6 +13,7 @@ byte for byte); errors are strata.Error with the engine's one-line message. See 
 from __future__ import annotations
 
 import json as _json
+import math as _math
 import os as _os
 from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
@@ -145,6 +146,44 @@ def _triple(value: Any, what: str) -> Tuple[float, float, float]:
     return (items[0], items[1], items[2])
 
 
+def _numbers(value: Any, what: str, kinds: str = "fiub", finite: bool = True) -> Any:
+    """`value` as a numpy array of real numbers (dtype kinds `kinds`: float, int, unsigned,
+    bool), every value finite unless told otherwise; else Error naming `what`, the first
+    offending element and its value, or the dtype."""
+    import numpy as np
+
+    try:
+        array = np.asarray(value)
+    except (TypeError, ValueError) as e:  # ragged lists
+        raise Error(f"{what}: not an array of numbers ({e})") from None
+    if array.size == 0 and array.dtype.kind == "f" and kinds == "iu":
+        return array.astype(np.int64)  # [] is a float array to numpy: no triangles
+    if array.dtype.kind not in kinds:
+        wanted = "integers" if kinds == "iu" else "real numbers"
+        raise Error(f"{what}: expected {wanted}, got dtype {array.dtype}")
+    if finite and array.dtype.kind == "f" and not np.isfinite(array).all():
+        index = tuple(int(i) for i in np.argwhere(~np.isfinite(array))[0])
+        where = "".join(f"[{i}]" for i in index)
+        raise Error(f"{what}{where} = {array[index]!r} is not a finite number")
+    return array
+
+
+def _spacing(value: Any, what: str) -> Tuple[float, float, float]:
+    items = _triple(value, what)
+    for k, v in enumerate(items):
+        if not (_math.isfinite(v) and v > 0.0):
+            raise Error(f"{what}[{k}] = {v!r}: a spacing must be a finite number above 0")
+    return items
+
+
+def _finite_triple(value: Any, what: str) -> Tuple[float, float, float]:
+    items = _triple(value, what)
+    for k, v in enumerate(items):
+        if not _math.isfinite(v):
+            raise Error(f"{what}[{k}] = {v!r} is not a finite number")
+    return items
+
+
 class Volume:
     """A regular grid of scalar or vector samples with its place in the world.
 
@@ -167,16 +206,21 @@ class Volume:
             return
         import numpy as np
 
-        data = np.asarray(array)
+        # NaN and inf voxels are kept: the ray caster treats them as empty and warns.
+        data = _numbers(array, "strata.Volume: voxels", finite=False)
         if data.dtype not in (np.float32, np.uint8, np.uint16):
-            if not (np.issubdtype(data.dtype, np.number) or data.dtype == np.bool_):
-                raise Error(f"strata.Volume: voxels must be numbers, got dtype {data.dtype}")
+            if data.dtype.kind == "f" and data.size:
+                finite = data[np.isfinite(data)]
+                largest = float(np.abs(finite).max()) if finite.size else 0.0
+                if largest > float(np.finfo(np.float32).max):
+                    raise Error(f"strata.Volume: voxels: {largest:g} does not fit float32 "
+                                f"(at most {float(np.finfo(np.float32).max):g})")
             data = data.astype(np.float32)
         if components is None:
             components = 1 if data.ndim == 3 else (data.shape[-1] if data.ndim == 4 else 1)
-        self._native = _strata.Volume(data, _triple(spacing, "strata.Volume: spacing"),
-                                      _triple(origin, "strata.Volume: origin"), int(components),
-                                      field)
+        self._native = _strata.Volume(data, _spacing(spacing, "strata.Volume: spacing"),
+                                      _finite_triple(origin, "strata.Volume: origin"),
+                                      int(components), field)
 
     @property
     def array(self):
@@ -239,6 +283,14 @@ class Mesh:
             return
         if vertices is None or triangles is None:
             raise Error("strata.Mesh: vertices and triangles are required")
+        vertices = _numbers(vertices, "strata.Mesh: vertices")
+        triangles = _numbers(triangles, "strata.Mesh: triangles", kinds="iu")
+        if normals is not None:
+            normals = _numbers(normals, "strata.Mesh: normals")
+        if colors is not None:
+            colors = _numbers(colors, "strata.Mesh: colors")
+        if scalars is not None:
+            scalars = _numbers(scalars, "strata.Mesh: scalars")
         self._native = _strata.Mesh(vertices, triangles, normals, colors, scalars,
                                     _triple(color, "strata.Mesh: color"), float(opacity))
 
