@@ -219,3 +219,16 @@ def test_runs_from_another_thread():
     net["collect"].size = (10, 10)
     net.run()
     assert net.output("compose.image").shape == (10, 10)
+
+
+def test_a_misspelt_property_gets_the_close_matches():
+    net = strata.Network()
+    look = net.add("MeshAppearance", "look")
+    with pytest.raises(AttributeError, match=r"^look \(MeshAppearance\) has no property 'opacty' "
+                                             r"\(did you mean: opacity\?\) \(properties: color, "):
+        look.opacty
+    with pytest.raises(AttributeError, match=r"'colour' \(did you mean: color, colorBy\?\)"):
+        look.colour = (1.0, 1.0, 1.0)
+    with pytest.raises(AttributeError, match=r"has no property 'zzz' \(properties: "):
+        look.zzz
+    assert not hasattr(look, "zzz") and hasattr(look, "opacity")

@@ -506,11 +506,24 @@ class Processor:
             raise Error(f"{self._id}: no property '{name}'")
         return kinds[name]
 
+    def _no_property(self, name: str) -> AttributeError:
+        import difflib
+
+        kinds = list(type(self)._kinds)
+        close = difflib.get_close_matches(name, kinds, n=3, cutoff=0.6)
+        hint = f" (did you mean: {', '.join(close)}?)" if close else ""  # as the engine says
+        return AttributeError(f"{self._id} ({self.type_name}) has no property '{name}'{hint}"
+                              f" (properties: {', '.join(kinds) or 'none'})")
+
+    def __getattr__(self, name: str) -> Any:
+        # Called only when no attribute or property of that name exists: a misspelt property.
+        if name.startswith("_"):
+            raise AttributeError(name)
+        raise self._no_property(name)
+
     def __setattr__(self, name: str, value: Any) -> None:
         if name.startswith("_") or name not in type(self)._kinds:
-            raise AttributeError(
-                f"{self._id} ({self.type_name}) has no property '{name}'"
-                f" (properties: {', '.join(type(self)._kinds) or 'none'})")
+            raise self._no_property(name)
         self[name] = value
 
     def __dir__(self) -> List[str]:
