@@ -16,6 +16,8 @@ packages=(
     # tqdm: the progress bar of a long net.run() in a terminal.
     python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest python3-matplotlib
     python3-tqdm
+    # mypy (and its stubtest): tests/python/test_stubs.py checks the type stubs.
+    mypy
     # The node editor (strata edit): its HTTP library, and a real browser for its tests.
     libcpp-httplib-dev chromium chromium-driver python3-selenium
     # scripts/fuzz.sh: clang and its runtimes (libFuzzer, ASan, UBSan for clang).

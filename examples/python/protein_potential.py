@@ -2,12 +2,15 @@
 
     PYTHONPATH=build/python /usr/bin/python3 examples/python/protein_potential.py [OUTDIR]
 
+Typed: `mypy --strict` accepts it (the test suite checks).
+
 Writes OUTDIR/protein.png (the render) and OUTDIR/potential_line.png (the plot); OUTDIR
 defaults to "out". docs/python.md walks through it; the test suite runs it.
 """
 
 import os
 import sys
+from typing import Any
 
 import matplotlib
 
@@ -25,22 +28,22 @@ net = strata.load(os.path.join(strata.paths()["workspaces"], "protein.json"))
 net["collect"].size = (400, 400)
 net.output_directory = out
 net.run("compose")
-image = net.output("compose.image")
+image = net.image("compose.image")  # output() for typed code: a strata.Image or an error
 image.save(os.path.join(out, "protein.png"))
 print(f"rendered {image.width}x{image.height}, "
       f"{net['compose'].statistics()['fragments']} fragments")
 
 # 2. The potential (kT/e) as a numpy array with its grid: array[z, y, x], world = origin +
 #    index * spacing (the grid is axis-aligned).
-potential = net.output("potential.volume")
+potential = net.volume("potential.volume")
 values = potential.array
 origin, spacing = np.array(potential.origin), np.array(potential.spacing)
-molecule = net.output("charges.molecule")
+molecule = net.molecule("charges.molecule")
 print(f"potential grid {potential.dimensions}, {len(molecule.elements)} atoms, "
       f"net charge {molecule.net_charge:+.2f} e")
 
 
-def trilinear(points):
+def trilinear(points: Any) -> Any:
     """The potential at world points (N, 3), interpolated as the ray caster does."""
     f = (points - origin) / spacing  # fractional (x, y, z) indices
     i = np.clip(np.floor(f).astype(int), 0, np.array(potential.dimensions) - 2)

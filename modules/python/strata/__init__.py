@@ -198,12 +198,9 @@ class Volume:
 
     __slots__ = ("_native",)
 
-    def __init__(self, array: Any = None, spacing: Sequence[float] = (1.0, 1.0, 1.0),
+    def __init__(self, array: Any, spacing: Sequence[float] = (1.0, 1.0, 1.0),
                  origin: Sequence[float] = (0.0, 0.0, 0.0), components: Optional[int] = None,
-                 field: str = "", *, _native: "Optional[_strata.Volume]" = None):
-        if _native is not None:
-            self._native = _native
-            return
+                 field: str = ""):
         import numpy as np
 
         # NaN and inf voxels are kept: the ray caster treats them as empty and warns.
@@ -274,15 +271,9 @@ class Mesh:
 
     __slots__ = ("_native",)
 
-    def __init__(self, vertices: Any = None, triangles: Any = None, normals: Any = None,
+    def __init__(self, vertices: Any, triangles: Any, normals: Any = None,
                  colors: Any = None, scalars: Any = None,
-                 color: Sequence[float] = (0.8, 0.8, 0.8), opacity: float = 1.0, *,
-                 _native: "Optional[_strata.Mesh]" = None):
-        if _native is not None:
-            self._native = _native
-            return
-        if vertices is None or triangles is None:
-            raise Error("strata.Mesh: vertices and triangles are required")
+                 color: Sequence[float] = (0.8, 0.8, 0.8), opacity: float = 1.0):
         vertices = _numbers(vertices, "strata.Mesh: vertices")
         triangles = _numbers(triangles, "strata.Mesh: triangles", kinds="iu")
         if normals is not None:
@@ -318,20 +309,14 @@ class Molecule:
 
     __slots__ = ("_native",)
 
-    def __init__(self, positions: Any = None, elements: Optional[Sequence[str]] = None,
+    def __init__(self, positions: Any, elements: Sequence[str],
                  charges: Any = None, radii: Any = None, names: Optional[Sequence[str]] = None,
                  residue_names: Optional[Sequence[str]] = None,
                  residue_numbers: Optional[Sequence[int]] = None,
                  chains: Optional[Union[str, Sequence[str]]] = None,
-                 bond_tolerance: float = 0.45, name: str = "python", *,
-                 _native: "Optional[_strata.Molecule]" = None):
-        if _native is not None:
-            self._native = _native
-            return
+                 bond_tolerance: float = 0.45, name: str = "python"):
         import numpy as np
 
-        if positions is None or elements is None:
-            raise Error("strata.Molecule: positions and elements are required")
         chain_text = "".join(chains) if chains is not None else ""
         if chains is not None and len(chain_text) != len(list(chains)):
             raise Error("strata.Molecule: each chain identifier is one character")
@@ -366,7 +351,11 @@ def _wrap(native: Any) -> Any:
         return None
     for cls in (Image, Volume, Mesh, Molecule):
         if isinstance(native, getattr(_strata, cls.__name__)):
-            return cls(_native=native) if cls is not Image else Image(native)
+            if cls is Image:
+                return Image(native)
+            wrapped = cls.__new__(cls)  # data the engine made: no arrays to check or copy
+            wrapped._native = native
+            return wrapped
     return native
 
 
@@ -592,14 +581,17 @@ class Network:
     (the current folder for a network made in Python), the project data and STRATA_DATA.
     """
 
-    def __init__(self, _native: "Optional[_strata.Network]" = None):
-        self._net = _native if _native is not None else _strata.Network()
+    def __init__(self) -> None:
+        self._net = _strata.Network()
         # FragmentCollectors that add() gave `fit` because no camera was given.
         self._framing: set = set()
 
     @classmethod
     def load(cls, path: Union[str, "_os.PathLike[str]"]) -> "Network":
-        return cls(_strata.Network.load(_os.fspath(path)))
+        net = cls.__new__(cls)
+        net._net = _strata.Network.load(_os.fspath(path))
+        net._framing = set()
+        return net
 
     def add(self, type: str, id: str, /, **properties: Any) -> Processor:
         """Adds a processor of a registered type (see strata.processors()) and sets properties.
@@ -721,6 +713,33 @@ class Network:
         """The data on "processor.outport" from the last run: a strata.Image, Volume, Mesh or
         Molecule, or None when it has not run."""
         return _wrap(self._net.output(port))
+
+    def _output_of(self, port: str, cls: Any) -> Any:
+        data = self.output(port)
+        if data is None:
+            raise Error(f"{port}: nothing there yet (run() the network first)")
+        if not isinstance(data, cls):
+            raise Error(f"{port}: holds a strata.{type(data).__name__}, not a "
+                        f"strata.{cls.__name__}")
+        return data
+
+    # output() for typed code: the data of the type asked for, or strata.Error saying what the
+    # port holds (nothing before a run, or another type).
+    def image(self, port: str) -> "Image":
+        """The strata.Image on "processor.outport" from the last run."""
+        return self._output_of(port, Image)  # type: ignore[no-any-return]
+
+    def volume(self, port: str) -> "Volume":
+        """The strata.Volume on "processor.outport" from the last run."""
+        return self._output_of(port, Volume)  # type: ignore[no-any-return]
+
+    def mesh(self, port: str) -> "Mesh":
+        """The strata.Mesh on "processor.outport" from the last run."""
+        return self._output_of(port, Mesh)  # type: ignore[no-any-return]
+
+    def molecule(self, port: str) -> "Molecule":
+        """The strata.Molecule on "processor.outport" from the last run."""
+        return self._output_of(port, Molecule)  # type: ignore[no-any-return]
 
     def save(self, path: Union[str, "_os.PathLike[str]"]) -> None:
         """Writes the workspace file (atomically), byte for byte what the strata command
