@@ -1,5 +1,6 @@
 """The network API: every property type set and read back, errors, help, links, threads."""
 
+import pathlib
 import pydoc
 import threading
 import time
@@ -232,3 +233,40 @@ def test_a_misspelt_property_gets_the_close_matches():
     with pytest.raises(AttributeError, match=r"has no property 'zzz' \(properties: "):
         look.zzz
     assert not hasattr(look, "zzz") and hasattr(look, "opacity")
+
+
+def writing_network() -> strata.Network:
+    net = strata.Network()
+    net.add_data("square", strata.Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]]))
+    net.add("FragmentCollector", "collect", size=(8, 8))
+    net.add("HybridCompositor", "compose")
+    net.add("ImageWriter", "shot")
+    net.connect("square.mesh", "collect.meshes")
+    net.connect("collect.fragments", "compose.fragments")
+    net.connect("compose.image", "shot.image")
+    return net
+
+
+def test_a_run_says_what_its_writers_wrote(tmp_path, monkeypatch, caplog):
+    monkeypatch.chdir(tmp_path)
+    caplog.set_level("INFO", logger="strata")
+    net = writing_network()
+    stats = net.run(progress=False)
+    written = [pathlib.Path(p) for p in stats["written"]]
+    assert [p.resolve() for p in written] == [tmp_path / "out" / "shot.png"]
+    assert (tmp_path / "out" / "shot.png").is_file()
+    # The first file in the folder nobody chose is a warning that names the folder.
+    [first] = caplog.records
+    assert first.levelname == "WARNING"
+    assert "wrote" in first.getMessage() and str(tmp_path / "out") in first.getMessage()
+    caplog.clear()
+    net["compose"].background = (0.2, 0.3, 0.4, 1.0)
+    assert net.run(progress=False)["written"] == stats["written"]
+    assert [r.levelname for r in caplog.records] == ["INFO"]
+    # A folder the user chose: where the files go, and no warning.
+    caplog.clear()
+    chosen = writing_network()
+    chosen.output_directory = tmp_path / "mine"
+    assert [pathlib.Path(p).resolve() for p in chosen.run(progress=False)["written"]] == [
+        tmp_path / "mine" / "shot.png"]
+    assert [r.levelname for r in caplog.records] == ["INFO"]

@@ -585,12 +585,14 @@ class Network:
         self._net = _strata.Network()
         # FragmentCollectors that add() gave `fit` because no camera was given.
         self._framing: set = set()
+        self._output_told = False  # whether writing into the default folder was said
 
     @classmethod
     def load(cls, path: Union[str, "_os.PathLike[str]"]) -> "Network":
         net = cls.__new__(cls)
         net._net = _strata.Network.load(_os.fspath(path))
         net._framing = set()
+        net._output_told = False
         return net
 
     def add(self, type: str, id: str, /, **properties: Any) -> Processor:
@@ -681,7 +683,10 @@ class Network:
         """Runs what is invalid among the processors that feed `targets` (every sink and every
         processor whose outputs nobody reads when none are given); returns the run's
         statistics ({"ran": [{"id", "type", "milliseconds", "statistics"}, ...],
-        "milliseconds": ...}).
+        "milliseconds": ..., "written": [the files the writers wrote]}). Writers write into
+        `output_directory` ("out" in the current folder unless set); the first file a network
+        writes there without it being set is logged as a warning, each file at INFO on the
+        "strata" logger.
 
         Ctrl-C (KeyboardInterrupt) stops the run at the next safe point, between processors or
         inside the compositor's resolve (within about a second); what ran keeps its results,
@@ -698,10 +703,31 @@ class Network:
             raise TypeError("run(progress=...): expected None, False or a callable, got "
                             + type(progress).__name__)
         try:
-            return self._net.run(list(targets) if targets else self._sinks(), callback)
+            stats: Dict[str, Any] = self._net.run(list(targets) if targets else self._sinks(),
+                                                  callback)
         finally:
             if isinstance(callback, _ProgressBar):
                 callback.close()
+        stats["written"] = [r["statistics"]["file"] for r in stats["ran"]
+                            if "file" in r.get("statistics", {})]
+        self._tell_written(stats["written"])
+        return stats
+
+    def _tell_written(self, written: List[str]) -> None:
+        # Every file on the "strata" logger (INFO); the first a network writes into the
+        # output_directory nobody chose is a WARNING, which Python shows by default, so that
+        # files appearing in ./out are never a surprise.
+        import logging
+
+        log = logging.getLogger("strata")
+        for path in written:
+            if not self._output_told:
+                self._output_told = True
+                log.warning("strata: wrote %s: writers write into net.output_directory (%s, "
+                            "the default); set it to choose where", path,
+                            _os.path.abspath(self.output_directory))
+            else:
+                log.info("strata: wrote %s", path)
 
     def _sinks(self) -> List[str]:
         # Every processor nothing else reads from: the sinks, and the ends of a network made in
@@ -758,6 +784,7 @@ class Network:
     @output_directory.setter
     def output_directory(self, path: Union[str, "_os.PathLike[str]"]) -> None:
         self._net.set_output_directory(_os.fspath(path))
+        self._output_told = True  # chosen: nothing to warn about
 
     def allow_write(self, path: Union[str, "_os.PathLike[str]"]) -> None:
         """Lets writers write into another folder as well (`strata run --allow-write`)."""
