@@ -339,7 +339,8 @@ void Session::setDragging(bool dragging) {
         return;
     dragging_ = dragging;
     for (const auto& p : network_->processors())
-        if (Property* moving = p->property("cameraMoving"); moving && moving->typeName() == "bool")
+        if (Property* moving = p->findProperty("cameraMoving");
+            moving && moving->typeName() == "bool")
             moving->setJson(dragging, p->identifier() + ".cameraMoving");
 }
 
@@ -356,7 +357,9 @@ Json Session::applyEdit(const Json& request) {
             const std::string type = text(request, "type");
             const std::string id =
                 request.contains("id") ? text(request, "id") : autoIdentifier(type);
-            network_->add(factory_.create(type, id));
+            // Set up as a workspace entry that names no property is: a FragmentCollector
+            // frames what it sees (fit), as in the command line and Python.
+            network_->add(factory_.create(type, id)).loaded(Json::object());
             network_->setEditorPosition(id, {number(request, "x", 0), number(request, "y", 0)});
         } else if (op == "remove") {
             const Json& ids = field(request, "ids");
@@ -422,7 +425,7 @@ Json Session::applyEdit(const Json& request) {
                 Processor& added = network_->add(factory_.create(type, id));
                 const Json properties = p.value("properties", Json::object());
                 for (auto it = properties.begin(); it != properties.end(); ++it) {
-                    Property* property = added.property(it.key());
+                    Property* property = added.findProperty(it.key());
                     if (!property)
                         throw Error("paste: " + type + " has no property '" + it.key() + "'");
                     checkFileValue(*property, it.value(), id + "." + it.key());
@@ -551,15 +554,23 @@ Json Session::camera(const Json& request) {
     return onEngine([this, request] {
         const std::string id = text(request, "id");
         Processor& collector = network_->get(id);
-        auto* property = dynamic_cast<CameraProperty*>(collector.property("camera"));
+        auto* property = dynamic_cast<CameraProperty*>(collector.findProperty("camera"));
         if (!property)
             throw Error("camera: '" + id + "' has no camera");
         const std::string action = text(request, "action");
+        // Refused before anything changes.
+        if (action != "orbit" && action != "pan" && action != "zoom" && action != "release" &&
+            action != "fit")
+            throw Error("camera: unknown action '" + action + "' (orbit, pan, zoom, release, fit)");
+        const double factor = action == "zoom" ? number(request, "factor", 1) : 1.0;
+        if (!(factor > 0.01 && factor < 100))
+            throw Error("camera: zoom factor " + std::to_string(factor) + " is out of range");
+        const std::string before = Workspace::toString(*network_);  // for undo, before any change
         Camera c = property->get();
         if (action == "fit") {
             // The collector's own framing (its fit) from the current view direction, kept as
             // the camera with fit as it was: what the viewer's R does.
-            Property* fit = collector.property("fit");
+            Property* fit = collector.findProperty("fit");
             const auto* fragments =
                 dynamic_cast<const Outport<FragmentList>*>(collector.outport("fragments"));
             if (!fit || !fragments)
@@ -575,20 +586,25 @@ Json Session::camera(const Json& request) {
             if (fragments->getData())
                 c = fragments->getData()->camera;
             fit->setJson(fitBefore, id + ".fit");
-        } else if (action == "orbit")
+        } else if (Property* fit = collector.findProperty("fit");
+                   fit && fit->toJson() == Json(true) && action != "release") {
+            // Moving a framed view: the view shown (the fitted camera) becomes the camera and
+            // fit goes off, so that a zoom zooms and the next frame starts where this one is,
+            // as the viewer does.
+            const auto* fragments =
+                dynamic_cast<const Outport<FragmentList>*>(collector.outport("fragments"));
+            if (fragments && fragments->getData())
+                c = fragments->getData()->camera;
+            fit->setJson(false, id + ".fit");
+        }
+        if (action == "orbit")
             c.orbit(number(request, "dx", 0), number(request, "dy", 0));
         else if (action == "pan")
             c.pan(number(request, "dx", 0), number(request, "dy", 0));
-        else if (action == "zoom") {
-            const double factor = number(request, "factor", 1);
-            if (!(factor > 0.01 && factor < 100))
-                throw Error("camera: zoom factor " + std::to_string(factor) + " is out of range");
+        else if (action == "zoom")
             c.zoom(factor);
-        } else if (action != "release" && action != "fit")
-            throw Error("camera: unknown action '" + action + "' (orbit, pan, zoom, release, fit)");
-        const std::string before = Workspace::toString(*network_);
         property->set(c);
-        if (Property* moving = collector.property("cameraMoving"))
+        if (Property* moving = collector.findProperty("cameraMoving"))
             moving->setJson(action != "release" && action != "fit", id + ".cameraMoving");
         const std::string key = "camera:" + id;
         if (key != lastMergeKey_ || undo_.empty())

@@ -119,12 +119,11 @@ InportBase& Network::inport(const std::string& path) const {
 
 Property& Network::property(const std::string& path) const {
     const auto [pid, name] = splitDotted(path, "network: property");
-    Processor& p = get(pid);
-    if (Property* prop = p.property(name))
-        return *prop;
-    const auto names = identifiersOf(p.properties());
-    throw Error("network: " + p.info().identifier + " '" + pid + "' has no property '" + name +
-                "'" + didYouMean(name, names) + " (properties: " + joinList(names) + ")");
+    try {
+        return *get(pid).property(name);
+    } catch (const Error& e) {
+        throw Error(std::string("network: ") + e.what());  // the processor's message
+    }
 }
 
 void Network::connect(OutportBase& from, InportBase& to) {

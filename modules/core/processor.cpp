@@ -1,6 +1,11 @@
 #include "processor.h"
 
 #include <cassert>
+#include <string>
+#include <vector>
+
+#include "error.h"
+#include "strings.h"
 
 namespace strata {
 
@@ -11,7 +16,8 @@ Processor::~Processor() = default;
 template <typename T>
 static T* findByIdentifier(const std::vector<T*>& items, std::string_view identifier) {
     for (T* item : items) {
-        if (item->identifier() == identifier) return item;
+        if (item->identifier() == identifier)
+            return item;
     }
     return nullptr;
 }
@@ -22,13 +28,24 @@ InportBase* Processor::inport(std::string_view identifier) const {
 OutportBase* Processor::outport(std::string_view identifier) const {
     return findByIdentifier(outports_, identifier);
 }
-Property* Processor::property(std::string_view identifier) const {
+Property* Processor::findProperty(std::string_view identifier) const {
     return findByIdentifier(properties_, identifier);
+}
+Property* Processor::property(std::string_view identifier) const {
+    if (Property* found = findProperty(identifier))
+        return found;
+    std::vector<std::string> names;
+    for (const Property* p : properties_)
+        names.push_back(p->identifier());
+    throw Error(info().identifier + " '" + identifier_ + "' has no property '" +
+                std::string(identifier) + "'" + didYouMean(identifier, names) +
+                " (properties: " + joinList(names) + ")");
 }
 
 void Processor::invalidate(InvalidationLevel level) {
     valid_ = false;
-    if (level == InvalidationLevel::Resources) resourcesValid_ = false;
+    if (level == InvalidationLevel::Resources)
+        resourcesValid_ = false;
 }
 
 void Processor::setValid() {
@@ -58,7 +75,7 @@ void Processor::addPort(OutportBase& port) {
 }
 
 void Processor::addProperty(Property& property) {
-    assert(!this->property(property.identifier()));
+    assert(!findProperty(property.identifier()));
     property.setOwner(this);
     properties_.push_back(&property);
 }

@@ -50,7 +50,11 @@ public:
     const std::vector<Property*>& properties() const { return properties_; }
     InportBase* inport(std::string_view identifier) const;
     OutportBase* outport(std::string_view identifier) const;
+    // The property of that identifier; throws Error "<Type> '<id>' has no property 'x' (did
+    // you mean: y?) (properties: ...)" when there is none, so a typo cannot become a null
+    // pointer. findProperty is the nullable lookup, for code that asks whether one exists.
     Property* property(std::string_view identifier) const;
+    Property* findProperty(std::string_view identifier) const;
     // A processor without outports writes its results somewhere else (a file): it is a sink.
     bool isSink() const { return outports_.empty(); }
 

@@ -132,7 +132,7 @@ private:
                     member(entry, "properties", at, &Json::is_object, "an object");
                 for (auto it = properties.begin(); it != properties.end(); ++it) {
                     const std::string where = at + ".properties." + it.key();
-                    Property* property = processor->property(it.key());
+                    Property* property = processor->findProperty(it.key());
                     if (!property) {
                         std::vector<std::string> names;
                         for (const Property* p : processor->properties())

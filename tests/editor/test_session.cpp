@@ -3,6 +3,7 @@
 // threads at once (run under the sanitizers too; the page's tests are tests/python/test_editor.py).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -250,6 +251,36 @@ TEST_F(SessionTest, UndoRedoAndMergedSteps) {
     EXPECT_FALSE(value(session, "collect", "cameraMoving").get<bool>());
 }
 
+// The framing rule of the command line and Python: a collector that names no camera frames
+// what it sees; moving that view makes the view shown the camera, with fit off (undoable).
+TEST_F(SessionTest, ACollectorWithoutACameraFramesAndAMoveKeepsTheViewShown) {
+    std::string text = kWorkspace;
+    const std::size_t from = text.find(",\n     \"camera\"");
+    text.erase(from, text.find("}}},", from) + 1 - from);  // keeps the entry's "}},"
+    std::ofstream(file) << text;
+    Session session(factory, file);
+    settled(session);
+    EXPECT_EQ(value(session, "collect", "fit"), true);
+    const Json framed = value(session, "collect", "camera");
+    EXPECT_EQ(framed["from"], Json::array({0.0, 0.0, 5.0}));  // the property still the default
+    session.camera({{"id", "collect"}, {"action", "orbit"}, {"dx", 0}, {"dy", 0}});
+    EXPECT_EQ(value(session, "collect", "fit"), false);
+    const Json moved = value(session, "collect", "camera");
+    EXPECT_NE(moved["from"], framed["from"]) << "the fitted camera became the camera";
+    // It looks at the lumen's box (x about 100 to 175), not at the origin.
+    EXPECT_GT(moved["to"][0].get<double>(), 50.0);
+    session.undo();
+    EXPECT_EQ(value(session, "collect", "fit"), true);
+    EXPECT_EQ(value(session, "collect", "camera"), framed);
+    // An unknown action or a zoom out of range changes nothing.
+    EXPECT_THROW(session.camera({{"id", "collect"}, {"action", "spin"}}), Error);
+    EXPECT_THROW(session.camera({{"id", "collect"}, {"action", "zoom"}, {"factor", 1000}}), Error);
+    EXPECT_EQ(value(session, "collect", "fit"), true);
+    // A collector added from the palette frames too.
+    session.edit({{"op", "add"}, {"type", "FragmentCollector"}, {"id", "second"}});
+    EXPECT_EQ(value(session, "second", "fit"), true);
+}
+
 TEST_F(SessionTest, SavesTheCommandLinesFormat) {
     Session session(factory, file);
     session.edit({{"op", "move"}, {"positions", {{"look", {100, 50}}}}});
@@ -281,7 +312,9 @@ TEST_F(SessionTest, ANewWorkspaceStartsEmpty) {
 TEST_F(SessionTest, EditsFromSeveralThreadsWhileRendering) {
     Session session(factory, file);
     std::vector<std::thread> threads;
-    std::atomic<int> refused{0};
+    std::mutex mutex;
+    std::vector<std::string> errors;  // every error but an undo with nothing to undo
+    int undone = 0, refusedUndos = 0;
     for (int t = 0; t < 4; ++t) {
         threads.emplace_back([&, t] {
             for (int i = 0; i < 10; ++i) {
@@ -291,21 +324,51 @@ TEST_F(SessionTest, EditsFromSeveralThreadsWhileRendering) {
                     session.camera({{"id", "collect"}, {"action", "orbit"}, {"dx", 3}, {"dy", 0}});
                     session.state();
                     session.preview();
-                    if (i % 3 == 0)
-                        session.undo();
-                } catch (const Error&) {
-                    ++refused;  // an undo with nothing to undo
+                } catch (const std::exception& e) {
+                    std::lock_guard<std::mutex> lock(mutex);
+                    errors.push_back(e.what());
+                }
+                if (i % 3 != 0)
+                    continue;
+                try {
+                    session.undo();
+                    std::lock_guard<std::mutex> lock(mutex);
+                    ++undone;
+                } catch (const Error& e) {
+                    std::lock_guard<std::mutex> lock(mutex);
+                    if (std::string(e.what()) == "undo: nothing to undo")
+                        ++refusedUndos;
+                    else
+                        errors.push_back(e.what());
                 }
             }
         });
     }
     for (auto& thread : threads)
         thread.join();
+    EXPECT_TRUE(errors.empty()) << errors.size() << " errors, the first: " << errors.front();
+    EXPECT_EQ(undone + refusedUndos, 16);  // 4 threads, i = 0, 3, 6, 9
+    EXPECT_GT(undone, 0);
     session.camera({{"id", "collect"}, {"action", "release"}});
     const auto n = session.state()["preview"]["number"].get<std::uint64_t>();
     session.waitForRender(n, std::chrono::seconds(120));
-    EXPECT_EQ(session.state()["preview"]["error"], "");
+    // The network is whole and one of the states the edits made: an opacity some thread set
+    // (or the file's, after undos), a finite camera at rest, and what the state says is a
+    // workspace that loads and saves to the same text.
+    const Json state = session.state();
+    EXPECT_EQ(state["preview"]["error"], "");
     EXPECT_FALSE(session.preview().second.empty());
+    const double opacity = value(session, "look", "opacity").get<double>();
+    EXPECT_TRUE(std::abs(opacity - 0.5) < 1e-12 ||
+                std::abs(opacity * 10 - std::round(opacity * 10)) < 1e-9)
+        << opacity;
+    const Json camera = value(session, "collect", "camera");
+    for (int k = 0; k < 3; ++k)
+        EXPECT_TRUE(std::isfinite(camera["from"][k].get<double>())) << camera.dump();
+    EXPECT_EQ(value(session, "collect", "cameraMoving"), false);
+    Network network;
+    Workspace::loadFromString(network, factory, state["workspace"].dump(), "state", folder);
+    EXPECT_EQ(Workspace::toJson(network), state["workspace"]);
 }
 
 TEST_F(SessionTest, PreviewSwitchingKeepsTheContextOnTheEngineThread) {

@@ -154,7 +154,7 @@ TEST(ExecutionPlan, StatisticsAsJson) {
     ASSERT_EQ(j["ran"].size(), 3u);
     EXPECT_EQ(j["ran"][0]["id"], "source");
     EXPECT_EQ(j["ran"][0]["type"], "NumberSource");
-    EXPECT_GE(j["ran"][0]["milliseconds"].get<double>(), 0.0);
+    EXPECT_TRUE(j["ran"][0]["milliseconds"].is_number_float());  // reported, not judged
 }
 
 TEST(Network, CycleIsReportedWithItsProcessors) {
@@ -222,6 +222,32 @@ TEST(Network, UnknownNamesSuggestCloseMatches) {
     } catch (const Error& e) {
         EXPECT_STREQ(e.what(),
                      "network: NumberSource 'source' has no outport 'output' (outports: out)");
+    }
+}
+
+// A typo in C++ is an error with the close matches, not a null pointer to dereference; the
+// nullable lookup is findProperty.
+TEST(Processor, PropertyThrowsOnATypoAndFindPropertyReturnsNull) {
+    Chain c;
+    Processor& source = c.network.get("source");
+    EXPECT_EQ(source.property("value"), source.findProperty("value"));
+    EXPECT_NE(source.property("value"), nullptr);
+    EXPECT_EQ(source.findProperty("valeu"), nullptr);
+    try {
+        source.property("valeu");
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_STREQ(e.what(),
+                     "NumberSource 'source' has no property 'valeu' (did you mean: value?) "
+                     "(properties: value, variant)");
+    }
+    try {
+        c.network.property("source.valeu");
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_STREQ(e.what(),
+                     "network: NumberSource 'source' has no property 'valeu' (did you mean: "
+                     "value?) (properties: value, variant)");
     }
 }
 
