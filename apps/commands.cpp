@@ -11,14 +11,15 @@
 #include <regex>
 
 #include "batch.h"
-#include "distribute.h"
 #include "core/error.h"
 #include "core/install_paths.h"
 #include "core/network.h"
 #include "core/output_file.h"
 #include "core/processor_factory.h"
 #include "core/workspace.h"
+#include "data/animation.h"
 #include "data/data_properties.h"
+#include "distribute.h"
 #include "gl/capabilities.h"
 #include "gl/context.h"
 #include "gl/shader_source.h"
@@ -75,59 +76,11 @@ Json glInfoJson() {
     return j;
 }
 
-// A property a camera path animates along with its camera, and its value at every frame.
-struct AnimatedProperty {
-    Property* property = nullptr;
-    std::string path;  // "ID.PROPERTY", for messages
-    std::vector<Json> values;
-};
-
-// The value between two keyframes' values a and b at fraction f: numbers (and arrays of numbers
-// of one length) linearly, rounded for an integer property; anything else (a string, a
-// transfer function) holds a until the next keyframe.
-Json interpolateValue(const Json& a, const Json& b, double f, bool integer) {
-    const auto number = [&](double x, double y) {
-        const double v = x + (y - x) * f;
-        return integer ? Json(static_cast<std::int64_t>(std::llround(v))) : Json(v);
-    };
-    if (a.is_number() && b.is_number())
-        return number(a.get<double>(), b.get<double>());
-    if (a.is_array() && b.is_array() && a.size() == b.size() && !a.empty()) {
-        Json out = Json::array();
-        for (std::size_t i = 0; i < a.size(); ++i) {
-            if (!a[i].is_number() || !b[i].is_number())
-                return a;
-            out.push_back(number(a[i].get<double>(), b[i].get<double>()));
-        }
-        return out;
-    }
-    return a;
-}
-
-// The cameras of an animation: N frames orbiting the first FragmentCollector's camera about its
-// target, or a workspace camera path with its keyframes interpolated linearly (and the other
-// properties its `properties` animates, in `animated`).
-std::vector<Camera> animationCameras(Network& network, const RunOptions& options,
-                                     Property*& cameraProperty,
-                                     std::vector<AnimatedProperty>& animated) {
-    std::vector<Camera> cameras;
-    if (options.orbit > 0) {
-        for (const auto& p : network.processors()) {
-            if (p->info().identifier == "FragmentCollector") {
-                cameraProperty = p->property("camera");
-                break;
-            }
-        }
-        if (!cameraProperty)
-            throw Error(options.workspace + ": --orbit needs a FragmentCollector");
-        const Camera base = static_cast<CameraProperty*>(cameraProperty)->get();
-        for (int i = 0; i < options.orbit; ++i) {
-            Camera c = base;
-            c.orbit(360.0 * i / options.orbit, 0.0);
-            cameras.push_back(c);
-        }
-        return cameras;
-    }
+// The cameras of an animation (modules/data/animation.h): N frames orbiting the first
+// FragmentCollector's camera, or a workspace camera path with the properties it animates.
+Animation commandAnimation(Network& network, const RunOptions& options) {
+    if (options.orbit > 0)
+        return orbitAnimation(network, options.orbit, options.workspace + ": --orbit");
     const Json& paths = network.cameraPaths();
     if (!paths.contains(options.path)) {
         std::vector<std::string> names;
@@ -137,43 +90,8 @@ std::vector<Camera> animationCameras(Network& network, const RunOptions& options
             "--path '" + options.path + "': the workspace has no such camera path" +
             (names.empty() ? std::string(" (it has none)") : " (paths: " + joinList(names) + ")"));
     }
-    const Json& path = paths[options.path];
-    const std::string where = options.workspace + ": cameraPaths." + options.path;
-    cameraProperty = &network.property(path["camera"].get<std::string>());
-    if (cameraProperty->typeName() != "camera") {
-        throw Error(where + ".camera: '" + path["camera"].get<std::string>() + "' is a " +
-                    cameraProperty->typeName() + " property, not a camera");
-    }
-    std::vector<Camera> keys;
-    for (std::size_t i = 0; i < path["keyframes"].size(); ++i) {
-        const std::string at = where + ".keyframes[" + std::to_string(i) + "]";
-        keys.push_back(PropertyTraits<Camera>::fromJson(path["keyframes"][i], at));
-        keys.back().validate(at);
-    }
-    if (path.contains("properties")) {
-        for (auto it = path["properties"].begin(); it != path["properties"].end(); ++it)
-            animated.push_back({&network.property(it.key()), it.key(), {}});
-    }
-    const int frames = path["frames"].get<int>();
-    for (int i = 0; i < frames; ++i) {
-        const double t = frames > 1 ? double(i) / (frames - 1) * double(keys.size() - 1) : 0.0;
-        const std::size_t k = std::min(static_cast<std::size_t>(t), keys.size() - 1);
-        const std::size_t k1 = std::min(k + 1, keys.size() - 1);
-        const double f = t - double(k);
-        for (AnimatedProperty& a : animated) {
-            const Json& values = path["properties"][a.path];
-            a.values.push_back(
-                interpolateValue(values[k], values[k1], f, a.property->typeName() == "int"));
-        }
-        Camera c = keys[k];
-        c.from = glm::mix(keys[k].from, keys[k1].from, f);
-        c.to = glm::mix(keys[k].to, keys[k1].to, f);
-        c.up = glm::normalize(glm::mix(keys[k].up, keys[k1].up, f));
-        c.fovY = glm::mix(keys[k].fovY, keys[k1].fovY, f);
-        c.height = glm::mix(keys[k].height, keys[k1].height, f);
-        cameras.push_back(c);
-    }
-    return cameras;
+    return pathAnimation(network, options.path,
+                         options.workspace + ": cameraPaths." + options.path);
 }
 
 // Resident memory of this process (/proc/self/statm), for the per-frame statistics: a long
@@ -291,12 +209,14 @@ int runWorkspace(const ProcessorFactory& factory, const RunOptions& options, Mpi
         return 0;
     }
 
-    Property* cameraProperty = nullptr;
-    std::vector<Camera> cameras;
-    std::vector<AnimatedProperty> animatedProperties;
+    Animation animation;
     std::vector<int> frames;
+    if (animated)
+        animation = commandAnimation(network, options);
+    Property* const cameraProperty = animation.camera;
+    const std::vector<Camera>& cameras = animation.cameras;
+    const std::vector<AnimatedProperty>& animatedProperties = animation.properties;
     if (animated) {
-        cameras = animationCameras(network, options, cameraProperty, animatedProperties);
         // Every value a path gives is checked before anything renders (a series' time past its
         // last step fails only when read, in the frame that reads it).
         for (const AnimatedProperty& a : animatedProperties) {

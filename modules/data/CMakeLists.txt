@@ -4,6 +4,7 @@ add_library(strata_data
     image.cpp
     deep_image.cpp
     camera.cpp
+    animation.cpp
     camera_fit.cpp
     color_maps.cpp
     transfer_function.cpp

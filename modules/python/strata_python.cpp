@@ -22,6 +22,8 @@
 #include "core/network.h"
 #include "core/processor_factory.h"
 #include "core/workspace.h"
+#include "data/animation.h"
+#include "data/data_properties.h"
 #include "data/image.h"
 #include "data/mesh.h"
 #include "data/molecule.h"
@@ -644,6 +646,38 @@ public:
         return toPython(stats);
     }
 
+    // The frames of an orbit or a camera path, as `strata run --orbit/--path` renders them
+    // (modules/data/animation.h): {"camera": the camera property's path, "cameras": [camera,
+    // ...], "properties": {path: [value per frame]}}.
+    py::object animation(const std::string& kind, const std::string& name, int frames) {
+        Animation a;
+        if (kind == "orbit") {
+            if (frames < 1 || frames > 100000)
+                throw Error("orbit: frames " + std::to_string(frames) + " is outside [1, 100000]");
+            a = orbitAnimation(*network_, frames, "orbit");
+        } else {
+            const Json& paths = network_->cameraPaths();
+            if (!paths.contains(name)) {
+                std::vector<std::string> names;
+                for (auto it = paths.begin(); it != paths.end(); ++it)
+                    names.push_back(it.key());
+                throw Error("camera_path: '" + name + "': the network has no such camera path" +
+                            (names.empty() ? std::string(" (it has none)")
+                                           : " (paths: " + joinList(names) + ")"));
+            }
+            a = pathAnimation(*network_, name, "cameraPaths." + name);
+        }
+        Json out;
+        out["camera"] = a.camera->path();
+        out["cameras"] = Json::array();
+        for (const Camera& c : a.cameras)
+            out["cameras"].push_back(PropertyTraits<Camera>::toJson(c));
+        out["properties"] = Json::object();
+        for (const AnimatedProperty& p : a.properties)
+            out["properties"][p.path] = p.values;
+        return toPython(out);
+    }
+
     py::object output(const std::string& path) const {
         const OutportBase& port = network_->outport(path);
         if (auto* image = dynamic_cast<const Outport<Image>*>(&port))
@@ -946,6 +980,8 @@ PYBIND11_MODULE(_strata, m) {
         .def("reset_property", &PyNetwork::resetProperty, py::arg("path"))
         .def("run", &PyNetwork::run, py::arg("targets"), py::arg("progress") = py::none())
         .def("output", &PyNetwork::output, py::arg("path"))
+        .def("animation", &PyNetwork::animation, py::arg("kind"), py::arg("name"),
+             py::arg("frames"))
         .def("statistics", &PyNetwork::statistics, py::arg("id"))
         .def("save", &PyNetwork::save, py::arg("path"))
         .def("to_string", &PyNetwork::toString)

@@ -740,6 +740,97 @@ class Network:
         Molecule, or None when it has not run."""
         return _wrap(self._net.output(port))
 
+    # --- Animations: the command line's --orbit, --path and --sweep, one frame at a time ----
+
+    def orbit(self, frames: int, port: Optional[str] = None, *, moving: bool = False,
+              progress: Union[None, bool, Callable[[Dict[str, Any]], None]] = False
+              ) -> Iterator["Image"]:
+        """Renders `frames` frames orbiting the first FragmentCollector's camera about its
+        target, as `strata run --orbit N` does (frame i at 360 i / N degrees), and yields the
+        image on `port` after each (by default the one the first ImageWriter writes). The
+        writers write every frame (<id>_0000.png, ...), as the command's do. `moving=True`
+        renders them as camera motion (`--interactive`: early fragment discarding applies).
+        The camera and the writers' frame numbers are put back when the loop ends, also when
+        it is left early."""
+        return self._animate(self._net.animation("orbit", "", int(frames)), port, moving,
+                             progress)
+
+    def camera_path(self, name: str, port: Optional[str] = None, *, moving: bool = False,
+                    progress: Union[None, bool, Callable[[Dict[str, Any]], None]] = False
+                    ) -> Iterator["Image"]:
+        """Renders the workspace's camera path `name` frame by frame (`strata run --path`),
+        with the properties it animates, and yields the image on `port` after each; as
+        orbit() otherwise."""
+        return self._animate(self._net.animation("path", name, 0), port, moving, progress)
+
+    def sweep(self, property: str, values: Sequence[Any], port: Optional[str] = None, *,
+              progress: Union[None, bool, Callable[[Dict[str, Any]], None]] = False
+              ) -> Iterator[Tuple[Any, "Image"]]:
+        """Renders the network once per value of "processor.property" (`strata run
+        --sweep`) and yields (value, image on `port`) after each; the writers add
+        "_<property>=<value>" to their file names, and the property and the writers are put
+        back when the loop ends."""
+        processor_id, name = property.split(".", 1) if "." in property else (property, "")
+        target = self[processor_id]
+        original = target[name]
+        image_port = self._image_port(port, "sweep")
+        writers = self._writers()
+        suffixes = {w: self[w]["suffix"] for w in writers}
+        try:
+            for value in values:
+                target[name] = value
+                label = _json.dumps(target[name], separators=(",", ":")).replace("/", "_")
+                for w in writers:
+                    self[w]["suffix"] = f"{suffixes[w]}_{property}={label}"
+                self.run(progress=progress)
+                yield value, self.image(image_port)
+        finally:
+            target[name] = original
+            for w in writers:
+                self[w]["suffix"] = suffixes[w]
+
+    def _writers(self) -> List[str]:
+        return [i for i in self._net.ids()
+                if self._net.type(i) in ("ImageWriter", "DeepImageWriter")]
+
+    def _image_port(self, port: Optional[str], call: str) -> str:
+        if port is not None:
+            return port
+        for source, target in self._net.connections():
+            if self._net.type(target.split(".")[0]) == "ImageWriter":
+                return source
+        raise Error(f"{call}: name the image port to yield (no ImageWriter reads one)")
+
+    def _animate(self, animation: Dict[str, Any], port: Optional[str], moving: bool,
+                 progress: Union[None, bool, Callable[[Dict[str, Any]], None]]
+                 ) -> Iterator["Image"]:
+        image_port = self._image_port(port, "orbit" if not animation["properties"] else
+                                      "camera_path")
+        camera = animation["camera"]
+        collector = camera.split(".")[0]
+        writers = self._writers()
+        saved = {camera: self._net.get_property(camera)}
+        for path in animation["properties"]:
+            saved[path] = self._net.get_property(path)
+        for w in writers:
+            saved[f"{w}.frame"] = self._net.get_property(f"{w}.frame")
+        if moving:
+            saved[f"{collector}.cameraMoving"] = self._net.get_property(f"{collector}.cameraMoving")
+        try:
+            if moving:
+                self._net.set_property(f"{collector}.cameraMoving", "true")
+            for i, c in enumerate(animation["cameras"]):
+                self._net.set_property(camera, _json.dumps(c))
+                for path, values in animation["properties"].items():
+                    self._net.set_property(path, _json.dumps(values[i]))
+                for w in writers:
+                    self._net.set_property(f"{w}.frame", str(i))
+                self.run(progress=progress)
+                yield self.image(image_port)
+        finally:
+            for path, value in saved.items():
+                self._net.set_property(path, _json.dumps(value))
+
     def _output_of(self, port: str, cls: Any) -> Any:
         data = self.output(port)
         if data is None:
