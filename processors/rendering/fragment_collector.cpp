@@ -456,6 +456,10 @@ void FragmentCollector::process() {
     // The compositor adds its volumes and warns when nothing at all is in view.
     stats["inputs"] = inputBounds.size();
     stats["visibleInputs"] = visible;
+    if (!all.empty()) {  // for the compositor's warning when nothing is in view
+        stats["inputBounds"] = {{all.min.x, all.min.y, all.min.z},
+                                {all.max.x, all.max.y, all.max.z}};
+    }
     if (fit_.get())
         stats["camera"] = PropertyTraits<Camera>::toJson(camera);
     stats["layout"] = layout_.get();

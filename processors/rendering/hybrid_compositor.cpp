@@ -4,6 +4,7 @@
 
 #include "core/execution_plan.h"
 #include "core/logging.h"
+#include "core/strings.h"
 #include "data/camera_fit.h"
 #include "data/color_maps.h"
 
@@ -463,20 +464,52 @@ void HybridCompositor::process() {
     statistics_.update(raycaster_.statistics());
     // Nothing in view: an image of only the background is almost always a mistake (a camera
     // that looks past the data), so say so instead of writing it silently.
-    std::size_t inputs = list.statistics.value("inputs", std::size_t(0));
+    const std::size_t meshInputs = list.statistics.value("inputs", std::size_t(0));
+    std::size_t inputs = meshInputs;
     std::size_t visible = list.statistics.value("visibleInputs", std::size_t(0));
     const double aspect = double(size.x) / double(size.y);
+    Bounds data;
+    if (const Json& b = list.statistics.value("inputBounds", Json()); b.is_array()) {
+        data.extend(
+            glm::dvec3(b[0][0].get<double>(), b[0][1].get<double>(), b[0][2].get<double>()));
+        data.extend(
+            glm::dvec3(b[1][0].get<double>(), b[1][1].get<double>(), b[1][2].get<double>()));
+    }
+    bool insideEveryVolume = !volumes_.getData().empty();
     for (const auto& volume : volumes_.getData()) {
         ++inputs;
-        visible += boundsInView(list.camera, volume->worldBounds(), aspect) ? 1 : 0;
+        const Bounds box = volume->worldBounds();
+        visible += boundsInView(list.camera, box, aspect) ? 1 : 0;
+        data.extend(box);
+        insideEveryVolume = insideEveryVolume &&
+                            glm::all(glm::greaterThan(list.camera.from, box.min)) &&
+                            glm::all(glm::lessThan(list.camera.from, box.max));
     }
     statistics_["visibleInputs"] = visible;
-    if (visible == 0) {
-        const std::string warning =
-            inputs == 0 ? "nothing to render: no mesh or volume is connected"
-                        : "none of the " + std::to_string(inputs) +
-                              " inputs lies in the camera's view, the image shows only the "
-                              "background (set the collector's fit, or strata run --fit)";
+    // A camera that sees nothing, or one inside every volume with no mesh to look at (the
+    // default camera in a big volume), is almost always a mistake: say where it is and where
+    // the data is.
+    const auto where = [&] {
+        const auto v = [](const glm::dvec3& p) {
+            return "(" + formatNumber(p.x) + ", " + formatNumber(p.y) + ", " + formatNumber(p.z) +
+                   ")";
+        };
+        return "the camera is at " + v(list.camera.from) + " looking at " + v(list.camera.to) +
+               (data.empty() ? std::string()
+                             : ", the data spans " + v(data.min) + " to " + v(data.max));
+    };
+    std::string warning;
+    if (inputs == 0) {
+        warning = "nothing to render: no mesh or volume is connected";
+    } else if (visible == 0) {
+        warning = "none of the " + std::to_string(inputs) +
+                  " inputs lies in the camera's view, the image shows only the background (" +
+                  where() + "; set the collector's fit, or strata run --fit)";
+    } else if (insideEveryVolume && meshInputs == 0) {
+        warning = "the camera is inside every volume's box, so the view starts inside the data (" +
+                  where() + "; set the collector's fit to see it whole)";
+    }
+    if (!warning.empty()) {
         statistics_["warning"] = warning;
         Log::warn("HybridCompositor '" + identifier() + "'", warning);
     }

@@ -171,7 +171,9 @@ TEST(CameraFitRender, FramesAMeshTheDefaultCameraMisses) {
     ASSERT_EQ(warnings.size(), 1u);
     EXPECT_EQ(warnings[0],
               "HybridCompositor 'compose': none of the 1 inputs lies in the camera's view, the "
-              "image shows only the background (set the collector's fit, or strata run --fit)");
+              "image shows only the background (the camera is at (0, 0, 5) looking at (0, 0, "
+              "0), the data spans (397, -253, 0) to (403, -247, 0); set the collector's fit, or "
+              "strata run --fit)");
     EXPECT_EQ(compose.statistics()["visibleInputs"], 0);
     EXPECT_TRUE(compose.statistics().contains("warning"));
 

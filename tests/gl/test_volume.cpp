@@ -429,6 +429,31 @@ TEST(VolumeCamera, InsideTheVolume) {
     EXPECT_GT(checked, 150);  // of 192: few rays are near a half step
 }
 
+// The default camera (at z = 5) inside a volume with no mesh to look at: the image is the
+// volume seen from inside, which is almost never what a new user meant, so a warning names the
+// camera and the data's bounds (issue 25).
+TEST(VolumeCamera, InsideEveryVolumeWithNoMeshIsWarnedAbout) {
+    VolumeScene scene(0, 1);
+    scene.collect().size().set({16, 16});
+    scene.setVolume(0, styled(makeVolume({16, 16, 16}, glm::dvec3(-8.0), glm::dvec3(1.0),
+                                         [](int, int, int) { return 1.0f; }),
+                              rampStyle({0, 2}, kBoxColor, kBoxAlpha, kBoxAlpha, 1.0)));
+    std::vector<std::string> warnings;
+    const auto previous = Log::setSink([&](const LogMessage& m) {
+        if (m.level == LogLevel::Warn)
+            warnings.push_back(m.source + ": " + m.text);
+    });
+    scene.render();
+    scene.collect().camera().set(perspective({0.0, 0.0, 40.0}, 0.1));  // outside: no warning
+    scene.render();
+    Log::setSink(previous);
+    ASSERT_EQ(warnings.size(), 1u);
+    EXPECT_EQ(warnings[0],
+              "HybridCompositor 'compose': the camera is inside every volume's box, so the view "
+              "starts inside the data (the camera is at (0, 0, 5) looking at (0, 0, 0), the data "
+              "spans (-8, -8, -8) to (7, 7, 7); set the collector's fit to see it whole)");
+}
+
 // ---- A followed run: progress and cancel inside the compositor (issue 24) --------------------
 
 // A run that the editor or Python follows resolves by bands of rows with a safe point after
