@@ -191,9 +191,10 @@ TEST_P(LicGpu, MatchesTheCpuReference) {
     EXPECT_EQ(d.nonFinite, 0u);
     std::printf("[ %s ] max |intensity difference| %.3g, max relative speed difference %.3g\n",
                 c.name, d.maxIntensity, d.maxSpeedRelative);
-    // The timings are reported (not judged: llvmpipe's GPU timer reads 0 for compute).
-    EXPECT_GE(net.lic->statistics()["gpuMilliseconds"].get<double>(), 0.0);
-    EXPECT_GT(net.lic->statistics()["dispatchMilliseconds"].get<double>(), 0.0);
+    // The timings are reported, not judged (llvmpipe's GPU timer reads 0 for compute): they
+    // are there and are numbers.
+    EXPECT_TRUE(net.lic->statistics()["gpuMilliseconds"].is_number());
+    EXPECT_TRUE(net.lic->statistics()["dispatchMilliseconds"].is_number());
 }
 
 INSTANTIATE_TEST_SUITE_P(

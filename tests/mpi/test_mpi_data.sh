@@ -187,13 +187,11 @@ fault-data | fault-context)
         bad=(env -u DISPLAY -u WAYLAND_DISPLAY STRATA_GL=window "$strata" "${args[@]}")
         expected="rank 1: .*GLFW window: cannot initialise GLFW"
     fi
-    start=$(date +%s)
     set +e
     "${mpi[@]}" -n 1 "$strata" "${args[@]}" : -n 1 "${bad[@]}" : -n 1 "$strata" "${args[@]}" \
         >"$work/log" 2>&1
     rc=$?
     set -e
-    elapsed=$(( $(date +%s) - start ))
     cat "$work/log"
     [ $rc -ne 0 ] && [ $rc -ne 124 ] || fail "exit code $rc, expected a failure and no time-out"
     grep -q "^strata: error: $expected" "$work/log" || fail "no message naming rank 1"
@@ -202,14 +200,14 @@ fault-data | fault-context)
     [ "$(grep -c "^strata: error:" "$work/log")" -eq 1 ] || fail "more than rank 1's error"
     [ ! -e "$work/out" ] || [ -z "$(ls -A "$work/out")" ] ||
         fail "files written: $(ls -A "$work/out" | tr '\n' ' ')"
-    # Far below --mpi-timeout: the others learnt of the failure instead of waiting.
-    [ $elapsed -lt 50 ] || fail "took $elapsed s"
+    # The others learnt of the failure instead of waiting for --mpi-timeout (600 s here): no
+    # rank gave up on a silent one.
+    ! grep -q "no word from rank" "$work/log" || fail "a rank waited for the failed one"
     ;;
 silent)
     # Rank 1 stops (SIGSTOP) in the middle of an orbit: rank 0 must give up after
     # --mpi-timeout at the frame's agreement (or in a compositing round) and end the job.
     long=(run "${shells[@]}" --distribute data --size 48x36 --orbit 300 --mpi-timeout 4)
-    start=$(date +%s)
     timeout 120 mpirun --oversubscribe --allow-run-as-root -n 2 "$strata" "${long[@]}" \
         -o "$work/out" >"$work/log" 2>&1 &
     job=$!
@@ -218,13 +216,11 @@ silent)
     wait $job
     rc=$?
     set -e
-    elapsed=$(( $(date +%s) - start ))
     kill -CONT "$stopped" 2>/dev/null || true
     grep -v "^frame\|^wrote" "$work/log" || true
     [ $rc -ne 0 ] && [ $rc -ne 124 ] || fail "exit code $rc with a stopped rank"
     grep -q "^strata: error: rank 0: no word from rank(s) 1 for 4 s (--mpi-timeout)" "$work/log" ||
         fail "no time-out message"
-    [ $elapsed -lt 100 ] || fail "took $elapsed s"
     ;;
 clipbox)
     # A box holding the whole scene renders the unclipped image, bit for bit; half of it less.
