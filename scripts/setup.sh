@@ -18,6 +18,8 @@ packages=(
     python3-tqdm
     # mypy (and its stubtest): tests/python/test_stubs.py checks the type stubs.
     mypy
+    # A Jupyter kernel and nbclient: tests/python/test_notebooks.py runs examples/notebooks/.
+    python3-nbclient python3-ipykernel python3-nbformat
     # The node editor (strata edit): its HTTP library, and a real browser for its tests.
     libcpp-httplib-dev chromium chromium-driver python3-selenium
     # scripts/fuzz.sh: clang and its runtimes (libFuzzer, ASan, UBSan for clang).

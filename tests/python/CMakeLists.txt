@@ -1,7 +1,7 @@
 # The Python module's pytest suite, one ctest test per file (so ctest -j spreads them), against
 # the build tree's package (PYTHONPATH) and strata command (STRATA_EXE).
 set(_python_tests test_heart test_data test_network test_examples test_editor test_modules test_editor_hostile
-                  test_editor_page test_interrupt test_stubs test_animation)
+                  test_editor_page test_interrupt test_stubs test_animation test_notebooks)
 foreach(_test IN LISTS _python_tests)
     add_test(NAME Python.${_test}
              COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
