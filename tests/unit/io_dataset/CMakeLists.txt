@@ -13,7 +13,8 @@ gtest_discover_tests(strata_io_dataset_tests DISCOVERY_TIMEOUT 60 PROPERTIES LAB
 
 # strata run --movie, through the command (and ffmpeg/ffprobe when installed).
 add_executable(strata_movie_tests test_movie.cpp)
-target_link_libraries(strata_movie_tests PRIVATE strata_core strata_warnings GTest::gtest_main)
+target_link_libraries(strata_movie_tests PRIVATE strata_core strata_io strata_warnings
+                                                 GTest::gtest_main)
 target_include_directories(strata_movie_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../io)
 target_compile_definitions(strata_movie_tests PRIVATE
     STRATA_EXECUTABLE="$<TARGET_FILE:strata>"

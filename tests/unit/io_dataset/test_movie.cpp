@@ -4,11 +4,15 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
+#include "io/image_io.h"
 #include "io_test_support.h"
 
 namespace strata {
@@ -86,6 +90,53 @@ TEST(Movie, KeepFramesAndOddSizes) {
         "stream=width,height,nb_read_frames -of csv=p=0 '" +
         movie + "'");
     EXPECT_EQ(probe.output, "66,50,4\n");
+}
+
+// The movie holds the rendered frames, in order: each frame ffmpeg decodes is close to the PNG
+// frame of its place (H.264 at --quality 0 is lossless in YUV, so what remains is the 4:2:0
+// chroma of the RGB-to-YUV conversion) and further from every other frame, which no bound
+// on the difference could show.
+TEST(Movie, DecodedFramesAreTheRenderedFramesInOrder) {
+    if (!haveFfmpeg())
+        GTEST_SKIP() << "ffmpeg is not installed (scripts/setup.sh installs it)";
+    test::TempDir dir;
+    const std::string movie = dir.file("orbit.mp4");
+    const Result r =
+        renderMovie(dir, "--size 64x48 --quality 0 --keep-frames --movie '" + movie + "'");
+    ASSERT_EQ(r.status, 0) << r.output;
+    fs::create_directories(dir.file("decoded"));
+    const Result decode = shell("ffmpeg -v error -i '" + movie + "' -vsync 0 '" +
+                                dir.file("decoded") + "/frame_%04d.png'");
+    ASSERT_EQ(decode.status, 0) << decode.output;
+    std::vector<std::vector<std::uint8_t>> rendered, decoded;
+    for (int i = 0; i < 4; ++i) {
+        rendered.push_back(
+            toSrgb8(readImage(dir.file("out/mesh_opaque_000" + std::to_string(i) + ".png"))));
+        decoded.push_back(
+            toSrgb8(readImage(dir.file("decoded/frame_000" + std::to_string(i + 1) + ".png"))));
+    }
+    ASSERT_FALSE(fs::exists(dir.file("decoded/frame_0005.png"))) << "more frames than rendered";
+    const auto meanDifference = [](const std::vector<std::uint8_t>& a,
+                                   const std::vector<std::uint8_t>& b) {
+        double sum = 0;
+        for (std::size_t k = 0; k < a.size(); ++k) {
+            if (k % 4 != 3)  // colour: the movie has no alpha
+                sum += std::abs(int(a[k]) - int(b[k]));
+        }
+        return sum / (double(a.size()) * 3.0 / 4.0);
+    };
+    for (int i = 0; i < 4; ++i) {
+        ASSERT_EQ(decoded[i].size(), rendered[i].size());
+        const double own = meanDifference(decoded[i], rendered[i]);
+        std::printf("frame %d: mean difference %.3f of 255\n", i, own);
+        // Measured 1.7 to 2.5 at 64 x 48: 4:2:0 chroma on a small image of many edges.
+        EXPECT_LT(own, 4.0) << "frame " << i;
+        for (int j = 0; j < 4; ++j) {
+            if (j != i) {
+                EXPECT_LT(own, meanDifference(decoded[i], rendered[j])) << i << " vs " << j;
+            }
+        }
+    }
 }
 
 TEST(Movie, FailingEncoderLeavesNoFile) {
