@@ -1,4 +1,4 @@
-"""Shared fixtures of the Python tests (ctest runs each file; see tests/python/CMakeLists.txt).
+"""Shared fixtures of the Python tests (ctest runs each test function; see tests/python/CMakeLists.txt).
 
 STRATA_EXE names the strata command and STRATA_SOURCE_DIR the source tree; PYTHONPATH leads to
 the module being tested (the build tree's, or an installed one).
