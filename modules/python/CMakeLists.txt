@@ -28,7 +28,7 @@ target_link_libraries(strata_python PRIVATE strata_hybrid $<BUILD_INTERFACE:stra
 target_compile_definitions(strata_python PRIVATE STRATA_VERSION="${PROJECT_VERSION}")
 
 # The package's Python files, copied next to the extension whenever they change.
-set(_python_files __init__.py __init__.pyi py.typed)
+set(_python_files __init__.py __init__.pyi py.typed _live.py)
 set(_copied "")
 foreach(_file IN LISTS _python_files)
     add_custom_command(OUTPUT "${_package_dir}/${_file}"

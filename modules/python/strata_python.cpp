@@ -816,6 +816,21 @@ PYBIND11_MODULE(_strata, m) {
         return out;
     });
     m.def("version", [] { return std::string(STRATA_VERSION); });
+    // A camera moved as the editor's preview and the viewer move it (data/camera.h), for the
+    // notebook's live view: orbit (degrees), pan (fractions of the view), zoom (a factor).
+    m.def("move_camera", [](const std::string& cameraJson, const std::string& action, double dx,
+                            double dy, double factor) {
+        Camera c = PropertyTraits<Camera>::fromJson(Json::parse(cameraJson), "camera");
+        if (action == "orbit")
+            c.orbit(dx, dy);
+        else if (action == "pan")
+            c.pan(dx, dy);
+        else if (action == "zoom" && factor > 0.01 && factor < 100)
+            c.zoom(factor);
+        else
+            throw Error("move_camera: unknown action '" + action + "' or zoom factor out of range");
+        return PropertyTraits<Camera>::toJson(c).dump();
+    });
     m.def("processor_types", [] { return factory().types(); });
     m.def("describe_type",
           [](const std::string& type) { return toPython(factory().describe(type)); });

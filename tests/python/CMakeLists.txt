@@ -4,7 +4,8 @@
 # skipped in ctest's summary instead of hiding inside a passing file. A parametrized function
 # is one ctest test for all its cases. Changing a file re-runs the configuration.
 set(_python_tests test_heart test_data test_network test_examples test_editor test_modules test_editor_hostile
-                  test_editor_page test_interrupt test_stubs test_animation test_notebooks)
+                  test_editor_page test_interrupt test_stubs test_animation test_notebooks
+                  test_live_view)
 foreach(_test IN LISTS _python_tests)
     set(_file ${CMAKE_CURRENT_SOURCE_DIR}/${_test}.py)
     set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_file})

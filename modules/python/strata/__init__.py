@@ -740,6 +740,28 @@ class Network:
         Molecule, or None when it has not run."""
         return _wrap(self._net.output(port))
 
+    # --- A live view --------------------------------------------------------------------
+
+    def show(self, port: Optional[str] = None) -> Any:
+        """A live view of the image on `port` (by default the one the first ImageWriter
+        writes): in a notebook it shows itself as a frame in which dragging orbits the first
+        FragmentCollector's camera, Shift+drag pans and the wheel zooms; every change made
+        from Python (a property, new data) renders a new frame. Its `url` opens it in a
+        browser on this machine too; `close()` ends it. One view per network: showing again
+        closes the last one. While a view is open, the network's calls into the engine take
+        turns with its render thread."""
+        from ._live import LiveView
+
+        image_port = self._image_port(port, "show")
+        self._net.output(image_port)  # an unknown port is refused here, with close matches
+        collectors = [i for i in self._net.ids() if self._net.type(i) == "FragmentCollector"]
+        collector = collectors[0] if collectors else None
+        size = (self._net.get_property(f"{collector}.size") if collector else (480, 360))
+        if getattr(self, "_view", None) is not None:
+            self._view.close()
+        self._view = LiveView(self, image_port, collector, int(size[0]), int(size[1]))
+        return self._view
+
     # --- Animations: the command line's --orbit, --path and --sweep, one frame at a time ----
 
     def orbit(self, frames: int, port: Optional[str] = None, *, moving: bool = False,
