@@ -18,8 +18,9 @@ packages=(
     python3-tqdm
     # mypy (and its stubtest): tests/python/test_stubs.py checks the type stubs.
     mypy
-    # A Jupyter kernel and nbclient: tests/python/test_notebooks.py runs examples/notebooks/.
-    python3-nbclient python3-ipykernel python3-nbformat
+    # A Jupyter kernel and nbclient: tests/python/test_notebooks.py runs examples/notebooks/;
+    # the notebook server: tests/python/test_live_view.py shows a live view in a notebook.
+    python3-nbclient python3-ipykernel python3-nbformat jupyter-notebook
     # The node editor (strata edit): its HTTP library, and a real browser for its tests.
     libcpp-httplib-dev chromium chromium-driver python3-selenium
     # scripts/fuzz.sh: clang and its runtimes (libFuzzer, ASan, UBSan for clang).
