@@ -246,6 +246,8 @@ ExecutionPlan Network::compile(const std::vector<std::string>& targets) const {
             for (const OutportBase* out : in->connections())
                 visit(out->owner());
         }
+        for (Processor* before : p->runsAfter())
+            visit(before);
         stack.pop_back();
         mark = Mark::Done;
         postOrder.push_back(p);

@@ -43,6 +43,10 @@ public:
     // object, possibly empty): a processor can give a property another value in workspaces
     // that say nothing about it (FragmentCollector: fit for a workspace that sets no camera).
     virtual void loaded(const Json& /*savedProperties*/) {}
+    // Processors this one must run after although it reads no port of theirs: the plan puts
+    // them (and what they need) before it. FragmentCollector with fit: the volumes its
+    // compositors cast, so that the fit frames them too.
+    virtual std::vector<Processor*> runsAfter() const { return {}; }
 
     const std::string& identifier() const { return identifier_; }
     const std::vector<InportBase*>& inports() const { return inports_; }

@@ -1,8 +1,10 @@
 #include "fragment_collector.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
+#include "core/network.h"
 #include "core/strings.h"
 #include "data/camera_fit.h"
 #include "gl/context.h"
@@ -100,6 +102,38 @@ FragmentCollector::~FragmentCollector() = default;
 void FragmentCollector::loaded(const Json& savedProperties) {
     if (!savedProperties.contains("camera") && !savedProperties.contains("fit"))
         fit_.set(true);
+}
+
+// The volume outports that the processors reading this collector's fragments take (a
+// compositor's `volumes`): a fit frames them too, so that a volume connected only to the
+// compositor is seen by the camera without being wired to the collector as well.
+static std::vector<const OutportBase*> downstreamVolumes(const Processor& collector,
+                                                         const OutportBase& fragments) {
+    std::vector<const OutportBase*> out;
+    if (!collector.network())
+        return out;
+    for (const Connection& c : collector.network()->connections()) {
+        if (c.from != &fragments)
+            continue;
+        for (const InportBase* in : c.to->owner()->inports()) {
+            if (in->dataTypeName() != dataTypeName<Volume>())
+                continue;
+            for (const OutportBase* source : in->connections()) {
+                if (std::find(out.begin(), out.end(), source) == out.end())
+                    out.push_back(source);
+            }
+        }
+    }
+    return out;
+}
+
+std::vector<Processor*> FragmentCollector::runsAfter() const {
+    std::vector<Processor*> before;
+    if (!fit_.get())
+        return before;
+    for (const OutportBase* source : downstreamVolumes(*this, fragments_))
+        before.push_back(source->owner());
+    return before;
 }
 
 void FragmentCollector::initializeResources() {
@@ -346,6 +380,13 @@ void FragmentCollector::process() {
     Bounds all;
     for (const Bounds& b : inputBounds)
         all.extend(b);
+    if (fit_.get()) {
+        // The compositors' volumes too (they ran first: runsAfter); counted by the compositor.
+        for (const OutportBase* source : downstreamVolumes(*this, fragments_)) {
+            if (auto volume = static_cast<const Outport<Volume>*>(source)->getData())
+                all.extend(volume->worldBounds());
+        }
+    }
     // An appended capture must use the camera of the list it adds to, which was fitted there.
     const Camera camera = !fit_.get() ? camera_.get()
                           : appendTo  ? appendTo->camera

@@ -64,6 +64,7 @@ public:
     // A saved workspace that sets neither the camera nor fit gets fit on: its author never
     // chose a view, so the data is framed; one that sets a camera keeps it exactly.
     void loaded(const Json& savedProperties) override;
+    std::vector<Processor*> runsAfter() const override;
 
     CameraProperty& camera() { return camera_; }
     IntVec2Property& size() { return size_; }

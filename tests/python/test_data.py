@@ -284,3 +284,26 @@ def test_non_finite_voxels_are_kept_for_the_ray_caster_to_skip():
     # Documented: NaN and inf voxels are empty space, counted and warned about once per run.
     volume = strata.Volume(np.full((2, 2, 2), np.nan, np.float32))
     assert np.isnan(volume.array).all()
+
+
+def test_a_volume_seen_only_by_the_compositor_is_framed():
+    # Issue 25: a numpy volume far from the origin, connected to the compositor alone, and a
+    # collector given no camera: the fit frames the volume (it rendered only the background).
+    values = np.random.default_rng(5).random((24, 24, 24), dtype=np.float32)
+    net = strata.Network()
+    net.add_data("blob", strata.Volume(values, spacing=(2.0, 2.0, 2.0), origin=(300, -200, 50)))
+    net.add("VolumeAppearance", "look")
+    net.add("FragmentCollector", "collect", size=(48, 36))
+    net.add("HybridCompositor", "compose", background=(0.0, 0.0, 0.0, 1.0))
+    net.connect("blob.volume", "look.input")
+    net.connect("look.output", "compose.volumes")
+    net.connect("collect.fragments", "compose.fragments")
+    stats = net.run(progress=False)
+    compose = next(r for r in stats["ran"] if r["id"] == "compose")["statistics"]
+    assert compose["visibleInputs"] == 1 and "warning" not in compose
+    image = net.image("compose.image")
+    lit = image.color[..., :3].max(axis=2) > 0.02
+    assert lit.mean() > 0.2, "the framed volume fills much of the view"
+    # The fit follows the volume: the collector ran after it.
+    order = [r["id"] for r in stats["ran"]]
+    assert order.index("blob") < order.index("collect")
