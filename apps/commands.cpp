@@ -1,7 +1,10 @@
 #include "commands.h"
 
+#include <signal.h>
 #include <unistd.h>
+
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +15,7 @@
 
 #include "batch.h"
 #include "core/error.h"
+#include "core/execution_plan.h"
 #include "core/install_paths.h"
 #include "core/network.h"
 #include "core/output_file.h"
@@ -93,6 +97,43 @@ Animation commandAnimation(Network& network, const RunOptions& options) {
     return pathAnimation(network, options.path,
                          options.workspace + ": cameraPaths." + options.path);
 }
+
+// Ctrl-C during `strata run` on one process: the first stops the run at the next safe point
+// between processors, so that no frame is left half written and the exit says how far it
+// got (130); a second ends the process at once, as without this (SA_RESETHAND). Under mpirun
+// the job's own failure handling applies instead.
+class Interruptible {
+public:
+    explicit Interruptible(bool on) {
+        if (!on)
+            return;
+        requested_ = false;
+        struct sigaction action {};
+        action.sa_handler = [](int) { requested_ = true; };
+        sigemptyset(&action.sa_mask);
+        action.sa_flags = SA_RESETHAND;
+        installed_ = ::sigaction(SIGINT, &action, &previous_) == 0;
+    }
+    ~Interruptible() {
+        if (installed_)
+            ::sigaction(SIGINT, &previous_, nullptr);
+    }
+    Interruptible(const Interruptible&) = delete;
+    Interruptible& operator=(const Interruptible&) = delete;
+
+    // Between processors only: a frame keeps its single pass (RunControl::split).
+    RunControl control() const {
+        RunControl c;
+        c.cancelled = [] { return requested_.load(); };
+        c.split = false;
+        return c;
+    }
+
+private:
+    static inline std::atomic<bool> requested_{false};  // lock-free: safe in a handler
+    struct sigaction previous_ {};
+    bool installed_ = false;
+};
 
 // Resident memory of this process (/proc/self/statm), for the per-frame statistics: a long
 // batch must not grow.
@@ -191,8 +232,9 @@ int runWorkspace(const ProcessorFactory& factory, const RunOptions& options, Mpi
     if (options.distribute == "data")
         dataParallel = std::make_unique<DataParallelRun>(network, plan, mpi, options.workspace);
 
+    const Interruptible interruptible(!mpi);
     if (!animated && axes.empty() && !mpi && !dataParallel) {
-        const RunStatistics stats = plan.run();
+        const RunStatistics stats = plan.run(interruptible.control());
         for (const auto& record : stats.ran) {
             if (record.statistics.contains("file")) {
                 std::cout << "wrote " << record.statistics["file"].get<std::string>() << "\n";
@@ -281,7 +323,14 @@ int runWorkspace(const ProcessorFactory& factory, const RunOptions& options, Mpi
                 p->property("suffix")->setJson(item.suffix, "suffix");
             }
         }
-        const RunStatistics stats = dataParallel ? dataParallel->renderFrame() : plan.run();
+        RunStatistics stats;
+        try {
+            stats = dataParallel ? dataParallel->renderFrame() : plan.run(interruptible.control());
+        } catch (const RunCancelled& e) {
+            throw RunCancelled(std::string(e.what()) + ", at " + itemLabel(item, axes) + " of " +
+                               std::to_string(items.size()) + " (" +
+                               std::to_string(outcome.itemsDone) + " written)");
+        }
         renderMs += stats.milliseconds;
         frameStats.push_back(stats.toJson());
         frameStats.back()["residentBytes"] = residentBytes();

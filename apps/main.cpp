@@ -1,7 +1,7 @@
 // strata: the command line. run renders a workspace headless, view opens a window on it,
 // edit serves the node editor in a browser, validate checks one, info lists the OpenGL context and
 // every processor. --module FILE (and STRATA_MODULE_PATH) adds plugin modules' processors for every
-// command. Exit codes: 0 success, 1 runtime error, 2 usage error.
+// command. Exit codes: 0 success, 1 runtime error, 2 usage error, 130 interrupted (Ctrl-C).
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "core/error.h"
+#include "core/execution_plan.h"
 #include "core/strings.h"
 #include "editor/server.h"
 #include "viewer.h"
@@ -139,6 +140,9 @@ int main(int argc, char** argv) {
     } catch (const strata::UsageError& e) {
         std::fprintf(stderr, "strata: usage error: %s\n", strata::oneLine(e.what()).c_str());
         return 2;
+    } catch (const strata::RunCancelled& e) {  // Ctrl-C (apps/commands.cpp): what was written stays
+        std::fprintf(stderr, "strata: interrupted: %s\n", strata::oneLine(e.what()).c_str());
+        return 130;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "strata: error: %s\n", strata::oneLine(e.what()).c_str());
         return 1;

@@ -66,7 +66,7 @@ void runCheckpoint(double fraction, const std::string& stage) {
 }
 
 bool runIsFollowed() {
-    return currentRun.processor && follows(currentRun.control);
+    return currentRun.processor && follows(currentRun.control) && currentRun.control->split;
 }
 
 ExecutionPlan::ExecutionPlan(const Network& network, std::vector<Processor*> order)

@@ -53,6 +53,10 @@ struct RunControl {
     // Told by a processor that reports its own progress: the fraction of its work done (0 to 1)
     // and what it is doing ("resolve").
     std::function<void(const Processor&, double fraction, const std::string& stage)> progress;
+    // Whether processors split their work into pieces with safe points between them (the
+    // compositor's bands: a wait for the GPU after each). The command line's Ctrl-C stops
+    // between processors only, so that its frames keep one pass.
+    bool split = true;
 };
 
 // A safe point inside a processor's process(), for work long enough that a user waits on it.

@@ -148,3 +148,28 @@ def test_ctrl_c_stops_a_long_render_inside_the_compositor(source_dir, tmp_path):
     # again, and the image is the uninterrupted one.
     assert lines[1] == "valid True False"
     assert lines[2] == "rerun True"
+
+
+def test_ctrl_c_stops_strata_run_between_frames(source_dir, strata_exe, tmp_path):
+    # An orbit of the heart: SIGINT after the first frame is written stops the command at the
+    # next safe point; it exits 130 saying where, and every file it wrote is whole.
+    out = tmp_path / "out"
+    command = subprocess.Popen(
+        [strata_exe, "run", str(pathlib.Path(source_dir) / "workspaces" / "heart.json"),
+         "--orbit", "200", "--size", "48x36", "--output", str(out)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        line = command.stdout.readline()
+        assert line.startswith("wrote "), (line, command.stderr.read())
+        command.send_signal(signal.SIGINT)
+        rest, err = command.communicate(timeout=300)
+    finally:
+        command.kill()
+    assert command.returncode == 130, err
+    assert "strata: interrupted: the run was cancelled before processor '" in err
+    assert " of 200 (" in err and " written)" in err
+    written = sorted(out.glob("heart_*.png"))
+    assert 1 <= len(written) < 200
+    for png in written:
+        assert strata.read_image(png).shape == (36, 48)
+    assert not [p for p in out.iterdir() if p.name.startswith(".strata-")]
