@@ -45,13 +45,13 @@ if(STRATA_VTK_RENDERING_LIBRARIES)
         STRATA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
         STRATA_BENCH_RESULTS_DIR="${PROJECT_BINARY_DIR}/bench-results/peer")
     if(STRATA_BUILD_TESTS)
-        # Smoke run (about 10 s on llvmpipe): both renderers, the analytic scene at 160^2, one
+        # Images agree (about 10 s on llvmpipe): both renderers, the analytic scene at 160^2, one
         # warm-up and two orbit frames under Xvfb; --check fails when images that should agree
         # do not. No time is checked. Skipped (77) without xvfb-run.
-        add_test(NAME strata_bench_peer_smoke
+        add_test(NAME strata_bench_peer_images_agree
                  COMMAND sh -c "command -v xvfb-run > /dev/null || exit 77; exec xvfb-run -a -s '-screen 0 1024x1024x24' \"$0\" --quick --scenes analytic --check --out \"$1\""
                          $<TARGET_FILE:strata_bench_peer> ${CMAKE_CURRENT_BINARY_DIR}/peer-smoke)
-        set_tests_properties(strata_bench_peer_smoke PROPERTIES
+        set_tests_properties(strata_bench_peer_images_agree PROPERTIES
             SKIP_RETURN_CODE 77 TIMEOUT 180 RUN_SERIAL TRUE LABELS "bench;xvfb")
     endif()
 else()

@@ -114,16 +114,20 @@ TEST_F(OutputFileTest, CharacterDeviceIsWrittenNotReplaced) {
 TEST_F(OutputFileTest, FifoIsWrittenDirectlyToItsReader) {
     const fs::path fifo = dir_ / "pipe";
     ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    // The read end is open before the write (a non-blocking open needs no writer), so the
+    // writer finds its reader at once: an order of events, not a wait.
+    const int readEnd = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
+    ASSERT_GE(readEnd, 0);
+    ASSERT_EQ(::fcntl(readEnd, F_SETFL, ::fcntl(readEnd, F_GETFL) & ~O_NONBLOCK), 0);
     std::string received;
-    std::thread reader([&] { received = readFile(fifo); });
-    // The reader may not have opened the FIFO yet: retry the "no reader" error for a while.
-    std::string message = "start";
-    for (int attempt = 0; attempt < 500 && !message.empty(); ++attempt) {
-        message = errorOf([&] { writeOutputFile(fifo, "through the pipe"); });
-        if (!message.empty())
-            std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    reader.join();
+    std::thread reader([&] {
+        char buffer[256];
+        for (ssize_t n; (n = ::read(readEnd, buffer, sizeof(buffer))) > 0;)
+            received.append(buffer, static_cast<std::size_t>(n));
+    });
+    const std::string message = errorOf([&] { writeOutputFile(fifo, "through the pipe"); });
+    reader.join();  // the writer closed: end of file
+    ::close(readEnd);
     EXPECT_EQ(message, "");
     EXPECT_EQ(received, "through the pipe");
     struct stat info {};
