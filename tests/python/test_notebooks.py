@@ -57,5 +57,5 @@ def test_the_notebook_runs_and_shows_images(source_dir, tmp_path, name):
         assert "2482 atoms, net charge +1.00 e" in text
         assert "potential along the line:" in text
     else:
-        covered = float(text.split("covered: ")[1].split()[0])
-        assert covered > 0.1, "the framed torus fills part of the view"
+        lit = float(text.split("lit: ")[1].split()[0])
+        assert lit > 0.2, "the framed torus fills much of the view"
