@@ -10,7 +10,7 @@ target_link_libraries(strata_fuzz_support PUBLIC strata_core PRIVATE strata_warn
 
 if(NOT STRATA_FUZZ)
     add_library(strata_fuzz_replay OBJECT replay_main.cpp)
-    target_link_libraries(strata_fuzz_replay PRIVATE strata_warnings)
+    target_link_libraries(strata_fuzz_replay PRIVATE strata_fuzz_support strata_warnings)
 endif()
 
 set(_seeds ${CMAKE_CURRENT_SOURCE_DIR}/seeds)

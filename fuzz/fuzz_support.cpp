@@ -58,10 +58,28 @@ std::string writeInput(const std::uint8_t* data, std::size_t size, std::string_v
     return path;
 }
 
+namespace {
+std::uint64_t accepted = 0;
+std::string lastError;
+}  // namespace
+
 void expectedError(const Error& error) {
     static const bool verbose = std::getenv("STRATA_FUZZ_VERBOSE") != nullptr;
+    lastError = error.what();
     if (verbose)
         std::fprintf(stderr, "fuzz: Error: %s\n", error.what());
+}
+
+void acceptedRead() {
+    ++accepted;
+}
+
+std::uint64_t acceptedReads() {
+    return accepted;
+}
+
+const std::string& lastExpectedError() {
+    return lastError;
 }
 
 void fail(const std::string& what) {

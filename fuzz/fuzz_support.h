@@ -28,6 +28,14 @@ std::string writeInput(const std::uint8_t* data, std::size_t size, std::string_v
 // check that the seeds are valid files), ignored otherwise.
 void expectedError(const Error& error);
 
+// Counts a read of the input that succeeded (readExpectingErrors does).
+void acceptedRead();
+// How many reads succeeded in this process, and the message of the last expected error: the
+// replay driver checks with them that each seed, a valid file, is accepted (a reader that
+// refused everything would otherwise pass).
+std::uint64_t acceptedReads();
+const std::string& lastExpectedError();
+
 // Runs `read` on input that may be malformed: strata::Error is the expected outcome of bad
 // input and goes to expectedError. Anything else (another exception, a crash, a sanitizer
 // report, a hang) leaves this function and is a finding.
@@ -35,6 +43,7 @@ template <typename Read>
 void readExpectingErrors(Read&& read) {
     try {
         read();
+        acceptedRead();
     } catch (const Error& e) {
         expectedError(e);
     }

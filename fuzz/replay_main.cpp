@@ -11,7 +11,8 @@
 //   fuzz_<parser> --extract N --mutate FILE      writes mutation N of FILE to mutation-N-<name>
 //
 // PATH is a file or a folder (its regular files, sorted, not recursive; names starting with '.'
-// are skipped). Each is run as it is; those given with --mutate are also run as N mutations
+// are skipped). Each is run as it is; those given with --mutate are seeds, valid files that the
+// target must accept (at least one of its reads succeeds), and are also run as N mutations
 // (default 300): truncations, bit flips, byte insertions and deletions, repeated chunks and
 // numbers replaced by extreme ones. The mutations come from a fixed-seed generator keyed by the
 // file's name and the mutation's number, so every run, on every machine, tries the same inputs.
@@ -54,6 +55,8 @@
 #ifdef STRATA_REPLAY_SANITIZED
 #include <sanitizer/common_interface_defs.h>
 #endif
+
+#include "fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
 
@@ -377,15 +380,22 @@ int main(int argc, char** argv) {
         }
         ++runs;
     };
+    std::size_t refusedSeeds = 0;
     for (const auto& [path, mutateIt] : options.paths) {
         if (options.extract && !mutateIt)
             continue;
         for (const fs::path& file : filesIn(path, argv[0])) {
             const std::vector<std::uint8_t> seed = readBytes(file);
             ++files;
+            const std::uint64_t acceptedBefore = strata::fuzz::acceptedReads();
             run(seed, file.string());
             if (!mutateIt)
                 continue;
+            if (strata::fuzz::acceptedReads() == acceptedBefore && !options.extract) {
+                std::fprintf(stderr, "replay: the seed %s, a valid file, was refused: %s\n",
+                             file.string().c_str(), strata::fuzz::lastExpectedError().c_str());
+                ++refusedSeeds;
+            }
             const std::string name = file.filename().string();
             ++mutated;
             if (options.extract) {
@@ -406,6 +416,10 @@ int main(int argc, char** argv) {
     }
     if (options.extract)
         return 0;
+    if (refusedSeeds > 0) {
+        std::fprintf(stderr, "%s: %zu seed(s) refused\n", target.c_str(), refusedSeeds);
+        return 1;
+    }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::printf(
