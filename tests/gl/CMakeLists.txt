@@ -17,7 +17,8 @@ add_executable(strata_render_tests
     test_antialias.cpp
 )
 target_link_libraries(strata_render_tests PRIVATE strata_hybrid strata_algorithm strata_warnings GTest::gtest_main)
-target_compile_definitions(strata_render_tests PRIVATE STRATA_TEST_GLSL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/glsl")
+target_compile_definitions(strata_render_tests PRIVATE STRATA_TEST_GLSL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/glsl"
+                                                   STRATA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(strata_render_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gl)
 
 # 3D LIC on the GPU against the double-precision reference, and its caching.

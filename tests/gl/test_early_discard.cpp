@@ -8,6 +8,10 @@
 #include <cstdio>
 
 #include "algorithm/primitives.h"
+#include "core/processor_factory.h"
+#include "core/workspace.h"
+#include "data/data_properties.h"
+#include "hybrid/hybrid_module.h"
 #include "processors/rendering/fragment_collector.h"
 #include "processors/rendering/hybrid_compositor.h"
 #include "render_fixture.h"
@@ -44,7 +48,9 @@ struct Scene {
         collect.camera().set(camera);
         set(collect, "layout", "linkedList");
     }
-    static void set(Processor& p, const char* name, const Json& v) { p.property(name)->setJson(v, name); }
+    static void set(Processor& p, const char* name, const Json& v) {
+        p.property(name)->setJson(v, name);
+    }
     const Image& render() {
         collect.invalidate(InvalidationLevel::Output);
         network.compile().run();
@@ -73,7 +79,7 @@ TEST(EarlyDiscard, StillFrameIsBitIdenticalToDiscardingOff) {
     const std::vector<glm::vec4> exact = off.render().color;
     Scene on(walls(), orthographicDownZ());
     Scene::set(on.collect, "earlyDiscard", true);
-    on.render();  // records the depths
+    on.render();                          // records the depths
     EXPECT_EQ(on.render().color, exact);  // camera not moving: a full frame
     EXPECT_EQ(on.collect.statistics()["earlyDiscard"], "idle");
     // Moving, then stopping again: the still frame is complete again.
@@ -90,7 +96,8 @@ TEST(EarlyDiscard, MarginMeansAFractionOfTheRayDepth) {
         double margin;
         int discardedPerPixel;
     };
-    for (const Row row : {Row{0.0, 3}, Row{0.05, 3}, Row{0.4, 2}, Row{1.0, 2}, Row{2.5, 1}, Row{6.0, 0}}) {
+    for (const Row row :
+         {Row{0.0, 3}, Row{0.05, 3}, Row{0.4, 2}, Row{1.0, 2}, Row{2.5, 1}, Row{6.0, 0}}) {
         Scene s(walls(), orthographicDownZ());
         Scene::set(s.collect, "earlyDiscard", true);
         Scene::set(s.collect, "discardMargin", row.margin);
@@ -98,8 +105,10 @@ TEST(EarlyDiscard, MarginMeansAFractionOfTheRayDepth) {
         Scene::set(s.collect, "cameraMoving", true);
         s.render();
         const Json stats = s.collect.statistics();
-        EXPECT_EQ(stats["discardedFragments"], row.discardedPerPixel * 24 * 16) << "margin " << row.margin;
-        EXPECT_EQ(stats["discardPixels"], row.discardedPerPixel ? 24 * 16 : 0) << "margin " << row.margin;
+        EXPECT_EQ(stats["discardedFragments"], row.discardedPerPixel * 24 * 16)
+            << "margin " << row.margin;
+        EXPECT_EQ(stats["discardPixels"], row.discardedPerPixel ? 24 * 16 : 0)
+            << "margin " << row.margin;
     }
 }
 
@@ -138,8 +147,8 @@ TEST(EarlyDiscard, ErrorDuringMotionIsBounded) {
         worstRmse = std::max(worstRmse, std::sqrt(sum / double(a.color.size())));
         discarded += efd.collect.statistics()["discardedFragments"].get<std::uint64_t>();
     }
-    std::printf("early discard: worst RMSE %.5f over 6 frames, %llu fragments discarded\n", worstRmse,
-                static_cast<unsigned long long>(discarded));
+    std::printf("early discard: worst RMSE %.5f over 6 frames, %llu fragments discarded\n",
+                worstRmse, static_cast<unsigned long long>(discarded));
     EXPECT_GT(discarded, 1000u);  // it did discard
     // Behind a pixel that is 0.99 opaque at most 1 % of the colour can hide; silhouettes that
     // moved by a pixel add a little more. Measured: see docs/early_discard.md.
@@ -165,7 +174,8 @@ TEST(EarlyDiscard, OpaqueMeshesAsFragmentsGiveThePrePassImage) {
     // A stored fragment keeps its colour in 8 bits a channel (docs/abuffer.md), the pre-pass in
     // floats: half a step, 0.5 / 255, is the most they can differ.
     for (std::size_t i = 0; i < exact.color.size(); ++i) {
-        for (int k = 0; k < 4; ++k) ASSERT_NEAR(image.color[i][k], exact.color[i][k], 0.5 / 255 + 1e-6) << i;
+        for (int k = 0; k < 4; ++k)
+            ASSERT_NEAR(image.color[i][k], exact.color[i][k], 0.5 / 255 + 1e-6) << i;
     }
 }
 
@@ -173,10 +183,9 @@ TEST(EarlyDiscard, OpaqueMeshesAsFragmentsGiveThePrePassImage) {
 // the camera moves, and the image stays that of the still frame (nothing behind shows through).
 TEST(EarlyDiscard, DiscardsBehindOpaqueFragments) {
     auto scene = [] {
-        return std::vector<std::shared_ptr<Mesh>>{wall(9.0, {0.9f, 0.2f, 0.1f}, 0.4f),
-                                                  wall(8.0, {0.2f, 0.8f, 0.1f}, 1.0f),
-                                                  wall(5.0, {0.1f, 0.2f, 0.9f}, 0.5f),
-                                                  wall(2.0, {0.9f, 0.9f, 0.1f}, 0.5f)};
+        return std::vector<std::shared_ptr<Mesh>>{
+            wall(9.0, {0.9f, 0.2f, 0.1f}, 0.4f), wall(8.0, {0.2f, 0.8f, 0.1f}, 1.0f),
+            wall(5.0, {0.1f, 0.2f, 0.9f}, 0.5f), wall(2.0, {0.9f, 0.9f, 0.1f}, 0.5f)};
     };
     Scene s(scene(), orthographicDownZ());
     Scene::set(s.collect, "opaqueMeshes", "fragments");
@@ -189,9 +198,89 @@ TEST(EarlyDiscard, DiscardsBehindOpaqueFragments) {
     EXPECT_EQ(s.collect.statistics()["discardedFragments"], 2 * 24 * 16);
     EXPECT_EQ(s.compose.statistics()["fragments"], 2 * 24 * 16);
     for (std::size_t i = 0; i < still.color.size(); ++i) {
-        for (int k = 0; k < 4; ++k) ASSERT_NEAR(moving.color[i][k], still.color[i][k], 1e-6) << i;
+        for (int k = 0; k < 4; ++k)
+            ASSERT_NEAR(moving.color[i][k], still.color[i][k], 1e-6) << i;
     }
 }
 
 }  // namespace
 }  // namespace strata
+
+namespace strata::test {
+namespace {
+
+// A shipped workspace at 96 x 96, one sample, its compositor's image captured.
+struct ShippedScene {
+    ProcessorFactory factory;
+    Network network;
+    Processor* collect = nullptr;
+    ImageCapture* capture = nullptr;
+
+    explicit ShippedScene(const std::string& workspace) {
+        registerHybridModule(factory);
+        Workspace::load(network, factory,
+                        std::string(STRATA_SOURCE_DIR) + "/workspaces/" + workspace);
+        collect = &network.get("collect");
+        collect->property("size")->setJson(Json::array({96, 96}), "size");
+        collect->property("samples")->setJson(1, "samples");
+        capture = &network.emplace<ImageCapture>("capture");
+        network.connect("compose.image", "capture.image");
+    }
+    const Image& render() {
+        network.compile({"capture"}).run();
+        return *capture->image;
+    }
+};
+
+double rmse(const Image& a, const Image& b) {
+    double sum = 0;
+    for (std::size_t i = 0; i < a.color.size(); ++i) {
+        const glm::vec3 d = glm::vec3(a.color[i]) - glm::vec3(b.color[i]);
+        sum += glm::dot(d, d) / 3.0;
+    }
+    return std::sqrt(sum / double(a.color.size()));
+}
+
+// Early discarding on the shipped scenes (issue 30): the still frame is the full frame bit
+// for bit; while the camera orbits 3 degrees a frame, each discarding frame stays within a
+// bound set from measurement of the full frame from the same camera, and enough fragments are
+// discarded to matter.
+TEST(EarlyDiscard, OnTheShippedScenes) {
+    // Measured on llvmpipe at 96 x 96: protein worst RMSE 0.0212, 10.8 % of the fragments
+    // discarded; vessel_flow 0.0027 and 3.6 %. (The heart discards 0.7 %, heart_tubes none: too
+    // little is opaque enough in them for discarding to matter, so they are not checked here.)
+    const struct {
+        const char* workspace;
+        double rmseBound;     // about twice the worst measured
+        double discardShare;  // of the fragments, at least (about half the measured)
+    } scenes[] = {{"protein.json", 0.045, 0.05}, {"vessel_flow.json", 0.006, 0.015}};
+    for (const auto& scene : scenes) {
+        SCOPED_TRACE(scene.workspace);
+        ShippedScene efd(scene.workspace), exact(scene.workspace);
+        efd.collect->property("earlyDiscard")->setJson(true, "earlyDiscard");
+        const Image still = efd.render();
+        EXPECT_EQ(still.color, exact.render().color) << "a still frame must be the full frame";
+        efd.collect->property("cameraMoving")->setJson(true, "cameraMoving");
+        Camera camera = static_cast<CameraProperty*>(efd.collect->property("camera"))->get();
+        double worst = 0;
+        double discarded = 0, stored = 0;
+        for (int frame = 1; frame <= 4; ++frame) {
+            camera.orbit(3.0, 0.0);
+            const Json c = PropertyTraits<Camera>::toJson(camera);
+            efd.collect->property("camera")->setJson(c, "camera");
+            exact.collect->property("camera")->setJson(c, "camera");
+            worst = std::max(worst, rmse(efd.render(), exact.render()));
+            const Json stats = efd.collect->statistics();
+            discarded += stats.value("discardedFragments", 0.0);
+            stored += stats.value("fragments", 0.0);
+        }
+        const double share = discarded / std::max(1.0, discarded + stored);
+        std::printf("%s: worst RMSE %.5f over 4 moving frames, %.1f %% of fragments discarded\n",
+                    scene.workspace, worst, 100.0 * share);
+        EXPECT_LT(worst, scene.rmseBound);
+        EXPECT_GT(share, scene.discardShare);
+    }
+}
+
+}  // namespace
+}  // namespace strata::test
