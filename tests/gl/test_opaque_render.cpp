@@ -4,8 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
+#include <vector>
 
 #include "core/network.h"
 #include "core/processor_factory.h"
@@ -170,6 +173,101 @@ TEST(OpaqueRender, BackgroundIsPremultiplied) {
     s.compose.property("background")->setJson(Json::array({1.0, 0.5, 0.25, 0.5}), "bg");
     const Image& image = s.render();
     EXPECT_EQ(image.at(0, 0), glm::vec4(0.5f, 0.25f, 0.125f, 0.5f));
+}
+
+// MeshAppearance's colouring modes against their definition (issue 30): material is the
+// uniform colour; vertexColors interpolates the mesh's colours across each triangle; scalar maps
+// each vertex's scalar through scalarMap first, then interpolates. The quad faces the eye of an
+// orthographic camera, so each pixel's expected colour is the headlight at N.V = 1 of the
+// barycentric mix of its triangle's vertex colours, computed here in double precision. Each
+// restyle (another mode, another colour) of the same network gives the new definition's image.
+TEST(OpaqueRender, MeshAppearanceColouringModesAgainstTheirDefinition) {
+    Network network;
+    auto& input = network.emplace<MeshInput>("input");
+    ProcessorFactory factory;
+    registerHybridModule(factory);
+    Processor& look = network.add(factory.create("MeshAppearance", "look"));
+    auto& collect = network.emplace<FragmentCollector>("collect");
+    network.emplace<HybridCompositor>("compose");
+    auto& capture = network.emplace<ImageCapture>("capture");
+    network.connect("input.mesh", "look.input");
+    network.connect("look.output", "collect.meshes");
+    network.connect("collect.fragments", "compose.fragments");
+    network.connect("compose.image", "capture.image");
+    auto mesh = quad(1.0, 0.0, {0.3f, 0.3f, 0.3f});
+    const std::vector<glm::dvec3> vertexColors = {
+        {0.9, 0.1, 0.1}, {0.1, 0.9, 0.1}, {0.1, 0.1, 0.9}, {0.8, 0.8, 0.2}};
+    for (const auto& c : vertexColors)
+        mesh->colors.emplace_back(glm::vec3(c), 1.0f);
+    mesh->scalars = {0.0f, 1.0f, 0.5f, 0.25f};
+    input.set(mesh);
+    Camera camera;
+    camera.projection = Camera::Projection::Orthographic;
+    camera.from = {0, 0, 4};
+    camera.height = 4.0;
+    collect.camera().set(camera);
+    collect.size().set({64, 48});
+    // scalar: red at 0 to blue at 1.
+    look.property("scalarMap")
+        ->setJson(Json::parse(R"({"range": [0, 1], "points": [[0, 1, 0, 0, 1], [1, 0, 0, 1, 1]]})"),
+                  "scalarMap");
+    const auto scalarColor = [](double s) { return glm::dvec3(1.0 - s, 0.0, s); };
+
+    // The colour the definition gives at world (x, y) inside the quad: the quad's triangles are
+    // (0, 1, 2) below the diagonal y = x and (0, 2, 3) above it.
+    const glm::dvec2 corner[4] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+    const auto mix = [&](const std::vector<glm::dvec3>& at, double x, double y) {
+        const int a = 0, b = y <= x ? 1 : 2, c = y <= x ? 2 : 3;
+        const glm::dvec2 p(x, y), v0 = corner[b] - corner[a], v1 = corner[c] - corner[a],
+                                  v2 = p - corner[a];
+        const double den = v0.x * v1.y - v1.x * v0.y;
+        const double wb = (v2.x * v1.y - v1.x * v2.y) / den, wc = (v0.x * v2.y - v2.x * v0.y) / den;
+        return (1.0 - wb - wc) * at[a] + wb * at[b] + wc * at[c];
+    };
+    std::vector<glm::dvec3> mapped;
+    for (float s : mesh->scalars)
+        mapped.push_back(scalarColor(s));
+
+    const struct {
+        const char* colorBy;
+        Json color;
+        std::function<glm::dvec3(double, double)> base;
+    } modes[] = {
+        {"material", Json::array({0.2, 0.6, 0.4}),
+         [](double, double) { return glm::dvec3(0.2, 0.6, 0.4); }},
+        {"vertexColors", Json::array({0.2, 0.6, 0.4}),
+         [&](double x, double y) { return mix(vertexColors, x, y); }},
+        {"scalar", Json::array({0.2, 0.6, 0.4}),
+         [&](double x, double y) { return mix(mapped, x, y); }},
+        {"material", Json::array({0.7, 0.1, 0.5}),
+         [](double, double) { return glm::dvec3(0.7, 0.1, 0.5); }},
+    };
+    const double pixelWorld = 4.0 / 48;
+    for (std::size_t m = 0; m < std::size(modes); ++m) {
+        SCOPED_TRACE(std::string(modes[m].colorBy) + " " + modes[m].color.dump());
+        look.property("colorBy")->setJson(modes[m].colorBy, "colorBy");
+        look.property("color")->setJson(modes[m].color, "color");
+        network.compile().run();
+        const Image& image = *capture.image;
+        double worst = 0;
+        int covered = 0;
+        for (int y = 0; y < image.height; ++y) {
+            for (int x = 0; x < image.width; ++x) {
+                const double wx = (x + 0.5 - 32) * pixelWorld, wy = (24 - y - 0.5) * pixelWorld;
+                if (std::abs(wx) >= 1 - pixelWorld || std::abs(wy) >= 1 - pixelWorld)
+                    continue;
+                ++covered;
+                // Unclamped, as the float image is (a PNG clamps when it is written).
+                const glm::dvec3 expected = headlight(modes[m].base(wx, wy), 1.0);
+                const glm::vec4 c = image.at(x, y);
+                worst = std::max({worst, std::abs(c.r - expected.r), std::abs(c.g - expected.g),
+                                  std::abs(c.b - expected.b)});
+            }
+        }
+        EXPECT_GT(covered, 450);
+        // Float interpolation of the colours at the pixel centres against the double mix.
+        EXPECT_LT(worst, 1e-4);
+    }
 }
 
 }  // namespace
