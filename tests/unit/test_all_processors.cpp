@@ -1,5 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -10,7 +14,9 @@
 #include "core/network.h"
 #include "core/processor_factory.h"
 #include "core/workspace.h"
+#include "gl/render_fixture.h"
 #include "hybrid/hybrid_module.h"
+#include "processors/geometry/bounding_box_mesh.h"
 
 namespace strata {
 namespace {
@@ -142,6 +148,86 @@ TEST(ShippedWorkspaces, AOneValueChangeIsAOneLineDiff) {
         for (std::size_t i = 0; i < before.size(); ++i)
             changed += before[i] != after[i] ? 1 : 0;
         EXPECT_EQ(changed, 1);
+    }
+}
+
+// BoundingBoxMesh against the geometry it draws (issue 30): the 12 edges of an oriented,
+// anisotropic volume's world box as 12 beams of 6 outward faces, every vertex within the beam's
+// half width of one of the box's edges (times the square root of 3: a beam's corner, which
+// reaches half a width past the edge's end so that beams meet), and every edge's two ends
+// reached by a beam.
+TEST(BoundingBoxMesh, TheBeamsLieOnTheWorldBoxEdges) {
+    Network network;
+    auto& input = network.emplace<test::VolumeInput>("volume");
+    auto& box = network.add(std::make_unique<BoundingBoxMesh>("box"));
+    network.connect("volume.volume", "box.volume");
+    auto volume = std::make_shared<Volume>();
+    volume->dimensions = {5, 4, 3};
+    volume->spacing = {2.0, 1.0, 0.5};
+    volume->origin = {10.0, 20.0, 30.0};
+    volume->orientation = glm::dmat3(
+        glm::rotate(glm::dmat4(1.0), glm::radians(30.0), glm::normalize(glm::dvec3(1, 1, 0))));
+    volume->bytes.resize(volume->voxelCount() * sizeof(float));
+    input.set(volume);
+    network.compile({"box"}).run();
+    const auto mesh = static_cast<const Outport<Mesh>*>(box.outport("mesh"))->getData();
+    ASSERT_TRUE(mesh);
+    ASSERT_EQ(mesh->positions.size(), 12u * 6u * 4u);
+    ASSERT_EQ(mesh->triangles.size(), 12u * 6u * 2u);
+    mesh->validate("test");
+
+    const glm::dvec3 extent = glm::dvec3(4.0, 3.0, 2.0) * volume->spacing;  // (dims - 1) spacing
+    const double half = 0.5 * 0.005 * glm::length(extent);                  // thickness default
+    const auto world = [&](glm::dvec3 local) {
+        return volume->origin + volume->orientation * local;
+    };
+    std::vector<std::pair<glm::dvec3, glm::dvec3>> edges;
+    for (int axis = 0; axis < 3; ++axis) {
+        for (int corner = 0; corner < 4; ++corner) {
+            glm::dvec3 a(0.0);
+            a[(axis + 1) % 3] = (corner & 1) ? extent[(axis + 1) % 3] : 0.0;
+            a[(axis + 2) % 3] = (corner & 2) ? extent[(axis + 2) % 3] : 0.0;
+            glm::dvec3 b = a;
+            b[axis] = extent[axis];
+            edges.emplace_back(world(a), world(b));
+        }
+    }
+    const auto distance = [](glm::dvec3 p, glm::dvec3 a, glm::dvec3 b) {
+        const double t = std::clamp(glm::dot(p - a, b - a) / glm::dot(b - a, b - a), 0.0, 1.0);
+        return glm::length(p - (a + t * (b - a)));
+    };
+    for (const glm::vec3& p : mesh->positions) {
+        double nearest = 1e30;
+        for (const auto& [a, b] : edges)
+            nearest = std::min(nearest, distance(glm::dvec3(p), a, b));
+        // Half a width off the edge, and half a width past its ends (so that beams meet).
+        EXPECT_LT(nearest, half * std::sqrt(3.0) + 1e-4) << p.x << ", " << p.y << ", " << p.z;
+    }
+    for (const auto& [a, b] : edges) {
+        for (const glm::dvec3& end : {a, b}) {
+            double nearest = 1e30;
+            for (const glm::vec3& p : mesh->positions)
+                nearest = std::min(nearest, glm::length(glm::dvec3(p) - end));
+            EXPECT_LT(nearest, half * std::sqrt(3.0) + 1e-4);  // a beam's corner at the end
+        }
+    }
+    // Outward faces: each face's normal points away from its beam's centre.
+    for (std::size_t beam = 0; beam < 12; ++beam) {
+        glm::dvec3 centre(0.0);
+        for (std::size_t v = beam * 24; v < beam * 24 + 24; ++v)
+            centre += glm::dvec3(mesh->positions[v]) / 24.0;
+        for (std::size_t face = 0; face < 6; ++face) {
+            const std::size_t v = beam * 24 + face * 4;
+            glm::dvec3 faceCentre(0.0);
+            for (std::size_t k = 0; k < 4; ++k)
+                faceCentre += glm::dvec3(mesh->positions[v + k]) / 4.0;
+            EXPECT_GT(glm::dot(glm::dvec3(mesh->normals[v]), faceCentre - centre), 0.0);
+            // The winding agrees with the normal.
+            const auto& t = mesh->triangles[beam * 12 + face * 2];
+            const glm::dvec3 p0(mesh->positions[t.x]), p1(mesh->positions[t.y]),
+                p2(mesh->positions[t.z]);
+            EXPECT_GT(glm::dot(glm::cross(p1 - p0, p2 - p0), glm::dvec3(mesh->normals[v])), 0.0);
+        }
     }
 }
 
