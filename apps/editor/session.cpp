@@ -567,12 +567,13 @@ Json Session::camera(const Json& request) {
             throw Error("camera: zoom factor " + std::to_string(factor) + " is out of range");
         const std::string before = Workspace::toString(*network_);  // for undo, before any change
         Camera c = property->get();
+        Property* fit = collector.findProperty("fit");
+        // The camera the last capture used: the fitted one when fit is on.
+        const auto* fragments =
+            dynamic_cast<const Outport<FragmentList>*>(collector.outport("fragments"));
         if (action == "fit") {
             // The collector's own framing (its fit) from the current view direction, kept as
             // the camera with fit as it was: what the viewer's R does.
-            Property* fit = collector.findProperty("fit");
-            const auto* fragments =
-                dynamic_cast<const Outport<FragmentList>*>(collector.outport("fragments"));
             if (!fit || !fragments)
                 throw Error("camera: '" + id + "' cannot fit its camera");
             const Json fitBefore = fit->toJson();
@@ -586,13 +587,10 @@ Json Session::camera(const Json& request) {
             if (fragments->getData())
                 c = fragments->getData()->camera;
             fit->setJson(fitBefore, id + ".fit");
-        } else if (Property* fit = collector.findProperty("fit");
-                   fit && fit->toJson() == Json(true) && action != "release") {
+        } else if (fit && fit->toJson() == Json(true) && action != "release") {
             // Moving a framed view: the view shown (the fitted camera) becomes the camera and
             // fit goes off, so that a zoom zooms and the next frame starts where this one is,
             // as the viewer does.
-            const auto* fragments =
-                dynamic_cast<const Outport<FragmentList>*>(collector.outport("fragments"));
             if (fragments && fragments->getData())
                 c = fragments->getData()->camera;
             fit->setJson(false, id + ".fit");

@@ -464,8 +464,9 @@ void HybridCompositor::process() {
     statistics_.update(raycaster_.statistics());
     // Nothing in view: an image of only the background is almost always a mistake (a camera
     // that looks past the data), so say so instead of writing it silently.
-    const std::size_t meshInputs = list.statistics.value("inputs", std::size_t(0));
-    std::size_t inputs = meshInputs;
+    std::size_t inputs = list.statistics.value("inputs", std::size_t(0));
+    // The collector's inputs may include volumes; the warning below is about meshes.
+    const std::size_t meshes = list.statistics.value("meshes", std::size_t(0));
     std::size_t visible = list.statistics.value("visibleInputs", std::size_t(0));
     const double aspect = double(size.x) / double(size.y);
     Bounds data;
@@ -505,7 +506,7 @@ void HybridCompositor::process() {
         warning = "none of the " + std::to_string(inputs) +
                   " inputs lies in the camera's view, the image shows only the background (" +
                   where() + "; set the collector's fit, or strata run --fit)";
-    } else if (insideEveryVolume && meshInputs == 0) {
+    } else if (insideEveryVolume && meshes == 0) {
         warning = "the camera is inside every volume's box, so the view starts inside the data (" +
                   where() + "; set the collector's fit to see it whole)";
     }
