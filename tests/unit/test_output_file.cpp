@@ -115,18 +115,16 @@ TEST_F(OutputFileTest, FifoIsWrittenDirectlyToItsReader) {
     const fs::path fifo = dir_ / "pipe";
     ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
     // The read end is open before the write (a non-blocking open needs no writer), so the
-    // writer finds its reader at once: an order of events, not a wait.
+    // writer finds its reader at once: an order of events, not a wait. The text fits the pipe's
+    // buffer, so it is read back after the writer closed, up to the end of file.
     const int readEnd = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
     ASSERT_GE(readEnd, 0);
+    const std::string message = errorOf([&] { writeOutputFile(fifo, "through the pipe"); });
     ASSERT_EQ(::fcntl(readEnd, F_SETFL, ::fcntl(readEnd, F_GETFL) & ~O_NONBLOCK), 0);
     std::string received;
-    std::thread reader([&] {
-        char buffer[256];
-        for (ssize_t n; (n = ::read(readEnd, buffer, sizeof(buffer))) > 0;)
-            received.append(buffer, static_cast<std::size_t>(n));
-    });
-    const std::string message = errorOf([&] { writeOutputFile(fifo, "through the pipe"); });
-    reader.join();  // the writer closed: end of file
+    char buffer[256];
+    for (ssize_t n; (n = ::read(readEnd, buffer, sizeof(buffer))) > 0;)
+        received.append(buffer, static_cast<std::size_t>(n));
     ::close(readEnd);
     EXPECT_EQ(message, "");
     EXPECT_EQ(received, "through the pipe");
