@@ -27,7 +27,7 @@ target_link_libraries(strata_lic_tests PRIVATE strata_hybrid strata_algorithm st
 gtest_discover_tests(strata_lic_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gl)
 
 # Volume ray casting merged with the fragments, against closed-form answers (issue 4).
-add_executable(strata_volume_tests test_volume.cpp)
+add_executable(strata_volume_tests test_volume.cpp test_volume_shading.cpp)
 target_link_libraries(strata_volume_tests PRIVATE strata_hybrid strata_algorithm strata_warnings GTest::gtest_main)
 target_compile_definitions(strata_volume_tests PRIVATE STRATA_TEST_GLSL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/glsl")
 gtest_discover_tests(strata_volume_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gl)
