@@ -265,15 +265,27 @@ void ColorLegend::process() {
         // Axes drawn back to front, so the one pointing at the viewer is on top.
         int order[3] = {0, 1, 2};
         std::sort(order, order + 3, [&](int a, int b) { return view[a].z < view[b].z; });
+        constexpr double lineWidth = 2.0;
+        Json axes = Json::array();
         for (const int axis : order) {
             const glm::dvec3 d = view * glm::dvec3(axis == 0, axis == 1, axis == 2);
             const glm::dvec2 tip = centre + arm * glm::dvec2(d.x, -d.y);
-            drawLine(image, centre, tip, 2.0, colors[axis]);
+            drawLine(image, centre, tip, lineWidth, colors[axis]);
             const TextBitmap label = font.render(names[axis]);
             const glm::dvec2 at2 = centre + (arm + 0.6 * fontSize_.get()) * glm::dvec2(d.x, -d.y);
-            drawText(image, label, static_cast<int>(at2.x) - label.width / 2,
-                     static_cast<int>(at2.y) - label.height / 2, colors[axis]);
+            const glm::ivec2 labelAt(static_cast<int>(at2.x) - label.width / 2,
+                                     static_cast<int>(at2.y) - label.height / 2);
+            drawText(image, label, labelAt.x, labelAt.y, colors[axis]);
+            axes.push_back({{"axis", names[axis]},
+                            {"tip", {tip.x, tip.y}},
+                            {"towardsViewer", d.z},
+                            {"label", {labelAt.x, labelAt.y, label.width, label.height}}});
         }
+        // Pixel coordinates (x right, y down), the axes in the order drawn (back to front).
+        statistics_["triad"] = {{"centre", {centre.x, centre.y}},
+                                {"arm", arm},
+                                {"lineWidth", lineWidth},
+                                {"axes", axes}};
     }
     output_.setData(std::move(out));
 }

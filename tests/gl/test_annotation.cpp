@@ -244,6 +244,26 @@ TEST(Text, RendersGlyphsWithTheDefaultFont) {
     EXPECT_GT(ink, 10.0f);  // a "1" at 20 px covers a few dozen pixels
 }
 
+// A black CPU image of a given size, from code: an ImageOutport through a small processor.
+struct Black : Processor {
+    Black(std::string id, glm::ivec2 size) : Processor(std::move(id)), size(size), out("image") {
+        addPort(out);
+    }
+    static const ProcessorInfo& processorInfo() {
+        static const ProcessorInfo i{"Black", "Black", "Test", "A black image"};
+        return i;
+    }
+    const ProcessorInfo& info() const override { return processorInfo(); }
+    void process() override {
+        auto image = std::make_shared<Image>(size.x, size.y);
+        for (auto& c : image->color)
+            c = glm::vec4(0, 0, 0, 1);
+        out.setData(image);
+    }
+    glm::ivec2 size;
+    ImageOutport out;
+};
+
 // A legend on a black image against a reference image (tests/gl/reference/legend.png), and
 // independently: the bar's colour at each tick equals the map's colour at the tick's value, the
 // statistics list the ticks, and each label has ink beside its tick.
@@ -251,23 +271,7 @@ TEST(ColorLegendRender, MatchesTheReferenceAndTheMap) {
     Network network;
     auto& capture = network.emplace<test::ImageCapture>("capture");
     auto& legend = network.emplace<ColorLegend>("legend");
-    // A CPU image from code: an ImageOutport through a small processor.
-    struct Black : Processor {
-        explicit Black(std::string id) : Processor(std::move(id)), out("image") { addPort(out); }
-        static const ProcessorInfo& processorInfo() {
-            static const ProcessorInfo i{"Black", "Black", "Test", "A black image"};
-            return i;
-        }
-        const ProcessorInfo& info() const override { return processorInfo(); }
-        void process() override {
-            auto image = std::make_shared<Image>(160, 120);
-            for (auto& c : image->color)
-                c = glm::vec4(0, 0, 0, 1);
-            out.setData(image);
-        }
-        ImageOutport out;
-    };
-    network.add(std::make_unique<Black>("black"));
+    network.add(std::make_unique<Black>("black", glm::ivec2(160, 120)));
     network.connect("black.image", "legend.input");
     network.connect("legend.image", "capture.image");
     legend.property("colorMap")
@@ -341,6 +345,141 @@ TEST(ColorLegendRender, MatchesTheReferenceAndTheMap) {
     }
     EXPECT_LE(maxDiff, 64);
     EXPECT_LE(sum / (3.0 * image.width * image.height), 0.5);
+}
+
+// A fragment list that carries only a camera: all the triad reads from the camera inport.
+struct CameraOnly : Processor {
+    CameraOnly(std::string id, Camera camera)
+        : Processor(std::move(id)), camera(camera), out("fragments") {
+        addPort(out);
+    }
+    static const ProcessorInfo& processorInfo() {
+        static const ProcessorInfo i{"CameraOnly", "Camera only", "Test", "A camera"};
+        return i;
+    }
+    const ProcessorInfo& info() const override { return processorInfo(); }
+    void process() override {
+        auto list = std::make_shared<FragmentList>();
+        list->camera = camera;
+        out.setData(list);
+    }
+    Camera camera;
+    FragmentListOutport out;
+};
+
+// The orientation triad against its geometry: each arm is the world axis as the camera sees it,
+// (r . e, -u . e) in pixels (y down) for the camera's right r and up u, from the camera's own
+// definition rather than its view matrix; the arms are drawn back to front (the axis pointing
+// most at the viewer last); and every pixel of the triad outside the axis labels is the image
+// that definition gives, the arms drawn as lines of the stated width with coverage falling
+// from 1 to 0 over the pixel from half the width (the legend's anti-aliasing), to float
+// rounding. Three cameras: straight down -z (z points at the viewer and has no arm), oblique
+// from above, and from below.
+TEST(ColorLegendTriad, ArmsAreTheWorldAxesAsTheCameraSeesThem) {
+    struct Case {
+        const char* what;
+        glm::dvec3 from, up;
+    };
+    const Case cases[] = {{"down -z", {0.0, 0.0, 5.0}, {0.0, 1.0, 0.0}},
+                          {"oblique", {3.0, -4.0, 2.5}, {0.0, 0.0, 1.0}},
+                          {"from below", {-2.0, 1.5, -4.0}, {0.0, 1.0, 0.0}}};
+    const glm::dvec3 colors[3] = {{0.9, 0.15, 0.1}, {0.2, 0.8, 0.2}, {0.25, 0.4, 1.0}};
+    const char* names[3] = {"x", "y", "z"};
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.what);
+        Camera camera;
+        camera.from = c.from;
+        camera.to = glm::dvec3(0.0);
+        camera.up = c.up;
+        Network network;
+        network.add(std::make_unique<Black>("black", glm::ivec2(320, 240)));
+        network.add(std::make_unique<CameraOnly>("camera", camera));
+        auto& legend = network.emplace<ColorLegend>("legend");
+        auto& capture = network.emplace<test::ImageCapture>("capture");
+        network.connect("black.image", "legend.input");
+        network.connect("camera.fragments", "legend.camera");
+        network.connect("legend.image", "capture.image");
+        legend.property("triad")->setJson(true, "test");
+        legend.property("fontSize")->setJson(30, "test");
+        network.compile().run();
+        const Image& image = *capture.image;
+        const Json triad = legend.statistics()["triad"];
+        const glm::dvec2 centre(triad["centre"][0].get<double>(), triad["centre"][1].get<double>());
+        const double arm = triad["arm"].get<double>();
+        const double width = triad["lineWidth"].get<double>();
+        EXPECT_GE(arm, 20.0);
+        // Bottom left, clear of the edges by a label's room.
+        EXPECT_LT(centre.x - arm - 30, 40.0);
+        EXPECT_GT(centre.y + arm + 30, 200.0);
+        EXPECT_GT(centre.x - arm - 30, 0.0);
+        EXPECT_LT(centre.y + arm + 30, 240.0);
+
+        const glm::dvec3 f = glm::normalize(camera.to - camera.from);
+        const glm::dvec3 r = glm::normalize(glm::cross(f, camera.up));
+        const glm::dvec3 u = glm::cross(r, f);
+        glm::dvec2 tips[3];
+        double towards[3];
+        for (int a = 0; a < 3; ++a) {
+            const glm::dvec3 e(a == 0, a == 1, a == 2);
+            tips[a] = centre + arm * glm::dvec2(glm::dot(e, r), -glm::dot(e, u));
+            towards[a] = -glm::dot(e, f);
+        }
+        int order[3] = {0, 1, 2};
+        std::sort(order, order + 3, [&](int a, int b) { return towards[a] < towards[b]; });
+        ASSERT_EQ(triad["axes"].size(), 3u);
+        std::vector<glm::ivec4> labels;
+        for (int i = 0; i < 3; ++i) {
+            const Json& axis = triad["axes"][std::size_t(i)];
+            const int a = order[i];
+            EXPECT_EQ(axis["axis"], names[a]) << "drawn " << i << "th";
+            EXPECT_NEAR(axis["tip"][0].get<double>(), tips[a].x, 1e-9) << names[a];
+            EXPECT_NEAR(axis["tip"][1].get<double>(), tips[a].y, 1e-9) << names[a];
+            EXPECT_NEAR(axis["towardsViewer"].get<double>(), towards[a], 1e-9) << names[a];
+            const Json& l = axis["label"];
+            labels.push_back({l[0].get<int>(), l[1].get<int>(), l[2].get<int>(), l[3].get<int>()});
+            // The label lies beyond its arm's tip, along the arm.
+            const glm::dvec2 labelCentre(labels.back().x + 0.5 * labels.back().z,
+                                         labels.back().y + 0.5 * labels.back().w);
+            EXPECT_GT(glm::length(labelCentre - centre), glm::length(tips[a] - centre) - 1.0);
+        }
+
+        // The expected image: black, then the arms back to front.
+        int compared = 0;
+        int inked[3] = {0, 0, 0};
+        const int reach = static_cast<int>(std::ceil(arm + width));
+        for (int y = int(centre.y) - reach; y <= int(centre.y) + reach; ++y) {
+            for (int x = int(centre.x) - reach; x <= int(centre.x) + reach; ++x) {
+                bool inLabel = false;
+                for (const glm::ivec4& l : labels)
+                    inLabel = inLabel || (x >= l.x && x < l.x + l.z && y >= l.y && y < l.y + l.w);
+                if (inLabel)
+                    continue;
+                const glm::dvec2 p(x + 0.5, y + 0.5);
+                glm::dvec3 expected(0.0);
+                for (const int a : order) {
+                    const glm::dvec2 ab = tips[a] - centre;
+                    const double t = std::clamp(
+                        glm::dot(p - centre, ab) / std::max(glm::dot(ab, ab), 1e-12), 0.0, 1.0);
+                    const double d = glm::length(p - (centre + t * ab));
+                    const double cover = std::clamp(0.5 * width + 0.5 - d, 0.0, 1.0);
+                    expected = colors[a] * cover + expected * (1.0 - cover);
+                    inked[a] += cover >= 1.0 ? 1 : 0;
+                }
+                const glm::vec4 got = image.at(x, y);
+                for (int k = 0; k < 3; ++k)
+                    ASSERT_NEAR(got[k], expected[k], 1e-5) << "pixel " << x << "," << y;
+                ++compared;
+            }
+        }
+        EXPECT_GT(compared, 2000);
+        // Every arm the camera sees sideways was compared solid along most of its length (its
+        // label's bitmap may cover the last few pixels before the tip; measured 24 of 30).
+        for (int a = 0; a < 3; ++a) {
+            const double length = glm::length(tips[a] - centre);
+            if (length > 5.0)
+                EXPECT_GE(inked[a], int(0.7 * length)) << names[a];
+        }
+    }
 }
 
 // ---- VolumeWriter --------------------------------------------------------------------------
