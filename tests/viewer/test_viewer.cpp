@@ -1,10 +1,12 @@
 // The viewer opens a real GLFW window under Xvfb, renders the workspace, follows a scripted
-// camera path and writes screenshots read back from the window; the test checks what they show.
+// camera path and writes screenshots read back from the window; the test checks what they show
+// against what `strata run` writes for the same cameras.
 
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -50,6 +52,13 @@ std::string viewerPrefix() {
     }
 #endif
     return "";
+}
+
+// A linear channel as the 8-bit sRGB value a PNG stores.
+int srgb8(float linear) {
+    const float c = std::clamp(linear, 0.0f, 1.0f);
+    const float s = c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+    return static_cast<int>(std::lround(s * 255.0f));
 }
 
 double meanDifference(const Image& a, const Image& b) {
@@ -100,6 +109,40 @@ TEST(Viewer, OpensRendersFollowsAScriptAndCloses) {
     // Orbiting moved the camera; the complexity view is another picture.
     EXPECT_GT(meanDifference(start, orbited), 0.01);
     EXPECT_GT(meanDifference(orbited, complexity), 0.01);
+
+    // What the window showed is what `strata run` writes for the same workspace and camera:
+    // --orbit 9 turns the camera by 40 degrees a frame, so its frame 1 is the orbited view, and
+    // the complexity writer's frame 1 is the complexity view. The window is 8-bit sRGB (the
+    // display shader encodes on the GPU, the PNG writer on the CPU): one step of rounding is
+    // allowed for a GPU whose pow() differs; llvmpipe gives the same bytes (0 measured).
+    output.clear();
+    ASSERT_EQ(runCommand(std::string(STRATA_EXECUTABLE) +
+                             " run " STRATA_SOURCE_DIR "/tests/regression/cases/"
+                             "transparent_vessel/workspace.json "
+                             "--orbit 9 --output " +
+                             (dir / "run").string(),
+                         output),
+              0)
+        << output;
+    const struct {
+        const Image& shown;
+        const char* written;
+    } pairs[] = {{start, "image_0000.png"},
+                 {orbited, "image_0001.png"},
+                 {complexity, "complexity_0001.png"}};
+    for (const auto& pair : pairs) {
+        const Image written = readImage((dir / "run" / pair.written).string());
+        ASSERT_EQ(written.width, pair.shown.width) << pair.written;
+        ASSERT_EQ(written.height, pair.shown.height) << pair.written;
+        int worst = 0;
+        for (std::size_t i = 0; i < written.color.size(); ++i) {
+            for (int k = 0; k < 3; ++k) {
+                worst = std::max(
+                    worst, std::abs(srgb8(written.color[i][k]) - srgb8(pair.shown.color[i][k])));
+            }
+        }
+        EXPECT_LE(worst, 1) << pair.written << " against the window";
+    }
     fs::remove_all(dir);
 }
 
