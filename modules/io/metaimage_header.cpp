@@ -1,6 +1,7 @@
 #include "metaimage_header.h"
 
 #include <algorithm>
+#include <bit>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
@@ -74,8 +75,9 @@ constexpr double kMaxBytes = 4611686018427387904.0;
 
 // Walks a zlib stream without keeping its output: it must end cleanly (Z_STREAM_END) after
 // `expected` bytes (at most that many, when the element size is not known exactly).
-void checkCompressedStream(std::string_view data, std::uint64_t expected, bool exact,
-                           const std::string& where) {
+// Returns the stream's length in bytes.
+std::uint64_t checkCompressedStream(std::string_view data, std::uint64_t expected, bool exact,
+                                    const std::string& where) {
 #ifdef STRATA_HAVE_ZLIB
     z_stream z{};
     if (inflateInit(&z) != Z_OK)
@@ -92,6 +94,7 @@ void checkCompressedStream(std::string_view data, std::uint64_t expected, bool e
         produced += window.size() - z.avail_out;
     }
     const std::string message = z.msg ? z.msg : "";
+    const std::uint64_t consumed = z.total_in;
     inflateEnd(&z);
     if (status != Z_STREAM_END && produced <= expected) {
         throw Error("the compressed voxel data" + where + " is corrupt or cut short (" +
@@ -104,11 +107,12 @@ void checkCompressedStream(std::string_view data, std::uint64_t expected, bool e
                     (produced > expected ? "more than " : "") + std::to_string(produced) +
                     " bytes, but the header claims " + std::to_string(expected));
     }
+    return consumed;
 #else
-    (void)data;
     (void)expected;
     (void)exact;
     (void)where;
+    return data.size();
 #endif
 }
 
@@ -202,6 +206,10 @@ MetaImageHeader parseMetaImageHeader(const std::string& path) {
     if (const auto it = fields.find("BinaryData"); it != fields.end()) {
         header.binary = boolean(it->second);
     }
+    for (const char* key : {"BinaryDataByteOrderMSB", "ElementByteOrderMSB"}) {
+        if (const auto it = fields.find(key); it != fields.end())
+            header.bigEndian = boolean(it->second);
+    }
     if (const auto it = fields.find("CompressedData"); it != fields.end()) {
         header.compressed = boolean(it->second);
     }
@@ -252,7 +260,7 @@ MetaImageHeader parseMetaImageHeader(const std::string& path) {
     return header;
 }
 
-void checkMetaImageData(const std::string& path, const MetaImageHeader& header) {
+void checkMetaImageData(const std::string& path, MetaImageHeader& header) {
     namespace fs = std::filesystem;
     if (header.dataFile == "LIST" || header.dataFile.rfind("LIST ", 0) == 0 ||
         header.dataFile.find_first_of(" %") != std::string::npos) {
@@ -295,6 +303,8 @@ void checkMetaImageData(const std::string& path, const MetaImageHeader& header) 
         available -= static_cast<long long>(header.localDataOffset);
     }
     available = std::max(available, 0LL);
+    header.dataPath = dataPath.string();
+    header.dataOffset = static_cast<std::uint64_t>(fileBytes - available);
     const std::string where = local ? "" : " in '" + header.dataFile + "'";
     const std::uint64_t values = claim.value() / static_cast<std::uint64_t>(bytes.value_or(8));
     if (header.compressed) {
@@ -316,11 +326,26 @@ void checkMetaImageData(const std::string& path, const MetaImageHeader& header) 
         }
         // metaio inflates until the stream ends and loops forever on a corrupt one: the
         // stream is walked here first (without storing it).
-        const auto offset = static_cast<std::size_t>(fileBytes - available);
         const MappedFile file(dataPath.string());
-        const std::string_view data = file.bytes().substr(std::min(offset, file.bytes().size()));
-        checkCompressedStream(data.substr(0, static_cast<std::size_t>(compressed)), claim.value(),
-                              bytes.has_value(), where);
+        const std::string_view data =
+            file.bytes().substr(std::min(std::size_t(header.dataOffset), file.bytes().size()));
+        try {
+            checkCompressedStream(data.substr(0, static_cast<std::size_t>(compressed)),
+                                  claim.value(), bytes.has_value(), where);
+        } catch (const Error& claimed) {
+            // Lenient where the reference reader is: VTK opens a file whose CompressedDataSize
+            // cuts the stream short when the rest of the file completes it. A stream that is
+            // broken anyway gets the error for the size the header claims.
+            if (!header.compressedSize || available <= *header.compressedSize)
+                throw;
+            std::uint64_t length = 0;
+            try {
+                length = checkCompressedStream(data, claim.value(), bytes.has_value(), where);
+            } catch (const Error&) {
+                throw claimed;
+            }
+            header.compressedSizeFound = static_cast<long long>(length);
+        }
         return;
     }
     if (!header.binary) {
@@ -340,6 +365,24 @@ void checkMetaImageData(const std::string& path, const MetaImageHeader& header) 
         throw Error("expected " + std::to_string(expected) + " bytes of voxel data" + where +
                     ", found " + std::to_string(available) + ": the file ends early");
     }
+}
+
+std::vector<std::uint8_t> inflateMetaImageData(const MetaImageHeader& header, std::uint64_t bytes) {
+    const long long length = header.compressedSizeFound.value_or(0);
+    const MappedFile file(header.dataPath);
+    const std::string_view data = file.bytes();
+    if (header.dataOffset + static_cast<std::uint64_t>(length) > data.size())
+        throw Error("the compressed voxel data ends early");
+    std::vector<std::uint8_t> voxels =
+        inflateExactly(reinterpret_cast<const std::uint8_t*>(data.data()) + header.dataOffset,
+                       static_cast<std::size_t>(length), static_cast<std::size_t>(bytes), "zlib");
+    const std::size_t size = static_cast<std::size_t>(elementBytes(header.elementType).value_or(1));
+    if (header.bigEndian != (std::endian::native == std::endian::big) && size > 1) {
+        for (std::size_t i = 0; i + size <= voxels.size(); i += size)
+            std::reverse(voxels.begin() + std::ptrdiff_t(i),
+                         voxels.begin() + std::ptrdiff_t(i + size));
+    }
+    return voxels;
 }
 
 }  // namespace strata

@@ -27,6 +27,16 @@ struct MetaImageHeader {
     std::optional<glm::dmat3> orientation;
     // For LOCAL data: where the voxels start in the .mha file.
     std::uint64_t localDataOffset = 0;
+    bool bigEndian = false;  // BinaryDataByteOrderMSB (or ElementByteOrderMSB)
+
+    // Found by checkMetaImageData: the data file and where its voxels start.
+    std::string dataPath;
+    std::uint64_t dataOffset = 0;
+    // Set when CompressedDataSize understates the zlib stream, which goes on to its end in the
+    // rest of the data file (VTK's frog example, frogtissue.mhd, claims 260020 of 262087 bytes):
+    // the stream's length. metaio would inflate only the claimed bytes and leave the last voxels
+    // unset, so the volume reader inflates the stream itself.
+    std::optional<long long> compressedSizeFound;
 };
 
 // Reads and checks the header. Throws Error("<what>") without a prefix; the caller adds who
@@ -35,7 +45,13 @@ MetaImageHeader parseMetaImageHeader(const std::string& path);
 
 // Checks that the voxel data the header announces is all there and can be allocated (core/
 // limits.h), and that the data file is a regular file; LIST and file-name patterns (data over
-// several files) are refused. Throws Error("<what>").
-void checkMetaImageData(const std::string& path, const MetaImageHeader& header);
+// several files) are refused. Throws Error("<what>"). Fills in the header's dataPath,
+// dataOffset and compressedSizeFound.
+void checkMetaImageData(const std::string& path, MetaImageHeader& header);
+
+// The voxel bytes of a compressed MetaImage whose CompressedDataSize understates its stream
+// (header.compressedSizeFound), inflated from the whole stream and in the host's byte order.
+// Throws Error("<what>").
+std::vector<std::uint8_t> inflateMetaImageData(const MetaImageHeader& header, std::uint64_t bytes);
 
 }  // namespace strata

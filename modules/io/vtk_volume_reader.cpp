@@ -209,7 +209,29 @@ vtkSmartPointer<vtkImageData> readMetaImage(const Source& source, VtkMessageCapt
         throw source.cannotRead(what);
     }
     logWarnings(source, capture);
-    return reader->GetOutput();
+    vtkImageData* image = reader->GetOutput();
+    if (header.compressedSizeFound) {
+        // metaio inflated only the bytes CompressedDataSize claims: the voxels come from the
+        // whole stream instead.
+        vtkDataArray* scalars = image ? image->GetPointData()->GetScalars() : nullptr;
+        if (!scalars)
+            throw source.cannotRead("the reader produced no voxels");
+        const auto bytes = static_cast<std::uint64_t>(scalars->GetNumberOfValues()) *
+                           static_cast<std::uint64_t>(scalars->GetDataTypeSize());
+        try {
+            const std::vector<std::uint8_t> voxels = inflateMetaImageData(header, bytes);
+            std::memcpy(scalars->GetVoidPointer(0), voxels.data(), voxels.size());
+        } catch (const Error& e) {
+            throw source.cannotRead(e.what());
+        }
+        scalars->Modified();
+        Log::warn(source.who, "'" + source.path + "': CompressedDataSize = " +
+                                  std::to_string(*header.compressedSize) +
+                                  " is less than the zlib stream in '" + header.dataFile + "' (" +
+                                  std::to_string(*header.compressedSizeFound) +
+                                  " bytes); the whole stream was read");
+    }
+    return image;
 }
 
 void copyVoxels(vtkDataArray* array, Volume& volume) {

@@ -18,7 +18,12 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <limits>
+
+#ifdef STRATA_HAVE_ZLIB
+#include <zlib.h>
+#endif
 
 #include "core/logging.h"
 #include "io_test_support.h"
@@ -180,6 +185,66 @@ TEST(VtkVolumeReader, MetaImageRawAndCompressed) {
         expectScalars(*v);
     }
 }
+
+#ifdef STRATA_HAVE_ZLIB
+// A CompressedDataSize that understates the zlib stream (VTK's frog example, frogtissue.mhd,
+// claims 260020 of its 262087 bytes): the rest of the file completes the stream, so the volume
+// is read from the whole stream, every voxel (big-endian 16-bit here, so the bytes are swapped
+// too), with a warning naming both sizes. A stream that the rest of the file does not complete
+// keeps the error for the size the header claims.
+TEST(VtkVolumeReader, MetaImageWhoseCompressedDataSizeUnderstatesTheStream) {
+    TempDir dir;
+    const glm::ivec3 dims(17, 13, 11);
+    std::vector<std::uint8_t> bigEndian;
+    for (int n = 0; n < dims.x * dims.y * dims.z; ++n) {
+        const auto v = static_cast<std::uint16_t>((n * 7919) % 65521);
+        bigEndian.push_back(static_cast<std::uint8_t>(v >> 8));
+        bigEndian.push_back(static_cast<std::uint8_t>(v & 0xff));
+    }
+    uLongf size = compressBound(static_cast<uLong>(bigEndian.size()));
+    std::vector<std::uint8_t> zipped(size);
+    ASSERT_EQ(
+        compress2(zipped.data(), &size, bigEndian.data(), static_cast<uLong>(bigEndian.size()), 9),
+        Z_OK);
+    zipped.resize(size);
+    ASSERT_GT(zipped.size(), 300u);
+    const auto write = [&](const std::string& name, std::size_t bytes, std::size_t claimed) {
+        std::ofstream(dir.file(name + ".zraw"), std::ios::binary)
+            .write(reinterpret_cast<const char*>(zipped.data()), std::streamsize(bytes));
+        test::writeText(dir.file(name + ".mhd"),
+                        "ObjectType = Image\nNDims = 3\nBinaryData = True\n"
+                        "BinaryDataByteOrderMSB = True\nCompressedData = True\n"
+                        "CompressedDataSize = " +
+                            std::to_string(claimed) +
+                            "\nDimSize = 17 13 11\nElementType = MET_USHORT\n"
+                            "ElementDataFile = " +
+                            name + ".zraw\n");
+        return dir.file(name + ".mhd");
+    };
+    const std::string understated = write("understated", zipped.size(), zipped.size() - 200);
+    ScopedLogCapture log;
+    const auto v = readVtkVolume(understated, "");
+    ASSERT_EQ(v->dimensions, dims);
+    ASSERT_EQ(v->format, VoxelFormat::UInt16);
+    for (int n = 0; n < dims.x * dims.y * dims.z; ++n) {
+        ASSERT_EQ(v->value(n % dims.x, (n / dims.x) % dims.y, n / (dims.x * dims.y)),
+                  (n * 7919) % 65521)
+            << "voxel " << n;
+    }
+    ASSERT_EQ(log.count(LogLevel::Warn), 1);
+    EXPECT_EQ(log.messages()[0].text,
+              "'" + understated + "': CompressedDataSize = " + std::to_string(zipped.size() - 200) +
+                  " is less than the zlib stream in 'understated.zraw' (" +
+                  std::to_string(zipped.size()) + " bytes); the whole stream was read");
+
+    // Cut short for real: the file ends 100 bytes before the stream does.
+    const std::string cut = write("cut", zipped.size() - 100, zipped.size() - 200);
+    const std::string message = errorMessage([&] { readVtkVolume(cut, ""); });
+    EXPECT_NE(message.find("the compressed voxel data in 'cut.zraw' is corrupt or cut short"),
+              std::string::npos)
+        << message;
+}
+#endif
 
 TEST(VtkVolumeReader, MetaImageTransformMatrixBecomesOrientation) {
     TempDir dir;
@@ -486,6 +551,27 @@ TEST(VtkVolumeReaderRealData, AortaMetaImageKeepsItsOrientation) {
               glm::dmat3(glm::dvec3(-1, 0, 0), glm::dvec3(0, -1, 0), glm::dvec3(0, 0, 1)));
     EXPECT_NEAR(v->origin.x, -156.445, 1e-9);
     EXPECT_NEAR(v->spacing.z, 1.50009, 1e-9);
+}
+
+// VTK's frog example (tissue labels 0 to 29): its CompressedDataSize, 260020, understates the
+// 262087-byte stream, and the 996715 voxels past the claimed bytes hold 2670 labelled ones. The
+// sum of all labels is that of the whole stream inflated (zlib, Python: 12279472).
+TEST(VtkVolumeReaderRealData, FrogTissueReadsItsWholeStream) {
+    const auto path = test::sharedFile("anatomy/frog/frogtissue.mhd");
+    if (path.empty()) {
+        GTEST_SKIP() << "shared data (anatomy/frog/frogtissue.mhd) not available";
+    }
+    ScopedLogCapture log;
+    const auto v = readVtkVolume(path.string(), "");
+    EXPECT_EQ(v->dimensions, glm::ivec3(500, 470, 136));
+    EXPECT_EQ(v->spacing, glm::dvec3(1.0, 1.0, 1.5));
+    ASSERT_EQ(v->format, VoxelFormat::UInt8);
+    std::uint64_t sum = 0;
+    for (const std::uint8_t b : v->bytes)
+        sum += b;
+    EXPECT_EQ(sum, 12279472u);
+    EXPECT_EQ(v->valueRange, glm::dvec2(0.0, 29.0));
+    EXPECT_EQ(log.count(LogLevel::Warn), 1);
 }
 
 }  // namespace
