@@ -216,7 +216,13 @@ private:
             const std::string at = "editor.positions." + it.key();
             if (!network_.find(it.key()))
                 fail(at, "no processor named '" + it.key() + "'");
-            network_.setEditorPosition(it.key(), PropertyTraits<glm::dvec2>::fromJson(*it, at));
+            glm::dvec2 position;
+            try {
+                position = PropertyTraits<glm::dvec2>::fromJson(*it, at);
+            } catch (const Error& e) {
+                throw Error(source_ + ": " + e.what());  // the message starts with `at`
+            }
+            network_.setEditorPosition(it.key(), position);
         }
     }
 

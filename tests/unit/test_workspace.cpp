@@ -194,7 +194,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadWorkspace{"EditorUnknownProcessor",
                      with(R"({"id": "a", "type": "NumberSource"})",
                           R"(, "editor": {"positions": {"b": [0, 0]}})"),
-                     "w.json: editor.positions.b: no processor named 'b'"}),
+                     "w.json: editor.positions.b: no processor named 'b'"},
+        BadWorkspace{"EditorBadPosition",
+                     with(R"({"id": "a", "type": "NumberSource"})",
+                          R"(, "editor": {"positions": {"a": "here"}})"),
+                     "w.json: editor.positions.a: expected an array of 2 numbers, got string "
+                     "\"here\""}),
     [](const auto& row) { return std::string(row.param.name); });
 
 TEST(Workspace, CycleIsFoundAtCompile) {
