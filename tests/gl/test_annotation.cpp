@@ -246,7 +246,8 @@ TEST(Text, RendersGlyphsWithTheDefaultFont) {
 
 // A black CPU image of a given size, from code: an ImageOutport through a small processor.
 struct Black : Processor {
-    Black(std::string id, glm::ivec2 size) : Processor(std::move(id)), size(size), out("image") {
+    Black(std::string id, glm::ivec2 imageSize)
+        : Processor(std::move(id)), size(imageSize), out("image") {
         addPort(out);
     }
     static const ProcessorInfo& processorInfo() {
@@ -349,8 +350,8 @@ TEST(ColorLegendRender, MatchesTheReferenceAndTheMap) {
 
 // A fragment list that carries only a camera: all the triad reads from the camera inport.
 struct CameraOnly : Processor {
-    CameraOnly(std::string id, Camera camera)
-        : Processor(std::move(id)), camera(camera), out("fragments") {
+    CameraOnly(std::string id, Camera shown)
+        : Processor(std::move(id)), camera(shown), out("fragments") {
         addPort(out);
     }
     static const ProcessorInfo& processorInfo() {
@@ -476,8 +477,9 @@ TEST(ColorLegendTriad, ArmsAreTheWorldAxesAsTheCameraSeesThem) {
         // label's bitmap may cover the last few pixels before the tip; measured 24 of 30).
         for (int a = 0; a < 3; ++a) {
             const double length = glm::length(tips[a] - centre);
-            if (length > 5.0)
+            if (length > 5.0) {
                 EXPECT_GE(inked[a], int(0.7 * length)) << names[a];
+            }
         }
     }
 }
