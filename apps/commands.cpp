@@ -23,6 +23,7 @@
 #include "core/workspace.h"
 #include "data/animation.h"
 #include "data/data_properties.h"
+#include "data/roles.h"
 #include "distribute.h"
 #include "gl/capabilities.h"
 #include "gl/context.h"
@@ -186,17 +187,12 @@ int runWorkspace(const ProcessorFactory& factory, const RunOptions& options, Mpi
         Workspace::applyAssignment(network, assignment);
     if (!options.size.empty()) {
         const glm::ivec2 size = parseSize(options.size);
-        for (const auto& p : network.processors()) {
-            if (p->info().identifier == "FragmentCollector") {
-                p->property("size")->setJson(Json::array({size.x, size.y}), "--size");
-            }
-        }
+        for (ViewRole* view : processorsWithRole<ViewRole>(network))
+            view->sizeProperty().setJson(Json::array({size.x, size.y}), "--size");
     }
     if (options.fit) {
-        for (const auto& p : network.processors()) {
-            if (p->info().identifier == "FragmentCollector")
-                p->property("fit")->setJson(true, "--fit");
-        }
+        for (ViewRole* view : processorsWithRole<ViewRole>(network))
+            view->fitProperty().setJson(true, "--fit");
     }
     if (options.outputDirectory.empty()) {
         throw UsageError("--output: the folder name is empty");
@@ -283,11 +279,8 @@ int runWorkspace(const ProcessorFactory& factory, const RunOptions& options, Mpi
             frames.push_back(i);
     }
     if (options.interactive) {
-        for (const auto& p : network.processors()) {
-            if (p->info().identifier == "FragmentCollector") {
-                p->property("cameraMoving")->setJson(true, "--interactive");
-            }
-        }
+        for (ViewRole* view : processorsWithRole<ViewRole>(network))
+            view->movingProperty().setJson(true, "--interactive");
     }
     std::vector<Property*> swept;
     for (const SweepAxis& axis : axes)
@@ -315,13 +308,10 @@ int runWorkspace(const ProcessorFactory& factory, const RunOptions& options, Mpi
         }
         for (std::size_t a = 0; a < axes.size(); ++a)
             swept[a]->setJson(axes[a].values[item.values[a]], "--sweep " + axes[a].path);
-        for (const auto& p : network.processors()) {
-            if (p->info().identifier == "ImageWriter" ||
-                p->info().identifier == "DeepImageWriter") {
-                if (item.frame >= 0)
-                    p->property("frame")->setJson(item.frame, "frame");
-                p->property("suffix")->setJson(item.suffix, "suffix");
-            }
+        for (FrameWriterRole* writer : processorsWithRole<FrameWriterRole>(network)) {
+            if (item.frame >= 0)
+                writer->frameProperty().setJson(item.frame, "frame");
+            writer->suffixProperty().setJson(item.suffix, "suffix");
         }
         RunStatistics stats;
         try {

@@ -10,13 +10,13 @@
 #include "core/network.h"
 #include "core/strings.h"
 #include "data/fragment_list.h"
+#include "data/roles.h"
 #include "data/volume.h"
 #include "mpi_job.h"
 #include "ports/fragment_list_port.h"
 #include "ports/image_port.h"
 #include "ports/mesh_port.h"
 #include "ports/volume_port.h"
-#include "processors/rendering/hybrid_compositor.h"
 
 namespace strata::cli {
 
@@ -429,8 +429,12 @@ struct DataParallelRun::Impl {
     const ExecutionPlan* plan = nullptr;
     MpiJob* job = nullptr;
     int rank = 0, ranks = 1;
-    std::vector<Processor*> collectors, compositors;
-    std::vector<glm::dvec4> backgrounds;  // straight RGBA, each compositor's own
+    // The views (FragmentCollector) whose clip boxes are the bricks, and the renderers
+    // (HybridCompositor) whose images are composited: by role (data/roles.h).
+    std::vector<ViewRole*> views;
+    std::vector<BrickCompositorRole*> renderers;
+    std::vector<Processor*> collectors, compositors;  // their processors
+    std::vector<glm::dvec4> backgrounds;              // straight RGBA, each compositor's own
     std::vector<std::string> upstreamTargets;
     std::vector<std::string> compositorTargets;
     // The split, kept while the inputs stay the same objects (held, so that a new object
@@ -456,16 +460,20 @@ struct DataParallelRun::Impl {
             if (v && std::find(volumes.begin(), volumes.end(), v) == volumes.end())
                 volumes.push_back(std::move(v));
         };
-        for (Processor* c : collectors) {
-            for (const OutportBase* o : network->inport(c->identifier() + ".meshes").connections())
-                if (auto m = static_cast<const MeshOutport*>(o)->getData())
-                    meshes.push_back(std::move(m));
-            for (const OutportBase* o : network->inport(c->identifier() + ".volumes").connections())
-                addVolume(static_cast<const VolumeOutport*>(o)->getData());
-        }
-        for (Processor* c : compositors) {
-            for (const OutportBase* o : network->inport(c->identifier() + ".volumes").connections())
-                addVolume(static_cast<const VolumeOutport*>(o)->getData());
+        // Whatever meshes and volumes are wired into the views and renderers, by data type.
+        for (const std::vector<Processor*>* group : {&collectors, &compositors}) {
+            for (Processor* c : *group) {
+                for (const InportBase* in : c->inports()) {
+                    for (const OutportBase* o : in->connections()) {
+                        if (const auto* mesh = dynamic_cast<const MeshOutport*>(o)) {
+                            if (auto m = mesh->getData())
+                                meshes.push_back(std::move(m));
+                        } else if (const auto* volume = dynamic_cast<const VolumeOutport*>(o)) {
+                            addVolume(volume->getData());
+                        }
+                    }
+                }
+            }
         }
     }
 
@@ -506,8 +514,8 @@ struct DataParallelRun::Impl {
                (allTriangles > 0.0 ? both * workTriangles / allTriangles : 0.0);
         const Json box = Json::array(
             {brick.min.x, brick.min.y, brick.min.z, brick.max.x, brick.max.y, brick.max.z});
-        for (Processor* c : collectors)
-            c->property("clipBox")->setJson(box, "--distribute data");
+        for (ViewRole* v : views)
+            v->clipBoxProperty()->setJson(box, "--distribute data");
         splitMs += millisecondsSince(start);
     }
 };
@@ -522,51 +530,61 @@ DataParallelRun::DataParallelRun(Network& network, const ExecutionPlan& plan, Mp
     m.rank = job ? job->rank() : 0;
     m.ranks = job ? job->size() : 1;
     for (Processor* p : plan.order()) {
-        if (p->info().identifier == "FragmentCollector")
+        if (auto* view = roleOf<ViewRole>(*p)) {
+            m.views.push_back(view);
             m.collectors.push_back(p);
-        if (p->info().identifier == "HybridCompositor")
+        }
+        if (auto* renderer = roleOf<BrickCompositorRole>(*p)) {
+            m.renderers.push_back(renderer);
             m.compositors.push_back(p);
+        }
     }
     if (m.compositors.empty())
         throw UsageError("--distribute data: " + workspace +
-                         " has no HybridCompositor feeding a writer; nothing to composite");
-    for (Processor* c : m.collectors) {
-        if (!c->property("clipBox")->toJson().empty()) {
-            throw UsageError("--distribute data: FragmentCollector '" + c->identifier() +
-                             "' sets a clipBox; the bricks are the clip boxes here");
+                         " has no image renderer feeding a writer (a HybridCompositor); nothing "
+                         "to composite");
+    for (ViewRole* v : m.views) {
+        const std::string who =
+            v->processor().info().identifier + " '" + v->processor().identifier() + "'";
+        if (!v->clipBoxProperty()) {
+            throw UsageError("--distribute data: " + who +
+                             " cannot be clipped to a brick (it has no clip box)");
+        }
+        if (!v->clipBoxProperty()->get().empty()) {
+            throw UsageError("--distribute data: " + who +
+                             " sets a clipBox; the bricks are the clip boxes here");
         }
     }
-    for (Processor* c : m.compositors) {
-        if (!network.outport(c->identifier() + ".depthComplexity").connections().empty()) {
-            throw UsageError("--distribute data: HybridCompositor '" + c->identifier() +
-                             "': its depthComplexity output is read, but fragment counts of "
-                             "bricks are not composited; disconnect it");
+    for (BrickCompositorRole* r : m.renderers) {
+        Processor& c = r->processor();
+        const std::string who = c.info().identifier + " '" + c.identifier() + "'";
+        for (const auto& [out, what] : r->uncompositableOutports()) {
+            if (!out->connections().empty()) {
+                throw UsageError("--distribute data: " + who + ": its " + out->identifier() +
+                                 " output is read, but " + what +
+                                 " of bricks are not composited; disconnect it");
+            }
         }
-        if (!network.outport(c->identifier() + ".deep").connections().empty()) {
-            throw UsageError("--distribute data: HybridCompositor '" + c->identifier() +
-                             "': its deep output is read, but deep images of bricks are not "
-                             "composited; disconnect it");
-        }
-        // A supersampled capture is composited per sub-sample: the compositor hands out its
+        // A supersampled capture is composited per sub-sample: the renderer hands out its
         // resolve before the downsample, which rank 0 does after compositing.
-        if (auto* compositor = dynamic_cast<HybridCompositor*>(c))
-            compositor->setSubsampleOutput(true);
-        else
-            throw Error("--distribute data: processor '" + c->identifier() +
-                        "' is not a HybridCompositor");
+        r->setSubsampleOutput(true);
         m.backgrounds.emplace_back(0.0);
-        network.outport(c->identifier() + ".image").setReadOutside(true);
-        m.compositorTargets.push_back(c->identifier());
+        r->imageOutport().setReadOutside(true);
+        m.compositorTargets.push_back(c.identifier());
     }
-    // What the split needs: the processors feeding the collectors' and compositors' inputs.
-    for (Processor* p : m.collectors) {
-        for (const char* port : {".meshes", ".volumes"})
-            for (const OutportBase* o : network.inport(p->identifier() + port).connections())
-                m.upstreamTargets.push_back(o->owner()->identifier());
+    // What the split needs: the processors feeding the views' and renderers' inputs (but the
+    // fragments, which are the views' own).
+    for (const std::vector<Processor*>* group : {&m.collectors, &m.compositors}) {
+        for (Processor* p : *group) {
+            for (const InportBase* in : p->inports()) {
+                for (const OutportBase* o : in->connections()) {
+                    if (std::find(m.collectors.begin(), m.collectors.end(), o->owner()) ==
+                        m.collectors.end())
+                        m.upstreamTargets.push_back(o->owner()->identifier());
+                }
+            }
+        }
     }
-    for (Processor* p : m.compositors)
-        for (const OutportBase* o : network.inport(p->identifier() + ".volumes").connections())
-            m.upstreamTargets.push_back(o->owner()->identifier());
     std::sort(m.upstreamTargets.begin(), m.upstreamTargets.end());
     m.upstreamTargets.erase(std::unique(m.upstreamTargets.begin(), m.upstreamTargets.end()),
                             m.upstreamTargets.end());
@@ -574,9 +592,8 @@ DataParallelRun::DataParallelRun(Network& network, const ExecutionPlan& plan, Mp
 
 DataParallelRun::~DataParallelRun() {
     // The network may render on after this run (nothing does today): as one process again.
-    for (Processor* c : impl_->compositors)
-        if (auto* compositor = dynamic_cast<HybridCompositor*>(c))
-            compositor->setSubsampleOutput(false);
+    for (BrickCompositorRole* r : impl_->renderers)
+        r->setSubsampleOutput(false);
 }
 
 RunStatistics DataParallelRun::renderFrame() {
@@ -587,21 +604,15 @@ RunStatistics DataParallelRun::renderFrame() {
     struct Transparent {
         Impl& m;
         explicit Transparent(Impl& impl) : m(impl) {
-            for (std::size_t i = 0; i < m.compositors.size(); ++i) {
-                Property* background = m.compositors[i]->property("background");
-                const Json bg = background->toJson();
-                m.backgrounds[i] = glm::dvec4(bg[0].get<double>(), bg[1].get<double>(),
-                                              bg[2].get<double>(), bg[3].get<double>());
-                background->setJson(Json::array({0.0, 0.0, 0.0, 0.0}), "--distribute data");
+            for (std::size_t i = 0; i < m.renderers.size(); ++i) {
+                ColorAlphaProperty& background = m.renderers[i]->backgroundProperty();
+                m.backgrounds[i] = background.get();
+                background.set(glm::dvec4(0.0));
             }
         }
         ~Transparent() {
-            for (std::size_t i = 0; i < m.compositors.size(); ++i) {
-                const glm::dvec4 bg = m.backgrounds[i];
-                m.compositors[i]
-                    ->property("background")
-                    ->setJson(Json::array({bg.r, bg.g, bg.b, bg.a}), "--distribute data");
-            }
+            for (std::size_t i = 0; i < m.renderers.size(); ++i)
+                m.renderers[i]->backgroundProperty().set(m.backgrounds[i]);
         }
     } transparent(m);
     RunStatistics stats;
@@ -619,14 +630,12 @@ RunStatistics DataParallelRun::renderFrame() {
     const RunStatistics rendered = m.network->compile(m.compositorTargets).run();
     add(rendered);
     std::vector<std::vector<float>> images;
-    std::vector<Processor*> composite;
-    for (Processor* c : m.compositors) {
-        if (!rendered.didRun(c->identifier()))
+    std::vector<BrickCompositorRole*> composite;
+    for (BrickCompositorRole* r : m.renderers) {
+        if (!rendered.didRun(r->processor().identifier()))
             continue;  // unchanged: rank 0 still holds last frame's composite
-        composite.push_back(c);
-        const auto& out =
-            static_cast<const ImageOutport&>(m.network->outport(c->identifier() + ".image"));
-        const Image& image = *out.getData();
+        composite.push_back(r);
+        const Image& image = *r->imageOutport().getData();
         std::vector<float> packed(image.color.size() * kPixelFloats);
         for (std::size_t p = 0; p < image.color.size(); ++p) {
             for (int k = 0; k < 4; ++k)
@@ -635,10 +644,14 @@ RunStatistics DataParallelRun::renderFrame() {
         }
         images.push_back(std::move(packed));
     }
+    const auto isOneOf = [](const std::string& id, const std::vector<Processor*>& group) {
+        return std::any_of(group.begin(), group.end(),
+                           [&](const Processor* p) { return p->identifier() == id; });
+    };
     for (const auto& record : rendered.ran) {
-        if (record.type == "FragmentCollector")
+        if (isOneOf(record.identifier, m.collectors))
             m.drawnTriangles = record.statistics.value("drawnTriangles", std::uint64_t(0));
-        if (record.type == "HybridCompositor") {
+        if (isOneOf(record.identifier, m.compositors)) {
             m.fragments = record.statistics.value("fragments", std::uint64_t(0));
             m.voxels = record.statistics.value("volumeVoxels", std::uint64_t(0));
         }
@@ -652,10 +665,14 @@ RunStatistics DataParallelRun::renderFrame() {
     if (m.job)
         m.job->agreeFrameReady();
     for (std::size_t i = 0; i < composite.size(); ++i) {
-        Processor* c = composite[i];
-        const auto& fragmentsPort = m.network->inport(c->identifier() + ".fragments");
-        const auto list =
-            static_cast<const FragmentListOutport*>(fragmentsPort.connections().front())->getData();
+        BrickCompositorRole* r = composite[i];
+        Processor* c = &r->processor();
+        const auto& sources = r->fragmentsInport().connections();
+        const auto* fragments =
+            sources.empty() ? nullptr : dynamic_cast<const FragmentListOutport*>(sources.front());
+        const auto list = fragments ? fragments->getData() : nullptr;
+        if (!list)
+            throw Error("--distribute data: '" + c->identifier() + "' rendered no fragment list");
         CompositeFigures figures;
         compositeAcrossRanks(m.job, m.tree, list->camera, images[i], figures);
         m.compositeMs += figures.milliseconds;
@@ -669,7 +686,7 @@ RunStatistics DataParallelRun::renderFrame() {
             std::find(m.compositors.begin(), m.compositors.end(), c) - m.compositors.begin());
         const glm::dvec4 bg = m.backgrounds[index];
         const glm::vec4 background(glm::vec3(glm::dvec3(bg) * bg.a), float(bg.a));
-        auto& out = static_cast<ImageOutport&>(m.network->outport(c->identifier() + ".image"));
+        Outport<Image>& out = r->imageOutport();
         const Image& brickImage = *out.getData();
         // The background first, per sub-sample, as the resolve applies it on one process;
         // then the box filter, as downsample.comp runs after the resolve.
@@ -685,8 +702,8 @@ RunStatistics DataParallelRun::renderFrame() {
         const int width = brickImage.width / n, height = brickImage.height / n;
         if (n > 1) {
             if (brickImage.width != width * n || brickImage.height != height * n)
-                throw Error("--distribute data: HybridCompositor '" + c->identifier() +
-                            "' gave a " + std::to_string(brickImage.width) + "x" +
+                throw Error("--distribute data: '" + c->identifier() + "' gave a " +
+                            std::to_string(brickImage.width) + "x" +
                             std::to_string(brickImage.height) + " image for " +
                             std::to_string(n * n) + " samples per pixel (a bug)");
             sum = downsampleSubsamples(sum, width, height, n);

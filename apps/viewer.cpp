@@ -16,6 +16,7 @@
 #include "core/processor_factory.h"
 #include "core/workspace.h"
 #include "data/data_properties.h"
+#include "data/roles.h"
 #include "gl/context.h"
 #include "gl/objects.h"
 #include "gl/shader.h"
@@ -31,29 +32,32 @@ class Viewer {
 public:
     Viewer(const ViewOptions& options, const ProcessorFactory& factory) : options_(options) {
         Workspace::load(network_, factory, options.workspace);
-        for (const auto& p : network_.processors()) {
-            if (!collector_ && p->info().identifier == "FragmentCollector")
-                collector_ = p.get();
-            if (!compositor_ && p->info().identifier == "HybridCompositor")
-                compositor_ = p.get();
-        }
-        if (!collector_ || !compositor_) {
+        // The first view (its camera is the one moved) and the first renderer of a composited
+        // image (what the window shows): the shipped FragmentCollector and HybridCompositor, or
+        // a plugin's processors with the same roles (data/roles.h).
+        const auto views = processorsWithRole<ViewRole>(network_);
+        const auto renderers = processorsWithRole<BrickCompositorRole>(network_);
+        if (views.empty() || renderers.empty()) {
             throw Error(options.workspace +
-                        ": strata view needs a FragmentCollector and a HybridCompositor");
+                        ": strata view needs a view and an image to show (a FragmentCollector "
+                        "and a HybridCompositor)");
         }
+        view_ = views.front();
+        renderer_ = renderers.front();
+        collector_ = &view_->processor();
+        compositor_ = &renderer_->processor();
         if (!options.size.empty()) {
             static const std::regex pattern(R"((\d{1,5})x(\d{1,5}))");
             std::smatch m;
             if (!std::regex_match(options.size, m, pattern)) {
                 throw UsageError("--size '" + options.size + "': expected WIDTHxHEIGHT");
             }
-            collector_->property("size")->setJson(Json::array({std::stoi(m[1]), std::stoi(m[2])}),
-                                                  "--size");
+            view_->sizeProperty().setJson(Json::array({std::stoi(m[1]), std::stoi(m[2])}),
+                                          "--size");
         }
-        camera_ = static_cast<CameraProperty*>(collector_->property("camera"));
-        const Json size = collector_->property("size")->toJson();
-        width_ = size[0].get<int>();
-        height_ = size[1].get<int>();
+        camera_ = &view_->cameraProperty();
+        width_ = view_->sizeProperty().get().x;
+        height_ = view_->sizeProperty().get().y;
 
         gl::Context::setShared(
             gl::Context::createWindow(width_, height_, "Strata", !options.hidden));
@@ -78,7 +82,7 @@ public:
         plan_ = std::make_unique<ExecutionPlan>(network_.compile({compositor_->identifier()}));
         // A collector that fits hands its fitted camera to the viewer once; interaction then
         // moves that camera (a fit on every frame would undo each zoom).
-        if (collector_->property("fit")->toJson().get<bool>())
+        if (view_->fitProperty().get())
             fitCamera();
     }
 
@@ -96,8 +100,10 @@ private:
     void frame() {
         // The image is drawn from the compositor's texture, without a download; the depth
         // complexity (a CPU ramp of the counts) is downloaded only while it is shown.
-        OutportBase* complexityPort = compositor_->outport("depthComplexity");
-        if (complexityPort->isRead() != showComplexity_) {
+        OutportBase* complexityPort = renderer_->complexityOutport();
+        if (!complexityPort)
+            showComplexity_ = false;
+        if (complexityPort && complexityPort->isRead() != showComplexity_) {
             complexityPort->setReadOutside(showComplexity_);
             if (showComplexity_)
                 compositor_->invalidate(InvalidationLevel::Output);
@@ -109,8 +115,8 @@ private:
                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
                     .count();
         }
-        const auto* port = static_cast<const ImageOutport*>(
-            compositor_->outport(showComplexity_ ? "depthComplexity" : "image"));
+        const auto* port =
+            showComplexity_ ? renderer_->complexityOutport() : &renderer_->imageOutport();
         const Image& image = *port->getData();
         const gl::Texture2D* shown = image.texture.get();
         if (!image.hasPixels() && !shown)
@@ -140,11 +146,16 @@ private:
         gl::Context::shared().swapBuffers();
         shown_ = true;
         char title[256];
-        const bool efd = collector_->property("earlyDiscard")->toJson().get<bool>();
+        // The layout and early discarding are the FragmentCollector's; another view may lack
+        // them.
+        const Property* discard = collector_->findProperty("earlyDiscard");
+        const bool efd = discard && discard->toJson() == Json(true);
+        const Property* layout = collector_->findProperty("layout");
+        const std::string layoutName =
+            layout && layout->toJson().is_string() ? layout->toJson().get<std::string>() : "";
         std::snprintf(title, sizeof title, "Strata — %s — %.1f ms (%.1f fps) — %s%s%s",
                       std::filesystem::path(options_.workspace).filename().c_str(), frameMs_,
-                      frameMs_ > 0 ? 1000.0 / frameMs_ : 0.0,
-                      collector_->property("layout")->toJson().get<std::string>().c_str(),
+                      frameMs_ > 0 ? 1000.0 / frameMs_ : 0.0, layoutName.c_str(),
                       efd ? " — early discard" : "", showComplexity_ ? " — depth complexity" : "");
         glfwSetWindowTitle(window_, title);
     }
@@ -157,14 +168,13 @@ private:
     // The camera that frames every input from the current view direction (the collector's fit),
     // made the viewer's camera with fit off again.
     void fitCamera() {
-        Property* fit = collector_->property("fit");
-        fit->setJson(true, "fit");
+        BoolProperty& fit = view_->fitProperty();
+        fit.set(true);
         network_.compile({collector_->identifier()}).run();
-        const auto* port =
-            static_cast<const FragmentListOutport*>(collector_->outport("fragments"));
-        const Camera fitted = port->getData()->camera;
-        fit->setJson(false, "fit");
-        camera_->set(fitted);
+        const std::optional<Camera> fitted = view_->renderedCamera();
+        fit.set(false);
+        if (fitted)
+            camera_->set(*fitted);
     }
 
     // Writes the current camera into the workspace file: the collector's camera replaced, its
@@ -213,12 +223,10 @@ private:
     }
 
     // Early fragment discarding applies only while the camera moves.
-    void setMoving(bool moving) {
-        collector_->property("cameraMoving")->setJson(moving, "cameraMoving");
-    }
+    void setMoving(bool moving) { view_->movingProperty().set(moving); }
     void toggleEarlyDiscard() {
-        Property* p = collector_->property("earlyDiscard");
-        p->setJson(!p->toJson().get<bool>(), "earlyDiscard");
+        if (Property* p = collector_->findProperty("earlyDiscard"); p && p->typeName() == "bool")
+            p->setJson(!p->toJson().get<bool>(), "earlyDiscard");
     }
 
     void key(int key, int mods) {
@@ -272,7 +280,9 @@ private:
     }
 
     void nextLayout() {
-        auto* layout = static_cast<OptionProperty*>(collector_->property("layout"));
+        auto* layout = dynamic_cast<OptionProperty*>(collector_->findProperty("layout"));
+        if (!layout)
+            return;
         const auto& options = layout->options();
         const auto it = std::find(options.begin(), options.end(), layout->get());
         layout->set(it + 1 == options.end() ? options.front() : *(it + 1));
@@ -369,8 +379,10 @@ private:
 
     ViewOptions options_;
     Network network_;
-    Processor* collector_ = nullptr;
-    Processor* compositor_ = nullptr;
+    ViewRole* view_ = nullptr;
+    BrickCompositorRole* renderer_ = nullptr;
+    Processor* collector_ = nullptr;   // the view's processor
+    Processor* compositor_ = nullptr;  // the renderer's
     CameraProperty* camera_ = nullptr;
     std::unique_ptr<ExecutionPlan> plan_;
     GLFWwindow* window_ = nullptr;

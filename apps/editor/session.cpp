@@ -10,6 +10,7 @@
 #include "data/data_properties.h"
 #include "data/fragment_list.h"
 #include "data/image.h"
+#include "data/roles.h"
 #include "data/volume.h"
 #include "gl/context.h"
 #include "io/image_io.h"
@@ -257,6 +258,7 @@ Json Session::stateOnEngine() {
     for (const auto& p : network_->processors()) {
         Json node = describeProcessor(*p, factory_.module(p->info().identifier), true);
         node["id"] = p->identifier();
+        node["roles"] = roleNames(*p);  // the page finds the view to drag by its role
         node["valid"] = p->isValid();
         if (auto it = lastMilliseconds_.find(p->identifier()); it != lastMilliseconds_.end())
             node["milliseconds"] = it->second;
@@ -338,10 +340,8 @@ void Session::setDragging(bool dragging) {
     if (dragging == dragging_)
         return;
     dragging_ = dragging;
-    for (const auto& p : network_->processors())
-        if (Property* moving = p->findProperty("cameraMoving");
-            moving && moving->typeName() == "bool")
-            moving->setJson(dragging, p->identifier() + ".cameraMoving");
+    for (ViewRole* view : processorsWithRole<ViewRole>(*network_))
+        view->movingProperty().set(dragging);
 }
 
 Json Session::edit(const Json& request) {
@@ -553,10 +553,10 @@ Json Session::save(const std::string& name) {
 Json Session::camera(const Json& request) {
     return onEngine([this, request] {
         const std::string id = text(request, "id");
-        Processor& collector = network_->get(id);
-        auto* property = dynamic_cast<CameraProperty*>(collector.findProperty("camera"));
-        if (!property)
-            throw Error("camera: '" + id + "' has no camera");
+        ViewRole* view = roleOf<ViewRole>(network_->get(id));
+        if (!view)
+            throw Error("camera: '" + id + "' has no camera (it is no view)");
+        CameraProperty* property = &view->cameraProperty();
         const std::string action = text(request, "action");
         // Refused before anything changes.
         if (action != "orbit" && action != "pan" && action != "zoom" && action != "release" &&
@@ -567,33 +567,28 @@ Json Session::camera(const Json& request) {
             throw Error("camera: zoom factor " + std::to_string(factor) + " is out of range");
         const std::string before = Workspace::toString(*network_);  // for undo, before any change
         Camera c = property->get();
-        Property* fit = collector.findProperty("fit");
-        // The camera the last capture used: the fitted one when fit is on.
-        const auto* fragments =
-            dynamic_cast<const Outport<FragmentList>*>(collector.outport("fragments"));
+        BoolProperty& fit = view->fitProperty();
         if (action == "fit") {
-            // The collector's own framing (its fit) from the current view direction, kept as
-            // the camera with fit as it was: what the viewer's R does.
-            if (!fit || !fragments)
-                throw Error("camera: '" + id + "' cannot fit its camera");
-            const Json fitBefore = fit->toJson();
-            fit->setJson(true, id + ".fit");
+            // The view's own framing (its fit) from the current view direction, kept as the
+            // camera with fit as it was: what the viewer's R does.
+            const bool fitBefore = fit.get();
+            fit.set(true);
             try {
                 network_->compile({id}).run();
             } catch (const Error&) {
-                fit->setJson(fitBefore, id + ".fit");
+                fit.set(fitBefore);
                 throw;
             }
-            if (fragments->getData())
-                c = fragments->getData()->camera;
-            fit->setJson(fitBefore, id + ".fit");
-        } else if (fit && fit->toJson() == Json(true) && action != "release") {
-            // Moving a framed view: the view shown (the fitted camera) becomes the camera and
-            // fit goes off, so that a zoom zooms and the next frame starts where this one is,
-            // as the viewer does.
-            if (fragments && fragments->getData())
-                c = fragments->getData()->camera;
-            fit->setJson(false, id + ".fit");
+            if (const auto fitted = view->renderedCamera())
+                c = *fitted;
+            fit.set(fitBefore);
+        } else if (fit.get() && action != "release") {
+            // Moving a framed view: the view shown (the fitted camera, the one the last run
+            // rendered) becomes the camera and fit goes off, so that a zoom zooms and the next
+            // frame starts where this one is, as the viewer does.
+            if (const auto shown = view->renderedCamera())
+                c = *shown;
+            fit.set(false);
         }
         if (action == "orbit")
             c.orbit(number(request, "dx", 0), number(request, "dy", 0));
@@ -602,8 +597,7 @@ Json Session::camera(const Json& request) {
         else if (action == "zoom")
             c.zoom(factor);
         property->set(c);
-        if (Property* moving = collector.findProperty("cameraMoving"))
-            moving->setJson(action != "release" && action != "fit", id + ".cameraMoving");
+        view->movingProperty().set(action != "release" && action != "fit");
         const std::string key = "camera:" + id;
         if (key != lastMergeKey_ || undo_.empty())
             undo_.push_back(before);

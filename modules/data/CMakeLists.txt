@@ -9,6 +9,7 @@ add_library(strata_data
     color_maps.cpp
     transfer_function.cpp
     data_properties.cpp
+    roles.cpp
     molecule.cpp
 )
 target_include_directories(strata_data PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/modules>)

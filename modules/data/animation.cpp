@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "core/network.h"
 #include "data_properties.h"
+#include "roles.h"
 
 namespace strata {
 
@@ -30,15 +31,12 @@ Json interpolateValue(const Json& a, const Json& b, double f, bool integer) {
 
 Animation orbitAnimation(Network& network, int frames, const std::string& who) {
     Animation animation;
-    for (const auto& p : network.processors()) {
-        if (p->info().identifier == "FragmentCollector") {
-            animation.camera = p->property("camera");
-            break;
-        }
-    }
-    if (!animation.camera)
-        throw Error(who + " needs a FragmentCollector");
-    const Camera base = static_cast<CameraProperty*>(animation.camera)->get();
+    const std::vector<ViewRole*> views = processorsWithRole<ViewRole>(network);
+    if (views.empty())
+        throw Error(who + " needs a view to turn (a FragmentCollector)");
+    CameraProperty& camera = views.front()->cameraProperty();
+    animation.camera = &camera;
+    const Camera base = camera.get();
     for (int i = 0; i < frames; ++i) {
         Camera c = base;
         c.orbit(360.0 * i / frames, 0.0);

@@ -27,6 +27,7 @@
 #include "data/image.h"
 #include "data/mesh.h"
 #include "data/molecule.h"
+#include "data/roles.h"
 #include "data/volume.h"
 #include "gl/context.h"
 #include "gl/shader_source.h"
@@ -546,6 +547,33 @@ public:
         return out;
     }
     std::string type(const std::string& id) const { return network_->get(id).info().identifier; }
+    // The roles the processor has (data/roles.h), each with the identifiers of the properties
+    // it hands out: {"view": {"size": ..., "camera": ..., "fit": ..., "moving": ...},
+    // "frameWriter": {"frame": ..., "suffix": ...}, "brickCompositor": {"image": port}}.
+    py::dict roles(const std::string& id) const {
+        Processor& p = network_->get(id);
+        py::dict out;
+        if (ViewRole* v = roleOf<ViewRole>(p)) {
+            py::dict d;
+            d["size"] = v->sizeProperty().identifier();
+            d["camera"] = v->cameraProperty().identifier();
+            d["fit"] = v->fitProperty().identifier();
+            d["moving"] = v->movingProperty().identifier();
+            out["view"] = d;
+        }
+        if (FrameWriterRole* w = roleOf<FrameWriterRole>(p)) {
+            py::dict d;
+            d["frame"] = w->frameProperty().identifier();
+            d["suffix"] = w->suffixProperty().identifier();
+            out["frameWriter"] = d;
+        }
+        if (BrickCompositorRole* r = roleOf<BrickCompositorRole>(p)) {
+            py::dict d;
+            d["image"] = r->imageOutport().path();
+            out["brickCompositor"] = d;
+        }
+        return out;
+    }
     bool valid(const std::string& id) const { return network_->get(id).isValid(); }
 
     // The processor as `strata info --json` describes its type, with each property's current
@@ -559,6 +587,19 @@ public:
         return toPython(describeProcessor(p, module, true));
     }
 
+    // The data type an outport carries ("Image", "Volume", ...).
+    std::string portType(const std::string& path) const {
+        return network_->outport(path).dataTypeName();
+    }
+    // The camera a view's last run rendered with (the fitted one when fit is on), or None.
+    py::object renderedCamera(const std::string& id) const {
+        ViewRole* view = roleOf<ViewRole>(network_->get(id));
+        if (!view)
+            throw Error("'" + id + "' is no view (it has no camera to render with)");
+        if (const auto camera = view->renderedCamera())
+            return toPython(PropertyTraits<Camera>::toJson(*camera));
+        return py::none();
+    }
     py::object getProperty(const std::string& path) const {
         return toPython(network_->property(path).toJson());
     }
@@ -988,6 +1029,9 @@ PYBIND11_MODULE(_strata, m) {
         .def("unlink", &PyNetwork::unlink, py::arg("from_property"), py::arg("to_property"))
         .def("ids", &PyNetwork::ids)
         .def("type", &PyNetwork::type, py::arg("id"))
+        .def("roles", &PyNetwork::roles, py::arg("id"))
+        .def("rendered_camera", &PyNetwork::renderedCamera, py::arg("id"))
+        .def("port_type", &PyNetwork::portType, py::arg("path"))
         .def("is_valid", &PyNetwork::valid, py::arg("id"))
         .def("describe", &PyNetwork::describe, py::arg("id"))
         .def("get_property", &PyNetwork::getProperty, py::arg("path"))

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "core/processor.h"
+#include "data/roles.h"
 #include "ports/deep_image_port.h"
 
 namespace strata {
@@ -12,12 +13,17 @@ namespace strata {
 // the ray steps they hold). Flattening the file with "over" (oiiotool --flatten, Nuke's
 // DeepToImage) gives the compositor's image without its background. Like ImageWriter the file
 // is written by writeOutputFile, never seen half-written, and only inside the output places.
-class DeepImageWriter : public Processor {
+class DeepImageWriter : public Processor, public FrameWriterRole {
 public:
     explicit DeepImageWriter(std::string identifier);
 
     static const ProcessorInfo& processorInfo();
     const ProcessorInfo& info() const override { return processorInfo(); }
+
+    // FrameWriterRole
+    Processor& processor() override { return *this; }
+    IntProperty& frameProperty() override { return frame_; }
+    StringProperty& suffixProperty() override { return suffix_; }
     void process() override;
     Json statistics() const override;
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "core/processor.h"
+#include "data/roles.h"
 #include "ports/image_port.h"
 
 namespace strata {
@@ -11,12 +12,17 @@ namespace strata {
 // alpha) or EXR (linear float, premultiplied, with the depth as channel Z). The output folder is
 // the network's (OutputPlaces); a directory leading outside it is refused. The file is written
 // by writeOutputFile, so it is never seen half-written.
-class ImageWriter : public Processor {
+class ImageWriter : public Processor, public FrameWriterRole {
 public:
     explicit ImageWriter(std::string identifier);
 
     static const ProcessorInfo& processorInfo();
     const ProcessorInfo& info() const override { return processorInfo(); }
+
+    // FrameWriterRole
+    Processor& processor() override { return *this; }
+    IntProperty& frameProperty() override { return frame_; }
+    StringProperty& suffixProperty() override { return suffix_; }
     void process() override;
     Json statistics() const override;
 

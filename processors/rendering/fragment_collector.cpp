@@ -99,6 +99,12 @@ FragmentCollector::FragmentCollector(std::string identifier)
 
 FragmentCollector::~FragmentCollector() = default;
 
+std::optional<Camera> FragmentCollector::renderedCamera() const {
+    if (const auto list = fragments_.getData())
+        return list->camera;
+    return std::nullopt;
+}
+
 void FragmentCollector::loaded(const Json& savedProperties) {
     if (!savedProperties.contains("camera") && !savedProperties.contains("fit"))
         fit_.set(true);

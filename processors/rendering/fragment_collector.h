@@ -5,6 +5,7 @@
 
 #include "core/processor.h"
 #include "data/data_properties.h"
+#include "data/roles.h"
 #include "gl/objects.h"
 #include "gl/shader.h"
 #include "gl/timer_query.h"
@@ -51,7 +52,7 @@ namespace strata {
 // Early fragment discarding (property earlyDiscard, the paper's heuristic): while cameraMoving
 // is on, fragments farther than the previous frame's opaque-enough depth times (1 + margin) are
 // not stored. When the camera stops (cameraMoving off) the next frame is complete again.
-class FragmentCollector : public Processor {
+class FragmentCollector : public Processor, public ViewRole {
 public:
     explicit FragmentCollector(std::string identifier);
     ~FragmentCollector() override;
@@ -68,6 +69,15 @@ public:
 
     CameraProperty& camera() { return camera_; }
     IntVec2Property& size() { return size_; }
+
+    // ViewRole
+    Processor& processor() override { return *this; }
+    IntVec2Property& sizeProperty() override { return size_; }
+    CameraProperty& cameraProperty() override { return camera_; }
+    BoolProperty& fitProperty() override { return fit_; }
+    BoolProperty& movingProperty() override { return cameraMoving_; }
+    FloatListProperty* clipBoxProperty() override { return &clipBox_; }
+    std::optional<Camera> renderedCamera() const override;
 
 private:
     ABufferLayout& currentLayout();

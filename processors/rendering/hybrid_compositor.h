@@ -2,6 +2,7 @@
 
 #include "core/processor.h"
 #include "data/data_properties.h"
+#include "data/roles.h"
 #include "gl/shader.h"
 #include "gl/timer_query.h"
 #include "ports/deep_image_port.h"
@@ -40,7 +41,7 @@ namespace strata {
 // alpha 1; "over" of them front to back is the image before the background (no sample).
 // Supersampled captures and the `mark` overflow policy are refused for it
 // (docs/abuffer.md#deep-output).
-class HybridCompositor : public Processor {
+class HybridCompositor : public Processor, public BrickCompositorRole {
 public:
     explicit HybridCompositor(std::string identifier);
     ~HybridCompositor() override;
@@ -56,8 +57,19 @@ public:
     // sub-sample: premultiplied colour and ray depth, and the fragment counts), and no
     // downsample runs, so that the ranks' bricks can be composited per sub-sample and box
     // filtered after compositing. Off (the default), or with samples 1, nothing changes.
-    void setSubsampleOutput(bool on) { subsampleOutput_ = on; }
+    void setSubsampleOutput(bool on) override { subsampleOutput_ = on; }
     bool subsampleOutput() const { return subsampleOutput_; }
+
+    // BrickCompositorRole
+    Processor& processor() override { return *this; }
+    ColorAlphaProperty& backgroundProperty() override { return background_; }
+    Outport<Image>& imageOutport() override { return image_; }
+    Outport<Image>* complexityOutport() override { return &depthComplexity_; }
+    // Fragment counts and deep images of bricks are not composited.
+    std::vector<Uncompositable> uncompositableOutports() const override {
+        return {{&depthComplexity_, "fragment counts"}, {&deep_, "deep images"}};
+    }
+    InportBase& fragmentsInport() override { return fragments_; }
 
 private:
     const gl::Program& resolveProgram(const FragmentList& list, int volumes, bool deep);

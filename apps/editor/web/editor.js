@@ -1154,8 +1154,10 @@ function tickProgress() {
   if (now - runningSince.at > 1000 && now - lastPoll > 1000) { lastPoll = now; refresh(); }
 }
 
+// The view the preview's drags move: the first processor with the view role (a
+// FragmentCollector, or a plugin's view), as the server reports it.
 function collectorId() {
-  const n = state.nodes.find((x) => x.type === "FragmentCollector");
+  const n = state.nodes.find((x) => (x.roles || []).includes("view"));
   return n ? n.id : null;
 }
 

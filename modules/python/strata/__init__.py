@@ -457,11 +457,12 @@ class Processor:
             self._network._net.set_property(path, text)
         except Error as e:
             raise PropertyError(str(e)) from None
-        if name in ("camera", "fit") and self._id in self._network._framing:
+        view = self._network._framing.get(self._id)
+        if view and name in (view["camera"], view["fit"]):
             # A camera given after add() is the user's own: the framing add() turned on stops.
-            self._network._framing.discard(self._id)
-            if name == "camera":
-                self._network._net.set_property(f"{self._id}.fit", "false")
+            del self._network._framing[self._id]
+            if name == view["camera"]:
+                self._network._net.set_property(f"{self._id}.{view['fit']}", "false")
 
     def set(self, /, **properties: Any) -> "Processor":
         """Sets several properties; returns the processor."""
@@ -583,15 +584,16 @@ class Network:
 
     def __init__(self) -> None:
         self._net = _strata.Network()
-        # FragmentCollectors that add() gave `fit` because no camera was given.
-        self._framing: set = set()
+        # Views (FragmentCollectors) that add() gave `fit` because no camera was given, with
+        # the names of their view properties.
+        self._framing: Dict[str, Dict[str, str]] = {}
         self._output_told = False  # whether writing into the default folder was said
 
     @classmethod
     def load(cls, path: Union[str, "_os.PathLike[str]"]) -> "Network":
         net = cls.__new__(cls)
         net._net = _strata.Network.load(_os.fspath(path))
-        net._framing = set()
+        net._framing = {}
         net._output_told = False
         return net
 
@@ -608,9 +610,10 @@ class Network:
         except Exception:
             self._net.remove(id)
             raise
-        if type == "FragmentCollector" and not {"camera", "fit"} & properties.keys():
-            self._net.set_property(f"{id}.fit", "true")
-            self._framing.add(id)
+        view = self._net.roles(id).get("view")
+        if view and not {view["camera"], view["fit"]} & properties.keys():
+            self._net.set_property(f"{id}.{view['fit']}", "true")
+            self._framing[id] = view
         return processor
 
     def add_data(self, id: str, data: Union[Volume, Mesh, Molecule]) -> Processor:
@@ -632,7 +635,7 @@ class Network:
     def remove(self, id: str) -> None:
         """Removes the processor with its connections and links."""
         self._net.remove(id)
-        self._framing.discard(id)
+        self._framing.pop(id, None)
 
     def connect(self, from_port: str, to_port: str) -> None:
         """Connects "processor.outport" to "processor.inport"."""
@@ -754,12 +757,12 @@ class Network:
 
         image_port = self._image_port(port, "show")
         self._net.output(image_port)  # an unknown port is refused here, with close matches
-        collectors = [i for i in self._net.ids() if self._net.type(i) == "FragmentCollector"]
-        collector = collectors[0] if collectors else None
-        size = (self._net.get_property(f"{collector}.size") if collector else (480, 360))
+        views = self._views()
+        view = views[0] if views else None
+        size = (self._net.get_property(f"{view[0]}.{view[1]['size']}") if view else (480, 360))
         if getattr(self, "_view", None) is not None:
             self._view.close()
-        self._view = LiveView(self, image_port, collector, int(size[0]), int(size[1]))
+        self._view = LiveView(self, image_port, view, int(size[0]), int(size[1]))
         return self._view
 
     # --- Animations: the command line's --orbit, --path and --sweep, one frame at a time ----
@@ -797,31 +800,49 @@ class Network:
         original = target[name]
         image_port = self._image_port(port, "sweep")
         writers = self._writers()
-        suffixes = {w: self[w]["suffix"] for w in writers}
+        suffixes = {w: self[w][r["suffix"]] for w, r in writers.items()}
         try:
             for value in values:
                 target[name] = value
                 label = _json.dumps(target[name], separators=(",", ":")).replace("/", "_")
-                for w in writers:
-                    self[w]["suffix"] = f"{suffixes[w]}_{property}={label}"
+                for w, r in writers.items():
+                    self[w][r["suffix"]] = f"{suffixes[w]}_{property}={label}"
                 self.run(progress=progress)
                 yield value, self.image(image_port)
         finally:
             target[name] = original
-            for w in writers:
-                self[w]["suffix"] = suffixes[w]
+            for w, r in writers.items():
+                self[w][r["suffix"]] = suffixes[w]
 
-    def _writers(self) -> List[str]:
-        return [i for i in self._net.ids()
-                if self._net.type(i) in ("ImageWriter", "DeepImageWriter")]
+    def _views(self) -> List[Tuple[str, Dict[str, str]]]:
+        """The processors with the view role (FragmentCollector, a plugin's view), each with
+        the names of its size, camera, fit and moving properties."""
+        views = []
+        for i in self._net.ids():
+            view = self._net.roles(i).get("view")
+            if view:
+                views.append((i, view))
+        return views
+
+    def _writers(self) -> Dict[str, Dict[str, str]]:
+        """The processors with the frame-writer role (ImageWriter, DeepImageWriter, ...), each
+        with the names of its frame and suffix properties."""
+        writers = {}
+        for i in self._net.ids():
+            writer = self._net.roles(i).get("frameWriter")
+            if writer:
+                writers[i] = writer
+        return writers
 
     def _image_port(self, port: Optional[str], call: str) -> str:
         if port is not None:
             return port
         for source, target in self._net.connections():
-            if self._net.type(target.split(".")[0]) == "ImageWriter":
+            writer = target.split(".")[0]
+            if "frameWriter" in self._net.roles(writer) and \
+                    self._net.port_type(source) == "Image":
                 return source
-        raise Error(f"{call}: name the image port to yield (no ImageWriter reads one)")
+        raise Error(f"{call}: name the image port to yield (no writer of images reads one)")
 
     def _animate(self, animation: Dict[str, Any], port: Optional[str], moving: bool,
                  progress: Union[None, bool, Callable[[Dict[str, Any]], None]]
@@ -829,24 +850,28 @@ class Network:
         image_port = self._image_port(port, "orbit" if not animation["properties"] else
                                       "camera_path")
         camera = animation["camera"]
-        collector = camera.split(".")[0]
+        view = camera.split(".")[0]
         writers = self._writers()
+        frames = [f"{w}.{r['frame']}" for w, r in writers.items()]
         saved = {camera: self._net.get_property(camera)}
         for path in animation["properties"]:
             saved[path] = self._net.get_property(path)
-        for w in writers:
-            saved[f"{w}.frame"] = self._net.get_property(f"{w}.frame")
-        if moving:
-            saved[f"{collector}.cameraMoving"] = self._net.get_property(f"{collector}.cameraMoving")
+        for path in frames:
+            saved[path] = self._net.get_property(path)
+        # A camera path may turn a camera that is no view's: then nothing is set moving.
+        view_role = self._net.roles(view).get("view")
+        moving_path = f"{view}.{view_role['moving']}" if moving and view_role else None
+        if moving_path:
+            saved[moving_path] = self._net.get_property(moving_path)
         try:
-            if moving:
-                self._net.set_property(f"{collector}.cameraMoving", "true")
+            if moving_path:
+                self._net.set_property(moving_path, "true")
             for i, c in enumerate(animation["cameras"]):
                 self._net.set_property(camera, _json.dumps(c))
                 for path, values in animation["properties"].items():
                     self._net.set_property(path, _json.dumps(values[i]))
-                for w in writers:
-                    self._net.set_property(f"{w}.frame", str(i))
+                for path in frames:
+                    self._net.set_property(path, str(i))
                 self.run(progress=progress)
                 yield self.image(image_port)
         finally:

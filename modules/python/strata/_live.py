@@ -21,7 +21,7 @@ import json
 import secrets
 import threading
 import urllib.parse
-from typing import Any, Callable, Dict, List, Optional
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
 # Calls that change what the view shows: a new frame follows each.
 _CHANGING = {"add", "add_data", "set_data", "remove", "connect", "disconnect", "link", "unlink",
@@ -126,11 +126,14 @@ class LiveView:
     """A running view: `url` is its page; in a notebook it shows itself as a frame holding the
     page (`_repr_html_`). `close()` stops it (and gives the network its plain engine back)."""
 
-    def __init__(self, network: Any, port: str, collector: Optional[str], width: int,
-                 height: int):
+    def __init__(self, network: Any, port: str,
+                 view: Optional[Tuple[str, Dict[str, str]]], width: int, height: int):
         self._network = network
         self._port = port
-        self._collector = collector
+        # The view dragging moves (a processor with the view role) and the names of its
+        # camera and fit properties.
+        self._collector = view[0] if view else None
+        self._view_properties = view[1] if view else {}
         self.width, self.height = width, height
         self._lock = threading.RLock()
         self._state = threading.Condition()
@@ -215,13 +218,13 @@ class LiveView:
                 with self._lock:
                     net = self._native
                     if moves and self._collector:
-                        camera_path = f"{self._collector}.camera"
-                        fit_path = f"{self._collector}.fit"
+                        camera_path = f"{self._collector}.{self._view_properties['camera']}"
+                        fit_path = f"{self._collector}.{self._view_properties['fit']}"
                         camera = net.get_property(camera_path)
                         if net.get_property(fit_path):
                             # A framed view: the view shown becomes the camera, fit goes off
                             # (as in the editor and the viewer), so that a zoom zooms.
-                            fitted = net.statistics(self._collector).get("camera")
+                            fitted = net.rendered_camera(self._collector)
                             if fitted:
                                 camera = fitted
                             net.set_property(fit_path, "false")
