@@ -18,6 +18,8 @@
 #include "editor/session.h"
 #include "gl/context.h"
 #include "hybrid/hybrid_module.h"
+#include "hybrid/module_loader.h"
+#include "io/image_io.h"
 #include "ports/image_port.h"
 
 namespace strata::editor {
@@ -402,6 +404,53 @@ TEST_F(SessionTest, TheDefaultPreviewIsWhatAWriterWrites) {
       "links": []})";
     Session session(factory, file);
     EXPECT_EQ(session.state()["preview"]["port"], "legend.image");
+}
+
+// A plugin's view (tests/modules/plugin_test_roles.cpp: TestView, whose camera property is
+// called "eye" and whose image tells the camera's azimuth in its red channel) gets the
+// editor's camera and preview as a FragmentCollector does: the page finds it by its role, a
+// drag orbits its camera, the preview shows the new view, and moving it is undoable.
+TEST_F(SessionTest, APluginsViewGetsTheCameraAndThePreview) {
+    loadModule(PLUGIN_TEST_ROLES, factory);
+    std::ofstream(file) << R"({"strata": 1, "processors": [
+        {"id": "view", "type": "TestView", "properties": {"resolution": [8, 6],
+         "eye": {"from": [3, 0, 0], "to": [0, 0, 0], "up": [0, 0, 1]}}},
+        {"id": "text", "type": "TestTextWriter"}],
+      "connections": [["view.image", "text.image"]]})";
+    Session session(factory, file);
+    const auto red = [&] {
+        settled(session);
+        const std::string png = session.preview().second;
+        EXPECT_FALSE(png.empty()) << session.state()["preview"].dump();
+        const fs::path shown = folder / "preview.png";
+        std::ofstream(shown, std::ios::binary) << png;
+        const Image image = readImage(shown.string());
+        EXPECT_EQ(image.width, 8);
+        return image.at(0, 0).r;
+    };
+    EXPECT_EQ(session.state()["preview"]["port"], "view.image");
+    std::vector<std::string> roles;
+    const Json state = session.state();  // held: the loop reads into it
+    for (const Json& node : state["nodes"])
+        if (node["id"] == "view")
+            roles = node["roles"].get<std::vector<std::string>>();
+    EXPECT_EQ(roles, std::vector<std::string>{"view"});
+    EXPECT_NEAR(red(), 0.0f, 0.003f);  // azimuth 0 (8-bit sRGB)
+    // A quarter turn: the red of a quarter azimuth, in sRGB 8 bits.
+    session.camera({{"id", "view"}, {"action", "orbit"}, {"dx", 90}, {"dy", 0}});
+    EXPECT_EQ(value(session, "view", "busy"), true);  // moving until released
+    session.camera({{"id", "view"}, {"action", "release"}});
+    EXPECT_EQ(value(session, "view", "busy"), false);
+    EXPECT_NEAR(red(), 0.25f, 0.003f);
+    const Json eye = value(session, "view", "eye");
+    EXPECT_NEAR(eye["from"][1].get<double>(), 3.0, 1e-9);
+    // Fit: the view's own framing, from its rendered camera (the eye 10 units out).
+    session.camera({{"id", "view"}, {"action", "fit"}});
+    EXPECT_NEAR(value(session, "view", "eye")["from"][1].get<double>(), 10.0, 1e-9);
+    session.undo();
+    EXPECT_NEAR(value(session, "view", "eye")["from"][1].get<double>(), 3.0, 1e-9);
+    // A processor without the role has no camera to move.
+    EXPECT_THROW(session.camera({{"id", "text"}, {"action", "orbit"}}), Error);
 }
 
 class GatedSessionTest : public SessionTest {

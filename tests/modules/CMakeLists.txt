@@ -16,6 +16,8 @@ add_custom_command(TARGET plugin_test POST_BUILD
     COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_CURRENT_SOURCE_DIR}/glsl
             $<TARGET_FILE_DIR:plugin_test>/glsl)
 strata_test_module(plugin_test_extra good plugin_test_extra.cpp)
+# Processors with the engine's roles (data/roles.h), in a folder of its own.
+strata_test_module(plugin_test_roles roles plugin_test_roles.cpp)
 
 set(_bad_modules "")
 foreach(_case VERSION ABI LAYOUT NAME RESERVED THROWS NO_ENTRY)
@@ -40,6 +42,8 @@ target_compile_definitions(strata_module_tests PRIVATE
     STRATA_EXECUTABLE="$<TARGET_FILE:strata>"
     PLUGIN_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
     PLUGIN_TEST_GOOD_DIR="${CMAKE_CURRENT_BINARY_DIR}/good"
-    PLUGIN_TEST_BAD_DIR="${CMAKE_CURRENT_BINARY_DIR}/bad")
-add_dependencies(strata_module_tests strata plugin_test plugin_test_extra ${_bad_modules})
+    PLUGIN_TEST_BAD_DIR="${CMAKE_CURRENT_BINARY_DIR}/bad"
+    PLUGIN_TEST_ROLES="$<TARGET_FILE:plugin_test_roles>")
+add_dependencies(strata_module_tests strata plugin_test plugin_test_extra plugin_test_roles
+                 ${_bad_modules})
 gtest_discover_tests(strata_module_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS modules)

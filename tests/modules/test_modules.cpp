@@ -294,6 +294,58 @@ TEST_F(ModuleCli, ModulesFromTheEnvironmentAndBeforeTheCommand) {
     expectRamp();
 }
 
+// A plugin's view and writer (plugin_test_roles: TestView, TestTextWriter), whose properties
+// have names of their own, get what the command line gives the shipped FragmentCollector and
+// ImageWriter, through their roles: --size, --orbit with --frames, --sweep, --interactive and
+// --fit.
+TEST_F(ModuleCli, APluginsViewAndWriterGetTheFrontDoorsOptionsThroughTheirRoles) {
+    const fs::path workspace = dir_ / "roles.json";
+    std::ofstream(workspace) << R"({"strata": 1, "processors": [
+        {"id": "view", "type": "TestView", "properties": {"resolution": [8, 6],
+         "eye": {"from": [3, 0, 0], "to": [0, 0, 0], "up": [0, 0, 1]}}},
+        {"id": "text", "type": "TestTextWriter"}],
+      "connections": [["view.image", "text.image"]]})";
+    const std::string run = "run " + workspace.string() + " --module " PLUGIN_TEST_ROLES +
+                            " --output " + (dir_ / "out").string();
+    const auto line = [&](const std::string& name) {
+        std::ifstream in(dir_ / "out" / name);
+        std::string text;
+        std::getline(in, text);
+        return text;
+    };
+    // The eye at +x: azimuth 0 turns; four orbit frames turn it by a quarter each; frames 1
+    // and 2 only; each tint of the sweep in a file of its own.
+    auto r = runStrata(run + " --size 20x10 --orbit 4 --frames 1:3 --sweep view.tint=0.25,0.75");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_EQ(line("text_0001_view.tint=0.25.txt"), "20x10 0.2500 0.2500 0.0000");
+    EXPECT_EQ(line("text_0001_view.tint=0.75.txt"), "20x10 0.2500 0.7500 0.0000");
+    EXPECT_EQ(line("text_0002_view.tint=0.25.txt"), "20x10 0.5000 0.2500 0.0000");
+    EXPECT_EQ(line("text_0002_view.tint=0.75.txt"), "20x10 0.5000 0.7500 0.0000");
+    EXPECT_FALSE(fs::exists(dir_ / "out" / "text_0000_view.tint=0.25.txt"));
+    EXPECT_FALSE(fs::exists(dir_ / "out" / "text_0003_view.tint=0.25.txt"));
+    EXPECT_NE(r.output.find("wrote " + (dir_ / "out" / "text_0002_view.tint=0.75.txt").string()),
+              std::string::npos)
+        << r.output;
+    // --interactive: the camera moves (blue 1) in every frame.
+    r = runStrata(run + " --orbit 2 --interactive");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_EQ(line("text_0001.txt"), "8x6 0.5000 0.5000 1.0000");
+    // --fit turns the view's own framing on; a single run writes the unnumbered file.
+    r = runStrata(run + " --fit --size 3x2 --stats " + (dir_ / "stats.json").string());
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_EQ(line("text.txt"), "3x2 0.0000 0.5000 0.0000");
+    std::ifstream statsFile(dir_ / "stats.json");
+    const strata::Json stats = strata::Json::parse(statsFile);
+    bool framed = false;
+    for (const strata::Json& record : stats["run"]["ran"]) {
+        if (record["id"] == "view") {
+            EXPECT_DOUBLE_EQ(record["statistics"]["eyeDistance"].get<double>(), 10.0);
+            framed = true;
+        }
+    }
+    EXPECT_TRUE(framed) << stats.dump();
+}
+
 TEST_F(ModuleCli, WithoutTheModuleTheWorkspaceSaysWhatIsMissing) {
     const auto r = runStrata("validate " + workspace(), "STRATA_MODULE_PATH=");
     EXPECT_EQ(r.exitCode, 1);

@@ -1,0 +1,150 @@
+// plugin_test_roles: a plugin module whose processors have the engine's roles (data/roles.h)
+// and are nothing like the shipped ones, so that the front doors can be seen to find them by
+// role: TestView owns a view (ViewRole) and draws it as a flat image that tells the camera's
+// azimuth, the sweep's tint and whether the camera moves; TestTextWriter writes one text file
+// per run (FrameWriterRole) naming what it got. Their properties have names of their own
+// (resolution, eye, frame, busy; number, tag): the front doors go through the roles.
+//
+// tests/modules/test_modules.cpp (strata run --size, --fit, --orbit, --frames, --sweep,
+// --interactive) and tests/editor/test_session.cpp (the editor's camera and preview) use it.
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "core/output_file.h"
+#include "core/processor.h"
+#include "data/roles.h"
+#include "hybrid/module.h"
+#include "ports/image_port.h"
+#include "processors/output/output_name.h"
+
+namespace plugin_test_roles {
+namespace {
+
+using namespace strata;
+
+// Every pixel: (azimuth of the eye about the target, in turns [0, 1); tint; 1 while the camera
+// moves, else 0; 1). Framing (fit) puts the eye at distance 10 from the target, keeping its
+// direction: the camera the view renders with, which renderedCamera() reports.
+class TestView : public Processor, public ViewRole {
+public:
+    explicit TestView(std::string identifier)
+        : Processor(std::move(identifier)),
+          size_("resolution", "Resolution", {8, 6}, {1, 1}, {4096, 4096}, "Image size"),
+          camera_("eye", "Eye", Camera{}, "The camera"),
+          fit_("frame", "Frame", false, "Put the eye 10 units from the target"),
+          moving_("busy", "Busy", false, "The camera is moving"),
+          tint_("tint", "Tint", 0.5, 0.0, 1.0, "The image's green"),
+          image_("image", "The view") {
+        addProperty(size_);
+        addProperty(camera_);
+        addProperty(fit_);
+        addProperty(moving_);
+        addProperty(tint_);
+        addPort(image_);
+    }
+    static const ProcessorInfo& processorInfo() {
+        static const ProcessorInfo info{"TestView", "Test View", "Test",
+                                        "A view that draws its camera's azimuth "
+                                        "(plugin_test_roles)."};
+        return info;
+    }
+    const ProcessorInfo& info() const override { return processorInfo(); }
+    void process() override {
+        Camera c = camera_.get();
+        if (fit_.get())
+            c.from = c.to + 10.0 * glm::normalize(c.from - c.to);
+        rendered_ = c;
+        const glm::dvec3 d = c.from - c.to;
+        double turns = std::atan2(d.y, d.x) / (2.0 * M_PI);
+        if (turns < 0.0)
+            turns += 1.0;
+        auto image = std::make_shared<Image>(size_.get().x, size_.get().y);
+        const glm::vec4 pixel(float(turns), float(tint_.get()), moving_.get() ? 1.0f : 0.0f, 1.0f);
+        for (auto& p : image->color)
+            p = pixel;
+        image_.setData(std::move(image));
+    }
+
+    Json statistics() const override {
+        return rendered_ ? Json{{"eyeDistance", glm::length(rendered_->from - rendered_->to)}}
+                         : Json::object();
+    }
+
+    // ViewRole
+    Processor& processor() override { return *this; }
+    IntVec2Property& sizeProperty() override { return size_; }
+    CameraProperty& cameraProperty() override { return camera_; }
+    BoolProperty& fitProperty() override { return fit_; }
+    BoolProperty& movingProperty() override { return moving_; }
+    std::optional<Camera> renderedCamera() const override { return rendered_; }
+
+private:
+    IntVec2Property size_;
+    CameraProperty camera_;
+    BoolProperty fit_;
+    BoolProperty moving_;
+    FloatProperty tint_;
+    ImageOutport image_;
+    std::optional<Camera> rendered_;
+};
+
+// Writes "<width>x<height> <r> <g> <b>" of the image's first pixel to
+// <output folder>/<id>[_<frame>]<suffix>.txt.
+class TestTextWriter : public Processor, public FrameWriterRole {
+public:
+    explicit TestTextWriter(std::string identifier)
+        : Processor(std::move(identifier)),
+          number_("number", "Number", -1, -1, 9999999, "The frame number, -1 for none"),
+          tag_("tag", "Tag", "", "Appended to the file name"),
+          image_("image", "What to describe") {
+        addProperty(number_);
+        addProperty(tag_);
+        addPort(image_);
+    }
+    static const ProcessorInfo& processorInfo() {
+        static const ProcessorInfo info{"TestTextWriter", "Test Text Writer", "Test",
+                                        "Writes a line about its image (plugin_test_roles)."};
+        return info;
+    }
+    const ProcessorInfo& info() const override { return processorInfo(); }
+    void process() override {
+        const std::string who = "TestTextWriter '" + identifier() + "'";
+        const std::string path =
+            writerOutputPath(network(), who, identifier(), ".", number_.get(), tag_.get(), ".txt");
+        createFoldersFor(path, who);
+        const Image& image = *image_.getData();
+        const glm::vec4 p = image.color.empty() ? glm::vec4(0.0f) : image.color.front();
+        char line[128];
+        std::snprintf(line, sizeof line, "%dx%d %.4f %.4f %.4f\n", image.width, image.height,
+                      double(p.r), double(p.g), double(p.b));
+        writeOutputFile(path, line);
+        written_ = path;
+    }
+    Json statistics() const override {
+        return written_.empty() ? Json::object() : Json{{"file", written_}};
+    }
+
+    // FrameWriterRole
+    Processor& processor() override { return *this; }
+    IntProperty& frameProperty() override { return number_; }
+    StringProperty& suffixProperty() override { return tag_; }
+
+private:
+    IntProperty number_;
+    StringProperty tag_;
+    ImageInport image_;
+    std::string written_;
+};
+
+void registerRoles(ModuleContext& context) {
+    context.registerProcessor<TestView>();
+    context.registerProcessor<TestTextWriter>();
+}
+
+}  // namespace
+}  // namespace plugin_test_roles
+
+STRATA_MODULE("plugin_test_roles", plugin_test_roles::registerRoles)
