@@ -18,3 +18,18 @@ stop_rank_one() {
     done
     [ -n "$stopped" ]
 }
+
+# Under AddressSanitizer (scripts/sanitize.sh sets ASAN_OPTIONS) the ranks run without
+# LeakSanitizer, still under AddressSanitizer and UndefinedBehaviorSanitizer. Open MPI 4.1 and
+# PMIx leave about 121 KB in about 3350 blocks allocated at exit on every rank (MPI_Finalize does
+# not free them), and they unload their components' code before LeakSanitizer looks, so the
+# reports name no module that a suppression could match ("<unknown module>"; keeping the
+# components loaded with OMPI_MCA_mca_base_component_disable_dlclose=1 and
+# PMIX_MCA_mca_base_component_disable_dlclose=1 did not change that). Strata's own data-parallel
+# code stays leak-checked: MpiData.clipbox runs --distribute data in one process without
+# mpirun, and strata_distribute_tests the split and the compositing.
+rank_options=()
+if [ -n "${ASAN_OPTIONS:-}" ]; then
+    rank_options=(-x "ASAN_OPTIONS=${ASAN_OPTIONS}:detect_leaks=0")
+fi
+mpi+=("${rank_options[@]}")

@@ -208,7 +208,7 @@ silent)
     # Rank 1 stops (SIGSTOP) in the middle of an orbit: rank 0 must give up after
     # --mpi-timeout at the frame's agreement (or in a compositing round) and end the job.
     long=(run "${shells[@]}" --distribute data --size 48x36 --orbit 300 --mpi-timeout 4)
-    timeout 120 mpirun --oversubscribe --allow-run-as-root -n 2 "$strata" "${long[@]}" \
+    timeout 120 mpirun --oversubscribe --allow-run-as-root "${rank_options[@]}" -n 2 "$strata" "${long[@]}" \
         -o "$work/out" >"$work/log" 2>&1 &
     job=$!
     stop_rank_one "$work/out/shells_0001.exr" "--orbit 300 --mpi-timeout 4" || { kill $job; fail "rank 1 not found"; }
