@@ -1,7 +1,9 @@
 #include "volume_reader.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <mutex>
 
 #include "core/logging.h"
 #include "core/strings.h"
@@ -98,10 +100,101 @@ std::size_t selectField(const std::vector<std::string>& fields, const std::strin
     return static_cast<std::size_t>(it - fields.begin());
 }
 
+namespace {
+
+struct FormatRegistry {
+    std::mutex mutex;
+    std::vector<VolumeFormatInfo> formats;
+};
+
+FormatRegistry& formatRegistry() {
+    static FormatRegistry* instance = [] {
+        auto* r = new FormatRegistry;  // never destroyed: modules may read it at exit
+        // The built-in formats: adding one is one entry here (or VolumeFormats::add from a
+        // module).
+        r->formats.push_back(
+            {"VTK", vtkVolumeExtensions(),
+             "VTK legacy structured points, VTK XML image data and grids "
+             "(resampled), MetaImage, .pvti/.vtm/.pvd",
+             [](const std::string& path, const VolumeReadOptions& options, const std::string& who,
+                SeriesInfo* series) { return readVtkVolume(path, options, who, series); }});
+        r->formats.push_back(
+            {"OpenDX",
+             {".dx"},
+             "OpenDX regular grids as APBS and VMD write them",
+             [](const std::string& path, const VolumeReadOptions& options, const std::string& who,
+                SeriesInfo*) { return readOpenDx(path, options.field, who); }});
+        r->formats.push_back(
+            {"Gaussian cube",
+             {".cube"},
+             "Gaussian cube files (densities, orbitals)",
+             [](const std::string& path, const VolumeReadOptions& options, const std::string& who,
+                SeriesInfo*) { return readCube(path, options.field, who); }});
+        r->formats.push_back(
+            {"NRRD",
+             {".nrrd", ".nhdr"},
+             "NRRD, attached or detached header",
+             [](const std::string& path, const VolumeReadOptions& options, const std::string& who,
+                SeriesInfo*) { return readNrrd(path, options.field, who); }});
+        return r;
+    }();
+    return *instance;
+}
+
+std::string lowered(std::string text) {
+    std::transform(text.begin(), text.end(), text.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return text;
+}
+
+}  // namespace
+
+void VolumeFormats::add(VolumeFormatInfo info) {
+    FormatRegistry& r = formatRegistry();
+    std::lock_guard lock(r.mutex);
+    if (info.name.empty() || info.extensions.empty() || !info.read)
+        throw Error("volume format: a format needs a name, extensions and a reader");
+    for (std::string& ext : info.extensions) {
+        ext = lowered(ext);
+        if (ext.size() < 2 || ext[0] != '.' || ext.find('/') != std::string::npos)
+            throw Error("volume format '" + info.name + "': extension '" + ext +
+                        "' must start with a dot");
+    }
+    for (const auto& format : r.formats) {
+        if (format.name == info.name)
+            throw Error("volume format '" + info.name + "' is registered already");
+        for (const auto& ext : info.extensions) {
+            if (std::find(format.extensions.begin(), format.extensions.end(), ext) !=
+                format.extensions.end())
+                throw Error("volume format '" + info.name + "': extension '" + ext +
+                            "' is read by '" + format.name + "' already");
+        }
+    }
+    r.formats.push_back(std::move(info));
+}
+
+std::vector<VolumeFormatInfo> VolumeFormats::all() {
+    FormatRegistry& r = formatRegistry();
+    std::lock_guard lock(r.mutex);
+    return r.formats;
+}
+
+std::optional<VolumeFormatInfo> VolumeFormats::forExtension(const std::string& extension) {
+    const std::string ext = lowered(extension);
+    FormatRegistry& r = formatRegistry();
+    std::lock_guard lock(r.mutex);
+    for (const auto& format : r.formats) {
+        if (std::find(format.extensions.begin(), format.extensions.end(), ext) !=
+            format.extensions.end())
+            return format;
+    }
+    return std::nullopt;
+}
+
 std::vector<std::string> volumeExtensions() {
-    std::vector<std::string> all = vtkVolumeExtensions();
-    for (const char* ext : {".dx", ".cube", ".nrrd", ".nhdr"})
-        all.emplace_back(ext);
+    std::vector<std::string> all;
+    for (const auto& format : VolumeFormats::all())
+        all.insert(all.end(), format.extensions.begin(), format.extensions.end());
     return all;
 }
 
@@ -115,16 +208,10 @@ std::shared_ptr<Volume> readVolume(const std::string& path, const std::string& f
 std::shared_ptr<Volume> readVolume(const std::string& path, const VolumeReadOptions& options,
                                    const std::string& who, SeriesInfo* series) {
     checkReadableFile(path, volumeExtensions(), who);
-    const std::string ext = lowerExtension(path);
-    return guardAllocations(path, who, [&] {
-        if (ext == ".dx")
-            return readOpenDx(path, options.field, who);
-        if (ext == ".cube")
-            return readCube(path, options.field, who);
-        if (ext == ".nrrd" || ext == ".nhdr")
-            return readNrrd(path, options.field, who);
-        return readVtkVolume(path, options, who, series);
-    });
+    const auto format = VolumeFormats::forExtension(lowerExtension(path));
+    if (!format)  // checkReadableFile refuses unknown extensions; a format may not vanish
+        throw Error(who + ": '" + path + "': no volume format reads it");
+    return guardAllocations(path, who, [&] { return format->read(path, options, who, series); });
 }
 
 }  // namespace strata

@@ -2,8 +2,10 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <glm/glm.hpp>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,8 +35,35 @@ std::shared_ptr<Volume> readVolume(const std::string& path, const VolumeReadOpti
                                    const std::string& who = "VolumeSource",
                                    SeriesInfo* series = nullptr);
 
-// Every extension readVolume accepts, with its dot.
+// Every extension readVolume accepts, with its dot: those of every registered format.
 std::vector<std::string> volumeExtensions();
+
+// A volume file format readVolume reads, chosen by the file's extension: its name, its
+// extensions (lower case, with the dot), a line on what it reads, and the reader. The reader
+// throws Error "<who>: '<path>': <what>" (VolumeFileContext helps) and must be strict with
+// hostile input (docs/reliability.md); readVolume has checked that the file is a readable
+// regular file, and counts its allocations against the limit (core/limits.h).
+struct VolumeFormatInfo {
+    std::string name;
+    std::vector<std::string> extensions;
+    std::string help;
+    std::function<std::shared_ptr<Volume>(const std::string& path, const VolumeReadOptions& options,
+                                          const std::string& who, SeriesInfo* series)>
+        read;
+};
+
+// The registry of volume formats, as ABufferLayouts is for layouts: the built-in ones (VTK
+// legacy and XML with MetaImage, OpenDX, Gaussian cube, NRRD), and any a plugin module adds
+// from its registration function (once per process: the module loader runs it once). The
+// extension list of VolumeSource's file property comes from it.
+class VolumeFormats {
+public:
+    // Throws Error when the name or an extension is taken, or the format has no reader.
+    static void add(VolumeFormatInfo info);
+    static std::vector<VolumeFormatInfo> all();
+    // The format of an extension (with its dot, any case); null when none reads it.
+    static std::optional<VolumeFormatInfo> forExtension(const std::string& extension);
+};
 
 // Shared by the text-format readers (OpenDX, cube, NRRD) so that they fail alike.
 struct VolumeFileContext {

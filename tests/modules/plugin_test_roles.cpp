@@ -5,8 +5,13 @@
 // per run (FrameWriterRole) naming what it got. Their properties have names of their own
 // (resolution, eye, frame, busy; number, tag): the front doors go through the roles.
 //
+// It also registers a volume file format, ".tvol": a first line "tvol NX NY NZ", then the
+// NX * NY * NZ values as text (x fastest), on the unit grid at the origin. VolumeSource then
+// reads it like a built-in format, and a hostile header fails as the built-in text formats do.
+//
 // tests/modules/test_modules.cpp (strata run --size, --fit, --orbit, --frames, --sweep,
-// --interactive) and tests/editor/test_session.cpp (the editor's camera and preview) use it.
+// --interactive, and VolumeSource on a .tvol file) and tests/editor/test_session.cpp (the
+// editor's camera and preview) use it.
 
 #include <cmath>
 #include <cstdio>
@@ -15,8 +20,11 @@
 
 #include "core/output_file.h"
 #include "core/processor.h"
+#include "core/strings.h"
 #include "data/roles.h"
 #include "hybrid/module.h"
+#include "io/reader_support.h"
+#include "io/volume_reader.h"
 #include "ports/image_port.h"
 #include "processors/output/output_name.h"
 
@@ -139,9 +147,40 @@ private:
     std::string written_;
 };
 
+std::shared_ptr<Volume> readTvol(const std::string& path, const std::string& who) {
+    const VolumeFileContext context{path, who};
+    const std::string text = context.readText();
+    TextScanner scanner(text);
+    std::string_view token;
+    if (!scanner.next(token) || token != "tvol")
+        throw context.failAt(1, "expected 'tvol NX NY NZ'");
+    glm::ivec3 dims;
+    for (int a = 0; a < 3; ++a) {
+        double n = 0;
+        if (!scanner.next(token) || !parseNumber(token, n) || !(n >= 1 && n <= 4096) ||
+            n != std::floor(n))
+            throw context.failAt(1, "expected three sizes from 1 to 4096");
+        dims[a] = int(n);
+    }
+    auto volume = std::make_shared<Volume>();
+    volume->dimensions = dims;
+    volume->fieldName = "tvol";
+    const std::uint64_t values = volume->voxelCount();
+    checkTextClaim(scanner, values, text.size() - scanner.offset(), context);
+    volume->bytes.resize(values * sizeof(float));
+    readTextValues(scanner, values, reinterpret_cast<float*>(volume->bytes.data()), context);
+    finishVolume(*volume, context);
+    return volume;
+}
+
 void registerRoles(ModuleContext& context) {
     context.registerProcessor<TestView>();
     context.registerProcessor<TestTextWriter>();
+    VolumeFormats::add({"Test volume",
+                        {".tvol"},
+                        "plugin_test_roles' text volumes",
+                        [](const std::string& path, const VolumeReadOptions&,
+                           const std::string& who, SeriesInfo*) { return readTvol(path, who); }});
 }
 
 }  // namespace

@@ -6,8 +6,10 @@
 
 #include <dlfcn.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -344,6 +346,50 @@ TEST_F(ModuleCli, APluginsViewAndWriterGetTheFrontDoorsOptionsThroughTheirRoles)
         }
     }
     EXPECT_TRUE(framed) << stats.dump();
+}
+
+// A plugin's volume format (plugin_test_roles: .tvol) is read by the built-in VolumeSource:
+// here written back out by VolumeWriter as raw NRRD, every value; a hostile header fails as the
+// built-in text formats do, naming the file and line; without the module the extension is
+// unknown, and the message lists the formats that are.
+TEST_F(ModuleCli, APluginsVolumeFormatIsReadByVolumeSource) {
+    std::ofstream(dir_ / "cube.tvol") << "tvol 2 2 3\n0 1 2 3\n4 5 6 7\n8 9 10 11\n";
+    std::ofstream(dir_ / "huge.tvol") << "tvol 1000 1000 1000\n1 2 3\n";
+    const auto workspace = [&](const std::string& file) {
+        const fs::path path = dir_ / (file + ".json");
+        std::ofstream(path) << R"({"strata": 1, "processors": [
+            {"id": "cube", "type": "VolumeSource", "properties": {"file": ")" +
+                                   (dir_ / file).string() + R"("}},
+            {"id": "copy", "type": "VolumeWriter", "properties": {"file": "copy.nrrd"}}],
+          "connections": [["cube.volume", "copy.volume"]]})";
+        return path.string();
+    };
+    const std::string module = " --module " PLUGIN_TEST_ROLES " --output " + dir_.string();
+    auto r = runStrata("run " + workspace("cube.tvol") + module);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    std::ifstream in(dir_ / "copy.nrrd", std::ios::binary);
+    const std::string nrrd((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(nrrd.find("sizes: 2 2 3\n"), std::string::npos) << nrrd;
+    const std::size_t body = nrrd.find("\n\n");
+    ASSERT_NE(body, std::string::npos);
+    ASSERT_EQ(nrrd.size() - (body + 2), 12 * sizeof(float));
+    for (int i = 0; i < 12; ++i) {
+        float v = 0;
+        std::memcpy(&v, nrrd.data() + body + 2 + i * sizeof(float), sizeof v);
+        EXPECT_EQ(v, float(i)) << "voxel " << i;
+    }
+    r = runStrata("run " + workspace("huge.tvol") + module);
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_NE(
+        r.output.find("(VolumeSource) failed: VolumeSource: '" + (dir_ / "huge.tvol").string() +
+                      "': line 2: the file ends after 3 of 1000000000 values"),
+        std::string::npos)
+        << r.output;
+    r = runStrata("run " + workspace("cube.tvol") + " --output " + dir_.string(),
+                  "STRATA_MODULE_PATH=");
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_NE(r.output.find("unsupported file type '.tvol' (supported: .vtk"), std::string::npos)
+        << r.output;
 }
 
 TEST_F(ModuleCli, WithoutTheModuleTheWorkspaceSaysWhatIsMissing) {
