@@ -5,6 +5,7 @@ add_library(strata_gl
     shader.cpp
     objects.cpp
     timer_query.cpp
+    state.cpp
 )
 # The project root too, for "glsl/util/bindings.h": binding points shared with the shaders.
 target_include_directories(strata_gl PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/modules> $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)

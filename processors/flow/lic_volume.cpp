@@ -8,6 +8,7 @@
 #include "algorithm/lic.h"
 #include "core/strings.h"
 #include "gl/context.h"
+#include "gl/state.h"
 #include "glsl/lic/lic_constants.h"
 #include "glsl/util/bindings.h"
 
@@ -174,8 +175,7 @@ void LicVolume::process() {
     const glm::ivec3 vectorDims = field.dimensions();
     const glm::ivec3 noiseDims = noiseVolume->dimensions;
     const glm::ivec3 outDims = licOutputDimensions(vectorDims, scale_.get());
-    GLint maxSize = 0;
-    glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &maxSize);
+    const int maxSize = gl::max3DTextureSize();
     for (const auto& [what, dims] : {std::pair{"vectors", vectorDims},
                                      std::pair{"noise", noiseDims}, std::pair{"output", outDims}}) {
         if (dims.x > maxSize || dims.y > maxSize || dims.z > maxSize) {
@@ -249,8 +249,8 @@ void LicVolume::process() {
     const auto dispatchStart = std::chrono::steady_clock::now();
     timer_.begin();
     program_.dispatchCovering(glm::uvec3(outDims));
-    glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT);
-    glFinish();
+    gl::memoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT);
+    gl::finish();
     timer_.end();
     const double dispatchMilliseconds =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - dispatchStart)

@@ -8,6 +8,7 @@
 #include "core/strings.h"
 #include "gl/context.h"
 #include "gl/objects.h"
+#include "gl/state.h"
 #include "glsl/util/bindings.h"
 
 namespace strata {
@@ -221,7 +222,7 @@ void ChargeVolume::process() {
         p.set("cellSize", float(cells.size));
         p.set("cellReach", cellReach);
         p.dispatchCovering(glm::uvec3(grid.dimensions));
-        glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+        gl::memoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
         timers_.end();
         valueBuffer.download(volume->bytes.data(), volume->bytes.size());
         for (const auto& [pass, ms] : timers_.collect())

@@ -8,6 +8,7 @@
 #include "core/strings.h"
 #include "data/camera_fit.h"
 #include "gl/context.h"
+#include "gl/state.h"
 #include "glsl/util/bindings.h"
 #include "render/camera_frame.h"
 #include "render/volume_raycaster.h"
@@ -295,7 +296,7 @@ void FragmentCollector::drawMeshes(const gl::Program& program,
         program.set("materialColor", glm::vec4(mesh->color, mesh->opacity));
         program.set("useVertexColors", draw.vertexColors ? 1 : 0);
         draw.layout->bind();
-        glDrawElements(GL_TRIANGLES, draw.indexCount, GL_UNSIGNED_INT, nullptr);
+        gl::drawIndexedTriangles(draw.indexCount);
     }
 }
 
@@ -323,11 +324,8 @@ std::shared_ptr<const ABuffer> FragmentCollector::capture(
     framebuffer.attachDepth(*list.depthBuffer);
     framebuffer.checkComplete();
     framebuffer.bind();
-    glEnable(GL_DEPTH_TEST);
-    glDepthFunc(GL_LESS);
-    glDepthMask(GL_FALSE);
-    glDisable(GL_CULL_FACE);
-    glDisable(GL_BLEND);
+    // Depth-tested against the opaque surfaces, writing no depth; put back when it ends.
+    const gl::DepthPass pass({.depthTest = true, .depthWrite = false});
 
     CaptureFrame frame;
     frame.size = list.size;
@@ -353,12 +351,10 @@ std::shared_ptr<const ABuffer> FragmentCollector::capture(
             program.set("discardScale", static_cast<float>(1.0 + discardMargin_.get()));
         }
         drawMeshes(program, meshes, list.camera, list.size, list.clipBox);
-        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT |
-                        GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+        gl::memoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT |
+                          GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     };
-    auto storage = layout.capture(frame);
-    glDepthMask(GL_TRUE);
-    return storage;
+    return layout.capture(frame);
 }
 
 void FragmentCollector::process() {
@@ -464,21 +460,17 @@ void FragmentCollector::process() {
         for (auto [from, to] : {std::pair{appendTo->opaqueColor.get(), list->opaqueColor.get()},
                                 std::pair{appendTo->opaqueDepth.get(), list->opaqueDepth.get()},
                                 std::pair{appendTo->depthBuffer.get(), list->depthBuffer.get()}}) {
-            glCopyImageSubData(from->id(), GL_TEXTURE_2D, 0, 0, 0, 0, to->id(), GL_TEXTURE_2D, 0, 0,
-                               0, 0, size.x, size.y, 1);
+            gl::copyTexture(*from, *to, size);
         }
     } else {
         framebuffer.clearColor(0, glm::vec4(0.0f));
         framebuffer.clearColor(1, glm::vec4(std::numeric_limits<float>::infinity()));
         framebuffer.clearDepth(1.0f);
     }
-    glEnable(GL_DEPTH_TEST);
-    glDepthFunc(GL_LESS);
-    glDepthMask(GL_TRUE);
-    glDisable(GL_CULL_FACE);
-    glDisable(GL_BLEND);
-    drawMeshes(opaqueProgram_, opaque, camera, size, list->clipBox);
-    glDisable(GL_DEPTH_TEST);
+    {
+        const gl::DepthPass pass({.depthTest = true, .depthWrite = true});
+        drawMeshes(opaqueProgram_, opaque, camera, size, list->clipBox);
+    }
     timers_.end();
 
     // Early discarding needs last frame's depths at this size; a new size starts over.

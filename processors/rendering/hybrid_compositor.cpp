@@ -10,6 +10,7 @@
 
 #include "gl/capabilities.h"
 #include "gl/context.h"
+#include "gl/state.h"
 #include "glsl/util/bindings.h"
 
 namespace strata {
@@ -159,7 +160,7 @@ void HybridCompositor::downsample(const FragmentList& list) {
     downsampleProgram_.set("samplesPerAxis", list.samplesPerAxis);
     downsampleProgram_.set("outSize", targets_.size);
     downsampleProgram_.dispatchCovering(glm::uvec3(targets_.size.x, targets_.size.y, 1));
-    glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+    gl::memoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
 }
 
 // A deep pixel is the samples of one ray. Sub-sample rays cannot be averaged into one deep
@@ -288,7 +289,7 @@ void HybridCompositor::resolveInBands(const gl::Program& program, glm::ivec2 cap
             program.set("bandOrigin", glm::ivec2(0, y));
             program.dispatchCovering(glm::uvec3(captureSize.x, rows, 1));
             if (bands > 1) {
-                glFinish();
+                gl::finish();
                 runCheckpoint(double(y + rows) / double(captureSize.y), "resolve");
             }
         }
@@ -380,14 +381,13 @@ void HybridCompositor::process() {
     program.set("terminationOpacity", static_cast<float>(terminationOpacity_.get()));
     program.set("depthOpacity", static_cast<float>(depthOpacity_.get()));
     resolveInBands(program, captureSize);
-    glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT |
-                    (supersampled ? GL_SHADER_IMAGE_ACCESS_BARRIER_BIT : 0));
+    gl::memoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT |
+                      (supersampled ? GL_SHADER_IMAGE_ACCESS_BARRIER_BIT : 0));
     timers_.end();
     // Early fragment discarding: this frame's opaque-enough depths (per sub-sample, the
     // capture's size) for the next capture.
     if (list.earlyDiscard) {
-        glCopyImageSubData(depth.id(), GL_TEXTURE_2D, 0, 0, 0, 0, list.earlyDiscard->depth->id(),
-                           GL_TEXTURE_2D, 0, 0, 0, 0, captureSize.x, captureSize.y, 1);
+        gl::copyTexture(depth, *list.earlyDiscard->depth, captureSize);
         list.earlyDiscard->valid = true;
     }
     if (supersampled && !subsampleOut) {
