@@ -28,8 +28,8 @@ struct RunOptions {
     MovieOptions movie;                    // --movie FILE.mp4, --fps, --quality, --keep-frames
     // When set, receives (writer id, file) for every file an animation frame wrote.
     std::vector<std::pair<std::string, std::string>>* written = nullptr;
-    double mpiTimeout = 600.0;             // under MPI: the longest silence of the other ranks
-    std::string distribute = "frames";     // under MPI: "frames" split, "data" bricks per rank
+    double mpiTimeout = 600.0;          // under MPI: the longest silence of the other ranks
+    std::string distribute = "frames";  // under MPI: "frames" split, "data" bricks per rank
 };
 
 // Each returns the process exit code; runtime errors are thrown as strata::Error (exit 1),

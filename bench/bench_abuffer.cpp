@@ -9,14 +9,14 @@
 #include <cstring>
 #include <string>
 
+#include "../tests/gl/render_fixture.h"
 #include "algorithm/primitives.h"
-#include "processors/rendering/fragment_collector.h"
-#include "processors/rendering/hybrid_compositor.h"
 #include "core/processor_factory.h"
 #include "gl/context.h"
 #include "hybrid/hybrid_module.h"
-#include "../tests/gl/render_fixture.h"
 #include "plot.h"
+#include "processors/rendering/fragment_collector.h"
+#include "processors/rendering/hybrid_compositor.h"
 
 namespace strata::bench {
 namespace {
@@ -43,8 +43,12 @@ public:
             inputs_.push_back(&input);
         }
     }
-    void setMesh(int i, std::shared_ptr<const Mesh> mesh) { inputs_[std::size_t(i)]->set(std::move(mesh)); }
-    void set(Processor& p, const char* name, const Json& value) { p.property(name)->setJson(value, name); }
+    void setMesh(int i, std::shared_ptr<const Mesh> mesh) {
+        inputs_[std::size_t(i)]->set(std::move(mesh));
+    }
+    void set(Processor& p, const char* name, const Json& value) {
+        p.property(name)->setJson(value, name);
+    }
     FragmentCollector& collect() { return *collect_; }
     HybridCompositor& compose() { return *compose_; }
 
@@ -65,7 +69,8 @@ public:
             frame.capture = totalGpuMilliseconds(frame.collector);
             frame.opaque = frame.collector["gpuMilliseconds"].value("opaque", 0.0);
             frame.resolve = frame.compositor["gpuMilliseconds"]["resolve"].get<double>();
-            if (f >= 0) out.push_back(frame);
+            if (f >= 0)
+                out.push_back(frame);
         }
         return out;
     }
@@ -95,7 +100,8 @@ Camera framing(double halfHeight) {
 
 double medianOf(const std::vector<Bench::Frame>& frames, double Bench::Frame::*field) {
     std::vector<double> v;
-    for (const auto& f : frames) v.push_back(f.*field);
+    for (const auto& f : frames)
+        v.push_back(f.*field);
     return median(v);
 }
 
@@ -104,7 +110,8 @@ void table1(const Options& o) {
     // surfaces: mean depth complexity about 12, as in the paper's Table 1 scene.
     Bench bench(6);
     for (int i = 0; i < 6; ++i) {
-        bench.setMesh(i, shell(1.0 + 0.2 * i, 96, 48, {0.2f + 0.12f * i, 0.5f, 0.9f - 0.12f * i}, 0.2f));
+        bench.setMesh(
+            i, shell(1.0 + 0.2 * i, 96, 48, {0.2f + 0.12f * i, 0.5f, 0.9f - 0.12f * i}, 0.2f));
     }
     bench.collect().size().set({o.size, o.size});
     bench.collect().camera().set(framing(1.05));
@@ -114,31 +121,38 @@ void table1(const Options& o) {
         int pageSize;
         double paperFps;
     };
-    const Row rows[] = {{"layered", 64, 0, 22},   {"layered", 128, 0, 18},  {"pagedList", 64, 8, 18},
-                        {"pagedList", 128, 8, 16}, {"pagedList", 128, 2, 15}, {"pagedList", 128, 1, 14},
+    const Row rows[] = {{"layered", 64, 0, 22},    {"layered", 128, 0, 18},
+                        {"pagedList", 64, 8, 18},  {"pagedList", 128, 8, 16},
+                        {"pagedList", 128, 2, 15}, {"pagedList", 128, 1, 14},
                         {"linkedList", 128, 0, 0}, {"counted", 128, 0, 0}};
-    std::printf("\n### Table 1: layouts (%dx%d, six nested shells, opacity 0.2)\n\n", o.size, o.size);
-    std::printf("| layout | max depth | page size | capture ms | resolve ms | frame ms | FPS | bytes/pixel | mean depth complexity | speed vs row 1 | paper FPS | paper vs row 1 |\n");
+    std::printf("\n### Table 1: layouts (%dx%d, six nested shells, opacity 0.2)\n\n", o.size,
+                o.size);
+    std::printf(
+        "| layout | max depth | page size | capture ms | resolve ms | frame ms | FPS | bytes/pixel "
+        "| mean depth complexity | speed vs row 1 | paper FPS | paper vs row 1 |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     double first = 0;
     for (const Row& row : rows) {
         bench.set(bench.collect(), "layout", row.layout);
         bench.set(bench.collect(), "maxDepth", row.maxDepth);
-        if (row.pageSize) bench.set(bench.collect(), "pageSize", row.pageSize);
+        if (row.pageSize)
+            bench.set(bench.collect(), "pageSize", row.pageSize);
         bench.set(bench.compose(), "maxFragments", row.maxDepth);
         const auto frames = bench.run(o.frames);
         const double capture = medianOf(frames, &Bench::Frame::capture);
         const double resolve = medianOf(frames, &Bench::Frame::resolve);
         const double total = capture + resolve;
-        if (first == 0) first = total;
+        if (first == 0)
+            first = total;
         const Json& c = frames.back().collector;
         const Json& r = frames.back().compositor;
-        std::printf("| %s | %d | %s | %.1f | %.1f | %.1f | %.2f | %.1f | %.2f | %.2f | %s | %s |\n", row.layout,
-                    row.maxDepth, row.pageSize ? std::to_string(row.pageSize).c_str() : "-", capture,
-                    resolve, total, 1000.0 / total, c["bytesPerPixel"].get<double>(),
-                    r["meanDepthComplexity"].get<double>(), first / total,
-                    row.paperFps > 0 ? (std::to_string(int(row.paperFps))).c_str() : "-",
-                    row.paperFps > 0 ? std::to_string(row.paperFps / 22.0).substr(0, 4).c_str() : "-");
+        std::printf(
+            "| %s | %d | %s | %.1f | %.1f | %.1f | %.2f | %.1f | %.2f | %.2f | %s | %s |\n",
+            row.layout, row.maxDepth, row.pageSize ? std::to_string(row.pageSize).c_str() : "-",
+            capture, resolve, total, 1000.0 / total, c["bytesPerPixel"].get<double>(),
+            r["meanDepthComplexity"].get<double>(), first / total,
+            row.paperFps > 0 ? (std::to_string(int(row.paperFps))).c_str() : "-",
+            row.paperFps > 0 ? std::to_string(row.paperFps / 22.0).substr(0, 4).c_str() : "-");
         std::fflush(stdout);
     }
 }
@@ -149,16 +163,20 @@ void rasterComparison(const Options& o) {
     // the same shells at opacity 0.3.
     Bench bench(3);
     const int slices = 466, stacks = 233;  // 2 * 466 * 232 = 216,224 triangles per shell
-    for (int i = 0; i < 3; ++i) bench.setMesh(i, shell(1.0 + 0.3 * i, slices, stacks, {0.8f, 0.4f, 0.2f}, 1.0f));
+    for (int i = 0; i < 3; ++i)
+        bench.setMesh(i, shell(1.0 + 0.3 * i, slices, stacks, {0.8f, 0.4f, 0.2f}, 1.0f));
     bench.collect().size().set({o.size, o.size});
     bench.collect().camera().set(framing(1.7));
     const auto plain = bench.run(o.frames);
     const double plainMs = medianOf(plain, &Bench::Frame::opaque);
-    std::printf("\n### A-buffer against plain rasterization (%dx%d, 3 shells, %d triangles)\n\n", o.size,
-                o.size, 3 * 2 * slices * (stacks - 1));
+    std::printf("\n### A-buffer against plain rasterization (%dx%d, 3 shells, %d triangles)\n\n",
+                o.size, o.size, 3 * 2 * slices * (stacks - 1));
     std::printf("plain z-buffered render (opaque pre-pass only): %.1f ms GPU\n\n", plainMs);
-    std::printf("| layout | capture ms | resolve ms | capture + resolve ms | ratio to plain | target |\n|---|---|---|---|---|---|\n");
-    for (int i = 0; i < 3; ++i) bench.setMesh(i, shell(1.0 + 0.3 * i, slices, stacks, {0.8f, 0.4f, 0.2f}, 0.3f));
+    std::printf(
+        "| layout | capture ms | resolve ms | capture + resolve ms | ratio to plain | target "
+        "|\n|---|---|---|---|---|---|\n");
+    for (int i = 0; i < 3; ++i)
+        bench.setMesh(i, shell(1.0 + 0.3 * i, slices, stacks, {0.8f, 0.4f, 0.2f}, 0.3f));
     for (const char* layout : {"linkedList", "pagedList", "layered", "counted"}) {
         bench.set(bench.collect(), "layout", layout);
         bench.set(bench.collect(), "maxDepth", 16);
@@ -166,8 +184,8 @@ void rasterComparison(const Options& o) {
         const double capture = medianOf(frames, &Bench::Frame::capture);
         const double resolve = medianOf(frames, &Bench::Frame::resolve);
         const double ratio = (capture + resolve) / plainMs;
-        std::printf("| %s | %.1f | %.1f | %.1f | %.2f | %s |\n", layout, capture, resolve, capture + resolve,
-                    ratio, ratio <= 1.5 ? "met (<= 1.5)" : "missed (> 1.5)");
+        std::printf("| %s | %.1f | %.1f | %.1f | %.2f | %s |\n", layout, capture, resolve,
+                    capture + resolve, ratio, ratio <= 1.5 ? "met (<= 1.5)" : "missed (> 1.5)");
         std::fflush(stdout);
     }
 }
@@ -177,9 +195,13 @@ void sortCost(const Options& o) {
     // off, insertion sort only, and shell sort only.
     // 320x320: 128 fragments a pixel still fit one storage block (105 MB) on llvmpipe.
     const int size = std::min(o.size, 320);
-    std::printf("\n### What sorting costs (%dx%d, N screen-filling quads, resolve pass only)\n\n", size, size);
-    std::printf("| depth complexity N | sort off ms | insertion ms | shell ms | insertion / off | shell / insertion |\n|---|---|---|---|---|---|\n");
-    Series off{"sort off", {}, {}}, insertion{"insertion sort", {}, {}}, shellSeries{"shell sort", {}, {}};
+    std::printf("\n### What sorting costs (%dx%d, N screen-filling quads, resolve pass only)\n\n",
+                size, size);
+    std::printf(
+        "| depth complexity N | sort off ms | insertion ms | shell ms | insertion / off | shell / "
+        "insertion |\n|---|---|---|---|---|---|\n");
+    Series off{"sort off", {}, {}}, insertion{"insertion sort", {}, {}},
+        shellSeries{"shell sort", {}, {}};
     for (int n : {2, 4, 8, 16, 32, 64, 128}) {
         Bench bench(1);
         auto mesh = std::make_shared<Mesh>();
@@ -188,7 +210,8 @@ void sortCost(const Options& o) {
             seed = seed * 1664525u + 1013904223u;
             const float z = -1.0f + 2.0f * float(seed % 10000) / 10000.0f;
             const auto base = static_cast<unsigned>(mesh->positions.size());
-            for (glm::vec2 c : {glm::vec2(-9, -9), glm::vec2(9, -9), glm::vec2(9, 9), glm::vec2(-9, 9)}) {
+            for (glm::vec2 c :
+                 {glm::vec2(-9, -9), glm::vec2(9, -9), glm::vec2(9, 9), glm::vec2(-9, 9)}) {
                 mesh->positions.emplace_back(c, z);
                 mesh->normals.emplace_back(0, 0, 1);
             }
@@ -204,23 +227,26 @@ void sortCost(const Options& o) {
         bench.set(bench.compose(), "terminationOpacity", 1.0);
         double t[3];
         int k = 0;
-        for (auto [sort, insertionMax] : {std::pair{false, 1024}, std::pair{true, 1024}, std::pair{true, 1}}) {
+        for (auto [sort, insertionMax] :
+             {std::pair{false, 1024}, std::pair{true, 1024}, std::pair{true, 1}}) {
             bench.set(bench.compose(), "sort", sort);
             bench.set(bench.compose(), "insertionSortMax", insertionMax);
             t[k++] = medianOf(bench.run(o.frames), &Bench::Frame::resolve);
         }
-        std::printf("| %d | %.2f | %.2f | %.2f | %.2f | %.2f |\n", n, t[0], t[1], t[2], t[1] / t[0], t[2] / t[1]);
+        std::printf("| %d | %.2f | %.2f | %.2f | %.2f | %.2f |\n", n, t[0], t[1], t[2], t[1] / t[0],
+                    t[2] / t[1]);
         std::fflush(stdout);
-        for (auto* s : {&off, &insertion, &shellSeries}) s->x.push_back(n);
+        for (auto* s : {&off, &insertion, &shellSeries})
+            s->x.push_back(n);
         off.y.push_back(t[0]);
         insertion.y.push_back(t[1]);
         shellSeries.y.push_back(t[2]);
     }
     if (!o.svgDir.empty()) {
         writePlot(o.svgDir + "/abuffer_sort_cost.svg", {off, insertion, shellSeries},
-                     {"Resolve time against depth complexity (" + std::to_string(size) + "x" +
-                          std::to_string(size) + ", llvmpipe)",
-                      "fragments per pixel", "resolve GPU ms", true, true});
+                  {"Resolve time against depth complexity (" + std::to_string(size) + "x" +
+                       std::to_string(size) + ", llvmpipe)",
+                   "fragments per pixel", "resolve GPU ms", true, true});
     }
 }
 
@@ -232,12 +258,18 @@ int main(int argc, char** argv) {
     bench::Options o;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
-        if (a == "--frames" && i + 1 < argc) o.frames = std::atoi(argv[++i]);
-        else if (a == "--size" && i + 1 < argc) o.size = std::atoi(argv[++i]);
-        else if (a == "--svg" && i + 1 < argc) o.svgDir = argv[++i];
-        else if (a == "--only" && i + 1 < argc) o.only = argv[++i];
+        if (a == "--frames" && i + 1 < argc)
+            o.frames = std::atoi(argv[++i]);
+        else if (a == "--size" && i + 1 < argc)
+            o.size = std::atoi(argv[++i]);
+        else if (a == "--svg" && i + 1 < argc)
+            o.svgDir = argv[++i];
+        else if (a == "--only" && i + 1 < argc)
+            o.only = argv[++i];
         else {
-            std::fprintf(stderr, "usage: strata_bench_abuffer [--frames N] [--size S] [--svg DIR] [--only table1|raster|sort]\n");
+            std::fprintf(stderr,
+                         "usage: strata_bench_abuffer [--frames N] [--size S] [--svg DIR] [--only "
+                         "table1|raster|sort]\n");
             return 2;
         }
     }
@@ -245,10 +277,14 @@ int main(int argc, char** argv) {
         ProcessorFactory factory;
         registerHybridModule(factory);  // shader search path
         const auto& info = gl::Context::shared().info();
-        std::printf("renderer: %s, %s; median of %d frames\n", info.renderer.c_str(), info.version.c_str(), o.frames);
-        if (o.only.empty() || o.only == "table1") bench::table1(o);
-        if (o.only.empty() || o.only == "raster") bench::rasterComparison(o);
-        if (o.only.empty() || o.only == "sort") bench::sortCost(o);
+        std::printf("renderer: %s, %s; median of %d frames\n", info.renderer.c_str(),
+                    info.version.c_str(), o.frames);
+        if (o.only.empty() || o.only == "table1")
+            bench::table1(o);
+        if (o.only.empty() || o.only == "raster")
+            bench::rasterComparison(o);
+        if (o.only.empty() || o.only == "sort")
+            bench::sortCost(o);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "strata_bench_abuffer: %s\n", e.what());
         return 1;

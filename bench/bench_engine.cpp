@@ -3,10 +3,10 @@
 
 #include <benchmark/benchmark.h>
 
+#include "../tests/unit/test_processors.h"
 #include "core/network.h"
 #include "core/processor_factory.h"
 #include "core/workspace.h"
-#include "../tests/unit/test_processors.h"
 
 namespace strata::test {
 namespace {

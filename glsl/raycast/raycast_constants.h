@@ -17,9 +17,9 @@
 #define STRATA_OCCUPANCY_WIDTH 4096
 
 // Words of the ray-casting statistics buffer (STRATA_BINDING_VOLUME_STATS).
-#define STRATA_VOLUME_STAT_SAMPLES 0   // volume samples taken (ray steps integrated)
-#define STRATA_VOLUME_STAT_SKIPPED 1   // steps skipped over empty bricks
-#define STRATA_VOLUME_STAT_RAYS 2      // pixels whose ray met a volume
+#define STRATA_VOLUME_STAT_SAMPLES 0  // volume samples taken (ray steps integrated)
+#define STRATA_VOLUME_STAT_SKIPPED 1  // steps skipped over empty bricks
+#define STRATA_VOLUME_STAT_RAYS 2     // pixels whose ray met a volume
 #define STRATA_VOLUME_STAT_WORDS 4
 
 #endif

@@ -15,12 +15,12 @@
 #define STRATA_GLSL_UTIL_BINDINGS_H
 
 // Resolve pass (glsl/abuffer/resolve.comp): image units.
-#define STRATA_IMAGE_OPAQUE_COLOR 0  // rgba32f: shaded opaque surfaces from the pre-pass
-#define STRATA_IMAGE_OPAQUE_DEPTH 1  // r32f: their ray depth, +inf where none
-#define STRATA_IMAGE_OUT_COLOR 2     // rgba32f: the composited image (premultiplied)
-#define STRATA_IMAGE_OUT_DEPTH 3     // r32f: ray depth of the first opaque surface
-#define STRATA_IMAGE_OUT_COMPLEXITY 4  // r32ui: fragments per pixel
-#define STRATA_IMAGE_ABUFFER_LAYERS 5  // rg32ui 2D array: the layered A-buffer's layers
+#define STRATA_IMAGE_OPAQUE_COLOR 0         // rgba32f: shaded opaque surfaces from the pre-pass
+#define STRATA_IMAGE_OPAQUE_DEPTH 1         // r32f: their ray depth, +inf where none
+#define STRATA_IMAGE_OUT_COLOR 2            // rgba32f: the composited image (premultiplied)
+#define STRATA_IMAGE_OUT_DEPTH 3            // r32f: ray depth of the first opaque surface
+#define STRATA_IMAGE_OUT_COMPLEXITY 4       // r32ui: fragments per pixel
+#define STRATA_IMAGE_ABUFFER_LAYERS 5       // rg32ui 2D array: the layered A-buffer's layers
 #define STRATA_IMAGE_EARLY_DISCARD_DEPTH 6  // r32f: last frame's opaque-enough depth (capture)
 // Downsampling a supersampled resolve (glsl/abuffer/downsample.comp), a program of its own: the
 // resolve's outputs at the capture's size are read on units the resolve reads from, and the
@@ -30,12 +30,12 @@
 #define STRATA_IMAGE_SAMPLES_COMPLEXITY 5  // r32ui: per sub-sample fragment count
 
 // A-buffer storage (glsl/abuffer/storage.glsl): shader storage blocks.
-#define STRATA_BINDING_ABUFFER_COUNTERS 0  // uint[STRATA_COUNTER_WORDS]
-#define STRATA_BINDING_ABUFFER_HEADS 1     // uint per pixel: first node or page (lists)
-#define STRATA_BINDING_ABUFFER_COUNTS 2    // uint per pixel: fragments (layered, counted)
-#define STRATA_BINDING_ABUFFER_OFFSETS 3   // uint per pixel: end of the pixel's run (counted)
-#define STRATA_BINDING_ABUFFER_FRAGMENTS 4 // the fragments
-#define STRATA_BINDING_ABUFFER_PAGES 5     // uvec2 per page: fill count, next page (paged)
+#define STRATA_BINDING_ABUFFER_COUNTERS 0      // uint[STRATA_COUNTER_WORDS]
+#define STRATA_BINDING_ABUFFER_HEADS 1         // uint per pixel: first node or page (lists)
+#define STRATA_BINDING_ABUFFER_COUNTS 2        // uint per pixel: fragments (layered, counted)
+#define STRATA_BINDING_ABUFFER_OFFSETS 3       // uint per pixel: end of the pixel's run (counted)
+#define STRATA_BINDING_ABUFFER_FRAGMENTS 4     // the fragments
+#define STRATA_BINDING_ABUFFER_PAGES 5         // uvec2 per page: fill count, next page (paged)
 #define STRATA_BINDING_EARLY_DISCARD_COUNTS 9  // uint per pixel: fragments discarded
 // Appending to a counted A-buffer (glsl/abuffer/relocate.comp): the upstream capture.
 #define STRATA_BINDING_ABUFFER_UPSTREAM_COUNTS 6
@@ -61,6 +61,7 @@
 
 // Deep output of the resolve pass (STRATA_DEEP in glsl/abuffer/resolve.comp): shader storage.
 #define STRATA_BINDING_DEEP_SAMPLES 10  // float[6] per sample: premultiplied RGBA, Z, ZBack
-#define STRATA_BINDING_DEEP_PIXELS 11   // uint used, uint overrun, then uvec2 per pixel: first, count
+#define STRATA_BINDING_DEEP_PIXELS \
+    11  // uint used, uint overrun, then uvec2 per pixel: first, count
 
 #endif  // STRATA_GLSL_UTIL_BINDINGS_H

@@ -16,7 +16,8 @@ Mesh uvSphere(const glm::dvec3& center, double radius, int slices, int stacks) {
         const double theta = pi * i / stacks;
         for (int j = 0; j < slices; ++j) {
             const double phi = 2 * pi * j / slices;
-            add({std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)});
+            add({std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
+                 std::cos(theta)});
         }
     }
     add({0, 0, -1});  // south pole

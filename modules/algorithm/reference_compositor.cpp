@@ -10,7 +10,8 @@ std::uint32_t packUnorm4x8(const glm::dvec4& color) {
     for (int c = 0; c < 4; ++c) {
         // GLSL: round(clamp(c, 0, 1) * 255.0). Half steps may round either way there (Mesa
         // rounds to even, as nearbyint does here); tests keep their data off half steps.
-        const auto byte = static_cast<std::uint32_t>(std::nearbyint(std::clamp(color[c], 0.0, 1.0) * 255.0));
+        const auto byte =
+            static_cast<std::uint32_t>(std::nearbyint(std::clamp(color[c], 0.0, 1.0) * 255.0));
         packed |= byte << (8 * c);
     }
     return packed;
@@ -19,7 +20,8 @@ std::uint32_t packUnorm4x8(const glm::dvec4& color) {
 glm::dvec4 quantizeUnorm8(const glm::dvec4& color) {
     const std::uint32_t packed = packUnorm4x8(color);
     glm::dvec4 out;
-    for (int c = 0; c < 4; ++c) out[c] = static_cast<double>((packed >> (8 * c)) & 0xFFu) / 255.0;
+    for (int c = 0; c < 4; ++c)
+        out[c] = static_cast<double>((packed >> (8 * c)) & 0xFFu) / 255.0;
     return out;
 }
 
@@ -27,13 +29,15 @@ static glm::dvec4 composite(std::vector<ReferenceFragment> fragments, const glm:
                             double opaqueDepth, const glm::dvec4& background) {
     std::stable_sort(fragments.begin(), fragments.end(),
                      [](const ReferenceFragment& a, const ReferenceFragment& b) {
-                         if (a.depth != b.depth) return a.depth < b.depth;
+                         if (a.depth != b.depth)
+                             return a.depth < b.depth;
                          return packUnorm4x8(glm::dvec4(a.color, a.alpha)) <
                                 packUnorm4x8(glm::dvec4(b.color, b.alpha));
                      });
     glm::dvec4 sum(0.0);
     for (const auto& f : fragments) {
-        if (f.depth >= opaqueDepth) break;
+        if (f.depth >= opaqueDepth)
+            break;
         const double weight = (1.0 - sum.a) * f.alpha;
         sum += glm::dvec4(f.color * weight, weight);
     }
@@ -75,7 +79,8 @@ glm::dvec4 compositeReferenceNearest(std::vector<ReferenceFragment> fragments, s
     std::erase_if(fragments, [&](const ReferenceFragment& f) { return f.depth >= opaqueDepth; });
     std::stable_sort(fragments.begin(), fragments.end(),
                      [](const ReferenceFragment& a, const ReferenceFragment& b) {
-                         if (a.depth != b.depth) return a.depth < b.depth;
+                         if (a.depth != b.depth)
+                             return a.depth < b.depth;
                          return packUnorm4x8(glm::dvec4(a.color, a.alpha)) <
                                 packUnorm4x8(glm::dvec4(b.color, b.alpha));
                      });
@@ -89,7 +94,8 @@ glm::dvec4 compositeReferenceNearest(std::vector<ReferenceFragment> fragments, s
         }
         const double tailDepth = fragments[limit - 1].depth;
         fragments.resize(limit);
-        if (alphaSum > 0) fragments.push_back({tailDepth, colorSum / alphaSum, 1.0 - transmittance});
+        if (alphaSum > 0)
+            fragments.push_back({tailDepth, colorSum / alphaSum, 1.0 - transmittance});
     }
     // Already ordered; composite() re-sorts stably, and the tail sits at the last kept depth
     // with its own colour, so give it a depth just behind to keep it last.

@@ -9,9 +9,9 @@ namespace strata {
 // Double-precision reference for the resolve pass: what a pixel's colour must be, given its
 // fragments. Tests compare the GPU A-buffer with it.
 struct ReferenceFragment {
-    double depth;       // ray depth t
-    glm::dvec3 color;   // straight (not premultiplied) RGB in [0, 1]
-    double alpha;       // opacity in [0, 1]
+    double depth;      // ray depth t
+    glm::dvec3 color;  // straight (not premultiplied) RGB in [0, 1]
+    double alpha;      // opacity in [0, 1]
 };
 
 // How the GPU stores a fragment colour: RGBA, 8-bit unorm each (GLSL packUnorm4x8). Returns
@@ -20,8 +20,8 @@ glm::dvec4 quantizeUnorm8(const glm::dvec4& color);
 std::uint32_t packUnorm4x8(const glm::dvec4& color);
 
 struct ReferencePixel {
-    glm::dvec4 color;        // premultiplied RGBA
-    double opaqueDepth;      // +inf when nothing opaque
+    glm::dvec4 color;    // premultiplied RGBA
+    double opaqueDepth;  // +inf when nothing opaque
 };
 
 // Sorts by depth (equal depths by packed colour, as the GPU does, so coplanar fragments give

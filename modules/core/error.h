@@ -23,7 +23,8 @@ template <typename Range>
 std::string joinList(const Range& items, const char* separator = ", ") {
     std::string out;
     for (const auto& item : items) {
-        if (!out.empty()) out += separator;
+        if (!out.empty())
+            out += separator;
         out += item;
     }
     return out;

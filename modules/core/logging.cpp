@@ -8,10 +8,14 @@ namespace {
 
 const char* levelName(LogLevel level) {
     switch (level) {
-        case LogLevel::Debug: return "debug";
-        case LogLevel::Info: return "info";
-        case LogLevel::Warn: return "warning";
-        case LogLevel::Error: return "error";
+        case LogLevel::Debug:
+            return "debug";
+        case LogLevel::Info:
+            return "info";
+        case LogLevel::Warn:
+            return "warning";
+        case LogLevel::Error:
+            return "error";
     }
     return "?";
 }
@@ -37,7 +41,8 @@ LogState& state() {
 void Log::write(LogLevel level, const std::string& source, const std::string& text) {
     auto& s = state();
     std::lock_guard lock(s.mutex);
-    if (level < s.minimum || !s.sink) return;
+    if (level < s.minimum || !s.sink)
+        return;
     s.sink(LogMessage{level, source, text});
 }
 
@@ -85,7 +90,8 @@ ScopedLogCapture::~ScopedLogCapture() {
 
 int ScopedLogCapture::count(LogLevel level) const {
     int n = 0;
-    for (const auto& m : messages_) n += m.level == level ? 1 : 0;
+    for (const auto& m : messages_)
+        n += m.level == level ? 1 : 0;
     return n;
 }
 

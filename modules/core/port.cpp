@@ -13,7 +13,8 @@ std::string Port::path() const {
 
 void OutportBase::notifyNewData() {
     for (InportBase* inport : connections_) {
-        if (inport->owner()) inport->owner()->invalidate(InvalidationLevel::Output);
+        if (inport->owner())
+            inport->owner()->invalidate(InvalidationLevel::Output);
     }
 }
 

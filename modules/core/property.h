@@ -108,7 +108,8 @@ struct PropertyTraits<glm::vec<N, S, glm::defaultp>> {
     }
     static Json toJson(const Vec& v) {
         Json j = Json::array();
-        for (int i = 0; i < N; ++i) j.push_back(v[i]);
+        for (int i = 0; i < N; ++i)
+            j.push_back(v[i]);
         return j;
     }
     static Vec fromJson(const Json& j, const std::string& where) {
@@ -123,7 +124,8 @@ struct PropertyTraits<glm::vec<N, S, glm::defaultp>> {
             if constexpr (std::is_integral_v<S>) {
                 v[i] = PropertyTraits<int>::fromJson(j[static_cast<std::size_t>(i)], at);
             } else {
-                v[i] = static_cast<S>(PropertyTraits<double>::fromJson(j[static_cast<std::size_t>(i)], at));
+                v[i] = static_cast<S>(
+                    PropertyTraits<double>::fromJson(j[static_cast<std::size_t>(i)], at));
             }
         }
         return v;
@@ -137,7 +139,8 @@ struct PropertyTraits<std::vector<double>> {
     static std::string typeName() { return "floatList"; }
     static Json toJson(const std::vector<double>& v) {
         Json j = Json::array();
-        for (double x : v) j.push_back(x);
+        for (double x : v)
+            j.push_back(x);
         return j;
     }
     static std::vector<double> fromJson(const Json& j, const std::string& where) {
@@ -147,7 +150,8 @@ struct PropertyTraits<std::vector<double>> {
         std::vector<double> v;
         v.reserve(j.size());
         for (std::size_t i = 0; i < j.size(); ++i) {
-            v.push_back(PropertyTraits<double>::fromJson(j[i], where + "[" + std::to_string(i) + "]"));
+            v.push_back(
+                PropertyTraits<double>::fromJson(j[i], where + "[" + std::to_string(i) + "]"));
         }
         return v;
     }
@@ -168,7 +172,8 @@ public:
     // Throws Error if the value is not allowed (out of range, unknown option).
     void set(const T& value) {
         validate(value, path());
-        if (value == value_) return;
+        if (value == value_)
+            return;
         value_ = value;
         changed();
     }
@@ -179,13 +184,15 @@ public:
     void setJson(const Json& json, const std::string& where) override {
         T value = PropertyTraits<T>::fromJson(json, where);
         validate(value, where);
-        if (value == value_) return;
+        if (value == value_)
+            return;
         value_ = std::move(value);
         changed();
     }
     bool isDefault() const override { return value_ == default_; }
     void resetToDefault() override {
-        if (isDefault()) return;
+        if (isDefault())
+            return;
         value_ = default_;
         changed();
     }
@@ -223,10 +230,12 @@ public:
 protected:
     void validate(const T& value, const std::string& where) const override {
         if constexpr (std::is_arithmetic_v<T>) {
-            if (!(value >= min_ && value <= max_)) outOfRange(value, where);
+            if (!(value >= min_ && value <= max_))
+                outOfRange(value, where);
         } else {
             for (int i = 0; i < T::length(); ++i) {
-                if (!(value[i] >= min_[i] && value[i] <= max_[i])) outOfRange(value, where);
+                if (!(value[i] >= min_[i] && value[i] <= max_[i]))
+                    outOfRange(value, where);
             }
         }
     }

@@ -29,7 +29,8 @@ struct Animation {
 };
 
 // `frames` frames orbiting the first FragmentCollector's camera about its target (frame i at
-// 360 i / frames degrees). Throws Error "<who> needs a view ..." when no processor has the ViewRole.
+// 360 i / frames degrees). Throws Error "<who> needs a view ..." when no processor has the
+// ViewRole.
 Animation orbitAnimation(Network& network, int frames, const std::string& who);
 
 // The workspace camera path `name` (key "cameraPaths"): its keyframes interpolated linearly

@@ -8,7 +8,8 @@ namespace strata {
 
 Bounds Mesh::bounds() const {
     Bounds b;
-    for (const auto& p : positions) b.extend(glm::dvec3(p));
+    for (const auto& p : positions)
+        b.extend(glm::dvec3(p));
     return b;
 }
 

@@ -1,10 +1,10 @@
 #pragma once
 
 #include <cstdint>
-#include <limits>
-#include <string>
 #include <glm/glm.hpp>
+#include <limits>
 #include <optional>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -20,7 +20,8 @@ struct Bounds {
         max = glm::max(max, p);
     }
     void extend(const Bounds& b) {
-        if (b.empty()) return;
+        if (b.empty())
+            return;
         extend(b.min);
         extend(b.max);
     }
@@ -34,10 +35,10 @@ struct Mesh {
     static constexpr std::string_view kDataTypeName = "Mesh";
 
     std::vector<glm::vec3> positions;
-    std::vector<glm::vec3> normals;         // same count as positions
-    std::vector<glm::vec4> colors;          // empty, or one per vertex
-    std::vector<float> scalars;             // empty, or one per vertex
-    std::vector<glm::uvec3> triangles;      // indices into positions
+    std::vector<glm::vec3> normals;     // same count as positions
+    std::vector<glm::vec4> colors;      // empty, or one per vertex
+    std::vector<float> scalars;         // empty, or one per vertex
+    std::vector<glm::uvec3> triangles;  // indices into positions
 
     // Material: the colour used where there are no vertex colours, and the opacity of the
     // whole mesh. Opacity 1 makes the mesh opaque (depth pre-pass, never stored as fragments).

@@ -6,9 +6,12 @@
 namespace strata {
 
 glm::dvec4 TransferFunction::sample(double value) const {
-    if (points.empty()) return glm::dvec4(0.0);
-    if (value <= points.front().value) return points.front().color;
-    if (value >= points.back().value) return points.back().color;
+    if (points.empty())
+        return glm::dvec4(0.0);
+    if (value <= points.front().value)
+        return points.front().color;
+    if (value >= points.back().value)
+        return points.back().color;
     for (std::size_t i = 1; i < points.size(); ++i) {
         const Point& a = points[i - 1];
         const Point& b = points[i];
@@ -31,7 +34,8 @@ std::vector<glm::vec4> TransferFunction::table(int size) const {
 }
 
 void TransferFunction::validate(const std::string& who) const {
-    if (points.empty()) throw Error(who + ": transfer function has no points");
+    if (points.empty())
+        throw Error(who + ": transfer function has no points");
     if (!(range.x < range.y)) {
         throw Error(who + ": transfer function range [" + formatNumber(range.x) + ", " +
                     formatNumber(range.y) + "] is empty or inverted");

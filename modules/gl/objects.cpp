@@ -418,11 +418,13 @@ Texture3D::Texture3D(int width, int height, int depth, GLenum internalFormat, in
     glTextureStorage3D(id_.get(), levels, internalFormat, width, height, depth);
     if (!hasStorage(id_.get(), width)) {
         GLint maxSize = 0;
-        glGetIntegerv(target == GL_TEXTURE_3D ? GL_MAX_3D_TEXTURE_SIZE : GL_MAX_ARRAY_TEXTURE_LAYERS,
-                      &maxSize);
+        glGetIntegerv(
+            target == GL_TEXTURE_3D ? GL_MAX_3D_TEXTURE_SIZE : GL_MAX_ARRAY_TEXTURE_LAYERS,
+            &maxSize);
         throw Error("Texture3D: cannot allocate " + sizeText(width, height, depth) + " " +
                     glEnumName(internalFormat) +
-                    (target == GL_TEXTURE_3D ? " (GL_MAX_3D_TEXTURE_SIZE " : " (GL_MAX_ARRAY_TEXTURE_LAYERS ") +
+                    (target == GL_TEXTURE_3D ? " (GL_MAX_3D_TEXTURE_SIZE "
+                                             : " (GL_MAX_ARRAY_TEXTURE_LAYERS ") +
                     std::to_string(maxSize) + ")");
     }
     const GLenum filter = isIntegerFormat(internalFormat) ? GL_NEAREST : GL_LINEAR;

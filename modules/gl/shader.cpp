@@ -215,9 +215,11 @@ ProgramCache ProgramCache::graphics(std::string vertexPath, std::string fragment
 }
 
 const Program& ProgramCache::get(const std::vector<ShaderDefine>& defines) {
-    if (path_.empty()) throw Error("ProgramCache: no shader given");
+    if (path_.empty())
+        throw Error("ProgramCache: no shader given");
     std::string key;
-    for (const auto& d : defines) key += d.name + "=" + d.value + ";";
+    for (const auto& d : defines)
+        key += d.name + "=" + d.value + ";";
     auto it = programs_.find(key);
     if (it == programs_.end()) {
         Program program = vertexPath_.empty() ? Program::compute(path_, defines)

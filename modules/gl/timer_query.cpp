@@ -119,7 +119,8 @@ std::vector<std::pair<std::string, double>> GpuTimers::collect() {
         GLuint64 start = 0, stop = 0;
         glGetQueryObjectui64v(stamps_[2 * i].get(), GL_QUERY_RESULT, &start);
         glGetQueryObjectui64v(stamps_[2 * i + 1].get(), GL_QUERY_RESULT, &stop);
-        out.emplace_back(passes_[i], stop >= start ? static_cast<double>(stop - start) * 1e-6 : 0.0);
+        out.emplace_back(passes_[i],
+                         stop >= start ? static_cast<double>(stop - start) * 1e-6 : 0.0);
     }
     passes_.clear();
     return out;

@@ -82,8 +82,10 @@ void BoundingBoxMesh::process() {
     mesh->positions.reserve(local.positions.size());
     mesh->normals.reserve(local.normals.size());
     for (std::size_t i = 0; i < local.positions.size(); ++i) {
-        mesh->positions.emplace_back(volume.origin + volume.orientation * glm::dvec3(local.positions[i]));
-        mesh->normals.emplace_back(glm::normalize(volume.orientation * glm::dvec3(local.normals[i])));
+        mesh->positions.emplace_back(volume.origin +
+                                     volume.orientation * glm::dvec3(local.positions[i]));
+        mesh->normals.emplace_back(
+            glm::normalize(volume.orientation * glm::dvec3(local.normals[i])));
     }
     mesh->color = glm::vec3(color_.get());
     mesh_.setData(std::move(mesh));

@@ -46,12 +46,14 @@ void MeshAppearance::process() {
         mesh->colors.clear();
     } else if (by == "vertexColors") {
         if (mesh->colors.empty()) {
-            throw Error("MeshAppearance: colorBy is 'vertexColors' but the mesh has no vertex colours");
+            throw Error(
+                "MeshAppearance: colorBy is 'vertexColors' but the mesh has no vertex colours");
         }
     } else {
         if (mesh->scalars.empty()) {
-            throw Error("MeshAppearance: colorBy is 'scalar' but the mesh has no scalar values "
-                        "(set MeshSource.scalarField)");
+            throw Error(
+                "MeshAppearance: colorBy is 'scalar' but the mesh has no scalar values "
+                "(set MeshSource.scalarField)");
         }
         mesh->colors.resize(mesh->scalars.size());
         for (std::size_t i = 0; i < mesh->scalars.size(); ++i) {

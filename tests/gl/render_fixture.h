@@ -15,7 +15,9 @@ namespace strata::test {
 template <typename Data, typename Outport>
 class DataInput : public Processor {
 public:
-    explicit DataInput(std::string id) : Processor(std::move(id)), port_(portName()) { addPort(port_); }
+    explicit DataInput(std::string id) : Processor(std::move(id)), port_(portName()) {
+        addPort(port_);
+    }
     static const ProcessorInfo& processorInfo() {
         static const ProcessorInfo info{name() + "Input", name() + " Input", "Test",
                                         "A " + portName() + " from code"};

@@ -50,7 +50,8 @@ TEST(Animation, AnOrbitTurnsAboutUpThroughTheTarget) {
             try {
                 orbitAnimation(empty, 4, "w.json: --orbit");
             } catch (const Error& e) {
-                EXPECT_STREQ(e.what(), "w.json: --orbit needs a view to turn (a FragmentCollector)");
+                EXPECT_STREQ(e.what(),
+                             "w.json: --orbit needs a view to turn (a FragmentCollector)");
                 throw;
             }
         },

@@ -36,7 +36,8 @@ public:
     void initializeResources() override { ++resourceCalls; }
     void process() override {
         ++calls;
-        if (fail) throw Error("NumberSource: told to fail");
+        if (fail)
+            throw Error("NumberSource: told to fail");
         out_.setData(std::make_shared<Number>(Number{value_.get()}));
     }
 
@@ -69,7 +70,8 @@ public:
     void process() override {
         ++calls;
         double v = in_.getData()->value + offset_.get();
-        if (auto e = extra_.getData()) v += e->value;
+        if (auto e = extra_.getData())
+            v += e->value;
         out_.setData(std::make_shared<Number>(Number{v}));
     }
 
@@ -83,7 +85,9 @@ public:
 class SumSink : public Processor {
 public:
     explicit SumSink(std::string id)
-        : Processor(std::move(id)), scale_("scale", "Scale", 1.0, 0.0, 100.0), in_("in", "", false) {
+        : Processor(std::move(id)),
+          scale_("scale", "Scale", 1.0, 0.0, 100.0),
+          in_("in", "", false) {
         addProperty(scale_);
         addPort(in_);
     }
@@ -95,7 +99,8 @@ public:
     void process() override {
         ++calls;
         result = 0;
-        for (const auto& n : in_.getData()) result += n->value * scale_.get();
+        for (const auto& n : in_.getData())
+            result += n->value * scale_.get();
     }
 
     FloatProperty scale_;

@@ -44,24 +44,40 @@ INSTANTIATE_TEST_SUITE_P(
                  "p.maxDepth: expected an integer, got number 3.5"},
         BadValue{"IntOutOfRange", [] { depth.setJson(0, "p.maxDepth"); },
                  "p.maxDepth: 0 is out of range [1, 256]"},
-        BadValue{"VecWrongLength", [] { color.setJson(Json::array({1, 0}), "p.color"); },
+        BadValue{"VecWrongLength",
+                 [] {
+                     color.setJson(Json::array({1, 0}), "p.color");
+                 },
                  "p.color: expected an array of 3 numbers, got array [1,0]"},
-        BadValue{"VecComponentType", [] { color.setJson(Json::array({1, "x", 0}), "p.color"); },
+        BadValue{"VecComponentType",
+                 [] {
+                     color.setJson(Json::array({1, "x", 0}), "p.color");
+                 },
                  "p.color[1]: expected a number, got string \"x\""},
-        BadValue{"VecOutOfRange", [] { color.setJson(Json::array({1, 2, 0}), "p.color"); },
+        BadValue{"VecOutOfRange",
+                 [] {
+                     color.setJson(Json::array({1, 2, 0}), "p.color");
+                 },
                  "p.color: [1, 2, 0] is out of range [0, 1] for each component"},
         BadValue{"OptionUnknown", [] { layout.setJson("linked", "p.layout"); },
                  "p.layout: 'linked' is not one of linkedList, pagedList"},
         BadValue{"BoolWrongType", [] { flag.setJson(1, "p.sort"); },
                  "p.sort: expected true or false, got number 1"},
-        BadValue{"CameraUnknownKey", [] { camera.setJson(Json{{"form", {0, 0, 1}}}, "p.camera"); },
+        BadValue{"CameraUnknownKey",
+                 [] {
+                     camera.setJson(Json{{"form", {0, 0, 1}}}, "p.camera");
+                 },
                  "p.camera: unknown camera key 'form' (did you mean: from?) (allowed: "
                  "projection, from, to, up, fovY, height, near, far)"},
         BadValue{"CameraDegenerate",
-                 [] { camera.setJson(Json{{"from", {0, 0, 0}}, {"to", {0, 0, 0}}}, "p.camera"); },
+                 [] {
+                     camera.setJson(Json{{"from", {0, 0, 0}}, {"to", {0, 0, 0}}}, "p.camera");
+                 },
                  "p.camera: camera 'from' and 'to' are the same point"},
         BadValue{"TransferFunctionNoPoints",
-                 [] { tf.setJson(Json{{"range", {0, 1}}, {"points", Json::array()}}, "p.tf"); },
+                 [] {
+                     tf.setJson(Json{{"range", {0, 1}}, {"points", Json::array()}}, "p.tf");
+                 },
                  "p.tf: transfer function has no points"},
         BadValue{"TransferFunctionInverted",
                  [] {
@@ -69,7 +85,9 @@ INSTANTIATE_TEST_SUITE_P(
                  },
                  "p.tf: transfer function range [1, 0] is empty or inverted"},
         BadValue{"TransferFunctionPointShape",
-                 [] { tf.setJson(Json{{"range", {0, 1}}, {"points", {{0, 0, 0}}}}, "p.tf"); },
+                 [] {
+                     tf.setJson(Json{{"range", {0, 1}}, {"points", {{0, 0, 0}}}}, "p.tf");
+                 },
                  "p.tf.points[0]: expected [value, r, g, b, a], got array [0,0,0]"}),
     [](const auto& row) { return std::string(row.param.name); });
 

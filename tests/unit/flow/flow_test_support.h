@@ -7,13 +7,13 @@
 #include <memory>
 #include <tuple>
 
+#include "../../gl/render_fixture.h"  // MeshInput, VolumeInput
 #include "core/network.h"
 #include "core/processor.h"
 #include "data/mesh.h"
 #include "data/volume.h"
 #include "ports/mesh_port.h"
 #include "ports/volume_port.h"
-#include "../../gl/render_fixture.h"  // MeshInput, VolumeInput
 
 namespace strata::test {
 
