@@ -25,6 +25,8 @@ packages=(
     libcpp-httplib-dev chromium chromium-driver python3-selenium
     # scripts/fuzz.sh: clang and its runtimes (libFuzzer, ASan, UBSan for clang).
     clang libclang-rt-14-dev
+    # scripts/check_format.sh (a ctest test): the formatter, at a pinned version.
+    clang-format-14
 )
 
 missing=()

@@ -33,3 +33,8 @@ if(NOT STRATA_SANITIZE AND NOT STRATA_FUZZ)
     set_tests_properties(Install.PackageConsumerAndRelocatedCommand PROPERTIES LABELS install
                          TIMEOUT 300)
 endif()
+
+# Formatting as a habit (issue 31): every C++ file as the pinned clang-format lays it out.
+add_test(NAME Format.EveryCxxFileIsFormatted
+         COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_format.sh)
+set_tests_properties(Format.EveryCxxFileIsFormatted PROPERTIES LABELS format TIMEOUT 300)
