@@ -21,6 +21,7 @@ add_library(strata_io
     opendx_reader.cpp
     cube_reader.cpp
     nrrd_reader.cpp
+    slc_reader.cpp
     pdb_reader.cpp
 )
 target_include_directories(strata_io PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/modules>)

@@ -11,6 +11,7 @@
 #include "nrrd_reader.h"
 #include "opendx_reader.h"
 #include "reader_support.h"
+#include "slc_reader.h"
 #include "vtk_volume_reader.h"
 
 namespace strata {
@@ -136,6 +137,12 @@ FormatRegistry& formatRegistry() {
              "NRRD, attached or detached header",
              [](const std::string& path, const VolumeReadOptions& options, const std::string& who,
                 SeriesInfo*) { return readNrrd(path, options.field, who); }});
+        r->formats.push_back(
+            {"SLC",
+             {".slc"},
+             "VolVis SLC volumes (8-bit, raw or run-length encoded slices)",
+             [](const std::string& path, const VolumeReadOptions&, const std::string& who,
+                SeriesInfo*) { return readSlc(path, who); }});
         return r;
     }();
     return *instance;

@@ -24,6 +24,7 @@ namespace strata {
 //   .dx                  OpenDX regular grids as APBS and VMD write them (readOpenDx)
 //   .cube                Gaussian cube files (readCube)
 //   .nrrd .nhdr          NRRD, attached or detached header (readNrrd)
+//   .slc                 VolVis SLC, raw or run-length encoded (readSlc)
 // `field` picks an array where the format holds several (empty: the first, or the active
 // scalars). Errors: Error "<who>: '<path>': <what>", text formats with the line number.
 std::shared_ptr<Volume> readVolume(const std::string& path, const std::string& field,

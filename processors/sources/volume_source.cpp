@@ -8,7 +8,8 @@ const ProcessorInfo& VolumeSource::processorInfo() {
     static const ProcessorInfo info{
         "VolumeSource", "Volume Source", "Data Input",
         "Reads a scalar or vector volume (VTK .vtk/.vti/.pvti, MetaImage .mha/.mhd, OpenDX .dx, "
-        "Gaussian .cube, NRRD .nrrd/.nhdr) and the named array; VTK XML grids (.vtu/.pvtu/.vtr/"
+        "Gaussian .cube, NRRD .nrrd/.nhdr, SLC .slc, and any format a plugin module registers) "
+        "and the named array; VTK XML grids (.vtu/.pvtu/.vtr/"
         ".vts/.vtm) are resampled onto a regular grid, NaN (empty) outside the data; .pvd time "
         "series read the step the time picks. NaN/Inf voxels are counted and treated as empty."};
     return info;

@@ -2,6 +2,7 @@ add_executable(strata_io_volume_tests
     test_opendx_reader.cpp
     test_cube_reader.cpp
     test_nrrd_reader.cpp
+    test_slc_reader.cpp
     test_volume_source.cpp
 )
 target_link_libraries(strata_io_volume_tests PRIVATE strata_hybrid strata_io strata_warnings

@@ -23,7 +23,7 @@ TEST(ReadVolume, UnsupportedExtensionListsEveryFormat) {
         "VolumeSource: '" + dir.file("v.raw") +
             "': unsupported file type '.raw' (supported: .vtk, .vti, .mha, .mhd, .vtu, .pvtu, "
             ".vtr, .pvtr, .vts, .pvts, .pvti, .pvtp, .vtm, .pvd, .dx, .cube, "
-            ".nrrd, .nhdr)");
+            ".nrrd, .nhdr, .slc)");
     EXPECT_EQ(errorMessage([&] { readVolume(dir.file("none.cube"), ""); }),
               "VolumeSource: '" + dir.file("none.cube") + "': file not found");
 }
