@@ -360,107 +360,136 @@ std::shared_ptr<const ABuffer> FragmentCollector::capture(
 void FragmentCollector::process() {
     gl::Context::shared().makeCurrent();
     allocations_.reset();
+    const FrameSetup frame = setUpFrame();
+    checkAppend(frame);
+    const MeshSplit meshes = splitMeshes(frame.clip);
+    std::shared_ptr<FragmentList> list = newFragmentList(frame);
+    opaquePrePass(*list, frame, meshes.opaque);
+    prepareEarlyDiscard(*list, frame.size);
+    Json stats = frameStatistics(frame, meshes);
+    captureFragments(*list, frame, meshes.transparent, stats);
+    finishFrame(std::move(list), meshes.drawn, std::move(stats));
+}
+
+FragmentCollector::FrameSetup FragmentCollector::setUpFrame() {
     camera_.get().validate("FragmentCollector '" + identifier() + "'");
-    const int samplesPerAxis = static_cast<int>(std::lround(std::sqrt(samples_.get())));
-    if (samplesPerAxis * samplesPerAxis != samples_.get()) {
+    FrameSetup frame;
+    frame.samplesPerAxis = static_cast<int>(std::lround(std::sqrt(samples_.get())));
+    if (frame.samplesPerAxis * frame.samplesPerAxis != samples_.get()) {
         throw Error("FragmentCollector '" + identifier() + "': samples " +
                     std::to_string(samples_.get()) +
                     " is not a square (1, 4, 9, 16, 25, 36, 49 or 64)");
     }
-    // Everything below works on the capture's grid; the compositor averages it down to size_.
-    const glm::ivec2 size = size_.get() * samplesPerAxis;
-    ABufferLayout& layout = *current_;
-    const auto allMeshes = meshes_.getData();
-    const auto appendTo = append_.getData();
-    const double aspect = double(size.x) / double(size.y);
-    const Bounds clip = clipBox();
-    std::vector<Bounds> inputBounds;
-    for (const auto& mesh : allMeshes)
-        inputBounds.push_back(mesh->bounds());
+    // Everything works on the capture's grid; the compositor averages it down to size_.
+    frame.size = size_.get() * frame.samplesPerAxis;
+    frame.aspect = double(frame.size.x) / double(frame.size.y);
+    frame.clip = clipBox();
+    frame.appendTo = append_.getData();
+    for (const auto& mesh : meshes_.getData())
+        frame.inputBounds.push_back(mesh->bounds());
     for (const auto& volume : volumes_.getData())
-        inputBounds.push_back(volume->worldBounds());
-    Bounds all;
-    for (const Bounds& b : inputBounds)
-        all.extend(b);
+        frame.inputBounds.push_back(volume->worldBounds());
+    for (const Bounds& b : frame.inputBounds)
+        frame.all.extend(b);
     if (fit_.get()) {
         // The compositors' volumes too (they ran first: runsAfter); counted by the compositor.
         for (const OutportBase* source : downstreamVolumes(*this, fragments_)) {
             if (auto volume = static_cast<const Outport<Volume>*>(source)->getData())
-                all.extend(volume->worldBounds());
+                frame.all.extend(volume->worldBounds());
         }
     }
     // An appended capture must use the camera of the list it adds to, which was fitted there.
-    const Camera camera = !fit_.get() ? camera_.get()
-                          : appendTo  ? appendTo->camera
-                                      : fitCamera(camera_.get(), all, aspect);
-    if (appendTo) {
-        if (appendTo->size != size || appendTo->samplesPerAxis != samplesPerAxis ||
-            !(appendTo->camera == camera)) {
-            const glm::ivec2 s = appendTo->imageSize();
-            throw Error(
-                "FragmentCollector: the fragment list to append to was captured with "
-                "another camera, size or samples (" +
-                std::to_string(s.x) + "x" + std::to_string(s.y) + ", samples " +
-                std::to_string(appendTo->samplesPerAxis * appendTo->samplesPerAxis) +
-                "); link the cameras, sizes and samples");
-        }
-        if (appendTo->clipBox.empty() != clip.empty() ||
-            (!clip.empty() &&
-             (appendTo->clipBox.min != clip.min || appendTo->clipBox.max != clip.max))) {
-            throw Error("FragmentCollector '" + identifier() +
-                        "': the fragment list to append to has another clipBox; link the clipBox "
-                        "properties");
-        }
-        if (appendTo->abuffer && appendTo->abuffer->layout() != layout.name()) {
-            throw Error("FragmentCollector: cannot append to a '" +
-                        std::string(appendTo->abuffer->layout()) + "' A-buffer with layout '" +
-                        layout_.get() + "'; use the same layout");
-        }
-        if (appendTo->abuffer && appendTo->abuffer->defines() != layout.defines()) {
-            throw Error(
-                "FragmentCollector: cannot append to an A-buffer with another pageSize or "
-                "maxDepth; link those properties");
-        }
-    }
-    std::vector<std::shared_ptr<const Mesh>> opaque, transparent;
-    const bool prePass = opaqueMeshes_.get() == "prePass";
-    std::size_t triangles = 0, drawnTriangles = 0;
-    for (const auto& mesh : allMeshes)
-        triangles += mesh->triangles.size();
-    const std::vector<std::shared_ptr<const Mesh>> drawn = clippedMeshes(allMeshes, clip);
-    for (const auto& mesh : drawn) {
-        drawnTriangles += mesh->triangles.size();
-        if (mesh->isOpaque() && prePass) {
-            opaque.push_back(mesh);
-        } else if (mesh->opacity > 0.0f) {
-            transparent.push_back(mesh);
-        }
-    }
+    frame.camera = !fit_.get()      ? camera_.get()
+                   : frame.appendTo ? frame.appendTo->camera
+                                    : fitCamera(camera_.get(), frame.all, frame.aspect);
+    return frame;
+}
 
+// A capture appended to another list must match it in everything the resolve shares.
+void FragmentCollector::checkAppend(const FrameSetup& frame) const {
+    const auto& appendTo = frame.appendTo;
+    if (!appendTo)
+        return;
+    if (appendTo->size != frame.size || appendTo->samplesPerAxis != frame.samplesPerAxis ||
+        !(appendTo->camera == frame.camera)) {
+        const glm::ivec2 s = appendTo->imageSize();
+        throw Error(
+            "FragmentCollector: the fragment list to append to was captured with "
+            "another camera, size or samples (" +
+            std::to_string(s.x) + "x" + std::to_string(s.y) + ", samples " +
+            std::to_string(appendTo->samplesPerAxis * appendTo->samplesPerAxis) +
+            "); link the cameras, sizes and samples");
+    }
+    const Bounds& clip = frame.clip;
+    if (appendTo->clipBox.empty() != clip.empty() ||
+        (!clip.empty() &&
+         (appendTo->clipBox.min != clip.min || appendTo->clipBox.max != clip.max))) {
+        throw Error("FragmentCollector '" + identifier() +
+                    "': the fragment list to append to has another clipBox; link the clipBox "
+                    "properties");
+    }
+    const ABufferLayout& layout = *current_;
+    if (appendTo->abuffer && appendTo->abuffer->layout() != layout.name()) {
+        throw Error("FragmentCollector: cannot append to a '" +
+                    std::string(appendTo->abuffer->layout()) + "' A-buffer with layout '" +
+                    layout_.get() + "'; use the same layout");
+    }
+    if (appendTo->abuffer && appendTo->abuffer->defines() != layout.defines()) {
+        throw Error(
+            "FragmentCollector: cannot append to an A-buffer with another pageSize or "
+            "maxDepth; link those properties");
+    }
+}
+
+FragmentCollector::MeshSplit FragmentCollector::splitMeshes(const Bounds& clip) {
+    const Meshes all = meshes_.getData();
+    MeshSplit split;
+    const bool prePass = opaqueMeshes_.get() == "prePass";
+    for (const auto& mesh : all)
+        split.triangles += mesh->triangles.size();
+    split.drawn = clippedMeshes(all, clip);
+    for (const auto& mesh : split.drawn) {
+        split.drawnTriangles += mesh->triangles.size();
+        if (mesh->isOpaque() && prePass) {
+            split.opaque.push_back(mesh);
+        } else if (mesh->opacity > 0.0f) {
+            split.transparent.push_back(mesh);
+        }
+    }
+    return split;
+}
+
+std::shared_ptr<FragmentList> FragmentCollector::newFragmentList(const FrameSetup& frame) {
     auto list = std::make_shared<FragmentList>();
-    list->camera = camera;
-    list->size = size;
-    list->samplesPerAxis = samplesPerAxis;
-    list->clipBox = clip;
+    list->camera = frame.camera;
+    list->size = frame.size;
+    list->samplesPerAxis = frame.samplesPerAxis;
+    list->clipBox = frame.clip;
     list->overflow = overflow_.get() == "mark" ? OverflowPolicy::Mark : OverflowPolicy::Nearest;
     const glm::dvec4 mark = markColor_.get();
     list->markColor = glm::vec4(glm::dvec3(mark) * mark.a, mark.a);
-    list->opaqueColor = reusableTarget(opaqueColor_, size, GL_RGBA32F);
-    list->opaqueDepth = reusableTarget(opaqueDepth_, size, GL_R32F);
-    list->depthBuffer = reusableTarget(depthBuffer_, size, GL_DEPTH_COMPONENT32F);
+    list->opaqueColor = reusableTarget(opaqueColor_, frame.size, GL_RGBA32F);
+    list->opaqueDepth = reusableTarget(opaqueDepth_, frame.size, GL_R32F);
+    list->depthBuffer = reusableTarget(depthBuffer_, frame.size, GL_DEPTH_COMPONENT32F);
+    return list;
+}
 
+// The opaque surfaces, shaded, with their depth: the appended list's, or cleared, then the
+// opaque meshes drawn depth-tested over them. Leaves the list's framebuffer bound.
+void FragmentCollector::opaquePrePass(const FragmentList& list, const FrameSetup& frame,
+                                      const Meshes& opaque) {
     timers_.begin("opaque");
     gl::Framebuffer framebuffer;
-    framebuffer.attachColor(*list->opaqueColor, 0);
-    framebuffer.attachColor(*list->opaqueDepth, 1);
-    framebuffer.attachDepth(*list->depthBuffer);
+    framebuffer.attachColor(*list.opaqueColor, 0);
+    framebuffer.attachColor(*list.opaqueDepth, 1);
+    framebuffer.attachDepth(*list.depthBuffer);
     framebuffer.checkComplete();
     framebuffer.bind();
-    if (appendTo) {
-        for (auto [from, to] : {std::pair{appendTo->opaqueColor.get(), list->opaqueColor.get()},
-                                std::pair{appendTo->opaqueDepth.get(), list->opaqueDepth.get()},
-                                std::pair{appendTo->depthBuffer.get(), list->depthBuffer.get()}}) {
-            gl::copyTexture(*from, *to, size);
+    if (const auto& appendTo = frame.appendTo) {
+        for (auto [from, to] : {std::pair{appendTo->opaqueColor.get(), list.opaqueColor.get()},
+                                std::pair{appendTo->opaqueDepth.get(), list.opaqueDepth.get()},
+                                std::pair{appendTo->depthBuffer.get(), list.depthBuffer.get()}}) {
+            gl::copyTexture(*from, *to, frame.size);
         }
     } else {
         framebuffer.clearColor(0, glm::vec4(0.0f));
@@ -469,11 +498,13 @@ void FragmentCollector::process() {
     }
     {
         const gl::DepthPass pass({.depthTest = true, .depthWrite = true});
-        drawMeshes(opaqueProgram_, opaque, camera, size, list->clipBox);
+        drawMeshes(opaqueProgram_, opaque, frame.camera, frame.size, list.clipBox);
     }
     timers_.end();
+}
 
-    // Early discarding needs last frame's depths at this size; a new size starts over.
+// Early discarding needs last frame's depths at this size; a new size starts over.
+void FragmentCollector::prepareEarlyDiscard(FragmentList& list, glm::ivec2 size) {
     if (earlyDiscard_.get()) {
         if (!discardState_ || discardState_->depth->width() != size.x ||
             discardState_->depth->height() != size.y) {
@@ -482,63 +513,77 @@ void FragmentCollector::process() {
             discardCounts_.allocate(static_cast<std::size_t>(size.x) * size.y * 4);
             allocations_.add(discardCounts_.size() + std::size_t(size.x) * size.y * 4);
         }
-        list->earlyDiscard = discardState_;
+        list.earlyDiscard = discardState_;
     } else {
         discardState_.reset();
     }
     discarding_ = discardState_ && discardState_->valid && cameraMoving_.get();
+}
 
+// The figures known before the capture.
+Json FragmentCollector::frameStatistics(const FrameSetup& frame, const MeshSplit& meshes) const {
     Json stats = Json::object();
     std::size_t visible = 0;
-    for (const Bounds& b : inputBounds)
-        visible += boundsInView(camera, b, aspect) ? 1 : 0;
+    for (const Bounds& b : frame.inputBounds)
+        visible += boundsInView(frame.camera, b, frame.aspect) ? 1 : 0;
     // The compositor adds its volumes and warns when nothing at all is in view.
-    stats["inputs"] = inputBounds.size();
+    stats["inputs"] = frame.inputBounds.size();
     stats["visibleInputs"] = visible;
-    if (!all.empty()) {  // for the compositor's warning when nothing is in view
-        stats["inputBounds"] = {{all.min.x, all.min.y, all.min.z},
-                                {all.max.x, all.max.y, all.max.z}};
+    if (!frame.all.empty()) {  // for the compositor's warning when nothing is in view
+        stats["inputBounds"] = {{frame.all.min.x, frame.all.min.y, frame.all.min.z},
+                                {frame.all.max.x, frame.all.max.y, frame.all.max.z}};
     }
     if (fit_.get())
-        stats["camera"] = PropertyTraits<Camera>::toJson(camera);
+        stats["camera"] = PropertyTraits<Camera>::toJson(frame.camera);
     stats["layout"] = layout_.get();
     stats["samples"] = samples_.get();
-    stats["meshes"] = allMeshes.size();
-    stats["transparentMeshes"] = transparent.size();  // stored as fragments
-    stats["prePassMeshes"] = opaque.size();
-    stats["triangles"] = triangles;
-    if (!clip.empty()) {
-        stats["drawnTriangles"] = drawnTriangles;  // of the meshes' triangles that reach the box
-        stats["clipBox"] = {{clip.min.x, clip.min.y, clip.min.z},
-                            {clip.max.x, clip.max.y, clip.max.z}};
+    stats["meshes"] = meshes_.getData().size();
+    stats["transparentMeshes"] = meshes.transparent.size();  // stored as fragments
+    stats["prePassMeshes"] = meshes.opaque.size();
+    stats["triangles"] = meshes.triangles;
+    if (!frame.clip.empty()) {
+        // Of the meshes' triangles, those that reach the box.
+        stats["drawnTriangles"] = meshes.drawnTriangles;
+        stats["clipBox"] = {{frame.clip.min.x, frame.clip.min.y, frame.clip.min.z},
+                            {frame.clip.max.x, frame.clip.max.y, frame.clip.max.z}};
     }
     stats["retries"] = 0;
-    const ABuffer* upstream = appendTo ? appendTo->abuffer.get() : nullptr;
+    return stats;
+}
+
+// The transparent meshes as fragments (appended to the upstream list's), with their figures.
+void FragmentCollector::captureFragments(FragmentList& list, const FrameSetup& frame,
+                                         const Meshes& transparent, Json& stats) {
+    const ABuffer* upstream = frame.appendTo ? frame.appendTo->abuffer.get() : nullptr;
     if (!transparent.empty() || upstream) {
-        list->abuffer = capture(layout, transparent, *list, upstream, stats);
-        const ABuffer& a = *list->abuffer;
+        list.abuffer = capture(*current_, transparent, list, upstream, stats);
+        const ABuffer& a = *list.abuffer;
         stats["storedLayout"] = std::string(a.layout());
         stats["fragments"] = a.fragments;
         stats["bytesAllocated"] = a.bytesAllocated();
         stats["bytesUsed"] = a.bytesUsed();
-        stats["bytesPerPixel"] = double(a.bytesAllocated()) / (double(size.x) * size.y);
+        stats["bytesPerPixel"] = double(a.bytesAllocated()) / (double(frame.size.x) * frame.size.y);
     } else {
         stats["fragments"] = 0;
         stats["bytesAllocated"] = 0;
     }
-    if (earlyDiscard_.get()) {
-        stats["earlyDiscard"] = discarding_ ? "active" : "idle";
-        if (discarding_ && list->abuffer) {
-            const auto counts = discardCounts_.download<std::uint32_t>();
-            std::uint64_t discarded = 0, affected = 0;
-            for (std::uint32_t c : counts) {
-                discarded += c;
-                affected += c > 0 ? 1 : 0;
-            }
-            stats["discardedFragments"] = discarded;
-            stats["discardPixels"] = affected;
+    if (!earlyDiscard_.get())
+        return;
+    stats["earlyDiscard"] = discarding_ ? "active" : "idle";
+    if (discarding_ && list.abuffer) {
+        const auto counts = discardCounts_.download<std::uint32_t>();
+        std::uint64_t discarded = 0, affected = 0;
+        for (std::uint32_t c : counts) {
+            discarded += c;
+            affected += c > 0 ? 1 : 0;
         }
+        stats["discardedFragments"] = discarded;
+        stats["discardPixels"] = affected;
     }
+}
+
+void FragmentCollector::finishFrame(std::shared_ptr<FragmentList> list, const Meshes& drawn,
+                                    Json stats) {
     gl::Framebuffer::bindDefault();
     // Forget GPU copies of geometry that none of the inputs uses any more; after the draws, so
     // that a restyled copy of a mesh found its geometry first.

@@ -80,6 +80,37 @@ public:
     std::optional<Camera> renderedCamera() const override;
 
 private:
+    using Meshes = std::vector<std::shared_ptr<const Mesh>>;
+    // What one frame is drawn with: the capture's grid, the clip box, the inputs' bounds, the
+    // camera (fitted when fit is on) and the list it appends to.
+    struct FrameSetup {
+        glm::ivec2 size{0};  // the capture's grid: the image size times samplesPerAxis
+        int samplesPerAxis = 1;
+        double aspect = 1.0;
+        Bounds clip;
+        std::vector<Bounds> inputBounds;  // of each mesh and collected volume
+        Bounds all;                       // of every input (and the compositors' volumes)
+        Camera camera;
+        std::shared_ptr<const FragmentList> appendTo;
+    };
+    // The meshes that reach the clip box, split by how they are drawn.
+    struct MeshSplit {
+        Meshes drawn, opaque, transparent;
+        std::size_t triangles = 0, drawnTriangles = 0;
+    };
+
+    // The steps of process(), in order.
+    FrameSetup setUpFrame();
+    void checkAppend(const FrameSetup& frame) const;
+    MeshSplit splitMeshes(const Bounds& clip);
+    std::shared_ptr<FragmentList> newFragmentList(const FrameSetup& frame);
+    void opaquePrePass(const FragmentList& list, const FrameSetup& frame, const Meshes& opaque);
+    void prepareEarlyDiscard(FragmentList& list, glm::ivec2 size);
+    Json frameStatistics(const FrameSetup& frame, const MeshSplit& meshes) const;
+    void captureFragments(FragmentList& list, const FrameSetup& frame, const Meshes& transparent,
+                          Json& stats);
+    void finishFrame(std::shared_ptr<FragmentList> list, const Meshes& drawn, Json stats);
+
     ABufferLayout& currentLayout();
     std::shared_ptr<gl::Texture2D> reusableTarget(std::shared_ptr<gl::Texture2D>& kept,
                                                   glm::ivec2 size, GLenum format);

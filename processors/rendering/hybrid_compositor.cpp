@@ -303,52 +303,64 @@ void HybridCompositor::resolveInBands(const gl::Program& program, glm::ivec2 cap
 void HybridCompositor::process() {
     gl::Context::shared().makeCurrent();
     const FragmentList& list = *fragments_.getData();
-    // The resolve runs at the capture's size; the outputs have the image size (the same unless
-    // the capture is supersampled).
-    const glm::ivec2 captureSize = list.size;
-    const glm::ivec2 size = list.imageSize();
-    const bool supersampled = list.samplesPerAxis > 1;
+    const ResolveFrame frame = setUpResolve(list);
+    const gl::Program& program = prepareResolve(list, frame);
+    runResolve(program, list, frame);
+    Outputs outputs = downloadOutputs(frame);
+    std::shared_ptr<DeepImage> deepImage = frame.deep ? downloadDeep(frame.size) : nullptr;
+    recordStatistics(list, frame, outputs, deepImage);
+    warnAboutTheView(list, frame);
+    image_.setData(std::move(outputs.image));
+    depthComplexity_.setData(std::move(outputs.complexity));
+    // An output nobody reads holds nothing, so no stale deep image outlives its frame.
+    deep_.setData(std::move(deepImage));
+}
+
+HybridCompositor::ResolveFrame HybridCompositor::setUpResolve(const FragmentList& list) {
+    ResolveFrame frame;
+    frame.captureSize = list.size;
+    frame.size = list.imageSize();
+    frame.supersampled = list.samplesPerAxis > 1;
     // setSubsampleOutput: the outputs are the resolve's, at the capture's size, not filtered.
-    const bool subsampleOut = supersampled && subsampleOutput_;
-    const glm::ivec2 outSize = subsampleOut ? captureSize : size;
-    const std::size_t outPixels = static_cast<std::size_t>(outSize.x) * outSize.y;
-    const std::size_t samples = static_cast<std::size_t>(captureSize.x) * captureSize.y;
-    const ABuffer* abuffer = list.abuffer.get();
-    const bool deep = deep_.isRead();
-    if (!deep && deepCapacity_ > 0) {
+    frame.subsampleOut = frame.supersampled && subsampleOutput_;
+    frame.outSize = frame.subsampleOut ? frame.captureSize : frame.size;
+    frame.deep = deep_.isRead();
+    if (!frame.deep && deepCapacity_ > 0) {
         // Nothing reads the deep output any more: its buffers go.
         deepSamples_ = gl::Buffer();
         deepPixels_ = gl::Buffer();
         deepCapacity_ = 0;
     }
-
     const auto lastImage = image_.getData();
-    ensureTargets(targets_, size, 1 + (lastImage && lastImage->texture == targets_.color ? 1 : 0));
-    if (supersampled) {
-        ensureTargets(samples_, captureSize, 1);
+    ensureTargets(targets_, frame.size,
+                  1 + (lastImage && lastImage->texture == targets_.color ? 1 : 0));
+    if (frame.supersampled) {
+        ensureTargets(samples_, frame.captureSize, 1);
     } else {
         samples_ = Targets{};
     }
     if (counters_.size() == 0)
         counters_.allocate(STRATA_COUNTER_WORDS * 4);
+    return frame;
+}
+
+// Binds what the resolve reads and writes, prepares the volumes (and the deep output), and
+// picks the resolve's variant.
+const gl::Program& HybridCompositor::prepareResolve(const FragmentList& list,
+                                                    const ResolveFrame& frame) {
     // The resolve writes every pixel of all three, so nothing of the last frame shows through.
-    Targets& resolved = supersampled ? samples_ : targets_;
-    gl::Texture2D& color = *resolved.color;
-    gl::Texture2D& depth = resolved.depth;
-    gl::Texture2D& complexity = resolved.complexity;
+    Targets& resolved = frame.supersampled ? samples_ : targets_;
     list.opaqueColor->bindImage(STRATA_IMAGE_OPAQUE_COLOR, GL_READ_ONLY);
     list.opaqueDepth->bindImage(STRATA_IMAGE_OPAQUE_DEPTH, GL_READ_ONLY);
-    color.bindImage(STRATA_IMAGE_OUT_COLOR, GL_WRITE_ONLY);
-    depth.bindImage(STRATA_IMAGE_OUT_DEPTH, GL_WRITE_ONLY);
-    complexity.bindImage(STRATA_IMAGE_OUT_COMPLEXITY, GL_WRITE_ONLY);
-
+    resolved.color->bindImage(STRATA_IMAGE_OUT_COLOR, GL_WRITE_ONLY);
+    resolved.depth.bindImage(STRATA_IMAGE_OUT_DEPTH, GL_WRITE_ONLY);
+    resolved.complexity.bindImage(STRATA_IMAGE_OUT_COMPLEXITY, GL_WRITE_ONLY);
     // The resolve counts overflowing pixels in its own counters, so the capture's stay as
     // they were (an appending collector may read them).
-    gl::Buffer& counters = counters_;
-    counters.clear(0);
-    if (abuffer)
-        abuffer->bind();
-    counters.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_ABUFFER_COUNTERS);
+    counters_.clear(0);
+    if (list.abuffer)
+        list.abuffer->bind();
+    counters_.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_ABUFFER_COUNTERS);
 
     std::vector<RaycastInput> volumes;
     for (const OutportBase* outport : volumes_.connections()) {
@@ -357,20 +369,28 @@ void HybridCompositor::process() {
         }
     }
     raycaster_.prepare(volumes, "HybridCompositor '" + identifier() + "'", list.clipBox);
-    if (deep)
+    if (frame.deep)
         checkDeep(list);
-    const gl::Program& program = resolveProgram(list, raycaster_.count(), deep);
-    if (deep) {
+    const gl::Program& program = resolveProgram(list, raycaster_.count(), frame.deep);
+    if (frame.deep) {
         prepareDeep(list, raycaster_.count());
         program.set("deepCapacity", deepCapacity_);
     }
     if (raycaster_.count() > 0) {
         raycaster_.bind(program, list, jitter_.get(), static_cast<unsigned>(jitterSeed_.get()));
     }
+    return program;
+}
+
+// The resolve, then this frame's depths for the next capture's early discarding, then the
+// downsample of a supersampled capture.
+void HybridCompositor::runResolve(const gl::Program& program, const FragmentList& list,
+                                  const ResolveFrame& frame) {
+    const ABuffer* abuffer = list.abuffer.get();
     const glm::dvec4 bg = background_.get();
     timers_.begin("resolve");
     program.use();
-    program.set("abufferSize", captureSize);
+    program.set("abufferSize", frame.captureSize);
     program.set("abufferCapacity", abuffer ? abuffer->capacity : 0u);
     program.set("keepLimit", abuffer && abuffer->perPixelLimit
                                  ? abuffer->perPixelLimit
@@ -380,38 +400,45 @@ void HybridCompositor::process() {
     program.set("markColor", list.markColor);
     program.set("terminationOpacity", static_cast<float>(terminationOpacity_.get()));
     program.set("depthOpacity", static_cast<float>(depthOpacity_.get()));
-    resolveInBands(program, captureSize);
+    resolveInBands(program, frame.captureSize);
     gl::memoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT |
-                      (supersampled ? GL_SHADER_IMAGE_ACCESS_BARRIER_BIT : 0));
+                      (frame.supersampled ? GL_SHADER_IMAGE_ACCESS_BARRIER_BIT : 0));
     timers_.end();
     // Early fragment discarding: this frame's opaque-enough depths (per sub-sample, the
     // capture's size) for the next capture.
     if (list.earlyDiscard) {
-        gl::copyTexture(depth, *list.earlyDiscard->depth, captureSize);
+        const Targets& resolved = frame.supersampled ? samples_ : targets_;
+        gl::copyTexture(resolved.depth, *list.earlyDiscard->depth, frame.captureSize);
         list.earlyDiscard->valid = true;
     }
-    if (supersampled && !subsampleOut) {
+    if (frame.supersampled && !frame.subsampleOut) {
         timers_.begin("downsample");
         downsample(list);
         timers_.end();
     }
+}
 
-    // The figures come from the resolve's counters; the images are downloaded only for the
-    // outports something reads on the CPU (a connection, or a reader that said so), so that a
-    // viewer showing the texture costs no download (issue 11).
+// The figures come from the resolve's counters; the images are downloaded only for the
+// outports something reads on the CPU (a connection, or a reader that said so), so that a
+// viewer showing the texture costs no download (issue 11).
+HybridCompositor::Outputs HybridCompositor::downloadOutputs(const ResolveFrame& frame) {
+    Outputs outputs;
     std::uint32_t words[STRATA_COUNTER_WORDS];
-    counters.download(words, sizeof(words));
-    const std::uint64_t totalCount = words[STRATA_COUNTER_RESOLVED_FRAGMENTS];
-    const std::uint64_t coveredPixels = words[STRATA_COUNTER_COVERED_PIXELS];
-    const std::uint32_t maxCount = words[STRATA_COUNTER_MAX_COMPLEXITY];
+    counters_.download(words, sizeof(words));
+    outputs.fragments = words[STRATA_COUNTER_RESOLVED_FRAGMENTS];
+    outputs.coveredPixels = words[STRATA_COUNTER_COVERED_PIXELS];
+    outputs.maxComplexity = words[STRATA_COUNTER_MAX_COMPLEXITY];
+    outputs.overflowPixels = words[STRATA_COUNTER_OVERFLOW_PIXELS];
     // The outputs' textures: the downsample's (or the resolve's, samples 1), or with
     // setSubsampleOutput the resolve's at the capture's size. The sub-sample colour is not
     // handed out as a texture: an image holding it would make the next frame allocate it anew.
-    Targets& out = subsampleOut ? samples_ : targets_;
+    const glm::ivec2 outSize = frame.outSize;
+    const std::size_t outPixels = static_cast<std::size_t>(outSize.x) * outSize.y;
+    Targets& out = frame.subsampleOut ? samples_ : targets_;
     auto image = std::make_shared<Image>();
     image->width = outSize.x;
     image->height = outSize.y;
-    if (!subsampleOut)
+    if (!frame.subsampleOut)
         image->texture = targets_.color;
     if (image_.isRead()) {
         const auto colors = out.color->download<glm::vec4>(GL_RGBA, GL_FLOAT);
@@ -436,39 +463,47 @@ void HybridCompositor::process() {
             complexityImage->depth[dst] = float(counts[src]);
         });
     }
+    outputs.image = std::move(image);
+    outputs.complexity = std::move(complexityImage);
+    return outputs;
+}
 
+void HybridCompositor::recordStatistics(const FragmentList& list, const ResolveFrame& frame,
+                                        const Outputs& outputs,
+                                        const std::shared_ptr<DeepImage>& deep) {
+    const std::size_t samples = static_cast<std::size_t>(frame.captureSize.x) * frame.captureSize.y;
     statistics_ = Json::object();
-    statistics_["size"] = {size.x, size.y};
-    statistics_["fragments"] = totalCount;
-    statistics_["maxDepthComplexity"] = maxCount;
+    statistics_["size"] = {frame.size.x, frame.size.y};
+    statistics_["fragments"] = outputs.fragments;
+    statistics_["maxDepthComplexity"] = outputs.maxComplexity;
     statistics_["samples"] = list.samplesPerAxis * list.samplesPerAxis;
-    if (subsampleOut)
-        statistics_["subsampleOutput"] = {outSize.x, outSize.y};
+    if (frame.subsampleOut)
+        statistics_["subsampleOutput"] = {frame.outSize.x, frame.outSize.y};
     // Per ray: per sub-sample when supersampled, so the figures compare across samples.
-    statistics_["meanDepthComplexity"] = samples ? double(totalCount) / double(samples) : 0.0;
+    statistics_["meanDepthComplexity"] =
+        samples ? double(outputs.fragments) / double(samples) : 0.0;
     statistics_["meanDepthComplexityCovered"] =
-        coveredPixels ? double(totalCount) / double(coveredPixels) : 0.0;
-    statistics_["overflowPixels"] = words[STRATA_COUNTER_OVERFLOW_PIXELS];
-    statistics_["downloaded"] = {{"image", image->hasPixels()},
-                                 {"deep", deep},
-                                 {"depthComplexity", complexityImage->hasPixels()}};
+        outputs.coveredPixels ? double(outputs.fragments) / double(outputs.coveredPixels) : 0.0;
+    statistics_["overflowPixels"] = outputs.overflowPixels;
+    statistics_["downloaded"] = {{"image", outputs.image->hasPixels()},
+                                 {"deep", frame.deep},
+                                 {"depthComplexity", outputs.complexity->hasPixels()}};
     statistics_["shaderVariants"] = programs_.size();
-    std::shared_ptr<DeepImage> deepImage;
     if (deep) {
-        deepImage = downloadDeep(size);
-        statistics_["deepSamples"] = deepImage->samples.size();
+        statistics_["deepSamples"] = deep->samples.size();
         statistics_["deepBytesAllocated"] = deepSamples_.size() + deepPixels_.size();
     }
     for (const auto& [pass, ms] : timers_.collect())
         statistics_["gpuMilliseconds"][pass] = ms;
     statistics_.update(raycaster_.statistics());
-    // Nothing in view: an image of only the background is almost always a mistake (a camera
-    // that looks past the data), so say so instead of writing it silently.
+}
+
+void HybridCompositor::warnAboutTheView(const FragmentList& list, const ResolveFrame& frame) {
     std::size_t inputs = list.statistics.value("inputs", std::size_t(0));
     // The collector's inputs may include volumes; the warning below is about meshes.
     const std::size_t meshes = list.statistics.value("meshes", std::size_t(0));
     std::size_t visible = list.statistics.value("visibleInputs", std::size_t(0));
-    const double aspect = double(size.x) / double(size.y);
+    const double aspect = double(frame.size.x) / double(frame.size.y);
     Bounds data;
     if (const Json& b = list.statistics.value("inputBounds", Json()); b.is_array()) {
         data.extend(
@@ -514,10 +549,6 @@ void HybridCompositor::process() {
         statistics_["warning"] = warning;
         Log::warn("HybridCompositor '" + identifier() + "'", warning);
     }
-    image_.setData(std::move(image));
-    depthComplexity_.setData(std::move(complexityImage));
-    // An output nobody reads holds nothing, so no stale deep image outlives its frame.
-    deep_.setData(std::move(deepImage));
 }
 
 }  // namespace strata

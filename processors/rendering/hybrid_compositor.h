@@ -72,6 +72,30 @@ public:
     InportBase& fragmentsInport() override { return fragments_; }
 
 private:
+    // The sizes of one resolve: at the capture's grid, the outputs at the image size (the same
+    // unless the capture is supersampled), or with setSubsampleOutput the capture's.
+    struct ResolveFrame {
+        glm::ivec2 captureSize{0}, size{0}, outSize{0};
+        bool supersampled = false, subsampleOut = false, deep = false;
+    };
+    // The images handed out, and the resolve's counters.
+    struct Outputs {
+        std::shared_ptr<Image> image, complexity;
+        std::uint64_t fragments = 0, coveredPixels = 0;
+        std::uint32_t maxComplexity = 0, overflowPixels = 0;
+    };
+
+    // The steps of process(), in order.
+    ResolveFrame setUpResolve(const FragmentList& list);
+    const gl::Program& prepareResolve(const FragmentList& list, const ResolveFrame& frame);
+    void runResolve(const gl::Program& program, const FragmentList& list,
+                    const ResolveFrame& frame);
+    Outputs downloadOutputs(const ResolveFrame& frame);
+    void recordStatistics(const FragmentList& list, const ResolveFrame& frame,
+                          const Outputs& outputs, const std::shared_ptr<DeepImage>& deep);
+    // Warns when the camera sees no input, or starts inside every volume with no mesh.
+    void warnAboutTheView(const FragmentList& list, const ResolveFrame& frame);
+
     const gl::Program& resolveProgram(const FragmentList& list, int volumes, bool deep);
     // The deep output's checks, buffers and download (docs/abuffer.md#deep-output).
     void checkDeep(const FragmentList& list) const;
