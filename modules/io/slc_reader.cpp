@@ -54,8 +54,7 @@ public:
     void expectX(const std::string& where) {
         skipSpace();
         if (pos_ >= data_.size() || data_[pos_] != 'X')
-            throw context_.fail("expected 'X' after " + where + " at byte " +
-                                std::to_string(pos_));
+            throw context_.fail("expected 'X' after " + where + " at byte " + std::to_string(pos_));
         ++pos_;
     }
     // The next `n` bytes; throws when the file ends first.
