@@ -59,6 +59,114 @@ glm::ivec2 place(const std::string& corner, glm::ivec2 box, glm::ivec2 image, in
 
 const std::vector<std::string> kCorners = {"topRight", "topLeft", "bottomRight", "bottomLeft"};
 
+// What the bar and its ticks are drawn with.
+struct BarStyle {
+    const TransferFunction& map;
+    glm::vec3 ink;
+    int bar, length, tickLength, gap, lineHeight;
+    const std::vector<double>& values;
+    const std::vector<TextBitmap>& labels;
+};
+
+// The frame around a bar whose top-left corner is `at` and whose size is `extent`.
+void drawBarFrame(Image& image, const BarStyle& s, glm::ivec2 at, glm::ivec2 extent) {
+    drawLine(image, glm::dvec2(at), glm::dvec2(at.x + extent.x, at.y), 1.0, s.ink);
+    drawLine(image, glm::dvec2(at.x, at.y + extent.y), glm::dvec2(at.x + extent.x, at.y + extent.y),
+             1.0, s.ink);
+    drawLine(image, glm::dvec2(at), glm::dvec2(at.x, at.y + extent.y), 1.0, s.ink);
+    drawLine(image, glm::dvec2(at.x + extent.x, at.y), glm::dvec2(at.x + extent.x, at.y + extent.y),
+             1.0, s.ink);
+}
+
+glm::vec3 mapColor(const TransferFunction& map, double t) {
+    return glm::vec3(glm::dvec3(map.sample(map.range.x + t * (map.range.y - map.range.x))));
+}
+
+Json tickJson(const BarStyle& s, std::size_t i, double pixel) {
+    return {{"value", s.values[i]},
+            {"label", ColorLegend::tickLabel(s.values[i], s.map.range)},
+            {"pixel", std::lround(pixel)}};
+}
+
+// A vertical bar with its top-left corner at `at` (the high end on top), ticks and labels to
+// its right. Returns the ticks and the bar's [left, top, width, height].
+std::pair<Json, Json> drawVerticalBar(Image& image, const BarStyle& s, glm::ivec2 at) {
+    for (int row = 0; row < s.length; ++row) {
+        // Row 0 at the top is the high end.
+        const double t = s.length > 1 ? 1.0 - double(row) / (s.length - 1) : 0.0;
+        fillRect(image, at.x, at.y + row, at.x + s.bar, at.y + row + 1, mapColor(s.map, t), 1.0f);
+    }
+    drawBarFrame(image, s, at, {s.bar, s.length});
+    Json ticks = Json::array();
+    for (std::size_t i = 0; i < s.values.size(); ++i) {
+        const double t = s.values.size() > 1 ? double(i) / double(s.values.size() - 1) : 0.0;
+        const double ty = at.y + (1.0 - t) * s.length;
+        drawLine(image, {at.x + s.bar, ty}, {at.x + s.bar + s.tickLength, ty}, 1.0, s.ink);
+        const TextBitmap& label = s.labels[i];
+        // The label's digits centred on the tick: the baseline half the x-height below it.
+        const int top = static_cast<int>(std::lround(ty)) - label.baseline + s.lineHeight / 3;
+        drawText(image, label, at.x + s.bar + s.tickLength + s.gap, top, s.ink);
+        ticks.push_back(tickJson(s, i, ty));
+    }
+    return {ticks, Json{at.x, at.y, s.bar, s.length}};
+}
+
+// A horizontal bar with its top-left corner at `at` (the low end on the left), ticks and
+// labels below it.
+std::pair<Json, Json> drawHorizontalBar(Image& image, const BarStyle& s, glm::ivec2 at) {
+    for (int col = 0; col < s.length; ++col) {
+        const double t = s.length > 1 ? double(col) / (s.length - 1) : 0.0;
+        fillRect(image, at.x + col, at.y, at.x + col + 1, at.y + s.bar, mapColor(s.map, t), 1.0f);
+    }
+    drawBarFrame(image, s, at, {s.length, s.bar});
+    Json ticks = Json::array();
+    for (std::size_t i = 0; i < s.values.size(); ++i) {
+        const double t = s.values.size() > 1 ? double(i) / double(s.values.size() - 1) : 0.0;
+        const double tx = at.x + t * s.length;
+        drawLine(image, {tx, at.y + s.bar}, {tx, at.y + s.bar + s.tickLength}, 1.0, s.ink);
+        const TextBitmap& label = s.labels[i];
+        drawText(image, label, static_cast<int>(std::lround(tx)) - label.width / 2,
+                 at.y + s.bar + s.tickLength + s.gap, s.ink);
+        ticks.push_back(tickJson(s, i, tx));
+    }
+    return {ticks, Json{at.x, at.y, s.length, s.bar}};
+}
+
+// The world axes as `camera` sees them, in a square of 4 em (at least 40 pixels) in `corner`.
+// Returns its geometry in pixel coordinates (x right, y down), the axes in the order drawn
+// (back to front).
+Json drawTriad(Image& image, const Camera& camera, const TextRenderer& font, int fontSize,
+               const std::string& corner, int margin) {
+    const glm::dmat3 view(camera.viewMatrix());
+    const int size = std::max(40, 4 * fontSize);
+    const glm::ivec2 at = place(corner, {size, size}, {image.width, image.height}, margin);
+    const glm::dvec2 centre = glm::dvec2(at) + glm::dvec2(size * 0.5);
+    const double arm = size * 0.5 - fontSize;
+    const glm::vec3 colors[3] = {{0.9f, 0.15f, 0.1f}, {0.2f, 0.8f, 0.2f}, {0.25f, 0.4f, 1.0f}};
+    const char* names[3] = {"x", "y", "z"};
+    // Axes drawn back to front, so the one pointing at the viewer is on top.
+    int order[3] = {0, 1, 2};
+    std::sort(order, order + 3, [&](int a, int b) { return view[a].z < view[b].z; });
+    constexpr double lineWidth = 2.0;
+    Json axes = Json::array();
+    for (const int axis : order) {
+        const glm::dvec3 d = view * glm::dvec3(axis == 0, axis == 1, axis == 2);
+        const glm::dvec2 tip = centre + arm * glm::dvec2(d.x, -d.y);
+        drawLine(image, centre, tip, lineWidth, colors[axis]);
+        const TextBitmap label = font.render(names[axis]);
+        const glm::dvec2 at2 = centre + (arm + 0.6 * fontSize) * glm::dvec2(d.x, -d.y);
+        const glm::ivec2 labelAt(static_cast<int>(at2.x) - label.width / 2,
+                                 static_cast<int>(at2.y) - label.height / 2);
+        drawText(image, label, labelAt.x, labelAt.y, colors[axis]);
+        axes.push_back({{"axis", names[axis]},
+                        {"tip", {tip.x, tip.y}},
+                        {"towardsViewer", d.z},
+                        {"label", {labelAt.x, labelAt.y, label.width, label.height}}});
+    }
+    return {
+        {"centre", {centre.x, centre.y}}, {"arm", arm}, {"lineWidth", lineWidth}, {"axes", axes}};
+}
+
 }  // namespace
 
 const ProcessorInfo& ColorLegend::processorInfo() {
@@ -184,62 +292,10 @@ void ColorLegend::process() {
         drawText(image, headingText, at.x, y, ink);
         y += lineHeight + gap;
     }
-    Json ticksJson = Json::array();
-    Json barJson;
-    if (vertical) {
-        const int barTop = y + lineHeight / 2;
-        const int barLeft = at.x;
-        barJson = {barLeft, barTop, bar, length};
-        for (int row = 0; row < length; ++row) {
-            // Row 0 at the top is the high end.
-            const double t = length > 1 ? 1.0 - double(row) / (length - 1) : 0.0;
-            const glm::vec3 c(
-                glm::dvec3(map.sample(map.range.x + t * (map.range.y - map.range.x))));
-            fillRect(image, barLeft, barTop + row, barLeft + bar, barTop + row + 1, c, 1.0f);
-        }
-        drawLine(image, {barLeft, barTop}, {barLeft + bar, barTop}, 1.0, ink);
-        drawLine(image, {barLeft, barTop + length}, {barLeft + bar, barTop + length}, 1.0, ink);
-        drawLine(image, {barLeft, barTop}, {barLeft, barTop + length}, 1.0, ink);
-        drawLine(image, {barLeft + bar, barTop}, {barLeft + bar, barTop + length}, 1.0, ink);
-        for (std::size_t i = 0; i < values.size(); ++i) {
-            const double t = values.size() > 1 ? double(i) / double(values.size() - 1) : 0.0;
-            const double ty = barTop + (1.0 - t) * length;
-            drawLine(image, {barLeft + bar, ty}, {barLeft + bar + tickLength, ty}, 1.0, ink);
-            const TextBitmap& label = labels[i];
-            // The label's digits centred on the tick: the baseline half the x-height below it.
-            const int top = static_cast<int>(std::lround(ty)) - label.baseline + lineHeight / 3;
-            drawText(image, label, barLeft + bar + tickLength + gap, top, ink);
-            ticksJson.push_back({{"value", values[i]},
-                                 {"label", tickLabel(values[i], map.range)},
-                                 {"pixel", std::lround(ty)}});
-        }
-    } else {
-        const int barLeft = at.x + labels.front().width / 2;
-        const int barTop = y;
-        barJson = {barLeft, barTop, length, bar};
-        for (int col = 0; col < length; ++col) {
-            const double t = length > 1 ? double(col) / (length - 1) : 0.0;
-            const glm::vec3 c(
-                glm::dvec3(map.sample(map.range.x + t * (map.range.y - map.range.x))));
-            fillRect(image, barLeft + col, barTop, barLeft + col + 1, barTop + bar, c, 1.0f);
-        }
-        drawLine(image, {barLeft, barTop}, {barLeft + length, barTop}, 1.0, ink);
-        drawLine(image, {barLeft, barTop + bar}, {barLeft + length, barTop + bar}, 1.0, ink);
-        drawLine(image, {barLeft, barTop}, {barLeft, barTop + bar}, 1.0, ink);
-        drawLine(image, {barLeft + length, barTop}, {barLeft + length, barTop + bar}, 1.0, ink);
-        for (std::size_t i = 0; i < values.size(); ++i) {
-            const double t = values.size() > 1 ? double(i) / double(values.size() - 1) : 0.0;
-            const double tx = barLeft + t * length;
-            drawLine(image, {tx, barTop + bar}, {tx, barTop + bar + tickLength}, 1.0, ink);
-            const TextBitmap& label = labels[i];
-            drawText(image, label, static_cast<int>(std::lround(tx)) - label.width / 2,
-                     barTop + bar + tickLength + gap, ink);
-            ticksJson.push_back({{"value", values[i]},
-                                 {"label", tickLabel(values[i], map.range)},
-                                 {"pixel", std::lround(tx)}});
-        }
-    }
-
+    const BarStyle style{map, ink, bar, length, tickLength, gap, lineHeight, values, labels};
+    const auto [ticksJson, barJson] =
+        vertical ? drawVerticalBar(image, style, {at.x, y + lineHeight / 2})
+                 : drawHorizontalBar(image, style, {at.x + labels.front().width / 2, y});
     statistics_ = Json::object();
     statistics_["ticks"] = ticksJson;
     statistics_["box"] = {at.x, at.y, box.x, box.y};
@@ -253,39 +309,8 @@ void ColorLegend::process() {
                 "ColorLegend: triad is on but the camera inport is not connected "
                 "(connect the collector's fragments)");
         }
-        const Camera& camera = list->camera;
-        const glm::dmat3 view(camera.viewMatrix());
-        const int size = std::max(40, 4 * fontSize_.get());
-        const glm::ivec2 corner =
-            place(triadPosition_.get(), {size, size}, {image.width, image.height}, margin);
-        const glm::dvec2 centre = glm::dvec2(corner) + glm::dvec2(size * 0.5);
-        const double arm = size * 0.5 - fontSize_.get();
-        const glm::vec3 colors[3] = {{0.9f, 0.15f, 0.1f}, {0.2f, 0.8f, 0.2f}, {0.25f, 0.4f, 1.0f}};
-        const char* names[3] = {"x", "y", "z"};
-        // Axes drawn back to front, so the one pointing at the viewer is on top.
-        int order[3] = {0, 1, 2};
-        std::sort(order, order + 3, [&](int a, int b) { return view[a].z < view[b].z; });
-        constexpr double lineWidth = 2.0;
-        Json axes = Json::array();
-        for (const int axis : order) {
-            const glm::dvec3 d = view * glm::dvec3(axis == 0, axis == 1, axis == 2);
-            const glm::dvec2 tip = centre + arm * glm::dvec2(d.x, -d.y);
-            drawLine(image, centre, tip, lineWidth, colors[axis]);
-            const TextBitmap label = font.render(names[axis]);
-            const glm::dvec2 at2 = centre + (arm + 0.6 * fontSize_.get()) * glm::dvec2(d.x, -d.y);
-            const glm::ivec2 labelAt(static_cast<int>(at2.x) - label.width / 2,
-                                     static_cast<int>(at2.y) - label.height / 2);
-            drawText(image, label, labelAt.x, labelAt.y, colors[axis]);
-            axes.push_back({{"axis", names[axis]},
-                            {"tip", {tip.x, tip.y}},
-                            {"towardsViewer", d.z},
-                            {"label", {labelAt.x, labelAt.y, label.width, label.height}}});
-        }
-        // Pixel coordinates (x right, y down), the axes in the order drawn (back to front).
-        statistics_["triad"] = {{"centre", {centre.x, centre.y}},
-                                {"arm", arm},
-                                {"lineWidth", lineWidth},
-                                {"axes", axes}};
+        statistics_["triad"] =
+            drawTriad(image, list->camera, font, fontSize_.get(), triadPosition_.get(), margin);
     }
     output_.setData(std::move(out));
 }
