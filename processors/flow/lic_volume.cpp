@@ -126,22 +126,90 @@ std::string changedOnes(std::initializer_list<const Property*> properties) {
     return names;
 }
 
+// Textures larger than the GPU's largest 3D texture are refused, naming which.
+void checkTextureSizes(glm::ivec3 vectorDims, glm::ivec3 noiseDims, glm::ivec3 outDims) {
+    const int maxSize = gl::max3DTextureSize();
+    for (const auto& [what, dims] : {std::pair{"vectors", vectorDims},
+                                     std::pair{"noise", noiseDims}, std::pair{"output", outDims}}) {
+        if (dims.x > maxSize || dims.y > maxSize || dims.z > maxSize) {
+            throw Error(std::string("LicVolume: ") + what + " volume " + dimensionsText(dims) +
+                        " exceeds GL_MAX_3D_TEXTURE_SIZE " + std::to_string(maxSize));
+        }
+    }
+}
+
+// The field's scaled vectors as RGBA, not RGB: 16-byte texels fetch faster (30 % on
+// llvmpipe) and every GPU has them.
+gl::Texture3D vectorTexture(const VectorField& field) {
+    const glm::ivec3 dims = field.dimensions();
+    std::vector<float> scaled(field.scaledVectors().size() * 4, 0.0f);
+    for (std::size_t i = 0; i < field.scaledVectors().size(); ++i) {
+        for (int c = 0; c < 3; ++c)
+            scaled[i * 4 + c] = static_cast<float>(field.scaledVectors()[i][c]);
+    }
+    gl::Texture3D texture(dims.x, dims.y, dims.z, GL_RGBA32F);
+    texture.upload(GL_RGBA, GL_FLOAT, scaled);
+    return texture;
+}
+
+// The noise, non-finite values as 0; `mean` receives the same mean as LicNoiseField::mean().
+gl::Texture3D noiseTexture(const Volume& noise, double& mean) {
+    const glm::ivec3 dims = noise.dimensions;
+    std::vector<float> values(noise.voxelCount());
+    double sum = 0;
+    for (int z = 0, i = 0; z < dims.z; ++z) {
+        for (int y = 0; y < dims.y; ++y) {
+            for (int x = 0; x < dims.x; ++x, ++i) {
+                const double v = noise.value(x, y, z);
+                values[static_cast<std::size_t>(i)] =
+                    std::isfinite(v) ? static_cast<float>(v) : 0.0f;
+                sum += std::isfinite(v) ? v : 0.0;
+            }
+        }
+    }
+    mean = values.empty() ? 0.0 : sum / static_cast<double>(values.size());
+    gl::Texture3D texture(dims.x, dims.y, dims.z, GL_R32F);
+    texture.upload(GL_RED, GL_FLOAT, values);
+    return texture;
+}
+
+// The shader's uniforms: the same mappings as the reference (lic.h), output -> vector index ->
+// normalised box, and the integration's steps in the metric's frame.
+void setLicUniforms(const gl::Program& program, const VectorField& field,
+                    const LicParameters& params, glm::ivec3 noiseDims, glm::ivec3 outDims) {
+    const glm::ivec3 vectorDims = field.dimensions();
+    glm::vec3 outputToVector, outputOffset, vectorToUnit, unitOffset;
+    for (int a = 0; a < 3; ++a) {
+        const double last = vectorDims[a] - 1;
+        outputToVector[a] = outDims[a] > 1 ? static_cast<float>(last / (outDims[a] - 1)) : 0.0f;
+        outputOffset[a] = outDims[a] > 1 ? 0.0f : static_cast<float>(0.5 * last);
+        vectorToUnit[a] = vectorDims[a] > 1 ? static_cast<float>(1.0 / last) : 0.0f;
+        unitOffset[a] = vectorDims[a] > 1 ? 0.0f : 0.5f;
+    }
+    const double topSpeed = field.topSpeed();
+    const double stall =
+        topSpeed > 0 ? std::max(params.minSpeed / topSpeed, 1e-20) : static_cast<double>(FLT_MAX);
+    program.use();
+    program.set("vectorDims", vectorDims);
+    program.set("noiseDims", noiseDims);
+    program.set("outputDims", outDims);
+    program.set("outputToVector", outputToVector);
+    program.set("outputOffset", outputOffset);
+    program.set("vectorToUnit", vectorToUnit);
+    program.set("unitOffset", unitOffset);
+    const LicMetricFrame metric = field.metricFrame(params.metric);
+    program.set("stepLength", static_cast<float>(params.stepLength / metric.stepScale));
+    program.set("steps", params.steps);
+    program.set("scaledToWorld", glm::mat3(field.scaledToWorld()));
+    program.set("metric", glm::mat3(metric.matrix));
+    program.set("unnormalizedScale", static_cast<float>(metric.unnormalizedScale));
+    program.set("stallSpeed", static_cast<float>(std::min(stall, static_cast<double>(FLT_MAX))));
+    program.set("topSpeed", static_cast<float>(std::min(topSpeed, static_cast<double>(FLT_MAX))));
+}
+
 }  // namespace
 
-void LicVolume::process() {
-    gl::Context::shared().makeCurrent();
-    const auto start = std::chrono::steady_clock::now();
-    const auto vectorVolume = vectors_.getData();
-    const auto noiseVolume = noise_.getData();
-    // The reference's field does the checks, the NaN handling and the scaling; the GPU gets
-    // exactly its scaled vectors.
-    const VectorField field(*vectorVolume, "LicVolume");
-    if (noiseVolume->components != 1) {
-        throw Error("LicVolume: noise '" + noiseVolume->fieldName + "' has " +
-                    std::to_string(noiseVolume->components) + " components, expected 1");
-    }
-    noiseVolume->validate("LicVolume");
-
+LicParameters LicVolume::parameters() const {
     LicParameters params;
     params.metric = units_.get() == "world" ? LicMetric::World : LicMetric::Index;
     params.normalize = normalize_.get();
@@ -171,79 +239,34 @@ void LicVolume::process() {
         params.steps = steps_.get();
         params.stepLength = stepLength_.get();
     }
+    return params;
+}
 
-    const glm::ivec3 vectorDims = field.dimensions();
-    const glm::ivec3 noiseDims = noiseVolume->dimensions;
-    const glm::ivec3 outDims = licOutputDimensions(vectorDims, scale_.get());
-    const int maxSize = gl::max3DTextureSize();
-    for (const auto& [what, dims] : {std::pair{"vectors", vectorDims},
-                                     std::pair{"noise", noiseDims}, std::pair{"output", outDims}}) {
-        if (dims.x > maxSize || dims.y > maxSize || dims.z > maxSize) {
-            throw Error(std::string("LicVolume: ") + what + " volume " + dimensionsText(dims) +
-                        " exceeds GL_MAX_3D_TEXTURE_SIZE " + std::to_string(maxSize));
-        }
+void LicVolume::process() {
+    gl::Context::shared().makeCurrent();
+    const auto start = std::chrono::steady_clock::now();
+    const auto vectorVolume = vectors_.getData();
+    const auto noiseVolume = noise_.getData();
+    // The reference's field does the checks, the NaN handling and the scaling; the GPU gets
+    // exactly its scaled vectors.
+    const VectorField field(*vectorVolume, "LicVolume");
+    if (noiseVolume->components != 1) {
+        throw Error("LicVolume: noise '" + noiseVolume->fieldName + "' has " +
+                    std::to_string(noiseVolume->components) + " components, expected 1");
     }
+    noiseVolume->validate("LicVolume");
+    const LicParameters params = parameters();
+    const glm::ivec3 outDims = licOutputDimensions(field.dimensions(), scale_.get());
+    checkTextureSizes(field.dimensions(), noiseVolume->dimensions, outDims);
 
-    // RGBA, not RGB: 16-byte texels fetch faster (30 % on llvmpipe) and every GPU has them.
-    std::vector<float> scaled(field.scaledVectors().size() * 4, 0.0f);
-    for (std::size_t i = 0; i < field.scaledVectors().size(); ++i) {
-        for (int c = 0; c < 3; ++c)
-            scaled[i * 4 + c] = static_cast<float>(field.scaledVectors()[i][c]);
-    }
-    gl::Texture3D vectorTexture(vectorDims.x, vectorDims.y, vectorDims.z, GL_RGBA32F);
-    vectorTexture.upload(GL_RGBA, GL_FLOAT, scaled);
-
-    std::vector<float> noiseValues(noiseVolume->voxelCount());
-    double noiseSum = 0;  // the same mean as LicNoiseField::mean()
-    for (int z = 0, i = 0; z < noiseDims.z; ++z) {
-        for (int y = 0; y < noiseDims.y; ++y) {
-            for (int x = 0; x < noiseDims.x; ++x, ++i) {
-                const double v = noiseVolume->value(x, y, z);
-                noiseValues[static_cast<std::size_t>(i)] =
-                    std::isfinite(v) ? static_cast<float>(v) : 0.0f;
-                noiseSum += std::isfinite(v) ? v : 0.0;
-            }
-        }
-    }
-    const double noiseMean =
-        noiseValues.empty() ? 0.0 : noiseSum / static_cast<double>(noiseValues.size());
-    gl::Texture3D noiseTexture(noiseDims.x, noiseDims.y, noiseDims.z, GL_R32F);
-    noiseTexture.upload(GL_RED, GL_FLOAT, noiseValues);
-
+    const gl::Texture3D vectors = vectorTexture(field);
+    double noiseMean = 0.0;
+    const gl::Texture3D noise = noiseTexture(*noiseVolume, noiseMean);
     gl::Texture3D outTexture(outDims.x, outDims.y, outDims.z, GL_RGBA32F);
-
-    // The same mappings as the reference (lic.h): output -> vector index -> normalised box.
-    glm::vec3 outputToVector, outputOffset, vectorToUnit, unitOffset;
-    for (int a = 0; a < 3; ++a) {
-        const double last = vectorDims[a] - 1;
-        outputToVector[a] = outDims[a] > 1 ? static_cast<float>(last / (outDims[a] - 1)) : 0.0f;
-        outputOffset[a] = outDims[a] > 1 ? 0.0f : static_cast<float>(0.5 * last);
-        vectorToUnit[a] = vectorDims[a] > 1 ? static_cast<float>(1.0 / last) : 0.0f;
-        unitOffset[a] = vectorDims[a] > 1 ? 0.0f : 0.5f;
-    }
-    const double topSpeed = field.topSpeed();
-    const double stall =
-        topSpeed > 0 ? std::max(params.minSpeed / topSpeed, 1e-20) : static_cast<double>(FLT_MAX);
-
-    vectorTexture.bindTexture(STRATA_TEXTURE_LIC_VECTORS);
-    noiseTexture.bindTexture(STRATA_TEXTURE_LIC_NOISE);
+    vectors.bindTexture(STRATA_TEXTURE_LIC_VECTORS);
+    noise.bindTexture(STRATA_TEXTURE_LIC_NOISE);
     outTexture.bindImage(STRATA_IMAGE_LIC_OUTPUT, GL_WRITE_ONLY);
-    program_.use();
-    program_.set("vectorDims", vectorDims);
-    program_.set("noiseDims", noiseDims);
-    program_.set("outputDims", outDims);
-    program_.set("outputToVector", outputToVector);
-    program_.set("outputOffset", outputOffset);
-    program_.set("vectorToUnit", vectorToUnit);
-    program_.set("unitOffset", unitOffset);
-    const LicMetricFrame metric = field.metricFrame(params.metric);
-    program_.set("stepLength", static_cast<float>(params.stepLength / metric.stepScale));
-    program_.set("steps", params.steps);
-    program_.set("scaledToWorld", glm::mat3(field.scaledToWorld()));
-    program_.set("metric", glm::mat3(metric.matrix));
-    program_.set("unnormalizedScale", static_cast<float>(metric.unnormalizedScale));
-    program_.set("stallSpeed", static_cast<float>(std::min(stall, static_cast<double>(FLT_MAX))));
-    program_.set("topSpeed", static_cast<float>(std::min(topSpeed, static_cast<double>(FLT_MAX))));
+    setLicUniforms(program_, field, params, noiseVolume->dimensions, outDims);
     // The result is read back right away, so waiting here costs nothing; it also makes the
     // timer meaningful on llvmpipe, which otherwise runs the dispatch after the query ends.
     const auto dispatchStart = std::chrono::steady_clock::now();
@@ -273,7 +296,7 @@ void LicVolume::process() {
     statistics_["dispatchMilliseconds"] = dispatchMilliseconds;  // wall clock, dispatch to finish
     statistics_["milliseconds"] =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    statistics_["topSpeed"] = topSpeed;
+    statistics_["topSpeed"] = field.topSpeed();
     statistics_["stepsEachWay"] = params.steps;
     statistics_["step"] = params.stepLength;  // in the units' measure
     statistics_["samplesPerVoxelMax"] = 2 * params.steps + 1;

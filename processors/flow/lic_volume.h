@@ -1,5 +1,6 @@
 #pragma once
 
+#include "algorithm/lic.h"
 #include "core/processor.h"
 #include "gl/objects.h"
 #include "gl/shader.h"
@@ -44,6 +45,10 @@ public:
     Json statistics() const override { return statistics_; }
 
 private:
+    // The integration's parameters from the properties of the unit system in use; throws
+    // Error when one of the other system's is set.
+    LicParameters parameters() const;
+
     OptionProperty integrator_;
     OptionProperty units_;
     FloatProperty length_;
