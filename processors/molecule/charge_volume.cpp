@@ -135,12 +135,7 @@ const gl::Program& ChargeVolume::program(bool cutoff, bool screened) {
                           {"STRATA_POTENTIAL_SCREENED", screened ? "1" : "0"}});
 }
 
-void ChargeVolume::process() {
-    const auto molecule = input_.getData();
-    if (!molecule->hasCharges) {
-        throw Error("ChargeVolume: molecule '" + molecule->name +
-                    "' has no charges (read a PQR file; PDB files carry none)");
-    }
+PotentialParameters ChargeVolume::parameters() const {
     PotentialParameters params;
     params.dielectric = dielectric_.get();
     params.debyeLength =
@@ -150,7 +145,68 @@ void ChargeVolume::process() {
     params.cutoff = cutoff_.get();
     params.minimumRadius = minimumRadius_.get();
     params.unit = unit_.get() == "V" ? PotentialUnit::Volt : PotentialUnit::KtPerE;
+    return params;
+}
 
+void ChargeVolume::potentialOnGpu(const std::vector<PointCharge>& charges, const Molecule& molecule,
+                                  const PotentialGrid& grid, const PotentialParameters& params,
+                                  float* out) {
+    gl::Context::shared().makeCurrent();
+    const bool useCutoff = params.cutoff > 0.0;
+    const bool screened = params.debyeLength > 0.0;
+    // Without a cutoff one cell holds every atom. With one, cells are half the cutoff wide:
+    // the cells a voxel visits (those whose box comes within the cutoff) then lie inside the
+    // cutoff sphere grown by one cell, at most 2.5 times its volume (Steiner's formula:
+    // h^3 + 6 h^2 c + 3 pi h c^2 + 4/3 pi c^3 with h = c/2), against 6.4 times for the 27
+    // cells as wide as the cutoff. At most 128 cells per axis, so tiny cutoffs cannot ask for
+    // billions of cells.
+    const glm::dvec3 extent = molecule.bounds().size();
+    const double cellSize =
+        useCutoff ? std::max(0.5 * params.cutoff, std::max({extent.x, extent.y, extent.z}) / 128.0)
+                  : 1e30;
+    const int cellReach = useCutoff ? static_cast<int>(std::ceil(params.cutoff / cellSize)) : 1;
+    const CellLists cells = binAtoms(charges, grid.origin, cellSize);
+    gl::Buffer atomBuffer, cellBuffer, valueBuffer;
+    // Empty buffers cannot be bound; a dummy element keeps the bindings valid.
+    atomBuffer.allocate(std::max<std::size_t>(cells.atoms.size(), 1) * sizeof(GpuAtom));
+    if (!cells.atoms.empty())
+        atomBuffer.upload(cells.atoms.data(), cells.atoms.size() * sizeof(GpuAtom));
+    cellBuffer.allocate(cells.ranges);
+    valueBuffer.allocate(grid.voxelCount() * sizeof(float));
+    atomBuffer.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_POTENTIAL_ATOMS);
+    cellBuffer.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_POTENTIAL_CELLS);
+    valueBuffer.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_POTENTIAL_VALUES);
+
+    const gl::Program& p = program(useCutoff, screened);
+    timers_.begin("potential");
+    p.use();
+    p.set("dimensions", grid.dimensions);
+    p.set("spacing", float(grid.spacing));
+    p.set("coulombFactor", float(coulombFactor(params)));
+    p.set("inverseDebyeLength", screened ? float(1.0 / params.debyeLength) : 0.0f);
+    p.set("atomCount", static_cast<unsigned>(cells.atoms.size()));
+    p.set("cutoff", float(params.cutoff));
+    p.set("switchStart", float(kSwitchStart * params.cutoff));
+    p.set("cellDimensions", cells.dimensions);
+    p.set("cellOrigin", glm::vec3(cells.origin));
+    p.set("cellSize", float(cells.size));
+    p.set("cellReach", cellReach);
+    p.dispatchCovering(glm::uvec3(grid.dimensions));
+    gl::memoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    timers_.end();
+    valueBuffer.download(out, grid.voxelCount() * sizeof(float));
+    for (const auto& [pass, ms] : timers_.collect())
+        statistics_["gpuMilliseconds"][pass] = ms;
+    statistics_["cells"] = {cells.dimensions.x, cells.dimensions.y, cells.dimensions.z};
+}
+
+void ChargeVolume::process() {
+    const auto molecule = input_.getData();
+    if (!molecule->hasCharges) {
+        throw Error("ChargeVolume: molecule '" + molecule->name +
+                    "' has no charges (read a PQR file; PDB files carry none)");
+    }
+    const PotentialParameters params = parameters();
     const PotentialGrid grid = gridAround(molecule->bounds(), spacing_.get(), padding_.get());
     const std::size_t voxels = grid.voxelCount();
     if (voxels > kMaxVoxels) {
@@ -172,62 +228,15 @@ void ChargeVolume::process() {
     volume->origin = grid.origin;
     volume->fieldName = "potential";
     volume->bytes.resize(voxels * sizeof(float));
+    float* out = reinterpret_cast<float*>(volume->bytes.data());
 
     statistics_ = Json::object();
     if (device_.get() == "cpu") {
         const std::vector<double> values = potentialOnGrid(charges, grid, params);
-        float* out = reinterpret_cast<float*>(volume->bytes.data());
         for (std::size_t i = 0; i < voxels; ++i)
             out[i] = static_cast<float>(values[i]);
     } else {
-        gl::Context::shared().makeCurrent();
-        const bool useCutoff = params.cutoff > 0.0;
-        const bool screened = params.debyeLength > 0.0;
-        // Without a cutoff one cell holds every atom. With one, cells are half the cutoff wide:
-        // the cells a voxel visits (those whose box comes within the cutoff) then lie inside the
-        // cutoff sphere grown by one cell, at most 2.5 times its volume (Steiner's formula:
-        // h^3 + 6 h^2 c + 3 pi h c^2 + 4/3 pi c^3 with h = c/2), against 6.4 times for the 27
-        // cells as wide as the cutoff. At most 128 cells per axis, so tiny cutoffs cannot ask for
-        // billions of cells.
-        const glm::dvec3 extent = molecule->bounds().size();
-        const double cellSize =
-            useCutoff
-                ? std::max(0.5 * params.cutoff, std::max({extent.x, extent.y, extent.z}) / 128.0)
-                : 1e30;
-        const int cellReach = useCutoff ? static_cast<int>(std::ceil(params.cutoff / cellSize)) : 1;
-        const CellLists cells = binAtoms(charges, grid.origin, cellSize);
-        gl::Buffer atomBuffer, cellBuffer, valueBuffer;
-        // Empty buffers cannot be bound; a dummy element keeps the bindings valid.
-        atomBuffer.allocate(std::max<std::size_t>(cells.atoms.size(), 1) * sizeof(GpuAtom));
-        if (!cells.atoms.empty())
-            atomBuffer.upload(cells.atoms.data(), cells.atoms.size() * sizeof(GpuAtom));
-        cellBuffer.allocate(cells.ranges);
-        valueBuffer.allocate(voxels * sizeof(float));
-        atomBuffer.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_POTENTIAL_ATOMS);
-        cellBuffer.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_POTENTIAL_CELLS);
-        valueBuffer.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_POTENTIAL_VALUES);
-
-        const gl::Program& p = program(useCutoff, screened);
-        timers_.begin("potential");
-        p.use();
-        p.set("dimensions", grid.dimensions);
-        p.set("spacing", float(grid.spacing));
-        p.set("coulombFactor", float(coulombFactor(params)));
-        p.set("inverseDebyeLength", screened ? float(1.0 / params.debyeLength) : 0.0f);
-        p.set("atomCount", static_cast<unsigned>(cells.atoms.size()));
-        p.set("cutoff", float(params.cutoff));
-        p.set("switchStart", float(kSwitchStart * params.cutoff));
-        p.set("cellDimensions", cells.dimensions);
-        p.set("cellOrigin", glm::vec3(cells.origin));
-        p.set("cellSize", float(cells.size));
-        p.set("cellReach", cellReach);
-        p.dispatchCovering(glm::uvec3(grid.dimensions));
-        gl::memoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-        timers_.end();
-        valueBuffer.download(volume->bytes.data(), volume->bytes.size());
-        for (const auto& [pass, ms] : timers_.collect())
-            statistics_["gpuMilliseconds"][pass] = ms;
-        statistics_["cells"] = {cells.dimensions.x, cells.dimensions.y, cells.dimensions.z};
+        potentialOnGpu(charges, *molecule, grid, params, out);
     }
     volume->updateStatistics();
     if (volume->nonFiniteCount > 0) {

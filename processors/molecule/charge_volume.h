@@ -1,5 +1,6 @@
 #pragma once
 
+#include "algorithm/electrostatics.h"
 #include "core/processor.h"
 #include "gl/shader.h"
 #include "gl/timer_query.h"
@@ -32,6 +33,11 @@ public:
 
 private:
     const gl::Program& program(bool cutoff, bool screened);
+    // The potential's parameters from the properties.
+    PotentialParameters parameters() const;
+    // The potential on the grid with the compute shader, into `out` (the grid's voxels).
+    void potentialOnGpu(const std::vector<PointCharge>& charges, const Molecule& molecule,
+                        const PotentialGrid& grid, const PotentialParameters& params, float* out);
 
     FloatProperty spacing_;
     FloatProperty padding_;
