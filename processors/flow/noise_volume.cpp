@@ -97,6 +97,61 @@ std::string vectorText(glm::dvec3 v) {
 
 }  // namespace
 
+NoiseVolume::Box NoiseVolume::noiseBox() const {
+    Box b{origin_.get(), size_.get(), glm::dmat3(1.0)};
+    if (box_.isConnected()) {
+        if (const std::string names = changedOnes({&origin_, &size_}); !names.empty()) {
+            throw Error("NoiseVolume: " + names +
+                        " apply without a 'box' input; the box is the input's");
+        }
+        const auto& box = box_.getData();
+        b.origin = box->origin;
+        b.orientation = box->orientation;
+        b.extent = box->spacing * glm::dvec3(glm::max(box->dimensions - 1, glm::ivec3(0)));
+    }
+    return b;
+}
+
+NoiseVolume::Sampling NoiseVolume::sampling(const Box& box, bool world, bool halton) const {
+    Sampling s{dimensions_.get(), glm::dvec3(splatRadius_.get()), points_.get()};
+    if (!world)
+        return s;
+    const glm::dvec3 extent = box.extent;
+    // Cubic voxels of this size (to the rounding of the box into whole voxels, at most half a
+    // voxel over the extent); halton radii are then set per axis from the actual spacing, so
+    // blobs are exactly round in the world.
+    const double featureSize = featureSize_.get();
+    const double voxel = halton ? featureSize / (2 * splatRadius_.get()) : featureSize;
+    glm::dvec3 boxForVolume;
+    for (int a = 0; a < 3; ++a) {
+        const double n = extent[a] > 0 ? std::round(extent[a] / voxel) + 1 : 1;
+        if (!(n <= dimensions_.maxValue()[a])) {
+            throw Error("NoiseVolume: featureSize " + jsonText(Json(featureSize)) +
+                        " over the box " + vectorText(extent) + " needs more than " +
+                        std::to_string(dimensions_.maxValue()[a]) +
+                        " voxels on an axis; use a featureSize of at least " +
+                        jsonText(Json(featureSize * (n - 1) / (dimensions_.maxValue()[a] - 1))));
+        }
+        s.dims[a] = std::max(static_cast<int>(n), extent[a] > 0 ? 2 : 1);
+        const double spacing = s.dims[a] > 1 ? extent[a] / (s.dims[a] - 1) : voxel;
+        s.radius[a] = 0.5 * featureSize / spacing;
+        boxForVolume[a] = extent[a] > 0 ? extent[a] : featureSize;
+    }
+    if (halton) {
+        const double blobVolume = std::numbers::pi / 6 * featureSize * featureSize * featureSize;
+        const double n = std::round(coverage_.get() * boxForVolume.x * boxForVolume.y *
+                                    boxForVolume.z / blobVolume);
+        if (!(n <= points_.maxValue())) {
+            throw Error("NoiseVolume: coverage " + jsonText(Json(coverage_.get())) + " of blobs " +
+                        jsonText(Json(featureSize)) + " across in the box " + vectorText(extent) +
+                        " needs " + jsonText(Json(n)) + " points, more than " +
+                        std::to_string(points_.maxValue()));
+        }
+        s.points = std::max(1, static_cast<int>(n));
+    }
+    return s;
+}
+
 void NoiseVolume::process() {
     const auto start = std::chrono::steady_clock::now();
     const bool world = units_.get() == "world";
@@ -108,83 +163,30 @@ void NoiseVolume::process() {
                     "'; with units '" + units_.get() + "' set " +
                     (world ? "featureSize and coverage (data units)" : "dimensions and points"));
     }
-
-    // The box: the input's world box (its frame, corner samples to corner samples), or the
-    // properties'.
-    glm::dvec3 origin = origin_.get(), extent = size_.get();
-    glm::dmat3 orientation(1.0);
-    if (box_.isConnected()) {
-        if (const std::string names = changedOnes({&origin_, &size_}); !names.empty()) {
-            throw Error("NoiseVolume: " + names +
-                        " apply without a 'box' input; the box is the input's");
-        }
-        const auto& box = box_.getData();
-        origin = box->origin;
-        orientation = box->orientation;
-        extent = box->spacing * glm::dvec3(glm::max(box->dimensions - 1, glm::ivec3(0)));
-    }
-
-    glm::ivec3 dims = dimensions_.get();
-    glm::dvec3 radius(splatRadius_.get());
-    int points = points_.get();
-    if (world) {
-        // Cubic voxels of this size (to the rounding of the box into whole voxels, at most half
-        // a voxel over the extent); halton radii are then set per axis from the actual spacing,
-        // so blobs are exactly round in the world.
-        const double featureSize = featureSize_.get();
-        const double voxel = halton ? featureSize / (2 * splatRadius_.get()) : featureSize;
-        glm::dvec3 boxForVolume;
-        for (int a = 0; a < 3; ++a) {
-            const double n = extent[a] > 0 ? std::round(extent[a] / voxel) + 1 : 1;
-            if (!(n <= dimensions_.maxValue()[a])) {
-                throw Error(
-                    "NoiseVolume: featureSize " + jsonText(Json(featureSize)) + " over the box " +
-                    vectorText(extent) + " needs more than " +
-                    std::to_string(dimensions_.maxValue()[a]) +
-                    " voxels on an axis; use a featureSize of at least " +
-                    jsonText(Json(featureSize * (n - 1) / (dimensions_.maxValue()[a] - 1))));
-            }
-            dims[a] = std::max(static_cast<int>(n), extent[a] > 0 ? 2 : 1);
-            const double spacing = dims[a] > 1 ? extent[a] / (dims[a] - 1) : voxel;
-            radius[a] = 0.5 * featureSize / spacing;
-            boxForVolume[a] = extent[a] > 0 ? extent[a] : featureSize;
-        }
-        if (halton) {
-            const double blobVolume =
-                std::numbers::pi / 6 * featureSize * featureSize * featureSize;
-            const double n = std::round(coverage_.get() * boxForVolume.x * boxForVolume.y *
-                                        boxForVolume.z / blobVolume);
-            if (!(n <= points_.maxValue())) {
-                throw Error("NoiseVolume: coverage " + jsonText(Json(coverage_.get())) +
-                            " of blobs " + jsonText(Json(featureSize)) + " across in the box " +
-                            vectorText(extent) + " needs " + jsonText(Json(n)) +
-                            " points, more than " + std::to_string(points_.maxValue()));
-            }
-            points = std::max(1, static_cast<int>(n));
-        }
-    }
-
+    const Box box = noiseBox();
+    const Sampling s = sampling(box, world, halton);
     const auto seed = static_cast<std::uint64_t>(seed_.get());
-    NoiseGrid grid = halton ? haltonNoise(dims, points, radius, seed) : whiteNoise(dims, seed);
+    NoiseGrid grid =
+        halton ? haltonNoise(s.dims, s.points, s.radius, seed) : whiteNoise(s.dims, seed);
     gaussianBlur(grid, blur_.get());
 
     auto volume = std::make_shared<Volume>();
-    volume->dimensions = dims;
+    volume->dimensions = s.dims;
     volume->components = 1;
     volume->format = VoxelFormat::Float32;
-    volume->origin = origin;
-    volume->orientation = orientation;
+    volume->origin = box.origin;
+    volume->orientation = box.orientation;
     for (int a = 0; a < 3; ++a) {
         // A single sample on an axis still needs a positive spacing; it covers the whole size.
-        const double size = extent[a] > 0 ? extent[a] : size_.get()[a];
-        volume->spacing[a] = dims[a] > 1 ? size / (dims[a] - 1) : size;
+        const double size = box.extent[a] > 0 ? box.extent[a] : size_.get()[a];
+        volume->spacing[a] = s.dims[a] > 1 ? size / (s.dims[a] - 1) : size;
     }
     volume->fieldName = "noise";
     volume->bytes.resize(grid.values.size() * sizeof(float));
     std::memcpy(volume->bytes.data(), grid.values.data(), volume->bytes.size());
     volume->updateStatistics();
     volume_.setData(std::move(volume));
-    pointsUsed_ = halton ? points : 0;
+    pointsUsed_ = halton ? s.points : 0;
     milliseconds_ =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }

@@ -31,6 +31,23 @@ public:
     Json statistics() const override;
 
 private:
+    // The box the noise fills: the input's world box (its frame, corner samples to corner
+    // samples), or the properties'.
+    struct Box {
+        glm::dvec3 origin{0.0}, extent{0.0};
+        glm::dmat3 orientation{1.0};
+    };
+    // The grid, the splats' radii (voxels, per axis) and the halton points.
+    struct Sampling {
+        glm::ivec3 dims{1};
+        glm::dvec3 radius{0.0};
+        int points = 0;
+    };
+    Box noiseBox() const;
+    // From the properties of the unit system in use: in world units, cubic voxels of the
+    // feature size (halton: radii set per axis so blobs are round in the world).
+    Sampling sampling(const Box& box, bool world, bool halton) const;
+
     OptionProperty type_;
     OptionProperty units_;
     FloatProperty featureSize_;
