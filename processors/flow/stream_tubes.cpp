@@ -150,25 +150,22 @@ std::size_t colourByScalars(std::vector<Streamline>& lines, const Volume& scalar
 
 }  // namespace
 
-void StreamTubes::process() {
-    const auto start = std::chrono::steady_clock::now();
-    const auto volume = vectors_.getData();
-    const VectorField field(*volume, "StreamTubes");
-    const double voxel = std::min({volume->spacing.x, volume->spacing.y, volume->spacing.z});
-
+std::vector<glm::dvec3> StreamTubes::placeSeeds(const VectorField& field) {
     SplitMix64 rng(static_cast<std::uint64_t>(seed_.get()));
     const std::vector<glm::dvec3> seeds =
         seeding_.get() == "plane"
             ? seedsOnPlane(field, planePoint_.get(), planeNormal_.get(), seedCount_.get(),
                            minSpeed_.get(), rng, "StreamTubes")
             : seedsInMask(field, seedCount_.get(), minSpeed_.get(), rng, "StreamTubes");
-
     if (static_cast<int>(seeds.size()) < seedCount_.get()) {
         Log::warn(identifier(), "placed " + std::to_string(seeds.size()) + " of " +
                                     std::to_string(seedCount_.get()) +
                                     " seeds: little of the seed region is faster than minSpeed");
     }
+    return seeds;
+}
 
+StreamlineParameters StreamTubes::streamlineParameters(double voxel) const {
     StreamlineParameters params;
     params.maxLength = maxLength_.get();
     params.tolerance = tolerance_.get() * voxel;
@@ -176,6 +173,17 @@ void StreamTubes::process() {
     params.maxStep = 1.0 * voxel;
     params.initialStep = 0.5 * voxel;
     params.minSpeed = minSpeed_.get();
+    return params;
+}
+
+void StreamTubes::process() {
+    const auto start = std::chrono::steady_clock::now();
+    const auto volume = vectors_.getData();
+    const VectorField field(*volume, "StreamTubes");
+    const double voxel = std::min({volume->spacing.x, volume->spacing.y, volume->spacing.z});
+
+    const std::vector<glm::dvec3> seeds = placeSeeds(field);
+    const StreamlineParameters params = streamlineParameters(voxel);
     const StreamlineDirection direction =
         direction_.get() == "forward"    ? StreamlineDirection::Forward
         : direction_.get() == "backward" ? StreamlineDirection::Backward

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "algorithm/streamlines.h"
 #include "core/processor.h"
 #include "data/data_properties.h"
 #include "ports/mesh_port.h"
@@ -25,6 +26,11 @@ public:
     Json statistics() const override { return statistics_; }
 
 private:
+    // The seeds on the plane or in the mask, with a warning when fewer than asked fit.
+    std::vector<glm::dvec3> placeSeeds(const VectorField& field);
+    // The integration's step control, in units of the smallest voxel spacing `voxel`.
+    StreamlineParameters streamlineParameters(double voxel) const;
+
     OptionProperty seeding_;
     IntProperty seedCount_;
     IntProperty seed_;
