@@ -5,6 +5,7 @@ add_executable(strata_io_tests
     test_image_io.cpp
     test_hostile_inputs.cpp
     test_exr_check.cpp
+    test_corpus.cpp
 )
 # The tests write their fixtures with VTK's writers and inspect PNG bytes with OpenImageIO.
 target_link_libraries(strata_io_tests PRIVATE strata_io strata_warnings GTest::gtest_main
