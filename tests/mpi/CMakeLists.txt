@@ -17,12 +17,8 @@ target_link_libraries(strata_batch_tests PRIVATE strata_cli strata_warnings GTes
 target_include_directories(strata_batch_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps)
 gtest_discover_tests(strata_batch_tests DISCOVERY_TIMEOUT 60)
 
-# Data-parallel rendering (apps/distribute.h): the k-d split, the visibility order and the
-# compositing against a double-precision reference, no MPI needed.
-add_executable(strata_distribute_tests test_distribute.cpp)
-target_link_libraries(strata_distribute_tests PRIVATE strata_cli strata_warnings GTest::gtest_main)
-target_include_directories(strata_distribute_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps)
-gtest_discover_tests(strata_distribute_tests DISCOVERY_TIMEOUT 60)
+# The data-parallel algorithms that need no MPI (the k-d split, the visibility order, the
+# compositing against a double-precision reference) are tested in tests/unit/test_bricks.cpp.
 
 # strata run --distribute data under mpirun on 1, 2, 3 and 4 ranks against one process.
 add_executable(strata_image_compare image_compare.cpp)

@@ -27,7 +27,7 @@ stop_rank_one() {
 # components loaded with OMPI_MCA_mca_base_component_disable_dlclose=1 and
 # PMIX_MCA_mca_base_component_disable_dlclose=1 did not change that). Strata's own data-parallel
 # code stays leak-checked: MpiData.clipbox runs --distribute data in one process without
-# mpirun, and strata_distribute_tests the split and the compositing.
+# mpirun, and tests/unit/test_bricks.cpp the split and the compositing.
 rank_options=()
 if [ -n "${ASAN_OPTIONS:-}" ]; then
     rank_options=(-x "ASAN_OPTIONS=${ASAN_OPTIONS}:detect_leaks=0")

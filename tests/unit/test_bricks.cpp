@@ -1,4 +1,4 @@
-// The pieces of data-parallel rendering that need no MPI (apps/distribute.h): the k-d split
+// The pieces of data-parallel rendering that need no MPI (algorithm/bricks.h): the k-d split
 // into bricks, their visibility order from a camera, the pixel ranges of binary swap and
 // direct send, and compositing in order against a double-precision reference.
 #include <gtest/gtest.h>
@@ -8,11 +8,10 @@
 #include <limits>
 #include <random>
 
+#include "algorithm/bricks.h"
 #include "core/error.h"
-#include "distribute.h"
 
 using namespace strata;
-using namespace strata::cli;
 
 namespace {
 
