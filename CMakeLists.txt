@@ -127,6 +127,7 @@ add_subdirectory(modules/io)
 add_subdirectory(modules/algorithm)
 add_subdirectory(modules/render)
 add_subdirectory(modules/hybrid)
+add_subdirectory(modules/editor)
 # The Python module. Off in sanitizer and fuzz builds: an instrumented extension cannot be
 # loaded into Debian's uninstrumented interpreter without preloading the sanitizer runtime.
 if(STRATA_SANITIZE OR STRATA_FUZZ)

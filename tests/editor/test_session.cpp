@@ -1,4 +1,4 @@
-// The editor's session (apps/editor/session.h) without HTTP: edits through the engine,
+// The editor's session (modules/editor/session.h) without HTTP: edits through the engine,
 // refusals that change nothing, undo/redo, saves, the render thread and edits from several
 // threads at once (run under the sanitizers too; the page's tests are tests/python/test_editor.py).
 #include <gtest/gtest.h>

@@ -348,137 +348,44 @@ Json Session::edit(const Json& request) {
     return onEngine([this, request] { return applyEdit(request); });
 }
 
+// The edit operations: each applies a request to the network and returns its undo merge key
+// (empty: a step of its own); `restoreOnError` for those of several engine calls, which put
+// everything back as it was when one fails.
+struct Session::EditOperation {
+    std::string (Session::*apply)(const Json& request);
+    bool restoreOnError = false;
+};
+
+const std::map<std::string, Session::EditOperation>& Session::editOperations() {
+    static const std::map<std::string, EditOperation> operations = {
+        {"add", {&Session::editAdd}},         {"remove", {&Session::editRemove, true}},
+        {"connect", {&Session::editConnect}}, {"disconnect", {&Session::editDisconnect}},
+        {"link", {&Session::editLink}},       {"unlink", {&Session::editUnlink}},
+        {"set", {&Session::editSet}},         {"reset", {&Session::editReset}},
+        {"move", {&Session::editMove}},       {"paste", {&Session::editPaste, true}},
+    };
+    return operations;
+}
+
 Json Session::applyEdit(const Json& request) {
     const std::string op = text(request, "op");
+    if (op == "preview")
+        return setPreview(request);  // what the page shows: not a change of the workspace
+    const auto& operations = editOperations();
+    const auto found = operations.find(op);
+    if (found == operations.end()) {
+        std::string names;
+        for (const auto& [name, operation] : operations)
+            names += name + ", ";
+        throw Error("edit: unknown op '" + op + "' (" + names + "preview)");
+    }
     const std::string before = Workspace::toString(*network_);
     std::string mergeKey;
     try {
-        if (op == "add") {
-            const std::string type = text(request, "type");
-            const std::string id =
-                request.contains("id") ? text(request, "id") : autoIdentifier(type);
-            // Set up as a workspace entry that names no property is: a FragmentCollector
-            // frames what it sees (fit), as in the command line and Python.
-            network_->add(factory_.create(type, id)).loaded(Json::object());
-            network_->setEditorPosition(id, {number(request, "x", 0), number(request, "y", 0)});
-        } else if (op == "remove") {
-            const Json& ids = field(request, "ids");
-            if (!ids.is_array())
-                throw Error("edit: \"ids\" must be an array of processor identifiers");
-            for (const auto& id : ids) {
-                if (!id.is_string())
-                    throw Error("edit: \"ids\" must be an array of processor identifiers");
-                network_->get(id.get<std::string>());
-            }
-            for (const auto& id : ids)
-                network_->remove(id.get<std::string>());
-        } else if (op == "connect") {
-            network_->connect(text(request, "from"), text(request, "to"));
-        } else if (op == "disconnect") {
-            network_->disconnect(network_->outport(text(request, "from")),
-                                 network_->inport(text(request, "to")));
-        } else if (op == "link") {
-            network_->link(text(request, "from"), text(request, "to"));
-        } else if (op == "unlink") {
-            network_->unlink(network_->property(text(request, "from")),
-                             network_->property(text(request, "to")));
-        } else if (op == "set") {
-            const std::string path = text(request, "path");
-            Property& property = network_->property(path);
-            checkFileValue(property, field(request, "value"), path);
-            property.setJson(field(request, "value"), path);
-            setDragging(request.contains("dragging") && request["dragging"] == true);
-            mergeKey = "set:" + path;
-        } else if (op == "reset") {
-            network_->property(text(request, "path")).resetToDefault();
-        } else if (op == "move") {
-            const Json& positions = field(request, "positions");
-            if (!positions.is_object())
-                throw Error("edit: \"positions\" must map identifiers to [x, y]");
-            for (auto it = positions.begin(); it != positions.end(); ++it) {
-                network_->get(it.key());
-                if (!it.value().is_array() || it.value().size() != 2 ||
-                    !it.value()[0].is_number() || !it.value()[1].is_number())
-                    throw Error("edit: positions." + it.key() + " must be [x, y]");
-            }
-            for (auto it = positions.begin(); it != positions.end(); ++it)
-                network_->setEditorPosition(
-                    it.key(), {it.value()[0].get<double>(), it.value()[1].get<double>()});
-            mergeKey = "move";  // a drag of the same nodes is one step
-            for (auto it = positions.begin(); it != positions.end(); ++it)
-                mergeKey += ":" + it.key();
-        } else if (op == "paste") {
-            // {"processors": [{"id", "type", "properties"}], "connections": [[from, to]],
-            //  "positions": {id: [x, y]}, "offset": [dx, dy]}: new identifiers where taken.
-            const Json& processors = field(request, "processors");
-            if (!processors.is_array())
-                throw Error("edit: \"processors\" must be an array");
-            std::map<std::string, std::string> renamed;
-            const Json offset = request.value("offset", Json::array({40, 40}));
-            for (const auto& p : processors) {
-                const std::string type = text(p, "type");
-                std::string id = p.contains("id") ? text(p, "id") : autoIdentifier(type);
-                if (network_->find(id))
-                    id = autoIdentifier(type);
-                const std::string original = p.value("id", id);
-                renamed[original] = id;
-                Processor& added = network_->add(factory_.create(type, id));
-                const Json properties = p.value("properties", Json::object());
-                for (auto it = properties.begin(); it != properties.end(); ++it) {
-                    Property* property = added.findProperty(it.key());
-                    if (!property)
-                        throw Error("paste: " + type + " has no property '" + it.key() + "'");
-                    checkFileValue(*property, it.value(), id + "." + it.key());
-                    property->setJson(it.value(), id + "." + it.key());
-                }
-                glm::dvec2 position{0.0, 0.0};
-                const Json positions = request.value("positions", Json::object());
-                if (positions.contains(original) && positions[original].is_array() &&
-                    positions[original].size() == 2)
-                    position = {positions[original][0].get<double>(),
-                                positions[original][1].get<double>()};
-                if (offset.is_array() && offset.size() == 2)
-                    position += glm::dvec2(offset[0].get<double>(), offset[1].get<double>());
-                network_->setEditorPosition(id, position);
-            }
-            for (const auto& c : request.value("connections", Json::array())) {
-                if (!c.is_array() || c.size() != 2 || !c[0].is_string() || !c[1].is_string())
-                    throw Error("paste: a connection is [\"from.port\", \"to.port\"]");
-                auto remap = [&](const std::string& path) {
-                    const auto dot = path.find('.');
-                    const std::string owner = path.substr(0, dot);
-                    auto it = renamed.find(owner);
-                    return (it == renamed.end() ? owner : it->second) +
-                           (dot == std::string::npos ? "" : path.substr(dot));
-                };
-                network_->connect(remap(c[0].get<std::string>()), remap(c[1].get<std::string>()));
-            }
-        } else if (op == "preview") {
-            const std::string port = text(request, "port");
-            const OutportBase& out = network_->outport(port);
-            if (out.dataTypeName() != "Image")
-                throw Error("preview: " + port + " is a " + out.dataTypeName() +
-                            " outport; only images can be previewed");
-            if (!previewPort_.empty() &&
-                network_->find(previewPort_.substr(0, previewPort_.find('.'))))
-                network_->outport(previewPort_).setReadOutside(false);
-            previewPort_ = port;
-            network_->outport(port).setReadOutside(true);
-            // Its producer must run again to give a CPU copy of what stayed on the GPU.
-            network_->get(port.substr(0, port.find('.'))).invalidate(InvalidationLevel::Output);
-            changed();
-            requestRender();
-            return state();
-        } else {
-            throw Error("edit: unknown op '" + op +
-                        "' (add, remove, connect, disconnect, link, unlink, set, reset, move, "
-                        "paste, preview)");
-        }
+        mergeKey = (this->*found->second.apply)(request);
     } catch (...) {
-        if (op == "paste" || op == "remove") {
-            // Several engine calls: put everything back as it was.
+        if (found->second.restoreOnError)
             restore(before);
-        }
         throw;
     }
     if (mergeKey.empty() || mergeKey != lastMergeKey_ || undo_.empty())
@@ -486,6 +393,150 @@ Json Session::applyEdit(const Json& request) {
     lastMergeKey_ = mergeKey;
     redo_.clear();
     keepPreview();
+    changed();
+    requestRender();
+    return state();
+}
+
+std::string Session::editAdd(const Json& request) {
+    const std::string type = text(request, "type");
+    const std::string id = request.contains("id") ? text(request, "id") : autoIdentifier(type);
+    // Set up as a workspace entry that names no property is: a FragmentCollector frames what
+    // it sees (fit), as in the command line and Python.
+    network_->add(factory_.create(type, id)).loaded(Json::object());
+    network_->setEditorPosition(id, {number(request, "x", 0), number(request, "y", 0)});
+    return "";
+}
+
+std::string Session::editRemove(const Json& request) {
+    const Json& ids = field(request, "ids");
+    if (!ids.is_array())
+        throw Error("edit: \"ids\" must be an array of processor identifiers");
+    for (const auto& id : ids) {
+        if (!id.is_string())
+            throw Error("edit: \"ids\" must be an array of processor identifiers");
+        network_->get(id.get<std::string>());
+    }
+    for (const auto& id : ids)
+        network_->remove(id.get<std::string>());
+    return "";
+}
+
+std::string Session::editConnect(const Json& request) {
+    network_->connect(text(request, "from"), text(request, "to"));
+    return "";
+}
+
+std::string Session::editDisconnect(const Json& request) {
+    network_->disconnect(network_->outport(text(request, "from")),
+                         network_->inport(text(request, "to")));
+    return "";
+}
+
+std::string Session::editLink(const Json& request) {
+    network_->link(text(request, "from"), text(request, "to"));
+    return "";
+}
+
+std::string Session::editUnlink(const Json& request) {
+    network_->unlink(network_->property(text(request, "from")),
+                     network_->property(text(request, "to")));
+    return "";
+}
+
+std::string Session::editSet(const Json& request) {
+    const std::string path = text(request, "path");
+    Property& property = network_->property(path);
+    checkFileValue(property, field(request, "value"), path);
+    property.setJson(field(request, "value"), path);
+    setDragging(request.contains("dragging") && request["dragging"] == true);
+    return "set:" + path;
+}
+
+std::string Session::editReset(const Json& request) {
+    network_->property(text(request, "path")).resetToDefault();
+    return "";
+}
+
+std::string Session::editMove(const Json& request) {
+    const Json& positions = field(request, "positions");
+    if (!positions.is_object())
+        throw Error("edit: \"positions\" must map identifiers to [x, y]");
+    for (auto it = positions.begin(); it != positions.end(); ++it) {
+        network_->get(it.key());
+        if (!it.value().is_array() || it.value().size() != 2 || !it.value()[0].is_number() ||
+            !it.value()[1].is_number())
+            throw Error("edit: positions." + it.key() + " must be [x, y]");
+    }
+    for (auto it = positions.begin(); it != positions.end(); ++it)
+        network_->setEditorPosition(it.key(),
+                                    {it.value()[0].get<double>(), it.value()[1].get<double>()});
+    std::string mergeKey = "move";  // a drag of the same nodes is one step
+    for (auto it = positions.begin(); it != positions.end(); ++it)
+        mergeKey += ":" + it.key();
+    return mergeKey;
+}
+
+// {"processors": [{"id", "type", "properties"}], "connections": [[from, to]],
+//  "positions": {id: [x, y]}, "offset": [dx, dy]}: new identifiers where taken.
+std::string Session::editPaste(const Json& request) {
+    const Json& processors = field(request, "processors");
+    if (!processors.is_array())
+        throw Error("edit: \"processors\" must be an array");
+    std::map<std::string, std::string> renamed;
+    const Json offset = request.value("offset", Json::array({40, 40}));
+    for (const auto& p : processors) {
+        const std::string type = text(p, "type");
+        std::string id = p.contains("id") ? text(p, "id") : autoIdentifier(type);
+        if (network_->find(id))
+            id = autoIdentifier(type);
+        const std::string original = p.value("id", id);
+        renamed[original] = id;
+        Processor& added = network_->add(factory_.create(type, id));
+        const Json properties = p.value("properties", Json::object());
+        for (auto it = properties.begin(); it != properties.end(); ++it) {
+            Property* property = added.findProperty(it.key());
+            if (!property)
+                throw Error("paste: " + type + " has no property '" + it.key() + "'");
+            checkFileValue(*property, it.value(), id + "." + it.key());
+            property->setJson(it.value(), id + "." + it.key());
+        }
+        glm::dvec2 position{0.0, 0.0};
+        const Json positions = request.value("positions", Json::object());
+        if (positions.contains(original) && positions[original].is_array() &&
+            positions[original].size() == 2)
+            position = {positions[original][0].get<double>(), positions[original][1].get<double>()};
+        if (offset.is_array() && offset.size() == 2)
+            position += glm::dvec2(offset[0].get<double>(), offset[1].get<double>());
+        network_->setEditorPosition(id, position);
+    }
+    for (const auto& c : request.value("connections", Json::array())) {
+        if (!c.is_array() || c.size() != 2 || !c[0].is_string() || !c[1].is_string())
+            throw Error("paste: a connection is [\"from.port\", \"to.port\"]");
+        auto remap = [&](const std::string& path) {
+            const auto dot = path.find('.');
+            const std::string owner = path.substr(0, dot);
+            auto it = renamed.find(owner);
+            return (it == renamed.end() ? owner : it->second) +
+                   (dot == std::string::npos ? "" : path.substr(dot));
+        };
+        network_->connect(remap(c[0].get<std::string>()), remap(c[1].get<std::string>()));
+    }
+    return "";
+}
+
+Json Session::setPreview(const Json& request) {
+    const std::string port = text(request, "port");
+    const OutportBase& out = network_->outport(port);
+    if (out.dataTypeName() != "Image")
+        throw Error("preview: " + port + " is a " + out.dataTypeName() +
+                    " outport; only images can be previewed");
+    if (!previewPort_.empty() && network_->find(previewPort_.substr(0, previewPort_.find('.'))))
+        network_->outport(previewPort_).setReadOutside(false);
+    previewPort_ = port;
+    network_->outport(port).setReadOutside(true);
+    // Its producer must run again to give a CPU copy of what stayed on the GPU.
+    network_->get(port.substr(0, port.find('.'))).invalidate(InvalidationLevel::Output);
     changed();
     requestRender();
     return state();

@@ -108,6 +108,21 @@ private:
     void renderPreview();
     void requestRender();
     Json applyEdit(const Json& request);
+    // The edit operations, a table of handlers by "op" (session.cpp); each returns its undo
+    // merge key.
+    struct EditOperation;
+    static const std::map<std::string, EditOperation>& editOperations();
+    std::string editAdd(const Json& request);
+    std::string editRemove(const Json& request);
+    std::string editConnect(const Json& request);
+    std::string editDisconnect(const Json& request);
+    std::string editLink(const Json& request);
+    std::string editUnlink(const Json& request);
+    std::string editSet(const Json& request);
+    std::string editReset(const Json& request);
+    std::string editMove(const Json& request);
+    std::string editPaste(const Json& request);
+    Json setPreview(const Json& request);
 
     void restore(const std::string& text);
     void keepPreview();
