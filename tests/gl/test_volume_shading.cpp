@@ -207,23 +207,6 @@ Measured measure(const LinearField& field, VolumeStyle style, const std::vector<
     return m;
 }
 
-// Least-squares slope of log(error) against log(step): the observed order of convergence.
-double observedOrder(const std::vector<double>& rates, const std::vector<double>& errors) {
-    double mx = 0, my = 0;
-    const double n = double(rates.size());
-    for (std::size_t i = 0; i < rates.size(); ++i) {
-        mx += std::log(1.0 / rates[i]) / n;
-        my += std::log(errors[i]) / n;
-    }
-    double sxy = 0, sxx = 0;
-    for (std::size_t i = 0; i < rates.size(); ++i) {
-        const double dx = std::log(1.0 / rates[i]) - mx;
-        sxy += dx * (std::log(errors[i]) - my);
-        sxx += dx * dx;
-    }
-    return sxy / sxx;
-}
-
 void report(const char* what, const Measured& m, const std::vector<double>& rates) {
     std::string line = std::string(what) + ": max error";
     for (std::size_t i = 0; i < rates.size(); ++i)
@@ -234,6 +217,14 @@ void report(const char* what, const Measured& m, const std::vector<double>& rate
 }
 
 const std::vector<double> kRates = {1.0, 2.0, 4.0, 8.0, 16.0};
+
+// The order of convergence over kRates: the step is 1 / rate reference lengths.
+double orderOverRates(const std::vector<double>& errors) {
+    std::vector<double> steps;
+    for (double rate : kRates)
+        steps.push_back(1.0 / rate);
+    return observedOrder(steps, errors);
+}
 
 // The heart's vessel transfer function (workspaces/heart.json, "vesselLook"): clear to 0.55,
 // then colour and opacity ramps with kinks at 0.7 and 0.85. The field spans [0.05, 0.85] so
@@ -257,7 +248,7 @@ TEST(VolumeShading, HeartTransferFunctionAtObliqueAnglesMatchesTheDoubleReferenc
     // Second order (measured 1.82): the midpoint rule; the transfer function's kinks, the
     // gradient's at one voxel from a face and the table's linear filtering between its 1024
     // entries add no first-order term.
-    EXPECT_GT(observedOrder(kRates, m.errors), 1.6);
+    EXPECT_GT(orderOverRates(m.errors), 1.6);
     // Measured 2.7e-3 at rate 1, 5.3e-5 at rate 8 and 1.4e-5 at rate 16 (24 x 18 pixels); the
     // bound leaves a factor of about 3.
     EXPECT_LT(m.errors.back(), 4e-5);
@@ -282,7 +273,7 @@ TEST(VolumeShading, ProteinColourMapAtObliqueAnglesMatchesTheDoubleReference) {
     EXPECT_GT(m.inside, 150);
     EXPECT_LT(m.facing.lowest, 0.3);  // measured 0.0 to 0.88
     EXPECT_GT(m.facing.highest, 0.8);
-    EXPECT_GT(observedOrder(kRates, m.errors), 1.6);  // measured 1.84
+    EXPECT_GT(orderOverRates(m.errors), 1.6);  // measured 1.84
     // Measured 3.4e-2 at rate 1, 5.5e-4 at rate 8 and 1.4e-4 at rate 16: the map's 33 samples
     // are 32 more kinks than the heart's, and the opacity is four times as dense.
     EXPECT_LT(m.errors.back(), 4e-4);

@@ -271,4 +271,20 @@ inline glm::dvec2 volumeSpan(const Volume& v, const Ray& ray) {
     return {t0, t1};
 }
 
+// Least-squares slope of log(error) against log(step): the observed order of convergence.
+inline double observedOrder(const std::vector<double>& steps, const std::vector<double>& errors) {
+    double mx = 0, my = 0;
+    const double n = double(steps.size());
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+        mx += std::log(steps[i]) / n;
+        my += std::log(errors[i]) / n;
+    }
+    double sxy = 0, sxx = 0;
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+        sxy += (std::log(steps[i]) - mx) * (std::log(errors[i]) - my);
+        sxx += (std::log(steps[i]) - mx) * (std::log(steps[i]) - mx);
+    }
+    return sxy / sxx;
+}
+
 }  // namespace strata::test
