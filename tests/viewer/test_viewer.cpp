@@ -19,6 +19,7 @@ extern "C" void __asan_init();
 
 #include "core/json_format.h"
 #include "io/image_io.h"
+#include "io/srgb.h"
 
 namespace strata {
 namespace {
@@ -56,9 +57,7 @@ std::string viewerPrefix() {
 
 // A linear channel as the 8-bit sRGB value a PNG stores.
 int srgb8(float linear) {
-    const float c = std::clamp(linear, 0.0f, 1.0f);
-    const float s = c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
-    return static_cast<int>(std::lround(s * 255.0f));
+    return static_cast<int>(std::lround(linearToSrgb(std::clamp(linear, 0.0f, 1.0f)) * 255.0f));
 }
 
 double meanDifference(const Image& a, const Image& b) {
