@@ -44,8 +44,6 @@ public:
         }
         view_ = views.front();
         renderer_ = renderers.front();
-        collector_ = &view_->processor();
-        compositor_ = &renderer_->processor();
         if (!options.size.empty()) {
             static const std::regex pattern(R"((\d{1,5})x(\d{1,5}))");
             std::smatch m;
@@ -79,7 +77,8 @@ public:
             static_cast<Viewer*>(glfwGetWindowUserPointer(w))->zoom(std::pow(1.0 / 0.9, dy));
         });
         display_ = gl::Program::graphics("util/fullscreen.vert", "util/display.frag");
-        plan_ = std::make_unique<ExecutionPlan>(network_.compile({compositor_->identifier()}));
+        plan_ = std::make_unique<ExecutionPlan>(
+            network_.compile({renderer_->processor().identifier()}));
         // A collector that fits hands its fitted camera to the viewer once; interaction then
         // moves that camera (a fit on every frame would undo each zoom).
         if (view_->fitProperty().get())
@@ -106,9 +105,9 @@ private:
         if (complexityPort && complexityPort->isRead() != showComplexity_) {
             complexityPort->setReadOutside(showComplexity_);
             if (showComplexity_)
-                compositor_->invalidate(InvalidationLevel::Output);
+                renderer_->processor().invalidate(InvalidationLevel::Output);
         }
-        if (!collector_->isValid() || !compositor_->isValid() || !shown_) {
+        if (!view_->processor().isValid() || !renderer_->processor().isValid() || !shown_) {
             const auto start = std::chrono::steady_clock::now();
             plan_->run();
             frameMs_ =
@@ -148,9 +147,9 @@ private:
         char title[256];
         // The layout and early discarding are the FragmentCollector's; another view may lack
         // them.
-        const Property* discard = collector_->findProperty("earlyDiscard");
+        const Property* discard = view_->processor().findProperty("earlyDiscard");
         const bool efd = discard && discard->toJson() == Json(true);
-        const Property* layout = collector_->findProperty("layout");
+        const Property* layout = view_->processor().findProperty("layout");
         const std::string layoutName =
             layout && layout->toJson().is_string() ? layout->toJson().get<std::string>() : "";
         std::snprintf(title, sizeof title, "Strata — %s — %.1f ms (%.1f fps) — %s%s%s",
@@ -170,7 +169,7 @@ private:
     void fitCamera() {
         BoolProperty& fit = view_->fitProperty();
         fit.set(true);
-        network_.compile({collector_->identifier()}).run();
+        network_.compile({view_->processor().identifier()}).run();
         const std::optional<Camera> fitted = view_->renderedCamera();
         fit.set(false);
         if (fitted)
@@ -185,7 +184,7 @@ private:
                                std::istreambuf_iterator<char>());
         Json j = parseJsonDocument(text, options_.workspace);
         for (Json& entry : j["processors"]) {
-            if (entry.value("id", "") != collector_->identifier())
+            if (entry.value("id", "") != view_->processor().identifier())
                 continue;
             Json& properties = entry["properties"];
             properties.erase("fit");
@@ -225,7 +224,8 @@ private:
     // Early fragment discarding applies only while the camera moves.
     void setMoving(bool moving) { view_->movingProperty().set(moving); }
     void toggleEarlyDiscard() {
-        if (Property* p = collector_->findProperty("earlyDiscard"); p && p->typeName() == "bool")
+        if (Property* p = view_->processor().findProperty("earlyDiscard");
+            p && p->typeName() == "bool")
             p->setJson(!p->toJson().get<bool>(), "earlyDiscard");
     }
 
@@ -280,7 +280,7 @@ private:
     }
 
     void nextLayout() {
-        auto* layout = dynamic_cast<OptionProperty*>(collector_->findProperty("layout"));
+        auto* layout = dynamic_cast<OptionProperty*>(view_->processor().findProperty("layout"));
         if (!layout)
             return;
         const auto& options = layout->options();
@@ -360,7 +360,7 @@ private:
             } else if (what == "frames") {
                 const int n = PropertyTraits<int>::fromJson(value, at + ".frames");
                 for (int f = 1; f < n; ++f) {
-                    collector_->invalidate(InvalidationLevel::Output);
+                    view_->processor().invalidate(InvalidationLevel::Output);
                     frame();
                     std::printf("frame %.1f ms\n", frameMs_);
                 }
@@ -381,8 +381,6 @@ private:
     Network network_;
     ViewRole* view_ = nullptr;
     BrickCompositorRole* renderer_ = nullptr;
-    Processor* collector_ = nullptr;   // the view's processor
-    Processor* compositor_ = nullptr;  // the renderer's
     CameraProperty* camera_ = nullptr;
     std::unique_ptr<ExecutionPlan> plan_;
     GLFWwindow* window_ = nullptr;
