@@ -445,6 +445,7 @@ FragmentCollector::MeshSplit FragmentCollector::splitMeshes(const Bounds& clip) 
     const Meshes all = meshes_.getData();
     MeshSplit split;
     const bool prePass = opaqueMeshes_.get() == "prePass";
+    split.meshes = all.size();
     for (const auto& mesh : all)
         split.triangles += mesh->triangles.size();
     split.drawn = clippedMeshes(all, clip);
@@ -537,7 +538,7 @@ Json FragmentCollector::frameStatistics(const FrameSetup& frame, const MeshSplit
         stats["camera"] = PropertyTraits<Camera>::toJson(frame.camera);
     stats["layout"] = layout_.get();
     stats["samples"] = samples_.get();
-    stats["meshes"] = meshes_.getData().size();
+    stats["meshes"] = meshes.meshes;
     stats["transparentMeshes"] = meshes.transparent.size();  // stored as fragments
     stats["prePassMeshes"] = meshes.opaque.size();
     stats["triangles"] = meshes.triangles;

@@ -96,6 +96,7 @@ private:
     // The meshes that reach the clip box, split by how they are drawn.
     struct MeshSplit {
         Meshes drawn, opaque, transparent;
+        std::size_t meshes = 0;  // on the inport, drawn or not
         std::size_t triangles = 0, drawnTriangles = 0;
     };
 
