@@ -184,20 +184,24 @@ struct DataParallelRun::Impl {
                 volumes.push_back(std::move(v));
         };
         // Whatever meshes and volumes are wired into the views and renderers, by data type.
-        for (const std::vector<Processor*>* group : {&collectors, &compositors}) {
-            for (Processor* c : *group) {
-                for (const InportBase* in : c->inports()) {
-                    for (const OutportBase* o : in->connections()) {
-                        if (const auto* mesh = dynamic_cast<const MeshOutport*>(o)) {
-                            if (auto m = mesh->getData())
-                                meshes.push_back(std::move(m));
-                        } else if (const auto* volume = dynamic_cast<const VolumeOutport*>(o)) {
-                            addVolume(volume->getData());
-                        }
-                    }
-                }
+        forEachSource([&](const OutportBase* o) {
+            if (const auto* mesh = dynamic_cast<const MeshOutport*>(o)) {
+                if (auto m = mesh->getData())
+                    meshes.push_back(std::move(m));
+            } else if (const auto* volume = dynamic_cast<const VolumeOutport*>(o)) {
+                addVolume(volume->getData());
             }
-        }
+        });
+    }
+
+    // Every outport wired into a view's or a renderer's inports.
+    template <class F>
+    void forEachSource(F&& f) const {
+        for (const std::vector<Processor*>* group : {&collectors, &compositors})
+            for (const Processor* p : *group)
+                for (const InportBase* in : p->inports())
+                    for (const OutportBase* o : in->connections())
+                        f(o);
     }
 
     void split() {
@@ -297,17 +301,10 @@ DataParallelRun::DataParallelRun(Network& network, const ExecutionPlan& plan, Mp
     }
     // What the split needs: the processors feeding the views' and renderers' inputs (but the
     // fragments, which are the views' own).
-    for (const std::vector<Processor*>* group : {&m.collectors, &m.compositors}) {
-        for (Processor* p : *group) {
-            for (const InportBase* in : p->inports()) {
-                for (const OutportBase* o : in->connections()) {
-                    if (std::find(m.collectors.begin(), m.collectors.end(), o->owner()) ==
-                        m.collectors.end())
-                        m.upstreamTargets.push_back(o->owner()->identifier());
-                }
-            }
-        }
-    }
+    m.forEachSource([&](const OutportBase* o) {
+        if (std::find(m.collectors.begin(), m.collectors.end(), o->owner()) == m.collectors.end())
+            m.upstreamTargets.push_back(o->owner()->identifier());
+    });
     std::sort(m.upstreamTargets.begin(), m.upstreamTargets.end());
     m.upstreamTargets.erase(std::unique(m.upstreamTargets.begin(), m.upstreamTargets.end()),
                             m.upstreamTargets.end());
