@@ -15,6 +15,38 @@ using test::errorMessage;
 using test::TempDir;
 using test::writeText;
 
+// The registry refuses what would make two readers claim a file, or a format that could not
+// be chosen; a refused format adds nothing (the extension list is unchanged).
+TEST(VolumeFormats, RefusesTakenNamesAndExtensionsAndFormatsWithoutAReader) {
+    const auto before = volumeExtensions();
+    const auto read = [](const std::string&, const VolumeReadOptions&, const std::string&,
+                         SeriesInfo*) -> std::shared_ptr<Volume> { return nullptr; };
+    EXPECT_EQ(errorMessage([&] {
+                  VolumeFormats::add({"NRRD", {".nrrd2"}, "", read});
+              }),
+              "volume format 'NRRD' is registered already");
+    EXPECT_EQ(errorMessage([&] {
+                  VolumeFormats::add({"Other", {".NHDR"}, "", read});
+              }),
+              "volume format 'Other': extension '.nhdr' is read by 'NRRD' already");
+    EXPECT_EQ(errorMessage([&] {
+                  VolumeFormats::add({"Other", {"raw"}, "", read});
+              }),
+              "volume format 'Other': extension 'raw' must start with a dot");
+    EXPECT_EQ(errorMessage([&] {
+                  VolumeFormats::add({"Other", {".raw"}, "", nullptr});
+              }),
+              "volume format: a format needs a name, extensions and a reader");
+    EXPECT_EQ(errorMessage([&] {
+                  VolumeFormats::add({"Other", {}, "", read});
+              }),
+              "volume format: a format needs a name, extensions and a reader");
+    EXPECT_EQ(volumeExtensions(), before);
+    ASSERT_TRUE(VolumeFormats::forExtension(".SLC"));
+    EXPECT_EQ(VolumeFormats::forExtension(".SLC")->name, "SLC");
+    EXPECT_FALSE(VolumeFormats::forExtension(".raw"));
+}
+
 TEST(ReadVolume, UnsupportedExtensionListsEveryFormat) {
     TempDir dir;
     writeText(dir.file("v.raw"), "x");
