@@ -122,6 +122,58 @@ def test_every_processor_types_panel_renders(empty_editor, browser, run_cli):
         wait_for(browser, lambda d: not d.find_elements("css selector", "g.node"))
 
 
+# Holds back the answer to the next GET /api/state until window.releaseState() is called; from
+# then on records, for every state the page is given to show, its change number and the number
+# of the state shown after it.
+HOLD_NEXT_STATE = """
+const original = window.fetch;
+window.holdState = true;
+window.fetch = async (path, options) => {
+  const response = await original(path, options);
+  if (!window.holdState || !String(path).startsWith("/api/state")) return response;
+  window.holdState = false;
+  const text = await response.text();
+  window.heldChange = JSON.parse(text).change;
+  await new Promise((resolve) => { window.releaseState = () => { window.given = []; resolve(); }; });
+  return new Response(text, {status: response.status, headers: response.headers});
+};
+const originalShow = window.show;
+window.given = [];
+window.show = (next) => { originalShow(next); window.given.push([next.change, state.change]); };
+"""
+
+
+def test_a_state_answered_late_does_not_bring_back_a_removed_node(empty_editor, browser):
+    # Each change event starts a refresh, and their answers can arrive out of order (a render
+    # publishes many changes). An answer older than the state shown must not replace it.
+    browser.get(empty_editor.page)
+    wait_for(browser, lambda d: d.find_elements("css selector", "#types .type"))
+    status, _ = empty_editor.request("POST", "/api/edit", {"op": "add", "type": "MeshSource",
+                                                           "x": 10, "y": 20})
+    assert status == 200
+    wait_for(browser, lambda d: d.find_elements("css selector", "g.node[data-id='meshSource1']"))
+    browser.execute_script(HOLD_NEXT_STATE)
+    # A change that keeps the node: the page's refresh gets the state and is held.
+    status, _ = empty_editor.request("POST", "/api/edit", {"op": "move",
+                                                           "positions": {"meshSource1": [40, 50]}})
+    assert status == 200
+    wait_for(browser, lambda d: d.execute_script("return typeof window.releaseState") ==
+             "function")
+    status, _ = empty_editor.request("POST", "/api/edit", {"op": "remove",
+                                                           "ids": ["meshSource1"]})
+    assert status == 200
+    wait_for(browser, lambda d: not d.find_elements("css selector", "g.node"))
+    held = browser.execute_script("return window.heldChange")
+    assert held < state_of(empty_editor)["change"]
+    browser.execute_script("window.releaseState()")
+    # The page is given the held answer, and keeps the newer state it shows.
+    given = wait_for(browser, lambda d: [shown for change, shown in d.execute_script(
+        "return window.given") if change == held])
+    assert given[0] > held, given
+    assert not browser.find_elements("css selector", "g.node")
+    assert console_errors(browser) == []
+
+
 @pytest.mark.parametrize("name", ["heart_tubes", "vessel_flow", "protein"])
 def test_the_shipped_workspaces_colour_maps_show_as_presets(strata_exe, browser, source_dir,
                                                             tmp_path, name):

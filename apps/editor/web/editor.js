@@ -1218,7 +1218,11 @@ function redraw() {
   drawProperties(false);
 }
 
+// Requests overlap (each change event starts a refresh, and a render publishes many changes),
+// and their answers can come back out of order: a state older than the one shown is dropped,
+// or a node just removed would come back and stay until the next change.
 function show(next) {
+  if (state && next.change < state.change) return;
   state = next;
   for (const id of [...selected]) if (!state.nodes.some((n) => n.id === id)) selected.delete(id);
   $("file").textContent = state.file;
