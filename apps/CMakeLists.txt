@@ -1,4 +1,4 @@
-add_library(strata_cli STATIC commands.cpp viewer.cpp batch.cpp mpi_job.cpp movie.cpp
+add_library(strata_cli STATIC commands.cpp viewer.cpp mpi_job.cpp movie.cpp
                               distribute.cpp)
 target_link_libraries(strata_cli PUBLIC strata_hybrid PRIVATE strata_warnings glfw)
 # MPI is optional: without it strata runs as one process and refuses to run under mpirun.

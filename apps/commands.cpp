@@ -13,7 +13,6 @@
 #include <iostream>
 #include <regex>
 
-#include "batch.h"
 #include "core/error.h"
 #include "core/execution_plan.h"
 #include "core/install_paths.h"
@@ -22,6 +21,7 @@
 #include "core/processor_factory.h"
 #include "core/workspace.h"
 #include "data/animation.h"
+#include "data/batch.h"
 #include "data/data_properties.h"
 #include "data/roles.h"
 #include "distribute.h"

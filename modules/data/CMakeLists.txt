@@ -5,6 +5,7 @@ add_library(strata_data
     deep_image.cpp
     camera.cpp
     animation.cpp
+    batch.cpp
     camera_fit.cpp
     color_maps.cpp
     transfer_function.cpp

@@ -23,6 +23,7 @@
 #include "core/processor_factory.h"
 #include "core/workspace.h"
 #include "data/animation.h"
+#include "data/batch.h"
 #include "data/data_properties.h"
 #include "data/image.h"
 #include "data/mesh.h"
@@ -687,6 +688,23 @@ public:
         return toPython(stats);
     }
 
+    // The writers' file-name suffix for each value of a sweep of `path` (values as JSON texts),
+    // once every value has been checked against the property as `strata run --sweep` checks
+    // them (modules/data/batch.h): nothing renders when one is refused.
+    std::vector<std::string> sweepSuffixes(const std::string& path,
+                                           const std::vector<std::string>& texts) {
+        refuseInCallback("sweep");
+        std::vector<Json> values;
+        for (const std::string& text : texts)
+            values.push_back(parseJsonDocument(text, "sweep " + path));
+        const std::vector<SweepAxis> axes = {sweepAxis(path, values, "sweep")};
+        checkSweep(*network_, axes, "sweep");
+        std::vector<std::string> suffixes;
+        for (const BatchItem& item : batchItems({}, axes, "sweep"))
+            suffixes.push_back(item.suffix);
+        return suffixes;
+    }
+
     // The frames of an orbit or a camera path, as `strata run --orbit/--path` renders them
     // (modules/data/animation.h): {"camera": the camera property's path, "cameras": [camera,
     // ...], "properties": {path: [value per frame]}}.
@@ -1041,6 +1059,7 @@ PYBIND11_MODULE(_strata, m) {
         .def("output", &PyNetwork::output, py::arg("path"))
         .def("animation", &PyNetwork::animation, py::arg("kind"), py::arg("name"),
              py::arg("frames"))
+        .def("sweep_suffixes", &PyNetwork::sweepSuffixes, py::arg("path"), py::arg("values"))
         .def("statistics", &PyNetwork::statistics, py::arg("id"))
         .def("save", &PyNetwork::save, py::arg("path"))
         .def("to_string", &PyNetwork::toString)

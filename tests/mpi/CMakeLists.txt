@@ -11,11 +11,7 @@ if(MPI_C_FOUND)
     endforeach()
 endif()
 
-# The batch ranges' parsing and product (apps/batch.h), no MPI needed.
-add_executable(strata_batch_tests test_batch.cpp)
-target_link_libraries(strata_batch_tests PRIVATE strata_cli strata_warnings GTest::gtest_main)
-target_include_directories(strata_batch_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps)
-gtest_discover_tests(strata_batch_tests DISCOVERY_TIMEOUT 60)
+# The batch ranges' parsing and product (modules/data/batch.h) need no MPI: tests/unit/test_batch.cpp.
 
 # The data-parallel algorithms that need no MPI (the k-d split, the visibility order, the
 # compositing against a double-precision reference) are tested in tests/unit/test_bricks.cpp.

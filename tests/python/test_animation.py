@@ -93,15 +93,35 @@ def test_a_camera_path_gives_the_commands_frames(source_dir, tmp_path, run_cli):
 def test_a_sweep_gives_the_commands_images(source_dir, tmp_path, run_cli):
     file = workspace(source_dir, tmp_path)
     expected = cli_frames(run_cli, file, tmp_path / "cli", "--sweep",
-                          "compose.terminationOpacity=0.5,1")
+                          "compose.terminationOpacity=0.5,1.0")
     net = loaded(file, tmp_path / "py")
     original = net["compose"].terminationOpacity
     results = list(net.sweep("compose.terminationOpacity", [0.5, 1.0]))
     assert [v for v, _ in results] == [0.5, 1.0]
     for (_, image), reference in zip(results, expected.values()):
         np.testing.assert_array_equal(image.color, reference.color)
-    assert sorted(p.name for p in (tmp_path / "py").glob("*.exr")) == [
+    # The same files as the command line's (modules/data/batch.h names both).
+    assert sorted(p.name for p in (tmp_path / "py").glob("*.exr")) == list(expected) == [
         "mesh_opaque_compose.terminationOpacity=0.5.exr",
         "mesh_opaque_compose.terminationOpacity=1.0.exr"]
+    assert net["compose"].terminationOpacity == original
+    assert net["mesh_opaque"].suffix == ""
+
+
+@pytest.mark.parametrize("values, message", [
+    ([0.5, 7.0], r"sweep compose.terminationOpacity: .*7.*\(value '7.0'\)"),
+    ([0.5, 0.5], r"sweep compose.terminationOpacity: the value '0.5' is given twice"),
+    ([], r"sweep compose.terminationOpacity: no values to sweep"),
+    ([0.5, float("nan")], r"sweep compose.terminationOpacity: expected finite numbers, got nan"),
+    ([0.5, "high"], r"sweep compose.terminationOpacity: expected a number, got string \"high\" "
+                    r"\(value 'high'\)"),
+])
+def test_a_sweep_checks_every_value_before_it_renders(source_dir, tmp_path, values, message):
+    # As `strata run --sweep` does: one refused value, and nothing renders or is written.
+    net = loaded(workspace(source_dir, tmp_path), tmp_path / "py")
+    original = net["compose"].terminationOpacity
+    with pytest.raises(strata.Error, match=message):
+        next(net.sweep("compose.terminationOpacity", values))
+    assert not (tmp_path / "py").exists() or not list((tmp_path / "py").iterdir())
     assert net["compose"].terminationOpacity == original
     assert net["mesh_opaque"].suffix == ""

@@ -9,6 +9,7 @@ add_executable(strata_unit_tests
     test_camera_frame.cpp
     test_animation.cpp
     test_bricks.cpp
+    test_batch.cpp
 )
 target_link_libraries(strata_unit_tests PRIVATE strata_hybrid strata_warnings GTest::gtest_main)
 target_include_directories(strata_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)

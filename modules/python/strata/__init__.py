@@ -799,14 +799,29 @@ class Network:
         target = self[processor_id]
         original = target[name]
         image_port = self._image_port(port, "sweep")
+        # Every value is checked, and the files named, as `strata run --sweep` does it
+        # (modules/data/batch.h), before anything renders.
+        values = list(values)
+        kind = target._kind(name)
+        current = self._net.get_property(property)
+        texts = []
+        for v in values:
+            try:
+                texts.append(_json.dumps(_to_json(kind, v, current), allow_nan=False))
+            except ValueError:
+                raise PropertyError(
+                    f"sweep {property}: expected finite numbers, got {v!r}") from None
+            except TypeError:
+                raise PropertyError(
+                    f"sweep {property}: a {type(v).__name__} cannot be a {kind} value") from None
+        labels = self._net.sweep_suffixes(property, texts)
         writers = self._writers()
         suffixes = {w: self[w][r["suffix"]] for w, r in writers.items()}
         try:
-            for value in values:
+            for value, label in zip(values, labels):
                 target[name] = value
-                label = _json.dumps(target[name], separators=(",", ":")).replace("/", "_")
                 for w, r in writers.items():
-                    self[w][r["suffix"]] = f"{suffixes[w]}_{property}={label}"
+                    self[w][r["suffix"]] = suffixes[w] + label
                 self.run(progress=progress)
                 yield value, self.image(image_port)
         finally:

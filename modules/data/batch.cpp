@@ -7,7 +7,7 @@
 #include "core/network.h"
 #include "core/property.h"
 
-namespace strata::cli {
+namespace strata {
 
 FrameRange parseFrameRange(const std::string& text, int frameCount) {
     static const std::regex pattern(R"((\d{1,7}):(\d{1,7})(?::(\d{1,7}))?)");
@@ -78,6 +78,16 @@ std::string fileLabel(const std::string& text) {
     return label;
 }
 
+void addValue(SweepAxis& axis, const std::string& text, Json value, const std::string& what) {
+    for (std::size_t i = 0; i < axis.values.size(); ++i) {
+        if (axis.values[i] == value)
+            throw UsageError(what + ": the value '" + text + "' is given twice");
+    }
+    axis.texts.push_back(text);
+    axis.values.push_back(std::move(value));
+    axis.labels.push_back(fileLabel(text));
+}
+
 }  // namespace
 
 SweepAxis parseSweep(const std::string& text) {
@@ -101,21 +111,27 @@ SweepAxis parseSweep(const std::string& text) {
                 throw UsageError(e.what());
             }
         }
-        for (std::size_t i = 0; i < axis.values.size(); ++i) {
-            if (axis.values[i] == value)
-                throw UsageError(what + ": the value '" + piece + "' is given twice");
-        }
-        axis.texts.push_back(piece);
-        axis.values.push_back(std::move(value));
-        axis.labels.push_back(fileLabel(piece));
+        addValue(axis, piece, std::move(value), what);
     }
     return axis;
 }
 
-void checkSweep(Network& network, const std::vector<SweepAxis>& axes) {
+SweepAxis sweepAxis(const std::string& path, const std::vector<Json>& values,
+                    const std::string& who) {
+    SweepAxis axis;
+    axis.path = path;
+    const std::string what = who + " " + path;
+    if (values.empty())
+        throw UsageError(what + ": no values to sweep");
+    for (const Json& value : values)
+        addValue(axis, value.is_string() ? value.get<std::string>() : value.dump(), value, what);
+    return axis;
+}
+
+void checkSweep(Network& network, const std::vector<SweepAxis>& axes, const std::string& who) {
     std::map<std::string, int> seen;
     for (const SweepAxis& axis : axes) {
-        const std::string what = "--sweep " + axis.path;
+        const std::string what = who + " " + axis.path;
         if (seen[axis.path]++ > 0)
             throw UsageError(what + ": the property is swept twice");
         Property* property = nullptr;
@@ -140,7 +156,7 @@ void checkSweep(Network& network, const std::vector<SweepAxis>& axes) {
 }
 
 std::vector<BatchItem> batchItems(const std::vector<int>& frames,
-                                  const std::vector<SweepAxis>& axes) {
+                                  const std::vector<SweepAxis>& axes, const std::string& who) {
     std::size_t combinations = 1;
     for (const SweepAxis& axis : axes)
         combinations *= axis.values.size();
@@ -165,7 +181,7 @@ std::vector<BatchItem> batchItems(const std::vector<int>& frames,
         if (!axes.empty()) {
             const auto [it, fresh] = suffixes.emplace(base.suffix, written);
             if (!fresh) {
-                throw UsageError("--sweep: " + it->second + " and " + written +
+                throw UsageError(who + ": " + it->second + " and " + written +
                                  " would write the same file names (*" + base.suffix +
                                  "): file names keep only letters, digits and ._+-");
             }
@@ -179,4 +195,4 @@ std::vector<BatchItem> batchItems(const std::vector<int>& frames,
     return items;
 }
 
-}  // namespace strata::cli
+}  // namespace strata

@@ -1,8 +1,10 @@
 #pragma once
 
-// Batch ranges of `strata run`: which frames of an animation (--frames A:B[:STEP]) and which
-// values of a parameter sweep (--sweep ID.PROP=V1,V2,...) to render, as a flat list of items
-// that one process renders in order or the ranks of an MPI job split between them.
+// Batch ranges of `strata run` and Python's Network.sweep(): which frames of an animation
+// (--frames A:B[:STEP]) and which values of a parameter sweep (--sweep ID.PROP=V1,V2,... or
+// net.sweep("ID.PROP", [V1, V2, ...])) to render, as a flat list of items that one process
+// renders in order or the ranks of an MPI job split between them. One piece of code for both
+// front doors, so a Python sweep checks its values and names its files as the command line.
 
 #include <string>
 #include <vector>
@@ -10,10 +12,8 @@
 #include "core/json_format.h"
 
 namespace strata {
-class Network;
-}
 
-namespace strata::cli {
+class Network;
 
 // Frames first <= i < last, every step-th. `text` is "A:B" or "A:B:STEP" (a half-open range,
 // as Python's slices); `frameCount` is the animation's length. Bad text, an empty range, a
@@ -36,9 +36,17 @@ struct SweepAxis {
 };
 SweepAxis parseSweep(const std::string& text);
 
+// The axis of `path` over `values` given as JSON (Python's sweep): a string's text is the
+// string, any other value's its compact JSON. Errors (a value given twice, none given) are
+// UsageErrors starting with `who` and the path.
+SweepAxis sweepAxis(const std::string& path, const std::vector<Json>& values,
+                    const std::string& who);
+
 // Checks every axis against the network: the property exists and takes every value (set, then
-// the original value restored). Errors are UsageErrors naming --sweep, the path and the value.
-void checkSweep(Network& network, const std::vector<SweepAxis>& axes);
+// the original value restored). Errors are UsageErrors naming `who` (as "--sweep"), the path and
+// the value.
+void checkSweep(Network& network, const std::vector<SweepAxis>& axes,
+                const std::string& who = "--sweep");
 
 // One image set to render: an animation frame (-1: none) and one value index per sweep axis.
 struct BatchItem {
@@ -48,9 +56,10 @@ struct BatchItem {
 };
 
 // The product of the frames (empty: no animation) and the sweep axes, the frame varying fastest,
-// so a rank's consecutive items share sweep values. Throws a UsageError when two items would
-// write the same file (labels that differ only in dropped characters).
+// so a rank's consecutive items share sweep values. Throws a UsageError starting with `who` when
+// two items would write the same file (labels that differ only in dropped characters).
 std::vector<BatchItem> batchItems(const std::vector<int>& frames,
-                                  const std::vector<SweepAxis>& axes);
+                                  const std::vector<SweepAxis>& axes,
+                                  const std::string& who = "--sweep");
 
-}  // namespace strata::cli
+}  // namespace strata

@@ -1,13 +1,14 @@
-// Batch ranges of `strata run` (apps/batch.h): --frames and --sweep parsing, their product and
-// the file-name suffixes, with the usage errors' text.
+// Batch ranges of `strata run` and Python's sweep (modules/data/batch.h): --frames and --sweep
+// parsing, sweeps given as JSON values, their product and the file-name suffixes, with the usage
+// errors' text.
 
-#include "batch.h"
+#include "data/batch.h"
 
 #include <gtest/gtest.h>
 
 #include "core/error.h"
 
-namespace strata::cli {
+namespace strata {
 namespace {
 
 std::string usageError(const std::function<void()>& f) {
@@ -104,5 +105,26 @@ TEST(BatchItems, ValuesThatWouldShareAFileNameAreRefused) {
               "file names keep only letters, digits and ._+-");
 }
 
+TEST(Sweep, JsonValuesNameTheirFilesAsTheCommandLineDoes) {
+    // Python's net.sweep("look.color", [[1, 0, 0], "plain", 0.5]): a string is its own text.
+    const SweepAxis axis =
+        sweepAxis("look.color", {Json::array({1, 0, 0}), Json("plain"), Json(0.5)}, "sweep");
+    EXPECT_EQ(axis.texts, (std::vector<std::string>{"[1,0,0]", "plain", "0.5"}));
+    EXPECT_EQ(axis.labels, (std::vector<std::string>{"1_0_0", "plain", "0.5"}));
+    EXPECT_EQ(batchItems({}, {axis}, "sweep")[0].suffix, "_look.color=1_0_0");
+    EXPECT_EQ(axis.labels, parseSweep("look.color=[1,0,0],plain,0.5").labels);
+    EXPECT_EQ(usageError([] {
+                  sweepAxis("look.opacity", {Json(0.5), Json(0.5)}, "sweep");
+              }),
+              "sweep look.opacity: the value '0.5' is given twice");
+    EXPECT_EQ(usageError([] { sweepAxis("look.opacity", {}, "sweep"); }),
+              "sweep look.opacity: no values to sweep");
+    EXPECT_EQ(usageError([] {
+                  batchItems({}, {sweepAxis("a.s", {Json("x y"), Json("x,y")}, "sweep")}, "sweep");
+              }),
+              "sweep: a.s=x y and a.s=x,y would write the same file names (*_a.s=x_y): file names "
+              "keep only letters, digits and ._+-");
+}
+
 }  // namespace
-}  // namespace strata::cli
+}  // namespace strata
