@@ -61,6 +61,8 @@ strata_fuzz_target(workspace strata_hybrid SEEDS
     ${PROJECT_SOURCE_DIR}/workspaces ${PROJECT_SOURCE_DIR}/workspaces/examples
     ${PROJECT_SOURCE_DIR}/workspaces/tools)
 strata_fuzz_target(nrrd strata_io)
+strata_fuzz_target(slc strata_io)
+strata_fuzz_target(stl strata_io)
 strata_fuzz_target(metaimage strata_io)
 strata_fuzz_target(opendx strata_io)
 strata_fuzz_target(cube strata_io)

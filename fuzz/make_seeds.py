@@ -177,6 +177,33 @@ offs = [0, len(blocks[0]), len(blocks[0]) + len(blocks[1])]
 x = ('<?xml version="1.0"?>\n<VTKFile type="PolyData" version="1.0" byte_order="LittleEndian" header_type="UInt32" compressor="vtkZLibDataCompressor">\n  <PolyData>\n    <Piece NumberOfPoints="4" NumberOfPolys="2">\n      <Points>\n        <DataArray type="Float32" NumberOfComponents="3" format="appended" offset="%d"/>\n      </Points>\n      <Polys>\n        <DataArray type="Int64" Name="connectivity" format="appended" offset="%d"/>\n        <DataArray type="Int64" Name="offsets" format="appended" offset="%d"/>\n      </Polys>\n    </Piece>\n  </PolyData>\n  <AppendedData encoding="raw">\n   _' % tuple(offs)).encode() + b''.join(blocks) + b'\n  </AppendedData>\n</VTKFile>\n'
 w('vtp', 'zlib_appended.vtp', x)
 
+# ---- VolVis SLC: magic, dimensions and bits, spacing, units/source/editing, compression, an
+# icon (its size, then red, green and blue planes), then the slices, raw or run-length encoded
+def slc(compression, slices, dims=(3, 2, 2), icon=(2, 1)):
+    iw, ih = icon
+    head = f"11111\n{dims[0]} {dims[1]} {dims[2]} 8\n0.5 0.25 2.0\n1 6 0\n{compression}\n{iw} {ih} X".encode()
+    return head + bytes(range(3 * iw * ih)) + b''.join(slices)
+def rle(values):  # literal runs of at most 127 bytes, then the end code
+    out = b''
+    for i in range(0, len(values), 127):
+        part = bytes(values[i:i + 127]); out += bytes([0x80 | len(part)]) + part
+    return out + b'\x00'
+w('slc', 'raw.slc', slc(0, [bytes(range(6)), bytes(range(6, 12))]))
+w('slc', 'rle_literal.slc', slc(1, [(lambda r: str(len(r)).encode() + b' X' + r)(rle(list(range(6 * k, 6 * k + 6)))) for k in range(2)]))
+w('slc', 'rle_repeat.slc', slc(1, [b'3 X' + bytes([6, 40 + k, 0]) for k in range(2)]))
+w('slc', 'no_icon.slc', slc(0, [bytes(6), bytes([255] * 6)], icon=(0, 0)))
+
+# ---- STL: binary (80-byte header, count, then normal, three corners and attributes per
+# triangle) and ASCII
+def stl_binary(tris, header=b'fuzz seed'):
+    out = header.ljust(80, b' ') + struct.pack('<I', len(tris))
+    for t in tris: out += struct.pack('<12f', 0, 0, 1, *[c for p in t for c in p]) + b'\x00\x00'
+    return out
+square = [((0, 0, 0), (1, 0, 0), (1, 1, 0)), ((0, 0, 0), (1, 1, 0), (0, 1, 0))]
+w('stl', 'square_binary.stl', stl_binary(square))
+w('stl', 'solid_header_binary.stl', stl_binary(square, b'solid but binary'))
+w('stl', 'square_ascii.stl', 'solid square\n' + ''.join('facet normal 0 0 1\n outer loop\n' + ''.join(f'  vertex {p[0]} {p[1]} {p[2]}\n' for p in t) + ' endloop\nendfacet\n' for t in square) + 'endsolid square\n')
+
 # ---- PNG (written by hand: signature, IHDR, IDAT, IEND)
 def chunk(t, d): return struct.pack('>I', len(d)) + t + d + struct.pack('>I', zlib.crc32(t + d) & 0xffffffff)
 def png(w_, h_, depth, ctype, rows, extra=b''):

@@ -27,10 +27,10 @@ struct VolumeSlice::Slice {
 namespace {
 
 // The in-plane axes u, v, then w, for the plane perpendicular to `axis`.
-glm::ivec3 axesFor(const std::string& axis) {
-    if (axis == "x")
+glm::ivec3 axesFor(VolumeSlice::Axis axis) {
+    if (axis == VolumeSlice::Axis::X)
         return {1, 2, 0};
-    if (axis == "y")
+    if (axis == VolumeSlice::Axis::Y)
         return {0, 2, 1};
     return {0, 1, 2};
 }
@@ -67,13 +67,13 @@ const strata::ProcessorInfo& VolumeSlice::processorInfo() {
 
 VolumeSlice::VolumeSlice(std::string identifier)
     : Processor(std::move(identifier)),
-      axis_("axis", "Axis", {"x", "y", "z"}, "z",
+      axis_("axis", "Axis", {{Axis::X, "x"}, {Axis::Y, "y"}, {Axis::Z, "z"}}, Axis::Z,
             "The index axis the plane is perpendicular to (x: the image shows j right, k up; "
             "y: i right, k up; z: i right, j up)"),
       position_("position", "Position", 0.5, 0.0, 1.0,
                 "Where the plane lies along the axis: 0 the first sample, 1 the last"),
       scale_("scale", "Scale", 1, 1, 16, "Pixels per voxel step in the plane"),
-      device_("device", "Device", {"gpu", "cpu"}, "gpu",
+      device_("device", "Device", {{Device::Gpu, "gpu"}, {Device::Cpu, "cpu"}}, Device::Gpu,
               "gpu: compute shader (float32); cpu: the double-precision reference"),
       input_("volume", "The volume to slice (with a style from VolumeAppearance, or none)"),
       image_("image", "The slice, premultiplied linear RGBA; depth +infinity") {
@@ -98,7 +98,7 @@ void VolumeSlice::process() {
 
     Slice slice;
     slice.dimensions = volume->dimensions;
-    slice.axes = axesFor(axis_.get());
+    slice.axes = axesFor(axis_.value());
     slice.scale = scale_.get();
     slice.scalar = volume->style ? volume->style->scalar : strata::VolumeStyle::Scalar::Value;
     strata::checkSampledScalar(*volume, slice.scalar, who);
@@ -121,7 +121,7 @@ void VolumeSlice::process() {
     const std::vector<float> scalars = strata::sampledScalars(*volume, slice.scalar, who);
     statistics_ = strata::Json::object();
     std::shared_ptr<strata::Image> image;
-    if (device_.get() == "cpu") {
+    if (device_.value() == Device::Cpu) {
         image = std::make_shared<strata::Image>(sliceOnCpu(slice, scalars));
     } else {
         if (uploaded_ != volume || uploadedScalar_ != static_cast<int>(slice.scalar)) {

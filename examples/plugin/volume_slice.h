@@ -23,6 +23,9 @@ namespace volume_slice {
 // double-precision CPU reference.
 class VolumeSlice : public strata::Processor {
 public:
+    enum class Axis { X, Y, Z };
+    enum class Device { Gpu, Cpu };
+
     explicit VolumeSlice(std::string identifier);
     ~VolumeSlice() override;
 
@@ -40,10 +43,10 @@ private:
     strata::Image sliceOnCpu(const Slice& slice, const std::vector<float>& scalars) const;
     strata::Image sliceOnGpu(const Slice& slice);
 
-    strata::OptionProperty axis_;
+    strata::EnumProperty<Axis> axis_;
     strata::FloatProperty position_;
     strata::IntProperty scale_;
-    strata::OptionProperty device_;
+    strata::EnumProperty<Device> device_;
     strata::VolumeInport input_;
     strata::ImageOutport image_;
 

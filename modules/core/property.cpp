@@ -148,6 +148,15 @@ Json OptionProperty::describe() const {
     return j;
 }
 
+std::size_t OptionProperty::index() const {
+    // validate() admits only the options, so the value is always found.
+    for (std::size_t i = 0; i < options_.size(); ++i) {
+        if (options_[i] == get())
+            return i;
+    }
+    throw std::logic_error(path() + ": the value '" + get() + "' is not an option");
+}
+
 void OptionProperty::validate(const std::string& value, const std::string& where) const {
     for (const auto& option : options_) {
         if (option == value)

@@ -2,6 +2,7 @@
 
 #include <functional>
 #include <glm/glm.hpp>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -298,6 +299,8 @@ public:
                    std::string help = "", InvalidationLevel level = InvalidationLevel::Output);
 
     const std::vector<std::string>& options() const { return options_; }
+    // The current value's position in options().
+    std::size_t index() const;
     std::string typeName() const override { return "option"; }
     Json describe() const override;
 
@@ -306,6 +309,57 @@ protected:
 
 private:
     std::vector<std::string> options_;
+};
+
+// An option whose choices stand for the values of an enum: saved, set and shown by name as any
+// OptionProperty (workspaces, --set, the editor and Python see no difference), read by the code
+// as the enum, so a processor compares no strings and a misspelt choice is a compile error.
+//     EnumProperty<LicKernel> kernel_{"kernel", "Kernel",
+//                                     {{LicKernel::Box, "box"}, {LicKernel::Hann, "hann"}},
+//                                     LicKernel::Box, "help"};
+template <typename E>
+class EnumProperty : public OptionProperty {
+public:
+    struct Choice {
+        E value;
+        std::string name;
+    };
+    EnumProperty(std::string identifier, std::string displayName,
+                 const std::vector<Choice>& choices, E defaultValue, std::string help = "",
+                 InvalidationLevel level = InvalidationLevel::Output)
+        : OptionProperty(std::move(identifier), std::move(displayName), namesOf(choices),
+                         nameOf(choices, defaultValue), std::move(help), level) {
+        for (const Choice& c : choices)
+            values_.push_back(c.value);
+    }
+
+    E value() const { return values_[index()]; }
+    void setValue(E value) {
+        for (std::size_t i = 0; i < values_.size(); ++i) {
+            if (values_[i] == value) {
+                set(options()[i]);
+                return;
+            }
+        }
+        throw std::logic_error(path() + ": the enum value has no choice");
+    }
+
+private:
+    static std::vector<std::string> namesOf(const std::vector<Choice>& choices) {
+        std::vector<std::string> names;
+        for (const Choice& c : choices)
+            names.push_back(c.name);
+        return names;
+    }
+    static std::string nameOf(const std::vector<Choice>& choices, E value) {
+        for (const Choice& c : choices) {
+            if (c.value == value)
+                return c.name;
+        }
+        throw std::logic_error("EnumProperty: the default value has no choice");
+    }
+
+    std::vector<E> values_;
 };
 
 // A file name as the user wrote it (relative paths are kept as written, so saved workspaces

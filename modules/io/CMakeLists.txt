@@ -1,6 +1,7 @@
 add_library(strata_io
     vtk_volume_reader.cpp
     vtk_mesh_reader.cpp
+    mesh_reader.cpp
     image_io.cpp
     deep_exr.cpp
     vtk_messages.cpp

@@ -8,6 +8,7 @@
 #include "core/logging.h"
 #include "core/strings.h"
 #include "cube_reader.h"
+#include "format_registry.h"
 #include "nrrd_reader.h"
 #include "opendx_reader.h"
 #include "reader_support.h"
@@ -103,106 +104,62 @@ std::size_t selectField(const std::vector<std::string>& fields, const std::strin
 
 namespace {
 
-struct FormatRegistry {
-    std::mutex mutex;
-    std::vector<VolumeFormatInfo> formats;
-};
-
-FormatRegistry& formatRegistry() {
-    static FormatRegistry* instance = [] {
-        auto* r = new FormatRegistry;  // never destroyed: modules may read it at exit
-        // The built-in formats: adding one is one entry here (or VolumeFormats::add from a
-        // module).
-        r->formats.push_back(
+FormatRegistry<VolumeFormatInfo>& formatRegistry() {
+    // Never destroyed: modules may read it at exit. The built-in formats: adding one is one
+    // entry here (or VolumeFormats::add from a module).
+    static auto* instance = new FormatRegistry<VolumeFormatInfo>(
+        "volume format", "reader", "read",
+        {
             {"VTK", vtkVolumeExtensions(),
              "VTK legacy structured points, VTK XML image data and grids "
              "(resampled), MetaImage, .pvti/.vtm/.pvd",
              [](const std::string& path, const VolumeReadOptions& options, const std::string& who,
-                SeriesInfo* series) { return readVtkVolume(path, options, who, series); }});
-        r->formats.push_back(
+                SeriesInfo* series) { return readVtkVolume(path, options, who, series); }},
             {"OpenDX",
              {".dx"},
              "OpenDX regular grids as APBS and VMD write them",
              [](const std::string& path, const VolumeReadOptions& options, const std::string& who,
-                SeriesInfo*) { return readOpenDx(path, options.field, who); }});
-        r->formats.push_back(
+                SeriesInfo*) { return readOpenDx(path, options.field, who); }},
             {"Gaussian cube",
              {".cube"},
              "Gaussian cube files (densities, orbitals)",
              [](const std::string& path, const VolumeReadOptions& options, const std::string& who,
-                SeriesInfo*) { return readCube(path, options.field, who); }});
-        r->formats.push_back(
+                SeriesInfo*) { return readCube(path, options.field, who); }},
             {"NRRD",
              {".nrrd", ".nhdr"},
              "NRRD, attached or detached header",
              [](const std::string& path, const VolumeReadOptions& options, const std::string& who,
-                SeriesInfo*) { return readNrrd(path, options.field, who); }});
-        r->formats.push_back(
+                SeriesInfo*) { return readNrrd(path, options.field, who); }},
             {"SLC",
              {".slc"},
              "VolVis SLC volumes (8-bit, raw or run-length encoded slices)",
              [](const std::string& path, const VolumeReadOptions&, const std::string& who,
-                SeriesInfo*) { return readSlc(path, who); }});
-        return r;
-    }();
+                SeriesInfo*) { return readSlc(path, who); }},
+        });
     return *instance;
-}
-
-std::string lowered(std::string text) {
-    std::transform(text.begin(), text.end(), text.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    return text;
 }
 
 }  // namespace
 
 void VolumeFormats::add(VolumeFormatInfo info) {
-    FormatRegistry& r = formatRegistry();
-    std::lock_guard lock(r.mutex);
-    if (info.name.empty() || info.extensions.empty() || !info.read)
-        throw Error("volume format: a format needs a name, extensions and a reader");
-    for (std::string& ext : info.extensions) {
-        ext = lowered(ext);
-        if (ext.size() < 2 || ext[0] != '.' || ext.find('/') != std::string::npos)
-            throw Error("volume format '" + info.name + "': extension '" + ext +
-                        "' must start with a dot");
-    }
-    for (const auto& format : r.formats) {
-        if (format.name == info.name)
-            throw Error("volume format '" + info.name + "' is registered already");
-        for (const auto& ext : info.extensions) {
-            if (std::find(format.extensions.begin(), format.extensions.end(), ext) !=
-                format.extensions.end())
-                throw Error("volume format '" + info.name + "': extension '" + ext +
-                            "' is read by '" + format.name + "' already");
-        }
-    }
-    r.formats.push_back(std::move(info));
+    const bool hasReader = static_cast<bool>(info.read);
+    formatRegistry().add(std::move(info), hasReader);
 }
 
 std::vector<VolumeFormatInfo> VolumeFormats::all() {
-    FormatRegistry& r = formatRegistry();
-    std::lock_guard lock(r.mutex);
-    return r.formats;
+    return formatRegistry().all();
 }
 
 std::optional<VolumeFormatInfo> VolumeFormats::forExtension(const std::string& extension) {
-    const std::string ext = lowered(extension);
-    FormatRegistry& r = formatRegistry();
-    std::lock_guard lock(r.mutex);
-    for (const auto& format : r.formats) {
-        if (std::find(format.extensions.begin(), format.extensions.end(), ext) !=
-            format.extensions.end())
-            return format;
-    }
-    return std::nullopt;
+    return formatRegistry().forExtension(extension);
 }
 
 std::vector<std::string> volumeExtensions() {
-    std::vector<std::string> all;
-    for (const auto& format : VolumeFormats::all())
-        all.insert(all.end(), format.extensions.begin(), format.extensions.end());
-    return all;
+    return formatRegistry().extensions();
+}
+
+std::string volumeFormatsHelp() {
+    return formatRegistry().help();
 }
 
 std::shared_ptr<Volume> readVolume(const std::string& path, const std::string& field,

@@ -39,6 +39,10 @@ std::shared_ptr<Volume> readVolume(const std::string& path, const VolumeReadOpti
 // Every extension readVolume accepts, with its dot: those of every registered format.
 std::vector<std::string> volumeExtensions();
 
+// "VTK legacy structured points, ... (.vtk, .vti, ...); OpenDX ... (.dx)": every format and its
+// extensions, for help texts.
+std::string volumeFormatsHelp();
+
 // A volume file format readVolume reads, chosen by the file's extension: its name, its
 // extensions (lower case, with the dot), a line on what it reads, and the reader. The reader
 // throws Error "<who>: '<path>': <what>" (VolumeFileContext helps) and must be strict with

@@ -18,7 +18,9 @@
 
 #include "core/error.h"
 #include "core/output_file.h"
+#include "format_registry.h"
 #include "io/vtk_messages.h"
+#include "reader_support.h"
 
 namespace strata {
 namespace {
@@ -151,33 +153,49 @@ std::string encodeNrrd(const Volume& volume) {
     return s;
 }
 
+FormatRegistry<VolumeWriterFormatInfo>& registry() {
+    // Never destroyed: modules may read it at exit. A built-in format is one entry here (or
+    // VolumeWriterFormats::add from a module).
+    static auto* instance = new FormatRegistry<VolumeWriterFormatInfo>(
+        "volume writer format", "writer", "written",
+        {{"VTI", {".vti"}, "VTK XML image data", encodeVti},
+         {"OpenDX",
+          {".dx"},
+          "OpenDX, as APBS writes",
+          [](const Volume& volume, const std::string&, const std::string&) {
+              return encodeDx(volume);
+          }},
+         {"NRRD",
+          {".nrrd"},
+          "NRRD",
+          [](const Volume& volume, const std::string&, const std::string&) {
+              return encodeNrrd(volume);
+          }}});
+    return *instance;
+}
+
 }  // namespace
 
+void VolumeWriterFormats::add(VolumeWriterFormatInfo info) {
+    const bool hasEncoder = static_cast<bool>(info.encode);
+    registry().add(std::move(info), hasEncoder);
+}
+
+std::vector<VolumeWriterFormatInfo> VolumeWriterFormats::all() {
+    return registry().all();
+}
+
 std::vector<std::string> volumeWriterExtensions() {
-    return {".vti", ".dx", ".nrrd"};
+    return registry().extensions();
+}
+
+std::string volumeWriterFormatsHelp() {
+    return registry().help();
 }
 
 void writeVolume(const Volume& volume, const std::string& path, const std::string& who) {
     volume.validate(who);
-    std::string extension = std::filesystem::path(path).extension().string();
-    std::transform(extension.begin(), extension.end(), extension.begin(),
-                   [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
-    std::string bytes;
-    if (extension == ".vti") {
-        bytes = encodeVti(volume, path, who);
-    } else if (extension == ".dx") {
-        bytes = encodeDx(volume);
-    } else if (extension == ".nrrd") {
-        bytes = encodeNrrd(volume);
-    } else {
-        throw Error(who + ": cannot write '" + path + "': unsupported extension '" + extension +
-                    "' (supported: .vti, .dx, .nrrd)");
-    }
-    try {
-        writeOutputFile(path, bytes);
-    } catch (const Error& e) {
-        throw Error(who + ": " + e.what());
-    }
+    writeWithFormat(registry(), volume, path, who);
 }
 
 }  // namespace strata

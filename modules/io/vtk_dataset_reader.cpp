@@ -219,14 +219,10 @@ std::vector<std::string> vtkXmlDatasetExtensions() {
     return {".vtu", ".pvtu", ".vtr", ".pvtr", ".vts", ".pvts", ".pvti", ".pvtp", ".vtm", ".pvd"};
 }
 
-SeriesTime::Mode seriesTimeMode(const std::string& name) {
-    if (name == "index") {
-        return SeriesTime::Mode::Index;
-    }
-    if (name == "value") {
-        return SeriesTime::Mode::Value;
-    }
-    throw Error("time mode '" + name + "' is neither 'index' nor 'value'");
+const std::vector<EnumProperty<SeriesTime::Mode>::Choice>& seriesTimeModes() {
+    static const std::vector<EnumProperty<SeriesTime::Mode>::Choice> modes = {
+        {SeriesTime::Mode::Index, "index"}, {SeriesTime::Mode::Value, "value"}};
+    return modes;
 }
 
 std::vector<SeriesStep> readPvdSeries(const std::string& path, const std::string& who) {

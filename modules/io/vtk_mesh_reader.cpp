@@ -137,122 +137,180 @@ struct RawSurface {
     std::size_t ignoredPoints = 0;
 };
 
-bool isXmlDataset(const std::string& ext) {
-    const auto xml = vtkXmlDatasetExtensions();
-    return std::find(xml.begin(), xml.end(), ext) != xml.end();
-}
-
 // The outer surface of any VTK XML data set or multiblock (vtk_dataset_reader.h).
-vtkSmartPointer<vtkPolyData> xmlDatasetSurface(const Source& source, const SeriesTime& time,
-                                               VtkMessageCapture& capture, SeriesInfo* series) {
+RawSurface datasetSurface(const Source& source, VtkMessageCapture& capture, const SeriesTime& time,
+                          SeriesInfo* series) {
+    RawSurface raw;
     const VtkDataset dataset = readVtkXmlDataset(source, time, capture);
     if (series) {
         *series = dataset.series;
     }
     if (auto* poly = vtkPolyData::SafeDownCast(dataset.data)) {
-        return poly;
+        raw.poly = poly;
+        return raw;
     }
     if (vtkCompositeDataSet::SafeDownCast(dataset.data)) {
         vtkNew<vtkCompositeDataGeometryFilter> surface;
         surface->SetInputData(dataset.data);
         surface->Update();
         throwOnMessages(source, capture);
-        return surface->GetOutput();
+        raw.poly = surface->GetOutput();
+        return raw;
     }
     vtkNew<vtkDataSetSurfaceFilter> surface;
     surface->SetInputData(dataset.data);
     surface->Update();
     throwOnMessages(source, capture);
-    return surface->GetOutput();
+    raw.poly = surface->GetOutput();
+    return raw;
+}
+
+RawSurface xmlPolySurface(const Source& source, VtkMessageCapture& capture, const SeriesTime&,
+                          SeriesInfo*) {
+    vtkNew<vtkXMLPolyDataReader> reader;
+    if (!reader->CanReadFile(source.path.c_str())) {
+        throw source.cannotRead("not a VTK XML polydata file (<VTKFile type=\"PolyData\">)");
+    }
+    try {
+        checkVtkXmlFile(source.path);
+    } catch (const Error& e) {
+        throw source.cannotRead(e.what());
+    }
+    capture.clear();
+    reader->SetFileName(source.path.c_str());
+    reader->Update();
+    if (!capture.errors().empty()) {
+        throw source.cannotRead(capture.summary());
+    }
+    RawSurface raw;
+    raw.poly = reader->GetOutput();
+    return raw;
+}
+
+RawSurface legacySurface(const Source& source, VtkMessageCapture& capture, const SeriesTime&,
+                         SeriesInfo*) {
+    vtkNew<vtkDataSetReader> reader;
+    reader->SetFileName(source.path.c_str());
+    if (reader->ReadOutputType() < 0) {
+        throw source.cannotRead(
+            "not a legacy VTK data file (it must start with '# vtk DataFile Version')");
+    }
+    // VTK 9.1 reads past a short array and builds cells from whatever it got: a polydata
+    // file cut inside POLYGONS crashes it. The check walks the file first.
+    LegacyVtkSummary summary;
+    try {
+        summary = checkLegacyVtkFile(source.path);
+    } catch (const Error& e) {
+        throw source.cannotRead(e.what());
+    }
+    if (summary.dataset == "STRUCTURED_POINTS") {
+        throw source.cannotRead(
+            "the file holds image data (STRUCTURED_POINTS), not a surface; "
+            "read it as a volume");
+    }
+    capture.clear();
+    readLegacyFile(*reader);
+    // vtkDataReader reports a file that ends early only as a warning.
+    throwOnMessages(source, capture);
+    vtkDataSet* data = reader->GetOutput();
+    if (vtkImageData::SafeDownCast(data)) {
+        throw source.cannotRead(
+            "the file holds image data (STRUCTURED_POINTS), not a surface; "
+            "read it as a volume");
+    }
+    RawSurface raw;
+    raw.poly = vtkPolyData::SafeDownCast(data);
+    if (!raw.poly && data) {
+        // Unstructured, structured and rectilinear grids: their outer surface.
+        vtkNew<vtkDataSetSurfaceFilter> surface;
+        surface->SetInputData(data);
+        surface->Update();
+        throwOnMessages(source, capture);
+        raw.poly = surface->GetOutput();
+    }
+    return raw;
+}
+
+RawSurface stlSurface(const Source& source, VtkMessageCapture& capture, const SeriesTime&,
+                      SeriesInfo*) {
+    checkBinaryStl(source);
+    capture.clear();
+    vtkNew<vtkSTLReader> reader;
+    reader->SetFileName(source.path.c_str());
+    reader->Update();
+    throwOnMessages(source, capture);
+    RawSurface raw;
+    raw.poly = reader->GetOutput();
+    return raw;
+}
+
+RawSurface plySurface(const Source& source, VtkMessageCapture&, const SeriesTime&, SeriesInfo*) {
+    // Strata's own reader (ply_reader.h): VTK's crashes on malformed files.
+    RawSurface raw;
+    try {
+        raw.poly = readPlyFile(source.path);
+    } catch (const Error& e) {
+        throw source.cannotRead(e.what());
+    }
+    return raw;
+}
+
+RawSurface objSurface(const Source& source, VtkMessageCapture&, const SeriesTime&, SeriesInfo*) {
+    ObjData obj;
+    try {
+        obj = readObjFile(source.path);
+    } catch (const Error& e) {
+        throw source.cannotRead(e.what());
+    }
+    RawSurface raw;
+    raw.ignoredLines = obj.lineCount;
+    raw.ignoredPoints = obj.pointCount;
+    raw.poly = polyDataFromObj(obj);
+    return raw;
+}
+
+using SurfaceReader = RawSurface (*)(const Source&, VtkMessageCapture&, const SeriesTime&,
+                                     SeriesInfo*);
+
+// The surface formats readVtkMesh reads: each one registered as a mesh format (mesh_reader.h).
+struct SurfaceFormat {
+    MeshFormatInfo info;  // without its reader: readVtkMesh is every format's
+    SurfaceReader surface;
+};
+
+const std::vector<SurfaceFormat>& surfaceFormats() {
+    static const std::vector<SurfaceFormat> formats = {
+        {{"VTK XML polydata", {".vtp"}, "VTK XML polydata", {}}, xmlPolySurface},
+        {{"legacy VTK",
+          {".vtk"},
+          "legacy VTK polydata, or the outer surface of an unstructured, structured or "
+          "rectilinear grid",
+          {}},
+         legacySurface},
+        {{"STL", {".stl"}, "STL, binary or ASCII", {}}, stlSurface},
+        {{"PLY", {".ply"}, "PLY, binary or ASCII, with vertex colours", {}}, plySurface},
+        {{"OBJ", {".obj"}, "Wavefront OBJ, its faces (lines and points are ignored)", {}},
+         objSurface},
+        {{"VTK XML data sets",
+          vtkXmlDatasetExtensions(),
+          "the outer surface of a VTK XML grid or multiblock, a .pvd series at the time picked",
+          {}},
+         datasetSurface},
+    };
+    return formats;
 }
 
 RawSurface readSurface(const Source& source, const std::string& ext, VtkMessageCapture& capture,
                        const SeriesTime& time, SeriesInfo* series) {
-    RawSurface raw;
-    if (isXmlDataset(ext)) {
-        raw.poly = xmlDatasetSurface(source, time, capture, series);
-    } else if (ext == ".vtp") {
-        vtkNew<vtkXMLPolyDataReader> reader;
-        if (!reader->CanReadFile(source.path.c_str())) {
-            throw source.cannotRead("not a VTK XML polydata file (<VTKFile type=\"PolyData\">)");
-        }
-        try {
-            checkVtkXmlFile(source.path);
-        } catch (const Error& e) {
-            throw source.cannotRead(e.what());
-        }
-        capture.clear();
-        reader->SetFileName(source.path.c_str());
-        reader->Update();
-        if (!capture.errors().empty()) {
-            throw source.cannotRead(capture.summary());
-        }
-        raw.poly = reader->GetOutput();
-    } else if (ext == ".vtk") {
-        vtkNew<vtkDataSetReader> reader;
-        reader->SetFileName(source.path.c_str());
-        if (reader->ReadOutputType() < 0) {
-            throw source.cannotRead(
-                "not a legacy VTK data file (it must start with '# vtk DataFile Version')");
-        }
-        // VTK 9.1 reads past a short array and builds cells from whatever it got: a polydata
-        // file cut inside POLYGONS crashes it. The check walks the file first.
-        LegacyVtkSummary summary;
-        try {
-            summary = checkLegacyVtkFile(source.path);
-        } catch (const Error& e) {
-            throw source.cannotRead(e.what());
-        }
-        if (summary.dataset == "STRUCTURED_POINTS") {
-            throw source.cannotRead(
-                "the file holds image data (STRUCTURED_POINTS), not a surface; "
-                "read it as a volume");
-        }
-        capture.clear();
-        readLegacyFile(*reader);
-        // vtkDataReader reports a file that ends early only as a warning.
-        throwOnMessages(source, capture);
-        vtkDataSet* data = reader->GetOutput();
-        if (vtkImageData::SafeDownCast(data)) {
-            throw source.cannotRead(
-                "the file holds image data (STRUCTURED_POINTS), not a surface; "
-                "read it as a volume");
-        }
-        raw.poly = vtkPolyData::SafeDownCast(data);
-        if (!raw.poly && data) {
-            // Unstructured, structured and rectilinear grids: their outer surface.
-            vtkNew<vtkDataSetSurfaceFilter> surface;
-            surface->SetInputData(data);
-            surface->Update();
-            throwOnMessages(source, capture);
-            raw.poly = surface->GetOutput();
-        }
-    } else if (ext == ".stl") {
-        checkBinaryStl(source);
-        capture.clear();
-        vtkNew<vtkSTLReader> reader;
-        reader->SetFileName(source.path.c_str());
-        reader->Update();
-        throwOnMessages(source, capture);
-        raw.poly = reader->GetOutput();
-    } else if (ext == ".ply") {
-        // Strata's own reader (ply_reader.h): VTK's crashes on malformed files.
-        try {
-            raw.poly = readPlyFile(source.path);
-        } catch (const Error& e) {
-            throw source.cannotRead(e.what());
-        }
-    } else {
-        ObjData obj;
-        try {
-            obj = readObjFile(source.path);
-        } catch (const Error& e) {
-            throw source.cannotRead(e.what());
-        }
-        raw.ignoredLines = obj.lineCount;
-        raw.ignoredPoints = obj.pointCount;
-        raw.poly = polyDataFromObj(obj);
+    SurfaceReader surface = nullptr;
+    for (const SurfaceFormat& format : surfaceFormats()) {
+        const auto& exts = format.info.extensions;
+        if (std::find(exts.begin(), exts.end(), ext) != exts.end())
+            surface = format.surface;
     }
+    if (!surface)  // checkReadableFile refused other extensions already
+        throw source.fail("no VTK surface reader reads '" + ext + "'");
+    RawSurface raw = surface(source, capture, time, series);
     if (!raw.poly || !raw.poly->GetPoints()) {
         // An empty file: reported as "contains no triangles" by the caller.
         if (raw.poly && raw.poly->GetNumberOfCells() == 0) {
@@ -325,11 +383,25 @@ std::shared_ptr<Mesh> readMeshFile(const std::string& path, const std::string& s
 }  // namespace
 
 std::vector<std::string> vtkMeshExtensions() {
-    std::vector<std::string> extensions = {".vtp", ".vtk", ".stl", ".ply", ".obj"};
-    for (const auto& ext : vtkXmlDatasetExtensions()) {
-        extensions.push_back(ext);
+    std::vector<std::string> extensions;
+    for (const SurfaceFormat& format : surfaceFormats()) {
+        extensions.insert(extensions.end(), format.info.extensions.begin(),
+                          format.info.extensions.end());
     }
     return extensions;
+}
+
+std::vector<MeshFormatInfo> vtkMeshFormats() {
+    std::vector<MeshFormatInfo> formats;
+    for (const SurfaceFormat& format : surfaceFormats()) {
+        MeshFormatInfo info = format.info;
+        info.read = [](const std::string& path, const MeshReadOptions& options,
+                       const std::string& who, SeriesInfo* series) {
+            return readVtkMesh(path, options.scalarField, who, options.time, series);
+        };
+        formats.push_back(std::move(info));
+    }
+    return formats;
 }
 
 std::shared_ptr<Mesh> readVtkMesh(const std::string& path, const std::string& scalarField,

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "data/mesh.h"
+#include "mesh_reader.h"
 #include "vtk_series.h"
 
 namespace strata {
@@ -39,5 +40,8 @@ std::shared_ptr<Mesh> readVtkMesh(const std::string& path, const std::string& sc
 
 // {".vtp", ".vtk", ".stl", ".ply", ".obj", and vtkXmlDatasetExtensions()}
 std::vector<std::string> vtkMeshExtensions();
+
+// The VTK family as mesh formats (mesh_reader.h's built-in ones), each read by readVtkMesh.
+std::vector<MeshFormatInfo> vtkMeshFormats();
 
 }  // namespace strata

@@ -18,15 +18,12 @@
 
 #include "core/error.h"
 #include "core/output_file.h"
+#include "io/format_registry.h"
 #include "io/reader_support.h"
 #include "io/srgb.h"
 #include "io/vtk_messages.h"
 
 namespace strata {
-
-std::vector<std::string> vtkMeshWriterExtensions() {
-    return {".vtp", ".stl", ".ply"};
-}
 
 vtkSmartPointer<vtkPolyData> toVtkPolyData(const Mesh& mesh) {
     auto points = vtkSmartPointer<vtkPoints>::New();
@@ -164,38 +161,68 @@ static std::string encodeBinaryPly(const Mesh& mesh) {
     return bytes;
 }
 
+namespace {
+
+std::string encodeVtp(const Mesh& mesh, const std::string& path, const std::string& who) {
+    // VTK's XML writer encodes into a string, so writeOutputFile sees every byte.
+    VtkMessageCapture messages;
+    auto writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
+    writer->WriteToOutputStringOn();
+    writer->SetInputData(toVtkPolyData(mesh));
+    writer->SetDataModeToBinary();
+    writer->SetCompressorTypeToZLib();
+    const int ok = writer->Write();
+    std::string bytes = writer->GetOutputString();
+    if (ok != 1 || bytes.empty()) {
+        throw Error(who + ": cannot write '" + path + "': " +
+                    (messages.empty() ? std::string("the VTK writer failed") : messages.summary()));
+    }
+    return bytes;
+}
+
+FormatRegistry<MeshWriterFormatInfo>& registry() {
+    // Never destroyed: modules may read it at exit. A built-in format is one entry here (or
+    // MeshWriterFormats::add from a module).
+    static auto* instance = new FormatRegistry<MeshWriterFormatInfo>(
+        "mesh writer format", "writer", "written",
+        {{"VTP", {".vtp"}, "VTK XML polydata", encodeVtp},
+         {"STL",
+          {".stl"},
+          "binary STL",
+          [](const Mesh& mesh, const std::string&, const std::string&) {
+              return encodeBinaryStl(mesh);
+          }},
+         {"PLY",
+          {".ply"},
+          "binary PLY",
+          [](const Mesh& mesh, const std::string&, const std::string&) {
+              return encodeBinaryPly(mesh);
+          }}});
+    return *instance;
+}
+
+}  // namespace
+
+void MeshWriterFormats::add(MeshWriterFormatInfo info) {
+    const bool hasEncoder = static_cast<bool>(info.encode);
+    registry().add(std::move(info), hasEncoder);
+}
+
+std::vector<MeshWriterFormatInfo> MeshWriterFormats::all() {
+    return registry().all();
+}
+
+std::vector<std::string> vtkMeshWriterExtensions() {
+    return registry().extensions();
+}
+
+std::string meshWriterFormatsHelp() {
+    return registry().help();
+}
+
 void writeVtkMesh(const Mesh& mesh, const std::string& path, const std::string& who) {
     mesh.validate(who);
-    const std::string extension = lowerExtension(path);
-    std::string bytes;
-    if (extension == ".stl") {
-        bytes = encodeBinaryStl(mesh);
-    } else if (extension == ".ply") {
-        bytes = encodeBinaryPly(mesh);
-    } else if (extension == ".vtp") {
-        // VTK's XML writer encodes into a string, so writeOutputFile sees every byte.
-        VtkMessageCapture messages;
-        auto writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
-        writer->WriteToOutputStringOn();
-        writer->SetInputData(toVtkPolyData(mesh));
-        writer->SetDataModeToBinary();
-        writer->SetCompressorTypeToZLib();
-        const int ok = writer->Write();
-        bytes = writer->GetOutputString();
-        if (ok != 1 || bytes.empty()) {
-            throw Error(
-                who + ": cannot write '" + path + "': " +
-                (messages.empty() ? std::string("the VTK writer failed") : messages.summary()));
-        }
-    } else {
-        throw Error(who + ": cannot write '" + path + "': unsupported extension '" + extension +
-                    "' (supported: .vtp, .stl, .ply)");
-    }
-    try {
-        writeOutputFile(path, bytes);
-    } catch (const Error& e) {
-        throw Error(who + ": " + e.what());
-    }
+    writeWithFormat(registry(), mesh, path, who);
 }
 
 }  // namespace strata

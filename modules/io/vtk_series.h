@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "core/property.h"
+
 namespace strata {
 
 // Which step of a time series (.pvd) to read: by its index (the value rounded to the nearest
@@ -15,8 +17,8 @@ struct SeriesTime {
     double value = 0.0;
 };
 
-// "index" or "value" (the sources' `timeMode` property); throws Error for anything else.
-SeriesTime::Mode seriesTimeMode(const std::string& name);
+// The choices of the sources' `timeMode` property: "index" and "value".
+const std::vector<EnumProperty<SeriesTime::Mode>::Choice>& seriesTimeModes();
 
 // One step of a series: the file (resolved against the .pvd's folder) and its time.
 struct SeriesStep {

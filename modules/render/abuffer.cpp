@@ -44,7 +44,39 @@ void ABufferLayouts::add(ABufferLayoutInfo info) {
         if (layout.name == info.name)
             throw Error("A-buffer layout '" + info.name + "' is registered already");
     }
+    for (const ABufferParameter& p : info.parameters) {
+        const std::string who = "A-buffer layout '" + info.name + "': parameter '" + p.name + "'";
+        if (p.name.empty() || p.minValue > p.maxValue || p.defaultValue < p.minValue ||
+            p.defaultValue > p.maxValue) {
+            throw Error(who + " needs a name and a default inside [min, max]");
+        }
+        for (const auto& layout : r.layouts) {
+            for (const ABufferParameter& q : layout.parameters) {
+                if (q.name == p.name)
+                    throw Error(who + " is declared by layout '" + layout.name + "' already");
+            }
+        }
+    }
     r.layouts.push_back(std::move(info));
+}
+
+std::vector<ABufferParameter> ABufferLayouts::parameters() {
+    Registry& r = registry();
+    std::lock_guard lock(r.mutex);
+    std::vector<ABufferParameter> out;
+    for (const auto& layout : r.layouts)
+        out.insert(out.end(), layout.parameters.begin(), layout.parameters.end());
+    return out;
+}
+
+int ABufferSettings::get(const std::string& name) const {
+    if (const auto it = values.find(name); it != values.end())
+        return it->second;
+    for (const ABufferParameter& p : ABufferLayouts::parameters()) {
+        if (p.name == name)
+            return p.defaultValue;
+    }
+    throw std::logic_error("A-buffer settings: no layout declares the parameter '" + name + "'");
 }
 
 std::vector<std::string> ABufferLayouts::names() {

@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -27,12 +28,28 @@ namespace strata {
 // defining storeFragment(pixel, f) and, under STRATA_GATHER, gatherPixel(pixel), and register
 // it (ABufferLayouts::add; the built-in ones are listed in abuffer.cpp).
 
-// What the collector's properties say about the storage's shape; each layout reads what it
-// needs. A layout object is made for one set of these (they change its shaders).
-struct ABufferSettings {
-    int pageSize = 8;   // pagedList: fragments per page (1, 2, 4, 8 or 16)
-    int maxDepth = 64;  // layered: fragments per pixel
+// A whole-number parameter a layout declares (pagedList's pageSize, layered's maxDepth): the
+// collector has one property per parameter of every registered layout, made from this, and
+// hands their values to the layouts in ABufferSettings. A layout with a new parameter touches
+// only its own file.
+struct ABufferParameter {
+    std::string name;  // the collector's property identifier, unique among all layouts
+    std::string displayName;
+    int defaultValue = 0;
+    int minValue = 0;
+    int maxValue = 0;
+    std::string help;
+};
 
+// What the collector's properties say about the storage's shape: every layout parameter's
+// value by name; each layout reads its own. A layout object is made for one set of these (they
+// change its shaders).
+struct ABufferSettings {
+    std::map<std::string, int> values;
+
+    // The value of parameter `name`, or its declared default when not given; a name no layout
+    // declares is a programming error (std::logic_error).
+    int get(const std::string& name) const;
     bool operator==(const ABufferSettings&) const = default;
 };
 
@@ -124,14 +141,18 @@ struct ABufferLayoutInfo {
     std::string name;
     std::string help;  // one line for the layout property's help text
     std::function<std::unique_ptr<ABufferLayout>(const ABufferSettings&)> create;
+    std::vector<ABufferParameter> parameters;  // what it reads from ABufferSettings
 };
 
 // The registered layouts, built-in ones first.
 class ABufferLayouts {
 public:
-    // Throws Error if the name is taken or empty.
+    // Throws Error if the name is taken or empty, or a parameter's name is taken by another
+    // layout's parameter or its default lies outside its range.
     static void add(ABufferLayoutInfo info);
     static std::vector<std::string> names();
+    // Every registered layout's parameters, in registration order.
+    static std::vector<ABufferParameter> parameters();
     // "linkedList: ...; pagedList: ..." for the layout property.
     static std::string help();
     // Throws Error "unknown A-buffer layout 'x' (layouts: a, b, ...)".

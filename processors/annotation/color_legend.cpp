@@ -51,13 +51,18 @@ void fillRect(Image& image, int x0, int y0, int x1, int y1, glm::vec3 color, flo
 }
 
 // Top-left corner of a box of size `box` placed in `corner` with `margin` pixels to the edges.
-glm::ivec2 place(const std::string& corner, glm::ivec2 box, glm::ivec2 image, int margin) {
-    const bool right = corner.find("Right") != std::string::npos;
-    const bool bottom = corner.rfind("bottom", 0) == 0;
+glm::ivec2 place(ColorLegend::Corner corner, glm::ivec2 box, glm::ivec2 image, int margin) {
+    using Corner = ColorLegend::Corner;
+    const bool right = corner == Corner::TopRight || corner == Corner::BottomRight;
+    const bool bottom = corner == Corner::BottomRight || corner == Corner::BottomLeft;
     return {right ? image.x - margin - box.x : margin, bottom ? image.y - margin - box.y : margin};
 }
 
-const std::vector<std::string> kCorners = {"topRight", "topLeft", "bottomRight", "bottomLeft"};
+const std::vector<EnumProperty<ColorLegend::Corner>::Choice> kCorners = {
+    {ColorLegend::Corner::TopRight, "topRight"},
+    {ColorLegend::Corner::TopLeft, "topLeft"},
+    {ColorLegend::Corner::BottomRight, "bottomRight"},
+    {ColorLegend::Corner::BottomLeft, "bottomLeft"}};
 
 // What the bar and its ticks are drawn with.
 struct BarStyle {
@@ -136,7 +141,7 @@ std::pair<Json, Json> drawHorizontalBar(Image& image, const BarStyle& s, glm::iv
 // Returns its geometry in pixel coordinates (x right, y down), the axes in the order drawn
 // (back to front).
 Json drawTriad(Image& image, const Camera& camera, const TextRenderer& font, int fontSize,
-               const std::string& corner, int margin) {
+               ColorLegend::Corner corner, int margin) {
     const glm::dmat3 view(camera.viewMatrix());
     const int size = std::max(40, 4 * fontSize);
     const glm::ivec2 at = place(corner, {size, size}, {image.width, image.height}, margin);
@@ -187,8 +192,11 @@ ColorLegend::ColorLegend(std::string identifier)
       units_("units", "Units", "", "Written after the title in brackets: 'Speed (cm/s)'"),
       ticks_("ticks", "Ticks", 5, 2, 21,
              "Tick labels at this many evenly spaced values, both ends of the range included"),
-      position_("position", "Position", kCorners, "topRight", "The image corner the bar sits in"),
-      orientation_("orientation", "Orientation", {"vertical", "horizontal"}, "vertical",
+      position_("position", "Position", kCorners, Corner::TopRight,
+                "The image corner the bar sits in"),
+      orientation_("orientation", "Orientation",
+                   {{Orientation::Vertical, "vertical"}, {Orientation::Horizontal, "horizontal"}},
+                   Orientation::Vertical,
                    "vertical: low values at the bottom; horizontal: low values at the left"),
       length_("length", "Length", 0.4, 0.05, 1.0,
               "Bar length as a fraction of the image height "
@@ -199,7 +207,7 @@ ColorLegend::ColorLegend(std::string identifier)
       triad_("triad", "Orientation triad", false,
              "Draw the world x (red), y (green) and z (blue) axes as the camera sees them "
              "(needs the camera inport)"),
-      triadPosition_("triadPosition", "Triad position", kCorners, "bottomLeft",
+      triadPosition_("triadPosition", "Triad position", kCorners, Corner::BottomLeft,
                      "The image corner the triad sits in"),
       input_("input", "The image to annotate"),
       camera_("camera", "A fragment list whose camera the triad shows", true),
@@ -255,7 +263,7 @@ void ColorLegend::process() {
     const glm::vec3 ink(textColor_.get());
     const TextRenderer font(fontSize_.get());
     const TransferFunction& map = colorMap_.get();
-    const bool vertical = orientation_.get() == "vertical";
+    const bool vertical = orientation_.value() == Orientation::Vertical;
     const int margin = std::max(8, fontSize_.get() / 2 + 4);
     const int bar = barWidth_.get();
     const int length = std::max(
@@ -286,7 +294,7 @@ void ColorLegend::process() {
         box = {std::max(headingText.width, length + labelWidth),
                (heading.empty() ? 0 : lineHeight + gap) + bar + tickLength + lineHeight};
     }
-    const glm::ivec2 at = place(position_.get(), box, {image.width, image.height}, margin);
+    const glm::ivec2 at = place(position_.value(), box, {image.width, image.height}, margin);
     int y = at.y;
     if (!heading.empty()) {
         drawText(image, headingText, at.x, y, ink);
@@ -310,7 +318,7 @@ void ColorLegend::process() {
                 "(connect the collector's fragments)");
         }
         statistics_["triad"] =
-            drawTriad(image, list->camera, font, fontSize_.get(), triadPosition_.get(), margin);
+            drawTriad(image, list->camera, font, fontSize_.get(), triadPosition_.value(), margin);
     }
     output_.setData(std::move(out));
 }

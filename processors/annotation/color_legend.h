@@ -15,6 +15,9 @@ namespace strata {
 // image in linear premultiplied colour; the depth channel is passed through unchanged.
 class ColorLegend : public Processor {
 public:
+    enum class Corner { TopRight, TopLeft, BottomRight, BottomLeft };
+    enum class Orientation { Vertical, Horizontal };
+
     explicit ColorLegend(std::string identifier);
 
     static const ProcessorInfo& processorInfo();
@@ -32,14 +35,14 @@ private:
     StringProperty title_;
     StringProperty units_;
     IntProperty ticks_;
-    OptionProperty position_;
-    OptionProperty orientation_;
+    EnumProperty<Corner> position_;
+    EnumProperty<Orientation> orientation_;
     FloatProperty length_;
     IntProperty barWidth_;
     IntProperty fontSize_;
     ColorProperty textColor_;
     BoolProperty triad_;
-    OptionProperty triadPosition_;
+    EnumProperty<Corner> triadPosition_;
     ImageInport input_;
     FragmentListInport camera_;
     ImageOutport output_;

@@ -27,10 +27,13 @@ const ProcessorInfo& LicVolume::processorInfo() {
 
 LicVolume::LicVolume(std::string identifier)
     : Processor(std::move(identifier)),
-      integrator_("integrator", "Integrator", {"euler", "rk4"}, "rk4",
+      integrator_("integrator", "Integrator",
+                  {{LicIntegrator::Euler, "euler"}, {LicIntegrator::Rk4, "rk4"}},
+                  LicIntegrator::Rk4,
                   "euler: first order, one vector lookup per step; rk4: fourth order, four",
                   InvalidationLevel::Resources),
-      units_("units", "Units", {"world", "voxels"}, "world",
+      units_("units", "Units", {{LicMetric::World, "world"}, {LicMetric::Index, "voxels"}},
+             LicMetric::World,
              "world: length and step in data units (the vector volume's spacing), independent "
              "of the grid; voxels: steps and stepLength in vector voxels (workspaces saved "
              "before this property load so)"),
@@ -45,7 +48,8 @@ LicVolume::LicVolume(std::string identifier)
                   "step at the field's top speed)"),
       steps_("steps", "Steps each way", 20, 0, 1000,
              "units voxels: steps forward and as many backward (2 steps + 1 samples)"),
-      kernel_("kernel", "Kernel", {"box", "hann"}, "box",
+      kernel_("kernel", "Kernel", {{LicKernel::Box, "box"}, {LicKernel::Hann, "hann"}},
+              LicKernel::Box,
               "Convolution weights along the streamline: box (equal) or hann "
               "(0.5 (1 + cos(pi s / (steps + 1))), smoother streaks)",
               InvalidationLevel::Resources),
@@ -53,7 +57,9 @@ LicVolume::LicVolume(std::string identifier)
                  "On: every streamline has the same length (in data units or voxels, as units "
                  "says); off: length grows with speed (slow flow gives short streaks)",
                  InvalidationLevel::Resources),
-      contrast_("contrast", "Contrast", {"normalize", "none"}, "normalize",
+      contrast_("contrast", "Contrast",
+                {{LicContrast::Normalize, "normalize"}, {LicContrast::None, "none"}},
+                LicContrast::Normalize,
                 "normalize: (mean - noise mean) x sum(w) / sqrt(sum(w^2)) per voxel, then over "
                 "the non-empty voxels mean 0.5 and standard deviation contrastDeviation, "
                 "clamped to [0, 1]: longer kernels do not fade into grey; none: the "
@@ -94,9 +100,9 @@ void LicVolume::loaded(const Json& savedProperties) {
     // default, and world refuses them), so this finds exactly the old files.
     if (!savedProperties.contains("units") &&
         (savedProperties.contains("stepLength") || savedProperties.contains("steps"))) {
-        units_.set("voxels");
+        units_.setValue(LicMetric::Index);
         if (!savedProperties.contains("contrast"))
-            contrast_.set("none");
+            contrast_.setValue(LicContrast::None);
     }
 }
 
@@ -104,8 +110,9 @@ void LicVolume::initializeResources() {
     gl::Context::shared().makeCurrent();
     const std::vector<gl::ShaderDefine> defines = {
         {"STRATA_LIC_INTEGRATOR",
-         integrator_.get() == "rk4" ? "STRATA_LIC_RK4" : "STRATA_LIC_EULER"},
-        {"STRATA_LIC_KERNEL", kernel_.get() == "hann" ? "STRATA_LIC_HANN" : "STRATA_LIC_BOX"},
+         integrator_.value() == LicIntegrator::Rk4 ? "STRATA_LIC_RK4" : "STRATA_LIC_EULER"},
+        {"STRATA_LIC_KERNEL",
+         kernel_.value() == LicKernel::Hann ? "STRATA_LIC_HANN" : "STRATA_LIC_BOX"},
         {"STRATA_LIC_NORMALIZE", normalize_.get() ? "1" : "0"}};
     program_ = gl::Program::compute("lic/lic.comp", defines);
 }
@@ -211,10 +218,10 @@ void setLicUniforms(const gl::Program& program, const VectorField& field,
 
 LicParameters LicVolume::parameters() const {
     LicParameters params;
-    params.metric = units_.get() == "world" ? LicMetric::World : LicMetric::Index;
+    params.metric = units_.value();
     params.normalize = normalize_.get();
     params.minSpeed = minSpeed_.get();
-    params.contrast = contrast_.get() == "normalize" ? LicContrast::Normalize : LicContrast::None;
+    params.contrast = contrast_.value();
     params.contrastDeviation = contrastDeviation_.get();
     if (params.metric == LicMetric::World) {
         if (const std::string names = changedOnes({&stepLength_, &steps_}); !names.empty()) {

@@ -49,15 +49,15 @@ private:
     // Error when one of the other system's is set.
     LicParameters parameters() const;
 
-    OptionProperty integrator_;
-    OptionProperty units_;
+    EnumProperty<LicIntegrator> integrator_;
+    EnumProperty<LicMetric> units_;
     FloatProperty length_;
     FloatProperty step_;
     FloatProperty stepLength_;
     IntProperty steps_;
-    OptionProperty kernel_;
+    EnumProperty<LicKernel> kernel_;
     BoolProperty normalize_;
-    OptionProperty contrast_;
+    EnumProperty<LicContrast> contrast_;
     FloatProperty contrastDeviation_;
     FloatProperty minSpeed_;
     FloatProperty scale_;

@@ -22,10 +22,10 @@ const ProcessorInfo& NoiseVolume::processorInfo() {
 
 NoiseVolume::NoiseVolume(std::string identifier)
     : Processor(std::move(identifier)),
-      type_("type", "Type", {"white", "halton"}, "halton",
+      type_("type", "Type", {{Type::White, "white"}, {Type::Halton, "halton"}}, Type::Halton,
             "white: a uniform random value per voxel (dense, cluttered LIC); halton: sparse "
             "blobs at Halton points (clearer streaks, the paper's choice)"),
-      units_("units", "Units", {"world", "voxels"}, "world",
+      units_("units", "Units", {{Units::World, "world"}, {Units::Voxels, "voxels"}}, Units::World,
              "world: featureSize and coverage in data units over the box, the grid follows; "
              "voxels: dimensions and points given (workspaces saved before this property load "
              "so)"),
@@ -76,7 +76,7 @@ void NoiseVolume::loaded(const Json& savedProperties) {
     // whenever it sets dimensions or points (world refuses them), so this finds the old files.
     if (!savedProperties.contains("units") &&
         (savedProperties.contains("dimensions") || savedProperties.contains("points"))) {
-        units_.set("voxels");
+        units_.setValue(Units::Voxels);
     }
 }
 
@@ -154,8 +154,8 @@ NoiseVolume::Sampling NoiseVolume::sampling(const Box& box, bool world, bool hal
 
 void NoiseVolume::process() {
     const auto start = std::chrono::steady_clock::now();
-    const bool world = units_.get() == "world";
-    const bool halton = type_.get() == "halton";
+    const bool world = units_.value() == Units::World;
+    const bool halton = type_.value() == Type::Halton;
     if (const std::string names = world ? changedOnes({&dimensions_, &points_})
                                         : changedOnes({&featureSize_, &coverage_});
         !names.empty()) {

@@ -48,8 +48,10 @@ private:
     // feature size (halton: radii set per axis so blobs are round in the world).
     Sampling sampling(const Box& box, bool world, bool halton) const;
 
-    OptionProperty type_;
-    OptionProperty units_;
+    enum class Type { White, Halton };
+    enum class Units { World, Voxels };
+    EnumProperty<Type> type_;
+    EnumProperty<Units> units_;
     FloatProperty featureSize_;
     FloatProperty coverage_;
     IntVec3Property dimensions_;

@@ -33,7 +33,8 @@ static TransferFunction speedRamp() {
 
 StreamTubes::StreamTubes(std::string identifier)
     : Processor(std::move(identifier)),
-      seeding_("seeding", "Seeding", {"mask", "plane"}, "mask",
+      seeding_("seeding", "Seeding", {{Seeding::Mask, "mask"}, {Seeding::Plane, "plane"}},
+               Seeding::Mask,
                "mask: uniformly where |v| > minSpeed; plane: uniformly on the plane's part "
                "inside the volume (where |v| > minSpeed)"),
       seedCount_("seeds", "Seeds", 200, 1, 1000000, "Number of stream lines"),
@@ -44,7 +45,11 @@ StreamTubes::StreamTubes(std::string identifier)
                   "plane seeding: a world point on the plane"),
       planeNormal_("planeNormal", "Plane normal", glm::dvec3(0.0, 0.0, 1.0), glm::dvec3(-1e6),
                    glm::dvec3(1e6), "plane seeding: the plane's normal (any length but 0)"),
-      direction_("direction", "Direction", {"both", "forward", "backward"}, "both",
+      direction_("direction", "Direction",
+                 {{StreamlineDirection::Both, "both"},
+                  {StreamlineDirection::Forward, "forward"},
+                  {StreamlineDirection::Backward, "backward"}},
+                 StreamlineDirection::Both,
                  "Integrate downstream, upstream or both from each seed"),
       maxLength_("maxLength", "Max length", 50.0, 1e-6, 1e12,
                  "Arc length per direction, world units"),
@@ -153,7 +158,7 @@ std::size_t colourByScalars(std::vector<Streamline>& lines, const Volume& scalar
 std::vector<glm::dvec3> StreamTubes::placeSeeds(const VectorField& field) {
     SplitMix64 rng(static_cast<std::uint64_t>(seed_.get()));
     const std::vector<glm::dvec3> seeds =
-        seeding_.get() == "plane"
+        seeding_.value() == Seeding::Plane
             ? seedsOnPlane(field, planePoint_.get(), planeNormal_.get(), seedCount_.get(),
                            minSpeed_.get(), rng, "StreamTubes")
             : seedsInMask(field, seedCount_.get(), minSpeed_.get(), rng, "StreamTubes");
@@ -184,10 +189,7 @@ void StreamTubes::process() {
 
     const std::vector<glm::dvec3> seeds = placeSeeds(field);
     const StreamlineParameters params = streamlineParameters(voxel);
-    const StreamlineDirection direction =
-        direction_.get() == "forward"    ? StreamlineDirection::Forward
-        : direction_.get() == "backward" ? StreamlineDirection::Backward
-                                         : StreamlineDirection::Both;
+    const StreamlineDirection direction = direction_.value();
     std::vector<Streamline> lines;
     lines.reserve(seeds.size());
     std::map<std::string, int> stops;

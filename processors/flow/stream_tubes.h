@@ -31,13 +31,14 @@ private:
     // The integration's step control, in units of the smallest voxel spacing `voxel`.
     StreamlineParameters streamlineParameters(double voxel) const;
 
-    OptionProperty seeding_;
+    enum class Seeding { Mask, Plane };
+    EnumProperty<Seeding> seeding_;
     IntProperty seedCount_;
     IntProperty seed_;
     FloatProperty minSpeed_;
     FloatVec3Property planePoint_;
     FloatVec3Property planeNormal_;
-    OptionProperty direction_;
+    EnumProperty<StreamlineDirection> direction_;
     FloatProperty maxLength_;
     FloatProperty tolerance_;
     FloatProperty radius_;

@@ -37,7 +37,8 @@ IsoSurface::IsoSurface(std::string identifier)
       component_("component", "Component", 0, 0, 3,
                  "Which component of a multi-component volume (LIC: 0 intensity, 1 speed)"),
       normals_(
-          "normals", "Normals", {"gradient", "triangles"}, "gradient",
+          "normals", "Normals",
+          {{Normals::Gradient, "gradient"}, {Normals::Triangles, "triangles"}}, Normals::Gradient,
           "gradient: from the volume gradient (smooth); triangles: area-weighted face normals"),
       volume_("volume", "A scalar volume"),
       mesh_("mesh", "The iso-surface in world coordinates") {
@@ -348,7 +349,7 @@ void IsoSurface::process() {
     flyingEdges->SetNumberOfContours(static_cast<int>(values.size()));
     for (std::size_t i = 0; i < values.size(); ++i)
         flyingEdges->SetValue(static_cast<int>(i), values[i]);
-    const bool gradientNormals = normals_.get() == "gradient";
+    const bool gradientNormals = normals_.value() == Normals::Gradient;
     flyingEdges->SetComputeNormals(gradientNormals);
     flyingEdges->SetComputeGradients(false);
     flyingEdges->SetComputeScalars(values.size() > 1);

@@ -33,7 +33,8 @@ private:
     FloatProperty isoValue_;
     FloatListProperty moreIsoValues_;
     IntProperty component_;
-    OptionProperty normals_;
+    enum class Normals { Gradient, Triangles };
+    EnumProperty<Normals> normals_;
     VolumeInport volume_;
     MeshOutport mesh_;
     std::size_t welded_ = 0;

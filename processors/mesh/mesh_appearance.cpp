@@ -22,7 +22,11 @@ MeshAppearance::MeshAppearance(std::string identifier)
       color_("color", "Colour", {0.8, 0.8, 0.8}, "Material colour (linear RGB)"),
       opacity_("opacity", "Opacity", 1.0, 0.0, 1.0,
                "1 is opaque; below 1 the mesh's fragments are blended in depth order"),
-      colorBy_("colorBy", "Colour by", {"material", "vertexColors", "scalar"}, "material",
+      colorBy_("colorBy", "Colour by",
+               {{ColorBy::Material, "material"},
+                {ColorBy::VertexColors, "vertexColors"},
+                {ColorBy::Scalar, "scalar"}},
+               ColorBy::Material,
                "material: the colour above; vertexColors: the file's colours; scalar: the "
                "mesh's scalar through the colour map"),
       scalarMap_("scalarMap", "Colour map", greyRamp(),
@@ -41,10 +45,10 @@ void MeshAppearance::process() {
     auto mesh = std::make_shared<Mesh>(*input_.getData());
     mesh->color = glm::vec3(color_.get());
     mesh->opacity = static_cast<float>(opacity_.get());
-    const std::string& by = colorBy_.get();
-    if (by == "material") {
+    const ColorBy by = colorBy_.value();
+    if (by == ColorBy::Material) {
         mesh->colors.clear();
-    } else if (by == "vertexColors") {
+    } else if (by == ColorBy::VertexColors) {
         if (mesh->colors.empty()) {
             throw Error(
                 "MeshAppearance: colorBy is 'vertexColors' but the mesh has no vertex colours");

@@ -19,7 +19,8 @@ public:
 private:
     ColorProperty color_;
     FloatProperty opacity_;
-    OptionProperty colorBy_;
+    enum class ColorBy { Material, VertexColors, Scalar };
+    EnumProperty<ColorBy> colorBy_;
     TransferFunctionProperty scalarMap_;
     MeshInport input_;
     MeshOutport output_;

@@ -106,8 +106,9 @@ ChargeVolume::ChargeVolume(std::string identifier)
               "sums every charge"),
       minimumRadius_("minimumRadius", "Minimum radius", 0.5, 0.01, 10.0,
                      "Å; distances are clamped to each atom's PQR radius, and at least to this"),
-      unit_("unit", "Unit", {"kT/e", "V"}, "kT/e", "kT/e at 298.15 K (as APBS) or volts"),
-      device_("device", "Device", {"gpu", "cpu"}, "gpu",
+      unit_("unit", "Unit", {{PotentialUnit::KtPerE, "kT/e"}, {PotentialUnit::Volt, "V"}},
+            PotentialUnit::KtPerE, "kT/e at 298.15 K (as APBS) or volts"),
+      device_("device", "Device", {{Device::Gpu, "gpu"}, {Device::Cpu, "cpu"}}, Device::Gpu,
               "gpu: compute shader (float32); cpu: the double-precision reference (slow)"),
       input_("input", "A molecule with charges (PQR)"),
       volume_("volume", "The potential, float32, in the molecule's frame (Å)") {
@@ -144,7 +145,7 @@ PotentialParameters ChargeVolume::parameters() const {
             : debyeLengthFor(ionicStrength_.get(), params.dielectric, params.temperature);
     params.cutoff = cutoff_.get();
     params.minimumRadius = minimumRadius_.get();
-    params.unit = unit_.get() == "V" ? PotentialUnit::Volt : PotentialUnit::KtPerE;
+    params.unit = unit_.value();
     return params;
 }
 
@@ -231,7 +232,7 @@ void ChargeVolume::process() {
     float* out = reinterpret_cast<float*>(volume->bytes.data());
 
     statistics_ = Json::object();
-    if (device_.get() == "cpu") {
+    if (device_.value() == Device::Cpu) {
         const std::vector<double> values = potentialOnGrid(charges, grid, params);
         for (std::size_t i = 0; i < voxels; ++i)
             out[i] = static_cast<float>(values[i]);

@@ -46,8 +46,9 @@ private:
     FloatProperty debyeLength_;
     FloatProperty cutoff_;
     FloatProperty minimumRadius_;
-    OptionProperty unit_;
-    OptionProperty device_;
+    enum class Device { Gpu, Cpu };
+    EnumProperty<PotentialUnit> unit_;
+    EnumProperty<Device> device_;
     MoleculeInport input_;
     VolumeOutport volume_;
 

@@ -26,7 +26,10 @@ RibbonMesh::RibbonMesh(std::string identifier)
       coilRadius_("coilRadius", "Coil radius", 0.3, 0.02, 5.0, "Å, of the tube through coils"),
       arrows_("arrows", "Arrows", true, "End each sheet strand in an arrowhead"),
       colorBy_(
-          "colorBy", "Colour by", {"secondaryStructure", "chain"}, "secondaryStructure",
+          "colorBy", "Colour by",
+          {{RibbonSettings::ColorBy::SecondaryStructure, "secondaryStructure"},
+           {RibbonSettings::ColorBy::Chain, "chain"}},
+          RibbonSettings::ColorBy::SecondaryStructure,
           "secondaryStructure: helix, sheet and coil colours below; chain: one colour per chain"),
       helixColor_("helixColor", "Helix colour", {0.80, 0.10, 0.15}, "Linear RGB"),
       sheetColor_("sheetColor", "Sheet colour", {0.90, 0.70, 0.05}, "Linear RGB"),
@@ -58,8 +61,7 @@ void RibbonMesh::process() {
     s.thickness = thickness_.get();
     s.coilRadius = coilRadius_.get();
     s.arrows = arrows_.get();
-    s.colorBy = colorBy_.get() == "chain" ? RibbonSettings::ColorBy::Chain
-                                          : RibbonSettings::ColorBy::SecondaryStructure;
+    s.colorBy = colorBy_.value();
     s.helixColor = glm::vec3(helixColor_.get());
     s.sheetColor = glm::vec3(sheetColor_.get());
     s.coilColor = glm::vec3(coilColor_.get());

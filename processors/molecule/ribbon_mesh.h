@@ -1,5 +1,6 @@
 #pragma once
 
+#include "algorithm/ribbon.h"
 #include "core/processor.h"
 #include "ports/mesh_port.h"
 #include "ports/molecule_port.h"
@@ -28,7 +29,7 @@ private:
     FloatProperty thickness_;
     FloatProperty coilRadius_;
     BoolProperty arrows_;
-    OptionProperty colorBy_;
+    EnumProperty<RibbonSettings::ColorBy> colorBy_;
     ColorProperty helixColor_;
     ColorProperty sheetColor_;
     ColorProperty coilColor_;

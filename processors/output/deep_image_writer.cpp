@@ -17,24 +17,14 @@ const ProcessorInfo& DeepImageWriter::processorInfo() {
 
 DeepImageWriter::DeepImageWriter(std::string identifier)
     : Processor(std::move(identifier)),
-      directory_("directory", "Directory", ".",
-                 "Folder inside the output folder (`strata run --output`, default out/), created "
-                 "if missing; names outside the output folder are refused"),
-      frame_("frame", "Frame", -1, -1, 9999999,
-             "Frame number of an animation: writes <id>_<frame, 4 digits>.exr; -1 for none"),
-      suffix_("suffix", "Suffix", "",
-              "Appended to the file name, after the frame number (strata run --sweep sets it "
-              "to the swept values); no '/'"),
       deep_("deep", "The deep image to write (HybridCompositor deep)") {
-    addProperty(directory_);
-    addProperty(frame_);
-    addProperty(suffix_);
+    for (Property* p : naming_.properties())
+        addProperty(*p);
     addPort(deep_);
 }
 
 std::string DeepImageWriter::outputPath() const {
-    return writerOutputPath(network(), "DeepImageWriter '" + identifier() + "'", identifier(),
-                            directory_.get(), frame_.get(), suffix_.get(), ".exr");
+    return naming_.outputPath(*this, "DeepImageWriter '" + identifier() + "'", ".exr");
 }
 
 void DeepImageWriter::process() {

@@ -2,6 +2,7 @@
 
 #include "core/processor.h"
 #include "data/roles.h"
+#include "output_name.h"
 #include "ports/deep_image_port.h"
 
 namespace strata {
@@ -22,8 +23,8 @@ public:
 
     // FrameWriterRole
     Processor& processor() override { return *this; }
-    IntProperty& frameProperty() override { return frame_; }
-    StringProperty& suffixProperty() override { return suffix_; }
+    IntProperty& frameProperty() override { return naming_.frame(); }
+    StringProperty& suffixProperty() override { return naming_.suffix(); }
     void process() override;
     Json statistics() const override;
 
@@ -32,9 +33,7 @@ public:
     std::string outputPath() const;
 
 private:
-    StringProperty directory_;
-    IntProperty frame_;
-    StringProperty suffix_;
+    WriterNaming naming_;
     DeepImageInport deep_;
     std::string written_;
     std::size_t samples_ = 0;

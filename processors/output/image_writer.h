@@ -2,6 +2,8 @@
 
 #include "core/processor.h"
 #include "data/roles.h"
+#include "io/image_io.h"
+#include "output_name.h"
 #include "ports/image_port.h"
 
 namespace strata {
@@ -21,8 +23,8 @@ public:
 
     // FrameWriterRole
     Processor& processor() override { return *this; }
-    IntProperty& frameProperty() override { return frame_; }
-    StringProperty& suffixProperty() override { return suffix_; }
+    IntProperty& frameProperty() override { return naming_.frame(); }
+    StringProperty& suffixProperty() override { return naming_.suffix(); }
     void process() override;
     Json statistics() const override;
 
@@ -31,10 +33,8 @@ public:
     std::string outputPath() const;
 
 private:
-    OptionProperty format_;
-    StringProperty directory_;
-    IntProperty frame_;
-    StringProperty suffix_;
+    EnumProperty<ImageFormat> format_;
+    WriterNaming naming_;
     ImageInport image_;
     std::string written_;
 };

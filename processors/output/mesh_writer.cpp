@@ -8,18 +8,20 @@
 namespace strata {
 
 const ProcessorInfo& MeshWriter::processorInfo() {
-    static const ProcessorInfo info{
-        "MeshWriter", "Mesh Writer", "Data Output",
-        "Saves a mesh as .vtp, .stl or .ply inside the output folder (`strata run --output`)."};
+    // The formats are the writer registry's (io/vtk_mesh_writer.h) when it is registered.
+    static const ProcessorInfo info{"MeshWriter", "Mesh Writer", "Data Output",
+                                    "Saves a mesh inside the output folder (`strata run "
+                                    "--output`), in the format its extension names: " +
+                                        meshWriterFormatsHelp() + "."};
     return info;
 }
 
 MeshWriter::MeshWriter(std::string identifier)
     : Processor(std::move(identifier)),
-      file_(
-          "file", "File", "mesh.vtp",
-          "Output file (.vtp, .stl or .ply), relative to the output folder; names outside it (and "
-          "the folders allowed with --allow-write) are refused"),
+      file_("file", "File", "mesh.vtp",
+            "Output file (" + joinList(vtkMeshWriterExtensions()) +
+                "), relative to the output folder; names outside it (and the folders allowed with "
+                "--allow-write) are refused"),
       mesh_("mesh", "The mesh to save") {
     addProperty(file_);
     addPort(mesh_);

@@ -8,19 +8,21 @@
 namespace strata {
 
 const ProcessorInfo& VolumeWriter::processorInfo() {
-    static const ProcessorInfo info{
-        "VolumeWriter", "Volume Writer", "Data Output",
-        "Saves a volume as .vti (VTK XML image data), .dx (OpenDX, as APBS writes) or .nrrd "
-        "inside the output folder (`strata run --output`); VolumeSource reads each back "
-        "exactly."};
+    // The formats are the writer registry's (io/volume_writer.h) when it is registered.
+    static const ProcessorInfo info{"VolumeWriter", "Volume Writer", "Data Output",
+                                    "Saves a volume inside the output folder (`strata run "
+                                    "--output`), in the format its extension names: " +
+                                        volumeWriterFormatsHelp() +
+                                        "; VolumeSource reads each back exactly."};
     return info;
 }
 
 VolumeWriter::VolumeWriter(std::string identifier)
     : Processor(std::move(identifier)),
       file_("file", "File", "volume.vti",
-            "Output file (.vti, .dx or .nrrd), relative to the output folder; names outside it "
-            "(and the folders allowed with --allow-write) are refused"),
+            "Output file (" + joinList(volumeWriterExtensions()) +
+                "), relative to the output folder; names outside it (and the folders allowed "
+                "with --allow-write) are refused"),
       volume_("volume", "The volume to save") {
     addProperty(file_);
     addPort(volume_);

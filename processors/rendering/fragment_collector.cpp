@@ -38,12 +38,9 @@ FragmentCollector::FragmentCollector(std::string identifier)
            "sets no camera gets it on)"),
       layout_("layout", "Layout", ABufferLayouts::names(), "pagedList", ABufferLayouts::help(),
               InvalidationLevel::Resources),
-      pageSize_("pageSize", "Page size", 8, 1, 16,
-                "Fragments per page of the paged list: 1, 2, 4, 8 or 16",
-                InvalidationLevel::Resources),
-      maxDepth_("maxDepth", "Max depth", 64, 1, 1024,
-                "Fragments per pixel the layered layout holds", InvalidationLevel::Resources),
-      overflow_("overflow", "Overflow", {"nearest", "mark"}, "nearest",
+      overflow_("overflow", "Overflow",
+                {{OverflowPolicy::Nearest, "nearest"}, {OverflowPolicy::Mark, "mark"}},
+                OverflowPolicy::Nearest,
                 "When a pixel has more fragments than a per-pixel limit: nearest keeps the "
                 "nearest and blends the rest approximately (right coverage); mark paints the "
                 "pixel with the mark colour"),
@@ -62,7 +59,9 @@ FragmentCollector::FragmentCollector(std::string identifier)
       cameraMoving_("cameraMoving", "Camera moving", false,
                     "Set while the camera moves (by the viewer, or strata run --interactive); "
                     "early discarding only applies then"),
-      opaqueMeshes_("opaqueMeshes", "Opaque meshes", {"prePass", "fragments"}, "prePass",
+      opaqueMeshes_("opaqueMeshes", "Opaque meshes",
+                    {{OpaqueMeshes::PrePass, "prePass"}, {OpaqueMeshes::Fragments, "fragments"}},
+                    OpaqueMeshes::PrePass,
                     "prePass: opaque meshes are drawn with a depth test first, so nothing behind "
                     "them is ever stored; fragments: they are stored in the A-buffer like "
                     "transparent ones (the paper's setup; more memory and sorting, same image)"),
@@ -82,8 +81,12 @@ FragmentCollector::FragmentCollector(std::string identifier)
     addProperty(camera_);
     addProperty(fit_);
     addProperty(layout_);
-    addProperty(pageSize_);
-    addProperty(maxDepth_);
+    for (const ABufferParameter& p : ABufferLayouts::parameters()) {
+        layoutParameters_.push_back(
+            std::make_unique<IntProperty>(p.name, p.displayName, p.defaultValue, p.minValue,
+                                          p.maxValue, p.help, InvalidationLevel::Resources));
+        addProperty(*layoutParameters_.back());
+    }
     addProperty(overflow_);
     addProperty(markColor_);
     addProperty(fragmentsPerPixel_);
@@ -162,7 +165,9 @@ void FragmentCollector::initializeResources() {
 
 // The layout object for the current layout and settings, made on first use and kept.
 ABufferLayout& FragmentCollector::currentLayout() {
-    const ABufferSettings settings{pageSize_.get(), maxDepth_.get()};
+    ABufferSettings settings;
+    for (const auto& p : layoutParameters_)
+        settings.values[p->identifier()] = p->get();
     for (auto& entry : layouts_) {
         if (entry.name == layout_.get() && entry.settings == settings)
             return *entry.layout;
@@ -435,16 +440,20 @@ void FragmentCollector::checkAppend(const FrameSetup& frame) const {
                     layout_.get() + "'; use the same layout");
     }
     if (appendTo->abuffer && appendTo->abuffer->defines() != layout.defines()) {
+        std::vector<std::string> names;
+        for (const auto& p : layoutParameters_)
+            names.push_back(p->identifier());
         throw Error(
-            "FragmentCollector: cannot append to an A-buffer with another pageSize or "
-            "maxDepth; link those properties");
+            "FragmentCollector: cannot append to an A-buffer with other layout "
+            "parameters (" +
+            joinList(names) + "); link those properties");
     }
 }
 
 FragmentCollector::MeshSplit FragmentCollector::splitMeshes(const Bounds& clip) {
     const Meshes all = meshes_.getData();
     MeshSplit split;
-    const bool prePass = opaqueMeshes_.get() == "prePass";
+    const bool prePass = opaqueMeshes_.value() == OpaqueMeshes::PrePass;
     split.meshes = all.size();
     for (const auto& mesh : all)
         split.triangles += mesh->triangles.size();
@@ -466,7 +475,7 @@ std::shared_ptr<FragmentList> FragmentCollector::newFragmentList(const FrameSetu
     list->size = frame.size;
     list->samplesPerAxis = frame.samplesPerAxis;
     list->clipBox = frame.clip;
-    list->overflow = overflow_.get() == "mark" ? OverflowPolicy::Mark : OverflowPolicy::Nearest;
+    list->overflow = overflow_.value();
     const glm::dvec4 mark = markColor_.get();
     list->markColor = glm::vec4(glm::dvec3(mark) * mark.a, mark.a);
     list->opaqueColor = reusableTarget(opaqueColor_, frame.size, GL_RGBA32F);

@@ -134,15 +134,16 @@ private:
     CameraProperty camera_;
     BoolProperty fit_;
     OptionProperty layout_;
-    IntProperty pageSize_;
-    IntProperty maxDepth_;
-    OptionProperty overflow_;
+    // One per parameter the registered layouts declare (pageSize, maxDepth, a plugin's).
+    std::vector<std::unique_ptr<IntProperty>> layoutParameters_;
+    EnumProperty<OverflowPolicy> overflow_;
     ColorAlphaProperty markColor_;
     FloatProperty fragmentsPerPixel_;
     BoolProperty earlyDiscard_;
     FloatProperty discardMargin_;
     BoolProperty cameraMoving_;
-    OptionProperty opaqueMeshes_;
+    enum class OpaqueMeshes { PrePass, Fragments };
+    EnumProperty<OpaqueMeshes> opaqueMeshes_;
     FloatListProperty clipBox_;
     MeshMultiInport meshes_;
     VolumeMultiInport volumes_;

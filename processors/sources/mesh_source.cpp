@@ -1,25 +1,25 @@
 #include "mesh_source.h"
 
-#include "io/vtk_mesh_reader.h"
+#include "io/mesh_reader.h"
 
 namespace strata {
 
 const ProcessorInfo& MeshSource::processorInfo() {
+    // The formats are the mesh registry's (io/mesh_reader.h) when the processor is registered.
     static const ProcessorInfo info{
         "MeshSource", "Mesh Source", "Data Input",
-        "Reads a surface mesh (.vtp, .vtk, .stl, .ply, .obj), or the outer surface of a VTK XML "
-        "grid (.vtu/.pvtu/.vtr/.vts/.pvti/.pvtp/.vtm, a .pvd series at the time picked), as "
-        "triangles with vertex normals."};
+        "Reads a mesh as triangles with vertex normals: " + meshFormatsHelp() +
+            "; and any format a plugin module registers."};
     return info;
 }
 
 MeshSource::MeshSource(std::string identifier)
     : Processor(std::move(identifier)),
       file_("file", "File", "Mesh file, relative to the workspace or on the data search path",
-            vtkMeshExtensions()),
+            meshExtensions()),
       scalarField_("scalarField", "Scalar field", "",
                    "Point-data array kept as the mesh's scalar (for colouring); empty for none"),
-      timeMode_("timeMode", "Time mode", {"index", "value"}, "index",
+      timeMode_("timeMode", "Time mode", seriesTimeModes(), SeriesTime::Mode::Index,
                 "How `time` picks the step of a .pvd series: 'index' (0 is the first step) or "
                 "'value' (the last step at or before that time)"),
       time_("time", "Time", 0.0, -1e300, 1e300,
@@ -35,14 +35,14 @@ MeshSource::MeshSource(std::string identifier)
 
 void MeshSource::process() {
     const std::string path = file_.resolve();
-    const SeriesTime time{seriesTimeMode(timeMode_.get()), time_.get()};
+    const SeriesTime time{timeMode_.value(), time_.get()};
     // As VolumeSource: a new time that selects the step already read keeps the mesh.
     const std::string stamp = sourceReadStamp(path, time, "MeshSource") + '\n' + scalarField_.get();
     if (stamp == readStamp_ && mesh_.getData())
         return;
     readStamp_.clear();
     series_ = {};
-    mesh_.setData(readVtkMesh(path, scalarField_.get(), "MeshSource", time, &series_));
+    mesh_.setData(readMesh(path, {scalarField_.get(), time}, "MeshSource", &series_));
     readStamp_ = stamp;
 }
 

@@ -21,7 +21,7 @@ public:
 private:
     FilePathProperty file_;
     StringProperty scalarField_;
-    OptionProperty timeMode_;
+    EnumProperty<SeriesTime::Mode> timeMode_;
     FloatProperty time_;
     MeshOutport mesh_;
     SeriesInfo series_;

@@ -5,13 +5,14 @@
 namespace strata {
 
 const ProcessorInfo& VolumeSource::processorInfo() {
+    // The formats are the volume registry's (io/volume_reader.h) when the processor is
+    // registered.
     static const ProcessorInfo info{
         "VolumeSource", "Volume Source", "Data Input",
-        "Reads a scalar or vector volume (VTK .vtk/.vti/.pvti, MetaImage .mha/.mhd, OpenDX .dx, "
-        "Gaussian .cube, NRRD .nrrd/.nhdr, SLC .slc, and any format a plugin module registers) "
-        "and the named array; VTK XML grids (.vtu/.pvtu/.vtr/"
-        ".vts/.vtm) are resampled onto a regular grid, NaN (empty) outside the data; .pvd time "
-        "series read the step the time picks. NaN/Inf voxels are counted and treated as empty."};
+        "Reads a scalar or vector volume and the named array: " + volumeFormatsHelp() +
+            "; and any format a plugin module registers. VTK XML grids are resampled onto a "
+            "regular grid, NaN (empty) outside the data; .pvd time series read the step the "
+            "time picks. NaN/Inf voxels are counted and treated as empty."};
     return info;
 }
 
@@ -27,7 +28,7 @@ VolumeSource::VolumeSource(std::string identifier)
                   "structured data are resampled onto (over the data's bounds: point data from "
                   "corner to corner, cell data at the centres of equal cells); image data "
                   "ignores it"),
-      timeMode_("timeMode", "Time mode", {"index", "value"}, "index",
+      timeMode_("timeMode", "Time mode", seriesTimeModes(), SeriesTime::Mode::Index,
                 "How `time` picks the step of a .pvd series: 'index' (0 is the first step) or "
                 "'value' (the last step at or before that time)"),
       time_("time", "Time", 0.0, -1e300, 1e300,
@@ -46,7 +47,7 @@ void VolumeSource::process() {
     VolumeReadOptions options;
     options.field = field_.get();
     options.resolution = resolution_.get();
-    options.time = {seriesTimeMode(timeMode_.get()), time_.get()};
+    options.time = {timeMode_.value(), time_.get()};
     const std::string path = file_.resolve();
     // A new time that selects the step already read (an animated index between two steps)
     // keeps the volume, so nothing that reads it runs again.

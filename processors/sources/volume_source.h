@@ -25,7 +25,7 @@ private:
     FilePathProperty file_;
     StringProperty field_;
     IntVec3Property resolution_;
-    OptionProperty timeMode_;
+    EnumProperty<SeriesTime::Mode> timeMode_;
     FloatProperty time_;
     VolumeOutport volume_;
     SeriesInfo series_;

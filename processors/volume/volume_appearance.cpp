@@ -20,8 +20,12 @@ static TransferFunction whiteRamp() {
     return tf;
 }
 
-static std::vector<std::string> scalarNames() {
-    return {kVolumeScalarNames.begin(), kVolumeScalarNames.end()};
+static std::vector<EnumProperty<VolumeStyle::Scalar>::Choice> scalarChoices() {
+    std::vector<EnumProperty<VolumeStyle::Scalar>::Choice> choices;
+    for (std::size_t i = 0; i < kVolumeScalarNames.size(); ++i)
+        choices.push_back(
+            {static_cast<VolumeStyle::Scalar>(i), std::string(kVolumeScalarNames[i])});
+    return choices;
 }
 
 VolumeAppearance::VolumeAppearance(std::string identifier)
@@ -38,7 +42,7 @@ VolumeAppearance::VolumeAppearance(std::string identifier)
       shading_("shading", "Shading", false,
                "Blinn-Phong headlight on the gradient (central differences), with the meshes' "
                "constants"),
-      scalar_("scalar", "Scalar", scalarNames(), "value",
+      scalar_("scalar", "Scalar", scalarChoices(), VolumeStyle::Scalar::Value,
               "What is shown: the value of a scalar volume, or for vector volumes the "
               "magnitude or the x, y or z component"),
       input_("input", "The volume to style"),
@@ -60,7 +64,7 @@ void VolumeAppearance::process() {
     style->opacityScale = opacityScale_.get();
     style->shading = shading_.get();
     // The option property only holds known names.
-    style->scalar = volumeScalarFromName(scalar_.get()).value_or(VolumeStyle::Scalar::Value);
+    style->scalar = scalar_.value();
     checkSampledScalar(*in, style->scalar, "VolumeAppearance '" + identifier() + "': the volume");
     auto out = std::make_shared<Volume>(*in);
     out->style = std::move(style);

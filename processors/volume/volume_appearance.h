@@ -2,6 +2,7 @@
 
 #include "core/processor.h"
 #include "data/data_properties.h"
+#include "data/volume_style.h"
 #include "ports/volume_port.h"
 
 namespace strata {
@@ -23,7 +24,7 @@ private:
     FloatProperty samplingRate_;
     FloatProperty opacityScale_;
     BoolProperty shading_;
-    OptionProperty scalar_;
+    EnumProperty<VolumeStyle::Scalar> scalar_;
     VolumeInport input_;
     VolumeOutport output_;
 };

@@ -638,6 +638,60 @@ TEST(ABuffer, LayoutRegistryErrorsNameTheLayouts) {
     }
 }
 
+// A layout's parameters are declared with it: a name another layout declares, or a default
+// outside its range, is refused and adds nothing.
+TEST(ABuffer, LayoutParametersAreRefusedWhenTakenOrOutOfRange) {
+    test::registerSlotsLayout();
+    const auto none = [](const ABufferSettings&) { return std::unique_ptr<ABufferLayout>(); };
+    const auto refusal = [&](ABufferParameter p) {
+        try {
+            ABufferLayouts::add({"testRefused", "refused", none, {std::move(p)}});
+        } catch (const Error& e) {
+            return std::string(e.what());
+        }
+        return std::string("(added)");
+    };
+    EXPECT_EQ(refusal({"pageSize", "Page size", 8, 1, 16, ""}),
+              "A-buffer layout 'testRefused': parameter 'pageSize' is declared by layout "
+              "'pagedList' already");
+    EXPECT_EQ(refusal({"testDepth", "Depth", 0, 1, 16, ""}),
+              "A-buffer layout 'testRefused': parameter 'testDepth' needs a name and a default "
+              "inside [min, max]");
+    const std::vector<std::string> names = ABufferLayouts::names();
+    EXPECT_EQ(std::count(names.begin(), names.end(), "testRefused"), 0);
+    std::vector<std::string> parameters;
+    for (const ABufferParameter& p : ABufferLayouts::parameters())
+        parameters.push_back(p.name);
+    EXPECT_EQ(parameters, (std::vector<std::string>{"pageSize", "maxDepth", "testSlots"}));
+}
+
+// The collector has a property for every declared parameter, with its range and help, and its
+// value reaches the layout: two slots per pixel cannot hold three quads.
+TEST(ABuffer, APluginLayoutsParameterIsACollectorProperty) {
+    test::registerSlotsLayout();
+    Config config;
+    config.layout = "testSlots";
+    QuadScene scene(config);
+    Processor& collect = *scene.network().find("collect");
+    const Json described = collect.property("testSlots")->describe();
+    EXPECT_EQ(described["default"], 160);
+    EXPECT_EQ(described["invalidates"], "resources");
+    EXPECT_EQ(described["min"], 1);
+    EXPECT_EQ(described["max"], 1024);
+    EXPECT_EQ(described["help"], "Slots per pixel of the testSlots layout");
+    scene.setQuads(kThree);
+    expectUniform(scene.render(), reference(kThree, config.background), kTolerance, "160 slots");
+    QuadScene::set(collect, "testSlots", 2);
+    try {
+        scene.render();
+        ADD_FAILURE() << "expected Error";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("testSlots: more than 2 fragments in a pixel"),
+                  std::string::npos)
+            << e.what();
+    }
+}
+
 // A compositor output that nothing reads (no connection, no reader outside the network) is not
 // downloaded: the image carries only its texture, which holds exactly what a read output's
 // pixels hold, and the statistics come from the resolve's counters all the same (issue 11).

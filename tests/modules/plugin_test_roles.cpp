@@ -8,6 +8,8 @@
 // It also registers a volume file format, ".tvol": a first line "tvol NX NY NZ", then the
 // NX * NY * NZ values as text (x fastest), on the unit grid at the origin. VolumeSource then
 // reads it like a built-in format, and a hostile header fails as the built-in text formats do.
+// And a mesh file format, ".tmesh", read by MeshSource and written by MeshWriter: a first line
+// "tmesh N", then N triangles of nine numbers (three corners), each corner its own vertex.
 //
 // tests/modules/test_modules.cpp (strata run --size, --fit, --orbit, --frames, --sweep,
 // --interactive, and VolumeSource on a .tvol file) and tests/editor/test_session.cpp (the
@@ -23,8 +25,10 @@
 #include "core/strings.h"
 #include "data/roles.h"
 #include "hybrid/module.h"
+#include "io/mesh_reader.h"
 #include "io/reader_support.h"
 #include "io/volume_reader.h"
+#include "io/vtk_mesh_writer.h"
 #include "ports/image_port.h"
 #include "processors/output/output_name.h"
 
@@ -173,6 +177,43 @@ std::shared_ptr<Volume> readTvol(const std::string& path, const std::string& who
     return volume;
 }
 
+std::shared_ptr<Mesh> readTmesh(const std::string& path, const std::string& who) {
+    const VolumeFileContext context{path, who};
+    const std::string text = context.readText();
+    TextScanner scanner(text);
+    std::string_view token;
+    double n = 0;
+    if (!scanner.next(token) || token != "tmesh" || !scanner.next(token) ||
+        !parseNumber(token, n) || !(n >= 1 && n <= 1e6) || n != std::floor(n))
+        throw context.failAt(1, "expected 'tmesh N' with N from 1 to 1000000");
+    const auto corners = static_cast<std::size_t>(n) * 3;
+    checkTextClaim(scanner, corners * 3, text.size() - scanner.offset(), context);
+    std::vector<float> values(corners * 3);
+    readTextValues(scanner, values.size(), values.data(), context);
+    auto mesh = std::make_shared<Mesh>();
+    for (std::size_t c = 0; c < corners; ++c)
+        mesh->positions.emplace_back(values[3 * c], values[3 * c + 1], values[3 * c + 2]);
+    for (std::size_t t = 0; t < corners / 3; ++t)
+        mesh->triangles.emplace_back(3 * t, 3 * t + 1, 3 * t + 2);
+    mesh->computeNormals();
+    return mesh;
+}
+
+std::string encodeTmesh(const Mesh& mesh) {
+    std::string out = "tmesh " + std::to_string(mesh.triangles.size()) + "\n";
+    char number[32];
+    for (const glm::uvec3& t : mesh.triangles) {
+        for (int k = 0; k < 3; ++k) {
+            const glm::vec3 p = mesh.positions[t[k]];
+            for (int a = 0; a < 3; ++a) {
+                std::snprintf(number, sizeof number, "%.9g", double(p[a]));
+                out += std::string(number) + (a < 2 || k < 2 ? " " : "\n");
+            }
+        }
+    }
+    return out;
+}
+
 void registerRoles(ModuleContext& context) {
     context.registerProcessor<TestView>();
     context.registerProcessor<TestTextWriter>();
@@ -181,6 +222,17 @@ void registerRoles(ModuleContext& context) {
                         "plugin_test_roles' text volumes",
                         [](const std::string& path, const VolumeReadOptions&,
                            const std::string& who, SeriesInfo*) { return readTvol(path, who); }});
+    MeshFormats::add({"Test mesh",
+                      {".tmesh"},
+                      "plugin_test_roles' text triangles",
+                      [](const std::string& path, const MeshReadOptions&, const std::string& who,
+                         SeriesInfo*) { return readTmesh(path, who); }});
+    MeshWriterFormats::add({"Test mesh",
+                            {".tmesh"},
+                            "plugin_test_roles' text triangles",
+                            [](const Mesh& mesh, const std::string&, const std::string&) {
+                                return encodeTmesh(mesh);
+                            }});
 }
 
 }  // namespace

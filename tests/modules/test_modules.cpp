@@ -392,6 +392,51 @@ TEST_F(ModuleCli, APluginsVolumeFormatIsReadByVolumeSource) {
         << r.output;
 }
 
+// A plugin's mesh formats (plugin_test_roles: .tmesh, read and written): MeshSource reads it and
+// MeshWriter writes it back, every corner; MeshSource's and MeshWriter's extension lists name
+// it; a hostile header fails naming the file and line.
+TEST_F(ModuleCli, APluginsMeshFormatIsReadByMeshSourceAndWrittenByMeshWriter) {
+    const std::string triangles = "tmesh 2\n0 0 0 1 0 0 0 1 0\n0 0 1 1 0 1 0.5 1 1\n";
+    std::ofstream(dir_ / "two.tmesh") << triangles;
+    std::ofstream(dir_ / "huge.tmesh") << "tmesh 1000000\n1 2 3\n";
+    const auto workspace = [&](const std::string& file) {
+        const fs::path path = dir_ / (file + ".json");
+        std::ofstream(path) << R"({"strata": 1, "processors": [
+            {"id": "two", "type": "MeshSource", "properties": {"file": ")" +
+                                   (dir_ / file).string() + R"("}},
+            {"id": "copy", "type": "MeshWriter", "properties": {"file": "copy.tmesh"}}],
+          "connections": [["two.mesh", "copy.mesh"]]})";
+        return path.string();
+    };
+    const std::string module = " --module " PLUGIN_TEST_ROLES " --output " + dir_.string();
+    auto r = runStrata("run " + workspace("two.tmesh") + module);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    std::ifstream in(dir_ / "copy.tmesh");
+    EXPECT_EQ(std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()),
+              triangles);
+    r = runStrata("info --json --module " PLUGIN_TEST_ROLES);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    for (const strata::Json& p : strata::Json::parse(r.output)["processors"]) {
+        for (const strata::Json& property : p["properties"]) {
+            if (p["type"] == "MeshSource" && property["identifier"] == "file") {
+                EXPECT_NE(std::find(property["extensions"].begin(), property["extensions"].end(),
+                                    ".tmesh"),
+                          property["extensions"].end());
+            }
+            if (p["type"] == "MeshWriter" && property["identifier"] == "file") {
+                EXPECT_NE(property["help"].get<std::string>().find(".tmesh"), std::string::npos)
+                    << property["help"];
+            }
+        }
+    }
+    r = runStrata("run " + workspace("huge.tmesh") + module);
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_NE(r.output.find("(MeshSource) failed: MeshSource: '" + (dir_ / "huge.tmesh").string() +
+                            "': line 2: the file ends after 3 of 9000000 values"),
+              std::string::npos)
+        << r.output;
+}
+
 TEST_F(ModuleCli, WithoutTheModuleTheWorkspaceSaysWhatIsMissing) {
     const auto r = runStrata("validate " + workspace(), "STRATA_MODULE_PATH=");
     EXPECT_EQ(r.exitCode, 1);

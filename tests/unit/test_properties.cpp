@@ -130,6 +130,41 @@ TEST(Property, DescribeHasRangeAndOptions) {
     EXPECT_EQ(layout.describe()["options"].size(), 2u);
 }
 
+// An enum-backed option is an option to everything outside the code (saved and set by name,
+// described with its options) and an enum inside it.
+TEST(Property, EnumPropertyIsAnOptionReadAsAnEnum) {
+    enum class Kernel { Box, Hann, Gauss };
+    EnumProperty<Kernel> kernel(
+        "kernel", "Kernel",
+        {{Kernel::Box, "box"}, {Kernel::Hann, "hann"}, {Kernel::Gauss, "gauss"}}, Kernel::Hann,
+        "weights");
+    EXPECT_EQ(kernel.value(), Kernel::Hann);
+    EXPECT_EQ(kernel.get(), "hann");
+    EXPECT_EQ(kernel.defaultJson(), "hann");
+    const Json d = kernel.describe();
+    EXPECT_EQ(d["type"], "option");
+    EXPECT_EQ(d["options"], Json::array({"box", "hann", "gauss"}));
+    int seen = 0;
+    kernel.addObserver([&](const Property&) { ++seen; });
+    kernel.setJson("gauss", "workspace.json: processors[0].properties.kernel");
+    EXPECT_EQ(kernel.value(), Kernel::Gauss);
+    EXPECT_EQ(kernel.index(), 2u);
+    kernel.setValue(Kernel::Box);
+    EXPECT_EQ(kernel.toJson(), "box");
+    EXPECT_EQ(seen, 2);
+    try {
+        kernel.setJson("Box", "--set k.kernel");
+        FAIL() << "expected Error";
+    } catch (const Error& e) {
+        EXPECT_STREQ(e.what(), "--set k.kernel: 'Box' is not one of box, hann, gauss");
+    }
+    EXPECT_EQ(kernel.value(), Kernel::Box);
+    kernel.resetToDefault();
+    EXPECT_EQ(kernel.value(), Kernel::Hann);
+    EXPECT_THROW(EnumProperty<Kernel>("k", "K", {{Kernel::Box, "box"}}, Kernel::Hann),
+                 std::logic_error);
+}
+
 TEST(TransferFunction, SamplesPiecewiseLinear) {
     TransferFunction t{{0, 10}, {{2.0, {0, 0, 0, 0}}, {6.0, {1, 0.5, 0, 1}}}};
     EXPECT_EQ(t.sample(0.0), glm::dvec4(0, 0, 0, 0));

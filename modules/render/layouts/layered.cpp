@@ -40,11 +40,11 @@ public:
 
 class LayeredLayout : public ABufferLayout {
 public:
-    explicit LayeredLayout(const ABufferSettings& settings) : settings_(settings) {}
+    explicit LayeredLayout(const ABufferSettings& settings) : maxDepth_(settings.get("maxDepth")) {}
     std::string_view name() const override { return "layered"; }
     std::vector<gl::ShaderDefine> defines() const override {
         LayeredStorage s;
-        s.maxDepth = settings_.maxDepth;
+        s.maxDepth = maxDepth_;
         return s.defines();
     }
     void release() override {
@@ -56,7 +56,7 @@ public:
     std::shared_ptr<const ABuffer> capture(const CaptureFrame& frame) override {
         const glm::ivec2 size = frame.size;
         const std::size_t pixels = static_cast<std::size_t>(size.x) * size.y;
-        const int maxDepth = settings_.maxDepth;
+        const int maxDepth = maxDepth_;
         const int maxLayers = gl::queryCapabilities().maxArrayTextureLayers;
         if (maxDepth > maxLayers) {
             throw Error("FragmentCollector: maxDepth " + std::to_string(maxDepth) +
@@ -103,7 +103,7 @@ public:
                 // a linked list sized to the counted total.
                 stats["fallback"] = "linkedList";
                 if (!fallback_)
-                    fallback_ = ABufferLayouts::create("linkedList", settings_);
+                    fallback_ = ABufferLayouts::create("linkedList", ABufferSettings{});
                 CaptureFrame again = frame;
                 again.expectedFragments = total;
                 again.fragmentsPerPixel = 0.0;  // sized for the count alone
@@ -116,7 +116,7 @@ public:
     }
 
 private:
-    ABufferSettings settings_;
+    int maxDepth_;
     std::shared_ptr<LayeredStorage> kept_;
     std::unique_ptr<ABufferLayout> fallback_;  // the linked list a frame that overflows goes to
 };
@@ -124,8 +124,11 @@ private:
 }  // namespace
 
 ABufferLayoutInfo layeredLayout() {
-    return {"layered", "maxDepth layers per pixel",
-            [](const ABufferSettings& s) { return std::make_unique<LayeredLayout>(s); }};
+    return {
+        "layered",
+        "maxDepth layers per pixel",
+        [](const ABufferSettings& s) { return std::make_unique<LayeredLayout>(s); },
+        {{"maxDepth", "Max depth", 64, 1, 1024, "Fragments per pixel the layered layout holds"}}};
 }
 
 }  // namespace strata

@@ -17,7 +17,6 @@ public:
 
 class LinkedListLayout : public ListLayout {
 public:
-    using ListLayout::ListLayout;
     std::string_view name() const override { return "linkedList"; }
     std::vector<gl::ShaderDefine> defines() const override { return LinkedListStorage().defines(); }
     void release() override { kept_.reset(); }
@@ -47,7 +46,7 @@ private:
 
 ABufferLayoutInfo linkedListLayout() {
     return {"linkedList", "single fragments in a global list",
-            [](const ABufferSettings& s) { return std::make_unique<LinkedListLayout>(s); }};
+            [](const ABufferSettings&) { return std::make_unique<LinkedListLayout>(); }};
 }
 
 }  // namespace strata

@@ -22,7 +22,6 @@ public:
 // and continuing an upstream list (same heads, same units, same counter).
 class ListLayout : public ABufferLayout {
 public:
-    explicit ListLayout(const ABufferSettings& settings) : settings_(settings) {}
     std::shared_ptr<const ABuffer> capture(const CaptureFrame& frame) override;
 
     // At most this many re-renders per frame (the first retry already allocates what the
@@ -41,8 +40,6 @@ protected:
                                std::size_t pixels) const = 0;
     // Fragments the units hold after the capture.
     virtual std::uint64_t storedFragments(const ListStorage& storage) const = 0;
-
-    ABufferSettings settings_;
 
 private:
     GrowingCapacity capacity_;

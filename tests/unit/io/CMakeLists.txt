@@ -20,5 +20,6 @@ endif()
 # Real data sets live next to the checkout (../shared/data); tests that need them skip when it
 # is absent. STRATA_SHARED_DATA overrides the location at run time.
 get_filename_component(_strata_shared_data "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
-target_compile_definitions(strata_io_tests PRIVATE STRATA_SHARED_DATA_DIR="${_strata_shared_data}")
+target_compile_definitions(strata_io_tests PRIVATE STRATA_SHARED_DATA_DIR="${_strata_shared_data}"
+                                                  STRATA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(strata_io_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)

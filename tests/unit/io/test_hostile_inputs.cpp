@@ -27,6 +27,7 @@
 #include <vtkUnstructuredGridWriter.h>
 #include <vtkXMLImageDataWriter.h>
 #include <vtkXMLPolyDataWriter.h>
+#include <vtkXMLUnstructuredGridWriter.h>
 
 #include <chrono>
 #include <cmath>
@@ -36,6 +37,7 @@
 #include <future>
 #include <iostream>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <thread>
 #include <typeinfo>
@@ -49,9 +51,11 @@
 #include "core/logging.h"
 #include "data/volume.h"
 #include "io/cube_reader.h"
+#include "io/mesh_reader.h"
 #include "io/nrrd_reader.h"
 #include "io/opendx_reader.h"
 #include "io/pdb_reader.h"
+#include "io/reader_support.h"
 #include "io/volume_reader.h"
 #include "io/vtk_mesh_reader.h"
 #include "io_test_support.h"
@@ -77,14 +81,16 @@ void expectParts(const std::string& message, const std::vector<std::string>& par
     }
 }
 
-// Reads a file of any format Strata knows, by extension.
+// Reads a file of any format Strata knows, by the registry its extension is in (a name with
+// "mesh" in it picks the mesh reader where both read the extension: .vtk, .vtu).
 void readAny(const std::string& path) {
-    const std::string ext = std::filesystem::path(path).extension().string();
+    const std::string ext = lowerExtension(path);
+    const bool mesh = MeshFormats::forExtension(ext).has_value();
+    const bool volume = VolumeFormats::forExtension(ext).has_value();
     if (ext == ".pdb" || ext == ".pqr") {
         readMolecule(path);
-    } else if (ext == ".vtp" || ext == ".ply" || ext == ".obj" || ext == ".stl" ||
-               path.find("mesh") != std::string::npos) {
-        readVtkMesh(path);
+    } else if (mesh && (!volume || path.find("mesh") != std::string::npos)) {
+        readMesh(path);
     } else {
         readVolume(path, "");
     }
@@ -1147,6 +1153,54 @@ std::vector<Fixture> fixtures() {
                            writer->Write();
                        },
                        ""});
+        all.push_back({binary ? "cells_binary_mesh.vtu" : "cells_ascii_mesh.vtu",
+                       [binary](const TempDir&, const std::string& p) {
+                           vtkNew<vtkUnstructuredGrid> grid;
+                           vtkNew<vtkPoints> points;
+                           vtkNew<vtkFloatArray> values;
+                           values->SetName("values");
+                           for (int n = 0; n < 8; ++n) {
+                               points->InsertNextPoint(n & 1, (n >> 1) & 1, (n >> 2) & 1);
+                               values->InsertNextValue(float(n));
+                           }
+                           grid->SetPoints(points);
+                           grid->GetPointData()->SetScalars(values);
+                           vtkNew<vtkHexahedron> hex;
+                           const int order[8] = {0, 1, 3, 2, 4, 5, 7, 6};
+                           for (int n = 0; n < 8; ++n) {
+                               hex->GetPointIds()->SetId(n, order[n]);
+                           }
+                           grid->InsertNextCell(hex->GetCellType(), hex->GetPointIds());
+                           vtkNew<vtkXMLUnstructuredGridWriter> writer;
+                           writer->SetInputData(grid);
+                           writer->SetFileName(p.c_str());
+                           if (binary) {
+                               writer->SetDataModeToBinary();
+                           } else {
+                               writer->SetDataModeToAscii();
+                           }
+                           writer->Write();
+                       },
+                       ""});
+        // VolVis SLC (io/slc_reader.h): 4 x 3 x 2 bytes, raw or each slice one run.
+        all.push_back({binary ? "slices_raw.slc" : "slices_rle.slc",
+                       [binary](const TempDir&, const std::string& p) {
+                           std::string bytes = "11111\n4 3 2 8\n1 1 1\n1 6 0\n" +
+                                               std::string(binary ? "0" : "1") + "\n2 1 X" +
+                                               std::string("\x01\x02\x03\x04\x05\x06", 6);
+                           for (int k = 0; k < 2; ++k) {
+                               if (binary) {
+                                   bytes += std::string(12, char(10 + k));
+                               } else {
+                                   bytes += "3 X";
+                                   bytes += char(12);
+                                   bytes += char(10 + k);
+                                   bytes += char(0);
+                               }
+                           }
+                           writeText(p, bytes);
+                       },
+                       ""});
         all.push_back({binary ? "box_binary.ply" : "box_ascii.ply",
                        [binary](const TempDir&, const std::string& p) {
                            vtkNew<vtkPLYWriter> writer;
@@ -1343,6 +1397,34 @@ TEST_P(EveryFormat, CutAndFlippedFilesFailCleanly) {
         writeText(target, allFlipped);
         expectCleanRead(target + " with 32 bytes flipped");
         writeText(target, original);
+    }
+}
+
+// Every format in the readers' registries has a fixture above (so it is cut and flipped), and
+// fuzz seeds (fuzz/seeds/<target>/ holds a file with one of its extensions): a format added to
+// a registry without them fails here, naming it.
+TEST(EveryRegisteredFormat, HasAFixtureAndFuzzSeeds) {
+    std::vector<std::pair<std::string, std::vector<std::string>>> formats;
+    for (const VolumeFormatInfo& f : VolumeFormats::all())
+        formats.push_back({"volume format '" + f.name + "'", f.extensions});
+    for (const MeshFormatInfo& f : MeshFormats::all())
+        formats.push_back({"mesh format '" + f.name + "'", f.extensions});
+    std::set<std::string> fixtureExtensions, seedExtensions;
+    for (const Fixture& fixture : fixtures())
+        fixtureExtensions.insert(lowerExtension(fixture.name));
+    for (const auto& entry :
+         std::filesystem::recursive_directory_iterator(STRATA_SOURCE_DIR "/fuzz/seeds")) {
+        if (entry.is_regular_file())
+            seedExtensions.insert(lowerExtension(entry.path().string()));
+    }
+    EXPECT_GT(formats.size(), 10u);
+    for (const auto& [name, extensions] : formats) {
+        const auto in = [&](const std::set<std::string>& found) {
+            return std::any_of(extensions.begin(), extensions.end(),
+                               [&](const std::string& ext) { return found.count(ext) > 0; });
+        };
+        EXPECT_TRUE(in(fixtureExtensions)) << name << " has no hostile-input fixture";
+        EXPECT_TRUE(in(seedExtensions)) << name << " has no fuzz seeds (fuzz/make_seeds.py)";
     }
 }
 
