@@ -182,8 +182,137 @@ struct VolumeRaycaster::GpuVolume {
     glm::dvec2 range{0.0};  // of the finite sampled values
     glm::ivec3 bricks{1};
     std::vector<float> brickMin, brickMax;  // finite values per brick; min > max: none
+    float valueScale = 1.0f;  // value = texel * valueScale (255, 65535: normalised textures)
+    std::size_t texelBytes = 4;
     bool used = false;
 };
+
+namespace {
+
+// The voxels cropLo + [0, cropDims) of a one-component volume stored as T, x fastest.
+template <class T>
+std::vector<T> croppedVoxels(const T* all, glm::ivec3 dims, glm::ivec3 cropLo,
+                             glm::ivec3 cropDims) {
+    std::vector<T> out(std::size_t(cropDims.x) * cropDims.y * cropDims.z);
+    for (int z = 0; z < cropDims.z; ++z) {
+        for (int y = 0; y < cropDims.y; ++y) {
+            const std::size_t from =
+                (std::size_t(z + cropLo.z) * dims.y + std::size_t(y + cropLo.y)) * dims.x +
+                std::size_t(cropLo.x);
+            std::copy_n(
+                all + from, cropDims.x,
+                out.begin() + std::ptrdiff_t((std::size_t(z) * cropDims.y + y) * cropDims.x));
+        }
+    }
+    return out;
+}
+
+}  // namespace
+
+// Brick b of an axis covers index points [b B, (b + 1) B], so the voxels its samples
+// interpolate are b B .. min((b + 1) B, dims - 1). `value(i)` is voxel i's value in data units,
+// `finite(i)` whether it counts.
+template <class Value, class Finite>
+void VolumeRaycaster::brickRanges(GpuVolume& g, Value value, Finite finite) {
+    const glm::ivec3 d = g.dims;
+    const int B = STRATA_BRICK_SIZE;
+    for (int a = 0; a < 3; ++a)
+        g.bricks[a] = std::max(1, (d[a] - 1 + B - 1) / B);
+    const std::size_t brickCount = std::size_t(g.bricks.x) * g.bricks.y * g.bricks.z;
+    g.brickMin.assign(brickCount, std::numeric_limits<float>::infinity());
+    g.brickMax.assign(brickCount, -std::numeric_limits<float>::infinity());
+    for (int bz = 0; bz < g.bricks.z; ++bz) {
+        for (int by = 0; by < g.bricks.y; ++by) {
+            for (int bx = 0; bx < g.bricks.x; ++bx) {
+                const std::size_t b = (std::size_t(bz) * g.bricks.y + by) * g.bricks.x + bx;
+                float mn = g.brickMin[b], mx = g.brickMax[b];
+                for (int z = bz * B; z <= std::min((bz + 1) * B, d.z - 1); ++z) {
+                    for (int y = by * B; y <= std::min((by + 1) * B, d.y - 1); ++y) {
+                        const std::size_t row = (std::size_t(z) * d.y + y) * d.x;
+                        for (int x = bx * B; x <= std::min((bx + 1) * B, d.x - 1); ++x) {
+                            if (!finite(row + x))
+                                continue;
+                            mn = std::min(mn, value(row + x));
+                            mx = std::max(mx, value(row + x));
+                        }
+                    }
+                }
+                g.brickMin[b] = mn;
+                g.brickMax[b] = mx;
+            }
+        }
+    }
+}
+
+// 8- and 16-bit scalars stay 8 and 16 bits on the GPU: a normalised texture (R8, R16) whose
+// texel t stands for the value t * valueScale (255 or 65535), which the lookup folds in. Every
+// integer voxel is exact at its sample; between samples the filter interpolates the normalised
+// values (in float on llvmpipe; GPUs interpolate with fewer fraction bits, see
+// docs/volumes.md). No voxel can be NaN, so there is no validity channel.
+template <class T>
+void VolumeRaycaster::uploadNative(GpuVolume& g, const Volume& v, GLenum internalFormat,
+                                   GLenum type) {
+    const T* all = reinterpret_cast<const T*>(v.bytes.data());
+    const std::size_t count = v.voxelCount();
+    const auto [lo, hi] = std::minmax_element(all, all + count);
+    g.range = glm::dvec2(double(*lo), double(*hi));
+    g.valueScale = float(std::numeric_limits<T>::max());
+    g.texelBytes = sizeof(T);
+    const glm::ivec3 d = g.dims;
+    g.texture = gl::Texture3D(d.x, d.y, d.z, internalFormat);
+    std::vector<T> cropped;
+    const T* texels = all;
+    if (d != v.dimensions) {
+        cropped = croppedVoxels(all, v.dimensions, g.cropLo, d);
+        texels = cropped.data();
+    }
+    g.texture.upload(GL_RED, type, static_cast<const void*>(texels));
+    brickRanges(
+        g, [&](std::size_t i) { return float(texels[i]); }, [](std::size_t) { return true; });
+}
+
+// Any other volume as 32-bit floats of the sampled scalar (the magnitude or a component of a
+// vector volume); NaN/Inf voxels are stored as 0 with a validity channel (RG32F).
+void VolumeRaycaster::uploadFloat(GpuVolume& g, const Volume& v, const std::string& who) {
+    std::vector<float> all = sampledScalars(v, g.scalar, who);
+    // The value range (a style-less volume's default transfer function) and the NaN count are
+    // the whole volume's, so that every brick of a data-parallel render classifies alike.
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const float x : all) {
+        if (!std::isfinite(x)) {
+            ++g.nonFinite;
+        } else {
+            lo = std::min(lo, double(x));
+            hi = std::max(hi, double(x));
+        }
+    }
+    g.range = lo <= hi ? glm::dvec2(lo, hi) : glm::dvec2(0.0);
+    const glm::ivec3 d = g.dims;
+    std::vector<float> values =
+        d == v.dimensions ? std::move(all) : croppedVoxels(all.data(), v.dimensions, g.cropLo, d);
+    std::vector<std::uint8_t> finite(values.size(), 1);
+    bool anyNonFinite = false;
+    for (std::size_t i = 0; i < values.size(); ++i) {
+        if (!std::isfinite(values[i])) {
+            finite[i] = 0;
+            values[i] = 0.0f;
+            anyNonFinite = true;
+        }
+    }
+    g.validity = anyNonFinite;
+    g.texelBytes = g.validity ? 8 : 4;
+    g.texture = gl::Texture3D(d.x, d.y, d.z, g.validity ? GL_RG32F : GL_R32F);
+    if (g.validity) {
+        std::vector<glm::vec2> texels(values.size());
+        for (std::size_t i = 0; i < values.size(); ++i)
+            texels[i] = {values[i], float(finite[i])};
+        g.texture.upload(GL_RG, GL_FLOAT, texels);
+    } else {
+        g.texture.upload(GL_RED, GL_FLOAT, values);
+    }
+    brickRanges(
+        g, [&](std::size_t i) { return values[i]; }, [&](std::size_t i) { return finite[i] != 0; });
+}
 
 VolumeRaycaster::VolumeRaycaster() = default;
 VolumeRaycaster::~VolumeRaycaster() = default;
@@ -212,93 +341,20 @@ VolumeRaycaster::GpuVolume& VolumeRaycaster::upload(const RaycastInput& input,
     g->scalar = scalar;
     g->cropLo = cropLo;
     g->dims = cropDims;
-    const std::string vwho = volumeWho(who, input.source);
-    std::vector<float> all = sampledScalars(v, scalar, vwho);
-    // The value range (a style-less volume's default transfer function) and the NaN count are
-    // the whole volume's, so that every brick of a data-parallel render classifies alike.
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (const float x : all) {
-        if (!std::isfinite(x)) {
-            ++g->nonFinite;
-        } else {
-            lo = std::min(lo, double(x));
-            hi = std::max(hi, double(x));
-        }
-    }
-    g->range = lo <= hi ? glm::dvec2(lo, hi) : glm::dvec2(0.0);
-    std::vector<float> values;
-    if (cropDims == v.dimensions) {
-        values = std::move(all);
+    if (v.components == 1 && scalar == VolumeStyle::Scalar::Value &&
+        v.format == VoxelFormat::UInt8) {
+        uploadNative<std::uint8_t>(*g, v, GL_R8, GL_UNSIGNED_BYTE);
+    } else if (v.components == 1 && scalar == VolumeStyle::Scalar::Value &&
+               v.format == VoxelFormat::UInt16) {
+        uploadNative<std::uint16_t>(*g, v, GL_R16, GL_UNSIGNED_SHORT);
     } else {
-        values.resize(std::size_t(cropDims.x) * cropDims.y * cropDims.z);
-        for (int z = 0; z < cropDims.z; ++z) {
-            for (int y = 0; y < cropDims.y; ++y) {
-                const std::size_t from =
-                    (std::size_t(z + cropLo.z) * v.dimensions.y + std::size_t(y + cropLo.y)) *
-                        v.dimensions.x +
-                    std::size_t(cropLo.x);
-                std::copy_n(all.begin() + std::ptrdiff_t(from), cropDims.x,
-                            values.begin() +
-                                std::ptrdiff_t((std::size_t(z) * cropDims.y + y) * cropDims.x));
-            }
+        uploadFloat(*g, v, volumeWho(who, input.source));
+        if (g->nonFinite > 0) {
+            Log::warn(who, "volume '" + input.source + "': " + std::to_string(g->nonFinite) +
+                               " voxels are NaN or Inf; they are rendered as empty");
         }
-    }
-    std::vector<std::uint8_t> finite(values.size(), 1);
-    bool anyNonFinite = false;
-    for (std::size_t i = 0; i < values.size(); ++i) {
-        if (!std::isfinite(values[i])) {
-            finite[i] = 0;
-            values[i] = 0.0f;
-            anyNonFinite = true;
-        }
-    }
-    if (g->nonFinite > 0) {
-        Log::warn(who, "volume '" + input.source + "': " + std::to_string(g->nonFinite) +
-                           " voxels are NaN or Inf; they are rendered as empty");
-    }
-
-    const glm::ivec3 d = cropDims;
-    g->validity = anyNonFinite;
-    g->texture = gl::Texture3D(d.x, d.y, d.z, g->validity ? GL_RG32F : GL_R32F);
-    if (g->validity) {
-        std::vector<glm::vec2> texels(values.size());
-        for (std::size_t i = 0; i < values.size(); ++i)
-            texels[i] = {values[i], float(finite[i])};
-        g->texture.upload(GL_RG, GL_FLOAT, texels);
-    } else {
-        g->texture.upload(GL_RED, GL_FLOAT, values);
     }
     ++uploads_;
-
-    // Brick b of an axis covers index points [b B, (b + 1) B], so the voxels its samples
-    // interpolate are b B .. min((b + 1) B, dims - 1).
-    const int B = STRATA_BRICK_SIZE;
-    for (int a = 0; a < 3; ++a)
-        g->bricks[a] = std::max(1, (d[a] - 1 + B - 1) / B);
-    const std::size_t brickCount = std::size_t(g->bricks.x) * g->bricks.y * g->bricks.z;
-    g->brickMin.assign(brickCount, std::numeric_limits<float>::infinity());
-    g->brickMax.assign(brickCount, -std::numeric_limits<float>::infinity());
-    for (int bz = 0; bz < g->bricks.z; ++bz) {
-        for (int by = 0; by < g->bricks.y; ++by) {
-            for (int bx = 0; bx < g->bricks.x; ++bx) {
-                const std::size_t b = (std::size_t(bz) * g->bricks.y + by) * g->bricks.x + bx;
-                float mn = g->brickMin[b], mx = g->brickMax[b];
-                for (int z = bz * B; z <= std::min((bz + 1) * B, d.z - 1); ++z) {
-                    for (int y = by * B; y <= std::min((by + 1) * B, d.y - 1); ++y) {
-                        const std::size_t row = (std::size_t(z) * d.y + y) * d.x;
-                        for (int x = bx * B; x <= std::min((bx + 1) * B, d.x - 1); ++x) {
-                            if (!finite[row + x])
-                                continue;
-                            mn = std::min(mn, values[row + x]);
-                            mx = std::max(mx, values[row + x]);
-                        }
-                    }
-                }
-                g->brickMin[b] = mn;
-                g->brickMax[b] = mx;
-            }
-        }
-    }
     cache_.push_back(std::move(g));
     return *cache_.back();
 }
@@ -415,7 +471,9 @@ void VolumeRaycaster::prepare(const std::vector<RaycastInput>& inputs, const std
         p.boxMin = glm::vec4(lo, float(h / f.style.samplingRate));
         p.boxMax = glm::vec4(hi, float(f.style.opacityScale / h));
         p.invDims = glm::vec4(1.0f / glm::vec3(g.dims), (float(i) + 0.5f) / float(n));
-        p.lookup = glm::vec4(float(tf.range.x), float(1.0 / (tf.range.y - tf.range.x)), 0.0f, 0.0f);
+        // In texel units: value = texel * valueScale (1 for float textures).
+        p.lookup = glm::vec4(float(tf.range.x / g.valueScale),
+                             float(g.valueScale / (tf.range.y - tf.range.x)), 0.0f, 0.0f);
         p.flags = glm::uvec4(f.style.shading ? 1u : 0u, g.validity ? 1u : 0u, 0u, 0u);
 
         // A brick is empty when every table entry its value range can reach, one entry either
@@ -506,7 +564,7 @@ Json VolumeRaycaster::statistics() const {
     std::size_t bytes = 0;
     for (const auto& g : cache_)
         bytes += g->texture.width() * std::size_t(g->texture.height()) * g->texture.depth() *
-                 (g->validity ? 8 : 4);
+                 g->texelBytes;
     j["volumeTextureBytes"] = bytes;
     // The voxels this frame's volumes have on the GPU (cropped to a clip box when there is one).
     std::size_t voxels = 0;

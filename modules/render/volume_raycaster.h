@@ -70,6 +70,11 @@ private:
     };
     GpuVolume& upload(const RaycastInput& input, VolumeStyle::Scalar scalar, glm::ivec3 cropLo,
                       glm::ivec3 cropHi, const std::string& who);
+    template <class T>
+    static void uploadNative(GpuVolume& g, const Volume& v, GLenum internalFormat, GLenum type);
+    static void uploadFloat(GpuVolume& g, const Volume& v, const std::string& who);
+    template <class Value, class Finite>
+    static void brickRanges(GpuVolume& g, Value value, Finite finite);
 
     std::vector<std::unique_ptr<GpuVolume>> cache_;
     std::vector<FrameVolume> frame_;

@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <iostream>
+
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -1054,6 +1056,96 @@ TEST(VolumeStyles, TexturesAreKeptAcrossCameraMovesAndRestyling) {
     scene.setVolume(0, styled(slabVolume(1.5f), rampStyle({0, 2}, kSlabColor, 0.1, 0.1, 2.0)));
     scene.render();
     EXPECT_EQ(scene.compose().statistics()["volumeUploads"], 1);
+}
+
+// ---- Native voxel formats --------------------------------------------------------------------
+
+// The float volume `f` (integer values) stored as T, as a reader of 8- and 16-bit data makes it.
+template <class T>
+std::shared_ptr<Volume> stored(const Volume& f, VoxelFormat format) {
+    auto v = std::make_shared<Volume>(f);
+    v->format = format;
+    const float* from = reinterpret_cast<const float*>(f.bytes.data());
+    v->bytes.resize(f.voxelCount() * sizeof(T));
+    T* to = reinterpret_cast<T*>(v->bytes.data());
+    for (std::size_t i = 0; i < f.voxelCount(); ++i)
+        to[i] = T(from[i]);
+    v->updateStatistics();
+    return v;
+}
+
+// 8- and 16-bit volumes go to the GPU as 8- and 16-bit normalised textures (a quarter and a half
+// of the float upload's bytes) and render the float upload's image within the filter's
+// precision. The voxels are exact at their samples. llvmpipe filters R16 in float, so 16 bits
+// differ by float rounding only (measured 1.8e-7); it filters R8 in fixed point, as GPUs do,
+// so between samples the value is off by a fraction of the neighbours' difference, and the
+// image by what the transfer function makes of that: measured 0.0033 (the styled blobs) and
+// 0.021 (the white ramp, opacity rising over the whole range) on Debian 12's Mesa. The bounds
+// are those figures with a quarter to spare. Shading (gradients), empty-space skipping (brick
+// ranges in data units) and the default white ramp (the value range) are all exercised.
+TEST(VolumeNativeVoxels, EightAndSixteenBitsRenderTheFloatImageFromFewerBytes) {
+    Camera camera = perspective({1.0, 0.7, 7.0}, 0.1);
+    camera.to = glm::dvec3(0.0);
+    struct Case {
+        const char* name;
+        double top;  // the largest value
+        VoxelFormat format;
+        std::size_t bytesPerVoxel;
+        double styledBound, rampBound;
+    };
+    for (const Case c : {Case{"uint8", 255.0, VoxelFormat::UInt8, 1, 0.0042, 0.026},
+                         Case{"uint16", 4095.0, VoxelFormat::UInt16, 2, 2e-6, 2e-6}}) {
+        SCOPED_TRACE(c.name);
+        auto f =
+            makeVolume({48, 40, 36}, glm::dvec3(-2.4), glm::dvec3(0.1), [&](int i, int j, int k) {
+                const glm::dvec3 p(i, j, k);
+                const auto blob = [&](glm::dvec3 m, double r) {
+                    return std::exp(-glm::dot(p - m, p - m) / (r * r));
+                };
+                return float(std::round(
+                    c.top * (0.7 * blob({14, 20, 20}, 7.0) + 0.3 * blob({34, 24, 12}, 5.0))));
+            });
+        for (const bool withStyle : {true, false}) {
+            if (withStyle) {
+                auto style = std::make_shared<VolumeStyle>();
+                style->transferFunction.range = {0.0, c.top};
+                style->transferFunction.points = {{0.25 * c.top, {0.9, 0.6, 0.2, 0.0}},
+                                                  {c.top, {1.0, 0.9, 0.8, 0.5}}};
+                style->samplingRate = 2.0;
+                style->shading = true;
+                f->style = style;
+            } else {
+                f->style = nullptr;  // the white ramp over the value range
+            }
+            const auto native = c.format == VoxelFormat::UInt8
+                                    ? stored<std::uint8_t>(*f, c.format)
+                                    : stored<std::uint16_t>(*f, c.format);
+            VolumeScene scene(0, 1);
+            scene.setCamera(camera, {40, 32});
+            scene.setVolume(0, f);
+            const Image asFloat = scene.render();
+            const Json floatStats = scene.compose().statistics();
+            scene.setVolume(0, native);
+            const Image& asStored = scene.render();
+            const Json storedStats = scene.compose().statistics();
+            const std::size_t voxels = f->voxelCount();
+            EXPECT_EQ(floatStats["volumeTextureBytes"], 4 * voxels);
+            EXPECT_EQ(storedStats["volumeTextureBytes"], c.bytesPerVoxel * voxels);
+            double worst = 0.0;
+            for (std::size_t i = 0; i < asFloat.color.size(); ++i) {
+                for (int k = 0; k < 4; ++k) {
+                    worst = std::max(worst, std::abs(double(asFloat.color[i][k]) -
+                                                     double(asStored.color[i][k])));
+                }
+            }
+            std::cout << c.name << (withStyle ? " styled" : " white ramp")
+                      << ": largest difference " << worst << "\n";
+            EXPECT_LT(worst, withStyle ? c.styledBound : c.rampBound) << "style " << withStyle;
+            EXPECT_GT(maxError(asFloat, scene.background()), 0.05);  // the volume shows
+            EXPECT_EQ(storedStats["volumeSkippedSteps"].get<double>() > 0,
+                      floatStats["volumeSkippedSteps"].get<double>() > 0);
+        }
+    }
 }
 
 TEST(VolumeStyles, AtMostEightVolumes) {
