@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "core/logging.h"
 #include "core/strings.h"
+#include "gl/state.h"
 #include "glsl/raycast/raycast_constants.h"
 #include "glsl/util/bindings.h"
 #include "render/camera_frame.h"
@@ -314,6 +315,63 @@ void VolumeRaycaster::uploadFloat(GpuVolume& g, const Volume& v, const std::stri
         g, [&](std::size_t i) { return values[i]; }, [&](std::size_t i) { return finite[i] != 0; });
 }
 
+// One brick of a volume: the index points it casts (boxes of neighbouring bricks share a face)
+// and the voxels its texture holds (the box with kGhostVoxels around it, inside the crop).
+struct VolumeRaycaster::BrickRange {
+    glm::ivec3 boxLo, boxHi, textureLo, textureHi;
+};
+
+// The bricks of the voxels [lo, hi]: halved along their longest axis until every texture is at
+// most `maxAxis` voxels long on each axis and `maxBytes` large. Throws Error naming `who` when
+// a brick cannot be split further.
+std::vector<VolumeRaycaster::BrickRange> VolumeRaycaster::volumeBricks(glm::ivec3 lo, glm::ivec3 hi,
+                                                                       int maxAxis, double maxBytes,
+                                                                       double bytesPerVoxel,
+                                                                       const std::string& who) {
+    const int ghost = kGhostVoxels;
+    const auto texture = [&](BrickRange& b) {
+        b.textureLo = glm::max(lo, b.boxLo - ghost);
+        b.textureHi = glm::min(hi, b.boxHi + ghost);
+    };
+    const auto fits = [&](const BrickRange& b) {
+        const glm::ivec3 e = b.textureHi - b.textureLo + 1;
+        return e.x <= maxAxis && e.y <= maxAxis && e.z <= maxAxis &&
+               double(e.x) * e.y * e.z * bytesPerVoxel <= maxBytes;
+    };
+    std::vector<BrickRange> done, todo(1);
+    todo[0].boxLo = lo;
+    todo[0].boxHi = hi;
+    texture(todo[0]);
+    while (!todo.empty()) {
+        BrickRange b = todo.back();
+        todo.pop_back();
+        if (fits(b)) {
+            done.push_back(b);
+            continue;
+        }
+        const glm::ivec3 extent = b.boxHi - b.boxLo;
+        const int a = extent.x >= extent.y && extent.x >= extent.z ? 0
+                      : extent.y >= extent.z                       ? 1
+                                                                   : 2;
+        if (extent[a] < 2 || done.size() + todo.size() >= STRATA_MAX_VOLUMES) {
+            throw Error(who + ": cannot split the volume into bricks of at most " +
+                        std::to_string(maxAxis) + " voxels per axis and " +
+                        formatNumber(maxBytes / (1024.0 * 1024.0)) + " MiB (at most " +
+                        std::to_string(STRATA_MAX_VOLUMES) +
+                        " bricks and volumes are cast together; raise brickMegabytes)");
+        }
+        BrickRange first = b, second = b;
+        const int middle = (b.boxLo[a] + b.boxHi[a]) / 2;
+        first.boxHi[a] = middle;
+        second.boxLo[a] = middle;
+        texture(first);
+        texture(second);
+        todo.push_back(second);
+        todo.push_back(first);
+    }
+    return done;
+}
+
 VolumeRaycaster::VolumeRaycaster() = default;
 VolumeRaycaster::~VolumeRaycaster() = default;
 
@@ -402,11 +460,37 @@ void VolumeRaycaster::prepare(const std::vector<RaycastInput>& inputs, const std
         clipBoxVoxels(v, clipBox, kGhostVoxels, cropLo, cropHi);
         if (glm::any(glm::greaterThan(cropLo, cropHi)))
             continue;  // outside the clip box: nothing of it is cast
-        GpuVolume& g = upload(input, scalar, cropLo, cropHi, who);
+        const bool native = v.components == 1 && scalar == VolumeStyle::Scalar::Value &&
+                            v.format != VoxelFormat::Float32;
+        const std::vector<BrickRange> bricks =
+            volumeBricks(cropLo, cropHi, gl::max3DTextureSize(), brickBudget_,
+                         native ? double(voxelFormatBytes(v.format)) : 4.0, vwho);
+        for (std::size_t b = 0; b < bricks.size(); ++b)
+            addBrick(input, scalar, bricks[b], b, who);
+    }
+    finishPrepare(who);
+}
+
+void VolumeRaycaster::addBrick(const RaycastInput& input, VolumeStyle::Scalar scalar,
+                               const BrickRange& brick, std::size_t index, const std::string& who) {
+    const Volume& v = *input.volume;
+    {
+        GpuVolume& g = upload(input, scalar, brick.textureLo, brick.textureHi, who);
         g.used = true;
-        nonFinite_ += g.nonFinite;
+        if (index == 0)
+            nonFinite_ += g.nonFinite;
         FrameVolume f{&g, input.volume, v.style ? *v.style : defaultVolumeStyle(g.range),
                       input.source, 0};
+        // The index points it casts, in its texture's index; an axis with a single sample is a
+        // slab one spacing thick.
+        for (int a = 0; a < 3; ++a) {
+            f.boxLo[a] = float(brick.boxLo[a] - brick.textureLo[a]);
+            f.boxHi[a] = float(brick.boxHi[a] - brick.textureLo[a]);
+            if (v.dimensions[a] == 1) {
+                f.boxLo[a] = -0.5f;
+                f.boxHi[a] = 0.5f;
+            }
+        }
         // The canonical order: by everything that makes the volume look as it does.
         ContentHash key;
         key.add(g.hash);
@@ -425,9 +509,14 @@ void VolumeRaycaster::prepare(const std::vector<RaycastInput>& inputs, const std
         for (int c = 0; c < 4; ++c)
             for (int r = 0; r < 4; ++r)
                 key.add(m[c][r]);
+        key.add(static_cast<std::uint64_t>(index));
         f.orderKey = key.value();
+        f.brick = index;
         frame_.push_back(std::move(f));
     }
+}
+
+void VolumeRaycaster::finishPrepare(const std::string& who) {
     std::erase_if(cache_, [](const auto& g) { return !g->used; });
     if (frame_.size() > STRATA_MAX_VOLUMES) {
         throw Error(who + ": " + std::to_string(frame_.size()) + " volumes connected, at most " +
@@ -460,14 +549,7 @@ void VolumeRaycaster::prepare(const std::vector<RaycastInput>& inputs, const std
         // A cropped volume's index 0 is voxel cropLo of the whole one.
         p.worldToIndex = glm::mat4(glm::translate(glm::dmat4(1.0), -glm::dvec3(g.cropLo)) *
                                    glm::inverse(v.indexToWorld()));
-        glm::vec3 lo(0.0f), hi;
-        for (int a = 0; a < 3; ++a) {
-            hi[a] = float(g.dims[a] - 1);
-            if (v.dimensions[a] == 1) {
-                lo[a] = -0.5f;
-                hi[a] = 0.5f;
-            }
-        }
+        const glm::vec3 lo = f.boxLo, hi = f.boxHi;
         p.boxMin = glm::vec4(lo, float(h / f.style.samplingRate));
         p.boxMax = glm::vec4(hi, float(f.style.opacityScale / h));
         p.invDims = glm::vec4(1.0f / glm::vec3(g.dims), (float(i) + 0.5f) / float(n));
@@ -558,7 +640,10 @@ void VolumeRaycaster::bind(const gl::Program& program, const FragmentList& list,
 
 Json VolumeRaycaster::statistics() const {
     Json j = Json::object();
-    j["volumes"] = frame_.size();
+    // Volumes cast, and the bricks they were split into (one each when none was split).
+    j["volumes"] = std::count_if(frame_.begin(), frame_.end(),
+                                 [](const FrameVolume& f) { return f.brick == 0; });
+    j["volumeBricks"] = frame_.size();
     j["volumeUploads"] = uploads_;
     j["nonFiniteVoxels"] = nonFinite_;
     std::size_t bytes = 0;

@@ -39,8 +39,16 @@ public:
     // With a clip box (the fragment list's clipBox; empty: none) each volume is cropped before
     // upload to the voxels the rays inside the box can read: the box's index-space bounds plus
     // kGhostVoxels on each side; a volume the box does not reach is not cast at all.
+    //
+    // A volume whose texture would be longer than the GPU's largest 3D texture on an axis, or
+    // larger than the brick budget, is split into bricks: boxes of index points that share their
+    // faces, each uploaded with kGhostVoxels on every side (so interpolation and gradients at a
+    // face read the neighbour's voxels) and cast as a volume of its own over its box only. The
+    // bricks of a volume count against STRATA_MAX_VOLUMES.
     void prepare(const std::vector<RaycastInput>& inputs, const std::string& who,
                  const Bounds& clipBox = {});
+    // The largest texture of one brick, in bytes (HybridCompositor's brickMegabytes).
+    void setBrickBudget(double bytes) { brickBudget_ = bytes; }
     // Volumes the next pass casts; 0 means the resolve pass has no ray-casting code at all.
     int count() const { return static_cast<int>(frame_.size()); }
     // Binds textures, the uniform block and the buffers at their STRATA_* points, clears the
@@ -67,9 +75,18 @@ private:
         VolumeStyle style;
         std::string source;
         std::uint64_t orderKey;
+        glm::vec3 boxLo{0.0f}, boxHi{0.0f};  // the index points cast, in the texture's index
+        std::size_t brick = 0;               // which brick of its volume
     };
     GpuVolume& upload(const RaycastInput& input, VolumeStyle::Scalar scalar, glm::ivec3 cropLo,
                       glm::ivec3 cropHi, const std::string& who);
+    struct BrickRange;
+    static std::vector<BrickRange> volumeBricks(glm::ivec3 lo, glm::ivec3 hi, int maxAxis,
+                                                double maxBytes, double bytesPerVoxel,
+                                                const std::string& who);
+    void addBrick(const RaycastInput& input, VolumeStyle::Scalar scalar, const BrickRange& brick,
+                  std::size_t index, const std::string& who);
+    void finishPrepare(const std::string& who);
     template <class T>
     static void uploadNative(GpuVolume& g, const Volume& v, GLenum internalFormat, GLenum type);
     static void uploadFloat(GpuVolume& g, const Volume& v, const std::string& who);
@@ -84,6 +101,7 @@ private:
     gl::Buffer counters_;
     std::set<std::string> warned_;  // sources already warned about (empty volumes)
     int uploads_ = 0;
+    double brickBudget_ = 2048.0 * 1024 * 1024;
     std::size_t nonFinite_ = 0;
 };
 

@@ -70,6 +70,10 @@ HybridCompositor::HybridCompositor(std::string identifier)
                           "Skip ray steps in bricks of 4^3 voxels whose values all map to "
                           "opacity 0 (the image does not change)",
                           InvalidationLevel::Resources),
+      brickMegabytes_("brickMegabytes", "Brick budget (MiB)", 2048.0, 0.001, 1e9,
+                      "Largest GPU texture of one volume, MiB: a larger volume, or one longer "
+                      "than the GPU's largest 3D texture on an axis, is split into bricks cast "
+                      "together (at most 8 bricks and volumes in all)"),
       complexityMap_("complexityMap", "Depth complexity map",
                      colorMapTransferFunction("magma", {0.0, 16.0}, {}),
                      "Colours of the depthComplexity output by fragments per pixel, over a fixed "
@@ -93,6 +97,7 @@ HybridCompositor::HybridCompositor(std::string identifier)
     addProperty(jitterSeed_);
     addProperty(stepSplitting_);
     addProperty(emptySpaceSkipping_);
+    addProperty(brickMegabytes_);
     addProperty(complexityMap_);
     addPort(fragments_);
     addPort(volumes_);
@@ -368,6 +373,7 @@ const gl::Program& HybridCompositor::prepareResolve(const FragmentList& list,
             volumes.push_back({std::move(v), outport->path()});
         }
     }
+    raycaster_.setBrickBudget(brickMegabytes_.get() * 1024.0 * 1024.0);
     raycaster_.prepare(volumes, "HybridCompositor '" + identifier() + "'", list.clipBox);
     if (frame.deep)
         checkDeep(list);

@@ -115,6 +115,7 @@ private:
     IntProperty jitterSeed_;
     BoolProperty stepSplitting_;
     BoolProperty emptySpaceSkipping_;
+    FloatProperty brickMegabytes_;
     TransferFunctionProperty complexityMap_;
     FragmentListInport fragments_;
     VolumeMultiInport volumes_;

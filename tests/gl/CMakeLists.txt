@@ -40,7 +40,8 @@ gtest_discover_tests(strata_charge_volume_tests DISCOVERY_TIMEOUT 60 PROPERTIES 
 
 # `strata run` on real scenes under hostile conditions: a full disk, a long orbit's memory.
 add_executable(strata_cli_render_tests test_cli_render.cpp)
-target_link_libraries(strata_cli_render_tests PRIVATE strata_core strata_warnings GTest::gtest_main)
+target_link_libraries(strata_cli_render_tests PRIVATE strata_core strata_io strata_warnings
+                                                      GTest::gtest_main)
 target_include_directories(strata_cli_render_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(strata_cli_render_tests PRIVATE
     STRATA_EXECUTABLE="$<TARGET_FILE:strata>"

@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "core/json_format.h"
+#include "io/image_io.h"
 
 namespace {
 
@@ -72,6 +73,45 @@ TEST_F(CliRenderTest, FullDiskFailsTheRunAndKeepsThePreviousImage) {
     EXPECT_TRUE(readFile(image) == "the previous image") << "the previous image was replaced";
     for (const auto& entry : fs::directory_iterator(out)) {
         EXPECT_EQ(entry.path(), image) << "left behind: " << entry.path();
+    }
+}
+
+// Forcing bricks on a shipped workspace: the heart's LIC volume (5.2 MB of texture) in two and
+// in four bricks. Bricks split ray steps at their shared faces, so the image changes only where
+// a face splits a step, by the midpoint rule's error there: measured 0.0051 (two bricks) and
+// 0.0072 (four), on 5 and 9 of 19 200 pixels above 1e-3. The bound is 0.01.
+TEST_F(CliRenderTest, BricksChangeTheHeartOnlyWhereTheirFacesSplitSteps) {
+    const auto render = [&](const std::string& budget) {
+        const fs::path out = dir_ / ("bricks" + budget);
+        const Result r = runStrata("run " + workspace("heart.json") +
+                                   " --size 160x120 --set heart.format=exr --set "
+                                   "compose.brickMegabytes=" +
+                                   budget + " --output " + out.string() + " --stats " +
+                                   (out / "stats.json").string());
+        EXPECT_EQ(r.exitCode, 0) << r.output;
+        const strata::Json stats = strata::Json::parse(readFile(out / "stats.json"));
+        std::size_t bricks = 0;
+        for (const auto& p : stats["run"]["ran"]) {
+            if (p.contains("statistics") && p["statistics"].contains("volumeBricks"))
+                bricks = p["statistics"]["volumeBricks"].get<std::size_t>();
+        }
+        return std::make_pair(strata::readImage((out / "heart.exr").string()), bricks);
+    };
+    const auto [whole, one] = render("2048");
+    EXPECT_EQ(one, 1u);
+    for (const auto& [budget, count] :
+         std::vector<std::pair<std::string, std::size_t>>{{"3", 2}, {"1.5", 4}}) {
+        const auto [bricked, bricks] = render(budget);
+        EXPECT_EQ(bricks, count) << budget;
+        ASSERT_EQ(bricked.color.size(), whole.color.size());
+        double worst = 0.0;
+        for (std::size_t i = 0; i < whole.color.size(); ++i) {
+            for (int k = 0; k < 4; ++k) {
+                worst = std::max(worst,
+                                 std::abs(double(whole.color[i][k]) - double(bricked.color[i][k])));
+            }
+        }
+        EXPECT_LT(worst, 0.01) << budget << " MiB";
     }
 }
 

@@ -20,6 +20,7 @@
 #include "gl/context.h"
 #include "gl/shader.h"
 #include "gl/shader_source.h"
+#include "gl/state.h"
 #include "processors/volume/volume_appearance.h"
 #include "render/volume_raycaster.h"
 #include "volume_fixture.h"
@@ -1146,6 +1147,115 @@ TEST(VolumeNativeVoxels, EightAndSixteenBitsRenderTheFloatImageFromFewerBytes) {
                       floatStats["volumeSkippedSteps"].get<double>() > 0);
         }
     }
+}
+
+// ---- Bricks ----------------------------------------------------------------------------------
+
+// The voxels x0 .. x1 (inclusive) of `v`, as a volume of their own in the same place.
+std::shared_ptr<Volume> slabOf(const Volume& v, int x0, int x1) {
+    const float* all = reinterpret_cast<const float*>(v.bytes.data());
+    auto part = makeVolume({x1 - x0 + 1, v.dimensions.y, v.dimensions.z},
+                           v.origin + glm::dvec3(x0 * v.spacing.x, 0.0, 0.0), v.spacing,
+                           [&](int i, int j, int k) {
+                               return all[(std::size_t(k) * v.dimensions.y + j) * v.dimensions.x +
+                                          std::size_t(i + x0)];
+                           });
+    part->style = v.style;
+    return part;
+}
+
+double largestDifference(const Image& a, const Image& b) {
+    double worst = 0.0;
+    for (std::size_t i = 0; i < a.color.size(); ++i)
+        for (int k = 0; k < 4; ++k)
+            worst = std::max(worst, std::abs(double(a.color[i][k]) - double(b.color[i][k])));
+    return worst;
+}
+
+std::shared_ptr<Volume> brickTestVolume(glm::ivec3 dims, glm::dvec3 spacing, bool shading) {
+    auto v = makeVolume(dims, glm::dvec3(-2.4, -2.0, -1.8), spacing, [&](int i, int j, int k) {
+        const glm::dvec3 p = glm::dvec3(i, j, k) / glm::dvec3(dims - 1);
+        return float(std::exp(-8.0 * glm::dot(p - 0.45, p - 0.45)) + 0.3 * p.x);
+    });
+    auto style = std::make_shared<VolumeStyle>();
+    style->transferFunction.range = {0.0, 1.3};
+    style->transferFunction.points = {{0.3, {0.9, 0.6, 0.2, 0.0}}, {1.3, {1.0, 0.9, 0.8, 0.4}}};
+    style->samplingRate = 2.0;
+    style->shading = shading;
+    return styled(v, style);
+}
+
+// A volume over the brick budget is cast as bricks: here two, boxes sharing the plane x = 23.
+// Without shading they are the two halves of the volume cast as two volumes (what a user would
+// do by hand), up to float rounding of the texture coordinates. With shading the bricks' ghost
+// voxels keep the gradient at the shared plane what the whole volume gives; the image differs
+// from the unsplit one only where the plane splits a ray step (step splitting at every
+// volume's entry and exit), by the midpoint rule's error there: measured 1.3e-5 here (and up to
+// 0.0072 on the heart's LIC, CliRenderTest.BricksChangeTheHeartOnlyWhereTheirFacesSplitSteps).
+TEST(VolumeBricks, TwoBricksAreTheTwoHalvesCastTogether) {
+    Camera camera = perspective({1.0, 0.7, 7.0}, 0.1);
+    camera.to = glm::dvec3(0.0);
+    for (const bool shading : {false, true}) {
+        SCOPED_TRACE(shading ? "shading" : "no shading");
+        const auto whole = brickTestVolume({48, 40, 36}, glm::dvec3(0.1), shading);
+        VolumeScene scene(0, 1);
+        scene.setCamera(camera, {40, 32});
+        scene.setVolume(0, whole);
+        const Image unsplit = scene.render();
+        EXPECT_EQ(scene.compose().statistics()["volumeBricks"], 1);
+        // 48 x 40 x 36 floats are 0.26 MiB; two bricks of 26 and 27 voxels along x fit 0.2.
+        VolumeScene::set(scene.compose(), "brickMegabytes", 0.2);
+        const Image bricked = scene.render();
+        const Json stats = scene.compose().statistics();
+        EXPECT_EQ(stats["volumes"], 1);
+        EXPECT_EQ(stats["volumeBricks"], 2);
+        EXPECT_EQ(stats["volumeTextureBytes"], (26 + 27) * 40 * 36 * 4);
+        VolumeScene two(0, 2);
+        two.setCamera(camera, {40, 32});
+        two.setVolume(0, slabOf(*whole, 0, 23));
+        two.setVolume(1, slabOf(*whole, 23, 47));
+        const Image halves = two.render();
+        const double toHalves = largestDifference(bricked, halves);
+        const double toUnsplit = largestDifference(bricked, unsplit);
+        std::cout << (shading ? "shading" : "no shading") << ": bricks vs halves " << toHalves
+                  << ", bricks vs the unsplit volume " << toUnsplit << "\n";
+        if (!shading)
+            EXPECT_LT(toHalves, 1e-5);
+        EXPECT_LT(toUnsplit, 5e-5);
+        EXPECT_GT(maxError(unsplit, scene.background()), 0.05);
+    }
+}
+
+// A volume longer than the GPU's largest 3D texture (2048 on llvmpipe) renders, as bricks, and
+// is the two halves cast as two volumes; before bricks it could not be uploaded at all.
+TEST(VolumeBricks, LongerThanTheLargestTextureRendersAsBricks) {
+    VolumeScene scene(0, 1);
+    scene.setCamera(orthoCamera(), {24, 8});
+    gl::Context::shared();  // for the limit
+    const int longest = gl::max3DTextureSize() + 10;
+    const double spacing = 4.0 / (longest - 1);
+    auto v = brickTestVolume({longest, 3, 3}, {spacing, 1.0, 1.0}, false);
+    v->origin = glm::dvec3(-2.0, -1.0, -1.0);
+    scene.setVolume(0, v);
+    const Image bricked = scene.render();
+    EXPECT_EQ(scene.compose().statistics()["volumeBricks"], 2);
+    const int middle = (longest - 1) / 2;
+    VolumeScene two(0, 2);
+    two.setCamera(orthoCamera(), {24, 8});
+    two.setVolume(0, slabOf(*v, 0, middle));
+    two.setVolume(1, slabOf(*v, middle, longest - 1));
+    const Image halves = two.render();
+    EXPECT_LT(largestDifference(bricked, halves), 1e-5);
+    EXPECT_GT(maxError(bricked, scene.background()), 0.05);
+    // A budget no eight bricks can meet is refused, naming the volume and the property.
+    VolumeScene::set(scene.compose(), "brickMegabytes", 0.001);
+    EXPECT_EQ(renderError(scene),
+              "processor 'compose' (HybridCompositor) failed: HybridCompositor 'compose': "
+              "volume 'v0.volume': cannot split the volume into "
+              "bricks of at most " +
+                  std::to_string(gl::max3DTextureSize()) +
+                  " voxels per axis and 0.001 MiB (at most 8 bricks and volumes are cast "
+                  "together; raise brickMegabytes)");
 }
 
 TEST(VolumeStyles, AtMostEightVolumes) {
