@@ -82,8 +82,8 @@ void marchVolumes(const bool shadedLoop, ViewRay ray, float dt, float jitter, fl
         // No `continue` in these loops over the volumes: with one, llvmpipe's code for the
         // step took 1.7 times as long.
         for (int i = 0; i < STRATA_VOLUMES; ++i) {
-            if (inVolume[i]) {
-                vec3 index = indexOrigin[i] + tMid * indexDir[i];
+            vec3 index = indexOrigin[i] + tMid * indexDir[i];
+            if (inVolume[i] && sampledHere(i, index)) {
                 vec4 c = classify(i, index);
                 float ti = opticalDepth(c.a, len * rate[i]);
                 vec3 rgb = c.rgb;

@@ -32,6 +32,12 @@ struct VolumeParams {
     uvec4 flags;        // x: shading on; y: the texture's g channel says which voxels are finite
     vec4 occupiedMin;   // xyz: index box of the non-empty bricks (empty box: none)
     vec4 occupiedMax;
+    // flags.z != 0: one brick of a split volume. Its events (boxMin, boxMax) are the whole
+    // volume's, so a shared face splits no step, and a step samples it only where the midpoint
+    // lies in its own box [ownMin, ownMax) (outer faces pushed out by one, so the volume's own
+    // box decides there).
+    vec4 ownMin;
+    vec4 ownMax;
 };
 
 layout(std140, binding = STRATA_UNIFORMS_VOLUMES) uniform VolumeBlock {
@@ -166,6 +172,12 @@ float volumeValue(int i, vec3 tc, out float finite) {
     }
     finite = s.g;
     return s.g > 0.0 ? s.r / s.g : 0.0;
+}
+
+bool sampledHere(int i, vec3 index) {
+    return volumeParams[i].flags.z == 0u ||
+           (all(greaterThanEqual(index, volumeParams[i].ownMin.xyz)) &&
+            all(lessThan(index, volumeParams[i].ownMax.xyz)));
 }
 
 vec3 textureCoordinate(int i, vec3 index) { return (index + 0.5) * volumeParams[i].invDims.xyz; }

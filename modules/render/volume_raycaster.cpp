@@ -30,8 +30,10 @@ struct VolumeParamsGpu {
     glm::uvec4 flags;
     glm::vec4 occupiedMin;
     glm::vec4 occupiedMax;
+    glm::vec4 ownMin;
+    glm::vec4 ownMax;
 };
-static_assert(sizeof(VolumeParamsGpu) == 192, "std140 layout of VolumeParams");
+static_assert(sizeof(VolumeParamsGpu) == 224, "std140 layout of VolumeParams");
 
 std::uint64_t contentHash(const Volume& v) {
     ContentHash h;
@@ -319,6 +321,8 @@ void VolumeRaycaster::uploadFloat(GpuVolume& g, const Volume& v, const std::stri
 // and the voxels its texture holds (the box with kGhostVoxels around it, inside the crop).
 struct VolumeRaycaster::BrickRange {
     glm::ivec3 boxLo, boxHi, textureLo, textureHi;
+    glm::ivec3 cropLo, cropHi;  // the whole volume's voxels that are cast
+    bool split = false;         // one of several bricks
 };
 
 // The bricks of the voxels [lo, hi]: halved along their longest axis until every texture is at
@@ -368,6 +372,11 @@ std::vector<VolumeRaycaster::BrickRange> VolumeRaycaster::volumeBricks(glm::ivec
         texture(second);
         todo.push_back(second);
         todo.push_back(first);
+    }
+    for (BrickRange& b : done) {
+        b.cropLo = lo;
+        b.cropHi = hi;
+        b.split = done.size() > 1;
     }
     return done;
 }
@@ -481,14 +490,22 @@ void VolumeRaycaster::addBrick(const RaycastInput& input, VolumeStyle::Scalar sc
             nonFinite_ += g.nonFinite;
         FrameVolume f{&g, input.volume, v.style ? *v.style : defaultVolumeStyle(g.range),
                       input.source, 0};
-        // The index points it casts, in its texture's index; an axis with a single sample is a
-        // slab one spacing thick.
+        // The index points the whole volume casts (its events) and those this brick samples,
+        // in its texture's index; an axis with a single sample is a slab one spacing thick.
+        f.split = brick.split;
         for (int a = 0; a < 3; ++a) {
-            f.boxLo[a] = float(brick.boxLo[a] - brick.textureLo[a]);
-            f.boxHi[a] = float(brick.boxHi[a] - brick.textureLo[a]);
+            const float origin = float(brick.textureLo[a]);
+            f.boxLo[a] = float(brick.cropLo[a]) - origin;
+            f.boxHi[a] = float(brick.cropHi[a]) - origin;
+            f.ownLo[a] = brick.boxLo[a] == brick.cropLo[a] ? f.boxLo[a] - 1.0f
+                                                           : float(brick.boxLo[a]) - origin;
+            f.ownHi[a] = brick.boxHi[a] == brick.cropHi[a] ? f.boxHi[a] + 1.0f
+                                                           : float(brick.boxHi[a]) - origin;
             if (v.dimensions[a] == 1) {
                 f.boxLo[a] = -0.5f;
                 f.boxHi[a] = 0.5f;
+                f.ownLo[a] = -1.5f;
+                f.ownHi[a] = 1.5f;
             }
         }
         // The canonical order: by everything that makes the volume look as it does.
@@ -550,13 +567,16 @@ void VolumeRaycaster::finishPrepare(const std::string& who) {
         p.worldToIndex = glm::mat4(glm::translate(glm::dmat4(1.0), -glm::dvec3(g.cropLo)) *
                                    glm::inverse(v.indexToWorld()));
         const glm::vec3 lo = f.boxLo, hi = f.boxHi;
+        p.ownMin = glm::vec4(f.ownLo, 0.0f);
+        p.ownMax = glm::vec4(f.ownHi, 0.0f);
         p.boxMin = glm::vec4(lo, float(h / f.style.samplingRate));
         p.boxMax = glm::vec4(hi, float(f.style.opacityScale / h));
         p.invDims = glm::vec4(1.0f / glm::vec3(g.dims), (float(i) + 0.5f) / float(n));
         // In texel units: value = texel * valueScale (1 for float textures).
         p.lookup = glm::vec4(float(tf.range.x / g.valueScale),
                              float(g.valueScale / (tf.range.y - tf.range.x)), 0.0f, 0.0f);
-        p.flags = glm::uvec4(f.style.shading ? 1u : 0u, g.validity ? 1u : 0u, 0u, 0u);
+        p.flags =
+            glm::uvec4(f.style.shading ? 1u : 0u, g.validity ? 1u : 0u, f.split ? 1u : 0u, 0u);
 
         // A brick is empty when every table entry its value range can reach, one entry either
         // side for the filtering's rounding, has opacity 0.
@@ -589,14 +609,14 @@ void VolumeRaycaster::finishPrepare(const std::string& who) {
             }
         }
         // The index box of the non-empty bricks (brick b spans [b B, (b + 1) B]; the first and
-        // last bricks of an axis reach past the volume's box, as in brickExit), or an empty box.
+        // last bricks of an axis reach past the volume's box, as in brickExit, or to the face
+        // this brick of a split volume shares), or an empty box.
         if (occupiedHi.x >= 0) {
             glm::vec3 bl, bh;
             for (int a = 0; a < 3; ++a) {
-                bl[a] =
-                    occupiedLo[a] == 0 ? lo[a] - 1.0f : float(occupiedLo[a] * STRATA_BRICK_SIZE);
+                bl[a] = occupiedLo[a] == 0 ? f.ownLo[a] : float(occupiedLo[a] * STRATA_BRICK_SIZE);
                 bh[a] = occupiedHi[a] == g.bricks[a] - 1
-                            ? hi[a] + 1.0f
+                            ? f.ownHi[a]
                             : float((occupiedHi[a] + 1) * STRATA_BRICK_SIZE);
             }
             p.occupiedMin = glm::vec4(bl, 0.0f);

@@ -77,6 +77,8 @@ private:
         std::uint64_t orderKey;
         glm::vec3 boxLo{0.0f}, boxHi{0.0f};  // the index points cast, in the texture's index
         std::size_t brick = 0;               // which brick of its volume
+        bool split = false;                  // one of several bricks
+        glm::vec3 ownLo{0.0f}, ownHi{0.0f};  // the index points it samples (volumes.glsl)
     };
     GpuVolume& upload(const RaycastInput& input, VolumeStyle::Scalar scalar, glm::ivec3 cropLo,
                       glm::ivec3 cropHi, const std::string& who);

@@ -77,10 +77,10 @@ TEST_F(CliRenderTest, FullDiskFailsTheRunAndKeepsThePreviousImage) {
 }
 
 // Forcing bricks on a shipped workspace: the heart's LIC volume (5.2 MB of texture) in two and
-// in four bricks. Bricks split ray steps at their shared faces, so the image changes only where
-// a face splits a step, by the midpoint rule's error there: measured 0.0051 (two bricks) and
-// 0.0072 (four), on 5 and 9 of 19 200 pixels above 1e-3. The bound is 0.01.
-TEST_F(CliRenderTest, BricksChangeTheHeartOnlyWhereTheirFacesSplitSteps) {
+// in four bricks. A split volume's bricks share its events, so no face splits a step and the
+// image is the unsplit one up to float rounding of the bricks' texture coordinates: measured
+// 2.5e-6 (two bricks) and 4.2e-6 (four). The bound is 2e-5.
+TEST_F(CliRenderTest, BricksLeaveTheHeartAsItWas) {
     const auto render = [&](const std::string& budget) {
         const fs::path out = dir_ / ("bricks" + budget);
         const Result r = runStrata("run " + workspace("heart.json") +
@@ -111,7 +111,7 @@ TEST_F(CliRenderTest, BricksChangeTheHeartOnlyWhereTheirFacesSplitSteps) {
                                  std::abs(double(whole.color[i][k]) - double(bricked.color[i][k])));
             }
         }
-        EXPECT_LT(worst, 0.01) << budget << " MiB";
+        EXPECT_LT(worst, 2e-5) << budget << " MiB";
     }
 }
 

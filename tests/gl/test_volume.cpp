@@ -1186,12 +1186,12 @@ std::shared_ptr<Volume> brickTestVolume(glm::ivec3 dims, glm::dvec3 spacing, boo
 }
 
 // A volume over the brick budget is cast as bricks: here two, boxes sharing the plane x = 23.
-// Without shading they are the two halves of the volume cast as two volumes (what a user would
-// do by hand), up to float rounding of the texture coordinates. With shading the bricks' ghost
-// voxels keep the gradient at the shared plane what the whole volume gives; the image differs
-// from the unsplit one only where the plane splits a ray step (step splitting at every
-// volume's entry and exit), by the midpoint rule's error there: measured 1.3e-5 here (and up to
-// 0.0072 on the heart's LIC, CliRenderTest.BricksChangeTheHeartOnlyWhereTheirFacesSplitSteps).
+// The bricks share the whole volume's events, and a step samples the brick its midpoint is in,
+// with ghost voxels keeping interpolation and gradients at the plane what the whole volume
+// gives: the image is the unsplit one up to float rounding of the texture coordinates
+// (measured 4.2e-7 without shading, 3.6e-7 with). The two halves cast as two volumes by hand
+// differ by more, since their entries and exits split the steps at the plane (1.3e-5 without
+// shading; with shading their gradients at the plane are one-sided, 0.0042).
 TEST(VolumeBricks, TwoBricksAreTheTwoHalvesCastTogether) {
     Camera camera = perspective({1.0, 0.7, 7.0}, 0.1);
     camera.to = glm::dvec3(0.0);
@@ -1219,9 +1219,10 @@ TEST(VolumeBricks, TwoBricksAreTheTwoHalvesCastTogether) {
         const double toUnsplit = largestDifference(bricked, unsplit);
         std::cout << (shading ? "shading" : "no shading") << ": bricks vs halves " << toHalves
                   << ", bricks vs the unsplit volume " << toUnsplit << "\n";
-        if (!shading)
-            EXPECT_LT(toHalves, 1e-5);
-        EXPECT_LT(toUnsplit, 5e-5);
+        EXPECT_LT(toUnsplit, 1e-5);
+        if (!shading) {
+            EXPECT_LT(toHalves, 5e-5);
+        }
         EXPECT_GT(maxError(unsplit, scene.background()), 0.05);
     }
 }
