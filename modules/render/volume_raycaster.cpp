@@ -92,27 +92,35 @@ void checkSampledScalar(const Volume& volume, VolumeStyle::Scalar scalar, const 
     }
 }
 
+namespace {
+
+// The sampled scalar of voxel v (sampledScalars' value), computed where it is needed, so that a
+// brick of a large volume converts only its own voxels.
+float sampledScalar(const Volume& volume, VolumeStyle::Scalar scalar, std::size_t v) {
+    const std::size_t c = static_cast<std::size_t>(volume.components);
+    if (scalar == VolumeStyle::Scalar::Magnitude) {
+        double sum = 0;
+        for (std::size_t k = 0; k < c; ++k) {
+            const double x = component(volume, v * c + k);
+            sum += x * x;
+        }
+        return static_cast<float>(std::sqrt(sum));
+    }
+    const std::size_t pick = scalar == VolumeStyle::Scalar::Y   ? 1
+                             : scalar == VolumeStyle::Scalar::Z ? 2
+                                                                : 0;
+    return static_cast<float>(component(volume, v * c + pick));
+}
+
+}  // namespace
+
 std::vector<float> sampledScalars(const Volume& volume, VolumeStyle::Scalar scalar,
                                   const std::string& who) {
     checkSampledScalar(volume, scalar, who);
     const std::size_t n = volume.voxelCount();
-    const std::size_t c = static_cast<std::size_t>(volume.components);
     std::vector<float> out(n);
-    const std::size_t pick = scalar == VolumeStyle::Scalar::Y   ? 1
-                             : scalar == VolumeStyle::Scalar::Z ? 2
-                                                                : 0;
-    for (std::size_t v = 0; v < n; ++v) {
-        if (scalar == VolumeStyle::Scalar::Magnitude) {
-            double sum = 0;
-            for (std::size_t k = 0; k < c; ++k) {
-                const double x = component(volume, v * c + k);
-                sum += x * x;
-            }
-            out[v] = static_cast<float>(std::sqrt(sum));
-        } else {
-            out[v] = static_cast<float>(component(volume, v * c + pick));
-        }
-    }
+    for (std::size_t v = 0; v < n; ++v)
+        out[v] = sampledScalar(volume, scalar, v);
     return out;
 }
 
@@ -277,11 +285,13 @@ void VolumeRaycaster::uploadNative(GpuVolume& g, const Volume& v, GLenum interna
 // Any other volume as 32-bit floats of the sampled scalar (the magnitude or a component of a
 // vector volume); NaN/Inf voxels are stored as 0 with a validity channel (RG32F).
 void VolumeRaycaster::uploadFloat(GpuVolume& g, const Volume& v, const std::string& who) {
-    std::vector<float> all = sampledScalars(v, g.scalar, who);
+    checkSampledScalar(v, g.scalar, who);
     // The value range (a style-less volume's default transfer function) and the NaN count are
-    // the whole volume's, so that every brick of a data-parallel render classifies alike.
+    // the whole volume's, so that every brick of a data-parallel render classifies alike; only
+    // the texture's voxels are converted and held.
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (const float x : all) {
+    for (std::size_t i = 0; i < v.voxelCount(); ++i) {
+        const float x = sampledScalar(v, g.scalar, i);
         if (!std::isfinite(x)) {
             ++g.nonFinite;
         } else {
@@ -291,8 +301,18 @@ void VolumeRaycaster::uploadFloat(GpuVolume& g, const Volume& v, const std::stri
     }
     g.range = lo <= hi ? glm::dvec2(lo, hi) : glm::dvec2(0.0);
     const glm::ivec3 d = g.dims;
-    std::vector<float> values =
-        d == v.dimensions ? std::move(all) : croppedVoxels(all.data(), v.dimensions, g.cropLo, d);
+    std::vector<float> values(std::size_t(d.x) * d.y * d.z);
+    for (int z = 0; z < d.z; ++z) {
+        for (int y = 0; y < d.y; ++y) {
+            const std::size_t from =
+                (std::size_t(z + g.cropLo.z) * v.dimensions.y + std::size_t(y + g.cropLo.y)) *
+                    v.dimensions.x +
+                std::size_t(g.cropLo.x);
+            float* row = values.data() + (std::size_t(z) * d.y + y) * d.x;
+            for (int x = 0; x < d.x; ++x)
+                row[x] = sampledScalar(v, g.scalar, from + std::size_t(x));
+        }
+    }
     std::vector<std::uint8_t> finite(values.size(), 1);
     bool anyNonFinite = false;
     for (std::size_t i = 0; i < values.size(); ++i) {
