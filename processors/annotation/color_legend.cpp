@@ -137,13 +137,14 @@ std::pair<Json, Json> drawHorizontalBar(Image& image, const BarStyle& s, glm::iv
     return {ticks, Json{at.x, at.y, s.length, s.bar}};
 }
 
-// The world axes as `camera` sees them, in a square of 4 em (at least 40 pixels) in `corner`.
+// The world axes as `camera` sees them, in a square of 4 em (at least 40 pixels times the
+// legend's scale) in `corner`.
 // Returns its geometry in pixel coordinates (x right, y down), the axes in the order drawn
 // (back to front).
 Json drawTriad(Image& image, const Camera& camera, const TextRenderer& font, int fontSize,
-               ColorLegend::Corner corner, int margin) {
+               double scale, ColorLegend::Corner corner, int margin) {
     const glm::dmat3 view(camera.viewMatrix());
-    const int size = std::max(40, 4 * fontSize);
+    const int size = std::max(static_cast<int>(std::lround(40 * scale)), 4 * fontSize);
     const glm::ivec2 at = place(corner, {size, size}, {image.width, image.height}, margin);
     const glm::dvec2 centre = glm::dvec2(at) + glm::dvec2(size * 0.5);
     const double arm = size * 0.5 - fontSize;
@@ -152,7 +153,7 @@ Json drawTriad(Image& image, const Camera& camera, const TextRenderer& font, int
     // Axes drawn back to front, so the one pointing at the viewer is on top.
     int order[3] = {0, 1, 2};
     std::sort(order, order + 3, [&](int a, int b) { return view[a].z < view[b].z; });
-    constexpr double lineWidth = 2.0;
+    const double lineWidth = std::max(1.0, 2.0 * scale);
     Json axes = Json::array();
     for (const int axis : order) {
         const glm::dvec3 d = view * glm::dvec3(axis == 0, axis == 1, axis == 2);
@@ -203,6 +204,11 @@ ColorLegend::ColorLegend(std::string identifier)
               "(vertical) or width (horizontal)"),
       barWidth_("barWidth", "Bar width", 14, 2, 200, "Pixels across the bar"),
       fontSize_("fontSize", "Font size", 14, 6, 200, "Pixels per em of the text"),
+      sizing_("sizing", "Sizing", {{Sizing::Image, "image"}, {Sizing::Pixels, "pixels"}},
+              Sizing::Image,
+              "image: barWidth and fontSize (and so the margins and the triad) are pixels of an "
+              "image whose smaller side is 600, and scale with the image (text at least 6 "
+              "pixels); pixels: they are pixels whatever the image size"),
       textColor_("textColor", "Text colour", {1.0, 1.0, 1.0}, "Text, ticks and frame (linear RGB)"),
       triad_("triad", "Orientation triad", false,
              "Draw the world x (red), y (green) and z (blue) axes as the camera sees them "
@@ -221,6 +227,7 @@ ColorLegend::ColorLegend(std::string identifier)
     addProperty(length_);
     addProperty(barWidth_);
     addProperty(fontSize_);
+    addProperty(sizing_);
     addProperty(textColor_);
     addProperty(triad_);
     addProperty(triadPosition_);
@@ -261,11 +268,16 @@ void ColorLegend::process() {
     out->texture.reset();
     Image& image = *out;
     const glm::vec3 ink(textColor_.get());
-    const TextRenderer font(fontSize_.get());
+    // With sizing image, the sizes scale with the image's smaller side (1 at 600 pixels).
+    const double scale = sizing_.value() == Sizing::Pixels
+                             ? 1.0
+                             : std::min(image.width, image.height) / kReferenceSide;
+    const int fontSize = std::max(6, static_cast<int>(std::lround(fontSize_.get() * scale)));
+    const TextRenderer font(fontSize);
     const TransferFunction& map = colorMap_.get();
     const bool vertical = orientation_.value() == Orientation::Vertical;
-    const int margin = std::max(8, fontSize_.get() / 2 + 4);
-    const int bar = barWidth_.get();
+    const int margin = std::max(static_cast<int>(std::lround(8 * scale)), fontSize / 2 + 4);
+    const int bar = std::max(2, static_cast<int>(std::lround(barWidth_.get() * scale)));
     const int length = std::max(
         8, static_cast<int>(std::lround(length_.get() * (vertical ? image.height : image.width))));
 
@@ -309,6 +321,8 @@ void ColorLegend::process() {
     statistics_["box"] = {at.x, at.y, box.x, box.y};
     statistics_["bar"] = barJson;  // left, top, width, height in pixels
     statistics_["font"] = font.fontFile();
+    statistics_["fontSize"] = fontSize;
+    statistics_["scale"] = scale;
 
     if (triad_.get()) {
         const auto list = camera_.getData();
@@ -318,7 +332,7 @@ void ColorLegend::process() {
                 "(connect the collector's fragments)");
         }
         statistics_["triad"] =
-            drawTriad(image, list->camera, font, fontSize_.get(), triadPosition_.value(), margin);
+            drawTriad(image, list->camera, font, fontSize, scale, triadPosition_.value(), margin);
     }
     output_.setData(std::move(out));
 }

@@ -17,6 +17,9 @@ class ColorLegend : public Processor {
 public:
     enum class Corner { TopRight, TopLeft, BottomRight, BottomLeft };
     enum class Orientation { Vertical, Horizontal };
+    enum class Sizing { Image, Pixels };
+    // Sizing image: the sizes are for an image whose smaller side is this many pixels.
+    static constexpr double kReferenceSide = 600.0;
 
     explicit ColorLegend(std::string identifier);
 
@@ -40,6 +43,7 @@ private:
     FloatProperty length_;
     IntProperty barWidth_;
     IntProperty fontSize_;
+    EnumProperty<Sizing> sizing_;
     ColorProperty textColor_;
     BoolProperty triad_;
     EnumProperty<Corner> triadPosition_;

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include <array>
 #include <cmath>
 #include <filesystem>
@@ -268,6 +270,45 @@ struct Black : Processor {
 // A legend on a black image against a reference image (tests/gl/reference/legend.png), and
 // independently: the bar's colour at each tick equals the map's colour at the tick's value, the
 // statistics list the ticks, and each label has ink beside its tick.
+// With sizing image (the default) the legend keeps its share of the image: fontSize and
+// barWidth are pixels of an image whose smaller side is 600, so the box grows with the image
+// (the text's metrics round to whole pixels, so by the ratio within 5 %) and stays 14-pixel
+// text at 800 x 600; with sizing pixels its text, bar and width are the same at every size (the
+// bar's length is a fraction of the image either way).
+TEST(ColorLegendRender, SizedRelativeToTheImageOrInPixels) {
+    const auto box = [](glm::ivec2 size, const char* sizing) {
+        Network network;
+        network.emplace<test::ImageCapture>("capture");
+        auto& legend = network.emplace<ColorLegend>("legend");
+        network.add(std::make_unique<Black>("black", size));
+        network.connect("black.image", "legend.input");
+        network.connect("legend.image", "capture.image");
+        legend.property("title")->setJson("Speed", "test");
+        legend.property("sizing")->setJson(sizing, "test");
+        network.compile().run();
+        const Json stats = legend.statistics();
+        return std::make_tuple(stats["box"][2].get<int>(), stats["box"][3].get<int>(),
+                               stats["fontSize"].get<int>(), stats["bar"][2].get<int>());
+    };
+    const auto [w600, h600, font600, bar600] = box({800, 600}, "image");
+    EXPECT_EQ(font600, 14);
+    EXPECT_EQ(bar600, 14);
+    EXPECT_EQ(std::make_tuple(w600, h600, font600, bar600), box({800, 600}, "pixels"));
+    const auto [w1800, h1800, font1800, bar1800] = box({2400, 1800}, "image");
+    EXPECT_EQ(font1800, 42);
+    EXPECT_EQ(bar1800, 42);
+    EXPECT_NEAR(double(w1800) / w600, 3.0, 0.15);
+    EXPECT_NEAR(double(h1800) / h600, 3.0, 0.15);
+    const auto [w300, h300, font300, bar300] = box({400, 300}, "image");
+    EXPECT_EQ(font300, 7);
+    EXPECT_EQ(bar300, 7);
+    EXPECT_NEAR(double(w300) / w600, 0.5, 0.05);
+    EXPECT_NEAR(double(h300) / h600, 0.5, 0.05);
+    const auto [wPixels, hPixels, fontPixels, barPixels] = box({2400, 1800}, "pixels");
+    EXPECT_EQ(std::make_tuple(wPixels, fontPixels, barPixels), std::make_tuple(w600, 14, 14));
+    EXPECT_GT(hPixels, h600);
+}
+
 TEST(ColorLegendRender, MatchesTheReferenceAndTheMap) {
     Network network;
     auto& capture = network.emplace<test::ImageCapture>("capture");
@@ -282,6 +323,7 @@ TEST(ColorLegendRender, MatchesTheReferenceAndTheMap) {
     legend.property("ticks")->setJson(3, "test");
     legend.property("position")->setJson("topLeft", "test");
     legend.property("length")->setJson(0.6, "test");
+    legend.property("sizing")->setJson("pixels", "test");  // the reference's 14-pixel text
     network.compile().run();
     const Image& image = *capture.image;
     const Json stats = legend.statistics();
@@ -402,6 +444,7 @@ TEST(ColorLegendTriad, ArmsAreTheWorldAxesAsTheCameraSeesThem) {
         network.connect("legend.image", "capture.image");
         legend.property("triad")->setJson(true, "test");
         legend.property("fontSize")->setJson(30, "test");
+        legend.property("sizing")->setJson("pixels", "test");
         network.compile().run();
         const Image& image = *capture.image;
         const Json triad = legend.statistics()["triad"];
