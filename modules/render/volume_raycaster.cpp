@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -339,6 +340,60 @@ void VolumeRaycaster::uploadFloat(GpuVolume& g, const Volume& v, const std::stri
 
 // One brick of a volume: the index points it casts (boxes of neighbouring bricks share a face)
 // and the voxels its texture holds (the box with kGhostVoxels around it, inside the crop).
+namespace {
+
+// Whether values in [lo, hi] can show under a style: a range is clear when every table entry it
+// can reach, one entry either side for the filtering's rounding, has opacity 0 (or the style's
+// opacityScale is 0). Used for the bricks of empty-space skipping and for whole volume bricks.
+class TableOpacity {
+public:
+    TableOpacity(const std::vector<glm::vec4>& row, const VolumeStyle& style)
+        : range_(style.transferFunction.range),
+          scale_(style.opacityScale),
+          nonZero_(STRATA_TF_WIDTH + 1, 0) {
+        for (int k = 0; k < STRATA_TF_WIDTH; ++k)
+            nonZero_[k + 1] = nonZero_[k] + (row[std::size_t(k)].a > 0.0f);
+    }
+    // lo > hi (no finite value) is clear.
+    bool reaches(double lo, double hi) const {
+        if (!(lo <= hi) || !(scale_ > 0.0))
+            return false;
+        const int k0 = std::max(0, int(std::floor(entry(lo))) - 1);
+        const int k1 = std::min(STRATA_TF_WIDTH - 1, int(std::ceil(entry(hi))) + 1);
+        return nonZero_[std::size_t(k1) + 1] - nonZero_[std::size_t(k0)] > 0;
+    }
+
+private:
+    double entry(double value) const {
+        const double u = std::clamp((value - range_.x) / (range_.y - range_.x), 0.0, 1.0);
+        return u * (STRATA_TF_WIDTH - 1);
+    }
+    glm::dvec2 range_;
+    double scale_;
+    std::vector<int> nonZero_;
+};
+
+// The finite sampled values' range over the index points of a brick's box.
+glm::dvec2 boxValueRange(const Volume& v, VolumeStyle::Scalar scalar, glm::ivec3 lo,
+                         glm::ivec3 hi) {
+    double mn = std::numeric_limits<double>::infinity(), mx = -mn;
+    for (int z = lo.z; z <= hi.z; ++z) {
+        for (int y = lo.y; y <= hi.y; ++y) {
+            const std::size_t row = (std::size_t(z) * v.dimensions.y + y) * v.dimensions.x;
+            for (int x = lo.x; x <= hi.x; ++x) {
+                const double s = sampledScalar(v, scalar, row + std::size_t(x));
+                if (std::isfinite(s)) {
+                    mn = std::min(mn, s);
+                    mx = std::max(mx, s);
+                }
+            }
+        }
+    }
+    return {mn, mx};
+}
+
+}  // namespace
+
 struct VolumeRaycaster::BrickRange {
     glm::ivec3 boxLo, boxHi, textureLo, textureHi;
     glm::ivec3 cropLo, cropHi;  // the whole volume's voxels that are cast
@@ -451,6 +506,8 @@ void VolumeRaycaster::prepare(const std::vector<RaycastInput>& inputs, const std
     frame_.clear();
     uploads_ = 0;
     nonFinite_ = 0;
+    volumesCast_ = 0;
+    clearBricks_ = 0;
     for (auto& g : cache_)
         g->used = false;
     for (const RaycastInput& input : inputs) {
@@ -494,20 +551,37 @@ void VolumeRaycaster::prepare(const std::vector<RaycastInput>& inputs, const std
         const std::vector<BrickRange> bricks =
             volumeBricks(cropLo, cropHi, gl::max3DTextureSize(), brickBudget_,
                          native ? double(voxelFormatBytes(v.format)) : 4.0, vwho);
-        for (std::size_t b = 0; b < bricks.size(); ++b)
-            addBrick(input, scalar, bricks[b], b, who);
+        // A brick of a styled volume whose values all map to opacity 0 is never uploaded: no
+        // step samples it (the other bricks sample only their own boxes).
+        std::optional<TableOpacity> opacity;
+        if (v.style && bricks.size() > 1)
+            opacity.emplace(v.style->transferFunction.table(STRATA_TF_WIDTH), *v.style);
+        bool counted = false;
+        for (std::size_t b = 0; b < bricks.size(); ++b) {
+            if (opacity) {
+                const glm::dvec2 r = boxValueRange(v, scalar, bricks[b].boxLo, bricks[b].boxHi);
+                if (!opacity->reaches(r.x, r.y)) {
+                    ++clearBricks_;
+                    continue;
+                }
+            }
+            addBrick(input, scalar, bricks[b], b, who, counted);
+        }
+        volumesCast_ += counted ? 1 : 0;
     }
     finishPrepare(who);
 }
 
 void VolumeRaycaster::addBrick(const RaycastInput& input, VolumeStyle::Scalar scalar,
-                               const BrickRange& brick, std::size_t index, const std::string& who) {
+                               const BrickRange& brick, std::size_t index, const std::string& who,
+                               bool& counted) {
     const Volume& v = *input.volume;
     {
         GpuVolume& g = upload(input, scalar, brick.textureLo, brick.textureHi, who);
         g.used = true;
-        if (index == 0)
-            nonFinite_ += g.nonFinite;
+        if (!counted)
+            nonFinite_ += g.nonFinite;  // the whole volume's count, once
+        counted = true;
         FrameVolume f{&g, input.volume, v.style ? *v.style : defaultVolumeStyle(g.range),
                       input.source, 0};
         // The index points the whole volume casts (its events) and those this brick samples,
@@ -598,27 +672,13 @@ void VolumeRaycaster::finishPrepare(const std::string& who) {
         p.flags =
             glm::uvec4(f.style.shading ? 1u : 0u, g.validity ? 1u : 0u, f.split ? 1u : 0u, 0u);
 
-        // A brick is empty when every table entry its value range can reach, one entry either
-        // side for the filtering's rounding, has opacity 0.
-        std::vector<int> nonZero(STRATA_TF_WIDTH + 1, 0);
-        for (int k = 0; k < STRATA_TF_WIDTH; ++k)
-            nonZero[k + 1] = nonZero[k] + (row[std::size_t(k)].a > 0.0f);
-        auto entry = [&](double value) {
-            const double u = std::clamp((value - tf.range.x) / (tf.range.y - tf.range.x), 0.0, 1.0);
-            return u * (STRATA_TF_WIDTH - 1);
-        };
+        const TableOpacity opacity(row, f.style);
         const std::size_t brickCount = g.brickMin.size();
         const std::uint32_t first = static_cast<std::uint32_t>(bits.size());
         bits.resize(bits.size() + brickCount, 0u);
         glm::ivec3 occupiedLo(std::numeric_limits<int>::max()), occupiedHi(-1);
         for (std::size_t b = 0; b < brickCount; ++b) {
-            bool occupied = false;
-            if (g.brickMin[b] <= g.brickMax[b] && f.style.opacityScale > 0.0) {
-                const int k0 = std::max(0, int(std::floor(entry(g.brickMin[b]))) - 1);
-                const int k1 =
-                    std::min(STRATA_TF_WIDTH - 1, int(std::ceil(entry(g.brickMax[b]))) + 1);
-                occupied = nonZero[std::size_t(k1) + 1] - nonZero[std::size_t(k0)] > 0;
-            }
+            const bool occupied = opacity.reaches(g.brickMin[b], g.brickMax[b]);
             bits[first + b] = occupied ? 1u : 0u;
             if (occupied) {
                 const glm::ivec3 brick(int(b % std::size_t(g.bricks.x)),
@@ -681,9 +741,9 @@ void VolumeRaycaster::bind(const gl::Program& program, const FragmentList& list,
 Json VolumeRaycaster::statistics() const {
     Json j = Json::object();
     // Volumes cast, and the bricks they were split into (one each when none was split).
-    j["volumes"] = std::count_if(frame_.begin(), frame_.end(),
-                                 [](const FrameVolume& f) { return f.brick == 0; });
+    j["volumes"] = volumesCast_;
     j["volumeBricks"] = frame_.size();
+    j["volumeClearBricks"] = clearBricks_;  // bricks under a clear transfer function, not uploaded
     j["volumeUploads"] = uploads_;
     j["nonFiniteVoxels"] = nonFinite_;
     std::size_t bytes = 0;

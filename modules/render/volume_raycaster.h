@@ -86,8 +86,9 @@ private:
     static std::vector<BrickRange> volumeBricks(glm::ivec3 lo, glm::ivec3 hi, int maxAxis,
                                                 double maxBytes, double bytesPerVoxel,
                                                 const std::string& who);
+    // Uploads a brick and adds it to the frame; `counted` turns true with the volume's first.
     void addBrick(const RaycastInput& input, VolumeStyle::Scalar scalar, const BrickRange& brick,
-                  std::size_t index, const std::string& who);
+                  std::size_t index, const std::string& who, bool& counted);
     void finishPrepare(const std::string& who);
     template <class T>
     static void uploadNative(GpuVolume& g, const Volume& v, GLenum internalFormat, GLenum type);
@@ -103,6 +104,8 @@ private:
     gl::Buffer counters_;
     std::set<std::string> warned_;  // sources already warned about (empty volumes)
     int uploads_ = 0;
+    std::size_t volumesCast_ = 0;
+    std::size_t clearBricks_ = 0;
     double brickBudget_ = 2048.0 * 1024 * 1024;
     std::size_t nonFinite_ = 0;
 };

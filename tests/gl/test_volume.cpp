@@ -1227,6 +1227,35 @@ TEST(VolumeBricks, TwoBricksAreTheTwoHalvesCastTogether) {
     }
 }
 
+// A brick whose values all map to opacity 0 under the volume's transfer function is never
+// uploaded, and the image is the unsplit volume's (empty space needs no texture).
+TEST(VolumeBricks, ClearBricksAreNotUploaded) {
+    Camera camera = perspective({1.0, 0.7, 7.0}, 0.1);
+    camera.to = glm::dvec3(0.0);
+    // Material only where x > 30 of 48; the map is clear below 0.3.
+    auto v = makeVolume({48, 40, 36}, glm::dvec3(-2.4, -2.0, -1.8), glm::dvec3(0.1),
+                        [](int i, int j, int k) {
+                            if (i <= 30)
+                                return 0.0f;
+                            const glm::dvec3 p(i - 40, j - 20, k - 18);
+                            return float(std::exp(-glm::dot(p, p) / 40.0));
+                        });
+    v->style = brickTestVolume({2, 2, 2}, glm::dvec3(1.0), true)->style;
+    VolumeScene scene(0, 1);
+    scene.setCamera(camera, {40, 32});
+    scene.setVolume(0, v);
+    const Image unsplit = scene.render();
+    VolumeScene::set(scene.compose(), "brickMegabytes", 0.2);
+    const Image bricked = scene.render();
+    const Json stats = scene.compose().statistics();
+    EXPECT_EQ(stats["volumes"], 1);
+    EXPECT_EQ(stats["volumeBricks"], 1);
+    EXPECT_EQ(stats["volumeClearBricks"], 1);
+    EXPECT_EQ(stats["volumeTextureBytes"], 27 * 40 * 36 * 4);
+    EXPECT_LT(largestDifference(bricked, unsplit), 1e-5);
+    EXPECT_GT(maxError(unsplit, scene.background()), 0.05);
+}
+
 // A volume longer than the GPU's largest 3D texture (2048 on llvmpipe) renders, as bricks, and
 // is the two halves cast as two volumes; before bricks it could not be uploaded at all.
 TEST(VolumeBricks, LongerThanTheLargestTextureRendersAsBricks) {
