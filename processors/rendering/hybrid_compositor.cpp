@@ -1,8 +1,10 @@
 #include "hybrid_compositor.h"
 
 #include <algorithm>
+#include <cstdlib>
 
 #include "core/execution_plan.h"
+#include "core/limits.h"
 #include "core/logging.h"
 #include "core/strings.h"
 #include "data/camera_fit.h"
@@ -73,7 +75,8 @@ HybridCompositor::HybridCompositor(std::string identifier)
       brickMegabytes_("brickMegabytes", "Brick budget (MiB)", 2048.0, 0.001, 1e9,
                       "Largest GPU texture of one volume, MiB: a larger volume, or one longer "
                       "than the GPU's largest 3D texture on an axis, is split into bricks cast "
-                      "together (at most 8 bricks and volumes in all)"),
+                      "together (at most 8 bricks and volumes in all); the environment variable "
+                      "STRATA_BRICK_BUDGET (512M, 4G) lowers it for every compositor"),
       complexityMap_("complexityMap", "Depth complexity map",
                      colorMapTransferFunction("magma", {0.0, 16.0}, {}),
                      "Colours of the depthComplexity output by fragments per pixel, over a fixed "
@@ -305,6 +308,21 @@ void HybridCompositor::resolveInBands(const gl::Program& program, glm::ivec2 cap
     }
 }
 
+// brickMegabytes, lowered by STRATA_BRICK_BUDGET when that is set (for a smaller GPU than the
+// workspace's author had); a value that is not a byte count is an Error naming it.
+double HybridCompositor::brickBudget() const {
+    double budget = brickMegabytes_.get() * 1024.0 * 1024.0;
+    if (const char* env = std::getenv("STRATA_BRICK_BUDGET"); env && *env) {
+        const auto bytes = parseByteCount(env);
+        if (!bytes) {
+            throw Error("HybridCompositor '" + identifier() + "': STRATA_BRICK_BUDGET '" + env +
+                        "' is not a byte count (e.g. 512M, 4G)");
+        }
+        budget = std::min(budget, double(*bytes));
+    }
+    return budget;
+}
+
 void HybridCompositor::process() {
     gl::Context::shared().makeCurrent();
     const FragmentList& list = *fragments_.getData();
@@ -373,7 +391,7 @@ const gl::Program& HybridCompositor::prepareResolve(const FragmentList& list,
             volumes.push_back({std::move(v), outport->path()});
         }
     }
-    raycaster_.setBrickBudget(brickMegabytes_.get() * 1024.0 * 1024.0);
+    raycaster_.setBrickBudget(brickBudget());
     raycaster_.prepare(volumes, "HybridCompositor '" + identifier() + "'", list.clipBox);
     if (frame.deep)
         checkDeep(list);

@@ -72,6 +72,7 @@ public:
     InportBase& fragmentsInport() override { return fragments_; }
 
 private:
+    double brickBudget() const;
     // The sizes of one resolve: at the capture's grid, the outputs at the image size (the same
     // unless the capture is supersampled), or with setSubsampleOutput the capture's.
     struct ResolveFrame {

@@ -1210,6 +1210,18 @@ TEST(VolumeBricks, TwoBricksAreTheTwoHalvesCastTogether) {
         EXPECT_EQ(stats["volumes"], 1);
         EXPECT_EQ(stats["volumeBricks"], 2);
         EXPECT_EQ(stats["volumeTextureBytes"], (26 + 27) * 40 * 36 * 4);
+        // STRATA_BRICK_BUDGET lowers the property's budget the same way, and names a bad value.
+        VolumeScene::set(scene.compose(), "brickMegabytes", 2048.0);
+        ::setenv("STRATA_BRICK_BUDGET", "200K", 1);
+        EXPECT_EQ(largestDifference(scene.render(), bricked), 0.0);
+        EXPECT_EQ(scene.compose().statistics()["volumeBricks"], 2);
+        ::setenv("STRATA_BRICK_BUDGET", "lots", 1);
+        // (read when the compositor runs: a property change makes it run again)
+        VolumeScene::set(scene.compose(), "brickMegabytes", 1024.0);
+        EXPECT_EQ(renderError(scene),
+                  "processor 'compose' (HybridCompositor) failed: HybridCompositor 'compose': "
+                  "STRATA_BRICK_BUDGET 'lots' is not a byte count (e.g. 512M, 4G)");
+        ::unsetenv("STRATA_BRICK_BUDGET");
         VolumeScene two(0, 2);
         two.setCamera(camera, {40, 32});
         two.setVolume(0, slabOf(*whole, 0, 23));
