@@ -259,7 +259,7 @@ void VolumeRaycaster::brickRanges(GpuVolume& g, Value value, Finite finite) {
 // 8- and 16-bit scalars stay 8 and 16 bits on the GPU: a normalised texture (R8, R16) whose
 // texel t stands for the value t * valueScale (255 or 65535), which the lookup folds in. Every
 // integer voxel is exact at its sample; between samples the filter interpolates the normalised
-// values (in float on llvmpipe; GPUs interpolate with fewer fraction bits, see
+// values (R16 in float on llvmpipe; R8 in fixed point there and on GPUs, within the bound in
 // docs/volumes.md). No voxel can be NaN, so there is no validity channel.
 template <class T>
 void VolumeRaycaster::uploadNative(GpuVolume& g, const Volume& v, GLenum internalFormat,
@@ -338,8 +338,6 @@ void VolumeRaycaster::uploadFloat(GpuVolume& g, const Volume& v, const std::stri
         g, [&](std::size_t i) { return values[i]; }, [&](std::size_t i) { return finite[i] != 0; });
 }
 
-// One brick of a volume: the index points it casts (boxes of neighbouring bricks share a face)
-// and the voxels its texture holds (the box with kGhostVoxels around it, inside the crop).
 namespace {
 
 // Whether values in [lo, hi] can show under a style: a range is clear when every table entry it
@@ -394,6 +392,8 @@ glm::dvec2 boxValueRange(const Volume& v, VolumeStyle::Scalar scalar, glm::ivec3
 
 }  // namespace
 
+// One brick of a volume: the index points it casts (boxes of neighbouring bricks share a face)
+// and the voxels its texture holds (the box with kGhostVoxels around it, inside the crop).
 struct VolumeRaycaster::BrickRange {
     glm::ivec3 boxLo, boxHi, textureLo, textureHi;
     glm::ivec3 cropLo, cropHi;  // the whole volume's voxels that are cast
@@ -510,6 +510,8 @@ void VolumeRaycaster::prepare(const std::vector<RaycastInput>& inputs, const std
     clearBricks_ = 0;
     for (auto& g : cache_)
         g->used = false;
+    for (KnownRange& k : brickValueRanges_)
+        k.used = false;
     for (const RaycastInput& input : inputs) {
         const Volume& v = *input.volume;
         const std::string vwho = volumeWho(who, input.source);
@@ -559,7 +561,7 @@ void VolumeRaycaster::prepare(const std::vector<RaycastInput>& inputs, const std
         bool counted = false;
         for (std::size_t b = 0; b < bricks.size(); ++b) {
             if (opacity) {
-                const glm::dvec2 r = boxValueRange(v, scalar, bricks[b].boxLo, bricks[b].boxHi);
+                const glm::dvec2 r = brickValueRange(input, scalar, bricks[b]);
                 if (!opacity->reaches(r.x, r.y)) {
                     ++clearBricks_;
                     continue;
@@ -627,8 +629,25 @@ void VolumeRaycaster::addBrick(const RaycastInput& input, VolumeStyle::Scalar sc
     }
 }
 
+// The value range of a brick's box, scanned once per volume object and box: prepare() runs
+// every frame, and a camera move must not read a large volume's voxels again.
+glm::dvec2 VolumeRaycaster::brickValueRange(const RaycastInput& input, VolumeStyle::Scalar scalar,
+                                            const BrickRange& brick) {
+    for (KnownRange& k : brickValueRanges_) {
+        if (k.scalar == scalar && k.boxLo == brick.boxLo && k.boxHi == brick.boxHi &&
+            k.source.lock() == input.volume) {
+            k.used = true;
+            return k.range;
+        }
+    }
+    const glm::dvec2 range = boxValueRange(*input.volume, scalar, brick.boxLo, brick.boxHi);
+    brickValueRanges_.push_back({input.volume, scalar, brick.boxLo, brick.boxHi, range, true});
+    return range;
+}
+
 void VolumeRaycaster::finishPrepare(const std::string& who) {
     std::erase_if(cache_, [](const auto& g) { return !g->used; });
+    std::erase_if(brickValueRanges_, [](const KnownRange& k) { return !k.used; });
     if (frame_.size() > STRATA_MAX_VOLUMES) {
         throw Error(who + ": " + std::to_string(frame_.size()) + " volumes connected, at most " +
                     std::to_string(STRATA_MAX_VOLUMES) + " are cast together");

@@ -90,6 +90,8 @@ private:
     void addBrick(const RaycastInput& input, VolumeStyle::Scalar scalar, const BrickRange& brick,
                   std::size_t index, const std::string& who, bool& counted);
     void finishPrepare(const std::string& who);
+    glm::dvec2 brickValueRange(const RaycastInput& input, VolumeStyle::Scalar scalar,
+                               const BrickRange& brick);
     template <class T>
     static void uploadNative(GpuVolume& g, const Volume& v, GLenum internalFormat, GLenum type);
     static void uploadFloat(GpuVolume& g, const Volume& v, const std::string& who);
@@ -103,6 +105,15 @@ private:
     gl::Texture2D occupancy_;  // R8UI, STRATA_OCCUPANCY_WIDTH texels a row
     gl::Buffer counters_;
     std::set<std::string> warned_;  // sources already warned about (empty volumes)
+    // The value ranges of the bricks of split volumes, kept while they are cast.
+    struct KnownRange {
+        std::weak_ptr<const Volume> source;
+        VolumeStyle::Scalar scalar;
+        glm::ivec3 boxLo, boxHi;
+        glm::dvec2 range;
+        bool used;
+    };
+    std::vector<KnownRange> brickValueRanges_;
     int uploads_ = 0;
     std::size_t volumesCast_ = 0;
     std::size_t clearBricks_ = 0;
