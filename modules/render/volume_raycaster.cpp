@@ -265,9 +265,6 @@ template <class T>
 void VolumeRaycaster::uploadNative(GpuVolume& g, const Volume& v, GLenum internalFormat,
                                    GLenum type) {
     const T* all = reinterpret_cast<const T*>(v.bytes.data());
-    const std::size_t count = v.voxelCount();
-    const auto [lo, hi] = std::minmax_element(all, all + count);
-    g.range = glm::dvec2(double(*lo), double(*hi));
     g.valueScale = float(std::numeric_limits<T>::max());
     g.texelBytes = sizeof(T);
     const glm::ivec3 d = g.dims;
@@ -285,22 +282,8 @@ void VolumeRaycaster::uploadNative(GpuVolume& g, const Volume& v, GLenum interna
 
 // Any other volume as 32-bit floats of the sampled scalar (the magnitude or a component of a
 // vector volume); NaN/Inf voxels are stored as 0 with a validity channel (RG32F).
-void VolumeRaycaster::uploadFloat(GpuVolume& g, const Volume& v, const std::string& who) {
-    checkSampledScalar(v, g.scalar, who);
-    // The value range (a style-less volume's default transfer function) and the NaN count are
-    // the whole volume's, so that every brick of a data-parallel render classifies alike; only
-    // the texture's voxels are converted and held.
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (std::size_t i = 0; i < v.voxelCount(); ++i) {
-        const float x = sampledScalar(v, g.scalar, i);
-        if (!std::isfinite(x)) {
-            ++g.nonFinite;
-        } else {
-            lo = std::min(lo, double(x));
-            hi = std::max(hi, double(x));
-        }
-    }
-    g.range = lo <= hi ? glm::dvec2(lo, hi) : glm::dvec2(0.0);
+// (Only the texture's voxels are converted and held.)
+void VolumeRaycaster::uploadFloat(GpuVolume& g, const Volume& v) {
     const glm::ivec3 d = g.dims;
     std::vector<float> values(std::size_t(d.x) * d.y * d.z);
     for (int z = 0; z < d.z; ++z) {
@@ -371,9 +354,10 @@ private:
     std::vector<int> nonZero_;
 };
 
-// The finite sampled values' range over the index points of a brick's box.
-glm::dvec2 boxValueRange(const Volume& v, VolumeStyle::Scalar scalar, glm::ivec3 lo,
-                         glm::ivec3 hi) {
+// The finite sampled values' range over the voxels [lo, hi] (min > max: none), and how many
+// are not finite.
+glm::dvec2 boxValueRange(const Volume& v, VolumeStyle::Scalar scalar, glm::ivec3 lo, glm::ivec3 hi,
+                         std::size_t& nonFinite) {
     double mn = std::numeric_limits<double>::infinity(), mx = -mn;
     for (int z = lo.z; z <= hi.z; ++z) {
         for (int y = lo.y; y <= hi.y; ++y) {
@@ -383,11 +367,19 @@ glm::dvec2 boxValueRange(const Volume& v, VolumeStyle::Scalar scalar, glm::ivec3
                 if (std::isfinite(s)) {
                     mn = std::min(mn, s);
                     mx = std::max(mx, s);
+                } else {
+                    ++nonFinite;
                 }
             }
         }
     }
     return {mn, mx};
+}
+
+// The whole volume's range of finite values (0, 0 when there are none).
+glm::dvec2 wholeValueRange(const Volume& v, VolumeStyle::Scalar scalar, std::size_t& nonFinite) {
+    const glm::dvec2 r = boxValueRange(v, scalar, glm::ivec3(0), v.dimensions - 1, nonFinite);
+    return r.x <= r.y ? r : glm::dvec2(0.0);
 }
 
 }  // namespace
@@ -461,7 +453,8 @@ VolumeRaycaster::~VolumeRaycaster() = default;
 
 VolumeRaycaster::GpuVolume& VolumeRaycaster::upload(const RaycastInput& input,
                                                     VolumeStyle::Scalar scalar, glm::ivec3 cropLo,
-                                                    glm::ivec3 cropHi, const std::string& who) {
+                                                    glm::ivec3 cropHi, const std::string& who,
+                                                    VolumeFacts& facts) {
     const Volume& v = *input.volume;
     const glm::ivec3 cropDims = cropHi - cropLo + 1;
     for (auto& g : cache_) {
@@ -469,7 +462,9 @@ VolumeRaycaster::GpuVolume& VolumeRaycaster::upload(const RaycastInput& input,
             g->dims == cropDims)
             return *g;
     }
-    const std::uint64_t hash = contentHash(v);
+    if (!facts.hash)
+        facts.hash = contentHash(v);  // once per volume, however many bricks it has
+    const std::uint64_t hash = *facts.hash;
     for (auto& g : cache_) {
         if (g->scalar == scalar && g->hash == hash && g->cropLo == cropLo && g->dims == cropDims) {
             g->source = input.volume;
@@ -483,6 +478,22 @@ VolumeRaycaster::GpuVolume& VolumeRaycaster::upload(const RaycastInput& input,
     g->scalar = scalar;
     g->cropLo = cropLo;
     g->dims = cropDims;
+    const std::string vwho = volumeWho(who, input.source);
+    checkSampledScalar(v, scalar, vwho);
+    // The value range (a style-less volume's default transfer function) and the NaN count are
+    // the whole volume's, so that every brick (of a split volume, of a data-parallel render)
+    // classifies alike: read once per volume, without a copy, and warned about once.
+    if (!facts.range) {
+        std::size_t nonFinite = 0;
+        facts.range = wholeValueRange(v, scalar, nonFinite);
+        facts.nonFinite = nonFinite;
+        if (nonFinite > 0) {
+            Log::warn(who, "volume '" + input.source + "': " + std::to_string(nonFinite) +
+                               " voxels are NaN or Inf; they are rendered as empty");
+        }
+    }
+    g->range = *facts.range;
+    g->nonFinite = facts.nonFinite;
     if (v.components == 1 && scalar == VolumeStyle::Scalar::Value &&
         v.format == VoxelFormat::UInt8) {
         uploadNative<std::uint8_t>(*g, v, GL_R8, GL_UNSIGNED_BYTE);
@@ -490,11 +501,7 @@ VolumeRaycaster::GpuVolume& VolumeRaycaster::upload(const RaycastInput& input,
                v.format == VoxelFormat::UInt16) {
         uploadNative<std::uint16_t>(*g, v, GL_R16, GL_UNSIGNED_SHORT);
     } else {
-        uploadFloat(*g, v, volumeWho(who, input.source));
-        if (g->nonFinite > 0) {
-            Log::warn(who, "volume '" + input.source + "': " + std::to_string(g->nonFinite) +
-                               " voxels are NaN or Inf; they are rendered as empty");
-        }
+        uploadFloat(*g, v);
     }
     ++uploads_;
     cache_.push_back(std::move(g));
@@ -559,6 +566,7 @@ void VolumeRaycaster::prepare(const std::vector<RaycastInput>& inputs, const std
         if (v.style && bricks.size() > 1)
             opacity.emplace(v.style->transferFunction.table(STRATA_TF_WIDTH), *v.style);
         bool counted = false;
+        VolumeFacts facts;
         for (std::size_t b = 0; b < bricks.size(); ++b) {
             if (opacity) {
                 const glm::dvec2 r = brickValueRange(input, scalar, bricks[b]);
@@ -567,7 +575,7 @@ void VolumeRaycaster::prepare(const std::vector<RaycastInput>& inputs, const std
                     continue;
                 }
             }
-            addBrick(input, scalar, bricks[b], b, who, counted);
+            addBrick(input, scalar, bricks[b], b, who, facts, counted);
         }
         volumesCast_ += counted ? 1 : 0;
     }
@@ -576,10 +584,10 @@ void VolumeRaycaster::prepare(const std::vector<RaycastInput>& inputs, const std
 
 void VolumeRaycaster::addBrick(const RaycastInput& input, VolumeStyle::Scalar scalar,
                                const BrickRange& brick, std::size_t index, const std::string& who,
-                               bool& counted) {
+                               VolumeFacts& facts, bool& counted) {
     const Volume& v = *input.volume;
     {
-        GpuVolume& g = upload(input, scalar, brick.textureLo, brick.textureHi, who);
+        GpuVolume& g = upload(input, scalar, brick.textureLo, brick.textureHi, who, facts);
         g.used = true;
         if (!counted)
             nonFinite_ += g.nonFinite;  // the whole volume's count, once
@@ -640,7 +648,9 @@ glm::dvec2 VolumeRaycaster::brickValueRange(const RaycastInput& input, VolumeSty
             return k.range;
         }
     }
-    const glm::dvec2 range = boxValueRange(*input.volume, scalar, brick.boxLo, brick.boxHi);
+    std::size_t nonFinite = 0;
+    const glm::dvec2 range =
+        boxValueRange(*input.volume, scalar, brick.boxLo, brick.boxHi, nonFinite);
     brickValueRanges_.push_back({input.volume, scalar, brick.boxLo, brick.boxHi, range, true});
     return range;
 }

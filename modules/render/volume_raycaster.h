@@ -1,6 +1,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -80,21 +81,28 @@ private:
         bool split = false;                  // one of several bricks
         glm::vec3 ownLo{0.0f}, ownHi{0.0f};  // the index points it samples (volumes.glsl)
     };
+    // What upload() learns about a whole volume once, whatever the number of its bricks: its
+    // content hash, and its value range and non-finite count (for fresh uploads).
+    struct VolumeFacts {
+        std::optional<std::uint64_t> hash;
+        std::optional<glm::dvec2> range;
+        std::size_t nonFinite = 0;
+    };
     GpuVolume& upload(const RaycastInput& input, VolumeStyle::Scalar scalar, glm::ivec3 cropLo,
-                      glm::ivec3 cropHi, const std::string& who);
+                      glm::ivec3 cropHi, const std::string& who, VolumeFacts& facts);
     struct BrickRange;
     static std::vector<BrickRange> volumeBricks(glm::ivec3 lo, glm::ivec3 hi, int maxAxis,
                                                 double maxBytes, double bytesPerVoxel,
                                                 const std::string& who);
     // Uploads a brick and adds it to the frame; `counted` turns true with the volume's first.
     void addBrick(const RaycastInput& input, VolumeStyle::Scalar scalar, const BrickRange& brick,
-                  std::size_t index, const std::string& who, bool& counted);
+                  std::size_t index, const std::string& who, VolumeFacts& facts, bool& counted);
     void finishPrepare(const std::string& who);
     glm::dvec2 brickValueRange(const RaycastInput& input, VolumeStyle::Scalar scalar,
                                const BrickRange& brick);
     template <class T>
     static void uploadNative(GpuVolume& g, const Volume& v, GLenum internalFormat, GLenum type);
-    static void uploadFloat(GpuVolume& g, const Volume& v, const std::string& who);
+    static void uploadFloat(GpuVolume& g, const Volume& v);
     template <class Value, class Finite>
     static void brickRanges(GpuVolume& g, Value value, Finite finite);
 
