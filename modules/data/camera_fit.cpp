@@ -98,4 +98,74 @@ bool boundsInView(const Camera& camera, const Bounds& bounds, double aspect) {
     return true;
 }
 
+std::vector<glm::dvec2> screenOutline(const Camera& camera, const Bounds& bounds, glm::ivec2 size) {
+    if (bounds.empty() || size.x <= 0 || size.y <= 0)
+        return {};
+    const glm::dmat4 toClip =
+        camera.projectionMatrix(double(size.x) / double(size.y)) * camera.viewMatrix();
+    std::vector<glm::dvec2> points;
+    for (int i = 0; i < 8; ++i) {
+        const glm::dvec3 corner((i & 1) ? bounds.max.x : bounds.min.x,
+                                (i & 2) ? bounds.max.y : bounds.min.y,
+                                (i & 4) ? bounds.max.z : bounds.min.z);
+        const glm::dvec4 clip = toClip * glm::dvec4(corner, 1.0);
+        if (!(clip.w > 1e-12))
+            return {};
+        const glm::dvec2 ndc(clip.x / clip.w, clip.y / clip.w);
+        points.push_back({(ndc.x + 1.0) * 0.5 * size.x, (1.0 - ndc.y) * 0.5 * size.y});
+    }
+    // Andrew's monotone chain: a handful of points, no library needed.
+    std::sort(points.begin(), points.end(), [](const glm::dvec2& a, const glm::dvec2& b) {
+        return a.x < b.x || (a.x == b.x && a.y < b.y);
+    });
+    const auto cross = [](glm::dvec2 o, glm::dvec2 a, glm::dvec2 b) {
+        return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+    };
+    std::vector<glm::dvec2> hull(2 * points.size());
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        while (k >= 2 && cross(hull[k - 2], hull[k - 1], points[i]) <= 0.0)
+            --k;
+        hull[k++] = points[i];
+    }
+    for (std::size_t i = points.size() - 1, lower = k + 1; i-- > 0;) {
+        while (k >= lower && cross(hull[k - 2], hull[k - 1], points[i]) <= 0.0)
+            --k;
+        hull[k++] = points[i];
+    }
+    hull.resize(k > 1 ? k - 1 : k);
+    return hull;
+}
+
+bool rectangleMeetsOutline(glm::dvec2 min, glm::dvec2 max, const std::vector<glm::dvec2>& outline) {
+    if (outline.empty())
+        return false;
+    // Separating axes: the rectangle's two and every edge normal of the outline.
+    glm::dvec2 lo = outline.front(), hi = outline.front();
+    for (const glm::dvec2& p : outline) {
+        lo = glm::min(lo, p);
+        hi = glm::max(hi, p);
+    }
+    if (hi.x < min.x || lo.x > max.x || hi.y < min.y || lo.y > max.y)
+        return false;
+    const glm::dvec2 corners[4] = {min, {max.x, min.y}, max, {min.x, max.y}};
+    for (std::size_t i = 0; i < outline.size(); ++i) {
+        const glm::dvec2 a = outline[i], b = outline[(i + 1) % outline.size()];
+        const glm::dvec2 normal(b.y - a.y, a.x - b.x);
+        double polygonLow = std::numeric_limits<double>::infinity(), polygonHigh = -polygonLow;
+        for (const glm::dvec2& p : outline) {
+            polygonLow = std::min(polygonLow, glm::dot(normal, p));
+            polygonHigh = std::max(polygonHigh, glm::dot(normal, p));
+        }
+        double rectLow = std::numeric_limits<double>::infinity(), rectHigh = -rectLow;
+        for (const glm::dvec2& c : corners) {
+            rectLow = std::min(rectLow, glm::dot(normal, c));
+            rectHigh = std::max(rectHigh, glm::dot(normal, c));
+        }
+        if (rectHigh < polygonLow || rectLow > polygonHigh)
+            return false;
+    }
+    return true;
+}
+
 }  // namespace strata

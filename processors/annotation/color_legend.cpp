@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "algorithm/text.h"
+#include "data/camera_fit.h"
 #include "data/color_maps.h"
 
 namespace strata {
@@ -137,6 +138,49 @@ std::pair<Json, Json> drawHorizontalBar(Image& image, const BarStyle& s, glm::iv
     return {ticks, Json{at.x, at.y, s.length, s.bar}};
 }
 
+// The side of the triad's square: 4 em, at least 40 pixels times the legend's scale.
+int triadExtent(double scale, int fontSize) {
+    return std::max(static_cast<int>(std::lround(40 * scale)), 4 * fontSize);
+}
+
+// The corner a box of `box` pixels goes in: `wanted`, or the first of its alternatives (the
+// corner across, the one above or below, the opposite one) where it meets neither the data's
+// outline nor the boxes already placed; `wanted` when every corner meets one.
+ColorLegend::Corner keepOff(ColorLegend::Corner wanted, glm::ivec2 box, glm::ivec2 image,
+                            int margin, const std::vector<glm::dvec2>& outline,
+                            const std::vector<std::pair<glm::ivec2, glm::ivec2>>& placed) {
+    using Corner = ColorLegend::Corner;
+    const bool right = wanted == Corner::TopRight || wanted == Corner::BottomRight;
+    const bool bottom = wanted == Corner::BottomRight || wanted == Corner::BottomLeft;
+    const auto corner = [](bool r, bool b) {
+        return b ? (r ? Corner::BottomRight : Corner::BottomLeft)
+                 : (r ? Corner::TopRight : Corner::TopLeft);
+    };
+    for (const Corner c :
+         {wanted, corner(!right, bottom), corner(right, !bottom), corner(!right, !bottom)}) {
+        const glm::ivec2 at = place(c, box, image, margin);
+        // A margin's width of room around the box, so that it does not touch the data either.
+        const glm::dvec2 lo = glm::dvec2(at) - double(margin) / 2.0;
+        const glm::dvec2 hi = glm::dvec2(at + box) + double(margin) / 2.0;
+        bool free = !rectangleMeetsOutline(lo, hi, outline);
+        for (const auto& [otherAt, otherBox] : placed) {
+            free = free && (at.x + box.x <= otherAt.x || otherAt.x + otherBox.x <= at.x ||
+                            at.y + box.y <= otherAt.y || otherAt.y + otherBox.y <= at.y);
+        }
+        if (free)
+            return c;
+    }
+    return wanted;
+}
+
+std::string cornerName(ColorLegend::Corner corner) {
+    for (const auto& choice : kCorners) {
+        if (choice.value == corner)
+            return choice.name;
+    }
+    return "?";
+}
+
 // The world axes as `camera` sees them, in a square of 4 em (at least 40 pixels times the
 // legend's scale) in `corner`.
 // Returns its geometry in pixel coordinates (x right, y down), the axes in the order drawn
@@ -144,7 +188,7 @@ std::pair<Json, Json> drawHorizontalBar(Image& image, const BarStyle& s, glm::iv
 Json drawTriad(Image& image, const Camera& camera, const TextRenderer& font, int fontSize,
                double scale, ColorLegend::Corner corner, int margin) {
     const glm::dmat3 view(camera.viewMatrix());
-    const int size = std::max(static_cast<int>(std::lround(40 * scale)), 4 * fontSize);
+    const int size = triadExtent(scale, fontSize);
     const glm::ivec2 at = place(corner, {size, size}, {image.width, image.height}, margin);
     const glm::dvec2 centre = glm::dvec2(at) + glm::dvec2(size * 0.5);
     const double arm = size * 0.5 - fontSize;
@@ -215,6 +259,10 @@ ColorLegend::ColorLegend(std::string identifier)
              "(needs the camera inport)"),
       triadPosition_("triadPosition", "Triad position", kCorners, Corner::BottomLeft,
                      "The image corner the triad sits in"),
+      avoidData_("avoidData", "Keep off the data", true,
+                 "Move the bar and the triad to another corner where they would cover the box "
+                 "the collector framed and another corner leaves room (needs the camera "
+                 "inport)"),
       input_("input", "The image to annotate"),
       camera_("camera", "A fragment list whose camera the triad shows", true),
       output_("image", "The image with the legend") {
@@ -231,6 +279,7 @@ ColorLegend::ColorLegend(std::string identifier)
     addProperty(textColor_);
     addProperty(triad_);
     addProperty(triadPosition_);
+    addProperty(avoidData_);
     addPort(input_);
     addPort(camera_);
     addPort(output_);
@@ -306,7 +355,13 @@ void ColorLegend::process() {
         box = {std::max(headingText.width, length + labelWidth),
                (heading.empty() ? 0 : lineHeight + gap) + bar + tickLength + lineHeight};
     }
-    const glm::ivec2 at = place(position_.value(), box, {image.width, image.height}, margin);
+    const glm::ivec2 size(image.width, image.height);
+    const auto list = camera_.getData();
+    const std::vector<glm::dvec2> outline =
+        avoidData_.get() && list ? screenOutline(list->camera, list->dataBounds, size)
+                                 : std::vector<glm::dvec2>{};
+    const Corner barCorner = keepOff(position_.value(), box, size, margin, outline, {});
+    const glm::ivec2 at = place(barCorner, box, size, margin);
     int y = at.y;
     if (!heading.empty()) {
         drawText(image, headingText, at.x, y, ink);
@@ -319,20 +374,24 @@ void ColorLegend::process() {
     statistics_ = Json::object();
     statistics_["ticks"] = ticksJson;
     statistics_["box"] = {at.x, at.y, box.x, box.y};
+    statistics_["position"] = cornerName(barCorner);
     statistics_["bar"] = barJson;  // left, top, width, height in pixels
     statistics_["font"] = font.fontFile();
     statistics_["fontSize"] = fontSize;
     statistics_["scale"] = scale;
 
     if (triad_.get()) {
-        const auto list = camera_.getData();
         if (!list) {
             throw Error(
                 "ColorLegend: triad is on but the camera inport is not connected "
                 "(connect the collector's fragments)");
         }
+        const int triadSize = triadExtent(scale, fontSize);
+        const Corner triadCorner = keepOff(triadPosition_.value(), {triadSize, triadSize}, size,
+                                           margin, outline, {{at, box}});
         statistics_["triad"] =
-            drawTriad(image, list->camera, font, fontSize, scale, triadPosition_.value(), margin);
+            drawTriad(image, list->camera, font, fontSize, scale, triadCorner, margin);
+        statistics_["triad"]["position"] = cornerName(triadCorner);
     }
     output_.setData(std::move(out));
 }

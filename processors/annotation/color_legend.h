@@ -13,6 +13,12 @@ namespace strata {
 // (the world's x, y and z axes as the camera of the connected fragment list sees them). Text is
 // rasterised by FreeType in DejaVu Sans (algorithm/text.h), anti-aliased, and blended over the
 // image in linear premultiplied colour; the depth channel is passed through unchanged.
+//
+// With avoidData (on by default) and the camera inport connected, the bar and the triad keep
+// off the data: where the box the collector framed (its inputs' bounds) would lie under the bar
+// in its corner, the bar goes to the first other corner that leaves room (the one across, then
+// the one above or below, then the opposite one), and the triad likewise, also keeping off
+// the bar; where no corner does, they stay where they were asked to be.
 class ColorLegend : public Processor {
 public:
     enum class Corner { TopRight, TopLeft, BottomRight, BottomLeft };
@@ -47,6 +53,7 @@ private:
     ColorProperty textColor_;
     BoolProperty triad_;
     EnumProperty<Corner> triadPosition_;
+    BoolProperty avoidData_;
     ImageInport input_;
     FragmentListInport camera_;
     ImageOutport output_;

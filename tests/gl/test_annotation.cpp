@@ -404,11 +404,73 @@ struct CameraOnly : Processor {
     void process() override {
         auto list = std::make_shared<FragmentList>();
         list->camera = camera;
+        list->dataBounds = data;
         out.setData(list);
     }
     Camera camera;
+    Bounds data;  // none: the legend has nothing to keep off
     FragmentListOutport out;
 };
+
+// Keeping off the data: an orthographic camera down -z, 4 units high, on a 200 x 200 image shows
+// x and y in [-2, 2]. The bar (topRight) and the triad (bottomLeft) move to the first corner
+// their box misses the data's outline in, the triad keeping off the bar too, and stay where they
+// were asked to be when the data covers every corner or avoidData is off.
+TEST(ColorLegendPlacement, KeepsOffTheDataWhereACornerLeavesRoom) {
+    struct Case {
+        const char* what;
+        glm::dvec2 x;  // the data's extent along x (y spans the view)
+        bool avoid;
+        const char* bar;
+        const char* triad;
+    };
+    const Case cases[] = {{"data on the right", {0.0, 2.0}, true, "topLeft", "bottomLeft"},
+                          {"data on the left", {-2.0, 0.0}, true, "topRight", "bottomRight"},
+                          {"data everywhere", {-2.0, 2.0}, true, "topRight", "bottomLeft"},
+                          {"avoidData off", {0.0, 2.0}, false, "topRight", "bottomLeft"}};
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.what);
+        Camera camera;
+        camera.projection = Camera::Projection::Orthographic;
+        camera.from = {0.0, 0.0, 5.0};
+        camera.height = 4.0;
+        Network network;
+        network.add(std::make_unique<Black>("black", glm::ivec2(200, 200)));
+        auto shown = std::make_unique<CameraOnly>("camera", camera);
+        shown->data.extend(glm::dvec3(c.x.x, -1.9, -1.0));
+        shown->data.extend(glm::dvec3(c.x.y, 1.9, 1.0));
+        network.add(std::move(shown));
+        auto& legend = network.emplace<ColorLegend>("legend");
+        auto& capture = network.emplace<test::ImageCapture>("capture");
+        network.connect("black.image", "legend.input");
+        network.connect("camera.fragments", "legend.camera");
+        network.connect("legend.image", "capture.image");
+        legend.property("triad")->setJson(true, "test");
+        legend.property("sizing")->setJson("pixels", "test");
+        legend.property("avoidData")->setJson(c.avoid, "test");
+        network.compile().run();
+        const Json stats = legend.statistics();
+        EXPECT_EQ(stats["position"], c.bar);
+        EXPECT_EQ(stats["triad"]["position"], c.triad);
+        // The bar's box lies where its corner says, inside the image.
+        const Json box = stats["box"];
+        const bool left = std::string(c.bar) == "topLeft";
+        EXPECT_EQ(box[0].get<int>() < 100, left);
+        EXPECT_LT(box[1].get<int>(), 100);
+        // The bar was drawn where its box says: the box holds ink, the opposite side none.
+        std::size_t inside = 0, across = 0;
+        const int bx = box[0].get<int>(), by = box[1].get<int>();
+        const int bw = box[2].get<int>(), bh = box[3].get<int>();
+        for (int y = by; y < by + bh; ++y) {
+            for (int x = bx; x < bx + bw; ++x) {
+                inside += capture.image->at(x, y).r > 0.0f ? 1 : 0;
+                across += capture.image->at(199 - x, y).r > 0.0f ? 1 : 0;
+            }
+        }
+        EXPECT_GT(inside, 100u);
+        EXPECT_EQ(across, 0u);
+    }
+}
 
 // The orientation triad against its geometry: each arm is the world axis as the camera sees it,
 // (r . e, -u . e) in pixels (y down) for the camera's right r and up u, from the camera's own
