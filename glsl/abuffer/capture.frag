@@ -13,6 +13,7 @@ layout(early_fragment_tests) in;
 in vec3 posWorld;
 in vec3 normalWorld;
 in vec4 baseColor;
+uniform ivec2 storeOrigin;  // the capture's pixel 0 in the window: a tile's origin, or 0
 
 #ifdef STRATA_EARLY_DISCARD
 // Early fragment discarding (the paper's heuristic, only while the camera moves): the previous
@@ -31,10 +32,13 @@ void main() {
     if (alpha <= 0.0) return;
     // Outside the clip box the fragment belongs to another box (or to none).
     if (!insideClipBox(posWorld)) return;
-    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    // The window is the targets' (a tile of the whole frame's, or its own); the A-buffer is the
+    // capture's, whose pixel 0 lies at storeOrigin in the window.
+    ivec2 window = ivec2(gl_FragCoord.xy);
+    ivec2 pixel = window - storeOrigin;
     float t = rayDepth(posWorld);
 #ifdef STRATA_EARLY_DISCARD
-    if (t > imageLoad(discardDepth, pixel).r * discardScale) {
+    if (t > imageLoad(discardDepth, window).r * discardScale) {
         // Per-pixel counters: cheap (little contention) and they give both statistics, the
         // fragments discarded and the pixels affected.
         atomicAdd(discardCounts[pixelIndex(pixel)], 1u);

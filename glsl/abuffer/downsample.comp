@@ -1,6 +1,7 @@
 #version 450 core
 // Downsample of a supersampled resolve: each output pixel from its samplesPerAxis^2
-// sub-samples (a square of them, pixel p covering sub-samples p * samplesPerAxis + [0, n)^2).
+// sub-samples (a square of them, pixel p covering sub-samples p * samplesPerAxis + [0, n)^2),
+// written at p + outOrigin (a tile's pixels into the whole image).
 //   colour:     the mean of the premultiplied colours (a box filter: the area average of what
 //               the sub-sample rays saw, so a pixel inside a surface keeps its colour and an
 //               edge pixel gets its coverage; premultiplied, so a transparent layer's share is
@@ -23,7 +24,8 @@ layout(binding = STRATA_IMAGE_OUT_DEPTH, r32f) uniform writeonly image2D outDept
 layout(binding = STRATA_IMAGE_OUT_COMPLEXITY, r32ui) uniform writeonly uimage2D outComplexity;
 
 uniform int samplesPerAxis;
-uniform ivec2 outSize;  // the image size
+uniform ivec2 outSize;    // of the pixels this pass makes: the image's, or a tile's
+uniform ivec2 outOrigin;  // where they lie in the output (a tile's origin in image pixels)
 
 void main() {
     const ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
@@ -39,7 +41,8 @@ void main() {
             most = max(most, imageLoad(samplesComplexity, sub).r);
         }
     }
-    imageStore(outColor, pixel, colorSum / float(samplesPerAxis * samplesPerAxis));
-    imageStore(outDepth, pixel, vec4(nearest));
-    imageStore(outComplexity, pixel, uvec4(most));
+    const ivec2 at = pixel + outOrigin;
+    imageStore(outColor, at, colorSum / float(samplesPerAxis * samplesPerAxis));
+    imageStore(outDepth, at, vec4(nearest));
+    imageStore(outComplexity, at, uvec4(most));
 }

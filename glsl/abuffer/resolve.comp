@@ -31,6 +31,9 @@ uniform float terminationOpacity; // stop compositing once this opaque
 uniform float depthOpacity;       // the output depth is where accumulated opacity reaches this
 uniform bool hasFragments;        // false when the capture stored no transparent fragments
 uniform ivec2 bandOrigin;         // this dispatch's first pixel (a followed run goes by bands)
+uniform ivec2 tileOrigin;         // where this capture (a tile) lies on the frame's grid
+uniform ivec2 frameSize;          // the frame's grid (abufferSize untiled)
+uniform ivec2 targetOrigin;       // this capture's pixel 0 in the opaque targets
 uniform uint keepLimit;           // fragments per pixel to keep (<= STRATA_MAX_FRAGMENTS)
 
 #ifndef STRATA_DEEP
@@ -206,8 +209,8 @@ void main() {
     ivec2 pixel = ivec2(gl_GlobalInvocationID.xy) + bandOrigin;
     if (any(greaterThanEqual(pixel, abufferSize))) return;
 
-    vec4 opaque = imageLoad(opaqueColor, pixel);
-    float opaqueT = imageLoad(opaqueDepth, pixel).r;
+    vec4 opaque = imageLoad(opaqueColor, pixel + targetOrigin);
+    float opaqueT = imageLoad(opaqueDepth, pixel + targetOrigin).r;
     if (hasFragments) gatherPixel(pixel);
     bool overflowed = total > keptCount;
     if (overflowed) atomicAdd(counters[STRATA_COUNTER_OVERFLOW_PIXELS], 1u);

@@ -117,7 +117,9 @@ void marchVolumes(const bool shadedLoop, ViewRay ray, float dt, float jitter, fl
 
 void compositeWithVolumes(ivec2 pixel, float opaqueT, inout vec4 sum, inout float depth,
                           inout bool depthFound) {
-    ViewRay ray = pixelRay(pixel, abufferSize);
+    // The ray of this pixel of the whole frame (a tile's pixel 0 lies at tileOrigin).
+    ivec2 framePixel = pixel + tileOrigin;
+    ViewRay ray = pixelRay(framePixel, frameSize);
     float tEnd = min(opaqueT, ray.tFar);
     float tStart = kInfinity;
     float tLast = -kInfinity;
@@ -142,7 +144,7 @@ void compositeWithVolumes(ivec2 pixel, float opaqueT, inout vec4 sum, inout floa
         occupiedExit[i] = occupied.x < occupied.y ? min(occupied.y, span.y) : kInfinity;
     }
 
-    float jitter = pixelJitter(pixel);
+    float jitter = pixelJitter(framePixel);
     float t = tStart;  // everything in front of t is composited
     uint next = 0u;    // the next fragment
     uint samples = 0u;

@@ -84,6 +84,7 @@ RunStatistics ExecutionPlan::run(const RunControl& control) const {
     assert(network_->revision() == revision_ && "running a stale plan: recompile after edits");
     using Clock = std::chrono::steady_clock;
     RunStatistics stats;
+    std::vector<const Processor*> ran;
     const auto start = Clock::now();
     std::size_t index = 0;
     for (auto it = order_.begin(); it != order_.end(); ++it) {
@@ -117,7 +118,12 @@ RunStatistics ExecutionPlan::run(const RunControl& control) const {
         const double ms = std::chrono::duration<double, std::milli>(Clock::now() - before).count();
         stats.ran.push_back(
             {processor->identifier(), processor->info().identifier, ms, processor->statistics()});
+        ran.push_back(processor);
     }
+    // Read again at the end: a processor's work may go on inside a later one (a tiled frame's
+    // collector captures each tile when the compositor asks), and its figures with it.
+    for (std::size_t i = 0; i < ran.size(); ++i)
+        stats.ran[i].statistics = ran[i]->statistics();
     stats.milliseconds = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
     return stats;
 }

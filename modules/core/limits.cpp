@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -163,6 +164,17 @@ std::optional<std::string> allocationProblem(const SizeClaim& claim) {
     }
     return "header claims " + claim.describe() + ", more than the allocation limit of " +
            formatBytes(limit) + "; set STRATA_MAX_ALLOCATION to raise it";
+}
+
+double lowerByEnvironment(double bytes, const char* variable, const std::string& who) {
+    const char* value = std::getenv(variable);
+    if (!value || !*value)
+        return bytes;
+    const auto parsed = parseByteCount(value);
+    if (!parsed) {
+        throw Error(who + ": " + variable + " '" + value + "' is not a byte count (e.g. 512M, 4G)");
+    }
+    return std::min(bytes, double(*parsed));
 }
 
 }  // namespace strata

@@ -24,6 +24,12 @@ std::uint64_t allocationLimitBytes();
 // anything else, for 0 and for sizes beyond 64 bits.
 std::optional<std::uint64_t> parseByteCount(std::string_view text);
 
+// `bytes`, lowered to the byte count in the environment variable `variable` when that is set and
+// smaller (STRATA_BRICK_BUDGET, STRATA_TILE_BUDGET: for a smaller GPU than a workspace's author
+// had); a value that is not a byte count is an Error "<who>: <variable> '<value>' is not a byte
+// count (e.g. 512M, 4G)".
+double lowerByEnvironment(double bytes, const char* variable, const std::string& who);
+
 // "900 bytes", "1.5 KiB", "6.0 GiB": the allocation limit in messages.
 std::string formatBytes(std::uint64_t bytes);
 

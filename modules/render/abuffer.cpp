@@ -138,10 +138,10 @@ std::size_t maxStorageBlockBytes() {
 void checkStorageBlock(std::string_view layout, std::size_t bytes) {
     const std::size_t largest = maxStorageBlockBytes();
     if (bytes > largest) {
-        throw Error("FragmentCollector: the " + std::string(layout) + " A-buffer needs " +
-                    std::to_string(bytes) + " bytes, more than the GPU's largest storage block (" +
-                    std::to_string(largest) +
-                    " bytes); use a smaller image, maxDepth or another layout");
+        throw ABufferFull(
+            "FragmentCollector: the " + std::string(layout) + " A-buffer needs " +
+            std::to_string(bytes) + " bytes, more than the GPU's largest storage block (" +
+            std::to_string(largest) + " bytes); use a smaller image, maxDepth or another layout");
     }
 }
 

@@ -164,9 +164,17 @@ public:
 // nothing, and no storage bound.
 std::vector<gl::ShaderDefine> noFragmentsDefines();
 
+// A capture that does not fit the GPU: more storage than its largest storage block, or fragments
+// that found no room after every retry. The collector renders such a frame as smaller tiles
+// instead (a tile needs storage in proportion to its pixels).
+class ABufferFull : public Error {
+public:
+    using Error::Error;
+};
+
 // ---- Helpers the layouts share ----
 
-// The GPU's limit on one shader storage block; throws Error "FragmentCollector: the <layout>
+// The GPU's limit on one shader storage block; throws ABufferFull "FragmentCollector: the <layout>
 // A-buffer needs N bytes, more than the GPU's largest storage block (M bytes); ...".
 void checkStorageBlock(std::string_view layout, std::size_t bytes);
 std::size_t maxStorageBlockBytes();

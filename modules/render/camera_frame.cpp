@@ -31,4 +31,37 @@ void CameraFrame::setUniforms(const gl::Program& program) const {
     program.set("clipDistances", glm::vec2(clipDistances));
 }
 
+TileView TileView::of(const Camera& camera, glm::ivec2 frameSize, const TileRect& tile,
+                      const gl::ViewportLimits& limits) {
+    TileView view;
+    view.frame = CameraFrame::of(camera, frameSize);
+    const glm::ivec2 origin = -tile.origin;
+    view.exact = frameSize.x <= limits.maxSize.x && frameSize.y <= limits.maxSize.y &&
+                 origin.x >= limits.lowest && origin.y >= limits.lowest;
+    if (view.exact) {
+        view.viewportOrigin = origin;
+        view.viewportSize = frameSize;
+        return view;
+    }
+    // Normalised device x of the frame, (x + 1) W / 2 - t = pixel on the tile's grid, mapped to
+    // the tile's own [-1, 1]: x' = x W / w + (W - 2 t - w) / w, applied in clip space (times w).
+    const glm::dvec2 whole(frameSize), size(tile.size), start(tile.origin);
+    const glm::dvec2 scale = whole / size;
+    const glm::dvec2 shift = (whole - 2.0 * start - size) / size;
+    glm::dmat4 narrow(1.0);
+    narrow[0][0] = scale.x;
+    narrow[1][1] = scale.y;
+    narrow[3][0] = shift.x;
+    narrow[3][1] = shift.y;
+    view.frame.worldToClip = narrow * view.frame.worldToClip;
+    view.viewportOrigin = glm::ivec2(0);
+    view.viewportSize = tile.size;
+    return view;
+}
+
+void TileView::apply(const gl::Program& program) const {
+    frame.setUniforms(program);
+    gl::setViewport(viewportOrigin, viewportSize);
+}
+
 }  // namespace strata

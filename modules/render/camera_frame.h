@@ -3,7 +3,9 @@
 #include <glm/glm.hpp>
 
 #include "data/camera.h"
+#include "data/fragment_list.h"
 #include "gl/shader.h"
+#include "gl/state.h"
 
 namespace strata {
 
@@ -33,6 +35,23 @@ struct CameraFrame {
     // Sets worldToClip, eyeWorld, viewDirWorld, orthographic, imageRightWorld, imageUpWorld and
     // clipDistances; uniforms a program does not have are left alone (GL ignores them).
     void setUniforms(const gl::Program& program) const;
+};
+
+// How one tile of a frame is drawn (docs/abuffer.md#tiles). Where the GPU's viewport can hold the
+// frame's whole grid, the tile keeps the frame's camera frame and the frame's viewport, moved by
+// minus the tile's origin: every vertex lands where it lands untiled, shifted by whole pixels,
+// so the tile's pixels are the untiled frame's (exact: false never happens there). A larger
+// grid (7680 x 4320 with 16 samples is 30720 x 17280) is drawn with the projection narrowed to
+// the tile and the tile's own viewport; there is no untiled frame to equal.
+struct TileView {
+    CameraFrame frame;  // worldToClip narrowed to the tile when !exact
+    glm::ivec2 viewportOrigin{0}, viewportSize{0};
+    bool exact = true;
+
+    static TileView of(const Camera& camera, glm::ivec2 frameSize, const TileRect& tile,
+                       const gl::ViewportLimits& limits);
+    // The camera frame's uniforms and the viewport (after the framebuffer is bound).
+    void apply(const gl::Program& program) const;
 };
 
 }  // namespace strata

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/packing.hpp>
 
 #include "core/content_hash.h"
 #include "core/error.h"
@@ -196,6 +197,8 @@ struct VolumeRaycaster::GpuVolume {
     std::vector<float> brickMin, brickMax;  // finite values per brick; min > max: none
     float valueScale = 1.0f;  // value = texel * valueScale (255, 65535: normalised textures)
     std::size_t texelBytes = 4;
+    FloatVoxels mode = FloatVoxels::Auto;  // what it was uploaded for
+    bool half = false;                     // R16F (RG16F with validity)
     bool used = false;
 };
 
@@ -280,10 +283,13 @@ void VolumeRaycaster::uploadNative(GpuVolume& g, const Volume& v, GLenum interna
         g, [&](std::size_t i) { return float(texels[i]); }, [](std::size_t) { return true; });
 }
 
-// Any other volume as 32-bit floats of the sampled scalar (the magnitude or a component of a
-// vector volume); NaN/Inf voxels are stored as 0 with a validity channel (RG32F).
+// Any other volume as floats of the sampled scalar (the magnitude or a component of a vector
+// volume); NaN/Inf voxels are stored as 0 with a validity channel (RG32F, RG16F). 16-bit
+// floats (setFloatVoxels): every value rounded to the nearest half by glm::packHalf1x16 on the
+// CPU, so the brick ranges of empty-space skipping are those of the texels the GPU filters.
 // (Only the texture's voxels are converted and held.)
-void VolumeRaycaster::uploadFloat(GpuVolume& g, const Volume& v) {
+void VolumeRaycaster::uploadFloat(GpuVolume& g, const Volume& v, FloatVoxels mode,
+                                  const std::string& who) {
     const glm::ivec3 d = g.dims;
     std::vector<float> values(std::size_t(d.x) * d.y * d.z);
     for (int z = 0; z < d.z; ++z) {
@@ -307,6 +313,45 @@ void VolumeRaycaster::uploadFloat(GpuVolume& g, const Volume& v) {
         }
     }
     g.validity = anyNonFinite;
+    g.half = false;
+    if (mode != FloatVoxels::Float32) {
+        std::vector<std::uint16_t> halves(values.size());
+        bool exact = true;
+        float largest = 0.0f;
+        for (std::size_t i = 0; i < values.size(); ++i) {
+            halves[i] = glm::packHalf1x16(values[i]);
+            const float back = glm::unpackHalf1x16(halves[i]);
+            exact = exact && back == values[i];
+            largest = std::max(largest, std::abs(values[i]));
+        }
+        if (mode == FloatVoxels::Float16 && largest > 65504.0f) {
+            throw Error(who + ": floatVoxels float16 cannot hold the value " +
+                        formatNumber(largest) +
+                        " (16-bit floats end at 65504); use auto or float32");
+        }
+        if (exact || mode == FloatVoxels::Float16) {
+            g.half = true;
+            g.texelBytes = g.validity ? 4 : 2;
+            g.texture = gl::Texture3D(d.x, d.y, d.z, g.validity ? GL_RG16F : GL_R16F);
+            if (g.validity) {
+                const std::uint16_t one = glm::packHalf1x16(1.0f);
+                std::vector<std::uint16_t> texels(2 * values.size());
+                for (std::size_t i = 0; i < values.size(); ++i) {
+                    texels[2 * i] = halves[i];
+                    texels[2 * i + 1] = finite[i] ? one : std::uint16_t(0);
+                }
+                g.texture.upload(GL_RG, GL_HALF_FLOAT, static_cast<const void*>(texels.data()));
+            } else {
+                g.texture.upload(GL_RED, GL_HALF_FLOAT, static_cast<const void*>(halves.data()));
+            }
+            for (std::size_t i = 0; i < values.size(); ++i)
+                values[i] = glm::unpackHalf1x16(halves[i]);
+            brickRanges(
+                g, [&](std::size_t i) { return values[i]; },
+                [&](std::size_t i) { return finite[i] != 0; });
+            return;
+        }
+    }
     g.texelBytes = g.validity ? 8 : 4;
     g.texture = gl::Texture3D(d.x, d.y, d.z, g.validity ? GL_RG32F : GL_R32F);
     if (g.validity) {
@@ -459,14 +504,15 @@ VolumeRaycaster::GpuVolume& VolumeRaycaster::upload(const RaycastInput& input,
     const glm::ivec3 cropDims = cropHi - cropLo + 1;
     for (auto& g : cache_) {
         if (g->scalar == scalar && g->source.lock() == input.volume && g->cropLo == cropLo &&
-            g->dims == cropDims)
+            g->dims == cropDims && g->mode == floatVoxels_)
             return *g;
     }
     if (!facts.hash)
         facts.hash = contentHash(v);  // once per volume, however many bricks it has
     const std::uint64_t hash = *facts.hash;
     for (auto& g : cache_) {
-        if (g->scalar == scalar && g->hash == hash && g->cropLo == cropLo && g->dims == cropDims) {
+        if (g->scalar == scalar && g->hash == hash && g->cropLo == cropLo && g->dims == cropDims &&
+            g->mode == floatVoxels_) {
             g->source = input.volume;
             return *g;
         }
@@ -501,8 +547,9 @@ VolumeRaycaster::GpuVolume& VolumeRaycaster::upload(const RaycastInput& input,
                v.format == VoxelFormat::UInt16) {
         uploadNative<std::uint16_t>(*g, v, GL_R16, GL_UNSIGNED_SHORT);
     } else {
-        uploadFloat(*g, v);
+        uploadFloat(*g, v, floatVoxels_, vwho);
     }
+    g->mode = floatVoxels_;
     ++uploads_;
     cache_.push_back(std::move(g));
     return *cache_.back();
@@ -559,7 +606,10 @@ void VolumeRaycaster::prepare(const std::vector<RaycastInput>& inputs, const std
                             v.format != VoxelFormat::Float32;
         const std::vector<BrickRange> bricks =
             volumeBricks(cropLo, cropHi, gl::max3DTextureSize(), brickBudget_,
-                         native ? double(voxelFormatBytes(v.format)) : 4.0, vwho);
+                         native                                 ? double(voxelFormatBytes(v.format))
+                         : floatVoxels_ == FloatVoxels::Float16 ? 2.0
+                                                                : 4.0,
+                         vwho);
         // A brick of a styled volume whose values all map to opacity 0 is never uploaded: no
         // step samples it (the other bricks sample only their own boxes).
         std::optional<TableOpacity> opacity;
@@ -746,6 +796,7 @@ void VolumeRaycaster::finishPrepare(const std::string& who) {
     occupancy_.upload(GL_RED_INTEGER, GL_UNSIGNED_BYTE, bits);
     if (counters_.size() == 0)
         counters_.allocate(STRATA_VOLUME_STAT_WORDS * 4);
+    counters_.clear(0);  // every tile's rays add to them
 }
 
 void VolumeRaycaster::bind(const gl::Program& program, const FragmentList& list, bool jitter,
@@ -756,12 +807,11 @@ void VolumeRaycaster::bind(const gl::Program& program, const FragmentList& list,
     }
     params_.bindBase(GL_UNIFORM_BUFFER, STRATA_UNIFORMS_VOLUMES);
     occupancy_.bindTexture(STRATA_TEXTURE_VOLUME_OCCUPANCY);
-    counters_.clear(0);
     counters_.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_VOLUME_STATS);
 
     // The rays of glsl/raycast/volumes.glsl, from the same camera frame the capture used, cut
     // to the same clip box.
-    CameraFrame::of(list.camera, list.size).setUniforms(program);
+    CameraFrame::of(list.camera, list.frameSize).setUniforms(program);
     setClipBoxUniforms(program, list.clipBox);
     program.set("jitterEnabled", jitter ? 1 : 0);
     program.set("jitterSeed", jitterSeed);
@@ -780,6 +830,10 @@ Json VolumeRaycaster::statistics() const {
         bytes += g->texture.width() * std::size_t(g->texture.height()) * g->texture.depth() *
                  g->texelBytes;
     j["volumeTextureBytes"] = bytes;
+    std::size_t halves = 0;
+    for (const FrameVolume& f : frame_)
+        halves += f.gpu->half ? 1 : 0;
+    j["volumeHalfFloatBricks"] = halves;  // bricks (volumes) on the GPU as 16-bit floats
     // The voxels this frame's volumes have on the GPU (cropped to a clip box when there is one).
     std::size_t voxels = 0;
     for (const FrameVolume& f : frame_)

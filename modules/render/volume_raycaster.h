@@ -50,10 +50,17 @@ public:
                  const Bounds& clipBox = {});
     // The largest texture of one brick, in bytes (HybridCompositor's brickMegabytes).
     void setBrickBudget(double bytes) { brickBudget_ = bytes; }
+    // How volumes of float voxels (and derived scalars) go to the GPU (HybridCompositor's
+    // floatVoxels): Auto as 16-bit floats where every finite value is one exactly (the image
+    // is the 32-bit upload's), else as 32-bit floats; Float32 always; Float16 always, each value
+    // rounded to the nearest half (half the memory; values beyond +-65504 are refused).
+    enum class FloatVoxels { Auto, Float32, Float16 };
+    void setFloatVoxels(FloatVoxels mode) { floatVoxels_ = mode; }
     // Volumes the next pass casts; 0 means the resolve pass has no ray-casting code at all.
     int count() const { return static_cast<int>(frame_.size()); }
-    // Binds textures, the uniform block and the buffers at their STRATA_* points, clears the
-    // counters and sets the camera, clip-box and jitter uniforms of `program`.
+    // Binds textures, the uniform block and the buffers at their STRATA_* points and sets the
+    // camera (the frame's, for a tile too), clip-box and jitter uniforms of `program`. The
+    // counters were cleared by prepare(), so every tile of a frame adds to them.
     void bind(const gl::Program& program, const FragmentList& list, bool jitter,
               unsigned jitterSeed);
     // The pass's figures (samples, skipped steps, rays, uploads, non-finite voxels); reads the
@@ -102,7 +109,8 @@ private:
                                const BrickRange& brick);
     template <class T>
     static void uploadNative(GpuVolume& g, const Volume& v, GLenum internalFormat, GLenum type);
-    static void uploadFloat(GpuVolume& g, const Volume& v);
+    static void uploadFloat(GpuVolume& g, const Volume& v, FloatVoxels mode,
+                            const std::string& who);
     template <class Value, class Finite>
     static void brickRanges(GpuVolume& g, Value value, Finite finite);
 
@@ -126,6 +134,7 @@ private:
     std::size_t volumesCast_ = 0;
     std::size_t clearBricks_ = 0;
     double brickBudget_ = 2048.0 * 1024 * 1024;
+    FloatVoxels floatVoxels_ = FloatVoxels::Auto;
     std::size_t nonFinite_ = 0;
 };
 

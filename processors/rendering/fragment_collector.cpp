@@ -3,10 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
+#include "core/limits.h"
 #include "core/network.h"
 #include "core/strings.h"
 #include "data/camera_fit.h"
+#include "gl/capabilities.h"
 #include "gl/context.h"
 #include "gl/state.h"
 #include "glsl/util/bindings.h"
@@ -69,6 +72,19 @@ FragmentCollector::FragmentCollector(std::string identifier)
                "Render only what lies inside this world box, [xmin, ymin, zmin, xmax, ymax, "
                "zmax] (half-open: min <= p < max): mesh fragments and the compositor's volume "
                "rays; [] renders everything"),
+      tileSize_("tileSize", "Tile size", {0, 0}, {0, 0}, {16384, 16384},
+                "Render the frame as tiles of this many pixels (each captured and resolved "
+                "exactly, the image assembled from them); 0 0: tiles only when the frame needs "
+                "more than the tile budget or than the GPU can hold at once"),
+      tileMegabytes_("tileMegabytes", "Tile budget (MiB)", 1024.0, 1.0, 1e9,
+                     "GPU memory one tile's capture and resolve may use, MiB (targets and "
+                     "fragments, estimated from the last frame); a larger frame is tiled. The "
+                     "environment variable STRATA_TILE_BUDGET (512M, 4G) lowers it"),
+      tileOrder_("tileOrder", "Tile order",
+                 {{TileOrder::CentreFirst, "centreFirst"}, {TileOrder::Rows, "rows"}},
+                 TileOrder::CentreFirst,
+                 "The order tiles are rendered in: centreFirst (the middle of the image first, "
+                 "where a preview is looked at) or rows (top to bottom); the image is the same"),
       meshes_("meshes", "Meshes to render, opaque or transparent"),
       volumes_("volumes",
                "Volumes the compositor ray casts, for their bounds only: fit frames them too and "
@@ -95,6 +111,9 @@ FragmentCollector::FragmentCollector(std::string identifier)
     addProperty(cameraMoving_);
     addProperty(opaqueMeshes_);
     addProperty(clipBox_);
+    addProperty(tileSize_);
+    addProperty(tileMegabytes_);
+    addProperty(tileOrder_);
     addPort(meshes_);
     addPort(volumes_);
     addPort(append_);
@@ -289,10 +308,24 @@ Bounds FragmentCollector::clipBox() const {
 
 void FragmentCollector::drawMeshes(const gl::Program& program,
                                    const std::vector<std::shared_ptr<const Mesh>>& meshes,
-                                   const Camera& camera, glm::ivec2 size, const Bounds& clipBox) {
+                                   const FragmentList& list) {
     program.use();
-    CameraFrame::of(camera, size).setUniforms(program);
-    setClipBoxUniforms(program, clipBox);
+    // Into the whole frame's targets (untiled, or an exact tile: scissored to it), or into the
+    // tile's own.
+    const bool whole = list.opaqueColor->width() == list.frameSize.x &&
+                       list.opaqueColor->height() == list.frameSize.y;
+    std::optional<gl::ScissorBox> scissor;
+    if (whole) {
+        CameraFrame::of(list.camera, list.frameSize).setUniforms(program);
+        gl::setViewport({0, 0}, list.frameSize);
+        if (list.size != list.frameSize)
+            scissor.emplace(list.tileOrigin, list.size);
+    } else {
+        TileView::of(list.camera, list.frameSize, {list.tileOrigin, list.size},
+                     gl::viewportLimits())
+            .apply(program);
+    }
+    setClipBoxUniforms(program, list.clipBox);
     const std::string who = "FragmentCollector '" + identifier() + "'";
     for (const auto& mesh : meshes) {
         const MeshCache::Draw draw = meshCache_.get(mesh, allocations_, who);
@@ -311,7 +344,12 @@ void FragmentCollector::drawMeshes(const gl::Program& program,
 // held elsewhere (a downstream processor keeping last frame's list) is left alone.
 std::shared_ptr<gl::Texture2D> FragmentCollector::reusableTarget(
     std::shared_ptr<gl::Texture2D>& kept, glm::ivec2 size, GLenum format) {
-    const long holders = fragments_.getData() ? 2 : 1;
+    // The last output holds the targets it was captured into; a tiled frame's list holds none
+    // (its tiles' lists are the compositor's, and gone before the next tile is captured).
+    const auto last = fragments_.getData();
+    const bool lastHolds = last && (last->opaqueColor == kept || last->opaqueDepth == kept ||
+                                    last->depthBuffer == kept);
+    const long holders = lastHolds ? 2 : 1;
     if (!kept || kept->width() != size.x || kept->height() != size.y ||
         kept.use_count() > holders) {
         kept = std::make_shared<gl::Texture2D>(size.x, size.y, format);
@@ -347,15 +385,17 @@ std::shared_ptr<const ABuffer> FragmentCollector::capture(
         program.use();
         program.set("abufferSize", storage.size);
         program.set("abufferCapacity", storage.capacity);
+        program.set("storeOrigin", list.targetOrigin);
         storage.bind();
         if (discarding_) {
+            allocations_.ensureBytes(discardCounts_, std::size_t(list.size.x) * list.size.y * 4);
             // Cleared for every pass, so the counts are those of the last (storing) pass.
             discardCounts_.clear(0);
             discardCounts_.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_EARLY_DISCARD_COUNTS);
             discardState_->depth->bindImage(STRATA_IMAGE_EARLY_DISCARD_DEPTH, GL_READ_ONLY);
             program.set("discardScale", static_cast<float>(1.0 + discardMargin_.get()));
         }
-        drawMeshes(program, meshes, list.camera, list.size, list.clipBox);
+        drawMeshes(program, meshes, list);
         gl::memoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT |
                           GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     };
@@ -365,15 +405,195 @@ std::shared_ptr<const ABuffer> FragmentCollector::capture(
 void FragmentCollector::process() {
     gl::Context::shared().makeCurrent();
     allocations_.reset();
-    const FrameSetup frame = setUpFrame();
-    checkAppend(frame);
-    const MeshSplit meshes = splitMeshes(frame.clip);
-    std::shared_ptr<FragmentList> list = newFragmentList(frame);
-    opaquePrePass(*list, frame, meshes.opaque);
-    prepareEarlyDiscard(*list, frame.size);
-    Json stats = frameStatistics(frame, meshes);
-    captureFragments(*list, frame, meshes.transparent, stats);
-    finishFrame(std::move(list), meshes.drawn, std::move(stats));
+    auto frame = std::make_shared<Frame>();
+    frame->setup = setUpFrame();
+    checkAppend(frame->setup);
+    frame->meshes = splitMeshes(frame->setup.clip);
+    Json stats = frameStatistics(frame->setup, frame->meshes);
+    TilePlan plan = planTiles(frame->setup);
+    // Early discarding keeps depths only for the targets of this plan.
+    std::erase_if(discardStates_, [&](const TileDiscard& d) {
+        return plan.wholeTargets
+                   ? d.tile.size != frame->setup.size
+                   : std::find(plan.tiles.begin(), plan.tiles.end(), d.tile) == plan.tiles.end();
+    });
+    std::shared_ptr<FragmentList> list;
+    const bool appendsToTiles = frame->setup.appendTo && frame->setup.appendTo->tiled();
+    if (plan.tiles.size() == 1 && !appendsToTiles) {
+        try {
+            list = captureTile(*frame, plan.tiles.front(), stats);
+        } catch (const ABufferFull&) {
+            // A tile captures on top of the same tile of the list it appends to; an untiled
+            // list has no tiles to give.
+            if (frame->setup.appendTo)
+                throw;
+            const glm::ivec2 half = frame->setup.size / frame->setup.samplesPerAxis / 2;
+            if (half.x < 1 || half.y < 1)
+                throw;
+            fallback_ = {frame->setup.size, half};  // the next frames of this size plan with it
+            plan = planTiles(frame->setup);
+            stats = frameStatistics(frame->setup, frame->meshes);
+            stats["tileSplits"] = 1;
+        }
+    }
+    if (!list) {
+        stats["tiles"] = plan.tiles.size();
+        const TileRect first = plan.tiles.front();
+        stats["tileSize"] = {first.size.x / frame->setup.samplesPerAxis,
+                             first.size.y / frame->setup.samplesPerAxis};
+        stats["exactTiles"] = plan.wholeTargets;
+        stats["fragments"] = 0;
+        stats["bytesAllocated"] = 0;
+        lastFragmentsPerPixel_ = -1.0;  // counted again as the tiles are captured
+        list = tiledList(frame, std::move(plan));
+    }
+    finishFrame(std::move(list), frame->meshes.drawn, std::move(stats));
+}
+
+double FragmentCollector::tileBudget() const {
+    return lowerByEnvironment(tileMegabytes_.get() * 1024.0 * 1024.0, "STRATA_TILE_BUDGET",
+                              "FragmentCollector '" + identifier() + "'");
+}
+
+FragmentCollector::TilePlan FragmentCollector::planTiles(const FrameSetup& frame) const {
+    if (frame.appendTo && frame.appendTo->tiled())
+        return {frame.appendTo->tiles, frame.appendTo->opaqueColor != nullptr};
+    const int n = frame.samplesPerAxis;
+    const glm::ivec2 image = frame.size / n;
+    // Bytes per pixel of the capture's grid: the collector's targets (colour, ray depth, depth
+    // buffer: 24), the compositor's per tile (colour, depth, count: 24), and the A-buffer
+    // (a head and the fragments, as the last frame had them or fragmentsPerPixel says).
+    const double fragments =
+        lastFragmentsPerPixel_ >= 0.0 ? lastFragmentsPerPixel_ : fragmentsPerPixel_.get();
+    const double perPixel = 48.0 + 4.0 + 16.0 * 1.25 * fragments;
+    const auto& caps = gl::queryCapabilities();
+    const gl::ViewportLimits limits = gl::viewportLimits();
+    const int largest = std::min({caps.maxTextureSize, limits.maxSize.x, limits.maxSize.y});
+    // The fragments of one tile must fit one storage block too.
+    const double blockPixels =
+        double(maxStorageBlockBytes()) / std::max(1.0, 16.0 * 1.25 * fragments);
+    const double pixels = std::min(tileBudget() / perPixel, blockPixels);
+
+    // The whole frame's targets, shared by exact tiles, where they fit the budget and the GPU.
+    const double grid = double(frame.size.x) * double(frame.size.y);
+    TilePlan plan;
+    plan.wholeTargets =
+        grid * 24.0 <= tileBudget() && frame.size.x <= largest && frame.size.y <= largest;
+    glm::ivec2 tile = tileSize_.get();  // in image pixels
+    if ((tile.x <= 0 || tile.y <= 0) && fallback_.grid == frame.size)
+        tile = fallback_.tile;
+    if (tile.x <= 0 || tile.y <= 0) {
+        if (grid <= pixels && frame.size.x <= largest && frame.size.y <= largest)
+            return {{TileRect{{0, 0}, frame.size}}, true};
+        // Square tiles of the budget's pixels, in image pixels, at least 16 on a side.
+        const int side = std::max(16, int(std::floor(std::sqrt(pixels) / n)));
+        tile = glm::min(glm::ivec2(side), image);
+    }
+    tile = glm::min(glm::min(tile, image), glm::ivec2(std::max(1, largest / n)));
+    std::vector<TileRect>& tiles = plan.tiles;
+    // Rows from the top of the image (GL's y runs up).
+    for (int y = image.y; y > 0; y -= tile.y) {
+        const int height = std::min(tile.y, y);
+        for (int x = 0; x < image.x; x += tile.x) {
+            const int width = std::min(tile.x, image.x - x);
+            tiles.push_back({glm::ivec2(x, y - height) * n, glm::ivec2(width, height) * n});
+        }
+    }
+    if (tileOrder_.value() == TileOrder::CentreFirst) {
+        const glm::dvec2 centre = glm::dvec2(frame.size) / 2.0;
+        std::stable_sort(tiles.begin(), tiles.end(), [&](const TileRect& a, const TileRect& b) {
+            const auto distance = [&](const TileRect& t) {
+                return glm::length(glm::dvec2(t.origin) + glm::dvec2(t.size) / 2.0 - centre);
+            };
+            return distance(a) < distance(b);
+        });
+    }
+    return plan;
+}
+
+std::shared_ptr<FragmentList> FragmentCollector::captureTile(const Frame& frame,
+                                                             const TileRect& tile, Json& stats) {
+    std::shared_ptr<const FragmentList> upstream = frame.setup.appendTo;
+    if (upstream && upstream->tiled())
+        upstream = upstream->captureTile(tile);
+    std::shared_ptr<FragmentList> list = newFragmentList(frame.setup, tile);
+    if (const auto& whole = frame.whole) {
+        // Exact tiles: the frame's pre-pass and early-discard depths, at the tile's place.
+        list->opaqueColor = whole->opaqueColor;
+        list->opaqueDepth = whole->opaqueDepth;
+        list->depthBuffer = whole->depthBuffer;
+        list->targetOrigin = tile.origin;
+        list->earlyDiscard = whole->earlyDiscard;
+        discardState_ = whole->earlyDiscard;
+        discarding_ = discardState_ && discardState_->valid && cameraMoving_.get();
+    } else {
+        opaquePrePass(*list, upstream.get(), frame.meshes.opaque);
+        prepareEarlyDiscard(*list, tile);
+    }
+    captureFragments(*list, upstream.get(), frame.meshes.transparent, stats);
+    return list;
+}
+
+namespace {
+
+// A tile's capture figures added to its frame's: counts summed, sizes the largest.
+void addTileStatistics(Json& frame, const Json& tile) {
+    for (const auto& [key, value] : tile.items()) {
+        const bool sum = key == "fragments" || key == "bytesUsed" || key == "retries" ||
+                         key == "discardedFragments" || key == "discardPixels";
+        if (sum && frame.contains(key)) {
+            frame[key] = frame[key].get<std::uint64_t>() + value.get<std::uint64_t>();
+        } else if (key == "bytesAllocated" && frame.contains(key)) {
+            frame[key] = std::max(frame[key].get<std::uint64_t>(), value.get<std::uint64_t>());
+        } else if (key == "bytesPerPixel" && frame.contains(key)) {
+            frame[key] = std::max(frame[key].get<double>(), value.get<double>());
+        } else {
+            frame[key] = value;
+        }
+    }
+}
+
+}  // namespace
+
+std::shared_ptr<FragmentList> FragmentCollector::tiledList(std::shared_ptr<Frame> frame,
+                                                           TilePlan plan) {
+    const TileRect all{{0, 0}, frame->setup.size};
+    auto list = newFragmentList(frame->setup, all);
+    if (plan.wholeTargets) {
+        // The opaque pre-pass of the whole frame, once, on the appended list's (whose targets
+        // are whole too: it plans the same way).
+        auto whole = newFragmentList(frame->setup, all);
+        opaquePrePass(*whole, frame->setup.appendTo.get(), frame->meshes.opaque);
+        prepareEarlyDiscard(*whole, all);
+        gl::Framebuffer::bindDefault();
+        list->opaqueColor = whole->opaqueColor;
+        list->opaqueDepth = whole->opaqueDepth;
+        list->depthBuffer = whole->depthBuffer;
+        list->earlyDiscard = whole->earlyDiscard;
+        frame->whole = std::move(whole);
+    }
+    list->tiles = std::move(plan.tiles);
+    const std::weak_ptr<int> alive = alive_;
+    list->captureTile = [this, alive, frame](TileRect tile) -> std::shared_ptr<const FragmentList> {
+        if (alive.expired()) {
+            throw Error("FragmentCollector: the collector that planned these tiles is gone");
+        }
+        gl::Context::shared().makeCurrent();
+        Json stats = Json::object();
+        auto captured = captureTile(*frame, tile, stats);
+        gl::Framebuffer::bindDefault();
+        addTileStatistics(statistics_, stats);
+        statistics_["tilesCaptured"] = statistics_.value("tilesCaptured", 0) + 1;
+        statistics_["bytesAllocatedThisFrame"] = allocations_.bytes();
+        for (const auto& [pass, ms] : timers_.collect()) {
+            Json& total = statistics_["gpuMilliseconds"][pass];
+            total = (total.is_number() ? total.get<double>() : 0.0) + ms;
+        }
+        const double pixels = double(frame->setup.size.x) * double(frame->setup.size.y);
+        lastFragmentsPerPixel_ = statistics_["fragments"].get<double>() / pixels;
+        return captured;
+    };
+    return list;
 }
 
 FragmentCollector::FrameSetup FragmentCollector::setUpFrame() {
@@ -469,25 +689,29 @@ FragmentCollector::MeshSplit FragmentCollector::splitMeshes(const Bounds& clip) 
     return split;
 }
 
-std::shared_ptr<FragmentList> FragmentCollector::newFragmentList(const FrameSetup& frame) {
+std::shared_ptr<FragmentList> FragmentCollector::newFragmentList(const FrameSetup& frame,
+                                                                 const TileRect& tile) {
     auto list = std::make_shared<FragmentList>();
     list->camera = frame.camera;
-    list->size = frame.size;
+    list->size = tile.size;
+    list->frameSize = frame.size;
+    list->tileOrigin = tile.origin;
     list->samplesPerAxis = frame.samplesPerAxis;
     list->clipBox = frame.clip;
+    list->dataBounds = frame.all;
     list->overflow = overflow_.value();
     const glm::dvec4 mark = markColor_.get();
     list->markColor = glm::vec4(glm::dvec3(mark) * mark.a, mark.a);
-    list->opaqueColor = reusableTarget(opaqueColor_, frame.size, GL_RGBA32F);
-    list->opaqueDepth = reusableTarget(opaqueDepth_, frame.size, GL_R32F);
-    list->depthBuffer = reusableTarget(depthBuffer_, frame.size, GL_DEPTH_COMPONENT32F);
     return list;
 }
 
 // The opaque surfaces, shaded, with their depth: the appended list's, or cleared, then the
 // opaque meshes drawn depth-tested over them. Leaves the list's framebuffer bound.
-void FragmentCollector::opaquePrePass(const FragmentList& list, const FrameSetup& frame,
+void FragmentCollector::opaquePrePass(FragmentList& list, const FragmentList* upstream,
                                       const Meshes& opaque) {
+    list.opaqueColor = reusableTarget(opaqueColor_, list.size, GL_RGBA32F);
+    list.opaqueDepth = reusableTarget(opaqueDepth_, list.size, GL_R32F);
+    list.depthBuffer = reusableTarget(depthBuffer_, list.size, GL_DEPTH_COMPONENT32F);
     timers_.begin("opaque");
     gl::Framebuffer framebuffer;
     framebuffer.attachColor(*list.opaqueColor, 0);
@@ -495,11 +719,11 @@ void FragmentCollector::opaquePrePass(const FragmentList& list, const FrameSetup
     framebuffer.attachDepth(*list.depthBuffer);
     framebuffer.checkComplete();
     framebuffer.bind();
-    if (const auto& appendTo = frame.appendTo) {
-        for (auto [from, to] : {std::pair{appendTo->opaqueColor.get(), list.opaqueColor.get()},
-                                std::pair{appendTo->opaqueDepth.get(), list.opaqueDepth.get()},
-                                std::pair{appendTo->depthBuffer.get(), list.depthBuffer.get()}}) {
-            gl::copyTexture(*from, *to, frame.size);
+    if (upstream) {
+        for (auto [from, to] : {std::pair{upstream->opaqueColor.get(), list.opaqueColor.get()},
+                                std::pair{upstream->opaqueDepth.get(), list.opaqueDepth.get()},
+                                std::pair{upstream->depthBuffer.get(), list.depthBuffer.get()}}) {
+            gl::copyTexture(*from, *to, list.size);
         }
     } else {
         framebuffer.clearColor(0, glm::vec4(0.0f));
@@ -508,24 +732,28 @@ void FragmentCollector::opaquePrePass(const FragmentList& list, const FrameSetup
     }
     {
         const gl::DepthPass pass({.depthTest = true, .depthWrite = true});
-        drawMeshes(opaqueProgram_, opaque, frame.camera, frame.size, list.clipBox);
+        drawMeshes(opaqueProgram_, opaque, list);
     }
     timers_.end();
 }
 
-// Early discarding needs last frame's depths at this size; a new size starts over.
-void FragmentCollector::prepareEarlyDiscard(FragmentList& list, glm::ivec2 size) {
+// Early discarding needs last frame's depths of this tile at this size; a new size starts over.
+void FragmentCollector::prepareEarlyDiscard(FragmentList& list, const TileRect& tile) {
+    discardState_.reset();
     if (earlyDiscard_.get()) {
-        if (!discardState_ || discardState_->depth->width() != size.x ||
-            discardState_->depth->height() != size.y) {
-            discardState_ = std::make_shared<EarlyDiscardState>();
-            discardState_->depth = std::make_shared<gl::Texture2D>(size.x, size.y, GL_R32F);
-            discardCounts_.allocate(static_cast<std::size_t>(size.x) * size.y * 4);
-            allocations_.add(discardCounts_.size() + std::size_t(size.x) * size.y * 4);
+        auto found = std::find_if(discardStates_.begin(), discardStates_.end(),
+                                  [&](const TileDiscard& d) { return d.tile == tile; });
+        if (found == discardStates_.end()) {
+            auto state = std::make_shared<EarlyDiscardState>();
+            state->depth = std::make_shared<gl::Texture2D>(tile.size.x, tile.size.y, GL_R32F);
+            allocations_.add(std::size_t(tile.size.x) * tile.size.y * 4);
+            discardStates_.push_back({tile, std::move(state)});
+            found = std::prev(discardStates_.end());
         }
+        discardState_ = found->state;
         list.earlyDiscard = discardState_;
     } else {
-        discardState_.reset();
+        discardStates_.clear();
     }
     discarding_ = discardState_ && discardState_->valid && cameraMoving_.get();
 }
@@ -539,7 +767,7 @@ Json FragmentCollector::frameStatistics(const FrameSetup& frame, const MeshSplit
     // The compositor adds its volumes and warns when nothing at all is in view.
     stats["inputs"] = frame.inputBounds.size();
     stats["visibleInputs"] = visible;
-    if (!frame.all.empty()) {  // for the compositor's warning when nothing is in view
+    if (!frame.all.empty()) {  // what the data spans, for people reading the figures
         stats["inputBounds"] = {{frame.all.min.x, frame.all.min.y, frame.all.min.z},
                                 {frame.all.max.x, frame.all.max.y, frame.all.max.z}};
     }
@@ -562,9 +790,9 @@ Json FragmentCollector::frameStatistics(const FrameSetup& frame, const MeshSplit
 }
 
 // The transparent meshes as fragments (appended to the upstream list's), with their figures.
-void FragmentCollector::captureFragments(FragmentList& list, const FrameSetup& frame,
+void FragmentCollector::captureFragments(FragmentList& list, const FragmentList* upstreamList,
                                          const Meshes& transparent, Json& stats) {
-    const ABuffer* upstream = frame.appendTo ? frame.appendTo->abuffer.get() : nullptr;
+    const ABuffer* upstream = upstreamList ? upstreamList->abuffer.get() : nullptr;
     if (!transparent.empty() || upstream) {
         list.abuffer = capture(*current_, transparent, list, upstream, stats);
         const ABuffer& a = *list.abuffer;
@@ -572,7 +800,7 @@ void FragmentCollector::captureFragments(FragmentList& list, const FrameSetup& f
         stats["fragments"] = a.fragments;
         stats["bytesAllocated"] = a.bytesAllocated();
         stats["bytesUsed"] = a.bytesUsed();
-        stats["bytesPerPixel"] = double(a.bytesAllocated()) / (double(frame.size.x) * frame.size.y);
+        stats["bytesPerPixel"] = double(a.bytesAllocated()) / (double(list.size.x) * list.size.y);
     } else {
         stats["fragments"] = 0;
         stats["bytesAllocated"] = 0;
@@ -601,8 +829,14 @@ void FragmentCollector::finishFrame(std::shared_ptr<FragmentList> list, const Me
     stats["bytesAllocatedThisFrame"] = allocations_.bytes();
     stats["geometryUploads"] = meshCache_.geometryUploads();
     stats["shaderVariants"] = capturePrograms_.size();
-    for (const auto& [pass, ms] : timers_.collect())
-        stats["gpuMilliseconds"][pass] = ms;
+    for (const auto& [pass, ms] : timers_.collect()) {
+        Json& total = stats["gpuMilliseconds"][pass];
+        total = (total.is_number() ? total.get<double>() : 0.0) + ms;
+    }
+    if (!list->tiled()) {
+        lastFragmentsPerPixel_ =
+            stats.value("fragments", 0.0) / (double(list->frameSize.x) * double(list->frameSize.y));
+    }
     statistics_ = stats;
     list->statistics = stats;
     fragments_.setData(std::move(list));

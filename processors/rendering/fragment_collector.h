@@ -52,6 +52,15 @@ namespace strata {
 // Early fragment discarding (property earlyDiscard, the paper's heuristic): while cameraMoving
 // is on, fragments farther than the previous frame's opaque-enough depth times (1 + margin) are
 // not stored. When the camera stops (cameraMoving off) the next frame is complete again.
+//
+// Tiles (properties tileSize, tileMegabytes, tileOrder; docs/abuffer.md#tiles): a frame whose
+// capture would need more GPU memory than tileMegabytes (estimated from the last frame's
+// fragments per pixel, or fragmentsPerPixel), more than the GPU's largest storage block, or a
+// grid beyond its largest texture is not captured here: the list it outputs plans tiles and
+// captures each one when the compositor asks (opaque pre-pass, early discarding and the
+// A-buffer per tile), and a tile that does not fit is split. A tile's pixels equal the untiled
+// frame's wherever that fits the GPU's viewport. A collector appending to a tiled list is tiled
+// the same way.
 class FragmentCollector : public Processor, public ViewRole {
 public:
     explicit FragmentCollector(std::string identifier);
@@ -100,17 +109,40 @@ private:
         std::size_t triangles = 0, drawnTriangles = 0;
     };
 
+    // One frame's setup and meshes: what every tile of it is captured from.
+    struct Frame {
+        FrameSetup setup;
+        MeshSplit meshes;
+        // Exact tiles: the whole frame's targets (its opaque pre-pass, drawn once) that every
+        // tile captures into; null when each tile has its own.
+        std::shared_ptr<const FragmentList> whole;
+    };
+    struct TilePlan {
+        std::vector<TileRect> tiles;  // in rendering order; one (the whole grid) untiled
+        bool wholeTargets = true;     // the tiles share the frame's targets (exact)
+    };
+
     // The steps of process(), in order.
     FrameSetup setUpFrame();
     void checkAppend(const FrameSetup& frame) const;
     MeshSplit splitMeshes(const Bounds& clip);
-    std::shared_ptr<FragmentList> newFragmentList(const FrameSetup& frame);
-    void opaquePrePass(const FragmentList& list, const FrameSetup& frame, const Meshes& opaque);
-    void prepareEarlyDiscard(FragmentList& list, glm::ivec2 size);
     Json frameStatistics(const FrameSetup& frame, const MeshSplit& meshes) const;
-    void captureFragments(FragmentList& list, const FrameSetup& frame, const Meshes& transparent,
-                          Json& stats);
+    // The frame's tiles, in rendering order: one (the whole grid) when it fits.
+    TilePlan planTiles(const FrameSetup& frame) const;
+    // One tile (or the whole untiled frame) captured: its opaque pre-pass and fragments, on top
+    // of the appended list's capture of the same tile.
+    std::shared_ptr<FragmentList> captureTile(const Frame& frame, const TileRect& tile,
+                                              Json& stats);
+    // The list of a tiled frame: the plan and the capture of one tile.
+    std::shared_ptr<FragmentList> tiledList(std::shared_ptr<Frame> frame, TilePlan plan);
     void finishFrame(std::shared_ptr<FragmentList> list, const Meshes& drawn, Json stats);
+
+    // The steps of captureTile().
+    std::shared_ptr<FragmentList> newFragmentList(const FrameSetup& frame, const TileRect& tile);
+    void opaquePrePass(FragmentList& list, const FragmentList* upstream, const Meshes& opaque);
+    void prepareEarlyDiscard(FragmentList& list, const TileRect& tile);
+    void captureFragments(FragmentList& list, const FragmentList* upstream,
+                          const Meshes& transparent, Json& stats);
 
     ABufferLayout& currentLayout();
     std::shared_ptr<gl::Texture2D> reusableTarget(std::shared_ptr<gl::Texture2D>& kept,
@@ -120,9 +152,12 @@ private:
                                            const std::vector<std::shared_ptr<const Mesh>>& meshes,
                                            const FragmentList& list, const ABuffer* upstream,
                                            Json& stats);
+    // Draws into the bound framebuffer, which holds `list`'s tile of its frame.
     void drawMeshes(const gl::Program& program,
-                    const std::vector<std::shared_ptr<const Mesh>>& meshes, const Camera& camera,
-                    glm::ivec2 size, const Bounds& clipBox);
+                    const std::vector<std::shared_ptr<const Mesh>>& meshes,
+                    const FragmentList& list);
+    // tileMegabytes in bytes, lowered by STRATA_TILE_BUDGET.
+    double tileBudget() const;
     // The clip box of clipBox_ (empty when it is []); throws Error naming the value when it is
     // not 6 numbers with min below max.
     Bounds clipBox() const;
@@ -145,6 +180,10 @@ private:
     enum class OpaqueMeshes { PrePass, Fragments };
     EnumProperty<OpaqueMeshes> opaqueMeshes_;
     FloatListProperty clipBox_;
+    IntVec2Property tileSize_;
+    FloatProperty tileMegabytes_;
+    enum class TileOrder { CentreFirst, Rows };
+    EnumProperty<TileOrder> tileOrder_;
     MeshMultiInport meshes_;
     VolumeMultiInport volumes_;
     FragmentListInport append_;
@@ -166,7 +205,22 @@ private:
     std::vector<LayoutEntry> layouts_;
     ABufferLayout* current_ = nullptr;
     GpuAllocations allocations_;  // this frame's: bytesAllocatedThisFrame
-    std::shared_ptr<EarlyDiscardState> discardState_;
+    // Early discarding's depths, one per tile of the last plan (one untiled).
+    struct TileDiscard {
+        TileRect tile;
+        std::shared_ptr<EarlyDiscardState> state;
+    };
+    std::vector<TileDiscard> discardStates_;
+    std::shared_ptr<EarlyDiscardState> discardState_;  // the tile being captured
+    // The last frame's stored fragments per pixel of its grid (negative: none yet), for the
+    // next frame's tile plan.
+    double lastFragmentsPerPixel_ = -1.0;
+    // The tile size an untiled frame that did not fit fell back to, for its grid's next frames.
+    struct {
+        glm::ivec2 grid{0}, tile{0};
+    } fallback_;
+    // A tiled frame's list captures through this collector; it checks that it still lives.
+    std::shared_ptr<int> alive_ = std::make_shared<int>(0);
     // Each mesh's triangles that reach the clip box, as drawn last frame.
     struct ClippedMesh {
         std::weak_ptr<const Mesh> source;

@@ -77,6 +77,15 @@ HybridCompositor::HybridCompositor(std::string identifier)
                       "than the GPU's largest 3D texture on an axis, is split into bricks cast "
                       "together (at most 8 bricks and volumes in all); the environment variable "
                       "STRATA_BRICK_BUDGET (512M, 4G) lowers it for every compositor"),
+      floatVoxels_("floatVoxels", "Float voxels",
+                   {{VolumeRaycaster::FloatVoxels::Auto, "auto"},
+                    {VolumeRaycaster::FloatVoxels::Float32, "float32"},
+                    {VolumeRaycaster::FloatVoxels::Float16, "float16"}},
+                   VolumeRaycaster::FloatVoxels::Auto,
+                   "How float volumes go to the GPU (8- and 16-bit ones stay native): auto, as "
+                   "16-bit floats where every value is one exactly (same image), else 32-bit; "
+                   "float32; float16, every value rounded to a 16-bit float (half the memory, "
+                   "values beyond 65504 refused)"),
       complexityMap_("complexityMap", "Depth complexity map",
                      colorMapTransferFunction("magma", {0.0, 16.0}, {}),
                      "Colours of the depthComplexity output by fragments per pixel, over a fixed "
@@ -101,6 +110,7 @@ HybridCompositor::HybridCompositor(std::string identifier)
     addProperty(stepSplitting_);
     addProperty(emptySpaceSkipping_);
     addProperty(brickMegabytes_);
+    addProperty(floatVoxels_);
     addProperty(complexityMap_);
     addPort(fragments_);
     addPort(volumes_);
@@ -157,17 +167,19 @@ void HybridCompositor::ensureTargets(Targets& targets, glm::ivec2 size, long hel
 // The box filter over each pixel's samplesPerAxis^2 sub-samples: the exact area average of
 // what the sub-sample rays saw, so interior pixels keep their colour and edge pixels get
 // their coverage.
-void HybridCompositor::downsample(const FragmentList& list) {
-    samples_.color->bindImage(STRATA_IMAGE_SAMPLES_COLOR, GL_READ_ONLY);
-    samples_.depth.bindImage(STRATA_IMAGE_SAMPLES_DEPTH, GL_READ_ONLY);
-    samples_.complexity.bindImage(STRATA_IMAGE_SAMPLES_COMPLEXITY, GL_READ_ONLY);
+void HybridCompositor::downsample(const Targets& from, int samplesPerAxis, glm::ivec2 outOrigin,
+                                  glm::ivec2 outSize) {
+    from.color->bindImage(STRATA_IMAGE_SAMPLES_COLOR, GL_READ_ONLY);
+    from.depth.bindImage(STRATA_IMAGE_SAMPLES_DEPTH, GL_READ_ONLY);
+    from.complexity.bindImage(STRATA_IMAGE_SAMPLES_COMPLEXITY, GL_READ_ONLY);
     targets_.color->bindImage(STRATA_IMAGE_OUT_COLOR, GL_WRITE_ONLY);
     targets_.depth.bindImage(STRATA_IMAGE_OUT_DEPTH, GL_WRITE_ONLY);
     targets_.complexity.bindImage(STRATA_IMAGE_OUT_COMPLEXITY, GL_WRITE_ONLY);
     downsampleProgram_.use();
-    downsampleProgram_.set("samplesPerAxis", list.samplesPerAxis);
-    downsampleProgram_.set("outSize", targets_.size);
-    downsampleProgram_.dispatchCovering(glm::uvec3(targets_.size.x, targets_.size.y, 1));
+    downsampleProgram_.set("samplesPerAxis", samplesPerAxis);
+    downsampleProgram_.set("outSize", outSize);
+    downsampleProgram_.set("outOrigin", outOrigin);
+    downsampleProgram_.dispatchCovering(glm::uvec3(outSize.x, outSize.y, 1));
     gl::memoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
 }
 
@@ -280,7 +292,46 @@ std::shared_ptr<DeepImage> HybridCompositor::downloadDeep(glm::ivec2 size) {
     return deep;
 }
 
-void HybridCompositor::resolveInBands(const gl::Program& program, glm::ivec2 captureSize) {
+std::shared_ptr<DeepImage> HybridCompositor::assembleDeep(glm::ivec2 size,
+                                                          std::vector<DeepTile>& tiles) {
+    if (tiles.size() == 1 && tiles.front().image->width == size.x &&
+        tiles.front().image->height == size.y)
+        return tiles.front().image;
+    auto deep = std::make_shared<DeepImage>();
+    deep->width = size.x;
+    deep->height = size.y;
+    const std::size_t width = static_cast<std::size_t>(size.x);
+    std::vector<std::uint64_t> counts(deep->pixelCount(), 0);
+    // A tile's rows run from its top, GL's origin is at the bottom: the tile's top row is the
+    // image's row height - origin.y - tile height.
+    const auto each = [&](const DeepTile& t, auto f) {
+        const DeepImage& d = *t.image;
+        const int top = size.y - t.origin.y - d.height;
+        for (int y = 0; y < d.height; ++y) {
+            for (int x = 0; x < d.width; ++x)
+                f(d, x, y, (std::size_t(top) + y) * width + std::size_t(t.origin.x + x));
+        }
+    };
+    for (const DeepTile& t : tiles)
+        each(t, [&](const DeepImage& d, int x, int y, std::size_t p) {
+            counts[p] = d.sampleCount(x, y);
+        });
+    deep->offsets.assign(deep->pixelCount() + 1, 0);
+    for (std::size_t p = 0; p < counts.size(); ++p)
+        deep->offsets[p + 1] = deep->offsets[p] + counts[p];
+    deep->samples.resize(deep->offsets.back());
+    for (DeepTile& t : tiles) {
+        each(t, [&](const DeepImage& d, int x, int y, std::size_t p) {
+            const auto from = d.pixel(x, y);
+            std::copy(from.begin(), from.end(), deep->samples.begin() + deep->offsets[p]);
+        });
+        t.image.reset();  // each tile's samples go as soon as they are copied
+    }
+    return deep;
+}
+
+void HybridCompositor::resolveInBands(const gl::Program& program, glm::ivec2 captureSize,
+                                      bool inBands) {
     // A followed run (the editor's progress and Cancel, Python's Ctrl-C) resolves the frame in
     // bands of rows, each finished before the next, so that the run reports how far it is and
     // can stop between them: the resolve is most of a frame's time (1.75 s of the heart's 3.5 s
@@ -288,7 +339,7 @@ void HybridCompositor::resolveInBands(const gl::Program& program, glm::ivec2 cap
     // unfollowed run keeps one dispatch and no waits.
     constexpr int kBands = 16;
     const int groupRows = static_cast<int>(program.workGroupSize().y);
-    const int bands = runIsFollowed() ? kBands : 1;
+    const int bands = inBands && runIsFollowed() ? kBands : 1;
     const int groups = (captureSize.y + groupRows - 1) / groupRows;
     const int bandRows = std::max(1, (groups + bands - 1) / bands) * groupRows;
     try {
@@ -311,26 +362,26 @@ void HybridCompositor::resolveInBands(const gl::Program& program, glm::ivec2 cap
 // brickMegabytes, lowered by STRATA_BRICK_BUDGET when that is set (for a smaller GPU than the
 // workspace's author had); a value that is not a byte count is an Error naming it.
 double HybridCompositor::brickBudget() const {
-    double budget = brickMegabytes_.get() * 1024.0 * 1024.0;
-    if (const char* env = std::getenv("STRATA_BRICK_BUDGET"); env && *env) {
-        const auto bytes = parseByteCount(env);
-        if (!bytes) {
-            throw Error("HybridCompositor '" + identifier() + "': STRATA_BRICK_BUDGET '" + env +
-                        "' is not a byte count (e.g. 512M, 4G)");
-        }
-        budget = std::min(budget, double(*bytes));
-    }
-    return budget;
+    return lowerByEnvironment(brickMegabytes_.get() * 1024.0 * 1024.0, "STRATA_BRICK_BUDGET",
+                              "HybridCompositor '" + identifier() + "'");
 }
 
 void HybridCompositor::process() {
     gl::Context::shared().makeCurrent();
-    const FragmentList& list = *fragments_.getData();
+    const auto input = fragments_.getData();
+    const FragmentList& list = *input;
     const ResolveFrame frame = setUpResolve(list);
-    const gl::Program& program = prepareResolve(list, frame);
-    runResolve(program, list, frame);
+    prepareVolumes(list, frame);
+    std::vector<DeepTile> deepTiles;
+    tileFigures_ = {};
+    if (list.tiled()) {
+        resolveTiles(list, frame, deepTiles);
+    } else {
+        resolveWhole(list, frame, deepTiles);
+    }
     Outputs outputs = downloadOutputs(frame);
-    std::shared_ptr<DeepImage> deepImage = frame.deep ? downloadDeep(frame.size) : nullptr;
+    std::shared_ptr<DeepImage> deepImage =
+        frame.deep ? assembleDeep(frame.size, deepTiles) : nullptr;
     recordStatistics(list, frame, outputs, deepImage);
     warnAboutTheView(list, frame);
     image_.setData(std::move(outputs.image));
@@ -341,7 +392,7 @@ void HybridCompositor::process() {
 
 HybridCompositor::ResolveFrame HybridCompositor::setUpResolve(const FragmentList& list) {
     ResolveFrame frame;
-    frame.captureSize = list.size;
+    frame.captureSize = list.frameSize;
     frame.size = list.imageSize();
     frame.supersampled = list.samplesPerAxis > 1;
     // setSubsampleOutput: the outputs are the resolve's, at the capture's size, not filtered.
@@ -357,34 +408,24 @@ HybridCompositor::ResolveFrame HybridCompositor::setUpResolve(const FragmentList
     const auto lastImage = image_.getData();
     ensureTargets(targets_, frame.size,
                   1 + (lastImage && lastImage->texture == targets_.color ? 1 : 0));
-    if (frame.supersampled) {
+    // Sub-samples of the whole frame: an untiled supersampled resolve's, or the output.
+    if (frame.supersampled && (!list.tiled() || frame.subsampleOut)) {
         ensureTargets(samples_, frame.captureSize, 1);
     } else {
         samples_ = Targets{};
     }
+    if (!list.tiled())
+        tile_ = Targets{};
     if (counters_.size() == 0)
         counters_.allocate(STRATA_COUNTER_WORDS * 4);
+    // The resolve counts overflowing pixels in its own counters, so the capture's stay as
+    // they were (an appending collector may read them); every tile adds to them.
+    counters_.clear(0);
     return frame;
 }
 
-// Binds what the resolve reads and writes, prepares the volumes (and the deep output), and
-// picks the resolve's variant.
-const gl::Program& HybridCompositor::prepareResolve(const FragmentList& list,
-                                                    const ResolveFrame& frame) {
-    // The resolve writes every pixel of all three, so nothing of the last frame shows through.
-    Targets& resolved = frame.supersampled ? samples_ : targets_;
-    list.opaqueColor->bindImage(STRATA_IMAGE_OPAQUE_COLOR, GL_READ_ONLY);
-    list.opaqueDepth->bindImage(STRATA_IMAGE_OPAQUE_DEPTH, GL_READ_ONLY);
-    resolved.color->bindImage(STRATA_IMAGE_OUT_COLOR, GL_WRITE_ONLY);
-    resolved.depth.bindImage(STRATA_IMAGE_OUT_DEPTH, GL_WRITE_ONLY);
-    resolved.complexity.bindImage(STRATA_IMAGE_OUT_COMPLEXITY, GL_WRITE_ONLY);
-    // The resolve counts overflowing pixels in its own counters, so the capture's stay as
-    // they were (an appending collector may read them).
-    counters_.clear(0);
-    if (list.abuffer)
-        list.abuffer->bind();
-    counters_.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_ABUFFER_COUNTERS);
-
+// The volumes for the frame's rays (cut to its clip box), and the deep output's checks.
+void HybridCompositor::prepareVolumes(const FragmentList& list, const ResolveFrame& frame) {
     std::vector<RaycastInput> volumes;
     for (const OutportBase* outport : volumes_.connections()) {
         if (auto v = static_cast<const VolumeOutport*>(outport)->getData()) {
@@ -392,9 +433,94 @@ const gl::Program& HybridCompositor::prepareResolve(const FragmentList& list,
         }
     }
     raycaster_.setBrickBudget(brickBudget());
+    raycaster_.setFloatVoxels(floatVoxels_.value());
     raycaster_.prepare(volumes, "HybridCompositor '" + identifier() + "'", list.clipBox);
     if (frame.deep)
         checkDeep(list);
+}
+
+void HybridCompositor::resolveWhole(const FragmentList& list, const ResolveFrame& frame,
+                                    std::vector<DeepTile>& deep) {
+    // The resolve writes every pixel of all three, so nothing of the last frame shows through.
+    Targets& resolved = frame.supersampled ? samples_ : targets_;
+    resolveCapture(list, frame, resolved, true, deep);
+    if (frame.supersampled && !frame.subsampleOut) {
+        timers_.begin("downsample");
+        downsample(samples_, list.samplesPerAxis, glm::ivec2(0), targets_.size);
+        timers_.end();
+    }
+}
+
+void HybridCompositor::resolveTiles(const FragmentList& list, const ResolveFrame& frame,
+                                    std::vector<DeepTile>& deep) {
+    const int n = list.samplesPerAxis;
+    std::vector<TileRect> queue(list.tiles.rbegin(), list.tiles.rend());  // the back is next
+    const double total = double(frame.captureSize.x) * double(frame.captureSize.y);
+    double done = 0.0;
+    std::size_t resolved = 0, splits = 0;
+    while (!queue.empty()) {
+        const TileRect tile = queue.back();
+        queue.pop_back();
+        std::shared_ptr<const FragmentList> captured;
+        try {
+            captured = list.captureTile(tile);
+        } catch (const ABufferFull& full) {
+            // Its fragments need more than the GPU holds at once: four quarters instead, on
+            // whole output pixels, rendered next in the same place of the order.
+            const glm::ivec2 pixels = tile.size / n;
+            if (pixels.x < 2 && pixels.y < 2)
+                throw Error(std::string(full.what()) + " (in a tile of one pixel)");
+            const glm::ivec2 low = glm::max(pixels / 2, glm::ivec2(1));
+            for (int j = 1; j >= 0; --j) {
+                for (int i = 1; i >= 0; --i) {
+                    const glm::ivec2 start(i ? low.x : 0, j ? low.y : 0);
+                    const glm::ivec2 extent(i ? pixels.x - low.x : low.x,
+                                            j ? pixels.y - low.y : low.y);
+                    if (extent.x > 0 && extent.y > 0)
+                        queue.push_back({tile.origin + start * n, extent * n});
+                }
+            }
+            ++splits;
+            continue;
+        }
+        ensureTargets(tile_, tile.size, 1);
+        resolveCapture(*captured, frame, tile_, false, deep);
+        captured.reset();  // its targets go back to the collector for the next tile
+        if (frame.supersampled && !frame.subsampleOut) {
+            timers_.begin("downsample");
+            downsample(tile_, n, tile.origin / n, tile.size / n);
+            timers_.end();
+        } else {
+            Targets& out = frame.subsampleOut ? samples_ : targets_;
+            gl::copyTextureRegion(*tile_.color, {0, 0}, *out.color, tile.origin, tile.size);
+            gl::copyTextureRegion(tile_.depth, {0, 0}, out.depth, tile.origin, tile.size);
+            gl::copyTextureRegion(tile_.complexity, {0, 0}, out.complexity, tile.origin, tile.size);
+        }
+        ++resolved;
+        done += double(tile.size.x) * double(tile.size.y);
+        try {
+            runCheckpoint(done / total, "resolve of tile " + std::to_string(resolved) + "/" +
+                                            std::to_string(resolved + queue.size()));
+        } catch (...) {
+            timers_.collect();  // the cancelled frame's passes are not reported
+            throw;
+        }
+    }
+    tileFigures_ = {resolved, splits};
+}
+
+// Binds what the resolve of one capture reads and writes, picks its variant and runs it into
+// `into` (at its origin), then keeps this capture's depths for the next one's early discarding.
+void HybridCompositor::resolveCapture(const FragmentList& list, const ResolveFrame& frame,
+                                      Targets& into, bool inBands, std::vector<DeepTile>& deep) {
+    list.opaqueColor->bindImage(STRATA_IMAGE_OPAQUE_COLOR, GL_READ_ONLY);
+    list.opaqueDepth->bindImage(STRATA_IMAGE_OPAQUE_DEPTH, GL_READ_ONLY);
+    into.color->bindImage(STRATA_IMAGE_OUT_COLOR, GL_WRITE_ONLY);
+    into.depth.bindImage(STRATA_IMAGE_OUT_DEPTH, GL_WRITE_ONLY);
+    into.complexity.bindImage(STRATA_IMAGE_OUT_COMPLEXITY, GL_WRITE_ONLY);
+    if (list.abuffer)
+        list.abuffer->bind();
+    counters_.bindBase(GL_SHADER_STORAGE_BUFFER, STRATA_BINDING_ABUFFER_COUNTERS);
     const gl::Program& program = resolveProgram(list, raycaster_.count(), frame.deep);
     if (frame.deep) {
         prepareDeep(list, raycaster_.count());
@@ -403,18 +529,15 @@ const gl::Program& HybridCompositor::prepareResolve(const FragmentList& list,
     if (raycaster_.count() > 0) {
         raycaster_.bind(program, list, jitter_.get(), static_cast<unsigned>(jitterSeed_.get()));
     }
-    return program;
-}
 
-// The resolve, then this frame's depths for the next capture's early discarding, then the
-// downsample of a supersampled capture.
-void HybridCompositor::runResolve(const gl::Program& program, const FragmentList& list,
-                                  const ResolveFrame& frame) {
     const ABuffer* abuffer = list.abuffer.get();
     const glm::dvec4 bg = background_.get();
     timers_.begin("resolve");
     program.use();
-    program.set("abufferSize", frame.captureSize);
+    program.set("abufferSize", list.size);
+    program.set("tileOrigin", list.tileOrigin);
+    program.set("frameSize", list.frameSize);
+    program.set("targetOrigin", list.targetOrigin);
     program.set("abufferCapacity", abuffer ? abuffer->capacity : 0u);
     program.set("keepLimit", abuffer && abuffer->perPixelLimit
                                  ? abuffer->perPixelLimit
@@ -424,22 +547,19 @@ void HybridCompositor::runResolve(const gl::Program& program, const FragmentList
     program.set("markColor", list.markColor);
     program.set("terminationOpacity", static_cast<float>(terminationOpacity_.get()));
     program.set("depthOpacity", static_cast<float>(depthOpacity_.get()));
-    resolveInBands(program, frame.captureSize);
+    resolveInBands(program, list.size, inBands);
     gl::memoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT |
-                      (frame.supersampled ? GL_SHADER_IMAGE_ACCESS_BARRIER_BIT : 0));
+                      GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     timers_.end();
-    // Early fragment discarding: this frame's opaque-enough depths (per sub-sample, the
-    // capture's size) for the next capture.
+    // Early fragment discarding: this capture's opaque-enough depths (per sub-sample, the
+    // capture's size) for the next frame's capture of it.
     if (list.earlyDiscard) {
-        const Targets& resolved = frame.supersampled ? samples_ : targets_;
-        gl::copyTexture(resolved.depth, *list.earlyDiscard->depth, frame.captureSize);
+        gl::copyTextureRegion(into.depth, {0, 0}, *list.earlyDiscard->depth, list.targetOrigin,
+                              list.size);
         list.earlyDiscard->valid = true;
     }
-    if (frame.supersampled && !frame.subsampleOut) {
-        timers_.begin("downsample");
-        downsample(list);
-        timers_.end();
-    }
+    if (frame.deep)
+        deep.push_back({list.tileOrigin, downloadDeep(list.size)});
 }
 
 // The figures come from the resolve's counters; the images are downloaded only for the
@@ -503,6 +623,10 @@ void HybridCompositor::recordStatistics(const FragmentList& list, const ResolveF
     statistics_["samples"] = list.samplesPerAxis * list.samplesPerAxis;
     if (frame.subsampleOut)
         statistics_["subsampleOutput"] = {frame.outSize.x, frame.outSize.y};
+    if (list.tiled()) {
+        statistics_["tiles"] = tileFigures_.tiles;
+        statistics_["tileSplits"] = tileFigures_.splits;
+    }
     // Per ray: per sub-sample when supersampled, so the figures compare across samples.
     statistics_["meanDepthComplexity"] =
         samples ? double(outputs.fragments) / double(samples) : 0.0;
@@ -517,8 +641,10 @@ void HybridCompositor::recordStatistics(const FragmentList& list, const ResolveF
         statistics_["deepSamples"] = deep->samples.size();
         statistics_["deepBytesAllocated"] = deepSamples_.size() + deepPixels_.size();
     }
-    for (const auto& [pass, ms] : timers_.collect())
-        statistics_["gpuMilliseconds"][pass] = ms;
+    for (const auto& [pass, ms] : timers_.collect()) {
+        Json& total = statistics_["gpuMilliseconds"][pass];
+        total = (total.is_number() ? total.get<double>() : 0.0) + ms;
+    }
     statistics_.update(raycaster_.statistics());
 }
 
@@ -528,13 +654,7 @@ void HybridCompositor::warnAboutTheView(const FragmentList& list, const ResolveF
     const std::size_t meshes = list.statistics.value("meshes", std::size_t(0));
     std::size_t visible = list.statistics.value("visibleInputs", std::size_t(0));
     const double aspect = double(frame.size.x) / double(frame.size.y);
-    Bounds data;
-    if (const Json& b = list.statistics.value("inputBounds", Json()); b.is_array()) {
-        data.extend(
-            glm::dvec3(b[0][0].get<double>(), b[0][1].get<double>(), b[0][2].get<double>()));
-        data.extend(
-            glm::dvec3(b[1][0].get<double>(), b[1][1].get<double>(), b[1][2].get<double>()));
-    }
+    Bounds data = list.dataBounds;
     bool insideEveryVolume = !volumes_.getData().empty();
     for (const auto& volume : volumes_.getData()) {
         ++inputs;

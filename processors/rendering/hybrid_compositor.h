@@ -86,11 +86,22 @@ private:
         std::uint32_t maxComplexity = 0, overflowPixels = 0;
     };
 
+    // A tile's deep pixels and where the tile lies (GL's origin, at the bottom left).
+    struct DeepTile {
+        glm::ivec2 origin{0};
+        std::shared_ptr<DeepImage> image;
+    };
+
     // The steps of process(), in order.
     ResolveFrame setUpResolve(const FragmentList& list);
-    const gl::Program& prepareResolve(const FragmentList& list, const ResolveFrame& frame);
-    void runResolve(const gl::Program& program, const FragmentList& list,
-                    const ResolveFrame& frame);
+    void prepareVolumes(const FragmentList& list, const ResolveFrame& frame);
+    // An untiled frame: `list` is the whole capture, resolved into the outputs.
+    void resolveWhole(const FragmentList& list, const ResolveFrame& frame,
+                      std::vector<DeepTile>& deep);
+    // A tiled one: each tile captured, resolved and copied (or downsampled) into the outputs,
+    // a tile that does not fit split in four; a safe point (progress, cancel) after each.
+    void resolveTiles(const FragmentList& list, const ResolveFrame& frame,
+                      std::vector<DeepTile>& deep);
     Outputs downloadOutputs(const ResolveFrame& frame);
     void recordStatistics(const FragmentList& list, const ResolveFrame& frame,
                           const Outputs& outputs, const std::shared_ptr<DeepImage>& deep);
@@ -102,9 +113,17 @@ private:
     void checkDeep(const FragmentList& list) const;
     void prepareDeep(const FragmentList& list, int volumes);
     std::shared_ptr<DeepImage> downloadDeep(glm::ivec2 size);
-    void downsample(const FragmentList& list);
-    // The resolve's dispatch: in bands with a safe point after each when the run is followed.
-    void resolveInBands(const gl::Program& program, glm::ivec2 captureSize);
+    // The tiles' deep pixels as one image of `size`.
+    static std::shared_ptr<DeepImage> assembleDeep(glm::ivec2 size, std::vector<DeepTile>& tiles);
+    struct Targets;
+    // One capture (a tile, or the whole frame) resolved into `into` at its origin.
+    void resolveCapture(const FragmentList& list, const ResolveFrame& frame, Targets& into,
+                        bool inBands, std::vector<DeepTile>& deep);
+    // `from`'s sub-samples box-filtered into targets_, its pixel 0 at `outOrigin`.
+    void downsample(const Targets& from, int samplesPerAxis, glm::ivec2 outOrigin,
+                    glm::ivec2 outSize);
+    // The resolve's dispatch: in bands with a safe point after each when `inBands`.
+    void resolveInBands(const gl::Program& program, glm::ivec2 captureSize, bool inBands);
 
     ColorAlphaProperty background_;
     IntProperty maxFragments_;
@@ -117,6 +136,7 @@ private:
     BoolProperty stepSplitting_;
     BoolProperty emptySpaceSkipping_;
     FloatProperty brickMegabytes_;
+    EnumProperty<VolumeRaycaster::FloatVoxels> floatVoxels_;
     TransferFunctionProperty complexityMap_;
     FragmentListInport fragments_;
     VolumeMultiInport volumes_;
@@ -138,8 +158,11 @@ private:
     // stop it from being written (this compositor, its last output).
     void ensureTargets(Targets& targets, glm::ivec2 size, long held);
     Targets targets_;
-    // The resolve's, at the capture's size, when it is supersampled (samples > 1).
+    // The resolve's, at the capture's size, when it is supersampled (samples > 1) and untiled,
+    // or its sub-samples are the output (setSubsampleOutput).
     Targets samples_;
+    // A tiled frame's: one tile's resolve, copied or downsampled into the outputs.
+    Targets tile_;
     gl::Buffer counters_;
     // The deep output: samples (6 floats each) and, after two words, (first, count) per pixel.
     gl::Buffer deepSamples_, deepPixels_;
@@ -149,6 +172,10 @@ private:
     gl::GpuTimers timers_;
     Json statistics_ = Json::object();
     bool subsampleOutput_ = false;
+    // A tiled frame's: tiles resolved, and tiles split because they did not fit.
+    struct {
+        std::size_t tiles = 0, splits = 0;
+    } tileFigures_;
 };
 
 }  // namespace strata

@@ -115,6 +115,83 @@ TEST_F(CliRenderTest, BricksLeaveTheHeartAsItWas) {
     }
 }
 
+// Tiles on shipped workspaces (docs/abuffer.md#tiles). Where the frame's targets fit the tile
+// budget, every tile captures into the whole frame's pre-pass with a scissor and is resolved
+// with the frame's rays, so the tiled image is the untiled one bit for bit in float: the heart
+// (LIC volume, translucent vessel) and the protein supersampled (samples 4: tiles hold whole
+// pixels, each downsampled into its place), with tiles that do not divide the frame.
+namespace {
+
+struct TileRender {
+    strata::Image image;
+    strata::Json compose, collect;
+};
+
+}  // namespace
+
+TEST_F(CliRenderTest, TilesEqualTheUntiledFrameBitForBit) {
+    const auto render = [&](const std::string& name, const std::string& args,
+                            const std::string& writer, const std::string& environment = "") {
+        const fs::path out = dir_ / ("tiles" + std::to_string(std::hash<std::string>()(args)));
+        const Result r = runStrata("run " + workspace(name + ".json") + " " + args + " --set " +
+                                       writer + ".format=exr --output " + out.string() +
+                                       " --stats " + (out / "stats.json").string(),
+                                   environment);
+        EXPECT_EQ(r.exitCode, 0) << r.output;
+        TileRender result;
+        const strata::Json stats = strata::Json::parse(readFile(out / "stats.json"));
+        for (const auto& p : stats["run"]["ran"]) {
+            if (p["id"] == "compose")
+                result.compose = p["statistics"];
+            if (p["id"] == "collect")
+                result.collect = p["statistics"];
+        }
+        result.image = strata::readImage((out / (writer + ".exr")).string());
+        return result;
+    };
+    struct Case {
+        std::string workspace, args, writer;
+        std::size_t tiles;
+    };
+    for (const Case& c :
+         {Case{"heart", "--size 160x120", "heart", 25},
+          Case{"protein", "--size 96x72 --set collect.samples=4", "protein_image", 9}}) {
+        const TileRender whole = render(c.workspace, c.args, c.writer);
+        EXPECT_FALSE(whole.compose.contains("tiles")) << c.workspace;
+        const TileRender tiled =
+            render(c.workspace, c.args + " --set 'collect.tileSize=[37,29]'", c.writer);
+        EXPECT_EQ(tiled.compose.value("tiles", 0u), c.tiles) << c.workspace;
+        EXPECT_EQ(tiled.collect.value("exactTiles", false), true) << c.workspace;
+        EXPECT_EQ(tiled.compose["fragments"], whole.compose["fragments"]) << c.workspace;
+        EXPECT_EQ(tiled.collect["fragments"], whole.collect["fragments"]) << c.workspace;
+        ASSERT_EQ(tiled.image.color.size(), whole.image.color.size()) << c.workspace;
+        EXPECT_TRUE(tiled.image.color == whole.image.color) << c.workspace;
+        EXPECT_TRUE(tiled.image.depth == whole.image.depth) << c.workspace;
+
+        // A budget too small for the frame's targets: every tile has its own, drawn with the
+        // frame's viewport moved by its origin. The rasterizer then rounds differently (its
+        // window coordinates and plane equations are anchored at the window's origin): fragment
+        // depths and colours move in their last bits, a few ray steps split elsewhere, and a
+        // sub-sample on a triangle's edge may change sides. Measured: the heart 0 pixels off by
+        // more than 1/255 (at most 4.0e-4), the protein 5 of 6912 (at most 0.046, a quarter of
+        // an edge's contrast). The bound: at most 0.2 % of pixels off by more than 1/255.
+        const TileRender own = render(c.workspace, c.args, c.writer, "STRATA_TILE_BUDGET=200K");
+        EXPECT_GT(own.compose.value("tiles", 0u), 1u) << c.workspace;
+        EXPECT_EQ(own.collect.value("exactTiles", true), false) << c.workspace;
+        ASSERT_EQ(own.image.color.size(), whole.image.color.size()) << c.workspace;
+        std::size_t off = 0;
+        for (std::size_t i = 0; i < whole.image.color.size(); ++i) {
+            double worst = 0.0;
+            for (int k = 0; k < 4; ++k) {
+                worst = std::max(worst, std::abs(double(whole.image.color[i][k]) -
+                                                 double(own.image.color[i][k])));
+            }
+            off += worst > 1.0 / 255.0 ? 1 : 0;
+        }
+        EXPECT_LE(double(off), 0.002 * double(whole.image.color.size())) << c.workspace;
+    }
+}
+
 TEST_F(CliRenderTest, LongOrbitKeepsMemoryFlat) {
 #if defined(__SANITIZE_ADDRESS__)
     GTEST_SKIP() << "resident memory under AddressSanitizer (quarantine, shadow memory) says "

@@ -235,6 +235,31 @@ TEST(DeepRender, FlattenedPixelsAreTheFlatImage) {
     }
 }
 
+// A tiled frame's deep image (tiles of 5 x 7 on 16 x 16: 4 x 3 tiles, the last ones cut short)
+// is the untiled one sample for sample: each tile's pixels are assembled into their place.
+TEST(DeepRender, TilesGiveTheUntiledDeepImage) {
+    for (const SceneSpec& spec : flattenScenes()) {
+        SCOPED_TRACE(spec.name);
+        DeepScene s(spec);
+        s.scene.render();
+        ASSERT_TRUE(s.deep->image);
+        const DeepImage whole = *s.deep->image;
+        VolumeScene::set(s.scene.collect(), "tileSize", Json::array({5, 7}));
+        s.scene.render();
+        EXPECT_EQ(s.scene.compose().statistics()["tiles"], 12);
+        const DeepImage& tiled = *s.deep->image;
+        ASSERT_EQ(tiled.width, whole.width);
+        ASSERT_EQ(tiled.height, whole.height);
+        EXPECT_EQ(tiled.offsets, whole.offsets);
+        ASSERT_EQ(tiled.samples.size(), whole.samples.size());
+        for (std::size_t i = 0; i < whole.samples.size(); ++i) {
+            ASSERT_EQ(tiled.samples[i].color, whole.samples[i].color) << "sample " << i;
+            ASSERT_EQ(tiled.samples[i].z, whole.samples[i].z) << "sample " << i;
+            ASSERT_EQ(tiled.samples[i].zBack, whole.samples[i].zBack) << "sample " << i;
+        }
+    }
+}
+
 // The samples themselves, where the scene says what they must be.
 TEST(DeepRender, SamplesAreTheFragmentsTheVolumeRunsAndTheOpaqueSurface) {
     // Fragments only: three point samples at t = 5, 10, 15 holding the stored colours

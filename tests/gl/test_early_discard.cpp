@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <cmath>
 #include <cstdio>
 
@@ -88,6 +90,37 @@ TEST(EarlyDiscard, StillFrameIsBitIdenticalToDiscardingOff) {
     EXPECT_EQ(on.collect.statistics()["earlyDiscard"], "active");
     Scene::set(on.collect, "cameraMoving", false);
     EXPECT_EQ(on.render().color, exact);
+}
+
+// Early discarding keeps each tile's depths in its place: a moving tiled frame discards the
+// same fragments as the untiled one and gives its image, with tiles that share the frame's
+// targets (bit for bit) and with tiles that have their own (a budget too small for the frame's
+// targets; these walls are axis-parallel, so nothing rounds differently either).
+TEST(EarlyDiscard, TilesDiscardLikeTheWholeFrame) {
+    const auto moving = [](Scene& scene) {
+        Scene::set(scene.collect, "earlyDiscard", true);
+        scene.render();  // records the depths
+        Scene::set(scene.collect, "cameraMoving", true);
+        const std::vector<glm::vec4> image = scene.render().color;
+        EXPECT_EQ(scene.collect.statistics()["earlyDiscard"], "active");
+        return std::make_pair(image, scene.collect.statistics()["discardedFragments"]);
+    };
+    Scene whole(walls(), orthographicDownZ());
+    const auto [image, discarded] = moving(whole);
+    ASSERT_GT(discarded.get<int>(), 0);
+    for (const char* budget : {"", "2K"}) {
+        SCOPED_TRACE(budget);
+        if (*budget)
+            setenv("STRATA_TILE_BUDGET", budget, 1);
+        Scene tiled(walls(), orthographicDownZ());
+        Scene::set(tiled.collect, "tileSize", Json::array({7, 5}));
+        const auto [tiledImage, tiledDiscarded] = moving(tiled);
+        unsetenv("STRATA_TILE_BUDGET");
+        EXPECT_EQ(tiled.compose.statistics()["tiles"], 16);
+        EXPECT_EQ(tiled.collect.statistics()["exactTiles"], !*budget);
+        EXPECT_EQ(tiledImage, image);
+        EXPECT_EQ(tiledDiscarded, discarded);
+    }
 }
 
 TEST(EarlyDiscard, MarginMeansAFractionOfTheRayDepth) {

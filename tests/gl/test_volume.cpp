@@ -495,6 +495,129 @@ TEST(VolumeFollowedRun, ResolvesByBandsToTheSameImageAndStopsInside) {
     EXPECT_TRUE(scene.compose().statistics()["gpuMilliseconds"].contains("resolve"));
 }
 
+// A tiled frame (tiles of 16 x 12 pixels on a 40 x 37 frame: 3 x 4 tiles, the last row and
+// column cut short) is the untiled image bit for bit, in either tile order, with the rays'
+// jitter on (a pixel's jitter is its place in the frame's, not in its tile's); a followed run
+// reports each tile and Cancel stops after the tile it is in, leaving the network able to run.
+TEST(VolumeTiles, EqualTheUntiledFrameAndStopBetweenTiles) {
+    VolumeScene scene(1, 1);
+    const glm::ivec2 size(40, 37);
+    scene.setCamera(perspective({0.5, -0.25, 12.0}, 0.1), size);
+    scene.setVolume(0, centredBox(2.0));
+    scene.setMesh(0, quadAt(-2.0, glm::dvec3(0.9, 0.3, 0.6), 0.4, 3.0));
+    VolumeScene::set(scene.compose(), "jitter", true);
+    const Image plain = scene.render();
+    const Json untiled = scene.compose().statistics();
+    EXPECT_FALSE(untiled.contains("tiles"));
+
+    VolumeScene::set(scene.collect(), "tileSize", Json::array({16, 12}));
+    for (const char* order : {"centreFirst", "rows"}) {
+        VolumeScene::set(scene.collect(), "tileOrder", order);
+        const Image tiled = scene.render();
+        EXPECT_EQ(tiled.color, plain.color) << order;
+        EXPECT_EQ(tiled.depth, plain.depth) << order;
+        const Json stats = scene.compose().statistics();
+        EXPECT_EQ(stats["tiles"], 12) << order;
+        EXPECT_EQ(stats["fragments"], untiled["fragments"]) << order;
+        EXPECT_EQ(stats["volumeSamples"], untiled["volumeSamples"]) << order;
+        EXPECT_EQ(stats["volumeRays"], untiled["volumeRays"]) << order;
+        const Json capture = scene.collect().statistics();
+        EXPECT_EQ(capture["tilesCaptured"], 12) << order;
+        EXPECT_EQ(capture["exactTiles"], true) << order;
+    }
+
+    std::vector<std::string> stages;
+    RunControl control;
+    control.cancelled = [] { return false; };
+    control.progress = [&](const Processor& p, double, const std::string& stage) {
+        EXPECT_EQ(p.identifier(), "compose");
+        stages.push_back(stage);
+    };
+    control.cancelledInside = [&] { return stages.size() >= 3; };
+    scene.collect().invalidate(InvalidationLevel::Output);
+    try {
+        scene.network().compile().run(control);
+        ADD_FAILURE() << "the run was not cancelled";
+    } catch (const RunCancelled& e) {
+        EXPECT_STREQ(e.what(),
+                     "the run was cancelled during the resolve of tile 3/12 of processor 'compose' "
+                     "(HybridCompositor)");
+    }
+    EXPECT_EQ(stages, (std::vector<std::string>{"resolve of tile 1/12", "resolve of tile 2/12",
+                                                "resolve of tile 3/12"}));
+    EXPECT_FALSE(scene.compose().isValid());
+    EXPECT_EQ(scene.render().color, plain.color);
+}
+
+// Hands on the collector's tiled list with a capture that, like a GPU whose storage block is
+// too small, throws ABufferFull for a tile of more than `limit` capture pixels.
+struct TightStorage : Processor {
+    TightStorage(std::string id, int pixelLimit)
+        : Processor(std::move(id)), limit(pixelLimit), in("fragments", "the list"), out("out") {
+        addPort(in);
+        addPort(out);
+    }
+    static const ProcessorInfo& processorInfo() {
+        static const ProcessorInfo i{"TightStorage", "Tight storage", "Test", "A small GPU"};
+        return i;
+    }
+    const ProcessorInfo& info() const override { return processorInfo(); }
+    void process() override {
+        auto list = std::make_shared<FragmentList>(*in.getData());
+        auto capture = list->captureTile;
+        list->captureTile = [this, capture](TileRect tile) {
+            if (tile.size.x * tile.size.y > limit) {
+                ++refused;
+                throw ABufferFull("no room for " + std::to_string(tile.size.x) + "x" +
+                                  std::to_string(tile.size.y));
+            }
+            return capture(tile);
+        };
+        out.setData(list);
+    }
+    int limit, refused = 0;
+    FragmentListInport in;
+    FragmentListOutport out;
+};
+
+// A tile whose fragments find no room is split in four (on whole pixels: 2 x 2 sub-samples
+// each here) and the quarters take its place in the order; the image stays the untiled one.
+TEST(VolumeTiles, ATileThatDoesNotFitIsSplit) {
+    VolumeScene scene(1, 1);
+    const glm::ivec2 size(24, 18);
+    scene.setCamera(perspective({0.5, -0.25, 12.0}, 0.1), size);
+    scene.setVolume(0, centredBox(2.0));
+    scene.setMesh(0, quadAt(-2.0, glm::dvec3(0.9, 0.3, 0.6), 0.4, 3.0));
+    VolumeScene::set(scene.collect(), "samples", 4);
+    const Image plain = scene.render();
+
+    auto& tight = scene.network().emplace<TightStorage>("tight", 12 * 9 * 4);
+    scene.network().disconnect(*scene.collect().outport("fragments"),
+                               *scene.compose().inport("fragments"));
+    scene.network().connect("collect.fragments", "tight.fragments");
+    scene.network().connect("tight.out", "compose.fragments");
+    VolumeScene::set(scene.collect(), "tileSize",
+                     Json::array({24, 9}));  // two tiles, 48 x 18 sub-samples
+    const Image split = scene.render();
+    EXPECT_EQ(split.color, plain.color);
+    EXPECT_EQ(split.depth, plain.depth);
+    EXPECT_EQ(tight.refused, 2);
+    EXPECT_EQ(scene.compose().statistics()["tiles"], 8);
+    EXPECT_EQ(scene.compose().statistics()["tileSplits"], 2);
+
+    // Nothing fits at all: the error says so, with the tile of one pixel.
+    tight.limit = 0;
+    tight.invalidate(InvalidationLevel::Output);
+    try {
+        scene.render();
+        ADD_FAILURE() << "nothing fitted, yet it rendered";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("no room for 2x2 (in a tile of one pixel)"),
+                  std::string::npos)
+            << e.what();
+    }
+}
+
 // The camera inside a closed transparent box mesh, [-6, 6]^3, with the volume in front of it:
 // only the walls ahead of the camera are stored; each ray meets exactly one.
 TEST(VolumeCamera, InsideATransparentMesh) {
@@ -974,6 +1097,29 @@ std::string renderError(VolumeScene& scene) {
     return "no error";
 }
 
+// Without a tile size the budget decides: STRATA_TILE_BUDGET=40K holds the 40 x 37 frame's
+// targets (1480 pixels at 24 bytes) but not a whole capture (at least 52 bytes a pixel), so the
+// frame is tiled, exactly; a value that is not a byte count is named.
+TEST(VolumeTiles, TheBudgetTilesAFrameAndABadOneIsNamed) {
+    VolumeScene scene(1, 1);
+    scene.setCamera(perspective({0.5, -0.25, 12.0}, 0.1), {40, 37});
+    scene.setVolume(0, centredBox(2.0));
+    scene.setMesh(0, quadAt(-2.0, glm::dvec3(0.9, 0.3, 0.6), 0.4, 3.0));
+    const Image plain = scene.render();
+    ::setenv("STRATA_TILE_BUDGET", "40K", 1);
+    scene.collect().invalidate(InvalidationLevel::Output);
+    const Image tiled = scene.render();
+    EXPECT_EQ(tiled.color, plain.color);
+    EXPECT_EQ(scene.collect().statistics()["exactTiles"], true);
+    EXPECT_GT(scene.compose().statistics()["tiles"].get<int>(), 1);
+    ::setenv("STRATA_TILE_BUDGET", "lots", 1);
+    scene.collect().invalidate(InvalidationLevel::Output);
+    EXPECT_EQ(renderError(scene),
+              "processor 'collect' (FragmentCollector) failed: FragmentCollector 'collect': "
+              "STRATA_TILE_BUDGET 'lots' is not a byte count (e.g. 512M, 4G)");
+    ::unsetenv("STRATA_TILE_BUDGET");
+}
+
 TEST(VolumeVectors, NeedANamedScalarAndShowIt) {
     auto vectors = vectorVolume();
     VolumeScene direct(0, 1);
@@ -1123,6 +1269,8 @@ TEST(VolumeNativeVoxels, EightAndSixteenBitsRenderTheFloatImageFromFewerBytes) {
                                     : stored<std::uint16_t>(*f, c.format);
             VolumeScene scene(0, 1);
             scene.setCamera(camera, {40, 32});
+            // The 32-bit upload (auto would keep these integers as 16-bit floats, exactly).
+            VolumeScene::set(scene.compose(), "floatVoxels", "float32");
             scene.setVolume(0, f);
             const Image asFloat = scene.render();
             const Json floatStats = scene.compose().statistics();
@@ -1147,6 +1295,94 @@ TEST(VolumeNativeVoxels, EightAndSixteenBitsRenderTheFloatImageFromFewerBytes) {
                       floatStats["volumeSkippedSteps"].get<double>() > 0);
         }
     }
+}
+
+double largestDifference(const Image& a, const Image& b);
+
+// Float volumes as 16-bit floats (the compositor's floatVoxels). auto keeps a volume whose every
+// value is a 16-bit float exactly (integers up to 2048 here, and NaN voxels beside them, with
+// the validity channel) in 2 bytes a voxel (4 with validity), and llvmpipe filters the texels
+// in float, so the image is the 32-bit upload's bit for bit. float16 rounds every value of a
+// smooth volume to 11 significant bits (a relative error of at most 2^-12): measured 1.2e-4 on
+// these blobs, styled and shaded; the bound is 5e-4. A value beyond 65504 is refused.
+TEST(VolumeFloatVoxels, SixteenBitsWhereTheValuesAllowOrWhenAsked) {
+    Camera camera = perspective({1.0, 0.7, 7.0}, 0.1);
+    camera.to = glm::dvec3(0.0);
+    const auto blobs = [](double top, bool integers) {
+        return makeVolume(
+            {48, 40, 36}, glm::dvec3(-2.4), glm::dvec3(0.1), [=](int i, int j, int k) {
+                const glm::dvec3 p(i, j, k);
+                const auto blob = [&](glm::dvec3 m, double r) {
+                    return std::exp(-glm::dot(p - m, p - m) / (r * r));
+                };
+                const double v =
+                    top * (0.7 * blob({14, 20, 20}, 7.0) + 0.3 * blob({34, 24, 12}, 5.0));
+                return float(integers ? std::round(v) : v);
+            });
+    };
+    const auto styledWith = [](std::shared_ptr<Volume> v, double top) {
+        auto style = std::make_shared<VolumeStyle>();
+        style->transferFunction.range = {0.0, top};
+        style->transferFunction.points = {{0.25 * top, {0.9, 0.6, 0.2, 0.0}},
+                                          {top, {1.0, 0.9, 0.8, 0.5}}};
+        style->samplingRate = 2.0;
+        style->shading = true;
+        v->style = style;
+        return v;
+    };
+    VolumeScene scene(0, 1);
+    scene.setCamera(camera, {40, 32});
+    const auto render = [&](const char* mode, std::shared_ptr<Volume> v) {
+        VolumeScene::set(scene.compose(), "floatVoxels", mode);
+        scene.setVolume(0, std::move(v));
+        Image image = scene.render();
+        return std::make_pair(image, scene.compose().statistics());
+    };
+
+    auto integers = styledWith(blobs(2000.0, true), 2000.0);
+    const std::size_t voxels = integers->voxelCount();
+    const auto [exact, exactStats] = render("float32", integers);
+    EXPECT_EQ(exactStats["volumeTextureBytes"], 4 * voxels);
+    EXPECT_EQ(exactStats["volumeHalfFloatBricks"], 0);
+    const auto [half, halfStats] = render("auto", integers);
+    EXPECT_EQ(halfStats["volumeTextureBytes"], 2 * voxels);
+    EXPECT_EQ(halfStats["volumeHalfFloatBricks"], 1);
+    EXPECT_EQ(half.color, exact.color);
+    EXPECT_GT(maxError(exact, scene.background()), 0.05);  // the volume shows
+
+    // NaN voxels: the validity channel comes along, still exact.
+    auto holes = std::make_shared<Volume>(*integers);
+    float* values = reinterpret_cast<float*>(holes->bytes.data());
+    for (std::size_t i = 0; i < voxels; i += 97)
+        values[i] = std::numeric_limits<float>::quiet_NaN();
+    holes->updateStatistics();
+    const auto [holesExact, holesExactStats] = render("float32", holes);
+    const auto [holesHalf, holesHalfStats] = render("auto", holes);
+    EXPECT_EQ(holesExactStats["volumeTextureBytes"], 8 * voxels);
+    EXPECT_EQ(holesHalfStats["volumeTextureBytes"], 4 * voxels);
+    EXPECT_EQ(holesHalf.color, holesExact.color);
+
+    // A smooth volume: auto keeps 32 bits, float16 rounds.
+    auto smooth = styledWith(blobs(1.0, false), 1.0);
+    const auto [full, fullStats] = render("auto", smooth);
+    EXPECT_EQ(fullStats["volumeHalfFloatBricks"], 0);
+    const auto [rounded, roundedStats] = render("float16", smooth);
+    EXPECT_EQ(roundedStats["volumeTextureBytes"], 2 * voxels);
+    const double worst = largestDifference(full, rounded);
+    std::cout << "float16: largest difference " << worst << "\n";
+    EXPECT_GT(worst, 0.0);
+    EXPECT_LT(worst, 5e-4);
+
+    auto huge = styledWith(blobs(1e5, false), 1e5);
+    VolumeScene::set(scene.compose(), "floatVoxels", "float16");
+    scene.setVolume(0, huge);
+    const std::string error = renderError(scene);
+    EXPECT_NE(error.find("HybridCompositor 'compose': volume 'v0.volume': floatVoxels float16 "
+                         "cannot hold the value "),
+              std::string::npos)
+        << error;
+    EXPECT_NE(error.find("(16-bit floats end at 65504); use auto or float32"), std::string::npos)
+        << error;
 }
 
 // ---- Bricks ----------------------------------------------------------------------------------

@@ -63,11 +63,12 @@ std::shared_ptr<const ABuffer> ListLayout::capture(const CaptureFrame& frame) {
         if (dropped == 0)
             break;
         if (attempt == kMaxRetries || storage->capacity >= maxUnits) {
-            throw Error("FragmentCollector: " + std::to_string(dropped) +
-                        " fragments found no room in " + std::to_string(storage->capacity) + " " +
-                        unitName() + " after " + std::to_string(attempt) +
-                        " larger retries (the GPU's largest storage block holds " +
-                        std::to_string(maxUnits) + "); use a smaller image or the counted layout");
+            throw ABufferFull("FragmentCollector: " + std::to_string(dropped) +
+                              " fragments found no room in " + std::to_string(storage->capacity) +
+                              " " + unitName() + " after " + std::to_string(attempt) +
+                              " larger retries (the GPU's largest storage block holds " +
+                              std::to_string(maxUnits) +
+                              "); use a smaller image or the counted layout");
         }
         capacity =
             capacity_.retry(neededUnits(storage->capacity, needed, dropped, pixels), maxUnits);
