@@ -51,4 +51,17 @@ struct DeepImage {
 // pixel a compositing tool makes of a tidy deep pixel, background not included).
 glm::dvec4 flattenDeepPixel(std::span<const DeepSample> samples);
 
+// One deep pixel per `samplesPerAxis`^2 block of a supersampled grid's deep pixels (block
+// (x, y) of the grid's pixels x * n + [0, n), y * n + [0, n)), such that "over" of the pixel's
+// samples is the mean of the sub-samples' flattened pixels, which is what the flat image's box
+// filter makes. The sub-samples' samples are merged in depth order (stable: each sub-sample
+// keeps its own order), and each is rescaled by T_i / (m T): T_i the transmittance its own
+// sub-sample has left in front of it, T the mean over the m = n^2 sub-samples, which is exactly
+// what "over" of the merged samples has left. So flattening is exact (to float rounding); what
+// the samples hold is no longer one ray's, so a merge with another render between them is an
+// approximation (docs/abuffer.md#deep-output). Samples behind a block every sub-sample found
+// opaque contribute nothing and are dropped. Volume samples of different sub-samples may
+// overlap in depth.
+DeepImage mergeSubsamples(const DeepImage& grid, int samplesPerAxis);
+
 }  // namespace strata

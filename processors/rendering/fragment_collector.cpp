@@ -344,12 +344,13 @@ void FragmentCollector::drawMeshes(const gl::Program& program,
 // held elsewhere (a downstream processor keeping last frame's list) is left alone.
 std::shared_ptr<gl::Texture2D> FragmentCollector::reusableTarget(
     std::shared_ptr<gl::Texture2D>& kept, glm::ivec2 size, GLenum format) {
-    // The last output holds the targets it was captured into; a tiled frame's list holds none
-    // (its tiles' lists are the compositor's, and gone before the next tile is captured).
+    // The last output holds the targets it was captured into, twice for exact tiles (the list,
+    // and the frame its tile captures read them from); a tiled frame with tiles of their own
+    // holds none (its tiles' lists are the compositor's, gone before the next tile is captured).
     const auto last = fragments_.getData();
     const bool lastHolds = last && (last->opaqueColor == kept || last->opaqueDepth == kept ||
                                     last->depthBuffer == kept);
-    const long holders = lastHolds ? 2 : 1;
+    const long holders = !lastHolds ? 1 : last->tiled() ? 3 : 2;
     if (!kept || kept->width() != size.x || kept->height() != size.y ||
         kept.use_count() > holders) {
         kept = std::make_shared<gl::Texture2D>(size.x, size.y, format);

@@ -183,19 +183,11 @@ void HybridCompositor::downsample(const Targets& from, int samplesPerAxis, glm::
     gl::memoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
 }
 
-// A deep pixel is the samples of one ray. Sub-sample rays cannot be averaged into one deep
-// pixel: a compositing tool flattens a pixel's samples with "over" in depth order, which is not
-// the mean of the sub-samples' composites (two half-covering layers at different depths would
-// flatten to 3/4, not 1/2). The mark policy paints a pixel a colour no sample list explains.
+// A supersampled frame's deep pixels are its sub-sample rays' merged per output pixel
+// (mergeSubsamples, in process()). The mark policy paints a pixel a colour no sample list
+// explains.
 void HybridCompositor::checkDeep(const FragmentList& list) const {
     const std::string who = "HybridCompositor '" + identifier() + "'";
-    if (list.samplesPerAxis > 1) {
-        throw Error(who +
-                    ": the deep output needs one sample per pixel, the FragmentCollector's "
-                    "samples is " +
-                    std::to_string(list.samplesPerAxis * list.samplesPerAxis) +
-                    " (deep pixels of sub-sample rays cannot be averaged; set samples to 1)");
-    }
     // Both exist only to measure what they cost, and both would break the samples' depth
     // order: unsorted fragments, a ray step reaching past the fragment composited after it.
     if (!sort_.get())
@@ -380,8 +372,11 @@ void HybridCompositor::process() {
         resolveWhole(list, frame, deepTiles);
     }
     Outputs outputs = downloadOutputs(frame);
+    // The capture grid's deep pixels, then one per output pixel from its sub-samples.
     std::shared_ptr<DeepImage> deepImage =
-        frame.deep ? assembleDeep(frame.size, deepTiles) : nullptr;
+        frame.deep ? assembleDeep(frame.captureSize, deepTiles) : nullptr;
+    if (deepImage && frame.supersampled)
+        deepImage = std::make_shared<DeepImage>(mergeSubsamples(*deepImage, list.samplesPerAxis));
     recordStatistics(list, frame, outputs, deepImage);
     warnAboutTheView(list, frame);
     image_.setData(std::move(outputs.image));

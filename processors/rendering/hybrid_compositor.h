@@ -39,7 +39,8 @@ namespace strata {
 // leaving every volume, its end) one volume sample [z, zBack] of that run's premultiplied
 // colour and alpha, the overflow tail over its fragments' depth range, the opaque surface with
 // alpha 1; "over" of them front to back is the image before the background (no sample).
-// Supersampled captures and the `mark` overflow policy are refused for it
+// A supersampled capture's sub-sample rays are merged into one deep pixel per output pixel
+// whose flattening is their mean (mergeSubsamples); the `mark` overflow policy is refused for it
 // (docs/abuffer.md#deep-output).
 class HybridCompositor : public Processor, public BrickCompositorRole {
 public:

@@ -235,6 +235,52 @@ TEST(DeepRender, FlattenedPixelsAreTheFlatImage) {
     }
 }
 
+// A supersampled render's deep image: one deep pixel per output pixel from its 4 or 9
+// sub-sample rays (mergeSubsamples), tidy in depth order, whose "over" (double precision) is the
+// flat image, which box-filters the sub-samples. Measured at most 1.6e-7 over every scene of the
+// table with quads whose edges cross pixels (so sub-samples of one pixel differ); the bound is
+// 1e-5 (issue 27). Tiles of a supersampled frame give the same deep image.
+TEST(DeepRender, SupersampledDeepFlattensToTheFlatImage) {
+    for (const int samples : {4, 9}) {
+        for (const SceneSpec& spec : flattenScenes()) {
+            SCOPED_TRACE(std::string(spec.name) + ", samples " + std::to_string(samples));
+            SceneSpec cut = spec;
+            // Edges inside the image: the front quad covers part of each pixel of a column.
+            cut.meshes.front() = quadAt(5.0, kFrontColor, 0.35, 0.53);
+            DeepScene s(cut);
+            VolumeScene::set(s.scene.collect(), "samples", samples);
+            const Image& flat = s.scene.render();
+            ASSERT_TRUE(s.deep->image);
+            const DeepImage deep = *s.deep->image;
+            ASSERT_EQ(deep.width, flat.width);
+            ASSERT_EQ(deep.height, flat.height);
+            ASSERT_TRUE(deep.consistent());
+            double worst = 0.0;
+            for (int y = 0; y < flat.height; ++y) {
+                for (int x = 0; x < flat.width; ++x) {
+                    float z = -INFINITY;
+                    for (const DeepSample& d : deep.pixel(x, y)) {
+                        ASSERT_GE(d.z, z);
+                        z = d.z;
+                    }
+                    const glm::dvec4 f = flattenDeepPixel(deep.pixel(x, y));
+                    for (int k = 0; k < 4; ++k)
+                        worst = std::max(worst, std::abs(f[k] - double(flat.at(x, y)[k])));
+                }
+            }
+            EXPECT_LE(worst, 1e-5);
+            std::printf("[ deep ] %-22s samples %d: %zu samples, flatten max error %.3g\n",
+                        spec.name, samples, deep.samples.size(), worst);
+            VolumeScene::set(s.scene.collect(), "tileSize", Json::array({5, 7}));
+            s.scene.render();
+            EXPECT_EQ(s.deep->image->offsets, deep.offsets);
+            ASSERT_EQ(s.deep->image->samples.size(), deep.samples.size());
+            for (std::size_t i = 0; i < deep.samples.size(); ++i)
+                ASSERT_EQ(s.deep->image->samples[i].color, deep.samples[i].color) << i;
+        }
+    }
+}
+
 // A tiled frame's deep image (tiles of 5 x 7 on 16 x 16: 4 x 3 tiles, the last ones cut short)
 // is the untiled one sample for sample: each tile's pixels are assembled into their place.
 TEST(DeepRender, TilesGiveTheUntiledDeepImage) {
@@ -763,10 +809,10 @@ TEST(DeepRefusals, StrataRunSaysWhichSettingAndWritesNoDeepFile) {
     const std::string workspace =
         std::string(STRATA_SOURCE_DIR) + "/workspaces/examples/deep_carotid.json";
     const CliResult r = runStrata("run " + workspace + " --output " + folder.path().string() +
-                                  " --set collect.samples=4");
+                                  " --set collect.overflow=mark");
     EXPECT_EQ(r.exitCode, 1) << r.output;
-    EXPECT_NE(r.output.find("HybridCompositor 'compose': the deep output needs one sample per "
-                            "pixel, the FragmentCollector's samples is 4"),
+    EXPECT_NE(r.output.find("HybridCompositor 'compose': the deep output cannot show marked "
+                            "pixels, the FragmentCollector's overflow is 'mark'"),
               std::string::npos)
         << r.output;
     EXPECT_FALSE(fs::exists(folder / "deep_carotid.exr"));
@@ -806,18 +852,8 @@ void expectOneLine(const std::string& message) {
     EXPECT_EQ(message.find('\n'), std::string::npos) << message;
 }
 
-TEST(DeepRefusals, SupersamplingAndMarkedOverflowNameTheirProperty) {
+TEST(DeepRefusals, MarkedOverflowAndMeasuringSettingsNameTheirProperty) {
     const auto specs = flattenScenes();
-    {
-        DeepScene s(specs[0]);
-        VolumeScene::set(s.scene.collect(), "samples", 4);
-        const std::string message = errorOf([&] { s.scene.render(); });
-        EXPECT_NE(message.find("HybridCompositor 'compose': the deep output needs one sample "
-                               "per pixel, the FragmentCollector's samples is 4"),
-                  std::string::npos)
-            << message;
-        expectOneLine(message);
-    }
     {
         DeepScene s(specs[0]);
         VolumeScene::set(s.scene.collect(), "overflow", "mark");

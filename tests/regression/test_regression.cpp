@@ -225,7 +225,7 @@ std::vector<ShippedCase> shippedCases() {
     const Json list = readJson(file);
     std::vector<ShippedCase> cases;
     for (const Json& c : list.at("cases")) {
-        // 1 and 4 samples per pixel, unless the scene allows only some (a deep output needs 1).
+        // 1 and 4 samples per pixel, unless the case names others (with its reason).
         const std::vector<int> counts =
             c.contains("samples") ? c["samples"].get<std::vector<int>>() : std::vector<int>{1, 4};
         if (c.contains("samples") && !c.contains("samplesReason"))
