@@ -6,6 +6,7 @@
 #include <mutex>
 
 #include "core/error.h"
+#include "core/limits.h"
 #include "gl/capabilities.h"
 
 namespace strata {
@@ -132,7 +133,9 @@ void GpuAllocations::ensureWords(gl::Buffer& buffer, std::size_t words, std::uin
 }
 
 std::size_t maxStorageBlockBytes() {
-    return static_cast<std::size_t>(gl::queryCapabilities().maxShaderStorageBlockSize);
+    const double largest = double(gl::queryCapabilities().maxShaderStorageBlockSize);
+    return static_cast<std::size_t>(
+        lowerByEnvironment(largest, "STRATA_STORAGE_BLOCK", "A-buffer"));
 }
 
 void checkStorageBlock(std::string_view layout, std::size_t bytes) {

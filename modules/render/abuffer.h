@@ -177,6 +177,8 @@ public:
 // The GPU's limit on one shader storage block; throws ABufferFull "FragmentCollector: the <layout>
 // A-buffer needs N bytes, more than the GPU's largest storage block (M bytes); ...".
 void checkStorageBlock(std::string_view layout, std::size_t bytes);
+// The GPU's largest storage block, lowered by the environment variable STRATA_STORAGE_BLOCK (a
+// byte count: to see tiles take over on a small frame, or to stand in for a smaller GPU).
 std::size_t maxStorageBlockBytes();
 
 // The counters after the capture's passes (waits for the GPU).

@@ -514,6 +514,21 @@ FragmentCollector::TilePlan FragmentCollector::planTiles(const FrameSetup& frame
 
 std::shared_ptr<FragmentList> FragmentCollector::captureTile(const Frame& frame,
                                                              const TileRect& tile, Json& stats) {
+    try {
+        return captureTileOnce(frame, tile, stats);
+    } catch (const ABufferFull&) {
+        // The layout gave up inside a timed pass; the next capture (a smaller tile) times its
+        // passes afresh.
+        if (timers_.open())
+            timers_.end();
+        timers_.collect();
+        throw;
+    }
+}
+
+std::shared_ptr<FragmentList> FragmentCollector::captureTileOnce(const Frame& frame,
+                                                                 const TileRect& tile,
+                                                                 Json& stats) {
     std::shared_ptr<const FragmentList> upstream = frame.setup.appendTo;
     if (upstream && upstream->tiled())
         upstream = upstream->captureTile(tile);

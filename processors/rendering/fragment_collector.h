@@ -133,6 +133,8 @@ private:
     // of the appended list's capture of the same tile.
     std::shared_ptr<FragmentList> captureTile(const Frame& frame, const TileRect& tile,
                                               Json& stats);
+    std::shared_ptr<FragmentList> captureTileOnce(const Frame& frame, const TileRect& tile,
+                                                  Json& stats);
     // The list of a tiled frame: the plan and the capture of one tile.
     std::shared_ptr<FragmentList> tiledList(std::shared_ptr<Frame> frame, TilePlan plan);
     void finishFrame(std::shared_ptr<FragmentList> list, const Meshes& drawn, Json stats);

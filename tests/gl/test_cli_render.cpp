@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <tuple>
 
 #include "core/json_format.h"
 #include "io/image_io.h"
@@ -190,6 +191,50 @@ TEST_F(CliRenderTest, TilesEqualTheUntiledFrameBitForBit) {
         }
         EXPECT_LE(double(off), 0.002 * double(whole.image.color.size())) << c.workspace;
     }
+}
+
+// A capture that runs out of room falls back to tiles: STRATA_STORAGE_BLOCK=256K stands in for a
+// small GPU, and fragmentsPerPixel 0.01 makes the plan expect the heart's frame to fit. Its
+// paged list then gives up after growing to the block (ABufferFull), the frame is rendered again
+// as four tiles (the collector's tileSplits), a tile that still does not fit is split by the
+// compositor, and the image is the one of a GPU with room, bit for bit (the tiles share the
+// frame's targets). A bad value is named.
+TEST_F(CliRenderTest, ACaptureWithoutRoomFallsBackToTiles) {
+    const auto render = [&](const std::string& name, const std::string& environment) {
+        const fs::path out = dir_ / name;
+        const Result r = runStrata("run " + workspace("heart.json") +
+                                       " --size 160x120 --set heart.format=exr --set "
+                                       "collect.fragmentsPerPixel=0.01 --output " +
+                                       out.string() + " --stats " + (out / "stats.json").string(),
+                                   environment);
+        EXPECT_EQ(r.exitCode, 0) << r.output;
+        strata::Json collect, compose;
+        const strata::Json stats = strata::Json::parse(readFile(out / "stats.json"));
+        for (const auto& p : stats["run"]["ran"]) {
+            if (p["id"] == "collect")
+                collect = p["statistics"];
+            if (p["id"] == "compose")
+                compose = p["statistics"];
+        }
+        return std::make_tuple(strata::readImage((out / "heart.exr").string()), collect, compose);
+    };
+    const auto [roomy, roomyCollect, roomyCompose] = render("roomy", "");
+    EXPECT_FALSE(roomyCollect.contains("tiles"));
+    const auto [tight, tightCollect, tightCompose] = render("tight", "STRATA_STORAGE_BLOCK=256K");
+    EXPECT_EQ(tightCollect.value("tileSplits", 0), 1);
+    EXPECT_GE(tightCompose.value("tiles", 0), 4);
+    EXPECT_EQ(tightCollect.value("exactTiles", false), true);
+    EXPECT_EQ(tightCollect["fragments"], roomyCollect["fragments"]);
+    EXPECT_TRUE(tight.color == roomy.color);
+    EXPECT_TRUE(tight.depth == roomy.depth);
+
+    const Result bad = runStrata(
+        "run " + workspace("heart.json") + " --size 16x12 --output " + (dir_ / "bad").string(),
+        "STRATA_STORAGE_BLOCK=lots");
+    EXPECT_EQ(bad.exitCode, 1) << bad.output;
+    EXPECT_NE(bad.output.find("A-buffer: STRATA_STORAGE_BLOCK 'lots' is not a byte count"),
+              std::string::npos)
+        << bad.output;
 }
 
 TEST_F(CliRenderTest, LongOrbitKeepsMemoryFlat) {
