@@ -343,6 +343,14 @@ public:
         }
         throw std::logic_error(path() + ": the enum value has no choice");
     }
+    // The name `value` has among `choices` (a value without one is a programming error).
+    static std::string nameOf(const std::vector<Choice>& choices, E value) {
+        for (const Choice& c : choices) {
+            if (c.value == value)
+                return c.name;
+        }
+        throw std::logic_error("EnumProperty: the value has no choice");
+    }
 
 private:
     static std::vector<std::string> namesOf(const std::vector<Choice>& choices) {
@@ -350,13 +358,6 @@ private:
         for (const Choice& c : choices)
             names.push_back(c.name);
         return names;
-    }
-    static std::string nameOf(const std::vector<Choice>& choices, E value) {
-        for (const Choice& c : choices) {
-            if (c.value == value)
-                return c.name;
-        }
-        throw std::logic_error("EnumProperty: the default value has no choice");
     }
 
     std::vector<E> values_;

@@ -126,4 +126,11 @@ std::vector<std::pair<std::string, double>> GpuTimers::collect() {
     return out;
 }
 
+void GpuTimers::collectInto(Json& statistics) {
+    for (const auto& [pass, ms] : collect()) {
+        Json& total = statistics["gpuMilliseconds"][pass];
+        total = (total.is_number() ? total.get<double>() : 0.0) + ms;
+    }
+}
+
 }  // namespace strata::gl

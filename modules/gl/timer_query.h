@@ -4,6 +4,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/json_format.h"
 #include "gl/unique_name.h"
 
 namespace strata::gl {
@@ -40,6 +41,10 @@ public:
     bool open() const { return open_; }
     // Pass name -> milliseconds in begin() order; waits for the GPU, then starts over.
     std::vector<std::pair<std::string, double>> collect();
+    // collect(), each pass's milliseconds added to statistics["gpuMilliseconds"][pass] (nothing
+    // written without a pass): a pass timed more than once, or in every tile of a frame, is
+    // summed.
+    void collectInto(Json& statistics);
 
 private:
     GLuint query(std::size_t index);

@@ -36,9 +36,9 @@ TileView TileView::of(const Camera& camera, glm::ivec2 frameSize, const TileRect
     TileView view;
     view.frame = CameraFrame::of(camera, frameSize);
     const glm::ivec2 origin = -tile.origin;
-    view.exact = frameSize.x <= limits.maxSize.x && frameSize.y <= limits.maxSize.y &&
-                 origin.x >= limits.lowest && origin.y >= limits.lowest;
-    if (view.exact) {
+    const bool shifted = frameSize.x <= limits.maxSize.x && frameSize.y <= limits.maxSize.y &&
+                         origin.x >= limits.lowest && origin.y >= limits.lowest;
+    if (shifted) {
         view.viewportOrigin = origin;
         view.viewportSize = frameSize;
         return view;

@@ -37,16 +37,17 @@ struct CameraFrame {
     void setUniforms(const gl::Program& program) const;
 };
 
-// How one tile of a frame is drawn (docs/abuffer.md#tiles). Where the GPU's viewport can hold the
-// frame's whole grid, the tile keeps the frame's camera frame and the frame's viewport, moved by
-// minus the tile's origin: every vertex lands where it lands untiled, shifted by whole pixels,
-// so the tile's pixels are the untiled frame's (exact: false never happens there). A larger
-// grid (7680 x 4320 with 16 samples is 30720 x 17280) is drawn with the projection narrowed to
-// the tile and the tile's own viewport; there is no untiled frame to equal.
+// How a tile with targets of its own is drawn (docs/abuffer.md#tiles; exact tiles draw into the
+// whole frame's targets instead). Where the GPU's viewport can hold the frame's whole grid, the
+// tile keeps the frame's camera frame and the frame's viewport, moved by minus the tile's
+// origin: every vertex lands where it lands untiled, shifted by whole pixels, but the rasterizer
+// anchors its window coordinates and interpolation at the window's origin, so values round
+// differently in their last bits (measured in docs/abuffer.md). A larger grid (7680 x 4320 with
+// 16 samples is 30720 x 17280) is drawn with the projection narrowed to the tile and the tile's
+// own viewport; there is no untiled frame to equal.
 struct TileView {
-    CameraFrame frame;  // worldToClip narrowed to the tile when !exact
+    CameraFrame frame;  // worldToClip narrowed to the tile on a grid beyond the viewport
     glm::ivec2 viewportOrigin{0}, viewportSize{0};
-    bool exact = true;
 
     static TileView of(const Camera& camera, glm::ivec2 frameSize, const TileRect& tile,
                        const gl::ViewportLimits& limits);

@@ -283,6 +283,27 @@ void VolumeRaycaster::uploadNative(GpuVolume& g, const Volume& v, GLenum interna
         g, [&](std::size_t i) { return float(texels[i]); }, [](std::size_t) { return true; });
 }
 
+namespace {
+
+// One channel of texels, or with validity two (the value, and `one` or 0 for a finite or a
+// NaN/Inf voxel), uploaded as `type` (GL_FLOAT, GL_HALF_FLOAT).
+template <class T>
+void uploadChannels(gl::Texture3D& texture, const std::vector<T>& values,
+                    const std::vector<std::uint8_t>& finite, bool validity, T one, GLenum type) {
+    if (!validity) {
+        texture.upload(GL_RED, type, static_cast<const void*>(values.data()));
+        return;
+    }
+    std::vector<T> texels(2 * values.size());
+    for (std::size_t i = 0; i < values.size(); ++i) {
+        texels[2 * i] = values[i];
+        texels[2 * i + 1] = finite[i] ? one : T(0);
+    }
+    texture.upload(GL_RG, type, static_cast<const void*>(texels.data()));
+}
+
+}  // namespace
+
 // Any other volume as floats of the sampled scalar (the magnitude or a component of a vector
 // volume); NaN/Inf voxels are stored as 0 with a validity channel (RG32F, RG16F). 16-bit
 // floats (setFloatVoxels): every value rounded to the nearest half by glm::packHalf1x16 on the
@@ -313,15 +334,15 @@ void VolumeRaycaster::uploadFloat(GpuVolume& g, const Volume& v, FloatVoxels mod
         }
     }
     g.validity = anyNonFinite;
-    g.half = false;
+    std::vector<std::uint16_t> halves;
+    bool half = false;
     if (mode != FloatVoxels::Float32) {
-        std::vector<std::uint16_t> halves(values.size());
+        halves.resize(values.size());
         bool exact = true;
         float largest = 0.0f;
         for (std::size_t i = 0; i < values.size(); ++i) {
             halves[i] = glm::packHalf1x16(values[i]);
-            const float back = glm::unpackHalf1x16(halves[i]);
-            exact = exact && back == values[i];
+            exact = exact && glm::unpackHalf1x16(halves[i]) == values[i];
             largest = std::max(largest, std::abs(values[i]));
         }
         if (mode == FloatVoxels::Float16 && largest > 65504.0f) {
@@ -329,38 +350,20 @@ void VolumeRaycaster::uploadFloat(GpuVolume& g, const Volume& v, FloatVoxels mod
                         formatNumber(largest) +
                         " (16-bit floats end at 65504); use auto or float32");
         }
-        if (exact || mode == FloatVoxels::Float16) {
-            g.half = true;
-            g.texelBytes = g.validity ? 4 : 2;
-            g.texture = gl::Texture3D(d.x, d.y, d.z, g.validity ? GL_RG16F : GL_R16F);
-            if (g.validity) {
-                const std::uint16_t one = glm::packHalf1x16(1.0f);
-                std::vector<std::uint16_t> texels(2 * values.size());
-                for (std::size_t i = 0; i < values.size(); ++i) {
-                    texels[2 * i] = halves[i];
-                    texels[2 * i + 1] = finite[i] ? one : std::uint16_t(0);
-                }
-                g.texture.upload(GL_RG, GL_HALF_FLOAT, static_cast<const void*>(texels.data()));
-            } else {
-                g.texture.upload(GL_RED, GL_HALF_FLOAT, static_cast<const void*>(halves.data()));
-            }
-            for (std::size_t i = 0; i < values.size(); ++i)
-                values[i] = glm::unpackHalf1x16(halves[i]);
-            brickRanges(
-                g, [&](std::size_t i) { return values[i]; },
-                [&](std::size_t i) { return finite[i] != 0; });
-            return;
-        }
+        half = exact || mode == FloatVoxels::Float16;
     }
-    g.texelBytes = g.validity ? 8 : 4;
-    g.texture = gl::Texture3D(d.x, d.y, d.z, g.validity ? GL_RG32F : GL_R32F);
-    if (g.validity) {
-        std::vector<glm::vec2> texels(values.size());
+    g.half = half;
+    g.texelBytes = (half ? 2 : 4) * (g.validity ? 2 : 1);
+    g.texture =
+        gl::Texture3D(d.x, d.y, d.z,
+                      half ? (g.validity ? GL_RG16F : GL_R16F) : (g.validity ? GL_RG32F : GL_R32F));
+    if (half) {
+        uploadChannels(g.texture, halves, finite, g.validity, glm::packHalf1x16(1.0f),
+                       GL_HALF_FLOAT);
         for (std::size_t i = 0; i < values.size(); ++i)
-            texels[i] = {values[i], float(finite[i])};
-        g.texture.upload(GL_RG, GL_FLOAT, texels);
+            values[i] = glm::unpackHalf1x16(halves[i]);  // what the GPU filters
     } else {
-        g.texture.upload(GL_RED, GL_FLOAT, values);
+        uploadChannels(g.texture, values, finite, g.validity, 1.0f, GL_FLOAT);
     }
     brickRanges(
         g, [&](std::size_t i) { return values[i]; }, [&](std::size_t i) { return finite[i] != 0; });

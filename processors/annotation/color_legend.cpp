@@ -174,11 +174,7 @@ ColorLegend::Corner keepOff(ColorLegend::Corner wanted, glm::ivec2 box, glm::ive
 }
 
 std::string cornerName(ColorLegend::Corner corner) {
-    for (const auto& choice : kCorners) {
-        if (choice.value == corner)
-            return choice.name;
-    }
-    return "?";
+    return EnumProperty<ColorLegend::Corner>::nameOf(kCorners, corner);
 }
 
 // The world axes as `camera` sees them, in a square of 4 em (at least 40 pixels times the

@@ -466,20 +466,20 @@ FragmentCollector::TilePlan FragmentCollector::planTiles(const FrameSetup& frame
     // (a head and the fragments, as the last frame had them or fragmentsPerPixel says).
     const double fragments =
         lastFragmentsPerPixel_ >= 0.0 ? lastFragmentsPerPixel_ : fragmentsPerPixel_.get();
-    const double perPixel = 48.0 + 4.0 + 16.0 * 1.25 * fragments;
+    const double fragmentBytes = 16.0 * 1.25 * fragments;  // a pixel's, with a quarter to spare
+    const double perPixel = 48.0 + 4.0 + fragmentBytes;
+    const double budget = tileBudget();
     const auto& caps = gl::queryCapabilities();
     const gl::ViewportLimits limits = gl::viewportLimits();
     const int largest = std::min({caps.maxTextureSize, limits.maxSize.x, limits.maxSize.y});
     // The fragments of one tile must fit one storage block too.
-    const double blockPixels =
-        double(maxStorageBlockBytes()) / std::max(1.0, 16.0 * 1.25 * fragments);
-    const double pixels = std::min(tileBudget() / perPixel, blockPixels);
+    const double blockPixels = double(maxStorageBlockBytes()) / std::max(1.0, fragmentBytes);
+    const double pixels = std::min(budget / perPixel, blockPixels);
 
     // The whole frame's targets, shared by exact tiles, where they fit the budget and the GPU.
     const double grid = double(frame.size.x) * double(frame.size.y);
     TilePlan plan;
-    plan.wholeTargets =
-        grid * 24.0 <= tileBudget() && frame.size.x <= largest && frame.size.y <= largest;
+    plan.wholeTargets = grid * 24.0 <= budget && frame.size.x <= largest && frame.size.y <= largest;
     glm::ivec2 tile = tileSize_.get();  // in image pixels
     if ((tile.x <= 0 || tile.y <= 0) && fallback_.grid == frame.size)
         tile = fallback_.tile;
@@ -535,13 +535,9 @@ std::shared_ptr<FragmentList> FragmentCollector::captureTileOnce(const Frame& fr
     std::shared_ptr<FragmentList> list = newFragmentList(frame.setup, tile);
     if (const auto& whole = frame.whole) {
         // Exact tiles: the frame's pre-pass and early-discard depths, at the tile's place.
-        list->opaqueColor = whole->opaqueColor;
-        list->opaqueDepth = whole->opaqueDepth;
-        list->depthBuffer = whole->depthBuffer;
+        shareTargets(*list, *whole);
         list->targetOrigin = tile.origin;
-        list->earlyDiscard = whole->earlyDiscard;
-        discardState_ = whole->earlyDiscard;
-        discarding_ = discardState_ && discardState_->valid && cameraMoving_.get();
+        useDiscardState(*list, whole->earlyDiscard);
     } else {
         opaquePrePass(*list, upstream.get(), frame.meshes.opaque);
         prepareEarlyDiscard(*list, tile);
@@ -582,10 +578,7 @@ std::shared_ptr<FragmentList> FragmentCollector::tiledList(std::shared_ptr<Frame
         opaquePrePass(*whole, frame->setup.appendTo.get(), frame->meshes.opaque);
         prepareEarlyDiscard(*whole, all);
         gl::Framebuffer::bindDefault();
-        list->opaqueColor = whole->opaqueColor;
-        list->opaqueDepth = whole->opaqueDepth;
-        list->depthBuffer = whole->depthBuffer;
-        list->earlyDiscard = whole->earlyDiscard;
+        shareTargets(*list, *whole);
         frame->whole = std::move(whole);
     }
     list->tiles = std::move(plan.tiles);
@@ -601,10 +594,7 @@ std::shared_ptr<FragmentList> FragmentCollector::tiledList(std::shared_ptr<Frame
         addTileStatistics(statistics_, stats);
         statistics_["tilesCaptured"] = statistics_.value("tilesCaptured", 0) + 1;
         statistics_["bytesAllocatedThisFrame"] = allocations_.bytes();
-        for (const auto& [pass, ms] : timers_.collect()) {
-            Json& total = statistics_["gpuMilliseconds"][pass];
-            total = (total.is_number() ? total.get<double>() : 0.0) + ms;
-        }
+        timers_.collectInto(statistics_);
         const double pixels = double(frame->setup.size.x) * double(frame->setup.size.y);
         lastFragmentsPerPixel_ = statistics_["fragments"].get<double>() / pixels;
         return captured;
@@ -753,9 +743,25 @@ void FragmentCollector::opaquePrePass(FragmentList& list, const FragmentList* up
     timers_.end();
 }
 
+// The targets (and early-discard depths) of `from` in `to`: exact tiles share the frame's.
+void FragmentCollector::shareTargets(FragmentList& to, const FragmentList& from) {
+    to.opaqueColor = from.opaqueColor;
+    to.opaqueDepth = from.opaqueDepth;
+    to.depthBuffer = from.depthBuffer;
+    to.earlyDiscard = from.earlyDiscard;
+}
+
+// The capture of `list` discards against `state` (none: no early discarding) while the camera
+// moves and a resolve has written its depths.
+void FragmentCollector::useDiscardState(FragmentList& list,
+                                        std::shared_ptr<EarlyDiscardState> state) {
+    discardState_ = std::move(state);
+    list.earlyDiscard = discardState_;
+    discarding_ = discardState_ && discardState_->valid && cameraMoving_.get();
+}
+
 // Early discarding needs last frame's depths of this tile at this size; a new size starts over.
 void FragmentCollector::prepareEarlyDiscard(FragmentList& list, const TileRect& tile) {
-    discardState_.reset();
     if (earlyDiscard_.get()) {
         auto found = std::find_if(discardStates_.begin(), discardStates_.end(),
                                   [&](const TileDiscard& d) { return d.tile == tile; });
@@ -766,12 +772,11 @@ void FragmentCollector::prepareEarlyDiscard(FragmentList& list, const TileRect& 
             discardStates_.push_back({tile, std::move(state)});
             found = std::prev(discardStates_.end());
         }
-        discardState_ = found->state;
-        list.earlyDiscard = discardState_;
+        useDiscardState(list, found->state);
     } else {
         discardStates_.clear();
+        useDiscardState(list, nullptr);
     }
-    discarding_ = discardState_ && discardState_->valid && cameraMoving_.get();
 }
 
 // The figures known before the capture.
@@ -845,10 +850,7 @@ void FragmentCollector::finishFrame(std::shared_ptr<FragmentList> list, const Me
     stats["bytesAllocatedThisFrame"] = allocations_.bytes();
     stats["geometryUploads"] = meshCache_.geometryUploads();
     stats["shaderVariants"] = capturePrograms_.size();
-    for (const auto& [pass, ms] : timers_.collect()) {
-        Json& total = stats["gpuMilliseconds"][pass];
-        total = (total.is_number() ? total.get<double>() : 0.0) + ms;
-    }
+    timers_.collectInto(stats);
     if (!list->tiled()) {
         lastFragmentsPerPixel_ =
             stats.value("fragments", 0.0) / (double(list->frameSize.x) * double(list->frameSize.y));

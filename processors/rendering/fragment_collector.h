@@ -143,6 +143,8 @@ private:
     std::shared_ptr<FragmentList> newFragmentList(const FrameSetup& frame, const TileRect& tile);
     void opaquePrePass(FragmentList& list, const FragmentList* upstream, const Meshes& opaque);
     void prepareEarlyDiscard(FragmentList& list, const TileRect& tile);
+    static void shareTargets(FragmentList& to, const FragmentList& from);
+    void useDiscardState(FragmentList& list, std::shared_ptr<EarlyDiscardState> state);
     void captureFragments(FragmentList& list, const FragmentList* upstream,
                           const Meshes& transparent, Json& stats);
 

@@ -1,7 +1,6 @@
 #include "hybrid_compositor.h"
 
 #include <algorithm>
-#include <cstdlib>
 
 #include "core/execution_plan.h"
 #include "core/limits.h"
@@ -636,10 +635,7 @@ void HybridCompositor::recordStatistics(const FragmentList& list, const ResolveF
         statistics_["deepSamples"] = deep->samples.size();
         statistics_["deepBytesAllocated"] = deepSamples_.size() + deepPixels_.size();
     }
-    for (const auto& [pass, ms] : timers_.collect()) {
-        Json& total = statistics_["gpuMilliseconds"][pass];
-        total = (total.is_number() ? total.get<double>() : 0.0) + ms;
-    }
+    timers_.collectInto(statistics_);
     statistics_.update(raycaster_.statistics());
 }
 
