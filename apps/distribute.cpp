@@ -24,73 +24,76 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Binary swap on 2^k ranks: round j pairs the ranks that differ in bit j, siblings of the k-d
-// tree node holding both; each keeps half of what it holds and composites its partner's half
-// in that node's order. Afterwards rank r holds binarySwapRange(r) of the whole composite.
-void binarySwap(MpiJob& job, const BrickTree& tree, const Camera& camera, std::vector<float>& image,
-                CompositeFigures& figures) {
-    const int rank = job.rank(), ranks = job.size();
-    PixelRange held{0, image.size() / kPixelFloats};
-    std::vector<float> incoming;
-    int round = 0;
-    for (int bit = 1; bit < ranks; bit <<= 1, ++round) {
-        const int partner = rank ^ bit;
-        const std::size_t half = held.count / 2;
-        const PixelRange first{held.first, half}, second{held.first + half, held.count - half};
-        const bool keepFirst = (rank & bit) == 0;
-        const PixelRange keep = keepFirst ? first : second;
-        const PixelRange give = keepFirst ? second : first;
-        incoming.resize(keep.count * kPixelFloats);
-        const int tag = MpiJob::kFirstExchangeTag + round;
-        job.exchange(
-            {{partner, tag, image.data() + give.first * kPixelFloats, give.count * kPixelFloats}},
-            {{partner, tag, incoming.data(), incoming.size()}},
-            "in binary-swap round " + std::to_string(round + 1));
-        figures.bytesSent += give.count * kPixelFloats * sizeof(float);
-        // The node holding this pair's two subtrees; its low child has the ranks whose bit is 0.
-        const int group = (rank / (2 * bit)) * (2 * bit);
-        const int n = tree.node(group, 2 * bit);
-        if (n < 0)
-            throw Error("binary swap: no k-d node for ranks " + std::to_string(group) + " to " +
-                        std::to_string(group + 2 * bit - 1));
-        const bool mineInFront = tree.lowInFront(n, camera) == keepFirst;
-        float* mine = image.data() + keep.first * kPixelFloats;
-        if (mineInFront)
-            compositeOver(mine, incoming.data(), mine, keep.count);
-        else
-            compositeOver(incoming.data(), mine, mine, keep.count);
-        held = keep;
+// Sends every peer its bytes and receives one message from every peer in `from`, sizes first
+// (a compressed piece's size is known only to its sender). Returns the received messages in
+// the order of `from`.
+std::vector<std::vector<std::uint8_t>> exchangeBytes(
+    MpiJob& job, int tag,
+    const std::vector<std::pair<int, const std::vector<std::uint8_t>*>>& sends,
+    const std::vector<int>& from, const std::string& what, CompositeFigures& figures) {
+    std::vector<std::uint64_t> sizesOut(sends.size()), sizesIn(from.size());
+    std::vector<Transfer> sizeSends, sizeReceives, dataSends, dataReceives;
+    for (std::size_t i = 0; i < sends.size(); ++i) {
+        sizesOut[i] = sends[i].second->size();
+        sizeSends.push_back({sends[i].first, tag, &sizesOut[i], sizeof(std::uint64_t)});
     }
-    figures.rounds = round;
+    for (std::size_t i = 0; i < from.size(); ++i)
+        sizeReceives.push_back({from[i], tag, &sizesIn[i], sizeof(std::uint64_t)});
+    job.exchange(sizeSends, sizeReceives, what);
+    std::vector<std::vector<std::uint8_t>> received(from.size());
+    for (std::size_t i = 0; i < from.size(); ++i) {
+        received[i].resize(std::size_t(sizesIn[i]));
+        dataReceives.push_back({from[i], tag + 1, received[i].data(), received[i].size()});
+    }
+    for (const auto& [peer, bytes] : sends) {
+        dataSends.push_back(
+            {peer, tag + 1, const_cast<std::uint8_t*>(bytes->data()), bytes->size()});
+        figures.bytesSent += sizeof(std::uint64_t) + bytes->size();
+    }
+    job.exchange(dataSends, dataReceives, what);
+    return received;
 }
 
-// Direct send: rank r owns the r-th part of the image; every rank sends each owner its part
-// and the owner composites all of them in visibility order.
-void directSend(MpiJob& job, const BrickTree& tree, const Camera& camera, std::vector<float>& image,
-                CompositeFigures& figures) {
-    const int rank = job.rank(), ranks = job.size();
-    const std::size_t pixels = image.size() / kPixelFloats;
-    const PixelRange mine = directSendRange(rank, ranks, pixels);
-    std::vector<std::vector<float>> pieces(static_cast<std::size_t>(ranks));
-    std::vector<Transfer> sends, receives;
-    for (int r = 0; r < ranks; ++r) {
-        if (r == rank)
-            continue;
-        const PixelRange theirs = directSendRange(r, ranks, pixels);
-        sends.push_back({r, MpiJob::kFirstExchangeTag, image.data() + theirs.first * kPixelFloats,
-                         theirs.count * kPixelFloats});
-        figures.bytesSent += theirs.count * kPixelFloats * sizeof(float);
-        pieces[std::size_t(r)].resize(mine.count * kPixelFloats);
-        receives.push_back({r, MpiJob::kFirstExchangeTag, pieces[std::size_t(r)].data(),
-                            pieces[std::size_t(r)].size()});
+// Radix-k (modules/algorithm/bricks.h): in each round a rank splits what it holds into one
+// part per member of its group, sends every other member that member's part, compressed, and
+// composites the pieces of its own part in the group's visibility order. Afterwards rank r
+// holds radixKRange(r) of the whole composite.
+void radixK(MpiJob& job, const BrickTree& tree, const Camera& camera, std::vector<float>& image,
+            CompositeFigures& figures) {
+    const int rank = job.rank();
+    const std::vector<int> factors = radixFactors(job.size());
+    PixelRange held{0, image.size() / kPixelFloats};
+    for (std::size_t round = 0; round < factors.size(); ++round) {
+        const RadixGroup group = radixGroup(tree, camera, rank, int(round));
+        const int k = int(group.members.size());
+        std::vector<std::vector<std::uint8_t>> out(static_cast<std::size_t>(k));
+        std::vector<std::pair<int, const std::vector<std::uint8_t>*>> sends;
+        std::vector<int> from;
+        for (int j = 0; j < k; ++j) {
+            if (j == group.position)
+                continue;
+            const PixelRange part = directSendRange(j, k, held.count);
+            out[std::size_t(j)] =
+                compressPixels(image.data() + (held.first + part.first) * kPixelFloats, part.count);
+            figures.uncompressedBytes += part.count * kPixelFloats * sizeof(float);
+            sends.emplace_back(group.members[std::size_t(j)], &out[std::size_t(j)]);
+            from.push_back(group.members[std::size_t(j)]);
+        }
+        std::vector<std::vector<std::uint8_t>> in =
+            exchangeBytes(job, MpiJob::kFirstExchangeTag + 2 * int(round), sends, from,
+                          "in compositing round " + std::to_string(round + 1) + " (radix " +
+                              std::to_string(k) + ")",
+                          figures);
+        std::vector<std::vector<std::uint8_t>> pieces(static_cast<std::size_t>(k));
+        for (std::size_t i = 0, j = 0; j < std::size_t(k); ++j) {
+            if (int(j) != group.position)
+                pieces[j] = std::move(in[i++]);
+        }
+        const PixelRange part = directSendRange(group.position, k, held.count);
+        held = {held.first + part.first, part.count};
+        compositeRound(group, pieces, image.data() + held.first * kPixelFloats, held.count);
     }
-    job.exchange(sends, receives, "in direct-send compositing");
-    pieces[std::size_t(rank)].assign(
-        image.begin() + std::ptrdiff_t(mine.first * kPixelFloats),
-        image.begin() + std::ptrdiff_t((mine.first + mine.count) * kPixelFloats));
-    const std::vector<float> sum = compositeInOrder(pieces, tree.visibilityOrder(camera));
-    std::copy(sum.begin(), sum.end(), image.begin() + std::ptrdiff_t(mine.first * kPixelFloats));
-    figures.rounds = 1;
+    figures.rounds = int(factors.size());
 }
 
 }  // namespace
@@ -105,30 +108,29 @@ void compositeAcrossRanks(MpiJob* job, const BrickTree& tree, const Camera& came
     }
     const int rank = job->rank(), ranks = job->size();
     const std::size_t pixels = image.size() / kPixelFloats;
-    const bool swap = isPowerOfTwo(ranks);
-    figures.method = swap ? "binary swap" : "direct send";
-    if (swap)
-        binarySwap(*job, tree, camera, image, figures);
-    else
-        directSend(*job, tree, camera, image, figures);
-    // Rank 0 gathers every rank's finished part.
-    auto rangeOf = [&](int r) {
-        return swap ? binarySwapRange(r, ranks, pixels) : directSendRange(r, ranks, pixels);
-    };
-    const int tag = MpiJob::kFirstExchangeTag + 40;
+    figures.method = radixKName(ranks);
+    radixK(*job, tree, camera, image, figures);
+    // Rank 0 gathers every rank's finished part, compressed too.
+    const int tag = MpiJob::kFirstExchangeTag + 80;
     if (rank == 0) {
-        std::vector<Transfer> receives;
+        std::vector<int> from;
+        for (int r = 1; r < ranks; ++r)
+            from.push_back(r);
+        const auto parts =
+            exchangeBytes(*job, tag, {}, from, "gathering the composited image", figures);
         for (int r = 1; r < ranks; ++r) {
-            const PixelRange p = rangeOf(r);
-            receives.push_back(
-                {r, tag, image.data() + p.first * kPixelFloats, p.count * kPixelFloats});
+            const PixelRange p = radixKRange(r, ranks, pixels);
+            const auto& bytes = parts[std::size_t(r - 1)];
+            decompressPixels(bytes.data(), bytes.size(), image.data() + p.first * kPixelFloats,
+                             p.count);
         }
-        job->exchange({}, receives, "gathering the composited image");
     } else {
-        const PixelRange p = rangeOf(rank);
-        job->exchange({{0, tag, image.data() + p.first * kPixelFloats, p.count * kPixelFloats}}, {},
-                      "sending the composited image to rank 0");
-        figures.bytesSent += p.count * kPixelFloats * sizeof(float);
+        const PixelRange p = radixKRange(rank, ranks, pixels);
+        const std::vector<std::uint8_t> bytes =
+            compressPixels(image.data() + p.first * kPixelFloats, p.count);
+        figures.uncompressedBytes += p.count * kPixelFloats * sizeof(float);
+        exchangeBytes(*job, tag, {{0, &bytes}}, {}, "sending the composited image to rank 0",
+                      figures);
     }
     figures.milliseconds = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
@@ -170,7 +172,7 @@ struct DataParallelRun::Impl {
     // inputs: the sources and filters (the first frame reads the data); render: the brick's
     // capture and resolve with the image's download; composite: the exchange and blending.
     double inputsMs = 0.0, renderMs = 0.0, compositeMs = 0.0, splitMs = 0.0;
-    std::uint64_t compositeBytes = 0;
+    std::uint64_t compositeBytes = 0, compositeRawBytes = 0;
     std::string method = "none";
     std::uint64_t fragments = 0, voxels = 0, drawnTriangles = 0;
     double work = 0.0;  // this brick's share of the split's weight (voxels and triangles)
@@ -379,7 +381,7 @@ RunStatistics DataParallelRun::renderFrame() {
     const double frameRenderMs = millisecondsSince(renderStart);
     m.renderMs += frameRenderMs;
     double frameCompositeMs = 0.0;
-    std::uint64_t frameBytes = 0;
+    std::uint64_t frameBytes = 0, frameRawBytes = 0;
 
     // Every rank rendered its brick (or the job stops here), then the images are composited.
     if (m.job)
@@ -398,7 +400,9 @@ RunStatistics DataParallelRun::renderFrame() {
         m.compositeMs += figures.milliseconds;
         frameCompositeMs += figures.milliseconds;
         frameBytes += figures.bytesSent;
+        frameRawBytes += figures.uncompressedBytes;
         m.compositeBytes += figures.bytesSent;
+        m.compositeRawBytes += figures.uncompressedBytes;
         m.method = figures.method;
         if (m.rank != 0)
             continue;
@@ -452,6 +456,7 @@ RunStatistics DataParallelRun::renderFrame() {
                          {"renderMs", frameRenderMs},
                          {"compositeMs", frameCompositeMs},
                          {"compositeBytesSent", frameBytes},
+                         {"compositeUncompressedBytes", frameRawBytes},
                          {"compositing", m.method},
                          {"fragments", m.fragments},
                          {"volumeVoxels", m.voxels}};
@@ -501,6 +506,7 @@ Json DataParallelRun::statistics() const {
     j["renderMs"] = m.renderMs;
     j["compositeMs"] = m.compositeMs;
     j["compositeBytesSent"] = m.compositeBytes;
+    j["compositeUncompressedBytes"] = m.compositeRawBytes;
     j["compositing"] = m.method;
     j["dataFrames"] = m.frames;
     return j;

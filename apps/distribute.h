@@ -1,8 +1,9 @@
 #pragma once
 
 // Data-parallel rendering (`strata run --distribute data`, issue 16): the compositing of the
-// ranks' premultiplied images across the ranks (binary swap for a power-of-two rank count,
-// direct send otherwise; the transfers are MpiJob's, apps/mpi_job.h) and the run of a network
+// ranks' premultiplied images across the ranks (radix-k with active-pixel compression: binary
+// swap for a power-of-two rank count; the transfers are MpiJob's, apps/mpi_job.h) and the run
+// of a network
 // brick by brick. The algorithms that need no MPI (the k-d tree of bricks, the visibility
 // order, compositing in order, the CPU downsample) are in modules/algorithm/bricks.h.
 
@@ -28,9 +29,10 @@ class MpiJob;
 
 // What a rank's compositing did, for --stats.
 struct CompositeFigures {
-    std::string method;  // "binary swap", "direct send", "none" (one rank)
+    std::string method;  // radixKName: "binary swap", "direct send", "radix-k 3x2", "none"
     double milliseconds = 0.0;
-    std::uint64_t bytesSent = 0;
+    std::uint64_t bytesSent = 0;          // compressed, with the sizes sent ahead
+    std::uint64_t uncompressedBytes = 0;  // what the same pieces take uncompressed
     int rounds = 0;
 };
 

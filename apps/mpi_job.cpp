@@ -236,22 +236,23 @@ void MpiJob::exchange(const std::vector<Transfer>& sends, const std::vector<Tran
     Impl& m = *impl_;
     std::vector<MPI_Request> pending;
     std::vector<int> peers;
+    auto check = [&](const Transfer& t) {
+        if (t.bytes > std::size_t(std::numeric_limits<int>::max()))
+            throw Error("data-parallel run: a message of " + std::to_string(t.bytes) + " bytes " +
+                        what + " is more than one MPI message holds");
+    };
     for (const Transfer& t : receives) {
-        if (t.count > std::size_t(std::numeric_limits<int>::max()))
-            throw Error("data-parallel compositing: a piece of " + std::to_string(t.count) +
-                        " floats is more than one MPI message holds");
+        check(t);
         pending.emplace_back();
         peers.push_back(t.peer);
-        MPI_Irecv(t.data, int(t.count), MPI_FLOAT, t.peer, t.tag, MPI_COMM_WORLD, &pending.back());
+        MPI_Irecv(t.data, int(t.bytes), MPI_BYTE, t.peer, t.tag, MPI_COMM_WORLD, &pending.back());
     }
     for (const Transfer& t : sends) {
-        if (t.count > std::size_t(std::numeric_limits<int>::max()))
-            throw Error("data-parallel compositing: a piece of " + std::to_string(t.count) +
-                        " floats is more than one MPI message holds");
+        check(t);
         pending.emplace_back();
         peers.push_back(t.peer);
-        MPI_Isend(t.data, int(t.count), MPI_FLOAT, t.peer, t.tag, MPI_COMM_WORLD, &pending.back());
-        m.bytesSent += t.count * sizeof(float);
+        MPI_Isend(t.data, int(t.bytes), MPI_BYTE, t.peer, t.tag, MPI_COMM_WORLD, &pending.back());
+        m.bytesSent += t.bytes;
     }
     m.waitAll(
         pending, [&](std::size_t i) { return peers[i]; }, what);

@@ -52,12 +52,13 @@ public:
     using std::runtime_error::runtime_error;
 };
 
-// One non-blocking transfer of floats with another rank (MpiJob::exchange).
+// One non-blocking transfer of bytes with another rank (MpiJob::exchange): floats, counts and
+// compressed images alike travel as bytes, so nothing is converted on the way.
 struct Transfer {
     int peer = 0;
     int tag = 0;
-    float* data = nullptr;
-    std::size_t count = 0;
+    void* data = nullptr;
+    std::size_t bytes = 0;
 };
 
 class MpiJob {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numeric>
 
@@ -220,18 +221,192 @@ PixelRange directSendRange(int rank, int ranks, std::size_t pixels) {
     return {first, last - first};
 }
 
-PixelRange binarySwapRange(int rank, int ranks, std::size_t pixels) {
-    PixelRange r{0, pixels};
-    for (int bit = 1; bit < ranks; bit <<= 1) {
-        const std::size_t half = r.count / 2;
-        if (rank & bit) {
-            r.first += half;
-            r.count -= half;
-        } else {
-            r.count = half;
+std::vector<int> radixFactors(int ranks) {
+    std::vector<int> factors;
+    int odd = std::max(ranks, 1), twos = 0;
+    while (odd % 2 == 0) {
+        odd /= 2;
+        ++twos;
+    }
+    if (odd > 1)
+        factors.push_back(odd);
+    factors.insert(factors.end(), std::size_t(twos), 2);
+    return factors;
+}
+
+PixelRange radixKRange(int rank, int ranks, std::size_t pixels) {
+    PixelRange held{0, pixels};
+    int stride = 1;
+    for (const int k : radixFactors(ranks)) {
+        const int j = (rank / stride) % k;
+        const PixelRange part = directSendRange(j, k, held.count);
+        held = {held.first + part.first, part.count};
+        stride *= k;
+    }
+    return held;
+}
+
+std::string radixKName(int ranks) {
+    const std::vector<int> factors = radixFactors(ranks);
+    if (factors.empty())
+        return "none";
+    if (factors.size() == 1)
+        return factors[0] == 2 ? "binary swap" : "direct send";
+    if (factors[0] == 2)
+        return "binary swap";
+    std::string name = "radix-k ";
+    for (std::size_t i = 0; i < factors.size(); ++i)
+        name += (i ? "x" : "") + std::to_string(factors[i]);
+    return name;
+}
+
+RadixGroup radixGroup(const BrickTree& tree, const Camera& camera, int rank, int round) {
+    const std::vector<int> factors = radixFactors(tree.ranks());
+    if (round < 0 || std::size_t(round) >= factors.size())
+        throw Error("radix-k: no round " + std::to_string(round) + " on " +
+                    std::to_string(tree.ranks()) + " ranks");
+    int stride = 1;
+    for (int i = 0; i < round; ++i)
+        stride *= factors[std::size_t(i)];
+    const int k = factors[std::size_t(round)];
+    const int block = (rank / (stride * k)) * (stride * k);
+    if (tree.node(block, stride * k) < 0)
+        throw Error("radix-k: the k-d tree has no node for ranks " + std::to_string(block) +
+                    " to " + std::to_string(block + stride * k - 1));
+    RadixGroup g;
+    const int base = block + rank % stride;
+    for (int j = 0; j < k; ++j)
+        g.members.push_back(base + j * stride);
+    g.position = (rank / stride) % k;
+    for (const int r : tree.visibilityOrder(camera)) {
+        const auto at = std::find(g.members.begin(), g.members.end(), r);
+        if (at != g.members.end())
+            g.frontToBack.push_back(int(at - g.members.begin()));
+    }
+    return g;
+}
+
+namespace {
+
+bool emptyPixel(const float* p) {
+    return p[0] == 0.0f && p[1] == 0.0f && p[2] == 0.0f && p[3] == 0.0f && !std::isfinite(p[4]);
+}
+
+// The runs and the floats of a compressed range, checked against its size.
+struct CompressedView {
+    std::uint64_t pixels = 0, runs = 0;
+    const std::uint8_t* runData = nullptr;
+    const std::uint8_t* floats = nullptr;
+
+    CompressedView(const std::uint8_t* data, std::size_t bytes, std::size_t expectedPixels) {
+        auto fail = [&](const std::string& what) {
+            return Error("data-parallel compositing: a compressed piece " + what + " (a bug)");
+        };
+        if (bytes < 16)
+            throw fail("of " + std::to_string(bytes) + " bytes has no header");
+        std::memcpy(&pixels, data, 8);
+        std::memcpy(&runs, data + 8, 8);
+        if (pixels != expectedPixels)
+            throw fail("holds " + std::to_string(pixels) + " pixels, expected " +
+                       std::to_string(expectedPixels));
+        if (runs > pixels + 1 || 16 + runs * 8 > bytes)
+            throw fail("claims " + std::to_string(runs) + " runs in " + std::to_string(bytes) +
+                       " bytes");
+        runData = data + 16;
+        floats = runData + runs * 8;
+        std::uint64_t covered = 0, active = 0;
+        for (std::uint64_t r = 0; r < runs; ++r) {
+            std::uint32_t e = 0, a = 0;
+            std::memcpy(&e, runData + r * 8, 4);
+            std::memcpy(&a, runData + r * 8 + 4, 4);
+            covered += std::uint64_t(e) + a;
+            active += a;
+        }
+        if (covered != pixels ||
+            std::size_t(floats - data) + active * kPixelFloats * sizeof(float) != bytes)
+            throw fail("does not add up: its runs cover " + std::to_string(covered) + " of " +
+                       std::to_string(pixels) + " pixels");
+    }
+
+    // f(first, count, floats of those pixels) for every active run.
+    template <class F>
+    void forEachActive(F&& f) const {
+        std::size_t at = 0;
+        const std::uint8_t* next = floats;
+        std::vector<float> active;  // copied out: the bytes need not be aligned for floats
+        for (std::uint64_t r = 0; r < runs; ++r) {
+            std::uint32_t e = 0, a = 0;
+            std::memcpy(&e, runData + r * 8, 4);
+            std::memcpy(&a, runData + r * 8 + 4, 4);
+            at += e;
+            if (a > 0) {
+                active.resize(std::size_t(a) * kPixelFloats);
+                std::memcpy(active.data(), next, active.size() * sizeof(float));
+                f(at, std::size_t(a), active.data());
+                next += active.size() * sizeof(float);
+                at += a;
+            }
         }
     }
-    return r;
+};
+
+}  // namespace
+
+std::vector<std::uint8_t> compressPixels(const float* pixels, std::size_t count) {
+    std::vector<std::uint32_t> runs;
+    std::size_t active = 0;
+    for (std::size_t p = 0; p < count;) {
+        std::uint32_t e = 0, a = 0;
+        while (p < count && e < UINT32_MAX && emptyPixel(pixels + p * kPixelFloats)) {
+            ++e;
+            ++p;
+        }
+        while (p < count && a < UINT32_MAX && !emptyPixel(pixels + p * kPixelFloats)) {
+            ++a;
+            ++p;
+        }
+        runs.push_back(e);
+        runs.push_back(a);
+        active += a;
+    }
+    const std::uint64_t header[2] = {count, runs.size() / 2};
+    std::vector<std::uint8_t> out(16 + runs.size() * 4 + active * kPixelFloats * sizeof(float));
+    std::memcpy(out.data(), header, 16);
+    std::memcpy(out.data() + 16, runs.data(), runs.size() * 4);
+    std::uint8_t* next = out.data() + 16 + runs.size() * 4;
+    std::size_t at = 0;
+    for (std::size_t r = 0; r < runs.size(); r += 2) {
+        at += runs[r];
+        const std::size_t bytes = std::size_t(runs[r + 1]) * kPixelFloats * sizeof(float);
+        std::memcpy(next, pixels + at * kPixelFloats, bytes);
+        next += bytes;
+        at += runs[r + 1];
+    }
+    return out;
+}
+
+void compositeCompressed(const std::uint8_t* data, std::size_t bytes, float* mine,
+                         std::size_t count, bool compressedInFront) {
+    CompressedView(data, bytes, count)
+        .forEachActive([&](std::size_t first, std::size_t n, const float* active) {
+            float* m = mine + first * kPixelFloats;
+            if (compressedInFront)
+                compositeOver(active, m, m, n);
+            else
+                compositeOver(m, active, m, n);
+        });
+}
+
+void decompressPixels(const std::uint8_t* data, std::size_t bytes, float* out, std::size_t count) {
+    const CompressedView view(data, bytes, count);
+    for (std::size_t p = 0; p < count; ++p) {
+        float* o = out + p * kPixelFloats;
+        o[0] = o[1] = o[2] = o[3] = 0.0f;
+        o[4] = std::numeric_limits<float>::infinity();
+    }
+    view.forEachActive([&](std::size_t first, std::size_t n, const float* active) {
+        std::memcpy(out + first * kPixelFloats, active, n * kPixelFloats * sizeof(float));
+    });
 }
 
 // This mirrors glsl/abuffer/downsample.comp operation for operation, so that the data-parallel
@@ -284,6 +459,21 @@ std::vector<float> compositeInOrder(const std::vector<std::vector<float>>& image
     for (std::size_t i = 1; i < order.size(); ++i)
         compositeOver(sum.data(), images.at(std::size_t(order[i])).data(), sum.data(), pixels);
     return sum;
+}
+
+void compositeRound(const RadixGroup& group, const std::vector<std::vector<std::uint8_t>>& pieces,
+                    float* mine, std::size_t count) {
+    std::vector<float> sum(count * kPixelFloats, 0.0f);
+    for (std::size_t p = 0; p < count; ++p)
+        sum[p * kPixelFloats + 4] = std::numeric_limits<float>::infinity();
+    for (const int j : group.frontToBack) {
+        if (j == group.position)
+            compositeOver(sum.data(), mine, sum.data(), count);
+        else
+            compositeCompressed(pieces.at(std::size_t(j)).data(), pieces[std::size_t(j)].size(),
+                                sum.data(), count, false);
+    }
+    std::copy(sum.begin(), sum.end(), mine);
 }
 
 }  // namespace strata

@@ -7,7 +7,9 @@
 // and the CPU copy of the supersampled capture's box filter.
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "data/camera.h"
@@ -95,10 +97,55 @@ struct PixelRange {
 };
 // Direct send: rank r owns the r-th of `ranks` nearly equal parts of the image.
 PixelRange directSendRange(int rank, int ranks, std::size_t pixels);
-// Binary swap on 2^k ranks: in round j the range held is halved and the rank whose bit j is 0
-// keeps the first half; this is what is left after the last round.
-PixelRange binarySwapRange(int rank, int ranks, std::size_t pixels);
 bool isPowerOfTwo(int n);
+
+// Radix-k compositing (Peterka et al. 2009) in the rounds the k-d tree's shape allows: the
+// factors of the rank count are its odd part m (left out when 1) and then a 2 for every factor
+// 2, so 12 ranks composite in rounds of 3, 2 and 2. In round i with factor k and stride s (the
+// product of the factors before it) a rank exchanges with the k ranks base + j s (j < k), the
+// leaves of the k-d node holding ranks [s k floor(r / (s k)), + s k): with the tree's split at
+// floor(n / 2) every such block is one subtree (tested), so the k pieces composite in the
+// tree's visibility order. Each member keeps the j-th of k parts of what it held. One factor
+// of 2 per round is binary swap; the odd part alone is direct send.
+std::vector<int> radixFactors(int ranks);
+// What rank `rank` holds after every round of radix-k on `ranks` ranks.
+PixelRange radixKRange(int rank, int ranks, std::size_t pixels);
+// "binary swap", "direct send" or "radix-k 3x2x2": what compositing on `ranks` ranks does.
+std::string radixKName(int ranks);
+
+// A rank's group in round `round` of radix-k: the ranks it exchanges with (rank order; a
+// member's position is its index, and it keeps the position-th part of what it held) and,
+// front to back for the camera, their positions (the tree's visibility order within the
+// node). Throws Error when the tree has no node for the group (a tree of another rank count).
+struct RadixGroup {
+    std::vector<int> members;
+    int position = 0;
+    std::vector<int> frontToBack;
+};
+RadixGroup radixGroup(const BrickTree& tree, const Camera& camera, int rank, int round);
+
+// Active-pixel compression of a run of pixels (kPixelFloats each), as IceT compresses: a run of
+// empty pixels (premultiplied RGBA all zero, no depth) is the identity of "over" on either side,
+// so it travels as its length, and only the other pixels' floats are sent. The bytes are
+//   u64 pixel count, u64 run count R, R pairs of u32 (empty run, active run), the active
+//   pixels' floats
+// (host byte order: the ranks of one job share it). Compositing the compressed pixels with the
+// receiver's skips the empty runs, so the result is bit for bit the uncompressed one.
+std::vector<std::uint8_t> compressPixels(const float* pixels, std::size_t count);
+// Composites compressed pixels with `mine` (count pixels) in place, the compressed ones in
+// front or behind. Throws Error when `data` is not the compression of `count` pixels.
+void compositeCompressed(const std::uint8_t* data, std::size_t bytes, float* mine,
+                         std::size_t count, bool compressedInFront);
+// Writes the compressed pixels into `out` (count pixels; empty runs become zeros and
+// +infinity). Throws Error as compositeCompressed does.
+void decompressPixels(const std::uint8_t* data, std::size_t bytes, float* out, std::size_t count);
+
+// The end of one round on one rank: `mine` (count pixels) is its own piece of its part, and
+// `pieces[j]` the compressed piece member j sent (ignored at the rank's own position); the
+// pieces are composited front to back in `group.frontToBack` into `mine`. Bit for bit what
+// compositeInOrder makes of the same pieces uncompressed.
+void compositeRound(const RadixGroup& group, const std::vector<std::vector<std::uint8_t>>& pieces,
+                    float* mine, std::size_t count);
 
 // Composites every rank's image (kPixelFloats a pixel, all of the same size) in the bricks'
 // visibility order on one process: the reference the distributed compositing must match.

@@ -1,6 +1,6 @@
 // The pieces of data-parallel rendering that need no MPI (algorithm/bricks.h): the k-d split
-// into bricks, their visibility order from a camera, the pixel ranges of binary swap and
-// direct send, and compositing in order against a double-precision reference.
+// into bricks, their visibility order from a camera, the pixel ranges and groups of radix-k,
+// active-pixel compression, and compositing in order against a double-precision reference.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -204,12 +204,11 @@ TEST(VisibilityOrder, EveryRayMeetsTheBricksInOrder) {
 }
 
 TEST(PixelRanges, PartitionTheImage) {
-    for (const int ranks : {1, 2, 3, 4, 7, 8, 16}) {
+    for (const int ranks : {1, 2, 3, 4, 6, 7, 8, 12, 16, 24}) {
         for (const std::size_t pixels : {std::size_t(1), std::size_t(17), std::size_t(19200)}) {
             std::vector<int> owner(pixels, 0);
             for (int r = 0; r < ranks; ++r) {
-                const PixelRange p = isPowerOfTwo(ranks) ? binarySwapRange(r, ranks, pixels)
-                                                         : directSendRange(r, ranks, pixels);
+                const PixelRange p = radixKRange(r, ranks, pixels);
                 ASSERT_LE(p.first + p.count, pixels);
                 for (std::size_t i = p.first; i < p.first + p.count; ++i)
                     ++owner[i];
@@ -260,50 +259,128 @@ TEST(CompositeInOrder, MatchesADoublePrecisionReference) {
     }
 }
 
-// Binary swap's pairwise order (the node holding both halves, bit by bit) gives the same image
-// as compositing in the tree's visibility order: simulated here without MPI, rank by rank.
-TEST(CompositeInOrder, BinarySwapOrderMatchesTheVisibilityOrder) {
-    const int ranks = 8;
-    const std::size_t pixels = 64;
-    const Bounds scene = box({0.0, 0.0, 0.0}, {1.0, 1.0, 1.0});
-    const BrickTree tree = splitBricks(scene, uniformPoints(1000, scene, 9), ranks);
-    Camera camera;
-    camera.from = {0.3, 2.0, 0.8};
-    camera.to = {0.5, 0.5, 0.5};
-    std::mt19937 rng(2);
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    std::vector<std::vector<float>> images(ranks, std::vector<float>(pixels * kPixelFloats));
-    for (auto& image : images) {
-        for (std::size_t p = 0; p < pixels; ++p) {
-            const float a = float(u(rng));
-            for (int c = 0; c < 3; ++c)
-                image[p * kPixelFloats + std::size_t(c)] = a * float(u(rng));
-            image[p * kPixelFloats + 3] = a;
-            image[p * kPixelFloats + 4] = float(u(rng));
-        }
-    }
-    const std::vector<float> expected = compositeInOrder(images, tree.visibilityOrder(camera));
-    // Each round: rank r and r ^ bit composite in the order of the node holding both.
-    std::vector<std::vector<float>> held = images;
-    for (int bit = 1; bit < ranks; bit <<= 1) {
-        std::vector<std::vector<float>> next = held;
+TEST(RadixK, FactorsAndNames) {
+    EXPECT_EQ(radixFactors(1), std::vector<int>{});
+    EXPECT_EQ(radixFactors(8), (std::vector<int>{2, 2, 2}));
+    EXPECT_EQ(radixFactors(12), (std::vector<int>{3, 2, 2}));
+    EXPECT_EQ(radixFactors(7), std::vector<int>{7});
+    EXPECT_EQ(radixKName(16), "binary swap");
+    EXPECT_EQ(radixKName(5), "direct send");
+    EXPECT_EQ(radixKName(6), "radix-k 3x2");
+}
+
+// Radix-k with compressed pieces, simulated without MPI rank by rank, gives bit for bit the
+// image of compositing in the tree's visibility order, for rank counts with and without an odd
+// part; the images are mostly empty (each rank's layer covers a stripe), as bricks' are.
+TEST(RadixK, CompressedRoundsMatchCompositingInVisibilityOrder) {
+    const float inf = std::numeric_limits<float>::infinity();
+    for (const int ranks : {2, 3, 4, 5, 6, 8, 12, 16}) {
+        const std::size_t pixels = 301;
+        const Bounds scene = box({0.0, 0.0, 0.0}, {1.0, 1.0, 1.0});
+        const BrickTree tree = splitBricks(scene, uniformPoints(2000, scene, 9), ranks);
+        Camera camera;
+        camera.from = {0.3, 2.0, 0.8};
+        camera.to = {0.5, 0.5, 0.5};
+        std::mt19937 rng(static_cast<unsigned>(ranks));
+        std::uniform_real_distribution<double> u(0.0, 1.0);
+        std::vector<std::vector<float>> images(ranks, std::vector<float>(pixels * kPixelFloats));
         for (int r = 0; r < ranks; ++r) {
-            const int partner = r ^ bit;
-            const int group = (r / (2 * bit)) * (2 * bit);
-            const int n = tree.node(group, 2 * bit);
-            ASSERT_GE(n, 0);
-            const bool lowFront = tree.lowInFront(n, camera);
-            const bool mineLow = (r & bit) == 0;
-            const auto& front =
-                (lowFront == mineLow) ? held[std::size_t(r)] : held[std::size_t(partner)];
-            const auto& back =
-                (lowFront == mineLow) ? held[std::size_t(partner)] : held[std::size_t(r)];
-            compositeOver(front.data(), back.data(), next[std::size_t(r)].data(), pixels);
+            auto& image = images[std::size_t(r)];
+            for (std::size_t p = 0; p < pixels; ++p) {
+                const bool covered = (p * std::size_t(ranks)) / pixels == std::size_t(r) ||
+                                     (p % 37 == std::size_t(r) % 37);
+                const float a = covered ? float(u(rng)) : 0.0f;
+                for (int c = 0; c < 3; ++c)
+                    image[p * kPixelFloats + std::size_t(c)] = a * float(u(rng));
+                image[p * kPixelFloats + 3] = a;
+                image[p * kPixelFloats + 4] = covered && a > 0.3f ? float(u(rng)) : inf;
+            }
         }
-        held = std::move(next);
+        const std::vector<float> expected = compositeInOrder(images, tree.visibilityOrder(camera));
+        std::vector<std::vector<float>> held = images;
+        std::vector<PixelRange> range(std::size_t(ranks), PixelRange{0, pixels});
+        std::uint64_t sent = 0, raw = 0;
+        for (std::size_t round = 0; round < radixFactors(ranks).size(); ++round) {
+            const std::vector<std::vector<float>> before = held;
+            const std::vector<PixelRange> rangeBefore = range;
+            for (int r = 0; r < ranks; ++r) {
+                const RadixGroup g = radixGroup(tree, camera, r, int(round));
+                const int k = int(g.members.size());
+                const PixelRange h = rangeBefore[std::size_t(r)];
+                const PixelRange part = directSendRange(g.position, k, h.count);
+                std::vector<std::vector<std::uint8_t>> pieces(static_cast<std::size_t>(k));
+                for (int j = 0; j < k; ++j) {
+                    const int m = g.members[std::size_t(j)];
+                    ASSERT_EQ(rangeBefore[std::size_t(m)].first, h.first) << "member " << m;
+                    if (j == g.position)
+                        continue;
+                    pieces[std::size_t(j)] = compressPixels(
+                        before[std::size_t(m)].data() + (h.first + part.first) * kPixelFloats,
+                        part.count);
+                    sent += pieces[std::size_t(j)].size();
+                    raw += part.count * kPixelFloats * sizeof(float);
+                }
+                range[std::size_t(r)] = {h.first + part.first, part.count};
+                compositeRound(
+                    g, pieces,
+                    held[std::size_t(r)].data() + range[std::size_t(r)].first * kPixelFloats,
+                    part.count);
+            }
+        }
+        std::vector<float> assembled(pixels * kPixelFloats, -1.0f);
+        for (int r = 0; r < ranks; ++r) {
+            const PixelRange p = range[std::size_t(r)];
+            ASSERT_EQ(p.first, radixKRange(r, ranks, pixels).first) << ranks << " ranks, " << r;
+            ASSERT_EQ(p.count, radixKRange(r, ranks, pixels).count) << ranks << " ranks, " << r;
+            std::copy(
+                held[std::size_t(r)].begin() + std::ptrdiff_t(p.first * kPixelFloats),
+                held[std::size_t(r)].begin() + std::ptrdiff_t((p.first + p.count) * kPixelFloats),
+                assembled.begin() + std::ptrdiff_t(p.first * kPixelFloats));
+        }
+        for (std::size_t i = 0; i < expected.size(); ++i)
+            ASSERT_EQ(assembled[i], expected[i]) << ranks << " ranks, float " << i;
+        // Mostly empty layers: the pieces travel in well under half their bytes.
+        EXPECT_LT(double(sent), 0.5 * double(raw)) << ranks << " ranks";
     }
-    for (std::size_t i = 0; i < expected.size(); ++i)
-        ASSERT_NEAR(held[0][i], expected[i], 1e-6) << "float " << i;
+}
+
+TEST(ActivePixels, CompressionKeepsEveryPixelAndDropsEmptyRuns) {
+    const float inf = std::numeric_limits<float>::infinity();
+    std::vector<float> pixels(100 * kPixelFloats, 0.0f);
+    for (std::size_t p = 0; p < 100; ++p)
+        pixels[p * kPixelFloats + 4] = inf;
+    // Active: a run at 10..19, one pixel at 50 with colour but no depth, one at 99 with a
+    // depth but no colour (both are not empty: "over" does not pass them through).
+    for (std::size_t p = 10; p < 20; ++p) {
+        pixels[p * kPixelFloats + 0] = 0.25f;
+        pixels[p * kPixelFloats + 3] = 0.5f;
+        pixels[p * kPixelFloats + 4] = 3.0f;
+    }
+    pixels[50 * kPixelFloats + 1] = 0.1f;
+    pixels[99 * kPixelFloats + 4] = 7.0f;
+    const std::vector<std::uint8_t> bytes = compressPixels(pixels.data(), 100);
+    EXPECT_EQ(bytes.size(), 16u + 3u * 8u + 12u * kPixelFloats * sizeof(float));
+    std::vector<float> back(100 * kPixelFloats, -1.0f);
+    decompressPixels(bytes.data(), bytes.size(), back.data(), 100);
+    for (std::size_t i = 0; i < pixels.size(); ++i)
+        ASSERT_EQ(back[i], pixels[i]) << "float " << i;
+    // All empty: the header and one run.
+    std::vector<float> none(7 * kPixelFloats, 0.0f);
+    for (std::size_t p = 0; p < 7; ++p)
+        none[p * kPixelFloats + 4] = inf;
+    EXPECT_EQ(compressPixels(none.data(), 7).size(), 16u + 8u);
+    EXPECT_EQ(compressPixels(none.data(), 0).size(), 16u);
+}
+
+TEST(ActivePixels, MalformedPiecesAreRefused) {
+    std::vector<float> pixels(10 * kPixelFloats, 0.5f);
+    std::vector<std::uint8_t> bytes = compressPixels(pixels.data(), 10);
+    std::vector<float> out(10 * kPixelFloats);
+    EXPECT_THROW(decompressPixels(bytes.data(), bytes.size(), out.data(), 9), Error);
+    EXPECT_THROW(decompressPixels(bytes.data(), bytes.size() - 4, out.data(), 10), Error);
+    EXPECT_THROW(decompressPixels(bytes.data(), 8, out.data(), 10), Error);
+    bytes[16] = 3;  // the first empty run grows past the pixels
+    EXPECT_THROW(compositeCompressed(bytes.data(), bytes.size(), out.data(), 10, true), Error);
 }
 
 namespace {
