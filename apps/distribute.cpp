@@ -6,8 +6,11 @@
 #include <limits>
 #include <numeric>
 
+#include <sys/resource.h>
+
 #include "core/error.h"
 #include "core/network.h"
+#include "core/property.h"
 #include "core/strings.h"
 #include "data/fragment_list.h"
 #include "data/roles.h"
@@ -147,6 +150,52 @@ Json boundsJson(const Bounds& b) {
     return {{b.min.x, b.min.y, b.min.z}, {b.max.x, b.max.y, b.max.z}};
 }
 
+// Every rank's boxes merged box by box: rank 0 receives every rank's, extends its own by them
+// and sends the result back, so that all ranks hold the same boxes. Empty boxes merge as none.
+void mergeBoundsAcrossRanks(MpiJob* job, std::vector<Bounds>& boxes) {
+    if (!job || job->size() == 1 || boxes.empty())
+        return;
+    const std::size_t n = boxes.size() * 6;
+    auto pack = [&] {
+        std::vector<double> v;
+        for (const Bounds& b : boxes)
+            v.insert(v.end(), {b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z});
+        return v;
+    };
+    const int tag = MpiJob::kFirstExchangeTag + 90;
+    std::vector<double> mine = pack();
+    if (job->rank() == 0) {
+        std::vector<std::vector<double>> theirs(std::size_t(job->size() - 1),
+                                                std::vector<double>(n));
+        std::vector<Transfer> receives;
+        for (int r = 1; r < job->size(); ++r)
+            receives.push_back({r, tag, theirs[std::size_t(r - 1)].data(), n * sizeof(double)});
+        job->exchange({}, receives, "merging the scene's bounds");
+        for (const auto& t : theirs) {
+            for (std::size_t i = 0; i < boxes.size(); ++i) {
+                Bounds b;
+                b.min = {t[i * 6], t[i * 6 + 1], t[i * 6 + 2]};
+                b.max = {t[i * 6 + 3], t[i * 6 + 4], t[i * 6 + 5]};
+                boxes[i].extend(b);
+            }
+        }
+        mine = pack();
+        std::vector<Transfer> sends;
+        for (int r = 1; r < job->size(); ++r)
+            sends.push_back({r, tag + 1, mine.data(), n * sizeof(double)});
+        job->exchange(sends, {}, "sending the scene's bounds");
+    } else {
+        job->exchange({{0, tag, mine.data(), n * sizeof(double)}}, {},
+                      "sending this brick's bounds to rank 0");
+        job->exchange({}, {{0, tag + 1, mine.data(), n * sizeof(double)}},
+                      "receiving the scene's bounds");
+        for (std::size_t i = 0; i < boxes.size(); ++i) {
+            boxes[i].min = {mine[i * 6], mine[i * 6 + 1], mine[i * 6 + 2]};
+            boxes[i].max = {mine[i * 6 + 3], mine[i * 6 + 4], mine[i * 6 + 5]};
+        }
+    }
+}
+
 }  // namespace
 
 struct DataParallelRun::Impl {
@@ -162,6 +211,14 @@ struct DataParallelRun::Impl {
     std::vector<glm::dvec4> backgrounds;              // straight RGBA, each compositor's own
     std::vector<std::string> upstreamTargets;
     std::vector<std::string> compositorTargets;
+    // Pieces (PieceRole): the processors that compute only their brick's part, in the plan's
+    // order, and the sources among them that give the whole grids the split is made from
+    // (none: every rank computes all inputs and the split follows them, as before).
+    std::vector<PieceRole*> pieces;
+    std::vector<std::shared_ptr<const Volume>> grids;
+    std::string gridKey;  // the grids' geometry the split was made for
+    double finestVoxel = 1.0;
+    Json pieceFigures = Json::object();
     // The split, kept while the inputs stay the same objects (held, so that a new object
     // cannot take an old one's address).
     std::vector<std::shared_ptr<const void>> splitInputs;
@@ -220,9 +277,78 @@ struct DataParallelRun::Impl {
             scene.extend(m->bounds());
         for (const auto& v : volumes)
             scene.extend(v->worldBounds());
-        const std::vector<WorkPoint> points = workPoints(meshes, volumes);
-        tree = splitBricks(scene, points, ranks);
+        applySplit(scene, workPoints(meshes, volumes));
         splitInputs = inputs;
+        splitMs += millisecondsSince(start);
+    }
+
+    // The split from the sources' whole grids, before anything is read (the same on every
+    // rank: the same headers), and every piece's region: the brick grown by how far the
+    // processors after it read around their output. Again only when a grid changes.
+    void splitFromGrids() {
+        const auto start = Clock::now();
+        grids.clear();
+        std::string key;
+        for (PieceRole* p : pieces) {
+            if (auto grid = p->wholeGrid()) {
+                const Bounds b = grid->worldBounds();
+                key += jsonText(
+                           Json::array({grid->dimensions.x, grid->dimensions.y, grid->dimensions.z,
+                                        b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z})) +
+                       ";";
+                grids.push_back(std::move(grid));
+            }
+        }
+        if (grids.empty() || (!tree.nodes.empty() && key == gridKey))
+            return;  // no source of pieces: the split follows the data
+        Bounds scene;
+        finestVoxel = std::numeric_limits<double>::infinity();
+        for (const auto& g : grids) {
+            scene.extend(g->worldBounds());
+            for (int k = 0; k < 3; ++k) {
+                if (g->dimensions[k] > 1)
+                    finestVoxel = std::min(finestVoxel, g->spacing[k]);
+            }
+        }
+        if (!std::isfinite(finestVoxel))
+            finestVoxel = 1.0;
+        applySplit(scene, workPoints({}, grids));
+        gridKey = key;
+        setRegions();
+        splitMs += millisecondsSince(start);
+    }
+
+    // Each piece's region: its rank's brick grown by the reach of what reads it (the views
+    // nothing, the renderers their two ghost voxels, a piece its own region's growth plus its
+    // inputReach), computed from the last processor back.
+    void setRegions() {
+        const Bounds brick = tree.brick(rank);
+        std::vector<double> grow(pieces.size(), 0.0);
+        for (std::size_t i = pieces.size(); i-- > 0;) {
+            double g = 0.0;
+            for (const OutportBase* o : pieces[i]->processor().outports()) {
+                for (const InportBase* in : o->connections()) {
+                    Processor* c = in->owner();
+                    if (std::find(compositors.begin(), compositors.end(), c) != compositors.end())
+                        g = std::max(g, 2.0 * finestVoxel);
+                    for (std::size_t j = i + 1; j < pieces.size(); ++j) {
+                        if (&pieces[j]->processor() == c)
+                            g = std::max(g, grow[j] + pieces[j]->inputReach(finestVoxel));
+                    }
+                }
+            }
+            grow[i] = g;
+        }
+        for (std::size_t i = 0; i < pieces.size(); ++i) {
+            Bounds region = brick;
+            region.min -= glm::dvec3(grow[i]);
+            region.max += glm::dvec3(grow[i]);
+            pieces[i]->setRegion(region);
+        }
+    }
+
+    void applySplit(const Bounds& scene, const std::vector<WorkPoint>& points) {
+        tree = splitBricks(scene, points, ranks);
         const Bounds brick = tree.brick(rank);
         workVoxels = workTriangles = 0.0;
         double allVoxels = 0.0, allTriangles = 0.0;
@@ -245,7 +371,107 @@ struct DataParallelRun::Impl {
             {brick.min.x, brick.min.y, brick.min.z, brick.max.x, brick.max.y, brick.max.z});
         for (ViewRole* v : views)
             v->clipBoxProperty()->setJson(box, "--distribute data");
-        splitMs += millisecondsSince(start);
+    }
+
+    // What each view's fit frames on this rank (its meshes' boxes, its and its renderers'
+    // volumes' whole grids), merged across the ranks, so that every rank fits the camera to
+    // the whole scene although it holds only pieces.
+    void agreeSceneBounds() {
+        std::vector<Bounds> boxes;
+        for (ViewRole* v : views) {
+            Bounds b;
+            auto add = [&](const OutportBase* o) {
+                if (const auto* mesh = dynamic_cast<const MeshOutport*>(o)) {
+                    if (auto m = mesh->getData())
+                        b.extend(m->bounds());
+                } else if (const auto* volume = dynamic_cast<const VolumeOutport*>(o)) {
+                    if (auto vol = volume->getData())
+                        b.extend(vol->wholeWorldBounds());
+                }
+            };
+            for (const InportBase* in : v->processor().inports())
+                for (const OutportBase* o : in->connections())
+                    add(o);
+            for (const OutportBase* out : v->processor().outports())
+                for (const InportBase* reader : out->connections())
+                    for (const InportBase* in : reader->owner()->inports())
+                        if (in->dataTypeName() == dataTypeName<Volume>())
+                            for (const OutportBase* o : in->connections())
+                                add(o);
+            boxes.push_back(b);
+        }
+        mergeBoundsAcrossRanks(job, boxes);
+        for (std::size_t i = 0; i < views.size(); ++i)
+            views[i]->setSceneBounds(boxes[i].empty() ? std::nullopt
+                                                      : std::optional<Bounds>(boxes[i]));
+    }
+
+    // What the pieces hold, for the statistics (from the last run of each).
+    void collectPieceFigures(const RunStatistics& ran) {
+        for (const auto& record : ran.ran) {
+            if (record.statistics.is_object() && record.statistics.contains("piece"))
+                pieceFigures[record.identifier] = record.statistics["piece"];
+        }
+    }
+
+    // The processors that can compute their brick's part: those with PieceRole whose every
+    // reader is one of them, a view, or a renderer taking a styled volume (or a mesh) from
+    // it; removing one that fails can make its producers fail, so until nothing changes.
+    void findPieces() {
+        std::vector<Processor*> upstream;
+        for (const std::string& id : upstreamTargets) {
+            for (Processor* p : plan->order())
+                if (p->identifier() == id)
+                    upstream.push_back(p);
+        }
+        // The ancestors of the views and renderers, in the plan's order.
+        std::vector<Processor*> ancestors;
+        std::vector<Processor*> todo = upstream;
+        while (!todo.empty()) {
+            Processor* p = todo.back();
+            todo.pop_back();
+            if (std::find(ancestors.begin(), ancestors.end(), p) != ancestors.end())
+                continue;
+            ancestors.push_back(p);
+            for (const InportBase* in : p->inports())
+                for (const OutportBase* o : in->connections())
+                    todo.push_back(o->owner());
+        }
+        std::vector<Processor*> candidates;
+        for (Processor* p : plan->order()) {
+            if (std::find(ancestors.begin(), ancestors.end(), p) != ancestors.end() &&
+                roleOf<PieceRole>(*p) && !roleOf<ViewRole>(*p) && !roleOf<BrickCompositorRole>(*p))
+                candidates.push_back(p);
+        }
+        auto isOne = [](const std::vector<Processor*>& group, const Processor* p) {
+            return std::find(group.begin(), group.end(), p) != group.end();
+        };
+        for (bool changed = true; changed;) {
+            changed = false;
+            for (auto it = candidates.begin(); it != candidates.end();) {
+                const PieceRole* role = roleOf<PieceRole>(**it);
+                bool ok = true;
+                for (const OutportBase* o : (*it)->outports()) {
+                    for (const InportBase* in : o->connections()) {
+                        const Processor* c = in->owner();
+                        const bool volume = in->dataTypeName() == dataTypeName<Volume>();
+                        if (isOne(candidates, c) || isOne(collectors, c))
+                            continue;
+                        if (isOne(compositors, c) && (!volume || role->stylesVolumes()))
+                            continue;
+                        ok = false;
+                    }
+                }
+                if (ok) {
+                    ++it;
+                } else {
+                    it = candidates.erase(it);
+                    changed = true;
+                }
+            }
+        }
+        for (Processor* p : candidates)
+            pieces.push_back(roleOf<PieceRole>(*p));
     }
 };
 
@@ -310,12 +536,17 @@ DataParallelRun::DataParallelRun(Network& network, const ExecutionPlan& plan, Mp
     std::sort(m.upstreamTargets.begin(), m.upstreamTargets.end());
     m.upstreamTargets.erase(std::unique(m.upstreamTargets.begin(), m.upstreamTargets.end()),
                             m.upstreamTargets.end());
+    m.findPieces();
 }
 
 DataParallelRun::~DataParallelRun() {
     // The network may render on after this run (nothing does today): as one process again.
     for (BrickCompositorRole* r : impl_->renderers)
         r->setSubsampleOutput(false);
+    for (PieceRole* p : impl_->pieces)
+        p->setRegion(std::nullopt);
+    for (ViewRole* v : impl_->views)
+        v->setSceneBounds(std::nullopt);
 }
 
 RunStatistics DataParallelRun::renderFrame() {
@@ -344,10 +575,24 @@ RunStatistics DataParallelRun::renderFrame() {
     };
     // This rank's part: the inputs, the split (the same on every rank: the same data and the
     // same code), the brick's capture and resolve.
-    if (!m.upstreamTargets.empty())
-        add(m.network->compile(m.upstreamTargets).run());
+    // With pieces the split comes first, from the sources' headers, and each rank computes
+    // only its bricks' parts; the ranks then agree that all of them have their inputs and on
+    // the scene's box that the views fit.
+    if (!m.pieces.empty())
+        m.splitFromGrids();
+    if (!m.upstreamTargets.empty()) {
+        const RunStatistics inputs = m.network->compile(m.upstreamTargets).run();
+        m.collectPieceFigures(inputs);
+        add(inputs);
+    }
     m.inputsMs += millisecondsSince(start);
-    m.split();
+    if (m.grids.empty()) {
+        m.split();
+    } else {
+        if (m.job)
+            m.job->agreeFrameReady();
+        m.agreeSceneBounds();
+    }
     const auto renderStart = Clock::now();
     const RunStatistics rendered = m.network->compile(m.compositorTargets).run();
     add(rendered);
@@ -509,6 +754,16 @@ Json DataParallelRun::statistics() const {
     j["compositeUncompressedBytes"] = m.compositeRawBytes;
     j["compositing"] = m.method;
     j["dataFrames"] = m.frames;
+    // The rank's peak resident memory so far (getrusage: kilobytes on Linux).
+    struct rusage usage {};
+    getrusage(RUSAGE_SELF, &usage);
+    j["peakResidentBytes"] = std::uint64_t(usage.ru_maxrss) * 1024u;
+    Json pieces = Json::array();
+    for (PieceRole* p : m.pieces)
+        pieces.push_back(p->processor().identifier());
+    j["pieceProcessors"] = pieces;
+    j["pieces"] = m.pieceFigures;
+    j["splitFrom"] = m.grids.empty() ? "data" : "headers";
     return j;
 }
 

@@ -10,6 +10,8 @@ std::vector<std::string> roleNames(const Processor& processor) {
         names.push_back("frameWriter");
     if (roleOf<BrickCompositorRole>(processor))
         names.push_back("brickCompositor");
+    if (roleOf<PieceRole>(processor))
+        names.push_back("piece");
     return names;
 }
 

@@ -18,6 +18,7 @@
 #include "data/camera.h"
 #include "data/data_properties.h"
 #include "data/image.h"
+#include "data/volume.h"
 
 namespace strata {
 
@@ -38,6 +39,39 @@ public:
     virtual FloatListProperty* clipBoxProperty() { return nullptr; }
     // The camera the last run rendered with (the fitted one when fit is on); none before a run.
     virtual std::optional<Camera> renderedCamera() const = 0;
+    // The scene's box that `fit` frames and the legend avoids, instead of its inputs' (nullopt:
+    // the inputs'): a data-parallel rank that holds only pieces of the data is given the whole
+    // scene's, agreed by all ranks.
+    virtual void setSceneBounds(const std::optional<Bounds>& /*bounds*/) {}
+};
+
+// Computes its output for part of the data, so that a data-parallel rank (`strata run
+// --distribute data`) reads, filters and holds only what its brick needs. Before the inputs
+// run, the run gives every processor with this role the world box its output must cover: the
+// rank's brick, grown by how far the processors after it read around each point of their own
+// output (inputReach). A source then reads only the voxels that box needs (and says whether it
+// could read them alone, or had to read the whole file and crop). The run uses the role only
+// where every processor reading the output has it too, or is the view or the renderer; a
+// processor without it (StreamTubes, LicVolume, a writer) gets whole inputs, and so does every
+// processor before it.
+class PieceRole {
+public:
+    virtual ~PieceRole() = default;
+    virtual Processor& processor() = 0;
+    // How far beyond a point of its output it reads its inputs, in world units, for data whose
+    // finest voxel is `voxel` long (IsoSurface: two voxels, for the cells and the gradients).
+    virtual double inputReach(double /*voxel*/) const { return 0.0; }
+    // The world box its output must cover; nullopt: all of it (one process). A change makes
+    // the processor run again.
+    virtual void setRegion(const std::optional<Bounds>& /*region*/) {}
+    // A source: the whole data's grid (geometry, format and components; no voxels), read from
+    // the file's header where it can be, for the split into bricks before anything is read.
+    // Null for a processor that is not a source.
+    virtual std::shared_ptr<const Volume> wholeGrid() { return nullptr; }
+    // Whether its volume output carries a style with its own value range (VolumeAppearance):
+    // a renderer's default transfer function spans the whole data's value range, which no
+    // rank knows from its piece, so a renderer takes pieces only from such a processor.
+    virtual bool stylesVolumes() const { return false; }
 };
 
 // Writes one file per run, numbered for the frames of an animation (frame, -1 for none) and
@@ -97,8 +131,8 @@ const Role* roleOf(const Processor& processor) {
     return dynamic_cast<const Role*>(&processor);
 }
 
-// The names of the roles a processor has ("view", "frameWriter", "brickCompositor"), for the
-// editor's page and Python.
+// The names of the roles a processor has ("view", "frameWriter", "brickCompositor", "piece"), for
+// the editor's page and Python.
 std::vector<std::string> roleNames(const Processor& processor);
 
 }  // namespace strata

@@ -73,6 +73,89 @@ Bounds Volume::worldBounds() const {
     return b;
 }
 
+Bounds Volume::wholeWorldBounds() const {
+    if (!piece)
+        return worldBounds();
+    Volume whole;
+    whole.dimensions = piece->wholeDimensions;
+    whole.spacing = spacing;
+    whole.orientation = orientation;
+    whole.origin = piece->wholeOrigin;
+    return whole.worldBounds();
+}
+
+VoxelBox Volume::voxelsCovering(const Bounds& box, int ghost) const {
+    const glm::ivec3 d = dimensions;
+    VoxelBox out{glm::ivec3(0), d - 1};
+    if (box.empty())
+        return out;
+    // The box's corners in index space; their bounds hold every index point inside the box.
+    const glm::dmat4 worldToIndex = glm::inverse(indexToWorld());
+    glm::dvec3 a(std::numeric_limits<double>::infinity()), b(-a);
+    for (int c = 0; c < 8; ++c) {
+        const glm::dvec3 corner((c & 1) ? box.max.x : box.min.x, (c & 2) ? box.max.y : box.min.y,
+                                (c & 4) ? box.max.z : box.min.z);
+        const glm::dvec3 index = glm::dvec3(worldToIndex * glm::dvec4(corner, 1.0));
+        a = glm::min(a, index);
+        b = glm::max(b, index);
+    }
+    for (int k = 0; k < 3; ++k) {
+        const double boxLo = d[k] == 1 ? -0.5 : 0.0;
+        const double boxHi = d[k] == 1 ? 0.5 : double(d[k] - 1);
+        if (!(b[k] >= boxLo && a[k] <= boxHi))
+            return VoxelBox{glm::ivec3(1), glm::ivec3(0)};  // the box does not reach the grid
+        out.lo[k] = static_cast<int>(std::max(0.0, std::floor(a[k]) - ghost));
+        out.hi[k] = static_cast<int>(std::min(double(d[k] - 1), std::ceil(b[k]) + ghost));
+    }
+    return out;
+}
+
+Volume Volume::pieceGrid(const VoxelBox& box) const {
+    if (box.empty() || glm::any(glm::lessThan(box.lo, glm::ivec3(0))) ||
+        glm::any(glm::greaterThanEqual(box.hi, dimensions)))
+        throw Error("Volume: voxels [" + std::to_string(box.lo.x) + ", " +
+                    std::to_string(box.lo.y) + ", " + std::to_string(box.lo.z) + "] to [" +
+                    std::to_string(box.hi.x) + ", " + std::to_string(box.hi.y) + ", " +
+                    std::to_string(box.hi.z) + "] are not a piece of a grid of " +
+                    std::to_string(dimensions.x) + "x" + std::to_string(dimensions.y) + "x" +
+                    std::to_string(dimensions.z));
+    Volume p;
+    p.dimensions = box.size();
+    p.components = components;
+    p.format = format;
+    p.spacing = spacing;
+    p.orientation = orientation;
+    p.origin = origin + orientation * (glm::dvec3(box.lo) * spacing);
+    p.fieldName = fieldName;
+    p.style = style;
+    const VolumePiece whole = piece.value_or(VolumePiece{dimensions, glm::ivec3(0), origin});
+    p.piece = VolumePiece{whole.wholeDimensions, whole.offset + box.lo, whole.wholeOrigin};
+    return p;
+}
+
+std::shared_ptr<Volume> Volume::cropped(const VoxelBox& box) const {
+    auto p = std::make_shared<Volume>(pieceGrid(box));
+    validate("Volume");
+    const std::size_t voxel = std::size_t(components) * voxelFormatBytes(format);
+    const glm::ivec3 n = p->dimensions;
+    p->bytes.resize(p->voxelCount() * voxel);
+    const std::size_t row = std::size_t(n.x) * voxel;
+    for (int z = 0; z < n.z; ++z) {
+        for (int y = 0; y < n.y; ++y) {
+            const std::size_t from = ((std::size_t(box.lo.z + z) * std::size_t(dimensions.y) +
+                                       std::size_t(box.lo.y + y)) *
+                                          std::size_t(dimensions.x) +
+                                      std::size_t(box.lo.x)) *
+                                     voxel;
+            std::memcpy(
+                p->bytes.data() + (std::size_t(z) * std::size_t(n.y) + std::size_t(y)) * row,
+                bytes.data() + from, row);
+        }
+    }
+    p->updateStatistics();
+    return p;
+}
+
 std::optional<std::uint64_t> Volume::expectedBytes() const {
     if (dimensions.x < 1 || dimensions.y < 1 || dimensions.z < 1 || components < 1) {
         return std::nullopt;

@@ -18,6 +18,25 @@ enum class VoxelFormat { Float32, UInt8, UInt16 };
 std::string_view voxelFormatName(VoxelFormat format);
 std::size_t voxelFormatBytes(VoxelFormat format);
 
+// A box of voxel indices, `lo` to `hi` inclusive on each axis; empty when hi < lo on some axis.
+struct VoxelBox {
+    glm::ivec3 lo{0}, hi{-1};
+    bool empty() const { return glm::any(glm::lessThan(hi, lo)); }
+    glm::ivec3 size() const { return glm::max(hi - lo + 1, glm::ivec3(0)); }
+};
+
+// Where a volume that holds part of a larger grid lies in it (a data-parallel rank's piece,
+// `strata run --distribute data`): its voxel (0, 0, 0) is voxel `offset` of the whole grid of
+// `wholeDimensions` samples. The piece's own origin already includes the offset, so nothing
+// that places its voxels in the world needs this; what depends on the whole grid does (the
+// camera's fit, IsoSurface's vertices, which it places from the whole grid's origin so that
+// every rank's copy of a triangle is the same).
+struct VolumePiece {
+    glm::ivec3 wholeDimensions{0};
+    glm::ivec3 offset{0};
+    glm::dvec3 wholeOrigin{0.0};  // the whole grid's origin as read (not recomputed)
+};
+
 // A regular grid of scalar or vector samples with its place in the world:
 //   world = origin + orientation * (index * spacing)
 // Values are stored interleaved (x fastest, then y, then z; components innermost).
@@ -39,6 +58,9 @@ struct Volume {
     std::size_t nonFiniteCount = 0;
     // How the ray caster shows it (set by VolumeAppearance); null: the renderer's defaults.
     std::shared_ptr<const VolumeStyle> style;
+    // Set when the volume is part of a larger grid (valueRange and nonFiniteCount are then the
+    // piece's own).
+    std::optional<VolumePiece> piece;
 
     std::size_t voxelCount() const {
         return static_cast<std::size_t>(dimensions.x) * static_cast<std::size_t>(dimensions.y) *
@@ -50,6 +72,18 @@ struct Volume {
     glm::dmat4 indexToWorld() const;
     // The world-space box of the grid's sample positions (corners at index 0 and dims-1).
     Bounds worldBounds() const;
+    // The same for the whole grid a piece belongs to (worldBounds() when it is not a piece).
+    Bounds wholeWorldBounds() const;
+    // The voxels whose samples a box in world units needs: every index point inside the box,
+    // with `ghost` voxels to spare on each side, clamped to the grid (empty when the box misses
+    // the grid's sample box; an axis of one sample counts as [-0.5, 0.5]). Uses only the
+    // geometry, so it works on a grid read without its voxels.
+    VoxelBox voxelsCovering(const Bounds& box, int ghost) const;
+    // The geometry of the voxels `box` (inside the grid) as a piece of this grid's whole grid:
+    // dimensions, origin moved to voxel box.lo, the format and components; no voxels.
+    Volume pieceGrid(const VoxelBox& box) const;
+    // pieceGrid with the voxels copied and the statistics of the piece.
+    std::shared_ptr<Volume> cropped(const VoxelBox& box) const;
 
     // The bytes the dimensions, components and format call for; nullopt when a dimension or the
     // component count is below 1 or the product does not fit in 64 bits.

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <optional>
 #include <set>
@@ -314,10 +315,148 @@ bool nrrdSupportsGzip() {
 
 namespace {
 
+// part null: the whole volume. *part with headerOnly: the grid without voxels; else the voxels
+// of part->box alone. In part mode, returns null for data that cannot be read in part (text
+// or gzip encoding, a line skip, a header beyond 16 MiB).
+struct NrrdPart {
+    bool headerOnly = false;
+    VoxelBox box;
+};
+
+// The header and what follows it up to the first blank line (a piece read needs no more);
+// nullopt when no blank line comes within 16 MiB, where the whole file is read instead.
+std::optional<std::string> readHeaderText(const VolumeFileContext& context) {
+    std::ifstream in(context.path, std::ios::binary);
+    if (!in)
+        throw context.fail("cannot open the file");
+    std::string text;
+    char chunk[65536];
+    while (text.size() < (std::size_t(16) << 20)) {
+        in.read(chunk, sizeof(chunk));
+        const std::size_t got = std::size_t(in.gcount());
+        const std::size_t from = text.size() > 2 ? text.size() - 2 : 0;
+        text.append(chunk, got);
+        const std::size_t end = text.find("\n\n", from);
+        const std::size_t endCr = text.find("\n\r\n", from);
+        if (end != std::string::npos || endCr != std::string::npos || got < sizeof(chunk))
+            return text;
+    }
+    return std::nullopt;
+}
+
+// Reads `count` bytes at `offset` of an open file; throws when the file is shorter.
+void readAt(std::ifstream& in, std::uint64_t offset, std::uint8_t* out, std::size_t count,
+            const VolumeFileContext& context) {
+    in.seekg(std::streamoff(offset));
+    in.read(reinterpret_cast<char*>(out), std::streamsize(count));
+    if (!in || std::size_t(in.gcount()) != count)
+        throw context.fail("cannot read " + std::to_string(count) + " bytes at offset " +
+                           std::to_string(offset));
+}
+
+// The voxels of part.box of raw data (or the grid alone), read row by row with seeks, so that
+// nothing else of the file is read. Null where the whole reader must decide (not raw, a line
+// skip, a data file it would refuse, data shorter than the header says): it gives the error.
+std::shared_ptr<Volume> readNrrdPiece(Volume& geometry, const Header& header,
+                                      const VolumeFileContext& context, bool headerOnly,
+                                      const VoxelBox& box, ScalarType type,
+                                      std::size_t bytesPerValue, bool swap, bool raw,
+                                      long long byteSkip, bool detached) {
+    if (!raw)
+        return nullptr;
+    const bool keepsType =
+        type == ScalarType::UInt8 || type == ScalarType::UInt16 || type == ScalarType::Float;
+    geometry.format = !keepsType                   ? VoxelFormat::Float32
+                      : type == ScalarType::UInt8  ? VoxelFormat::UInt8
+                      : type == ScalarType::UInt16 ? VoxelFormat::UInt16
+                                                   : VoxelFormat::Float32;
+    if (headerOnly)
+        return std::make_shared<Volume>(geometry);
+    std::string dataPath = context.path;
+    std::uint64_t offset = header.dataOffset;
+    if (const auto* f = find(header, {"data file", "datafile"})) {
+        const std::string& name = f->first;
+        if (name.rfind("LIST", 0) == 0 || name.find('%') != std::string::npos)
+            return nullptr;
+        const std::filesystem::path p(name);
+        dataPath =
+            (p.is_absolute() ? p : std::filesystem::path(context.path).parent_path() / p).string();
+        if (notARegularFile(dataPath))
+            return nullptr;
+        offset = 0;
+    } else if (detached) {
+        return nullptr;
+    }
+    std::error_code error;
+    const std::uint64_t fileSize = std::filesystem::file_size(dataPath, error);
+    if (error)
+        return nullptr;
+    std::uint64_t expected = bytesPerValue;
+    for (const std::uint64_t f :
+         {std::uint64_t(geometry.dimensions.x), std::uint64_t(geometry.dimensions.y),
+          std::uint64_t(geometry.dimensions.z), std::uint64_t(geometry.components)}) {
+        if (__builtin_mul_overflow(expected, f, &expected))
+            return nullptr;
+    }
+    std::uint64_t start = 0;
+    if (byteSkip == -1) {
+        if (fileSize < expected)
+            return nullptr;
+        start = fileSize - expected;
+    } else {
+        start = offset + std::uint64_t(byteSkip);
+        if (start > fileSize || fileSize - start < expected)
+            return nullptr;
+    }
+    auto piece = std::make_shared<Volume>(geometry.pieceGrid(box));
+    const VolumeFileContext dataContext{dataPath, context.who};
+    std::ifstream in(dataPath, std::ios::binary);
+    if (!in)
+        throw dataContext.fail("cannot open the file");
+    const glm::ivec3 d = geometry.dimensions, n = piece->dimensions;
+    const std::size_t values = std::size_t(n.x) * std::size_t(geometry.components);
+    const std::size_t outBytes = voxelFormatBytes(piece->format);
+    piece->bytes.resize(piece->voxelCount() * std::size_t(geometry.components) * outBytes);
+    std::vector<std::uint8_t> row(values * bytesPerValue);
+    std::uint8_t* out = piece->bytes.data();
+    for (int z = box.lo.z; z <= box.hi.z; ++z) {
+        for (int y = box.lo.y; y <= box.hi.y; ++y, out += values * outBytes) {
+            const std::uint64_t first =
+                (std::uint64_t(z) * std::uint64_t(d.y) + std::uint64_t(y)) * std::uint64_t(d.x) +
+                std::uint64_t(box.lo.x);
+            readAt(in, start + first * std::uint64_t(geometry.components) * bytesPerValue,
+                   row.data(), row.size(), dataContext);
+            if (keepsType) {
+                std::memcpy(out, row.data(), row.size());
+                if (swap) {
+                    for (std::size_t i = 0; i < row.size(); i += bytesPerValue)
+                        std::reverse(out + i, out + i + bytesPerValue);
+                }
+            } else {
+                for (std::size_t i = 0; i < values; ++i) {
+                    const float f = static_cast<float>(
+                        loadAsDouble(row.data() + i * bytesPerValue, type, swap));
+                    std::memcpy(out + i * sizeof(float), &f, sizeof(float));
+                }
+            }
+        }
+    }
+    finishVolume(*piece, context);
+    return piece;
+}
+
 std::shared_ptr<Volume> readNrrdFile(const std::string& path, const std::string& field,
-                                     const std::string& who) {
+                                     const std::string& who, const NrrdPart* part = nullptr) {
     const VolumeFileContext context{path, who};
-    const std::string text = context.readText();
+    std::string text;
+    if (part) {
+        auto header = readHeaderText(context);
+        if (!header)
+            return nullptr;
+        text = std::move(*header);
+    } else {
+        text = context.readText();
+    }
     const bool detached = lowerExtension(path) == ".nhdr";
     const Header header = parseHeader(text, context, detached);
     auto required = [&](const char* name) -> const std::pair<std::string, std::size_t>& {
@@ -502,6 +641,10 @@ std::shared_ptr<Volume> readNrrdFile(const std::string& path, const std::string&
         }
     }
 
+    if (part)
+        return readNrrdPiece(*volume, header, context, part->headerOnly, part->box, *type,
+                             bytesPerValue, swap, enc == Encoding::Raw && lineSkip == 0, byteSkip,
+                             detached);
     // Where the data is: after the header, or in the file 'data file' names.
     std::string dataText;
     const std::string* data = &text;
@@ -663,6 +806,15 @@ std::shared_ptr<Volume> readNrrdFile(const std::string& path, const std::string&
 std::shared_ptr<Volume> readNrrd(const std::string& path, const std::string& field,
                                  const std::string& who) {
     return guardAllocations(path, who, [&] { return readNrrdFile(path, field, who); });
+}
+
+std::shared_ptr<Volume> readNrrdPart(const std::string& path, const std::string& field,
+                                     const std::string& who, const VoxelBox* box) {
+    NrrdPart part;
+    part.headerOnly = box == nullptr;
+    if (box)
+        part.box = *box;
+    return guardAllocations(path, who, [&] { return readNrrdFile(path, field, who, &part); });
 }
 
 }  // namespace strata

@@ -36,6 +36,14 @@ namespace strata {
 std::shared_ptr<Volume> readNrrd(const std::string& path, const std::string& field,
                                  const std::string& who = "VolumeSource");
 
+// Part of a NRRD file, for a data-parallel rank: box null reads the header alone and returns
+// the grid without voxels; else the voxels of *box (inside the grid) as a piece (Volume::piece),
+// read row by row so that nothing else of the data is read. Returns null where the data cannot
+// be read in part (text or gzip encoding, a line skip) or where the whole reader must give the
+// error (a truncated file, a data file it refuses); readNrrd then says what is wrong.
+std::shared_ptr<Volume> readNrrdPart(const std::string& path, const std::string& field,
+                                     const std::string& who, const VoxelBox* box);
+
 // Whether gzip-encoded NRRD data can be read (Strata was built with zlib).
 bool nrrdSupportsGzip();
 

@@ -129,7 +129,9 @@ FormatRegistry<VolumeFormatInfo>& formatRegistry() {
              {".nrrd", ".nhdr"},
              "NRRD, attached or detached header",
              [](const std::string& path, const VolumeReadOptions& options, const std::string& who,
-                SeriesInfo*) { return readNrrd(path, options.field, who); }},
+                SeriesInfo*) { return readNrrd(path, options.field, who); },
+             [](const std::string& path, const VolumeReadOptions& options, const std::string& who,
+                const VoxelBox* box) { return readNrrdPart(path, options.field, who, box); }},
             {"SLC",
              {".slc"},
              "VolVis SLC volumes (8-bit, raw or run-length encoded slices)",
@@ -176,6 +178,40 @@ std::shared_ptr<Volume> readVolume(const std::string& path, const VolumeReadOpti
     if (!format)  // checkReadableFile refuses unknown extensions; a format may not vanish
         throw Error(who + ": '" + path + "': no volume format reads it");
     return guardAllocations(path, who, [&] { return format->read(path, options, who, series); });
+}
+
+namespace {
+
+std::shared_ptr<Volume> readPart(const std::string& path, const VolumeReadOptions& options,
+                                 const std::string& who, const VoxelBox* box) {
+    checkReadableFile(path, volumeExtensions(), who);
+    const auto format = VolumeFormats::forExtension(lowerExtension(path));
+    if (!format || !format->readPart)
+        return nullptr;
+    return guardAllocations(path, who, [&] { return format->readPart(path, options, who, box); });
+}
+
+}  // namespace
+
+std::shared_ptr<Volume> readVolumeGrid(const std::string& path, const VolumeReadOptions& options,
+                                       const std::string& who, bool& partial) {
+    if (auto grid = readPart(path, options, who, nullptr)) {
+        partial = true;
+        return grid;
+    }
+    partial = false;
+    return readVolume(path, options, who);
+}
+
+std::shared_ptr<Volume> readVolumePiece(const std::string& path, const VolumeReadOptions& options,
+                                        const std::string& who, const VoxelBox& box,
+                                        bool& partial) {
+    if (auto piece = readPart(path, options, who, &box)) {
+        partial = true;
+        return piece;
+    }
+    partial = false;
+    return readVolume(path, options, who)->cropped(box);
 }
 
 }  // namespace strata

@@ -55,7 +55,24 @@ struct VolumeFormatInfo {
     std::function<std::shared_ptr<Volume>(const std::string& path, const VolumeReadOptions& options,
                                           const std::string& who, SeriesInfo* series)>
         read;
+    // Optional: part of a file without reading the rest (a data-parallel rank's piece). With
+    // box null the grid from the header alone (no voxels), else the voxels of *box as a piece
+    // (Volume::piece). Null where this file cannot be read in part; readVolumeGrid and
+    // readVolumePiece then read it whole.
+    std::function<std::shared_ptr<Volume>(const std::string& path, const VolumeReadOptions& options,
+                                          const std::string& who, const VoxelBox* box)>
+        readPart;
 };
+
+// The grid of a volume file without its voxels, from the header where the format can
+// (partial: true); else the whole volume is read (partial: false) and returned with its voxels.
+std::shared_ptr<Volume> readVolumeGrid(const std::string& path, const VolumeReadOptions& options,
+                                       const std::string& who, bool& partial);
+
+// The voxels `box` of a volume file as a piece (Volume::piece): read alone where the format
+// can (partial: true), else the whole file is read and cropped (partial: false).
+std::shared_ptr<Volume> readVolumePiece(const std::string& path, const VolumeReadOptions& options,
+                                        const std::string& who, const VoxelBox& box, bool& partial);
 
 // The registry of volume formats, as ABufferLayouts is for layouts: the built-in ones (VTK
 // legacy and XML with MetaImage, OpenDX, Gaussian cube, NRRD), and any a plugin module adds

@@ -146,35 +146,9 @@ void setClipBoxUniforms(const gl::Program& program, const Bounds& clipBox) {
 
 void clipBoxVoxels(const Volume& volume, const Bounds& clipBox, int ghost, glm::ivec3& lo,
                    glm::ivec3& hi) {
-    const glm::ivec3 d = volume.dimensions;
-    lo = glm::ivec3(0);
-    hi = d - 1;
-    if (clipBox.empty())
-        return;
-    // The box's corners in index space; their bounds hold every index point inside the box.
-    const glm::dmat4 worldToIndex = glm::inverse(volume.indexToWorld());
-    glm::dvec3 a(std::numeric_limits<double>::infinity()), b(-a);
-    for (int c = 0; c < 8; ++c) {
-        const glm::dvec3 corner((c & 1) ? clipBox.max.x : clipBox.min.x,
-                                (c & 2) ? clipBox.max.y : clipBox.min.y,
-                                (c & 4) ? clipBox.max.z : clipBox.min.z);
-        const glm::dvec3 index = glm::dvec3(worldToIndex * glm::dvec4(corner, 1.0));
-        a = glm::min(a, index);
-        b = glm::max(b, index);
-    }
-    for (int k = 0; k < 3; ++k) {
-        // The volume's own index box (volumes.glsl): [0, dims - 1], or [-0.5, 0.5] for an axis
-        // with a single sample.
-        const double boxLo = d[k] == 1 ? -0.5 : 0.0;
-        const double boxHi = d[k] == 1 ? 0.5 : double(d[k] - 1);
-        if (!(b[k] >= boxLo && a[k] <= boxHi)) {
-            lo[k] = 1;  // the box does not reach the volume
-            hi[k] = 0;
-            return;
-        }
-        lo[k] = static_cast<int>(std::max(0.0, std::floor(a[k]) - ghost));
-        hi[k] = static_cast<int>(std::min(double(d[k] - 1), std::ceil(b[k]) + ghost));
-    }
+    const VoxelBox box = volume.voxelsCovering(clipBox, ghost);
+    lo = box.lo;
+    hi = box.hi;
 }
 
 double referenceLength(const Volume& volume) {

@@ -67,7 +67,10 @@ bool needsCopy(const Volume& volume) {
     return volume.components != 1 || volume.nonFiniteCount != 0;
 }
 
-// The volume's samples as VTK image data on the unit index grid (origin 0, spacing 1): the
+// The volume's samples as VTK image data on the unit index grid (origin 0, spacing 1; a piece
+// of a larger grid at its offset, so that its points come out in the whole grid's index space
+// and a data-parallel rank's triangles are the whole surface's, to the last bit as nearly as
+// VTK's arithmetic allows, which keeps a fragment on a brick face in exactly one brick): the
 // world transform, which may be oblique, is applied to the result instead. A single-component
 // volume without NaN/Inf is copied as it is; otherwise one component goes into a float array
 // with non-finite voxels set below every iso value.
@@ -75,6 +78,10 @@ vtkSmartPointer<vtkImageData> toIndexSpaceImage(const Volume& volume, int compon
                                                 double lowestIso) {
     auto image = vtkSmartPointer<vtkImageData>::New();
     image->SetDimensions(volume.dimensions.x, volume.dimensions.y, volume.dimensions.z);
+    if (volume.piece) {
+        const glm::dvec3 offset(volume.piece->offset);
+        image->SetOrigin(offset.x, offset.y, offset.z);
+    }
     vtkSmartPointer<vtkDataArray> array;
     const auto count = static_cast<vtkIdType>(volume.voxelCount());
     if (!needsCopy(volume)) {
@@ -195,7 +202,10 @@ Conversion convert(vtkPolyData& surface, const Volume& volume, const std::vector
     const glm::ivec3 dims = volume.dimensions;
     const glm::dmat4 indexToWorld = volume.indexToWorld();
     const glm::dmat3 linear(indexToWorld);
-    const glm::dvec3 origin(indexToWorld[3]);
+    // The points are in the whole grid's index space (toIndexSpaceImage).
+    const glm::dvec3 origin =
+        volume.piece ? volume.piece->wholeOrigin : glm::dvec3(indexToWorld[3]);
+    const glm::vec3 gridOffset = volume.piece ? glm::vec3(volume.piece->offset) : glm::vec3(0.0f);
     // Normals transform with the inverse transpose of the linear part (non-uniform spacing).
     const glm::dmat3 normalMatrix = glm::transpose(glm::inverse(linear));
 
@@ -224,9 +234,10 @@ Conversion convert(vtkPolyData& surface, const Volume& volume, const std::vector
     for (std::size_t i = 0; i < n; ++i) {
         const glm::vec3 p(points[3 * i], points[3 * i + 1], points[3 * i + 2]);
         if (p.x == std::floor(p.x) && p.y == std::floor(p.y) && p.z == std::floor(p.z)) {
+            const glm::vec3 q = p - gridOffset;  // the piece's own index
             const std::size_t key =
-                (static_cast<std::size_t>(p.z) * dims.y + static_cast<std::size_t>(p.y)) * dims.x +
-                static_cast<std::size_t>(p.x);
+                (static_cast<std::size_t>(q.z) * dims.y + static_cast<std::size_t>(q.y)) * dims.x +
+                static_cast<std::size_t>(q.x);
             onGrid.emplace_back(key, static_cast<unsigned>(i));
         }
         if (uniformScale) {

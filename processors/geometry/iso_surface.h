@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "core/processor.h"
+#include "data/roles.h"
 #include "ports/mesh_port.h"
 #include "ports/volume_port.h"
 
@@ -19,7 +20,7 @@ namespace strata {
 // so no vertex is ever NaN. Where an iso value equals grid values exactly, flying edges puts
 // several vertices on one grid point; they are welded into one and the zero-area triangles
 // between them dropped, so the surface stays connected.
-class IsoSurface : public Processor {
+class IsoSurface : public Processor, public PieceRole {
 public:
     explicit IsoSurface(std::string identifier);
     ~IsoSurface() override;
@@ -28,6 +29,11 @@ public:
     const ProcessorInfo& info() const override { return processorInfo(); }
     void process() override;
     Json statistics() const override;
+
+    // On a piece of a volume (PieceRole) it triangulates the piece: the cells inside the
+    // region, and the gradients of their corners, need two voxels beyond it.
+    Processor& processor() override { return *this; }
+    double inputReach(double voxel) const override { return 2.0 * voxel; }
 
 private:
     FloatProperty isoValue_;

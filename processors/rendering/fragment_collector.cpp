@@ -128,6 +128,16 @@ std::optional<Camera> FragmentCollector::renderedCamera() const {
     return std::nullopt;
 }
 
+void FragmentCollector::setSceneBounds(const std::optional<Bounds>& bounds) {
+    const bool same =
+        bounds.has_value() == sceneBounds_.has_value() &&
+        (!bounds || (bounds->min == sceneBounds_->min && bounds->max == sceneBounds_->max));
+    if (same)
+        return;
+    sceneBounds_ = bounds;
+    invalidate(InvalidationLevel::Output);
+}
+
 void FragmentCollector::loaded(const Json& savedProperties) {
     if (!savedProperties.contains("camera") && !savedProperties.contains("fit"))
         fit_.set(true);
@@ -622,7 +632,10 @@ FragmentCollector::FrameSetup FragmentCollector::setUpFrame() {
         frame.inputBounds.push_back(volume->worldBounds());
     for (const Bounds& b : frame.inputBounds)
         frame.all.extend(b);
-    if (fit_.get()) {
+    if (sceneBounds_) {
+        // A data-parallel rank's pieces: the whole scene's box, for the fit and the legend.
+        frame.all = *sceneBounds_;
+    } else if (fit_.get()) {
         // The compositors' volumes too (they ran first: runsAfter); counted by the compositor.
         for (const OutportBase* source : downstreamVolumes(*this, fragments_)) {
             if (auto volume = static_cast<const Outport<Volume>*>(source)->getData())

@@ -87,8 +87,10 @@ public:
     BoolProperty& movingProperty() override { return cameraMoving_; }
     FloatListProperty* clipBoxProperty() override { return &clipBox_; }
     std::optional<Camera> renderedCamera() const override;
+    void setSceneBounds(const std::optional<Bounds>& bounds) override;
 
 private:
+    std::optional<Bounds> sceneBounds_;  // setSceneBounds: what fit frames instead
     using Meshes = std::vector<std::shared_ptr<const Mesh>>;
     // What one frame is drawn with: the capture's grid, the clip box, the inputs' bounds, the
     // camera (fitted when fit is on) and the list it appends to.

@@ -1,5 +1,6 @@
 #include "volume_source.h"
 
+#include "core/json_format.h"
 #include "io/volume_reader.h"
 
 namespace strata {
@@ -43,21 +44,82 @@ VolumeSource::VolumeSource(std::string identifier)
     addPort(volume_);
 }
 
-void VolumeSource::process() {
+VolumeReadOptions VolumeSource::readOptions() const {
     VolumeReadOptions options;
     options.field = field_.get();
     options.resolution = resolution_.get();
     options.time = {timeMode_.value(), time_.get()};
+    return options;
+}
+
+std::string VolumeSource::sourceStamp(const std::string& path,
+                                      const VolumeReadOptions& options) const {
+    return sourceReadStamp(path, options.time, "VolumeSource") + '\n' + options.field + '\n' +
+           resolution_.toJson().dump();
+}
+
+void VolumeSource::setRegion(const std::optional<Bounds>& region) {
+    const auto same = [](const std::optional<Bounds>& a, const std::optional<Bounds>& b) {
+        return a.has_value() == b.has_value() && (!a || (a->min == b->min && a->max == b->max));
+    };
+    if (same(region, region_))
+        return;
+    region_ = region;
+    invalidate(InvalidationLevel::Output);
+}
+
+std::shared_ptr<const Volume> VolumeSource::wholeGrid() {
+    const VolumeReadOptions options = readOptions();
+    const std::string path = file_.resolve();
+    const std::string stamp = sourceStamp(path, options);
+    if (stamp == gridStamp_ && grid_)
+        return grid_;
+    gridStamp_.clear();
+    series_ = {};
+    grid_ = readVolumeGrid(path, options, "VolumeSource", gridInPart_);
+    gridStamp_ = stamp;
+    return grid_;
+}
+
+void VolumeSource::process() {
+    const VolumeReadOptions options = readOptions();
     const std::string path = file_.resolve();
     // A new time that selects the step already read (an animated index between two steps)
     // keeps the volume, so nothing that reads it runs again.
-    const std::string stamp = sourceReadStamp(path, options.time, "VolumeSource") + '\n' +
-                              options.field + '\n' + resolution_.toJson().dump();
+    std::string stamp = sourceStamp(path, options);
+    if (region_) {
+        stamp +=
+            "\nregion " + jsonText(Json::array({region_->min.x, region_->min.y, region_->min.z,
+                                                region_->max.x, region_->max.y, region_->max.z}));
+    }
     if (stamp == readStamp_ && volume_.getData())
         return;
     readStamp_.clear();
-    series_ = {};
-    volume_.setData(readVolume(path, options, "VolumeSource", &series_));
+    if (!region_) {
+        series_ = {};
+        volume_.setData(readVolume(path, options, "VolumeSource", &series_));
+        readStamp_ = stamp;
+        return;
+    }
+    const std::shared_ptr<const Volume> grid = wholeGrid();
+    // The voxels the box needs, one to spare; at least one voxel where the box misses the grid
+    // (downstream processors need a volume; the renderer's clip box then casts none of it).
+    VoxelBox box = grid->voxelsCovering(*region_, 1);
+    box.lo = glm::clamp(box.lo, glm::ivec3(0), grid->dimensions - 1);
+    box.hi = glm::max(box.lo, glm::min(box.hi, grid->dimensions - 1));
+    std::shared_ptr<Volume> piece;
+    if (!gridInPart_ && !grid->bytes.empty()) {
+        // Read whole for the grid: cut the piece from it and keep only the geometry.
+        piece = grid->cropped(box);
+        auto geometry = std::make_shared<Volume>(*grid);
+        geometry->bytes.clear();
+        geometry->bytes.shrink_to_fit();
+        grid_ = geometry;
+        pieceInPart_ = false;
+    } else {
+        piece = readVolumePiece(path, options, "VolumeSource", box, pieceInPart_);
+    }
+    volume_.setData(std::move(piece));
     readStamp_ = stamp;
 }
 
@@ -68,6 +130,15 @@ Json VolumeSource::statistics() const {
         j["components"] = v->components;
         j["valueRange"] = {v->valueRange.x, v->valueRange.y};
         j["nonFiniteVoxels"] = v->nonFiniteCount;
+        if (v->piece) {
+            const VolumePiece& p = *v->piece;
+            j["piece"] = {{"offset", {p.offset.x, p.offset.y, p.offset.z}},
+                          {"dimensions", {v->dimensions.x, v->dimensions.y, v->dimensions.z}},
+                          {"wholeDimensions",
+                           {p.wholeDimensions.x, p.wholeDimensions.y, p.wholeDimensions.z}},
+                          {"readInPart", pieceInPart_},
+                          {"bytes", v->bytes.size()}};
+        }
     }
     if (series_.steps > 0) {
         j["series"] = {{"steps", series_.steps},

@@ -2,7 +2,7 @@
 # strata run --distribute data under mpirun on this machine (issue 16): the composite of the
 # ranks' bricks against the one-process image, and failing ranks.
 # Usage: test_mpi_data.sh STRATA IMAGE_COMPARE SOURCE_DIR CASE
-#   CASE: heart | shells | supersampled | inside | edgeon | orbit | fault-data | fault-context |
+#   CASE: heart | pieces | shells | supersampled | inside | edgeon | orbit | fault-data | fault-context |
 #         silent | clipbox (one process, no mpirun: the clip box on its own and the refusals)
 # Exits 77 (skipped) when mpirun is missing.
 #
@@ -39,6 +39,11 @@ mpi=(timeout 240 mpirun --oversubscribe --allow-run-as-root)
 fail() { echo "FAIL: $*"; exit 1; }
 source "$(dirname "$0")/mpi_test_support.sh"
 bounds=(0.02 2e-5 0.02)
+# The ball of the pieces case: every ray through the ball crosses brick faces inside finely
+# layered translucent shells, so more pixels differ (by the same one-step bound): measured at
+# 96^3, 120x90, 2 to 16 ranks, at most 0.0018, mean 1.4e-5, 2.3 to 2.9 % of the pixels above
+# 1e-4 (the same with every rank reading the whole file). Bounds: 0.006, 5e-5, 8 %.
+pieces_bounds=(0.006 5e-5 0.08)
 
 # render NAME RANKS ARGS...: RANKS 0 is one process without MPI and without --distribute.
 render() {
@@ -86,15 +91,80 @@ assert j["workImbalance"] < 1.1, j["workImbalance"]
 PY
 }
 
+# pieces NAME PROCESSORS SOURCE RANKS RATIO in-part|cropped: the job ran in pieces (the split from the
+# sources' headers), SOURCE read only its piece on every rank (in part, or read whole and
+# cropped), no rank holding more than 2.5
+# times its share of the whole grid's voxels (the ghost layers: 3 to 4 voxels on each side,
+# 2.3 times the share of a 32x32x16 brick of the 64^3 ball on 16 ranks), and compositing sent
+# at most RATIO of the uncompressed bytes (active-pixel compression).
+pieces() {
+    python3 - "$work/$1.json" "$2" "$3" "$4" "$5" "$6" <<'PY' || fail "$1: pieces"
+import json, sys
+j = json.load(open(sys.argv[1])); processors = sys.argv[2].split(","); source = sys.argv[3]
+n = int(sys.argv[4]); ratio = float(sys.argv[5]); in_part = sys.argv[6] == "in-part"
+sent = raw = 0
+for r in j["ranks"]:
+    assert r["splitFrom"] == "headers", r["splitFrom"]
+    assert r["pieceProcessors"] == processors, r["pieceProcessors"]
+    p = r["pieces"][source]
+    assert p["readInPart"] == in_part, p
+    whole = p["wholeDimensions"][0] * p["wholeDimensions"][1] * p["wholeDimensions"][2]
+    mine = p["dimensions"][0] * p["dimensions"][1] * p["dimensions"][2]
+    assert mine <= 2.5 * whole / n, (r["rank"], mine, whole)
+    assert r["peakResidentBytes"] > 0, r
+    sent += r["compositeBytesSent"]; raw += r["compositeUncompressedBytes"]
+assert raw > 0 and sent <= ratio * raw, (sent, raw)
+print(f"{sys.argv[1]}: pieces on {n} ranks; compositing sent {sent / raw:.3f} of the uncompressed bytes")
+PY
+}
+
+# ball FILE N: a uint8 NRRD of N^3 voxels, concentric shells (bench/mpi_pieces.sh's).
+ball() {
+    /usr/bin/python3 - "$1" "$2" <<'PY'
+import sys
+import numpy as np
+path, n = sys.argv[1], int(sys.argv[2])
+with open(path, "wb") as f:
+    f.write(f"NRRD0004\ntype: uint8\ndimension: 3\nsizes: {n} {n} {n}\nencoding: raw\n"
+            f"spacings: {1.0 / n} {1.0 / n} {1.0 / n}\n\n".encode())
+    c = (np.arange(n) + 0.5) / n * 2.0 - 1.0
+    x, y = np.meshgrid(c, c, indexing="xy")
+    for z in c:
+        r = np.sqrt(x * x + y * y + z * z)
+        v = np.where(r < 1.0, 127.5 * (1.0 + np.cos(8.0 * np.pi * r)), 0.0)
+        f.write(v.astype(np.uint8).tobytes())
+PY
+}
+
 shells=("$source_dir/tests/mpi/shells.json")
 case $case_name in
 heart)
+    # The anatomy is read in pieces and its iso-surface computed per brick (the vessel); the
+    # flow is read whole, because LicVolume computes on whole inputs.
     ws=("$source_dir/workspaces/heart.json" --size 160x120 --set heart.format=exr)
     render one 0 "${ws[@]}"
     render n2 2 "${ws[@]}"
     render n4 4 "${ws[@]}"
-    same heart.exr n2 n4
+    render n8 8 "${ws[@]}"
+    same heart.exr n2 n4 n8
     stats n4 4 "binary swap"
+    pieces n8 anatomy,vessel,vesselLook,licLook anatomy 8 0.25 cropped
+    ;;
+pieces)
+    # A uint8 NRRD ball read in pieces (row by row), its iso-surface per brick and a styled
+    # transparent volume, on 2 to 8 ranks (6: radix-k 3x2) and, oversubscribed, 16.
+    ball "$work/ball.nrrd" 64
+    ws=("$source_dir/bench/mpi_pieces.json" --set "source.file=$work/ball.nrrd" --size 120x90
+        --set pieces.format=exr)
+    render one 0 "${ws[@]}"
+    for n in 2 4 6 8 16; do render "n$n" "$n" "${ws[@]}"; done
+    bounds=("${pieces_bounds[@]}")
+    same pieces.exr n2 n4 n6 n8 n16
+    stats n6 6 "radix-k 3x2"
+    stats n16 16 "binary swap"
+    for n in 2 4 6 8 16; do
+        pieces "n$n" source,shells,shellsLook,look source "$n" 0.25 in-part
+    done
     ;;
 shells)
     # With a sweep of the background, also to transparent (it is applied once, after

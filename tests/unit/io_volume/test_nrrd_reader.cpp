@@ -319,3 +319,102 @@ TEST(NrrdReader, MalformedAndTruncatedFiles) {
 
 }  // namespace
 }  // namespace strata
+
+// Pieces for data-parallel ranks (readNrrdPart): the header alone gives the grid without a
+// voxel; a box's voxels read row by row are the whole volume's cropped, bit for bit, with the
+// piece's place in the whole grid, for kept types in both byte orders, converted types,
+// vector data and a detached header with byte skip -1. Text and gzip data cannot be read in
+// part (null: the caller reads the whole file), nor a truncated file (the whole reader says
+// why).
+namespace strata {
+namespace {
+
+void expectPieceOfWhole(const std::string& path, const VoxelBox& box) {
+    const auto whole = readNrrd(path, "");
+    const auto grid = readNrrdPart(path, "", "VolumeSource", nullptr);
+    ASSERT_TRUE(grid) << path;
+    EXPECT_TRUE(grid->bytes.empty());
+    EXPECT_EQ(grid->dimensions, whole->dimensions);
+    EXPECT_EQ(grid->format, whole->format);
+    EXPECT_EQ(grid->components, whole->components);
+    EXPECT_EQ(grid->origin, whole->origin);
+    const auto piece = readNrrdPart(path, "", "VolumeSource", &box);
+    ASSERT_TRUE(piece) << path;
+    const auto expected = whole->cropped(box);
+    EXPECT_EQ(piece->dimensions, box.size());
+    EXPECT_EQ(piece->bytes, expected->bytes) << path;
+    EXPECT_EQ(piece->origin, expected->origin);
+    ASSERT_TRUE(piece->piece);
+    EXPECT_EQ(piece->piece->offset, box.lo);
+    EXPECT_EQ(piece->piece->wholeDimensions, whole->dimensions);
+    EXPECT_EQ(piece->valueRange, expected->valueRange);
+    const Bounds a = piece->wholeWorldBounds(), b = whole->worldBounds();
+    for (int k = 0; k < 3; ++k) {
+        EXPECT_NEAR(a.min[k], b.min[k], 1e-12);
+        EXPECT_NEAR(a.max[k], b.max[k], 1e-12);
+    }
+}
+
+TEST(NrrdPieces, ABoxReadAloneIsTheWholeVolumeCropped) {
+    TempDir dir;
+    const VoxelBox box{{1, 0, 1}, {2, 1, 2}};
+    const std::string f = dir.file("f.nrrd");
+    writeText(f, "NRRD0004\ntype: float\ndimension: 3\nsizes: 3 2 4\n" + kGeometry +
+                     "endian: little\nencoding: raw\n\n" + rawBytes<float>(1, false));
+    expectPieceOfWhole(f, box);
+    const std::string u = dir.file("u.nrrd");
+    writeText(u,
+              "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 3 2 4\nendian: big\nencoding: "
+              "raw\n\n" +
+                  rawBytes<std::uint16_t>(1, true));
+    expectPieceOfWhole(u, box);
+    const std::string s = dir.file("s.nrrd");
+    writeText(s,
+              "NRRD0004\ntype: short\ndimension: 3\nsizes: 3 2 4\nendian: big\nencoding: "
+              "raw\n\n" +
+                  rawBytes<std::int16_t>(1, true));
+    expectPieceOfWhole(s, box);
+    const std::string v = dir.file("v.nrrd");
+    writeText(v,
+              "NRRD0004\ntype: float\ndimension: 4\nsizes: 2 3 2 4\nkinds: vector space "
+              "space space\nendian: little\nencoding: raw\n\n" +
+                  rawBytes<float>(2, false));
+    expectPieceOfWhole(v, VoxelBox{{0, 1, 0}, {2, 1, 3}});
+    writeText(dir.file("d.raw"), "junk" + rawBytes<float>(1, false));
+    const std::string d = dir.file("d.nhdr");
+    writeText(d,
+              "NRRD0004\ntype: float\ndimension: 3\nsizes: 3 2 4\nendian: little\nencoding: "
+              "raw\nbyte skip: -1\ndata file: d.raw\n");
+    expectPieceOfWhole(d, box);
+}
+
+TEST(NrrdPieces, DataThatCannotBeReadInPartIsLeftToTheWholeReader) {
+    TempDir dir;
+    const VoxelBox box{{0, 0, 0}, {1, 1, 1}};
+    const std::string t = dir.file("t.nrrd");
+    writeText(
+        t, "NRRD0004\ntype: float\ndimension: 3\nsizes: 3 2 4\nencoding: text\n\n" + textValues());
+    EXPECT_FALSE(readNrrdPart(t, "", "VolumeSource", &box));
+    EXPECT_FALSE(readNrrdPart(t, "", "VolumeSource", nullptr));
+    const std::string cut = dir.file("cut.nrrd");
+    writeText(cut,
+              "NRRD0004\ntype: float\ndimension: 3\nsizes: 3 2 4\nendian: little\nencoding: "
+              "raw\n\n" +
+                  rawBytes<float>(1, false).substr(0, 40));
+    EXPECT_FALSE(readNrrdPart(cut, "", "VolumeSource", &box));
+    EXPECT_NE(errorMessage([&] { readNrrd(cut, ""); }).find("truncated"), std::string::npos);
+    // A box outside the grid is a caller's bug, refused with the grid's size.
+    const std::string f = dir.file("f.nrrd");
+    writeText(f,
+              "NRRD0004\ntype: float\ndimension: 3\nsizes: 3 2 4\nendian: little\nencoding: "
+              "raw\n\n" +
+                  rawBytes<float>(1, false));
+    const VoxelBox outside{{0, 0, 0}, {3, 1, 1}};
+    EXPECT_NE(errorMessage([&] {
+                  readNrrdPart(f, "", "VolumeSource", &outside);
+              }).find("not a piece of a grid of 3x2x4"),
+              std::string::npos);
+}
+
+}  // namespace
+}  // namespace strata
