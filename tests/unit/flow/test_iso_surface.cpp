@@ -13,10 +13,13 @@
 #include <vtkPolyData.h>
 #include <vtkSmartPointer.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <numbers>
+#include <tuple>
 
 #include "core/property.h"
 #include "flow_test_support.h"
@@ -337,6 +340,76 @@ TEST(FloatListProperty, JsonRoundTripAndMessages) {
     EXPECT_EQ(message(Json::parse("[1, \"x\"]")),
               "p.isoValues[1]: expected a number, got string \"x\"");
     EXPECT_EQ(list.get(), (std::vector<double>{1.5, 2.0}));  // a failed set changes nothing
+}
+
+}  // namespace
+}  // namespace strata
+
+namespace strata {
+namespace {
+
+// Two data-parallel ranks' overlapping pieces of a volume (Volume::cropped, as VolumeSource
+// reads them) give the same triangles wherever both hold every cell they need, to the last bit:
+// the vertices are placed from their edges in the whole grid's index space, so a triangle near
+// the face between two bricks is the same on both ranks and its fragments land in exactly one
+// brick. (VTK's own float positions differ between the two: the test fails without that.) The
+// data is 8-bit with many samples equal to the iso value (vertices on grid points, welded, and
+// degenerate triangles dropped), far from the grid's origin, where float positions are coarse;
+// the whole grid's surface has the same triangles there, within float rounding.
+TEST(IsoSurfaceProcessor, APieceGivesTheWholeSurfacesTrianglesInside) {
+    const glm::ivec3 dims(660, 10, 12);
+    auto whole = std::make_shared<Volume>();
+    whole->dimensions = dims;
+    whole->format = VoxelFormat::UInt8;
+    whole->spacing = glm::dvec3(1.0 / 640.0);
+    whole->bytes.resize(whole->voxelCount());
+    for (int z = 0; z < dims.z; ++z)
+        for (int y = 0; y < dims.y; ++y)
+            for (int x = 0; x < dims.x; ++x)
+                whole->bytes[(std::size_t(z) * dims.y + y) * dims.x + x] =
+                    static_cast<std::uint8_t>(
+                        127.5 *
+                        (1.0 + std::cos(2.0 * std::numbers::pi * x / 7.3 + 0.9 * y + 0.7 * z)));
+    whole->updateStatistics();
+    const auto low = whole->cropped(VoxelBox{{560, 0, 0}, {640, 9, 11}});
+    const auto high = whole->cropped(VoxelBox{{596, 0, 0}, {659, 9, 11}});
+    // The triangles with every vertex in x in [600, 635] voxels, as sorted vertex triples.
+    auto inside = [&](const Mesh& m) {
+        std::vector<std::array<float, 9>> out;
+        for (const glm::uvec3& t : m.triangles) {
+            std::array<glm::vec3, 3> v{m.positions[t.x], m.positions[t.y], m.positions[t.z]};
+            bool in = true;
+            for (const glm::vec3& p : v)
+                in = in && p.x >= 600.0f / 640.0f && p.x <= 635.0f / 640.0f;
+            if (!in)
+                continue;
+            // Rotate so the smallest vertex comes first (the winding stays).
+            auto less = [](const glm::vec3& a, const glm::vec3& b) {
+                return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z);
+            };
+            const int first =
+                less(v[1], v[0]) ? (less(v[2], v[1]) ? 2 : 1) : (less(v[2], v[0]) ? 2 : 0);
+            std::array<float, 9> key{};
+            for (int k = 0; k < 3; ++k)
+                for (int c = 0; c < 3; ++c)
+                    key[std::size_t(k * 3 + c)] = v[std::size_t((first + k) % 3)][c];
+            out.push_back(key);
+        }
+        std::sort(out.begin(), out.end());
+        return out;
+    };
+    IsoNetwork a, b, c;
+    const auto fromLow = inside(a.extract(low, 128.0));
+    const auto fromHigh = inside(b.extract(high, 128.0));
+    ASSERT_GT(fromLow.size(), 1000u);
+    ASSERT_EQ(fromHigh.size(), fromLow.size());
+    for (std::size_t i = 0; i < fromLow.size(); ++i)
+        ASSERT_EQ(fromHigh[i], fromLow[i]) << "triangle " << i;
+    const auto fromWhole = inside(c.extract(whole, 128.0));
+    ASSERT_EQ(fromWhole.size(), fromLow.size());
+    for (std::size_t i = 0; i < fromWhole.size(); ++i)
+        for (std::size_t k = 0; k < 9; ++k)
+            ASSERT_NEAR(fromWhole[i][k], fromLow[i][k], 2e-7) << "triangle " << i;
 }
 
 }  // namespace
