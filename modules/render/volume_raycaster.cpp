@@ -579,6 +579,14 @@ void VolumeRaycaster::prepare(const std::vector<RaycastInput>& inputs, const std
         clipBoxVoxels(v, clipBox, kGhostVoxels, cropLo, cropHi);
         if (glm::any(glm::greaterThan(cropLo, cropHi)))
             continue;  // outside the clip box: nothing of it is cast
+        // A crop that keeps nearly all of the volume (a data-parallel rank's piece, a few
+        // voxels larger than its brick) would only add a copy of it to the peak memory: the
+        // whole volume is cast instead, its rays cut to the clip box all the same.
+        const glm::dvec3 kept = glm::dvec3(cropHi - cropLo + 1), all = glm::dvec3(v.dimensions);
+        if (kept.x * kept.y * kept.z >= kWholeCropShare * (all.x * all.y * all.z)) {
+            cropLo = glm::ivec3(0);
+            cropHi = v.dimensions - 1;
+        }
         const bool native = v.components == 1 && scalar == VolumeStyle::Scalar::Value &&
                             v.format != VoxelFormat::Float32;
         const std::vector<BrickRange> bricks =

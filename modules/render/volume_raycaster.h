@@ -74,6 +74,9 @@ public:
     // a ray inside the box reads (the weights may differ in their last bits, as the texture
     // coordinates are those of a smaller texture).
     static constexpr int kGhostVoxels = 2;
+    // A crop that keeps at least this share of a volume's voxels casts the whole volume
+    // instead of copying the crop (prepare).
+    static constexpr double kWholeCropShare = 0.75;
 
 private:
     struct GpuVolume;

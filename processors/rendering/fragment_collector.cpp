@@ -225,18 +225,30 @@ glm::dvec3 clipMargin(const Bounds& meshBounds) {
                       1e-5 * glm::length(glm::abs(meshBounds.min) + glm::abs(meshBounds.max)));
 }
 
-// The triangles of `mesh` whose bounds, with `margin`, reach `box`, with only the vertices they
-// use; the material is the mesh's.
-std::shared_ptr<const Mesh> clipTriangles(const Mesh& mesh, const Bounds& box, glm::dvec3 margin) {
+// The triangles of `shared` whose bounds, with `margin`, reach `box`, with only the vertices
+// they use; the material is the mesh's. Where at least half of them reach it (a data-parallel
+// rank's piece of a mesh, which reaches only a few voxels beyond its brick) the mesh itself:
+// the fragments outside the box are dropped anyway, and a copy of most of a mesh would cost
+// more memory than drawing the rest costs time.
+std::shared_ptr<const Mesh> clipTriangles(const std::shared_ptr<const Mesh>& shared,
+                                          const Bounds& box, glm::dvec3 margin) {
+    const Mesh& mesh = *shared;
+    const glm::vec3 lo(box.min - margin), hi(box.max + margin);
+    auto reaches = [&](const glm::uvec3& t) {
+        const glm::vec3 a = mesh.positions[t.x], b = mesh.positions[t.y], c = mesh.positions[t.z];
+        const glm::vec3 tmin = glm::min(a, glm::min(b, c)), tmax = glm::max(a, glm::max(b, c));
+        return !(glm::any(glm::lessThan(tmax, lo)) || glm::any(glm::greaterThan(tmin, hi)));
+    };
+    const std::size_t reaching =
+        std::size_t(std::count_if(mesh.triangles.begin(), mesh.triangles.end(), reaches));
+    if (2 * reaching >= mesh.triangles.size())
+        return shared;
     auto out = std::make_shared<Mesh>();
     out->color = mesh.color;
     out->opacity = mesh.opacity;
     std::vector<std::uint32_t> remap(mesh.positions.size(), UINT32_MAX);
-    const glm::vec3 lo(box.min - margin), hi(box.max + margin);
     for (const glm::uvec3& t : mesh.triangles) {
-        const glm::vec3 a = mesh.positions[t.x], b = mesh.positions[t.y], c = mesh.positions[t.z];
-        const glm::vec3 tmin = glm::min(a, glm::min(b, c)), tmax = glm::max(a, glm::max(b, c));
-        if (glm::any(glm::lessThan(tmax, lo)) || glm::any(glm::greaterThan(tmin, hi)))
+        if (!reaches(t))
             continue;
         glm::uvec3 kept;
         for (int k = 0; k < 3; ++k) {
@@ -284,7 +296,7 @@ std::vector<std::shared_ptr<const Mesh>> FragmentCollector::clippedMeshes(
                 glm::any(glm::greaterThan(b.min - margin, clip.max)))
                 part = std::make_shared<Mesh>();
             else
-                part = clipTriangles(*mesh, clip, margin);
+                part = clipTriangles(mesh, clip, margin);
         }
         kept.push_back({mesh, clip, part});
         if (!part->triangles.empty())
