@@ -10,6 +10,46 @@
 
 namespace strata {
 
+namespace {
+
+// The scalar the renderer samples at voxel (x, y, z) under `scalar` (the ray caster's choice:
+// the value, the magnitude, or one component).
+double styledScalar(const Volume& v, VolumeStyle::Scalar scalar, int x, int y, int z) {
+    if (scalar == VolumeStyle::Scalar::Magnitude) {
+        double sum = 0.0;
+        for (int c = 0; c < v.components; ++c)
+            sum += v.value(x, y, z, c) * v.value(x, y, z, c);
+        return std::sqrt(sum);
+    }
+    const int pick = scalar == VolumeStyle::Scalar::Y   ? 1
+                     : scalar == VolumeStyle::Scalar::Z ? 2
+                                                        : 0;
+    return v.value(x, y, z, std::min(pick, v.components - 1));
+}
+
+// The fraction of up to 4 x 4 x 4 voxels spread over block b (of n blocks per axis) that the
+// volume's transfer function gives an opacity above zero.
+double visibleFraction(const Volume& v, glm::ivec3 b, glm::ivec3 n) {
+    const glm::ivec3 d = v.dimensions;
+    int seen = 0, visible = 0;
+    for (int k = 0; k < 4; ++k) {
+        for (int j = 0; j < 4; ++j) {
+            for (int i = 0; i < 4; ++i) {
+                const glm::dvec3 f = (glm::dvec3(b) + (glm::dvec3(i, j, k) + 0.5) / 4.0) /
+                                     glm::dvec3(n) * glm::dvec3(d);
+                const glm::ivec3 p = glm::clamp(glm::ivec3(glm::floor(f)), glm::ivec3(0), d - 1);
+                const double s = styledScalar(v, v.style->scalar, p.x, p.y, p.z);
+                ++seen;
+                if (std::isfinite(s) && v.style->transferFunction.sample(s).a > 0.0)
+                    ++visible;
+            }
+        }
+    }
+    return double(visible) / double(seen);
+}
+
+}  // namespace
+
 std::vector<WorkPoint> workPoints(const std::vector<std::shared_ptr<const Mesh>>& meshes,
                                   const std::vector<std::shared_ptr<const Volume>>& volumes,
                                   int volumeSamples) {
@@ -33,12 +73,20 @@ std::vector<WorkPoint> workPoints(const std::vector<std::shared_ptr<const Mesh>>
             n[a] = std::min(d[a], volumeSamples);
         const glm::dmat4 m = volume->indexToWorld();
         const double perBlock = double(volume->voxelCount()) / (double(n.x) * n.y * n.z);
+        const bool weighVisibility = volume->style && volume->expectedBytes() &&
+                                     *volume->expectedBytes() == volume->bytes.size();
         for (int k = 0; k < n.z; ++k) {
             for (int j = 0; j < n.y; ++j) {
                 for (int i = 0; i < n.x; ++i) {
                     const glm::dvec3 index =
                         (glm::dvec3(i, j, k) + 0.5) / glm::dvec3(n) * glm::dvec3(d) - 0.5;
-                    points.push_back({glm::dvec3(m * glm::dvec4(index, 1.0)), perBlock, 0.0});
+                    const double weight =
+                        weighVisibility
+                            ? kEmptyBlockWork + (1.0 - kEmptyBlockWork) *
+                                                    visibleFraction(*volume, glm::ivec3(i, j, k), n)
+                            : 1.0;
+                    points.push_back(
+                        {glm::dvec3(m * glm::dvec4(index, 1.0)), perBlock * weight, 0.0});
                 }
             }
         }

@@ -27,7 +27,13 @@ struct WorkPoint {
 };
 
 // The work points of meshes (every triangle's centroid) and volumes (their voxel centres on a
-// grid of at most `volumeSamples` per axis, each standing for the voxels around it).
+// grid of at most `volumeSamples` per axis, each standing for the voxels around it). A volume
+// with a style and its voxels weighs each block by what its rays cost: its voxels times
+// kEmptyBlockWork + (1 - kEmptyBlockWork) f, f the fraction of 64 voxels spread over the block
+// that the transfer function makes visible (opacity above 0), so that bricks of empty space,
+// which empty-space skipping crosses cheaply, count for less. Without its voxels (a grid read
+// from a header) every voxel counts alike.
+constexpr double kEmptyBlockWork = 0.25;
 std::vector<WorkPoint> workPoints(const std::vector<std::shared_ptr<const Mesh>>& meshes,
                                   const std::vector<std::shared_ptr<const Volume>>& volumes,
                                   int volumeSamples = 32);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <random>
 
@@ -451,4 +452,33 @@ TEST(DownsampleSubsamples, AnInteriorPixelKeepsItsColourAndAnEmptyOneStaysEmpty)
     EXPECT_EQ(out[4], 5.0f);
     EXPECT_EQ(out[kPixelFloats + 4], inf);
     EXPECT_THROW(downsampleSubsamples(samples, 2, 2, 2), Error);
+}
+
+// Load balance: a styled volume's blocks weigh by their visible voxels (kEmptyBlockWork for
+// empty ones), so the split of a volume that is visible in its lower half only moves into it;
+// without a style every voxel counts alike and the cut is in the middle.
+TEST(BrickSplit, VisibleVoxelsWeighMoreThanEmptyOnes) {
+    auto volume = std::make_shared<Volume>();
+    volume->dimensions = {32, 8, 8};
+    volume->format = VoxelFormat::Float32;
+    volume->bytes.resize(volume->voxelCount() * sizeof(float));
+    for (int z = 0; z < 8; ++z)
+        for (int y = 0; y < 8; ++y)
+            for (int x = 0; x < 32; ++x) {
+                const float v = x < 16 ? 1.0f : 0.0f;
+                std::memcpy(volume->bytes.data() + ((z * 8 + y) * 32 + x) * sizeof(float), &v,
+                            sizeof(float));
+            }
+    const Bounds scene = volume->worldBounds();
+    const BrickTree plain = splitBricks(scene, workPoints({}, {volume}), 2);
+    auto style = std::make_shared<VolumeStyle>();
+    style->transferFunction.points = {{0.0, {1.0, 1.0, 1.0, 0.0}}, {1.0, {1.0, 1.0, 1.0, 1.0}}};
+    volume->style = style;
+    const BrickTree weighed = splitBricks(scene, workPoints({}, {volume}), 2);
+    ASSERT_EQ(plain.nodes[0].axis, 0);
+    ASSERT_EQ(weighed.nodes[0].axis, 0);
+    EXPECT_NEAR(plain.nodes[0].plane, 15.5, 0.6);
+    // Visible: 16 voxel columns of weight 1; empty: 16 of kEmptyBlockWork. Half the work lies
+    // below x = 16 (1 + kEmptyBlockWork) / 2 - 0.5 = 9.5.
+    EXPECT_NEAR(weighed.nodes[0].plane, 16.0 * (1.0 + kEmptyBlockWork) / 2.0 - 0.5, 0.6);
 }
