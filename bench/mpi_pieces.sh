@@ -6,30 +6,19 @@
 # /usr/bin/time -v for the one process), the image's difference to one process, and the bytes
 # compositing sent against the uncompressed pieces.
 # Usage: bench/mpi_pieces.sh BUILD_DIR [N (640)] [SIZE (400x400)] [RANKS ("4 8 16")]
+#        WEAK="1 2 4 8" [WEAK_N=128] adds a weak-scaling table; RANKS "" skips the strong one.
 set -euo pipefail
 build=${1:?usage: bench/mpi_pieces.sh BUILD_DIR [N] [SIZE] [RANKS]}
 n=${2:-640}
 size=${3:-400x400}
-ranks=${4:-4 8 16}
+ranks=${4-4 8 16}
 here=$(cd "$(dirname "$0")/.." && pwd)
 strata=$build/apps/strata
 compare=$build/tests/mpi/strata_image_compare
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-"${PYTHON:-/usr/bin/python3}" - "$work/ball.nrrd" "$n" <<'PY'
-import sys
-import numpy as np
-path, n = sys.argv[1], int(sys.argv[2])
-with open(path, "wb") as f:
-    f.write(f"NRRD0004\ntype: uint8\ndimension: 3\nsizes: {n} {n} {n}\nencoding: raw\n"
-            f"spacings: {1.0 / n} {1.0 / n} {1.0 / n}\n\n".encode())
-    c = (np.arange(n) + 0.5) / n * 2.0 - 1.0
-    x, y = np.meshgrid(c, c, indexing="xy")
-    for z in c:  # a slice at a time
-        r = np.sqrt(x * x + y * y + z * z)
-        v = np.where(r < 1.0, 127.5 * (1.0 + np.cos(8.0 * np.pi * r)), 0.0)
-        f.write(v.astype(np.uint8).tobytes())
-PY
+if [ -n "$ranks" ]; then  # (not indented: the Python below must start in column 0)
+"${PYTHON:-/usr/bin/python3}" "$here/bench/ball_nrrd.py" "$work/ball.nrrd" "$n"
 ws=("$here/bench/mpi_pieces.json" --set "source.file=$work/ball.nrrd" --size "$size"
     --set pieces.format=exr)
 start=$(date +%s.%N)
@@ -64,3 +53,34 @@ mx = re.search(r"max ([0-9.e+-]+)", diff).group(1); frac = re.search(r"\(([0-9.]
 print(f"| {sys.argv[4]} | {wall:.1f} | {peak / 1e6:.0f} | {peak / one:.2f} | {total / 1e6:.0f} | {read} | {part} | {mx} | {frac} | {sent / raw:.3f} |")
 PY
 done
+
+fi
+
+# Weak scaling (WEAK="1 2 4 8"): a ball of WEAK_N x WEAK_N x (WEAK_N R) voxels on R ranks (the
+# same voxels per rank; the shells stretched along z), each rank's peak resident memory.
+if [ -n "${WEAK:-}" ]; then
+    wn=${WEAK_N:-128}
+    echo
+    echo "weak scaling, ${wn}x${wn}x(${wn} R) voxels, $size:"
+    echo "| ranks | voxels | wall s | largest rank peak MB | mean rank peak MB | voxels a rank read (largest) | iso-surface triangles a rank drew (largest) |"
+    echo "|---|---|---|---|---|---|---|"
+    for r in $WEAK; do
+        "${PYTHON:-/usr/bin/python3}" "$here/bench/ball_nrrd.py" "$work/weak.nrrd" "$wn" "$wn" $((wn * r))
+        start=$(date +%s.%N)
+        timeout 3000 mpirun --oversubscribe --allow-run-as-root -n "$r" "$strata" run \
+            "$here/bench/mpi_pieces.json" --set "source.file=$work/weak.nrrd" --size "$size" \
+            --distribute data --mpi-timeout 1200 -o "$work/weak$r" --stats "$work/weak$r.json" \
+            >"$work/weak$r.log" 2>&1 || { cat "$work/weak$r.log"; exit 1; }
+        wall=$(echo "$(date +%s.%N) - $start" | bc)
+        python3 - "$work/weak$r.json" "$wall" "$r" "$wn" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1])); ranks = j["ranks"]; r = int(sys.argv[3]); wn = int(sys.argv[4])
+peaks = [x["peakResidentBytes"] for x in ranks]
+read = max(x["pieces"]["source"]["dimensions"][0] * x["pieces"]["source"]["dimensions"][1] *
+           x["pieces"]["source"]["dimensions"][2] for x in ranks)
+drawn = max(x["drawnTriangles"] for x in ranks)
+print(f"| {r} | {wn}x{wn}x{wn * r} | {float(sys.argv[2]):.1f} | {max(peaks) / 1e6:.0f} | "
+      f"{sum(peaks) / len(peaks) / 1e6:.0f} | {read} | {drawn} |")
+PY
+    done
+fi

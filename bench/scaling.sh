@@ -29,20 +29,7 @@ run() {  # LABEL ARGS... -> $work/LABEL.{json,time}
 }
 
 for n in ${VOLUMES:-256 512 1024 1536}; do
-    "${PYTHON:-/usr/bin/python3}" - "$work/ball_$n.nrrd" "$n" <<'PY'
-import sys
-import numpy as np
-path, n = sys.argv[1], int(sys.argv[2])
-with open(path, "wb") as f:
-    f.write(f"NRRD0004\ntype: uint8\ndimension: 3\nsizes: {n} {n} {n}\nencoding: raw\n"
-            f"spacings: {1.0 / n} {1.0 / n} {1.0 / n}\n\n".encode())
-    c = (np.arange(n) + 0.5) / n * 2.0 - 1.0
-    x, y = np.meshgrid(c, c, indexing="xy")
-    for z in c:  # a slice at a time: the 1536^3 file is 3.6 GB
-        r = np.sqrt(x * x + y * y + z * z)
-        v = np.where(r < 1.0, 127.5 * (1.0 + np.cos(8.0 * np.pi * r)), 0.0)
-        f.write(v.astype(np.uint8).tobytes())
-PY
+    "${PYTHON:-/usr/bin/python3}" "$here/bench/ball_nrrd.py" "$work/ball_$n.nrrd" "$n"
     run "volume_$n" "$here/bench/scaling_volume.json" --set "source.file=$work/ball_$n.nrrd"
     rm -f "$work/ball_$n.nrrd"
 done

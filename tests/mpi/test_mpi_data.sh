@@ -118,22 +118,9 @@ print(f"{sys.argv[1]}: pieces on {n} ranks; compositing sent {sent / raw:.3f} of
 PY
 }
 
-# ball FILE N: a uint8 NRRD of N^3 voxels, concentric shells (bench/mpi_pieces.sh's).
+# ball FILE N: a uint8 NRRD of N^3 voxels, concentric shells (bench/ball_nrrd.py).
 ball() {
-    /usr/bin/python3 - "$1" "$2" <<'PY'
-import sys
-import numpy as np
-path, n = sys.argv[1], int(sys.argv[2])
-with open(path, "wb") as f:
-    f.write(f"NRRD0004\ntype: uint8\ndimension: 3\nsizes: {n} {n} {n}\nencoding: raw\n"
-            f"spacings: {1.0 / n} {1.0 / n} {1.0 / n}\n\n".encode())
-    c = (np.arange(n) + 0.5) / n * 2.0 - 1.0
-    x, y = np.meshgrid(c, c, indexing="xy")
-    for z in c:
-        r = np.sqrt(x * x + y * y + z * z)
-        v = np.where(r < 1.0, 127.5 * (1.0 + np.cos(8.0 * np.pi * r)), 0.0)
-        f.write(v.astype(np.uint8).tobytes())
-PY
+    /usr/bin/python3 "$source_dir/bench/ball_nrrd.py" "$1" "$2"
 }
 
 shells=("$source_dir/tests/mpi/shells.json")
