@@ -150,51 +150,66 @@ Json boundsJson(const Bounds& b) {
     return {{b.min.x, b.min.y, b.min.z}, {b.max.x, b.max.y, b.max.z}};
 }
 
-// Every rank's boxes merged box by box: rank 0 receives every rank's, extends its own by them
-// and sends the result back, so that all ranks hold the same boxes. Empty boxes merge as none.
-void mergeBoundsAcrossRanks(MpiJob* job, std::vector<Bounds>& boxes) {
-    if (!job || job->size() == 1 || boxes.empty())
+// Every rank's values reduced element by element (the maximum, or the sum in rank order):
+// rank 0 receives every rank's, reduces them and sends the result back, so that all ranks hold
+// the same values. Bounded by the job's timeout, as every wait.
+void reduceAcrossRanks(MpiJob* job, std::vector<double>& values, bool maximum, int tag,
+                       const std::string& what) {
+    if (!job || job->size() == 1 || values.empty())
         return;
-    const std::size_t n = boxes.size() * 6;
-    auto pack = [&] {
-        std::vector<double> v;
-        for (const Bounds& b : boxes)
-            v.insert(v.end(), {b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z});
-        return v;
-    };
-    const int tag = MpiJob::kFirstExchangeTag + 90;
-    std::vector<double> mine = pack();
+    const std::size_t bytes = values.size() * sizeof(double);
     if (job->rank() == 0) {
         std::vector<std::vector<double>> theirs(std::size_t(job->size() - 1),
-                                                std::vector<double>(n));
+                                                std::vector<double>(values.size()));
         std::vector<Transfer> receives;
         for (int r = 1; r < job->size(); ++r)
-            receives.push_back({r, tag, theirs[std::size_t(r - 1)].data(), n * sizeof(double)});
-        job->exchange({}, receives, "merging the scene's bounds");
+            receives.push_back({r, tag, theirs[std::size_t(r - 1)].data(), bytes});
+        job->exchange({}, receives, "gathering " + what);
         for (const auto& t : theirs) {
-            for (std::size_t i = 0; i < boxes.size(); ++i) {
-                Bounds b;
-                b.min = {t[i * 6], t[i * 6 + 1], t[i * 6 + 2]};
-                b.max = {t[i * 6 + 3], t[i * 6 + 4], t[i * 6 + 5]};
-                boxes[i].extend(b);
-            }
+            for (std::size_t i = 0; i < values.size(); ++i)
+                values[i] = maximum ? std::max(values[i], t[i]) : values[i] + t[i];
         }
-        mine = pack();
         std::vector<Transfer> sends;
         for (int r = 1; r < job->size(); ++r)
-            sends.push_back({r, tag + 1, mine.data(), n * sizeof(double)});
-        job->exchange(sends, {}, "sending the scene's bounds");
+            sends.push_back({r, tag + 1, values.data(), bytes});
+        job->exchange(sends, {}, "sending " + what);
     } else {
-        job->exchange({{0, tag, mine.data(), n * sizeof(double)}}, {},
-                      "sending this brick's bounds to rank 0");
-        job->exchange({}, {{0, tag + 1, mine.data(), n * sizeof(double)}},
-                      "receiving the scene's bounds");
-        for (std::size_t i = 0; i < boxes.size(); ++i) {
-            boxes[i].min = {mine[i * 6], mine[i * 6 + 1], mine[i * 6 + 2]};
-            boxes[i].max = {mine[i * 6 + 3], mine[i * 6 + 4], mine[i * 6 + 5]};
-        }
+        job->exchange({{0, tag, values.data(), bytes}}, {}, "sending " + what + " to rank 0");
+        job->exchange({}, {{0, tag + 1, values.data(), bytes}}, "receiving " + what);
     }
 }
+
+// Every rank's boxes merged box by box (maxima of the maxima and of the negated minima), so
+// that all ranks hold the same boxes. Empty boxes merge as none.
+void mergeBoundsAcrossRanks(MpiJob* job, std::vector<Bounds>& boxes) {
+    std::vector<double> v;
+    for (const Bounds& b : boxes)
+        v.insert(v.end(), {-b.min.x, -b.min.y, -b.min.z, b.max.x, b.max.y, b.max.z});
+    reduceAcrossRanks(job, v, true, MpiJob::kFirstExchangeTag + 90, "the scene's bounds");
+    for (std::size_t i = 0; i < boxes.size(); ++i) {
+        boxes[i].min = {-v[i * 6], -v[i * 6 + 1], -v[i * 6 + 2]};
+        boxes[i].max = {v[i * 6 + 3], v[i * 6 + 4], v[i * 6 + 5]};
+    }
+}
+
+// What the ranks agree on for the piece processors (data/roles.h).
+class RankAgreement : public PieceAgreement {
+public:
+    RankAgreement(MpiJob* job) : job_(job) {}
+    void setBrick(const Bounds& brick) { brick_ = brick; }
+    const Bounds& brick() const override { return brick_; }
+    void maxima(std::vector<double>& values) override {
+        reduceAcrossRanks(job_, values, true, MpiJob::kFirstExchangeTag + 94,
+                          "a whole-data maximum");
+    }
+    void sums(std::vector<double>& values) override {
+        reduceAcrossRanks(job_, values, false, MpiJob::kFirstExchangeTag + 96, "a whole-data sum");
+    }
+
+private:
+    MpiJob* job_;
+    Bounds brick_;
+};
 
 }  // namespace
 
@@ -219,6 +234,7 @@ struct DataParallelRun::Impl {
     std::string gridKey;  // the grids' geometry the split was made for
     double finestVoxel = 1.0;
     Json pieceFigures = Json::object();
+    std::unique_ptr<RankAgreement> agreement;
     // The split, kept while the inputs stay the same objects (held, so that a new object
     // cannot take an old one's address).
     std::vector<std::shared_ptr<const void>> splitInputs;
@@ -339,10 +355,14 @@ struct DataParallelRun::Impl {
             }
             grow[i] = g;
         }
+        if (!agreement)
+            agreement = std::make_unique<RankAgreement>(job);
+        agreement->setBrick(brick);
         for (std::size_t i = 0; i < pieces.size(); ++i) {
             Bounds region = brick;
             region.min -= glm::dvec3(grow[i]);
             region.max += glm::dvec3(grow[i]);
+            pieces[i]->setAgreement(agreement.get());
             pieces[i]->setRegion(region);
         }
     }
@@ -543,8 +563,10 @@ DataParallelRun::~DataParallelRun() {
     // The network may render on after this run (nothing does today): as one process again.
     for (BrickCompositorRole* r : impl_->renderers)
         r->setSubsampleOutput(false);
-    for (PieceRole* p : impl_->pieces)
+    for (PieceRole* p : impl_->pieces) {
         p->setRegion(std::nullopt);
+        p->setAgreement(nullptr);
+    }
     for (ViewRole* v : impl_->views)
         v->setSceneBounds(std::nullopt);
 }

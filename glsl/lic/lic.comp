@@ -27,8 +27,10 @@ layout(binding = STRATA_IMAGE_LIC_OUTPUT, rgba32f) uniform writeonly image3D out
 uniform ivec3 vectorDims;
 uniform ivec3 noiseDims;
 uniform ivec3 outputDims;
-uniform vec3 outputToVector;  // vector index = output index * outputToVector + outputOffset
+uniform vec3 outputToVector;  // whole vector index = whole output index * outputToVector + outputOffset
 uniform vec3 outputOffset;
+uniform vec3 outputBase;      // a piece's (data-parallel) first output and vector voxels in the
+uniform vec3 vectorBase;      // whole grids; zero for whole volumes
 uniform vec3 vectorToUnit;    // normalised box = vector index * vectorToUnit + unitOffset
 uniform vec3 unitOffset;
 uniform float stepLength;     // index units: the step over LicMetricFrame::stepScale
@@ -79,7 +81,7 @@ vec3 vectorAt(vec3 pIndex) {
 }
 
 float noiseAt(vec3 pVector) {
-    vec3 u = pVector * vectorToUnit + unitOffset;
+    vec3 u = (pVector + vectorBase) * vectorToUnit + unitOffset;
     vec3 last = vec3(noiseDims - 1);
     vec3 q = clamp(u * last, vec3(0.0), last);
     ivec3 a, b;
@@ -145,7 +147,8 @@ void main() {
     ivec3 o = ivec3(gl_GlobalInvocationID);
     if (any(greaterThanEqual(o, outputDims))) return;
     // The last output voxel must land on the last vector voxel, not an ulp outside it.
-    vec3 p = min(vec3(o) * outputToVector + outputOffset, vec3(vectorDims - 1));
+    vec3 p = min((vec3(o) + outputBase) * outputToVector + outputOffset - vectorBase,
+                 vec3(vectorDims - 1));
 
     vec3 w = vectorAt(p);
     float scaledSpeed = length(scaledToWorld * w);

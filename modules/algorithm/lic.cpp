@@ -67,39 +67,65 @@ double licKernelWeight(LicKernel kernel, int s, int steps) {
     return 0.5 * (1.0 + std::cos(std::numbers::pi * s / (steps + 1)));
 }
 
-VectorField::VectorField(const Volume& vectors, const std::string& who)
-    : dims_(vectors.dimensions) {
+namespace {
+
+void checkVectors(const Volume& vectors, const std::string& who) {
     if (vectors.components != 3) {
         throw Error(who + ": vectors '" + vectors.fieldName + "' has " +
                     std::to_string(vectors.components) + " components, expected 3");
     }
     vectors.validate(who);
+}
+
+// Voxel (x, y, z)'s world vector, non-finite ones as zero (no flow).
+glm::dvec3 finiteVector(const Volume& vectors, int x, int y, int z) {
+    const glm::dvec3 v(vectors.value(x, y, z, 0), vectors.value(x, y, z, 1),
+                       vectors.value(x, y, z, 2));
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z) ? v : glm::dvec3(0.0);
+}
+
+}  // namespace
+
+VectorField::TopSpeeds VectorField::topSpeeds(const Volume& vectors, const std::string& who) {
+    checkVectors(vectors, who);
+    const glm::dmat3 worldToIndex = glm::inverse(glm::dmat3(vectors.indexToWorld()));
+    TopSpeeds tops;
+    const glm::ivec3 d = vectors.dimensions;
+    for (int k = 0; k < d.z; ++k) {
+        for (int y = 0; y < d.y; ++y) {
+            for (int x = 0; x < d.x; ++x) {
+                const glm::dvec3 v = finiteVector(vectors, x, y, k);
+                tops.world = std::max(tops.world, safeLength(v));
+                tops.index = std::max(tops.index, safeLength(worldToIndex * v));
+            }
+        }
+    }
+    return tops;
+}
+
+VectorField::VectorField(const Volume& vectors, const std::string& who)
+    : VectorField(vectors, topSpeeds(vectors, who), who) {}
+
+VectorField::VectorField(const Volume& vectors, const TopSpeeds& tops, const std::string& who)
+    : dims_(vectors.dimensions) {
+    checkVectors(vectors, who);
     indexToWorld_ = vectors.indexToWorld();
     worldToIndex_ = glm::inverse(indexToWorld_);
     const glm::dmat3 indexToWorld = glm::dmat3(vectors.indexToWorld());
     const glm::dmat3 worldToIndex = glm::inverse(indexToWorld);
-    const std::size_t n = vectors.voxelCount();
-    scaled_.resize(n);
-    double topIndexSpeed = 0;
+    scaled_.resize(vectors.voxelCount());
     for (int k = 0, i = 0; k < dims_.z; ++k) {
         for (int y = 0; y < dims_.y; ++y) {
-            for (int x = 0; x < dims_.x; ++x, ++i) {
-                glm::dvec3 v(vectors.value(x, y, k, 0), vectors.value(x, y, k, 1),
-                             vectors.value(x, y, k, 2));
-                if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z)) {
-                    v = glm::dvec3(0.0);
-                }
-                topSpeed_ = std::max(topSpeed_, safeLength(v));
-                const glm::dvec3 w = worldToIndex * v;
-                topIndexSpeed = std::max(topIndexSpeed, safeLength(w));
-                scaled_[static_cast<std::size_t>(i)] = w;
-            }
+            for (int x = 0; x < dims_.x; ++x, ++i)
+                scaled_[static_cast<std::size_t>(i)] =
+                    worldToIndex * finiteVector(vectors, x, y, k);
         }
     }
-    if (topIndexSpeed > 0) {
+    topSpeed_ = tops.world;
+    if (tops.index > 0) {
         for (glm::dvec3& w : scaled_)
-            w /= topIndexSpeed;
-        indexPerWorldSpeed_ = topIndexSpeed / topSpeed_;
+            w /= tops.index;
+        indexPerWorldSpeed_ = tops.index / topSpeed_;
         scaledToWorld_ = indexToWorld * indexPerWorldSpeed_;
     }
 }
@@ -324,42 +350,50 @@ std::vector<LicRawVoxel> licRawReference(const Volume& vectors, const Volume& no
 
 LicContrastStatistics licApplyContrast(const std::vector<LicRawVoxel>& raw, double noiseMean,
                                        const LicParameters& params, std::vector<float>& out) {
-    out.resize(raw.size() * 2);
     LicContrastStatistics stats;
+    if (params.contrast == LicContrast::Normalize) {
+        // Two passes (mean, then squared deviations): no cancellation for z far from 0.
+        double sum = 0;
+        for (const LicRawVoxel& r : raw) {
+            if (r.filled > 0) {
+                sum += licContrastZ(r, noiseMean);
+                ++stats.voxels;
+            }
+        }
+        if (stats.voxels > 0) {
+            stats.mean = sum / static_cast<double>(stats.voxels);
+            double squares = 0;
+            for (const LicRawVoxel& r : raw) {
+                if (r.filled > 0)
+                    squares += (licContrastZ(r, noiseMean) - stats.mean) *
+                               (licContrastZ(r, noiseMean) - stats.mean);
+            }
+            stats.deviation = std::sqrt(squares / static_cast<double>(stats.voxels));
+        }
+    }
+    licApplyContrastWith(raw, noiseMean, params, stats, out);
+    return stats;
+}
+
+void licApplyContrastWith(const std::vector<LicRawVoxel>& raw, double noiseMean,
+                          const LicParameters& params, LicContrastStatistics& stats,
+                          std::vector<float>& out) {
+    out.resize(raw.size() * 2);
     for (std::size_t i = 0; i < raw.size(); ++i) {
         out[2 * i] = raw[i].intensity;
         out[2 * i + 1] = raw[i].speed;
     }
-    if (params.contrast == LicContrast::None)
-        return stats;
-    const auto z = [&](const LicRawVoxel& r) { return (r.intensity - noiseMean) * r.gain; };
-    // Two passes (mean, then squared deviations): no cancellation for z far from 0.
-    double sum = 0;
-    for (const LicRawVoxel& r : raw) {
-        if (r.filled > 0) {
-            sum += z(r);
-            ++stats.voxels;
-        }
-    }
-    if (stats.voxels == 0)
-        return stats;
-    stats.mean = sum / static_cast<double>(stats.voxels);
-    double squares = 0;
-    for (const LicRawVoxel& r : raw) {
-        if (r.filled > 0)
-            squares += (z(r) - stats.mean) * (z(r) - stats.mean);
-    }
-    stats.deviation = std::sqrt(squares / static_cast<double>(stats.voxels));
+    if (params.contrast == LicContrast::None || stats.voxels == 0)
+        return;
     const double scale = stats.deviation > 0 ? params.contrastDeviation / stats.deviation : 0.0;
     for (std::size_t i = 0; i < raw.size(); ++i) {
         if (!(raw[i].filled > 0))
             continue;
-        const double v = 0.5 + (z(raw[i]) - stats.mean) * scale;
+        const double v = 0.5 + (licContrastZ(raw[i], noiseMean) - stats.mean) * scale;
         if (v < 0 || v > 1)
             ++stats.clamped;
         out[2 * i] = static_cast<float>(std::clamp(v, 0.0, 1.0));
     }
-    return stats;
 }
 
 std::shared_ptr<Volume> licVolumeReference(const Volume& vectors, const Volume& noise,

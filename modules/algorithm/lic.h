@@ -82,6 +82,14 @@ class VectorField {
 public:
     // Throws Error "<who>: vectors '<field>' has N components, expected 3" and the like.
     explicit VectorField(const Volume& vectors, const std::string& who = "VectorField");
+    // The largest finite |v_world| and |v_index| of a vector volume (what the field scales by).
+    struct TopSpeeds {
+        double world = 0, index = 0;
+    };
+    static TopSpeeds topSpeeds(const Volume& vectors, const std::string& who = "VectorField");
+    // Scaled by given top speeds instead of its own: a data-parallel rank's piece of a field
+    // scaled as the whole field is (the maxima over every rank's piece).
+    VectorField(const Volume& vectors, const TopSpeeds& tops, const std::string& who);
 
     glm::ivec3 dimensions() const { return dims_; }
     // Largest finite |v_world| (data units); 0 for a field without flow.
@@ -198,6 +206,15 @@ struct LicContrastStatistics {
 // stay 0. Returns the statistics (computed in double).
 LicContrastStatistics licApplyContrast(const std::vector<LicRawVoxel>& raw, double noiseMean,
                                        const LicParameters& params, std::vector<float>& out);
+// What Normalize standardises, for a filled voxel: (intensity - noiseMean) * gain.
+inline double licContrastZ(const LicRawVoxel& r, double noiseMean) {
+    return (r.intensity - noiseMean) * r.gain;
+}
+// The contrast step with given statistics (stats.mean and stats.deviation of z: a data-parallel
+// run's, summed over every rank's piece); counts the clamped values into stats.clamped.
+void licApplyContrastWith(const std::vector<LicRawVoxel>& raw, double noiseMean,
+                          const LicParameters& params, LicContrastStatistics& stats,
+                          std::vector<float>& out);
 
 // The raw per-voxel values on the CPU (the GPU shader's output, in double then rounded).
 std::vector<LicRawVoxel> licRawReference(const Volume& vectors, const Volume& noise,

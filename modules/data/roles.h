@@ -45,6 +45,20 @@ public:
     virtual void setSceneBounds(const std::optional<Bounds>& /*bounds*/) {}
 };
 
+// What the ranks of a data-parallel run agree on for a processor that computes its piece but
+// needs a figure of the whole data (LicVolume's top speed and contrast statistics): maxima and
+// sums over every rank, and this rank's brick (the half-open box whose voxels are its own, so
+// that a sum counts every voxel once). Every rank makes the same calls in the same order (the
+// same processors run on every rank in the same frames); each call waits for all ranks,
+// bounded by the job's timeout. Without other ranks (one process) the values stay as they are.
+class PieceAgreement {
+public:
+    virtual ~PieceAgreement() = default;
+    virtual const Bounds& brick() const = 0;
+    virtual void maxima(std::vector<double>& values) = 0;
+    virtual void sums(std::vector<double>& values) = 0;
+};
+
 // Computes its output for part of the data, so that a data-parallel rank (`strata run
 // --distribute data`) reads, filters and holds only what its brick needs. Before the inputs
 // run, the run gives every processor with this role the world box its output must cover: the
@@ -52,8 +66,8 @@ public:
 // output (inputReach). A source then reads only the voxels that box needs (and says whether it
 // could read them alone, or had to read the whole file and crop). The run uses the role only
 // where every processor reading the output has it too, or is the view or the renderer; a
-// processor without it (StreamTubes, LicVolume, a writer) gets whole inputs, and so does every
-// processor before it.
+// processor without it (StreamTubes, ChargeVolume, a writer) gets whole inputs, and so does
+// every processor before it.
 class PieceRole {
 public:
     virtual ~PieceRole() = default;
@@ -64,6 +78,8 @@ public:
     // The world box its output must cover; nullopt: all of it (one process). A change makes
     // the processor run again.
     virtual void setRegion(const std::optional<Bounds>& /*region*/) {}
+    // How the ranks agree on whole-data figures (null: one process); set with the region.
+    virtual void setAgreement(PieceAgreement* /*agreement*/) {}
     // A source: the whole data's grid (geometry, format and components; no voxels), read from
     // the file's header where it can be, for the split into bricks before anything is read.
     // Null for a processor that is not a source.

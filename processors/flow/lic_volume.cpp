@@ -181,17 +181,22 @@ gl::Texture3D noiseTexture(const Volume& noise, double& mean) {
 }
 
 // The shader's uniforms: the same mappings as the reference (lic.h), output -> vector index ->
-// normalised box, and the integration's steps in the metric's frame.
+// normalised box, and the integration's steps in the metric's frame. The mappings are the
+// whole grids' (wholeVectorDims, wholeOutDims); a piece's textures start at vectorBase and its
+// output at outputBase of them (zero for whole volumes).
 void setLicUniforms(const gl::Program& program, const VectorField& field,
-                    const LicParameters& params, glm::ivec3 noiseDims, glm::ivec3 outDims) {
+                    const LicParameters& params, glm::ivec3 noiseDims, glm::ivec3 outDims,
+                    glm::ivec3 wholeVectorDims, glm::ivec3 wholeOutDims, glm::ivec3 outputBase,
+                    glm::ivec3 vectorBase) {
     const glm::ivec3 vectorDims = field.dimensions();
     glm::vec3 outputToVector, outputOffset, vectorToUnit, unitOffset;
     for (int a = 0; a < 3; ++a) {
-        const double last = vectorDims[a] - 1;
-        outputToVector[a] = outDims[a] > 1 ? static_cast<float>(last / (outDims[a] - 1)) : 0.0f;
-        outputOffset[a] = outDims[a] > 1 ? 0.0f : static_cast<float>(0.5 * last);
-        vectorToUnit[a] = vectorDims[a] > 1 ? static_cast<float>(1.0 / last) : 0.0f;
-        unitOffset[a] = vectorDims[a] > 1 ? 0.0f : 0.5f;
+        const double last = wholeVectorDims[a] - 1;
+        const int outs = wholeOutDims[a];
+        outputToVector[a] = outs > 1 ? static_cast<float>(last / (outs - 1)) : 0.0f;
+        outputOffset[a] = outs > 1 ? 0.0f : static_cast<float>(0.5 * last);
+        vectorToUnit[a] = wholeVectorDims[a] > 1 ? static_cast<float>(1.0 / last) : 0.0f;
+        unitOffset[a] = wholeVectorDims[a] > 1 ? 0.0f : 0.5f;
     }
     const double topSpeed = field.topSpeed();
     const double stall =
@@ -200,6 +205,8 @@ void setLicUniforms(const gl::Program& program, const VectorField& field,
     program.set("vectorDims", vectorDims);
     program.set("noiseDims", noiseDims);
     program.set("outputDims", outDims);
+    program.set("outputBase", glm::vec3(outputBase));
+    program.set("vectorBase", glm::vec3(vectorBase));
     program.set("outputToVector", outputToVector);
     program.set("outputOffset", outputOffset);
     program.set("vectorToUnit", vectorToUnit);
@@ -212,6 +219,50 @@ void setLicUniforms(const gl::Program& program, const VectorField& field,
     program.set("unnormalizedScale", static_cast<float>(metric.unnormalizedScale));
     program.set("stallSpeed", static_cast<float>(std::min(stall, static_cast<double>(FLT_MAX))));
     program.set("topSpeed", static_cast<float>(std::min(topSpeed, static_cast<double>(FLT_MAX))));
+}
+
+// Normalize's statistics over the whole output on a data-parallel rank: the sums over the
+// filled voxels inside its brick (every voxel of the whole grid is in exactly one brick), added
+// up over the ranks, in the same two passes as licApplyContrast.
+LicContrastStatistics distributedContrast(const std::vector<LicRawVoxel>& raw, const Volume& out,
+                                          double noiseMean, PieceAgreement& agreement) {
+    const Bounds& brick = agreement.brick();
+    const glm::dmat4 toWorld = out.indexToWorld();
+    std::vector<char> mine(raw.size(), 0);
+    const glm::ivec3 d = out.dimensions;
+    for (int z = 0, i = 0; z < d.z; ++z) {
+        for (int y = 0; y < d.y; ++y) {
+            for (int x = 0; x < d.x; ++x, ++i) {
+                const glm::dvec3 p(toWorld * glm::dvec4(x, y, z, 1.0));
+                mine[std::size_t(i)] = raw[std::size_t(i)].filled > 0 &&
+                                       glm::all(glm::greaterThanEqual(p, brick.min)) &&
+                                       glm::all(glm::lessThan(p, brick.max));
+            }
+        }
+    }
+    std::vector<double> first{0.0, 0.0};
+    for (std::size_t i = 0; i < raw.size(); ++i) {
+        if (mine[i]) {
+            first[0] += 1.0;
+            first[1] += licContrastZ(raw[i], noiseMean);
+        }
+    }
+    agreement.sums(first);
+    LicContrastStatistics stats;
+    stats.voxels = std::size_t(first[0]);
+    if (stats.voxels == 0)
+        return stats;
+    stats.mean = first[1] / first[0];
+    std::vector<double> second{0.0};
+    for (std::size_t i = 0; i < raw.size(); ++i) {
+        if (mine[i]) {
+            const double dz = licContrastZ(raw[i], noiseMean) - stats.mean;
+            second[0] += dz * dz;
+        }
+    }
+    agreement.sums(second);
+    stats.deviation = std::sqrt(second[0] / first[0]);
+    return stats;
 }
 
 }  // namespace
@@ -249,21 +300,83 @@ LicParameters LicVolume::parameters() const {
     return params;
 }
 
+double LicVolume::inputReach(double voxel) const {
+    // The streamline's length each way, and two vector voxels for the last step's cell and its
+    // rounding; with units voxels the steps are vector voxels, taken as `voxel` long.
+    const LicParameters params = parameters();
+    const double length = params.metric == LicMetric::World
+                              ? params.steps * params.stepLength
+                              : params.steps * params.stepLength * voxel;
+    return length + 2.0 * voxel;
+}
+
+void LicVolume::setRegion(const std::optional<Bounds>& region) {
+    const bool same = region.has_value() == region_.has_value() &&
+                      (!region || (region->min == region_->min && region->max == region_->max));
+    if (same)
+        return;
+    region_ = region;
+    invalidate(InvalidationLevel::Output);
+}
+
 void LicVolume::process() {
     gl::Context::shared().makeCurrent();
     const auto start = std::chrono::steady_clock::now();
     const auto vectorVolume = vectors_.getData();
     const auto noiseVolume = noise_.getData();
+    // A data-parallel rank: the field scaled by the whole field's top speeds (the ranks'
+    // maxima) and the output voxels of the whole output grid that its region needs. Every rank
+    // with a region makes the same agreement calls, also one whose piece is the whole grid.
+    const bool distributed = region_ && agreement_;
+    VectorField::TopSpeeds tops = VectorField::topSpeeds(*vectorVolume, "LicVolume");
+    if (distributed) {
+        std::vector<double> m{tops.world, tops.index};
+        agreement_->maxima(m);
+        tops = {m[0], m[1]};
+    }
     // The reference's field does the checks, the NaN handling and the scaling; the GPU gets
     // exactly its scaled vectors.
-    const VectorField field(*vectorVolume, "LicVolume");
+    const VectorField field(*vectorVolume, tops, "LicVolume");
     if (noiseVolume->components != 1) {
         throw Error("LicVolume: noise '" + noiseVolume->fieldName + "' has " +
                     std::to_string(noiseVolume->components) + " components, expected 1");
     }
     noiseVolume->validate("LicVolume");
     const LicParameters params = parameters();
-    const glm::ivec3 outDims = licOutputDimensions(field.dimensions(), scale_.get());
+    // The whole vector grid this volume is (a piece of), and the whole output grid.
+    Volume wholeVectors;
+    wholeVectors.dimensions = vectorVolume->dimensions;
+    wholeVectors.spacing = vectorVolume->spacing;
+    wholeVectors.orientation = vectorVolume->orientation;
+    wholeVectors.origin = vectorVolume->origin;
+    glm::ivec3 vectorBase(0);
+    if (vectorVolume->piece) {
+        wholeVectors.dimensions = vectorVolume->piece->wholeDimensions;
+        wholeVectors.origin = vectorVolume->piece->wholeOrigin;
+        vectorBase = vectorVolume->piece->offset;
+    }
+    const glm::ivec3 wholeOut = licOutputDimensions(wholeVectors.dimensions, scale_.get());
+    const Volume outFrame = licOutputFrame(wholeVectors, wholeOut);
+    VoxelBox outBox{glm::ivec3(0), wholeOut - 1};
+    if (distributed) {
+        outBox = outFrame.voxelsCovering(*region_, 1);
+        // Only output voxels whose vector position lies in the piece.
+        for (int a = 0; a < 3; ++a) {
+            if (wholeOut[a] > 1 && wholeVectors.dimensions[a] > 1) {
+                const double perVector =
+                    double(wholeOut[a] - 1) / double(wholeVectors.dimensions[a] - 1);
+                const int lo = int(std::ceil(vectorBase[a] * perVector - 1e-9));
+                const int hi = int(std::floor(
+                    (vectorBase[a] + vectorVolume->dimensions[a] - 1) * perVector + 1e-9));
+                outBox.lo[a] = std::max(outBox.lo[a], lo);
+                outBox.hi[a] = std::min(outBox.hi[a], hi);
+            }
+            // At least one voxel where the region misses the grid.
+            outBox.lo[a] = std::clamp(outBox.lo[a], 0, wholeOut[a] - 1);
+            outBox.hi[a] = std::clamp(outBox.hi[a], outBox.lo[a], wholeOut[a] - 1);
+        }
+    }
+    const glm::ivec3 outDims = outBox.size();
     checkTextureSizes(field.dimensions(), noiseVolume->dimensions, outDims);
 
     const gl::Texture3D vectors = vectorTexture(field);
@@ -273,7 +386,8 @@ void LicVolume::process() {
     vectors.bindTexture(STRATA_TEXTURE_LIC_VECTORS);
     noise.bindTexture(STRATA_TEXTURE_LIC_NOISE);
     outTexture.bindImage(STRATA_IMAGE_LIC_OUTPUT, GL_WRITE_ONLY);
-    setLicUniforms(program_, field, params, noiseVolume->dimensions, outDims);
+    setLicUniforms(program_, field, params, noiseVolume->dimensions, outDims,
+                   wholeVectors.dimensions, wholeOut, outBox.lo, vectorBase);
     // The result is read back right away, so waiting here costs nothing; it also makes the
     // timer meaningful on llvmpipe, which otherwise runs the dispatch after the query ends.
     const auto dispatchStart = std::chrono::steady_clock::now();
@@ -286,13 +400,21 @@ void LicVolume::process() {
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - dispatchStart)
             .count();
 
-    auto out = std::make_shared<Volume>(licOutputFrame(*vectorVolume, outDims));
+    auto out = std::make_shared<Volume>(distributed ? outFrame.pieceGrid(outBox)
+                                                    : licOutputFrame(*vectorVolume, outDims));
     const auto downloaded = outTexture.download<float>(GL_RGBA, GL_FLOAT);
     static_assert(sizeof(LicRawVoxel) == 4 * sizeof(float));
     std::vector<LicRawVoxel> raw(out->voxelCount());
     std::memcpy(raw.data(), downloaded.data(), raw.size() * sizeof(LicRawVoxel));
     std::vector<float> values;
-    const LicContrastStatistics contrast = licApplyContrast(raw, noiseMean, params, values);
+    LicContrastStatistics contrast;
+    if (!distributed) {
+        contrast = licApplyContrast(raw, noiseMean, params, values);
+    } else {
+        if (params.contrast == LicContrast::Normalize)
+            contrast = distributedContrast(raw, *out, noiseMean, *agreement_);
+        licApplyContrastWith(raw, noiseMean, params, contrast, values);
+    }
     out->bytes.resize(values.size() * sizeof(float));
     std::memcpy(out->bytes.data(), values.data(), out->bytes.size());
     out->updateStatistics();

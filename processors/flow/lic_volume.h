@@ -2,6 +2,7 @@
 
 #include "algorithm/lic.h"
 #include "core/processor.h"
+#include "data/roles.h"
 #include "gl/objects.h"
 #include "gl/shader.h"
 #include "gl/timer_query.h"
@@ -32,7 +33,13 @@ namespace strata {
 //
 // The result is cached like every processor output: it is recomputed only when the vectors,
 // the noise or a LIC property change, never for a camera or transfer-function change downstream.
-class LicVolume : public Processor {
+//
+// A data-parallel rank (PieceRole) computes only the output voxels its region needs, from its
+// piece of the vectors (the region grown by the streamline's length and two vector voxels) and
+// the whole noise; the top speed and the contrast statistics are the whole field's, agreed by
+// the ranks (PieceAgreement), and the output grid is the whole one's, so every rank's voxels
+// are those of one process (to the float rounding of the shifted indices).
+class LicVolume : public Processor, public PieceRole {
 public:
     explicit LicVolume(std::string identifier);
     ~LicVolume() override;
@@ -43,6 +50,11 @@ public:
     void process() override;
     void loaded(const Json& savedProperties) override;
     Json statistics() const override { return statistics_; }
+
+    Processor& processor() override { return *this; }
+    double inputReach(double voxel) const override;
+    void setRegion(const std::optional<Bounds>& region) override;
+    void setAgreement(PieceAgreement* agreement) override { agreement_ = agreement; }
 
 private:
     // The integration's parameters from the properties of the unit system in use; throws
@@ -65,6 +77,8 @@ private:
     VolumeInport noise_;
     VolumeOutport volume_;
 
+    std::optional<Bounds> region_;
+    PieceAgreement* agreement_ = nullptr;
     gl::Program program_;
     gl::TimerQuery timer_;
     Json statistics_ = Json::object();

@@ -105,9 +105,11 @@ NoiseVolume::Box NoiseVolume::noiseBox() const {
                         " apply without a 'box' input; the box is the input's");
         }
         const auto& box = box_.getData();
-        b.origin = box->origin;
+        // A piece of a volume stands for its whole grid (a data-parallel rank's).
+        const glm::ivec3 dims = box->piece ? box->piece->wholeDimensions : box->dimensions;
+        b.origin = box->piece ? box->piece->wholeOrigin : box->origin;
         b.orientation = box->orientation;
-        b.extent = box->spacing * glm::dvec3(glm::max(box->dimensions - 1, glm::ivec3(0)));
+        b.extent = box->spacing * glm::dvec3(glm::max(dims - 1, glm::ivec3(0)));
     }
     return b;
 }

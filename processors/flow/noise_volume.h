@@ -1,6 +1,7 @@
 #pragma once
 
 #include "core/processor.h"
+#include "data/roles.h"
 #include "ports/volume_port.h"
 
 namespace strata {
@@ -20,7 +21,10 @@ namespace strata {
 // dimensions or points without units load so). Properties of the other unit system must stay at
 // their defaults (an error names them). An optional Gaussian blur (`blur`, standard deviation
 // in noise voxels) softens either kind.
-class NoiseVolume : public Processor {
+//
+// A data-parallel rank (PieceRole) gets the whole noise: with a piece of a volume on `box` the
+// box is the whole grid's, so the noise is the same on every rank.
+class NoiseVolume : public Processor, public PieceRole {
 public:
     explicit NoiseVolume(std::string identifier);
 
@@ -29,6 +33,7 @@ public:
     void process() override;
     void loaded(const Json& savedProperties) override;
     Json statistics() const override;
+    Processor& processor() override { return *this; }
 
 private:
     // The box the noise fills: the input's world box (its frame, corner samples to corner

@@ -126,8 +126,10 @@ ball() {
 shells=("$source_dir/tests/mpi/shells.json")
 case $case_name in
 heart)
-    # The anatomy is read in pieces and its iso-surface computed per brick (the vessel); the
-    # flow is read whole, because LicVolume computes on whole inputs.
+    # Every input in pieces: the anatomy and its iso-surface (the vessel), the flow and its LIC
+    # (the top speed and the contrast statistics agreed by the ranks), the noise whole on every
+    # rank. Measured: 2 ranks at most 0.0051, 4 ranks 0.0072, 8 ranks 0.0085 (mean 5.6e-6,
+    # 1.1 % of the pixels above 1e-4), within the bounds above.
     ws=("$source_dir/workspaces/heart.json" --size 160x120 --set heart.format=exr)
     render one 0 "${ws[@]}"
     render n2 2 "${ws[@]}"
@@ -135,7 +137,7 @@ heart)
     render n8 8 "${ws[@]}"
     same heart.exr n2 n4 n8
     stats n4 4 "binary swap"
-    pieces n8 anatomy,vessel,vesselLook,licLook anatomy 8 0.25 cropped
+    pieces n8 anatomy,vessel,vesselLook,flow,noise,lic,licLook anatomy 8 0.25 cropped
     ;;
 pieces)
     # A uint8 NRRD ball read in pieces (row by row), its iso-surface per brick and a styled
