@@ -301,13 +301,14 @@ LicParameters LicVolume::parameters() const {
 }
 
 double LicVolume::inputReach(double voxel) const {
-    // The streamline's length each way, and two vector voxels for the last step's cell and its
-    // rounding; with units voxels the steps are vector voxels, taken as `voxel` long.
+    // The streamline's length each way, and two voxels for the last step's cell and its
+    // rounding. With units voxels the length is in vector voxels, whose size the run does not
+    // know before reading (`voxel` is the finest grid's): then the whole field, so that the
+    // result stays one process's.
     const LicParameters params = parameters();
-    const double length = params.metric == LicMetric::World
-                              ? params.steps * params.stepLength
-                              : params.steps * params.stepLength * voxel;
-    return length + 2.0 * voxel;
+    if (params.metric != LicMetric::World)
+        return 1e30;  // as far as the bricks' open faces: every region holds the whole grid
+    return params.steps * params.stepLength + 2.0 * voxel;
 }
 
 void LicVolume::setRegion(const std::optional<Bounds>& region) {
