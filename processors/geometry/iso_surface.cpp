@@ -179,10 +179,38 @@ void appendTriangles(const Ids* ids, vtkIdType triangles,
 
 // Flying edges' output (index space) into the world frame. This loop is all the processor adds
 // to the VTK call, so it reads VTK's arrays directly instead of through per-point virtual calls.
-// The index point of a vertex on the grid edge it lies on (the axis where p is not whole), from
-// the edge's two samples in double; p itself on a grid point or where no edge fits.
-glm::dvec3 edgePoint(vtkDataArray& samples, glm::ivec3 dims, glm::vec3 p, double iso) {
-    glm::dvec3 q(p);
+// The samples flying edges saw (the VTK image's array: 8-bit, 16-bit or float), read as
+// double without a virtual call per sample.
+class SampleReader {
+public:
+    explicit SampleReader(vtkDataArray& array) : array_(array), type_(array.GetDataType()) {
+        data_ = array.GetVoidPointer(0);
+    }
+    double operator()(std::size_t i) const {
+        switch (type_) {
+            case VTK_UNSIGNED_CHAR:
+                return static_cast<const unsigned char*>(data_)[i];
+            case VTK_UNSIGNED_SHORT:
+                return static_cast<const unsigned short*>(data_)[i];
+            case VTK_FLOAT:
+                return static_cast<const float*>(data_)[i];
+            default:
+                return array_.GetTuple1(vtkIdType(i));
+        }
+    }
+
+private:
+    vtkDataArray& array_;
+    int type_;
+    const void* data_;
+};
+
+// The whole grid's index point of a vertex on the grid edge it lies on (the axis where p, its
+// index in this volume, is not whole), from the edge's two samples in double: offset + i0 + t,
+// the integers added first so that a piece and the whole grid compute the same double; p
+// itself (moved by the offset) on a grid point or where no edge fits.
+glm::dvec3 edgePoint(const SampleReader& samples, glm::ivec3 dims, glm::ivec3 offset, glm::vec3 p,
+                     double iso) {
     int axis = -1, fractional = 0;
     for (int a = 0; a < 3; ++a) {
         if (p[a] != std::floor(p[a])) {
@@ -190,21 +218,26 @@ glm::dvec3 edgePoint(vtkDataArray& samples, glm::ivec3 dims, glm::vec3 p, double
             ++fractional;
         }
     }
-    if (fractional != 1)
+    glm::ivec3 i0(glm::floor(p)), i1 = i0;
+    if (fractional == 1)
+        i1[axis] += 1;
+    if (fractional != 1 || glm::any(glm::lessThan(i0, glm::ivec3(0))) ||
+        glm::any(glm::greaterThanEqual(i1, dims))) {
+        glm::dvec3 q(p);
+        for (int a = 0; a < 3; ++a)
+            q[a] = p[a] == std::floor(p[a]) ? double(i0[a] + offset[a]) : double(offset[a]) + p[a];
         return q;
-    glm::ivec3 i0(glm::floor(q)), i1 = i0;
-    i1[axis] += 1;
-    if (glm::any(glm::lessThan(i0, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(i1, dims)))
-        return q;
-    auto at = [&](glm::ivec3 i) {
-        return samples.GetTuple1(vtkIdType(
-            (std::size_t(i.z) * std::size_t(dims.y) + std::size_t(i.y)) * std::size_t(dims.x) +
-            std::size_t(i.x)));
+    }
+    auto index = [&](glm::ivec3 i) {
+        return (std::size_t(i.z) * std::size_t(dims.y) + std::size_t(i.y)) * std::size_t(dims.x) +
+               std::size_t(i.x);
     };
-    const double s0 = at(i0), s1 = at(i1);
-    if (!(s1 != s0))
-        return q;
-    q[axis] = double(i0[axis]) + std::clamp((iso - s0) / (s1 - s0), 0.0, 1.0);
+    const double s0 = samples(index(i0)), s1 = samples(index(i1));
+    glm::dvec3 q(i0 + offset);
+    if (s1 != s0)
+        q[axis] += std::clamp((iso - s0) / (s1 - s0), 0.0, 1.0);
+    else
+        q[axis] = double(offset[axis]) + p[axis];
     return q;
 }
 
@@ -235,15 +268,17 @@ Conversion convert(vtkPolyData& surface, vtkImageData& image, const Volume& volu
     const glm::dmat4 indexToWorld = volume.indexToWorld();
     const glm::dmat3 linear(indexToWorld);
     const glm::dvec3 origin(indexToWorld[3]);
-    // A piece of a larger grid (a data-parallel rank's): every vertex is placed again from its
-    // edge, t = (iso - s0) / (s1 - s0) in double from the two samples, at the whole grid's index
-    // offset + i + t, from the whole grid's origin. VTK computes i + t in float in the volume's
-    // own index, which rounds differently in a piece than in the whole grid, so two ranks'
-    // copies of a triangle near the face between their bricks would differ in the last bit and
-    // a fragment on the face could land in both bricks or neither (tested; measured: one pixel
-    // off by 0.17 in 160 000 on the 640^3 ball on 8 ranks). Placed so, the copies are equal.
-    const bool piece = volume.piece && volume.dimensions != volume.piece->wholeDimensions;
-    vtkDataArray* samples = piece ? image.GetPointData()->GetScalars() : nullptr;
+    // Every vertex is placed again from its edge: t = (iso - s0) / (s1 - s0) in double from the
+    // two samples, at the whole grid's index offset + i + t (a piece's offset; 0 for a whole
+    // volume), from the whole grid's origin. VTK computes i + t in float in the volume's own
+    // index, which rounds differently in a piece than in the whole grid, so a data-parallel
+    // rank's copy of a triangle near a brick face would differ in the last bit from its
+    // neighbour's and from one process's, and a fragment on the face could land in both bricks
+    // or neither, or a silhouette pixel flip (measured before: one pixel of 160 000 off by 0.17
+    // on the 640^3 ball). Placed so, pieces and the whole grid give the same vertices (tested).
+    const SampleReader samples(*image.GetPointData()->GetScalars());
+    const glm::ivec3 offset = volume.piece ? volume.piece->offset : glm::ivec3(0);
+    const glm::dvec3 wholeOrigin = volume.piece ? volume.piece->wholeOrigin : origin;
     // Normals transform with the inverse transpose of the linear part (non-uniform spacing).
     const glm::dmat3 normalMatrix = glm::transpose(glm::inverse(linear));
 
@@ -259,13 +294,10 @@ Conversion convert(vtkPolyData& surface, vtkImageData& image, const Volume& volu
     }
     // One thread: splitting this loop over std::threads was slower on two cores, where
     // VTK's TBB workers still spin after flying edges (measured in bench_flow).
-    // Axis-aligned with equal spacing (the common case): a scale and a shift, and normals keep
-    // their direction; in float, which is what the mesh stores anyway.
+    // Axis-aligned with equal spacing (the common case): normals keep their direction.
     const bool uniformScale = volume.orientation == glm::dmat3(1.0) &&
                               volume.spacing.x == volume.spacing.y &&
                               volume.spacing.y == volume.spacing.z;
-    const float scale = static_cast<float>(volume.spacing.x);
-    const glm::vec3 originF(origin);
     // Vertices exactly on a grid point (an iso value equal to the sample there) may come once
     // per cut edge; they are collected as (grid index, vertex) and merged below.
     std::vector<std::pair<std::size_t, unsigned>> onGrid;
@@ -277,17 +309,10 @@ Conversion convert(vtkPolyData& surface, vtkImageData& image, const Volume& volu
                 static_cast<std::size_t>(p.x);
             onGrid.emplace_back(key, static_cast<unsigned>(i));
         }
-        if (piece) {
-            const double iso =
-                scalars ? nearestIso(values, scalars->GetTuple1(vtkIdType(i))) : values.front();
-            const glm::dvec3 q = edgePoint(*samples, dims, p, iso);
-            mesh.positions.emplace_back(volume.piece->wholeOrigin +
-                                        linear * (glm::dvec3(volume.piece->offset) + q));
-        } else if (uniformScale) {
-            mesh.positions.push_back(originF + scale * p);
-        } else {
-            mesh.positions.emplace_back(origin + linear * glm::dvec3(p));
-        }
+        const double iso =
+            scalars ? nearestIso(values, scalars->GetTuple1(vtkIdType(i))) : values.front();
+        mesh.positions.emplace_back(wholeOrigin +
+                                    linear * edgePoint(samples, dims, offset, p, iso));
         if (normals) {
             const glm::vec3 nIndex(normals[3 * i], normals[3 * i + 1], normals[3 * i + 2]);
             const glm::vec3 world =

@@ -352,10 +352,11 @@ namespace {
 // reads them) give the same triangles wherever both hold every cell they need, to the last bit:
 // the vertices are placed from their edges in the whole grid's index space, so a triangle near
 // the face between two bricks is the same on both ranks and its fragments land in exactly one
-// brick. (VTK's own float positions differ between the two: the test fails without that.) The
-// data is 8-bit with many samples equal to the iso value (vertices on grid points, welded, and
-// degenerate triangles dropped), far from the grid's origin, where float positions are coarse;
-// the whole grid's surface has the same triangles there, within float rounding.
+// brick; the whole grid's surface has the same triangles there too, so pieces render what one
+// process renders. (VTK's own float positions differ between the three: the test fails
+// without that.) The data is 8-bit with many samples equal to the iso value (vertices on grid
+// points, welded, and degenerate triangles dropped), far from the grid's origin, where float
+// positions are coarse.
 TEST(IsoSurfaceProcessor, APieceGivesTheWholeSurfacesTrianglesInside) {
     const glm::ivec3 dims(660, 10, 12);
     auto whole = std::make_shared<Volume>();
@@ -408,8 +409,7 @@ TEST(IsoSurfaceProcessor, APieceGivesTheWholeSurfacesTrianglesInside) {
     const auto fromWhole = inside(c.extract(whole, 128.0));
     ASSERT_EQ(fromWhole.size(), fromLow.size());
     for (std::size_t i = 0; i < fromWhole.size(); ++i)
-        for (std::size_t k = 0; k < 9; ++k)
-            ASSERT_NEAR(fromWhole[i][k], fromLow[i][k], 2e-7) << "triangle " << i;
+        ASSERT_EQ(fromWhole[i], fromLow[i]) << "triangle " << i;
 }
 
 }  // namespace
