@@ -259,10 +259,6 @@ void compositeOver(const float* front, const float* back, float* out, std::size_
     }
 }
 
-bool isPowerOfTwo(int n) {
-    return n > 0 && (n & (n - 1)) == 0;
-}
-
 PixelRange directSendRange(int rank, int ranks, std::size_t pixels) {
     const std::size_t first = pixels * std::size_t(rank) / std::size_t(ranks);
     const std::size_t last = pixels * std::size_t(rank + 1) / std::size_t(ranks);

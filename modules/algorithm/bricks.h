@@ -103,7 +103,6 @@ struct PixelRange {
 };
 // Direct send: rank r owns the r-th of `ranks` nearly equal parts of the image.
 PixelRange directSendRange(int rank, int ranks, std::size_t pixels);
-bool isPowerOfTwo(int n);
 
 // Radix-k compositing (Peterka et al. 2009) in the rounds the k-d tree's shape allows: the
 // factors of the rank count are its odd part m (left out when 1) and then a 2 for every factor
