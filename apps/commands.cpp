@@ -16,6 +16,7 @@
 #include "core/error.h"
 #include "core/execution_plan.h"
 #include "core/install_paths.h"
+#include "core/limits.h"
 #include "core/network.h"
 #include "core/output_file.h"
 #include "core/processor_factory.h"
@@ -135,16 +136,6 @@ private:
     struct sigaction previous_ {};
     bool installed_ = false;
 };
-
-// Resident memory of this process (/proc/self/statm), for the per-frame statistics: a long
-// batch must not grow.
-std::uint64_t residentBytes() {
-    std::ifstream statm("/proc/self/statm");
-    std::uint64_t pages = 0, resident = 0;
-    if (!(statm >> pages >> resident))
-        return 0;
-    return resident * static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
-}
 
 // One line per frame into a pipe or file; a bar that redraws itself on a terminal.
 void showProgress(int done, int total, double milliseconds) {

@@ -6,9 +6,8 @@
 #include <limits>
 #include <numeric>
 
-#include <sys/resource.h>
-
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/network.h"
 #include "core/property.h"
 #include "core/strings.h"
@@ -719,6 +718,8 @@ RunStatistics DataParallelRun::renderFrame() {
     record.identifier = "distribute";
     record.type = "DataParallel";
     record.milliseconds = frameRenderMs + frameCompositeMs;
+    record.residentBytes = residentBytes();
+    record.peakResidentBytes = peakResidentBytes();
     record.statistics = {{"rank", m.rank},
                          {"renderMs", frameRenderMs},
                          {"compositeMs", frameCompositeMs},
@@ -776,10 +777,7 @@ Json DataParallelRun::statistics() const {
     j["compositeUncompressedBytes"] = m.compositeRawBytes;
     j["compositing"] = m.method;
     j["dataFrames"] = m.frames;
-    // The rank's peak resident memory so far (getrusage: kilobytes on Linux).
-    struct rusage usage {};
-    getrusage(RUSAGE_SELF, &usage);
-    j["peakResidentBytes"] = std::uint64_t(usage.ru_maxrss) * 1024u;
+    j["peakResidentBytes"] = peakResidentBytes();  // the rank's peak so far
     Json pieces = Json::array();
     for (PieceRole* p : m.pieces)
         pieces.push_back(p->processor().identifier());

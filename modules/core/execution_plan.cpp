@@ -5,6 +5,7 @@
 #include <chrono>
 
 #include "error.h"
+#include "limits.h"
 #include "network.h"
 
 namespace strata {
@@ -23,6 +24,8 @@ Json RunStatistics::toJson() const {
         p["id"] = record.identifier;
         p["type"] = record.type;
         p["milliseconds"] = record.milliseconds;
+        p["residentBytes"] = record.residentBytes;
+        p["peakResidentBytes"] = record.peakResidentBytes;
         if (!record.statistics.empty())
             p["statistics"] = record.statistics;
         processors.push_back(std::move(p));
@@ -116,8 +119,8 @@ RunStatistics ExecutionPlan::run(const RunControl& control) const {
                         processor->info().identifier + ") failed: " + e.what());
         }
         const double ms = std::chrono::duration<double, std::milli>(Clock::now() - before).count();
-        stats.ran.push_back(
-            {processor->identifier(), processor->info().identifier, ms, processor->statistics()});
+        stats.ran.push_back({processor->identifier(), processor->info().identifier, ms,
+                             residentBytes(), peakResidentBytes(), processor->statistics()});
         ran.push_back(processor);
     }
     // Read again at the end: a processor's work may go on inside a later one (a tiled frame's

@@ -17,6 +17,10 @@ struct ProcessorRunRecord {
     std::string identifier;
     std::string type;
     double milliseconds = 0;
+    // The process's resident memory after the processor ran and its peak so far: where the peak
+    // rises is the processor that raised it; what stays is what it holds.
+    std::uint64_t residentBytes = 0;
+    std::uint64_t peakResidentBytes = 0;
     Json statistics;  // the processor's own figures (Processor::statistics()), may be empty
 };
 

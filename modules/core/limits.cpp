@@ -1,5 +1,6 @@
 #include "limits.h"
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -8,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <iterator>
 
 namespace strata {
@@ -175,6 +177,22 @@ double lowerByEnvironment(double bytes, const char* variable, const std::string&
         throw Error(who + ": " + variable + " '" + value + "' is not a byte count (e.g. 512M, 4G)");
     }
     return std::min(bytes, double(*parsed));
+}
+
+std::uint64_t residentBytes() {
+    std::ifstream statm("/proc/self/statm");
+    std::uint64_t pages = 0, resident = 0;
+    if (!(statm >> pages >> resident))
+        return 0;
+    return resident * static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
+}
+
+std::uint64_t peakResidentBytes() {
+    struct rusage usage {};
+    if (getrusage(RUSAGE_SELF, &usage) != 0)
+        return residentBytes();
+    // Kilobytes on Linux; the kernel updates it lazily, so it can trail what is resident now.
+    return std::max(std::uint64_t(usage.ru_maxrss) * 1024u, residentBytes());
 }
 
 }  // namespace strata

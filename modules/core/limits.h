@@ -36,6 +36,12 @@ std::string formatBytes(std::uint64_t bytes);
 // "96", "999999", "4e15", "4.8e10": a claimed count in messages (exact below a million).
 std::string formatCount(std::uint64_t count);
 
+// This process's resident memory now (/proc/self/statm) and its peak so far (getrusage), in
+// bytes; 0 where the system does not say. For the statistics: what a frame, a processor and a
+// rank hold.
+std::uint64_t residentBytes();
+std::uint64_t peakResidentBytes();
+
 // a * b and a + b, or nullopt when the result does not fit in 64 bits.
 std::optional<std::uint64_t> checkedMultiply(std::uint64_t a, std::uint64_t b);
 std::optional<std::uint64_t> checkedAdd(std::uint64_t a, std::uint64_t b);

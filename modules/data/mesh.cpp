@@ -1,6 +1,7 @@
 #include "mesh.h"
 
 #include <string>
+#include <utility>
 
 #include "core/error.h"
 
@@ -36,20 +37,23 @@ void Mesh::validate(const std::string& who) const {
 }
 
 void Mesh::computeNormals() {
-    std::vector<glm::dvec3> sum(positions.size(), glm::dvec3(0.0));
-    for (const auto& t : triangles) {
-        const glm::dvec3 a(positions[t.x]), b(positions[t.y]), c(positions[t.z]);
+    // Read through const views: a copy's shared arrays stay shared (SharedVector).
+    const auto& at = std::as_const(positions);
+    std::vector<glm::dvec3> sum(at.size(), glm::dvec3(0.0));
+    for (const auto& t : std::as_const(triangles)) {
+        const glm::dvec3 a(at[t.x]), b(at[t.y]), c(at[t.z]);
         // The cross product's length is twice the area: larger triangles weigh more.
         const glm::dvec3 n = glm::cross(b - a, c - a);
         sum[t.x] += n;
         sum[t.y] += n;
         sum[t.z] += n;
     }
-    normals.resize(positions.size());
-    for (std::size_t i = 0; i < positions.size(); ++i) {
+    std::vector<glm::vec3> out(sum.size());
+    for (std::size_t i = 0; i < sum.size(); ++i) {
         const double len = glm::length(sum[i]);
-        normals[i] = len > 0 ? glm::vec3(sum[i] / len) : glm::vec3(0, 0, 1);
+        out[i] = len > 0 ? glm::vec3(sum[i] / len) : glm::vec3(0, 0, 1);
     }
+    normals = std::move(out);
 }
 
 }  // namespace strata

@@ -8,6 +8,8 @@
 #include <string_view>
 #include <vector>
 
+#include "shared_vector.h"
+
 namespace strata {
 
 struct Bounds {
@@ -34,11 +36,12 @@ struct Bounds {
 struct Mesh {
     static constexpr std::string_view kDataTypeName = "Mesh";
 
-    std::vector<glm::vec3> positions;
-    std::vector<glm::vec3> normals;     // same count as positions
-    std::vector<glm::vec4> colors;      // empty, or one per vertex
-    std::vector<float> scalars;         // empty, or one per vertex
-    std::vector<glm::uvec3> triangles;  // indices into positions
+    // Shared with copies until changed (SharedVector): a restyled copy holds no second mesh.
+    SharedVector<glm::vec3> positions;
+    SharedVector<glm::vec3> normals;     // same count as positions
+    SharedVector<glm::vec4> colors;      // empty, or one per vertex
+    SharedVector<float> scalars;         // empty, or one per vertex
+    SharedVector<glm::uvec3> triangles;  // indices into positions
 
     // Material: the colour used where there are no vertex colours, and the opacity of the
     // whole mesh. Opacity 1 makes the mesh opaque (depth pre-pass, never stored as fragments).

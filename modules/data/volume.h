@@ -49,8 +49,10 @@ struct Volume {
     glm::dvec3 spacing{1.0};
     glm::dvec3 origin{0.0};
     glm::dmat3 orientation{1.0};
-    std::vector<std::uint8_t> bytes;  // dimensions.x*y*z * components * voxelFormatBytes(format)
-    std::string fieldName;            // the array it was read from
+    // dimensions.x*y*z * components * voxelFormatBytes(format); shared with copies until changed
+    // (SharedVector), so a styled copy holds no second set of voxels.
+    SharedVector<std::uint8_t> bytes;
+    std::string fieldName;  // the array it was read from
 
     // Range of finite values over all components (vector volumes: of the magnitude instead).
     glm::dvec2 valueRange{0.0, 0.0};

@@ -66,7 +66,7 @@ MeshCache::Geometry& MeshCache::find(const std::shared_ptr<const Mesh>& mesh,
     if (!vertices.empty())
         g->vertices.allocate(vertices);
     if (!mesh->triangles.empty())
-        g->indices.allocate(mesh->triangles);
+        g->indices.allocate(mesh->triangles.vector());
     allocations.add(g->vertices.size() + g->indices.size());
     if (!mesh->triangles.empty()) {
         g->layout.setVertexBuffer(0, g->vertices, 0, sizeof(Vertex));
@@ -91,7 +91,7 @@ MeshCache::Draw MeshCache::get(const std::shared_ptr<const Mesh>& mesh, GpuAlloc
         if (hash != g.colorsHash) {
             const std::size_t bytes = mesh->colors.size() * sizeof(glm::vec4);
             if (g.colors.size() != bytes) {
-                g.colors.allocate(mesh->colors);
+                g.colors.allocate(mesh->colors.vector());
                 allocations.add(bytes);
             } else {
                 g.colors.upload(mesh->colors.data(), bytes);

@@ -42,7 +42,8 @@ MeshAppearance::MeshAppearance(std::string identifier)
 }
 
 void MeshAppearance::process() {
-    auto mesh = std::make_shared<Mesh>(*input_.getData());
+    const Mesh& in = *input_.getData();
+    auto mesh = std::make_shared<Mesh>(in);  // shares the input's arrays (SharedVector)
     mesh->color = glm::vec3(color_.get());
     mesh->opacity = static_cast<float>(opacity_.get());
     const ColorBy by = colorBy_.value();
@@ -59,10 +60,10 @@ void MeshAppearance::process() {
                 "MeshAppearance: colorBy is 'scalar' but the mesh has no scalar values "
                 "(set MeshSource.scalarField)");
         }
-        mesh->colors.resize(mesh->scalars.size());
-        for (std::size_t i = 0; i < mesh->scalars.size(); ++i) {
-            mesh->colors[i] = glm::vec4(glm::vec3(scalarMap_.get().sample(mesh->scalars[i])), 1.0f);
-        }
+        std::vector<glm::vec4> colors(in.scalars.size());
+        for (std::size_t i = 0; i < colors.size(); ++i)
+            colors[i] = glm::vec4(glm::vec3(scalarMap_.get().sample(in.scalars[i])), 1.0f);
+        mesh->colors = std::move(colors);
     }
     output_.setData(std::move(mesh));
 }

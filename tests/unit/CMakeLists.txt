@@ -10,6 +10,7 @@ add_executable(strata_unit_tests
     test_animation.cpp
     test_bricks.cpp
     test_batch.cpp
+    test_shared_vector.cpp
 )
 target_link_libraries(strata_unit_tests PRIVATE strata_hybrid strata_warnings GTest::gtest_main)
 target_include_directories(strata_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
