@@ -24,27 +24,7 @@
 namespace strata {
 namespace {
 
-enum class ScalarType { Int8, UInt8, Int16, UInt16, Int32, UInt32, Int64, UInt64, Float, Double };
-
-std::size_t typeBytes(ScalarType t) {
-    switch (t) {
-        case ScalarType::Int8:
-        case ScalarType::UInt8:
-            return 1;
-        case ScalarType::Int16:
-        case ScalarType::UInt16:
-            return 2;
-        case ScalarType::Int32:
-        case ScalarType::UInt32:
-        case ScalarType::Float:
-            return 4;
-        case ScalarType::Int64:
-        case ScalarType::UInt64:
-        case ScalarType::Double:
-            return 8;
-    }
-    return 1;
-}
+using ScalarType = RawScalar;
 
 std::optional<ScalarType> typeFromName(const std::string& name) {
     static const std::map<std::string, ScalarType> names = {
@@ -266,43 +246,6 @@ bool isSpatialKind(const std::string& kind) {
     return kind == "domain" || kind == "space";
 }
 
-template <typename T>
-T load(const std::uint8_t* p, bool swap) {
-    std::uint8_t b[sizeof(T)];
-    std::memcpy(b, p, sizeof(T));
-    if (swap)
-        std::reverse(b, b + sizeof(T));
-    T v;
-    std::memcpy(&v, b, sizeof(T));
-    return v;
-}
-
-double loadAsDouble(const std::uint8_t* p, ScalarType t, bool swap) {
-    switch (t) {
-        case ScalarType::Int8:
-            return load<std::int8_t>(p, false);
-        case ScalarType::UInt8:
-            return load<std::uint8_t>(p, false);
-        case ScalarType::Int16:
-            return load<std::int16_t>(p, swap);
-        case ScalarType::UInt16:
-            return load<std::uint16_t>(p, swap);
-        case ScalarType::Int32:
-            return load<std::int32_t>(p, swap);
-        case ScalarType::UInt32:
-            return load<std::uint32_t>(p, swap);
-        case ScalarType::Int64:
-            return static_cast<double>(load<std::int64_t>(p, swap));
-        case ScalarType::UInt64:
-            return static_cast<double>(load<std::uint64_t>(p, swap));
-        case ScalarType::Float:
-            return load<float>(p, swap);
-        case ScalarType::Double:
-            return load<double>(p, swap);
-    }
-    return 0;
-}
-
 }  // namespace
 
 bool nrrdSupportsGzip() {
@@ -344,16 +287,6 @@ std::optional<std::string> readHeaderText(const VolumeFileContext& context) {
     return std::nullopt;
 }
 
-// Reads `count` bytes at `offset` of an open file; throws when the file is shorter.
-void readAt(std::ifstream& in, std::uint64_t offset, std::uint8_t* out, std::size_t count,
-            const VolumeFileContext& context) {
-    in.seekg(std::streamoff(offset));
-    in.read(reinterpret_cast<char*>(out), std::streamsize(count));
-    if (!in || std::size_t(in.gcount()) != count)
-        throw context.fail("cannot read " + std::to_string(count) + " bytes at offset " +
-                           std::to_string(offset));
-}
-
 // The voxels of part.box of raw data (or the grid alone), read row by row with seeks, so that
 // nothing else of the file is read. Null where the whole reader must decide (not raw, a line
 // skip, a data file it would refuse, data shorter than the header says): it gives the error.
@@ -364,12 +297,7 @@ std::shared_ptr<Volume> readNrrdPiece(Volume& geometry, const Header& header,
                                       long long byteSkip, bool detached) {
     if (!raw)
         return nullptr;
-    const bool keepsType =
-        type == ScalarType::UInt8 || type == ScalarType::UInt16 || type == ScalarType::Float;
-    geometry.format = !keepsType                   ? VoxelFormat::Float32
-                      : type == ScalarType::UInt8  ? VoxelFormat::UInt8
-                      : type == ScalarType::UInt16 ? VoxelFormat::UInt16
-                                                   : VoxelFormat::Float32;
+    geometry.format = rawScalarVoxelFormat(type);
     if (headerOnly)
         return std::make_shared<Volume>(geometry);
     std::string dataPath = context.path;
@@ -408,41 +336,8 @@ std::shared_ptr<Volume> readNrrdPiece(Volume& geometry, const Header& header,
         if (start > fileSize || fileSize - start < expected)
             return nullptr;
     }
-    auto piece = std::make_shared<Volume>(geometry.pieceGrid(box));
-    const VolumeFileContext dataContext{dataPath, context.who};
-    std::ifstream in(dataPath, std::ios::binary);
-    if (!in)
-        throw dataContext.fail("cannot open the file");
-    const glm::ivec3 d = geometry.dimensions, n = piece->dimensions;
-    const std::size_t values = std::size_t(n.x) * std::size_t(geometry.components);
-    const std::size_t outBytes = voxelFormatBytes(piece->format);
-    piece->bytes.resize(piece->voxelCount() * std::size_t(geometry.components) * outBytes);
-    std::vector<std::uint8_t> row(values * bytesPerValue);
-    std::uint8_t* out = piece->bytes.data();
-    for (int z = box.lo.z; z <= box.hi.z; ++z) {
-        for (int y = box.lo.y; y <= box.hi.y; ++y, out += values * outBytes) {
-            const std::uint64_t first =
-                (std::uint64_t(z) * std::uint64_t(d.y) + std::uint64_t(y)) * std::uint64_t(d.x) +
-                std::uint64_t(box.lo.x);
-            readAt(in, start + first * std::uint64_t(geometry.components) * bytesPerValue,
-                   row.data(), row.size(), dataContext);
-            if (keepsType) {
-                std::memcpy(out, row.data(), row.size());
-                if (swap) {
-                    for (std::size_t i = 0; i < row.size(); i += bytesPerValue)
-                        std::reverse(out + i, out + i + bytesPerValue);
-                }
-            } else {
-                for (std::size_t i = 0; i < values; ++i) {
-                    const float f = static_cast<float>(
-                        loadAsDouble(row.data() + i * bytesPerValue, type, swap));
-                    std::memcpy(out + i * sizeof(float), &f, sizeof(float));
-                }
-            }
-        }
-    }
-    finishVolume(*piece, context);
-    return piece;
+    // Statistics and messages name the header the user gave.
+    return readRawPiece(geometry, dataPath, start, type, swap, box, context);
 }
 
 std::shared_ptr<Volume> readNrrdFile(const std::string& path, const std::string& field,
@@ -611,7 +506,7 @@ std::shared_ptr<Volume> readNrrdFile(const std::string& path, const std::string&
     } else {
         throw context.failAt(encodingField.second, "unknown encoding '" + encoding + "'");
     }
-    const std::size_t bytesPerValue = typeBytes(*type);
+    const std::size_t bytesPerValue = rawScalarBytes(*type);
     bool swap = false;
     if (enc != Encoding::Text && bytesPerValue > 1) {
         const auto* f = find(header, {"endian"});
@@ -793,7 +688,7 @@ std::shared_ptr<Volume> readNrrdFile(const std::string& path, const std::string&
         volume->bytes.resize(values * sizeof(float));
         for (std::size_t i = 0; i < values; ++i) {
             const float f =
-                static_cast<float>(loadAsDouble(bytes + i * bytesPerValue, *type, swap));
+                static_cast<float>(loadRawScalar(bytes + i * bytesPerValue, *type, swap));
             std::memcpy(volume->bytes.data() + i * sizeof(float), &f, sizeof(float));
         }
     }

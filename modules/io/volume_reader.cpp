@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstring>
+#include <fstream>
 #include <mutex>
 
 #include "core/logging.h"
@@ -61,6 +63,127 @@ void finishVolume(Volume& volume, const VolumeFileContext& context) {
     }
 }
 
+std::size_t rawScalarBytes(RawScalar type) {
+    switch (type) {
+        case RawScalar::Int8:
+        case RawScalar::UInt8:
+            return 1;
+        case RawScalar::Int16:
+        case RawScalar::UInt16:
+            return 2;
+        case RawScalar::Int32:
+        case RawScalar::UInt32:
+        case RawScalar::Float:
+            return 4;
+        case RawScalar::Int64:
+        case RawScalar::UInt64:
+        case RawScalar::Double:
+            return 8;
+    }
+    return 1;
+}
+
+VoxelFormat rawScalarVoxelFormat(RawScalar type) {
+    return type == RawScalar::UInt8    ? VoxelFormat::UInt8
+           : type == RawScalar::UInt16 ? VoxelFormat::UInt16
+                                       : VoxelFormat::Float32;
+}
+
+namespace {
+
+template <typename T>
+T load(const std::uint8_t* p, bool swap) {
+    std::uint8_t b[sizeof(T)];
+    std::memcpy(b, p, sizeof(T));
+    if (swap)
+        std::reverse(b, b + sizeof(T));
+    T v;
+    std::memcpy(&v, b, sizeof(T));
+    return v;
+}
+
+// Reads `count` bytes at `offset` of an open file; throws when the file is shorter.
+void readAt(std::ifstream& in, std::uint64_t offset, std::uint8_t* out, std::size_t count,
+            const VolumeFileContext& context) {
+    in.seekg(std::streamoff(offset));
+    in.read(reinterpret_cast<char*>(out), std::streamsize(count));
+    if (!in || std::size_t(in.gcount()) != count)
+        throw context.fail("cannot read " + std::to_string(count) + " bytes at offset " +
+                           std::to_string(offset));
+}
+
+}  // namespace
+
+double loadRawScalar(const std::uint8_t* p, RawScalar type, bool swap) {
+    switch (type) {
+        case RawScalar::Int8:
+            return load<std::int8_t>(p, false);
+        case RawScalar::UInt8:
+            return load<std::uint8_t>(p, false);
+        case RawScalar::Int16:
+            return load<std::int16_t>(p, swap);
+        case RawScalar::UInt16:
+            return load<std::uint16_t>(p, swap);
+        case RawScalar::Int32:
+            return load<std::int32_t>(p, swap);
+        case RawScalar::UInt32:
+            return load<std::uint32_t>(p, swap);
+        case RawScalar::Int64:
+            return static_cast<double>(load<std::int64_t>(p, swap));
+        case RawScalar::UInt64:
+            return static_cast<double>(load<std::uint64_t>(p, swap));
+        case RawScalar::Float:
+            return load<float>(p, swap);
+        case RawScalar::Double:
+            return load<double>(p, swap);
+    }
+    return 0;
+}
+
+std::shared_ptr<Volume> readRawPiece(const Volume& grid, const std::string& dataPath,
+                                     std::uint64_t start, RawScalar type, bool swap,
+                                     const VoxelBox& box, const VolumeFileContext& context) {
+    auto piece = std::make_shared<Volume>(grid.pieceGrid(box));
+    piece->format = rawScalarVoxelFormat(type);
+    const VolumeFileContext data{dataPath, context.who};
+    std::ifstream in(dataPath, std::ios::binary);
+    if (!in)
+        throw data.fail("cannot open the file");
+    const bool keepsType =
+        type == RawScalar::UInt8 || type == RawScalar::UInt16 || type == RawScalar::Float;
+    const std::size_t bytesPerValue = rawScalarBytes(type);
+    const glm::ivec3 d = grid.dimensions, n = piece->dimensions;
+    const std::size_t values = std::size_t(n.x) * std::size_t(grid.components);
+    const std::size_t outBytes = voxelFormatBytes(piece->format);
+    piece->bytes.resize(piece->voxelCount() * std::size_t(grid.components) * outBytes);
+    std::vector<std::uint8_t> row(values * bytesPerValue);
+    std::uint8_t* out = piece->bytes.data();
+    for (int z = box.lo.z; z <= box.hi.z; ++z) {
+        for (int y = box.lo.y; y <= box.hi.y; ++y, out += values * outBytes) {
+            const std::uint64_t first =
+                (std::uint64_t(z) * std::uint64_t(d.y) + std::uint64_t(y)) * std::uint64_t(d.x) +
+                std::uint64_t(box.lo.x);
+            readAt(in, start + first * std::uint64_t(grid.components) * bytesPerValue, row.data(),
+                   row.size(), data);
+            if (keepsType) {
+                std::memcpy(out, row.data(), row.size());
+                if (swap) {
+                    for (std::size_t i = 0; i < row.size(); i += bytesPerValue)
+                        std::reverse(out + i, out + i + bytesPerValue);
+                }
+            } else {
+                for (std::size_t i = 0; i < values; ++i) {
+                    const float f = static_cast<float>(
+                        loadRawScalar(row.data() + i * bytesPerValue, type, swap));
+                    std::memcpy(out + i * sizeof(float), &f, sizeof(float));
+                }
+            }
+        }
+    }
+    finishVolume(*piece, context);
+    return piece;
+}
+
 void readTextValues(TextScanner& scanner, std::size_t count, float* out,
                     const VolumeFileContext& context) {
     std::string_view token;
@@ -114,7 +237,9 @@ FormatRegistry<VolumeFormatInfo>& formatRegistry() {
              "VTK legacy structured points, VTK XML image data and grids "
              "(resampled), MetaImage, .pvti/.vtm/.pvd",
              [](const std::string& path, const VolumeReadOptions& options, const std::string& who,
-                SeriesInfo* series) { return readVtkVolume(path, options, who, series); }},
+                SeriesInfo* series) { return readVtkVolume(path, options, who, series); },
+             [](const std::string& path, const VolumeReadOptions& options, const std::string& who,
+                const VoxelBox* box) { return readVtkVolumePart(path, options, who, box); }},
             {"OpenDX",
              {".dx"},
              "OpenDX regular grids as APBS and VMD write them",

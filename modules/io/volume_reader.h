@@ -109,6 +109,24 @@ void setVolumeAxes(Volume& volume, const glm::dmat3& axes, const VolumeFileConte
 // (they are kept and rendered as empty).
 void finishVolume(Volume& volume, const VolumeFileContext& context);
 
+// The scalar types raw voxel data is stored in (NRRD's and MetaImage's element types).
+enum class RawScalar { Int8, UInt8, Int16, UInt16, Int32, UInt32, Int64, UInt64, Float, Double };
+std::size_t rawScalarBytes(RawScalar type);
+// How a Volume keeps it: uint8, uint16 and float as they are, every other type as float32.
+VoxelFormat rawScalarVoxelFormat(RawScalar type);
+// One stored value as a double (`swap`: stored in the other byte order).
+double loadRawScalar(const std::uint8_t* p, RawScalar type, bool swap);
+
+// The voxels `box` of `grid` from uncompressed raw data that starts at byte `start` of
+// `dataPath` (x fastest, components innermost), read row by row with seeks so that nothing
+// else of the file is read: a piece of the grid (Volume::pieceGrid) in
+// rawScalarVoxelFormat(type), its statistics computed (finishVolume, whose warnings name
+// `context`'s file). Throws "<who>: '<dataPath>': cannot read N bytes at offset M" when the data
+// file is shorter.
+std::shared_ptr<Volume> readRawPiece(const Volume& grid, const std::string& dataPath,
+                                     std::uint64_t start, RawScalar type, bool swap,
+                                     const VoxelBox& box, const VolumeFileContext& context);
+
 // Reads `count` numbers as float32 into `out` (null: checks them without storing them). Throws
 //   "<who>: '<path>': line 9: expected a number, got 'abc'" or
 //   "<who>: '<path>': line 30: the file ends after 70 of 77 values".

@@ -6,9 +6,11 @@
 #include <vtkCompositeDataIterator.h>
 #include <vtkCompositeDataSet.h>
 #include <vtkDataSet.h>
+#include <vtkInformation.h>
 #include <vtkPointData.h>
 #include <vtkPolyData.h>
 #include <vtkSmartPointer.h>
+#include <vtkStreamingDemandDrivenPipeline.h>
 #include <vtkUnsignedCharArray.h>
 #include <vtkUnstructuredGrid.h>
 #include <vtkXMLImageDataReader.h>
@@ -341,6 +343,48 @@ VtkDataset readVtkXmlDataset(const FileSource& source, const SeriesTime& time,
         throw source.cannotRead(label + e.what());
     }
     return result;
+}
+
+vtkSmartPointer<vtkImageData> readVtkXmlImageExtent(const FileSource& source,
+                                                    VtkMessageCapture& capture,
+                                                    std::array<int, 6>& whole,
+                                                    const std::array<int, 6>* extent) {
+    const std::string ext = lowerExtension(source.path);
+    if (ext != ".vti" && ext != ".pvti")
+        throw source.cannotRead("not VTK XML image data (.vti, .pvti)");
+    try {
+        checkTree(source.path, ext, 0);
+    } catch (const Error& e) {
+        throw source.cannotRead(e.what());
+    }
+    capture.clear();
+    vtkSmartPointer<vtkXMLReader> reader = formats().at(ext).reader();
+    reader->SetFileName(source.path.c_str());
+    reader->UpdateInformation();
+    if (!capture.errors().empty())
+        throw source.cannotRead(capture.summary());
+    vtkInformation* info = reader->GetOutputInformation(0);
+    if (!info || !info->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
+        throw source.cannotRead("the file gives no whole extent");
+    info->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole.data());
+    if (!extent)
+        return nullptr;
+    for (int axis = 0; axis < 3; ++axis) {
+        const int lo = (*extent)[2 * axis], hi = (*extent)[2 * axis + 1];
+        if (lo > hi || lo < whole[2 * axis] || hi > whole[2 * axis + 1])
+            throw source.fail("extent " + std::to_string(lo) + ".." + std::to_string(hi) +
+                              " on axis " + std::to_string(axis) + " is outside the file's " +
+                              std::to_string(whole[2 * axis]) + ".." +
+                              std::to_string(whole[2 * axis + 1]));
+    }
+    reader->UpdateExtent(extent->data());
+    if (!capture.errors().empty())
+        throw source.cannotRead(capture.summary());
+    vtkSmartPointer<vtkImageData> image =
+        vtkImageData::SafeDownCast(reader->GetOutputDataObject(0));
+    if (!image)
+        throw source.cannotRead("the reader produced no image");
+    return image;
 }
 
 void checkDataFileType(const std::string& path, const std::vector<std::string>& extensions,

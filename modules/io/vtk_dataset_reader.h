@@ -1,8 +1,10 @@
 #pragma once
 
 #include <vtkDataObject.h>
+#include <vtkImageData.h>
 #include <vtkSmartPointer.h>
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -33,6 +35,16 @@ struct VtkDataset {
 
 VtkDataset readVtkXmlDataset(const FileSource& source, const SeriesTime& time,
                              VtkMessageCapture& capture);
+
+// Part of the image data of a .vti or .pvti (checked as readVtkXmlDataset checks it): `whole` is
+// set to the file's whole extent (VTK's: first and last index per axis), and with `extent` set
+// the image of that sub-extent (inside `whole`) is read and returned; else nothing is read past
+// the headers and null is returned. VTK's XML readers read only the rows an extent needs
+// (raw, base64 or compressed blocks alike) and only the pieces of a .pvti that overlap it.
+vtkSmartPointer<vtkImageData> readVtkXmlImageExtent(const FileSource& source,
+                                                    VtkMessageCapture& capture,
+                                                    std::array<int, 6>& whole,
+                                                    const std::array<int, 6>* extent);
 
 // "point data: a, b; cell data: c" for messages; the blocks of a multiblock are visited.
 std::string describeDatasetArrays(vtkDataObject* data);

@@ -24,8 +24,10 @@
 #include <vtkXMLImageDataReader.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <functional>
 #include <iostream>
 #include <limits>
@@ -40,6 +42,7 @@
 #include "legacy_vtk_check.h"
 #include "metaimage_header.h"
 #include "reader_support.h"
+#include "volume_reader.h"
 #include "vtk_dataset_reader.h"
 #include "vtk_messages.h"
 #include "vtk_xml_check.h"
@@ -566,6 +569,153 @@ std::shared_ptr<Volume> readVtkVolume(const std::string& path, const VolumeReadO
         }
         return resampleToVolume(source, dataset.data, options.field, options.resolution, capture);
     });
+}
+
+namespace {
+
+// The stored type of a VTK scalar type id, where its size is fixed (VTK_LONG is not).
+std::optional<RawScalar> rawScalarOf(int vtkType) {
+    switch (vtkType) {
+        case VTK_CHAR:
+        case VTK_SIGNED_CHAR:
+            return RawScalar::Int8;
+        case VTK_UNSIGNED_CHAR:
+            return RawScalar::UInt8;
+        case VTK_SHORT:
+            return RawScalar::Int16;
+        case VTK_UNSIGNED_SHORT:
+            return RawScalar::UInt16;
+        case VTK_INT:
+            return RawScalar::Int32;
+        case VTK_UNSIGNED_INT:
+            return RawScalar::UInt32;
+        case VTK_LONG_LONG:
+            return RawScalar::Int64;
+        case VTK_UNSIGNED_LONG_LONG:
+            return RawScalar::UInt64;
+        case VTK_FLOAT:
+            return RawScalar::Float;
+        case VTK_DOUBLE:
+            return RawScalar::Double;
+        default:
+            return std::nullopt;
+    }
+}
+
+// MetaImage with uncompressed binary voxels in one file (LOCAL or named): the grid from the
+// header, as vtkMetaImageReader reads it without its voxels (UpdateInformation), and a piece's
+// rows read with seeks. Null for what the whole reader must read or refuse (compressed or text
+// data, several data files, types of the platform's size, a header the checks refuse: the
+// whole reader gives the message).
+std::shared_ptr<Volume> readMetaImagePart(const Source& source, const VolumeReadOptions& options,
+                                          const VoxelBox* box) {
+    MetaImageHeader header;
+    try {
+        header = parseMetaImageHeader(source.path);
+        checkMetaImageData(source.path, header);
+    } catch (const Error&) {
+        return nullptr;
+    }
+    if (header.compressed || !header.binary || header.dataFile == "LIST" ||
+        header.elementType == "MET_LONG" || header.elementType == "MET_ULONG" ||
+        !(options.field.empty() || options.field == "MetaImage"))
+        return nullptr;
+    VtkMessageCapture capture;
+    vtkNew<vtkMetaImageReader> reader;
+    reader->SetFileName(source.path.c_str());
+    {
+        ScopedCerrCapture cerrCapture;
+        reader->UpdateInformation();
+        if (!capture.errors().empty() || !cerrCapture.text().empty())
+            return nullptr;
+    }
+    const auto type = rawScalarOf(reader->GetDataScalarType());
+    const int* extent = reader->GetDataExtent();
+    const double* spacing = reader->GetDataSpacing();
+    const double* origin = reader->GetDataOrigin();
+    const int components = reader->GetNumberOfScalarComponents();
+    auto grid = std::make_shared<Volume>();
+    grid->dimensions = {extent[1] - extent[0] + 1, extent[3] - extent[2] + 1,
+                        extent[5] - extent[4] + 1};
+    if (!type || components < 1 || components > 4 ||
+        glm::any(glm::lessThan(grid->dimensions, glm::ivec3(1))))
+        return nullptr;
+    for (int axis = 0; axis < 3; ++axis) {
+        if (!std::isfinite(spacing[axis]) || spacing[axis] == 0.0)
+            return nullptr;
+        grid->spacing[axis] = spacing[axis];
+    }
+    grid->orientation = header.orientation.value_or(glm::dmat3(1.0));
+    const double det = glm::determinant(grid->orientation);
+    if (!std::isfinite(det) || std::abs(det) < 1e-12)
+        return nullptr;
+    grid->origin =
+        glm::dvec3(origin[0], origin[1], origin[2]) +
+        grid->orientation * (glm::dvec3(extent[0], extent[2], extent[4]) * grid->spacing);
+    grid->components = components;
+    grid->format = rawScalarVoxelFormat(*type);
+    grid->fieldName = "MetaImage";  // as vtkMetaImageReader names its one array
+    if (!box)
+        return grid;
+    // Where the voxels start: after HeaderSize bytes, or (HeaderSize = -1) at the end of the
+    // data file less the voxels, as metaio reads them.
+    std::uint64_t start = header.dataOffset;
+    if (header.headerSize == -1) {
+        const std::uint64_t bytes =
+            grid->voxelCount() * std::uint64_t(components) * rawScalarBytes(*type);
+        std::error_code error;
+        const std::uint64_t size = std::filesystem::file_size(header.dataPath, error);
+        if (error || size < bytes)
+            return nullptr;
+        start = size - bytes;
+    }
+    const VolumeFileContext context{source.path, source.who};
+    // Stored in the header's byte order; the host is little-endian (x86-64, arm64).
+    return readRawPiece(*grid, header.dataPath, start, *type, header.bigEndian, *box, context);
+}
+
+}  // namespace
+
+std::shared_ptr<Volume> readVtkVolumePart(const std::string& path, const VolumeReadOptions& options,
+                                          const std::string& who, const VoxelBox* box) {
+    const std::string ext = lowerExtension(path);
+    const Source source{path, who};
+    if (ext == ".mha" || ext == ".mhd")
+        return readMetaImagePart(source, options, box);
+    if (ext != ".vti" && ext != ".pvti")
+        return nullptr;
+    VtkMessageCapture capture;
+    std::array<int, 6> whole{};
+    readVtkXmlImageExtent(source, capture, whole, nullptr);
+    const glm::ivec3 lo(whole[0], whole[2], whole[4]);
+    const glm::ivec3 dims(whole[1] - whole[0] + 1, whole[3] - whole[2] + 1,
+                          whole[5] - whole[4] + 1);
+    if (dims.x < 1 || dims.y < 1 || dims.z < 1)
+        throw source.cannotRead("the file holds no voxels");
+    auto read = [&](glm::ivec3 from, glm::ivec3 to, bool warn) {
+        const std::array<int, 6> extent{from.x, to.x, from.y, to.y, from.z, to.z};
+        const auto image = readVtkXmlImageExtent(source, capture, whole, &extent);
+        logWarnings(source, capture);
+        return toVolume(source, image, options.field, std::nullopt, warn);
+    };
+    // The grid: the first voxel read as VTK reads it gives the type, the components, the field,
+    // the spacing, the orientation and the origin (that of the whole extent's first voxel).
+    auto grid = read(lo, lo, false);
+    grid->dimensions = dims;
+    grid->bytes.clear();
+    grid->valueRange = {0.0, 0.0};
+    grid->nonFiniteCount = 0;
+    if (!box)
+        return grid;
+    auto piece = std::make_shared<Volume>(grid->pieceGrid(*box));
+    const auto voxels = read(lo + box->lo, lo + box->hi, true);
+    if (voxels->dimensions != piece->dimensions || voxels->format != piece->format ||
+        voxels->components != piece->components)
+        throw source.cannotRead("the extent read is not the piece asked for");
+    piece->bytes = voxels->bytes;
+    piece->valueRange = voxels->valueRange;
+    piece->nonFiniteCount = voxels->nonFiniteCount;
+    return piece;
 }
 
 std::shared_ptr<Volume> readVtkVolume(const std::string& path, const std::string& field,

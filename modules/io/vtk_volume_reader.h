@@ -51,6 +51,15 @@ std::shared_ptr<Volume> readVtkVolume(const std::string& path, const VolumeReadO
                                       const std::string& who = "VolumeSource",
                                       SeriesInfo* series = nullptr);
 
+// Part of a .vti, .pvti or MetaImage without reading the rest (VolumeFormatInfo::readPart):
+// with `box` null the grid alone (no voxels; for .vti and .pvti VTK reads the headers and one
+// voxel, for the type), else the voxels of *box as a piece of the grid (Volume::piece), equal
+// to the whole volume read by readVtkVolume and cropped. MetaImage in part: uncompressed binary
+// voxels in one data file, read row by row. Null where the whole file must be read (legacy
+// .vtk, compressed or text MetaImage, the resampled grids, .vtm, .pvd).
+std::shared_ptr<Volume> readVtkVolumePart(const std::string& path, const VolumeReadOptions& options,
+                                          const std::string& who, const VoxelBox* box);
+
 // {".vtk", ".vti", ".mha", ".mhd", and vtkXmlDatasetExtensions()}
 std::vector<std::string> vtkVolumeExtensions();
 

@@ -154,6 +154,34 @@ pieces)
     for n in 2 4 6 8 16; do
         pieces "n$n" source,shells,shellsLook,look source "$n" 0.25 in-part
     done
+    # The same voxels as VTK XML image data (zlib, written by VolumeWriter), read in part
+    # through VTK's reader, and as MetaImage (LOCAL raw), read row by row: on 4 ranks the
+    # image is the NRRD's, bit for bit.
+    cat >"$work/convert.json" <<JSON
+{"strata": 1, "processors": [
+  {"id": "source", "type": "VolumeSource", "properties": {"file": "$work/ball.nrrd"}},
+  {"id": "ball", "type": "VolumeWriter", "properties": {"file": "ball.vti"}}],
+ "connections": [["source.volume", "ball.volume"]]}
+JSON
+    "$strata" run "$work/convert.json" -o "$work" >"$work/convert.log" 2>&1 ||
+        { cat "$work/convert.log"; fail "the ball as .vti"; }
+    python3 - "$work/ball.nrrd" "$work/ball.mha" <<'PY'
+import re, sys
+data = open(sys.argv[1], "rb").read()
+end = data.index(b"\n\n") + 2
+head = data[:end].decode()
+n = re.search(r"sizes: (.*)", head).group(1); step = re.search(r"spacings: (.*)", head).group(1)
+open(sys.argv[2], "wb").write(
+    f"ObjectType = Image\nNDims = 3\nDimSize = {n}\nElementType = MET_UCHAR\n"
+    f"ElementSpacing = {step}\nBinaryData = True\nElementDataFile = LOCAL\n".encode()
+    + data[end:])
+PY
+    bounds=(0 0 0)
+    for format in vti mha; do
+        render "$format" 4 "${ws[@]}" --set "source.file=$work/ball.$format"
+        pieces "$format" source,shells,shellsLook,look source 4 0.25 in-part
+        reference=n4 same pieces.exr "$format"
+    done
     ;;
 shells)
     # With a sweep of the background, also to transparent (it is applied once, after

@@ -1,5 +1,6 @@
 add_executable(strata_io_tests
     test_vtk_volume_reader.cpp
+    test_vtk_volume_pieces.cpp
     test_vtk_mesh_reader.cpp
     test_vtk_mesh_writer.cpp
     test_image_io.cpp
