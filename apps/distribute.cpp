@@ -397,28 +397,8 @@ struct DataParallelRun::Impl {
     // the whole scene although it holds only pieces.
     void agreeSceneBounds() {
         std::vector<Bounds> boxes;
-        for (ViewRole* v : views) {
-            Bounds b;
-            auto add = [&](const OutportBase* o) {
-                if (const auto* mesh = dynamic_cast<const MeshOutport*>(o)) {
-                    if (auto m = mesh->getData())
-                        b.extend(m->bounds());
-                } else if (const auto* volume = dynamic_cast<const VolumeOutport*>(o)) {
-                    if (auto vol = volume->getData())
-                        b.extend(vol->wholeWorldBounds());
-                }
-            };
-            for (const InportBase* in : v->processor().inports())
-                for (const OutportBase* o : in->connections())
-                    add(o);
-            for (const OutportBase* out : v->processor().outports())
-                for (const InportBase* reader : out->connections())
-                    for (const InportBase* in : reader->owner()->inports())
-                        if (in->dataTypeName() == dataTypeName<Volume>())
-                            for (const OutportBase* o : in->connections())
-                                add(o);
-            boxes.push_back(b);
-        }
+        for (const ViewRole* v : views)
+            boxes.push_back(v->localSceneBounds());
         mergeBoundsAcrossRanks(job, boxes);
         for (std::size_t i = 0; i < views.size(); ++i)
             views[i]->setSceneBounds(boxes[i].empty() ? std::nullopt

@@ -29,6 +29,10 @@ struct Bounds {
     }
     glm::dvec3 center() const { return (min + max) * 0.5; }
     glm::dvec3 size() const { return max - min; }
+    // The same corners (so std::optional<Bounds> compares too).
+    friend bool operator==(const Bounds& a, const Bounds& b) {
+        return a.min == b.min && a.max == b.max;
+    }
 };
 
 // A triangle mesh in world coordinates with its material. Positions and normals are per vertex;

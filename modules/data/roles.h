@@ -43,6 +43,10 @@ public:
     // the inputs'): a data-parallel rank that holds only pieces of the data is given the whole
     // scene's, agreed by all ranks.
     virtual void setSceneBounds(const std::optional<Bounds>& /*bounds*/) {}
+    // What this rank's inputs of the view span, each volume as its whole grid
+    // (Volume::wholeWorldBounds): the meshes and volumes it takes and the volumes the
+    // processors reading it take. The ranks merge it into the scene's box (setSceneBounds).
+    virtual Bounds localSceneBounds() const { return {}; }
 };
 
 // What the ranks of a data-parallel run agree on for a processor that computes its piece but

@@ -312,9 +312,7 @@ double LicVolume::inputReach(double voxel) const {
 }
 
 void LicVolume::setRegion(const std::optional<Bounds>& region) {
-    const bool same = region.has_value() == region_.has_value() &&
-                      (!region || (region->min == region_->min && region->max == region_->max));
-    if (same)
+    if (region == region_)
         return;
     region_ = region;
     invalidate(InvalidationLevel::Output);

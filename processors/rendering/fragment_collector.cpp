@@ -129,10 +129,7 @@ std::optional<Camera> FragmentCollector::renderedCamera() const {
 }
 
 void FragmentCollector::setSceneBounds(const std::optional<Bounds>& bounds) {
-    const bool same =
-        bounds.has_value() == sceneBounds_.has_value() &&
-        (!bounds || (bounds->min == sceneBounds_->min && bounds->max == sceneBounds_->max));
-    if (same)
+    if (bounds == sceneBounds_)
         return;
     sceneBounds_ = bounds;
     invalidate(InvalidationLevel::Output);
@@ -164,6 +161,19 @@ static std::vector<const OutportBase*> downstreamVolumes(const Processor& collec
         }
     }
     return out;
+}
+
+Bounds FragmentCollector::localSceneBounds() const {
+    Bounds b;
+    for (const auto& mesh : meshes_.getData())
+        b.extend(mesh->bounds());
+    for (const auto& volume : volumes_.getData())
+        b.extend(volume->wholeWorldBounds());
+    for (const OutportBase* source : downstreamVolumes(*this, fragments_)) {
+        if (auto volume = static_cast<const Outport<Volume>*>(source)->getData())
+            b.extend(volume->wholeWorldBounds());
+    }
+    return b;
 }
 
 std::vector<Processor*> FragmentCollector::runsAfter() const {
@@ -285,7 +295,7 @@ std::vector<std::shared_ptr<const Mesh>> FragmentCollector::clippedMeshes(
     for (const auto& mesh : meshes) {
         std::shared_ptr<const Mesh> part;
         for (const ClippedMesh& c : clipped_) {
-            if (c.source.lock() == mesh && c.box.min == clip.min && c.box.max == clip.max)
+            if (c.source.lock() == mesh && c.box == clip)
                 part = c.clipped;
         }
         if (!part) {

@@ -88,6 +88,7 @@ public:
     FloatListProperty* clipBoxProperty() override { return &clipBox_; }
     std::optional<Camera> renderedCamera() const override;
     void setSceneBounds(const std::optional<Bounds>& bounds) override;
+    Bounds localSceneBounds() const override;
 
 private:
     std::optional<Bounds> sceneBounds_;  // setSceneBounds: what fit frames instead

@@ -59,10 +59,7 @@ std::string VolumeSource::sourceStamp(const std::string& path,
 }
 
 void VolumeSource::setRegion(const std::optional<Bounds>& region) {
-    const auto same = [](const std::optional<Bounds>& a, const std::optional<Bounds>& b) {
-        return a.has_value() == b.has_value() && (!a || (a->min == b->min && a->max == b->max));
-    };
-    if (same(region, region_))
+    if (region == region_)
         return;
     region_ = region;
     invalidate(InvalidationLevel::Output);

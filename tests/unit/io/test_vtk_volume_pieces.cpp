@@ -60,21 +60,21 @@ void writeVti(vtkImageData* image, const std::string& path, Encoding encoding) {
     writer->SetInputData(image);
     writer->SetFileName(path.c_str());
     switch (encoding) {
-    case Encoding::AppendedBase64Zlib:
-        writer->SetDataModeToAppended();
-        break;
-    case Encoding::AppendedRaw:
-        writer->SetDataModeToAppended();
-        writer->EncodeAppendedDataOff();
-        writer->SetCompressorTypeToNone();
-        break;
-    case Encoding::InlineBinary:
-        writer->SetDataModeToBinary();
-        writer->SetCompressorTypeToNone();
-        break;
-    case Encoding::Ascii:
-        writer->SetDataModeToAscii();
-        break;
+        case Encoding::AppendedBase64Zlib:
+            writer->SetDataModeToAppended();
+            break;
+        case Encoding::AppendedRaw:
+            writer->SetDataModeToAppended();
+            writer->EncodeAppendedDataOff();
+            writer->SetCompressorTypeToNone();
+            break;
+        case Encoding::InlineBinary:
+            writer->SetDataModeToBinary();
+            writer->SetCompressorTypeToNone();
+            break;
+        case Encoding::Ascii:
+            writer->SetDataModeToAscii();
+            break;
     }
     ASSERT_EQ(writer->Write(), 1);
 }
@@ -104,7 +104,8 @@ void expectPieceOfWhole(const std::string& path, const VoxelBox& box) {
     EXPECT_EQ(piece->piece->wholeDimensions, whole->dimensions);
     // Through the registry, as VolumeSource reads it.
     bool partial = false;
-    const auto viaRegistry = readVolumePiece(path, VolumeReadOptions{}, "VolumeSource", box, partial);
+    const auto viaRegistry =
+        readVolumePiece(path, VolumeReadOptions{}, "VolumeSource", box, partial);
     EXPECT_TRUE(partial);
     EXPECT_TRUE(viaRegistry->bytes == expected->bytes);
 }
