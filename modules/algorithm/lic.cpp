@@ -86,27 +86,8 @@ glm::dvec3 finiteVector(const Volume& vectors, int x, int y, int z) {
 
 }  // namespace
 
-VectorField::TopSpeeds VectorField::topSpeeds(const Volume& vectors, const std::string& who) {
-    checkVectors(vectors, who);
-    const glm::dmat3 worldToIndex = glm::inverse(glm::dmat3(vectors.indexToWorld()));
-    TopSpeeds tops;
-    const glm::ivec3 d = vectors.dimensions;
-    for (int k = 0; k < d.z; ++k) {
-        for (int y = 0; y < d.y; ++y) {
-            for (int x = 0; x < d.x; ++x) {
-                const glm::dvec3 v = finiteVector(vectors, x, y, k);
-                tops.world = std::max(tops.world, safeLength(v));
-                tops.index = std::max(tops.index, safeLength(worldToIndex * v));
-            }
-        }
-    }
-    return tops;
-}
-
-VectorField::VectorField(const Volume& vectors, const std::string& who)
-    : VectorField(vectors, topSpeeds(vectors, who), who) {}
-
-VectorField::VectorField(const Volume& vectors, const TopSpeeds& tops, const std::string& who)
+VectorField::VectorField(const Volume& vectors, const std::string& who,
+                         const std::function<TopSpeeds(const TopSpeeds&)>& agree)
     : dims_(vectors.dimensions) {
     checkVectors(vectors, who);
     indexToWorld_ = vectors.indexToWorld();
@@ -114,13 +95,20 @@ VectorField::VectorField(const Volume& vectors, const TopSpeeds& tops, const std
     const glm::dmat3 indexToWorld = glm::dmat3(vectors.indexToWorld());
     const glm::dmat3 worldToIndex = glm::inverse(indexToWorld);
     scaled_.resize(vectors.voxelCount());
+    TopSpeeds tops;
     for (int k = 0, i = 0; k < dims_.z; ++k) {
         for (int y = 0; y < dims_.y; ++y) {
-            for (int x = 0; x < dims_.x; ++x, ++i)
-                scaled_[static_cast<std::size_t>(i)] =
-                    worldToIndex * finiteVector(vectors, x, y, k);
+            for (int x = 0; x < dims_.x; ++x, ++i) {
+                const glm::dvec3 v = finiteVector(vectors, x, y, k);
+                glm::dvec3& w = scaled_[static_cast<std::size_t>(i)];
+                w = worldToIndex * v;
+                tops.world = std::max(tops.world, safeLength(v));
+                tops.index = std::max(tops.index, safeLength(w));
+            }
         }
     }
+    if (agree)
+        tops = agree(tops);
     topSpeed_ = tops.world;
     if (tops.index > 0) {
         for (glm::dvec3& w : scaled_)

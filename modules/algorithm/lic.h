@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <glm/glm.hpp>
 #include <memory>
 #include <string>
@@ -80,16 +81,16 @@ struct LicMetricFrame {
 // GPU is given.
 class VectorField {
 public:
-    // Throws Error "<who>: vectors '<field>' has N components, expected 3" and the like.
-    explicit VectorField(const Volume& vectors, const std::string& who = "VectorField");
     // The largest finite |v_world| and |v_index| of a vector volume (what the field scales by).
     struct TopSpeeds {
         double world = 0, index = 0;
     };
-    static TopSpeeds topSpeeds(const Volume& vectors, const std::string& who = "VectorField");
-    // Scaled by given top speeds instead of its own: a data-parallel rank's piece of a field
-    // scaled as the whole field is (the maxima over every rank's piece).
-    VectorField(const Volume& vectors, const TopSpeeds& tops, const std::string& who);
+    // Throws Error "<who>: vectors '<field>' has N components, expected 3" and the like. With
+    // `agree`, the field is scaled by what it returns for the field's own top speeds instead: a
+    // data-parallel rank's piece of a field scaled as the whole field is (the maxima over every
+    // rank's piece). One pass over the voxels either way.
+    explicit VectorField(const Volume& vectors, const std::string& who = "VectorField",
+                         const std::function<TopSpeeds(const TopSpeeds&)>& agree = {});
 
     glm::ivec3 dimensions() const { return dims_; }
     // Largest finite |v_world| (data units); 0 for a field without flow.

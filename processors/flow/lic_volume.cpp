@@ -327,15 +327,17 @@ void LicVolume::process() {
     // maxima) and the output voxels of the whole output grid that its region needs. Every rank
     // with a region makes the same agreement calls, also one whose piece is the whole grid.
     const bool distributed = region_ && agreement_;
-    VectorField::TopSpeeds tops = VectorField::topSpeeds(*vectorVolume, "LicVolume");
+    std::function<VectorField::TopSpeeds(const VectorField::TopSpeeds&)> agree;
     if (distributed) {
-        std::vector<double> m{tops.world, tops.index};
-        agreement_->maxima(m);
-        tops = {m[0], m[1]};
+        agree = [&](const VectorField::TopSpeeds& tops) {
+            std::vector<double> m{tops.world, tops.index};
+            agreement_->maxima(m);
+            return VectorField::TopSpeeds{m[0], m[1]};
+        };
     }
     // The reference's field does the checks, the NaN handling and the scaling; the GPU gets
     // exactly its scaled vectors.
-    const VectorField field(*vectorVolume, tops, "LicVolume");
+    const VectorField field(*vectorVolume, "LicVolume", agree);
     if (noiseVolume->components != 1) {
         throw Error("LicVolume: noise '" + noiseVolume->fieldName + "' has " +
                     std::to_string(noiseVolume->components) + " components, expected 1");
