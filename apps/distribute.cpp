@@ -149,42 +149,14 @@ Json boundsJson(const Bounds& b) {
     return {{b.min.x, b.min.y, b.min.z}, {b.max.x, b.max.y, b.max.z}};
 }
 
-// Every rank's values reduced element by element (the maximum, or the sum in rank order):
-// rank 0 receives every rank's, reduces them and sends the result back, so that all ranks hold
-// the same values. Bounded by the job's timeout, as every wait.
-void reduceAcrossRanks(MpiJob* job, std::vector<double>& values, bool maximum, int tag,
-                       const std::string& what) {
-    if (!job || job->size() == 1 || values.empty())
-        return;
-    const std::size_t bytes = values.size() * sizeof(double);
-    if (job->rank() == 0) {
-        std::vector<std::vector<double>> theirs(std::size_t(job->size() - 1),
-                                                std::vector<double>(values.size()));
-        std::vector<Transfer> receives;
-        for (int r = 1; r < job->size(); ++r)
-            receives.push_back({r, tag, theirs[std::size_t(r - 1)].data(), bytes});
-        job->exchange({}, receives, "gathering " + what);
-        for (const auto& t : theirs) {
-            for (std::size_t i = 0; i < values.size(); ++i)
-                values[i] = maximum ? std::max(values[i], t[i]) : values[i] + t[i];
-        }
-        std::vector<Transfer> sends;
-        for (int r = 1; r < job->size(); ++r)
-            sends.push_back({r, tag + 1, values.data(), bytes});
-        job->exchange(sends, {}, "sending " + what);
-    } else {
-        job->exchange({{0, tag, values.data(), bytes}}, {}, "sending " + what + " to rank 0");
-        job->exchange({}, {{0, tag + 1, values.data(), bytes}}, "receiving " + what);
-    }
-}
-
 // Every rank's boxes merged box by box (maxima of the maxima and of the negated minima), so
 // that all ranks hold the same boxes. Empty boxes merge as none.
 void mergeBoundsAcrossRanks(MpiJob* job, std::vector<Bounds>& boxes) {
     std::vector<double> v;
     for (const Bounds& b : boxes)
         v.insert(v.end(), {-b.min.x, -b.min.y, -b.min.z, b.max.x, b.max.y, b.max.z});
-    reduceAcrossRanks(job, v, true, MpiJob::kFirstExchangeTag + 90, "the scene's bounds");
+    if (job)
+        job->reduce(v, true, MpiJob::kFirstExchangeTag + 90, "the scene's bounds");
     for (std::size_t i = 0; i < boxes.size(); ++i) {
         boxes[i].min = {-v[i * 6], -v[i * 6 + 1], -v[i * 6 + 2]};
         boxes[i].max = {v[i * 6 + 3], v[i * 6 + 4], v[i * 6 + 5]};
@@ -198,16 +170,30 @@ public:
     void setBrick(const Bounds& brick) { brick_ = brick; }
     const Bounds& brick() const override { return brick_; }
     void maxima(std::vector<double>& values) override {
-        reduceAcrossRanks(job_, values, true, MpiJob::kFirstExchangeTag + 94,
-                          "a whole-data maximum");
+        reduce(values, true, MpiJob::kFirstExchangeTag + 94, "a whole-data maximum");
     }
     void sums(std::vector<double>& values) override {
-        reduceAcrossRanks(job_, values, false, MpiJob::kFirstExchangeTag + 96, "a whole-data sum");
+        reduce(values, false, MpiJob::kFirstExchangeTag + 96, "a whole-data sum");
     }
+    // Set when a reduction stopped because a rank failed: the processor that asked reports an
+    // Error of its own, which the run turns back into the job's JobAbandoned.
+    const std::optional<std::string>& abandoned() const { return abandoned_; }
 
 private:
+    void reduce(std::vector<double>& values, bool maximum, int tag, const std::string& what) {
+        if (!job_)
+            return;
+        try {
+            job_->reduce(values, maximum, tag, what);
+        } catch (const JobAbandoned& e) {
+            abandoned_ = e.what();
+            throw;
+        }
+    }
+
     MpiJob* job_;
     Bounds brick_;
+    std::optional<std::string> abandoned_;
 };
 
 }  // namespace
@@ -405,6 +391,19 @@ struct DataParallelRun::Impl {
                                                       : std::optional<Bounds>(boxes[i]));
     }
 
+    // The sources and filters of a frame. A rank that failed while another waited for it in a
+    // processor's agreement stops that processor with an Error; the waiting rank stops as at a
+    // frame's agreement (JobAbandoned), not as a failure of its own.
+    RunStatistics runInputs() {
+        try {
+            return network->compile(upstreamTargets).run();
+        } catch (const Error&) {
+            if (agreement && agreement->abandoned())
+                throw JobAbandoned(*agreement->abandoned());
+            throw;
+        }
+    }
+
     // What the pieces hold, for the statistics (from the last run of each).
     void collectPieceFigures(const RunStatistics& ran) {
         for (const auto& record : ran.ran) {
@@ -582,7 +581,7 @@ RunStatistics DataParallelRun::renderFrame() {
     if (!m.pieces.empty())
         m.splitFromGrids();
     if (!m.upstreamTargets.empty()) {
-        const RunStatistics inputs = m.network->compile(m.upstreamTargets).run();
+        const RunStatistics inputs = m.runInputs();
         m.collectPieceFigures(inputs);
         add(inputs);
     }

@@ -7,6 +7,7 @@
 #include <deque>
 #include <limits>
 #include <thread>
+#include <utility>
 
 #include "core/error.h"
 #include "core/strings.h"
@@ -92,6 +93,9 @@ struct MpiJob::Impl {
     std::deque<int> smallBuffers;  // readiness and verdicts in flight
     std::deque<MPI_Request> requests;
     bool announced = false;
+    // Rank 0: a rank's word for the next frame's agreement that came while rank 0 watched for
+    // failures during a reduction (-1: none).
+    std::vector<int> early;
 
     void sendSmall(const int* values, int count, int to, int tag) {
         for (int i = 0; i < count; ++i)
@@ -110,17 +114,28 @@ struct MpiJob::Impl {
     // request i for the time-out message.
     void waitAll(std::vector<MPI_Request>& pending, const std::function<int(std::size_t)>& peerOf,
                  const std::string& what) {
+        waitUntil(
+            pending,
+            [&] {
+                return std::all_of(pending.begin(), pending.end(),
+                                   [](const MPI_Request& r) { return r == MPI_REQUEST_NULL; });
+            },
+            peerOf, what);
+    }
+
+    // Polls `pending` until finished() says so (after each sweep), bounded by the job's timeout:
+    // past it the job is aborted naming the ranks of the requests still pending (`peerOf`).
+    void waitUntil(std::vector<MPI_Request>& pending, const std::function<bool()>& finished,
+                   const std::function<int(std::size_t)>& peerOf, const std::string& what) {
         const auto deadline = Clock::now() + std::chrono::duration<double>(timeout);
         for (;;) {
-            bool all = true;
-            for (std::size_t i = 0; i < pending.size(); ++i) {
-                if (pending[i] == MPI_REQUEST_NULL)
+            for (MPI_Request& request : pending) {
+                if (request == MPI_REQUEST_NULL)
                     continue;
                 int flag = 0;
-                MPI_Test(&pending[i], &flag, MPI_STATUS_IGNORE);
-                all = all && flag;
+                MPI_Test(&request, &flag, MPI_STATUS_IGNORE);
             }
-            if (all)
+            if (finished())
                 return;
             if (Clock::now() > deadline) {
                 std::vector<std::string> silent;
@@ -135,6 +150,18 @@ struct MpiJob::Impl {
             }
             std::this_thread::sleep_for(std::chrono::microseconds(200));
         }
+    }
+
+    // Cancels a receive still pending; true when its message had come after all.
+    static bool cancelReceive(MPI_Request& request) {
+        if (request == MPI_REQUEST_NULL)
+            return false;
+        MPI_Cancel(&request);
+        MPI_Status status;
+        MPI_Wait(&request, &status);
+        int cancelled = 0;
+        MPI_Test_cancelled(&status, &cancelled);
+        return !cancelled;
     }
 
     [[noreturn]] void abortJob(const std::string& message) const {
@@ -192,6 +219,17 @@ void MpiJob::announceFailure() {
         m.sendSmall(verdict, 2, r, kVerdictTag);
 }
 
+namespace {
+
+JobAbandoned abandoned(int failedRank, int failedCount) {
+    return JobAbandoned(
+        "stopped: rank " + std::to_string(failedRank) +
+        (failedCount > 1 ? " and " + std::to_string(failedCount - 1) + " more" : std::string()) +
+        " failed, and every data-parallel frame needs every rank");
+}
+
+}  // namespace
+
 void MpiJob::agreeFrameReady() {
     Impl& m = *impl_;
     if (m.size == 1)
@@ -207,8 +245,13 @@ void MpiJob::agreeFrameReady() {
             pending, [](std::size_t) { return 0; }, "before a data-parallel frame");
     } else {
         std::vector<int> states(std::size_t(m.size), 0);
-        std::vector<MPI_Request> pending(std::size_t(m.size - 1));
+        std::vector<MPI_Request> pending(std::size_t(m.size - 1), MPI_REQUEST_NULL);
+        m.early.resize(std::size_t(m.size), -1);
         for (int r = 1; r < m.size; ++r) {
+            if (m.early[std::size_t(r)] >= 0) {  // heard during a reduction
+                states[std::size_t(r)] = std::exchange(m.early[std::size_t(r)], -1);
+                continue;
+            }
             MPI_Irecv(&states[std::size_t(r)], 1, MPI_INT, r, kReadyTag, MPI_COMM_WORLD,
                       &pending[std::size_t(r - 1)]);
         }
@@ -223,12 +266,97 @@ void MpiJob::agreeFrameReady() {
         for (int r = 1; r < m.size; ++r)
             m.sendSmall(verdict, 2, r, kVerdictTag);
     }
-    if (verdict[0] > 0) {
-        throw JobAbandoned(
-            "stopped: rank " + std::to_string(verdict[1]) +
-            (verdict[0] > 1 ? " and " + std::to_string(verdict[0] - 1) + " more" : std::string()) +
-            " failed, and every data-parallel frame needs every rank");
+    if (verdict[0] > 0)
+        throw abandoned(verdict[1], verdict[0]);
+}
+
+void MpiJob::reduce(std::vector<double>& values, bool maximum, int tag, const std::string& what) {
+    Impl& m = *impl_;
+    if (m.size == 1 || values.empty())
+        return;
+    const std::size_t n = values.size();
+    const int bytes = int(n * sizeof(double));
+    if (m.rank != 0) {
+        exchange({{0, tag, values.data(), std::size_t(bytes)}}, {},
+                 "sending " + what + " to rank 0");
+        // The result, or rank 0's word that a rank failed (what announceFailure sends).
+        int verdict[2] = {0, -1};
+        std::vector<MPI_Request> pending(3);
+        MPI_Irecv(values.data(), bytes, MPI_BYTE, 0, tag + 1, MPI_COMM_WORLD, &pending[0]);
+        MPI_Irecv(&verdict[0], 1, MPI_INT, 0, kVerdictTag, MPI_COMM_WORLD, &pending[1]);
+        MPI_Irecv(&verdict[1], 1, MPI_INT, 0, kVerdictTag + 10, MPI_COMM_WORLD, &pending[2]);
+        m.waitUntil(
+            pending,
+            [&] {
+                return pending[0] == MPI_REQUEST_NULL ||
+                       (pending[1] == MPI_REQUEST_NULL && pending[2] == MPI_REQUEST_NULL);
+            },
+            [](std::size_t) { return 0; }, "receiving " + what);
+        const bool failed = pending[1] == MPI_REQUEST_NULL || Impl::cancelReceive(pending[1]);
+        Impl::cancelReceive(pending[2]);
+        if (failed) {
+            Impl::cancelReceive(pending[0]);
+            throw abandoned(verdict[1], std::max(verdict[0], 1));
+        }
+        return;
     }
+    // Rank 0: every rank's values, or a failure announcement from any of them.
+    std::vector<double> theirs(std::size_t(m.size - 1) * n);
+    std::vector<int> states(std::size_t(m.size), -1);
+    std::vector<MPI_Request> pending(std::size_t(2 * (m.size - 1)));
+    for (int r = 1; r < m.size; ++r) {
+        MPI_Irecv(theirs.data() + std::size_t(r - 1) * n, bytes, MPI_BYTE, r, tag, MPI_COMM_WORLD,
+                  &pending[std::size_t(r - 1)]);
+        MPI_Irecv(&states[std::size_t(r)], 1, MPI_INT, r, kReadyTag, MPI_COMM_WORLD,
+                  &pending[std::size_t(m.size - 1 + r - 1)]);
+    }
+    const auto gathered = [&] {
+        for (int r = 1; r < m.size; ++r)
+            if (pending[std::size_t(r - 1)] != MPI_REQUEST_NULL)
+                return false;
+        return true;
+    };
+    const auto heard = [&] {
+        for (int r = 1; r < m.size; ++r)
+            if (pending[std::size_t(m.size - 1 + r - 1)] == MPI_REQUEST_NULL)
+                return true;
+        return false;
+    };
+    m.waitUntil(
+        pending, [&] { return gathered() || heard(); },
+        [&](std::size_t i) { return int(i % std::size_t(m.size - 1)) + 1; }, "gathering " + what);
+    int failedRank = -1, failedCount = 0;
+    m.early.resize(std::size_t(m.size), -1);
+    for (int r = 1; r < m.size; ++r) {
+        MPI_Request& watch = pending[std::size_t(m.size - 1 + r - 1)];
+        const bool came = watch == MPI_REQUEST_NULL || Impl::cancelReceive(watch);
+        if (!came)
+            continue;
+        if (states[std::size_t(r)] == 1) {
+            m.early[std::size_t(r)] = 1;  // ready for the next frame: kept for its agreement
+        } else if (failedCount++ == 0) {
+            failedRank = r;
+        }
+    }
+    if (failedCount > 0) {
+        for (int r = 1; r < m.size; ++r)
+            Impl::cancelReceive(pending[std::size_t(r - 1)]);
+        m.announced = true;
+        const int verdict[2] = {failedCount, failedRank};
+        for (int r = 1; r < m.size; ++r)
+            m.sendSmall(verdict, 2, r, kVerdictTag);
+        throw abandoned(failedRank, failedCount);
+    }
+    for (int r = 1; r < m.size; ++r) {
+        for (std::size_t i = 0; i < n; ++i) {
+            const double v = theirs[std::size_t(r - 1) * n + i];
+            values[i] = maximum ? std::max(values[i], v) : values[i] + v;
+        }
+    }
+    std::vector<Transfer> sends;
+    for (int r = 1; r < m.size; ++r)
+        sends.push_back({r, tag + 1, values.data(), std::size_t(bytes)});
+    exchange(sends, {}, "sending " + what);
 }
 
 void MpiJob::exchange(const std::vector<Transfer>& sends, const std::vector<Transfer>& receives,
@@ -467,6 +595,7 @@ void MpiJob::agreeFrameReady() {}
 void MpiJob::announceFailure() {}
 void MpiJob::exchange(const std::vector<Transfer>&, const std::vector<Transfer>&,
                       const std::string&) {}
+void MpiJob::reduce(std::vector<double>&, bool, int, const std::string&) {}
 
 #endif
 

@@ -100,6 +100,12 @@ public:
     void exchange(const std::vector<Transfer>& sends, const std::vector<Transfer>& receives,
                   const std::string& what);
     static constexpr int kFirstExchangeTag = 100;
+    // Every rank's values reduced element by element (the maximum, or the sum in rank order)
+    // and the result on every rank: rank 0 receives them (tag), reduces and sends the result
+    // back (tag + 1). A failure stops it at once, as at a frame's agreement: rank 0 waits for
+    // the values or a rank's announceFailure(), and tells the others; they wait for the result
+    // or that verdict. Throws JobAbandoned naming the failed rank on every healthy rank.
+    void reduce(std::vector<double>& values, bool maximum, int tag, const std::string& what);
 
 private:
     struct Impl;

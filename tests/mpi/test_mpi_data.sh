@@ -2,7 +2,8 @@
 # strata run --distribute data under mpirun on this machine (issue 16): the composite of the
 # ranks' bricks against the one-process image, and failing ranks.
 # Usage: test_mpi_data.sh STRATA IMAGE_COMPARE SOURCE_DIR CASE
-#   CASE: heart | pieces | shells | supersampled | inside | edgeon | orbit | fault-data | fault-context |
+#   CASE: heart | pieces | shells | supersampled | inside | edgeon | orbit | fault-data |
+#         fault-context | fault-piece |
 #         silent | clipbox (one process, no mpirun: the clip box on its own and the refusals)
 # Exits 77 (skipped) when mpirun is missing.
 #
@@ -263,13 +264,21 @@ PY
     "$compare" "$work/one/shells_0003.exr" "$work/n4-discard/shells_0003.exr" 1 0.01 1 ||
         fail "4 ranks with discarding beyond the bound"
     ;;
-fault-data | fault-context)
+fault-data | fault-context | fault-piece)
     # Rank 1 cannot open its data file (or its OpenGL context): the job fails with rank 1's
-    # message, nobody waits for it, and no image is written.
+    # message, nobody waits for it, and no image is written. fault-piece: rank 1 cannot open
+    # the heart's flow, which it reads for the split, before the inputs; ranks 0 and 2 are then
+    # inside LicVolume's agreement on the field's top speed, waiting for rank 1's values, and
+    # must learn of the failure there (MpiJob::reduce) rather than wait for --mpi-timeout.
     args=(run "${shells[@]}" --distribute data --mpi-timeout 60 -o "$work/out")
     if [ "$case_name" = fault-data ]; then
         bad=("$strata" "${args[@]}" --set anatomy.file=missing.vtk)
         expected="rank 1: .*missing.vtk"
+    elif [ "$case_name" = fault-piece ]; then
+        args=(run "$source_dir/workspaces/heart.json" --size 64x48 --distribute data
+              --mpi-timeout 60 -o "$work/out")
+        bad=("$strata" "${args[@]}" --set flow.file=missing.vti)
+        expected="rank 1: .*missing.vti"
     else
         bad=(env -u DISPLAY -u WAYLAND_DISPLAY STRATA_GL=window "$strata" "${args[@]}")
         expected="rank 1: .*GLFW window: cannot initialise GLFW"
