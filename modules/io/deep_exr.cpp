@@ -5,6 +5,7 @@
 #include <ImfDeepScanLineInputFile.h>
 #include <ImfDeepScanLineOutputFile.h>
 #include <ImfHeader.h>
+#include <ImfMultiPartInputFile.h>
 #include <ImfPartType.h>
 #include <ImfStdIO.h>
 
@@ -104,10 +105,21 @@ DeepImage readDeepExr(const std::string& path, const std::string& who) {
         throw fail(e.what());
     }
     try {
+        {
+            // The header first: the deep reader refuses a flat file with OpenEXR's own words
+            // ("Cannot find image attribute type").
+            Imf::MultiPartInputFile parts(path.c_str(), 1);
+            const Imf::Header& first = parts.header(0);
+            if (!first.hasType() || first.type() != Imf::DEEPSCANLINE)
+                throw fail(
+                    "not a deep scanline image (a " +
+                    std::string(first.hasType() && first.type() == Imf::DEEPTILE     ? "deep tiled"
+                                : first.hasType() && first.type() == Imf::TILEDIMAGE ? "flat tiled"
+                                                                                     : "flat") +
+                    " image)");
+        }
         Imf::DeepScanLineInputFile file(path.c_str(), 1);
         const Imf::Header& header = file.header();
-        if (!header.hasType() || header.type() != Imf::DEEPSCANLINE)
-            throw fail("not a deep scanline image");
         const Imath::Box2i window = header.dataWindow();
         DeepImage image;
         image.width = window.max.x - window.min.x + 1;

@@ -25,6 +25,7 @@
 #include "data/animation.h"
 #include "data/batch.h"
 #include "data/data_properties.h"
+#include "data/deep_image.h"
 #include "data/image.h"
 #include "data/mesh.h"
 #include "data/molecule.h"
@@ -35,6 +36,7 @@
 #include "held_data.h"
 #include "hybrid/hybrid_module.h"
 #include "hybrid/module_loader.h"
+#include "io/deep_exr.h"
 #include "io/image_io.h"
 #include "ports/image_port.h"
 
@@ -171,6 +173,50 @@ struct PyImage {
     }
     py::bytes encode(const std::string& format) const {
         return py::bytes(encodeImage(*image, imageFormatFromName(format), "image"));
+    }
+};
+
+// --- Deep images ----------------------------------------------------------------------------
+
+static_assert(sizeof(DeepSample) == 6 * sizeof(float), "a deep sample is six floats");
+
+struct PyDeepImage {
+    std::shared_ptr<const DeepImage> deep;
+
+    // (N, 6) float32: R, G, B, A (premultiplied), Z, ZBack of every sample, pixel after pixel
+    // (rows from the top), each pixel's samples front to back. A read-only view.
+    py::array samples() const {
+        return view<float>(deep, deep->samples.data(),
+                           {static_cast<py::ssize_t>(deep->samples.size()), 6});
+    }
+    // (height * width + 1) uint64: pixel p's samples are samples[offsets[p]:offsets[p + 1]].
+    py::array offsets() const {
+        return view<std::uint64_t>(deep, deep->offsets.data(),
+                                   {static_cast<py::ssize_t>(deep->offsets.size())});
+    }
+    // (height, width) uint32: each pixel's sample count (a copy).
+    py::array counts() const {
+        py::array_t<std::uint32_t> out({deep->height, deep->width});
+        std::uint32_t* c = out.mutable_data();
+        for (std::size_t p = 0; p < deep->pixelCount(); ++p)
+            c[p] = static_cast<std::uint32_t>(deep->offsets[p + 1] - deep->offsets[p]);
+        return out;
+    }
+    // Every pixel's samples composited front to back with "over" in double precision, the
+    // background transparent (as a compositing tool flattens a tidy deep image); depth is the
+    // front sample's Z, +inf where a pixel has none.
+    PyImage flatten() const {
+        auto image = std::make_shared<Image>(deep->width, deep->height);
+        for (int y = 0; y < deep->height; ++y) {
+            for (int x = 0; x < deep->width; ++x) {
+                const auto samples = deep->pixel(x, y);
+                const std::size_t p = deep->index(x, y);
+                image->color[p] = glm::vec4(flattenDeepPixel(samples));
+                image->depth[p] =
+                    samples.empty() ? std::numeric_limits<float>::infinity() : samples.front().z;
+            }
+        }
+        return PyImage{std::move(image)};
     }
 };
 
@@ -899,6 +945,14 @@ PYBIND11_MODULE(_strata, m) {
             return PyImage{std::make_shared<const Image>(readImage(path, "strata.read_image"))};
         },
         py::arg("path"));
+    m.def(
+        "read_deep",
+        [](const std::string& path) {
+            py::gil_scoped_release release;
+            return PyDeepImage{
+                std::make_shared<const DeepImage>(readDeepExr(path, "strata.read_deep"))};
+        },
+        py::arg("path"));
     m.def("paths", [] {
         const StrataPaths& paths = strataPaths();
         py::dict d;
@@ -917,6 +971,14 @@ PYBIND11_MODULE(_strata, m) {
         .def("srgb8", &PyImage::srgb8)
         .def("encode", &PyImage::encode, py::arg("format"))
         .def("save", &PyImage::save, py::arg("path"), py::arg("format"));
+
+    py::class_<PyDeepImage>(m, "DeepImage")
+        .def_property_readonly("width", [](const PyDeepImage& d) { return d.deep->width; })
+        .def_property_readonly("height", [](const PyDeepImage& d) { return d.deep->height; })
+        .def_property_readonly("samples", &PyDeepImage::samples)
+        .def_property_readonly("offsets", &PyDeepImage::offsets)
+        .def("counts", &PyDeepImage::counts)
+        .def("flatten", &PyDeepImage::flatten);
 
     py::class_<PyVolume>(m, "Volume")
         .def(py::init([](const py::array& array, const Triple& spacing, const Triple& origin,

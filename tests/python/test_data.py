@@ -307,3 +307,42 @@ def test_a_volume_seen_only_by_the_compositor_is_framed():
     # The fit follows the volume: the collector ran after it.
     order = [r["id"] for r in stats["ran"]]
     assert order.index("blob") < order.index("collect")
+
+
+def test_a_deep_render_reads_back_as_arrays(source_dir, tmp_path):
+    # The shipped deep example (a translucent lumen in a transfer-function volume) at 64x48:
+    # DeepImageWriter's file read back as arrays holds every pixel's samples, front to back,
+    # volume samples with an interval, and flattens to the flat EXR beside it (within 1e-6:
+    # the documented 3e-7 of the flatten against the hybrid render).
+    net = strata.load(source_dir / "workspaces" / "examples" / "deep_carotid.json")
+    net["collect"].size = (64, 48)
+    net.output_directory = tmp_path
+    net.run()
+    deep = strata.read_deep(tmp_path / "deep_carotid.exr")
+    flat = strata.read_image(tmp_path / "deep_carotid_flat.exr")
+    assert deep.shape == (48, 64) and repr(deep).startswith("<strata.DeepImage 64x48, ")
+    samples, offsets, counts = deep.samples, deep.offsets, deep.counts()
+    assert samples.dtype == np.float32 and samples.shape[1] == 6 and not samples.flags.writeable
+    assert offsets.dtype == np.uint64 and len(offsets) == 64 * 48 + 1 and offsets[0] == 0
+    assert counts.shape == (48, 64) and int(counts.sum()) == len(samples) == int(offsets[-1])
+    assert (np.diff(offsets.astype(np.int64)) == counts.ravel()).all()
+    assert counts.max() > 1 and (counts == 0).any()
+    z, zback = samples[:, 4], samples[:, 5]
+    assert (zback >= z).all() and (zback > z).any()  # volume samples span an interval
+    for y in range(0, 48, 5):
+        for x in range(0, 64, 5):
+            pixel = deep.pixel(x, y)
+            assert len(pixel) == counts[y, x]
+            assert (np.diff(pixel[:, 4]) >= 0).all()  # front to back
+    flattened = deep.flatten()
+    np.testing.assert_allclose(flattened.color, flat.color, rtol=0, atol=1e-6)
+    covered = counts > 0
+    assert np.isinf(flattened.depth[~covered]).all()
+    np.testing.assert_array_equal(flattened.depth[covered],
+                                  samples[offsets[:-1][covered.ravel()].astype(np.int64), 4])
+    with pytest.raises(IndexError, match=r"pixel \(64, 0\) is outside the 64x48 image"):
+        deep.pixel(64, 0)
+    with pytest.raises(strata.Error, match="not a deep scanline image"):
+        strata.read_deep(tmp_path / "deep_carotid_flat.exr")
+    with pytest.raises(strata.Error, match="strata.read_deep: .*missing.exr"):
+        strata.read_deep(tmp_path / "missing.exr")

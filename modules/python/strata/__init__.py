@@ -20,8 +20,9 @@ from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tupl
 from . import _strata
 
 __all__ = [
-    "Error", "PropertyError", "Network", "Processor", "Image", "Volume", "Mesh", "Molecule",
-    "load", "read_image", "processors", "describe", "paths", "load_module", "modules",
+    "Error", "PropertyError", "Network", "Processor", "Image", "DeepImage", "Volume", "Mesh",
+    "Molecule", "load", "read_image", "read_deep", "processors", "describe", "paths",
+    "load_module", "modules",
 ]
 
 __version__: str = _strata.version()
@@ -134,6 +135,65 @@ class Image:
 
     def __repr__(self) -> str:
         return f"<strata.Image {self.width}x{self.height}>"
+
+
+class DeepImage:
+    """A deep image (DeepImageWriter's OpenEXR): every pixel's samples, front to back.
+
+    `samples` is an (N, 6) float32 array of every sample's R, G, B, A (premultiplied), Z and
+    ZBack (the ray-depth interval; Z == ZBack for a surface), pixel after pixel with rows from
+    the top; `offsets` (height * width + 1, uint64) says where each pixel's samples are:
+    pixel (x, y) holds samples[offsets[p]:offsets[p + 1]], p = y * width + x. Both are read-only
+    views. `counts()` gives the (height, width) sample counts, `pixel(x, y)` one pixel's
+    samples, and `flatten()` the flat Image a compositing tool makes of it (background
+    transparent).
+    """
+
+    __slots__ = ("_native",)
+
+    def __init__(self, native: "_strata.DeepImage"):
+        self._native = native
+
+    @property
+    def width(self) -> int:
+        return self._native.width
+
+    @property
+    def height(self) -> int:
+        return self._native.height
+
+    @property
+    def shape(self) -> Tuple[int, int]:
+        return (self._native.height, self._native.width)
+
+    @property
+    def samples(self):
+        return self._native.samples
+
+    @property
+    def offsets(self):
+        return self._native.offsets
+
+    def counts(self):
+        """(height, width) uint32: the number of samples of each pixel."""
+        return self._native.counts()
+
+    def pixel(self, x: int, y: int):
+        """(n, 6) float32: the samples of pixel (x, y), front to back (a view)."""
+        if not (0 <= x < self.width and 0 <= y < self.height):
+            raise IndexError(f"pixel ({x}, {y}) is outside the {self.width}x{self.height} image")
+        p = y * self.width + x
+        offsets = self._native.offsets
+        return self._native.samples[int(offsets[p]):int(offsets[p + 1])]
+
+    def flatten(self) -> Image:
+        """Every pixel's samples composited with "over" in double precision, the background
+        transparent; depth is the front sample's Z (+inf where a pixel has none)."""
+        return Image(self._native.flatten())
+
+    def __repr__(self) -> str:
+        return (f"<strata.DeepImage {self.width}x{self.height}, "
+                f"{len(self._native.samples)} samples>")
 
 
 def _triple(value: Any, what: str) -> Tuple[float, float, float]:
@@ -968,6 +1028,12 @@ def load(path: Union[str, "_os.PathLike[str]"]) -> Network:
 def read_image(path: Union[str, "_os.PathLike[str]"]) -> Image:
     """Reads a PNG or OpenEXR file as premultiplied linear RGBA (ImageWriter's inverse)."""
     return Image(_strata.read_image(_os.fspath(path)))
+
+
+def read_deep(path: Union[str, "_os.PathLike[str]"]) -> DeepImage:
+    """Reads a deep OpenEXR file (deep scanline, channels R, G, B, A, Z and optionally ZBack),
+    as DeepImageWriter writes it and compositing tools read it."""
+    return DeepImage(_strata.read_deep(_os.fspath(path)))
 
 
 def processors() -> List[str]:
