@@ -77,6 +77,9 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 find_package(glfw3 3.3 REQUIRED)
+# PNG and OpenEXR files are written and read with libpng and OpenEXR themselves (io/image_io);
+# OpenImageIO only checks them in the tests and draws the benchmarks' plots.
+find_package(PNG REQUIRED)
 find_package(OpenImageIO REQUIRED)
 # Debian 12's OpenImageIO config lists /usr/include/opencv4 as an include directory even when
 # OpenCV's headers are not installed (Strata does not use OpenCV); drop directories that do not

@@ -28,7 +28,7 @@ add_library(strata_io
 target_include_directories(strata_io PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/modules>)
 target_link_libraries(strata_io
     PUBLIC strata_data
-    PRIVATE $<BUILD_INTERFACE:strata_warnings> OpenImageIO::OpenImageIO OpenEXR::OpenEXR ${VTK_LIBRARIES})
+    PRIVATE $<BUILD_INTERFACE:strata_warnings> PNG::PNG OpenEXR::OpenEXR ${VTK_LIBRARIES})
 vtk_module_autoinit(TARGETS strata_io MODULES ${VTK_LIBRARIES})
 # gzip-encoded NRRD data (nrrd_reader.cpp); without zlib only raw and text NRRD data are read.
 find_package(ZLIB)

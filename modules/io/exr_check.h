@@ -23,8 +23,8 @@ namespace strata {
 //   - the chunk offset tables (chunkCount, or the chunks of the data window at the
 //     compression's lines per block, or its tiles over every level) within the file.
 // OpenEXR trusts the sizes a header claims (a string attribute claiming 1.6 GB is allocated
-// and zero-filled before the read fails), so the image reader runs this before OpenImageIO
-// opens the file. Deep and multipart files get the same walk and limits; whether Strata can
+// and zero-filled before the read fails), so the image reader runs this before OpenEXR opens
+// the file. Deep and multipart files get the same walk and limits; whether Strata can
 // read their pixels is decided afterwards. Example:
 //   "header: attribute 'comment' (type 'string') claims 1634702183 bytes, the file holds only
 //    159 bytes after its size"

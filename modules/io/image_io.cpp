@@ -1,7 +1,12 @@
 #include "image_io.h"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfOutputFile.h>
+#include <ImfStdIO.h>
+#include <png.h>
 
 #include <algorithm>
 #include <cctype>
@@ -9,6 +14,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <vector>
 
@@ -26,7 +32,7 @@ std::string trimmed(std::string text) {
     while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) {
         text.pop_back();
     }
-    return text.empty() ? std::string("unknown OpenImageIO error") : text;
+    return text.empty() ? std::string("unknown error") : text;
 }
 
 // NaN lands on 0, so a broken pixel cannot turn into undefined behaviour in the cast.
@@ -72,7 +78,37 @@ std::vector<std::uint8_t> toSrgb8(const Image& image) {
 
 namespace {
 
-std::vector<float> encodeExr(const Image& image) {
+// PNG and OpenEXR through their own libraries (libpng's simplified API, OpenEXR's
+// Imf::OutputFile and Imf::InputFile): Strata writes and reads no other image format, and
+// OpenImageIO, which did this before, loads some 170 libraries into every process (OpenVDB,
+// GDAL, OpenCV...): 130 MB of resident memory and 0.3 s at every start, on every rank of a job.
+
+// The whole file, encoded in memory, so that writeOutputFile sees every byte and a full disk is
+// an error.
+std::string encodePng(const Image& image, const std::string& path) {
+    const std::vector<std::uint8_t> bytes = toSrgb8(image);
+    png_image png{};
+    png.version = PNG_IMAGE_VERSION;
+    png.width = static_cast<png_uint_32>(image.width);
+    png.height = static_cast<png_uint_32>(image.height);
+    png.format = PNG_FORMAT_RGBA;  // 8-bit sRGB, straight alpha: as toSrgb8 encodes
+    png_alloc_size_t size = 0;
+    auto fail = [&]() {
+        const std::string reason = png.message[0] ? png.message : "libpng failed";
+        png_image_free(&png);
+        return Error("cannot write '" + path + "': " + reason);
+    };
+    if (!png_image_write_to_memory(&png, nullptr, &size, 0, bytes.data(), 0, nullptr))
+        throw fail();
+    std::string out(size, '\0');
+    if (!png_image_write_to_memory(&png, out.data(), &size, 0, bytes.data(), 0, nullptr))
+        throw fail();
+    out.resize(size);
+    return out;
+}
+
+// R, G, B, A (premultiplied) and Z as 32-bit float, ZIP compressed (lossless).
+std::string encodeExr(const Image& image, const std::string& path) {
     std::vector<float> values(image.color.size() * 5);
     for (std::size_t i = 0; i < image.color.size(); ++i) {
         const glm::vec4& c = image.color[i];
@@ -83,89 +119,193 @@ std::vector<float> encodeExr(const Image& image) {
         values[i * 5 + 4] =
             image.depth.empty() ? std::numeric_limits<float>::infinity() : image.depth[i];
     }
-    return values;
-}
-
-// Encodes the whole file in memory (OIIO's IOVecOutput), so that writeOutputFile sees every
-// byte: OpenImageIO's own file output does not report a full disk for every format.
-std::string encodeWithOiio(const Image& image, const std::string& path, ImageFormat format) {
-    auto fail = [&](const std::string& reason) {
-        return Error("cannot write '" + path + "': " + trimmed(reason));
-    };
-    // The format comes from the caller, not from the file name's extension.
-    auto out = OIIO::ImageOutput::create(format == ImageFormat::Png ? "png" : "openexr");
-    if (!out) {
-        throw fail(OIIO::geterror());
+    Imf::Header header(image.width, image.height);
+    header.compression() = Imf::ZIP_COMPRESSION;
+    Imf::FrameBuffer frame;
+    const std::size_t pixel = 5 * sizeof(float);
+    const std::size_t row = pixel * static_cast<std::size_t>(image.width);
+    const char* channels[] = {"R", "G", "B", "A", "Z"};
+    for (int c = 0; c < 5; ++c) {
+        header.channels().insert(channels[c], Imf::Channel(Imf::FLOAT));
+        frame.insert(channels[c], Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(values.data() + c),
+                                             pixel, row));
     }
-    const bool png = format == ImageFormat::Png;
-    OIIO::ImageSpec spec(image.width, image.height, png ? 4 : 5,
-                         png ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
-    spec.alpha_channel = 3;
-    if (png) {
-        spec.channelnames = {"R", "G", "B", "A"};
-        // The bytes are already straight alpha; without this OIIO would divide by alpha again.
-        spec.attribute("oiio:UnassociatedAlpha", 1);
-        spec.attribute("oiio:ColorSpace", "sRGB");
-    } else {
-        spec.channelnames = {"R", "G", "B", "A", "Z"};
-        spec.z_channel = 4;
-        spec.attribute("oiio:ColorSpace", "Linear");
-    }
-    std::vector<unsigned char> buffer;
-    OIIO::Filesystem::IOVecOutput memory(buffer);
-    if (!out->set_ioproxy(&memory)) {
-        throw fail("OpenImageIO cannot encode " + std::string(png ? "PNG" : "EXR") +
-                   " into memory: " + out->geterror());
-    }
-    if (!out->open(path, spec)) {
-        throw fail(out->geterror());
-    }
-    bool written = false;
-    if (png) {
-        const auto bytes = toSrgb8(image);
-        written = out->write_image(OIIO::TypeDesc::UINT8, bytes.data());
-    } else {
-        const auto values = encodeExr(image);
-        written = out->write_image(OIIO::TypeDesc::FLOAT, values.data());
-    }
-    if (!written) {
-        throw fail(out->geterror());
-    }
-    if (!out->close()) {
-        throw fail(out->geterror());
-    }
-    return std::string(buffer.begin(), buffer.end());
-}
-
-// A .exr name (any case) or the OpenEXR magic number: OpenImageIO picks its reader by the name
-// and, when that one refuses the file, tries the others, so an EXR named .png reaches OpenEXR
-// too.
-bool looksLikeExr(const std::string& path) {
-    if (lowerExtension(path) == ".exr") {
-        return true;
-    }
-    char magic[4] = {};
-    std::ifstream in(path, std::ios::binary);
-    return in.read(magic, sizeof magic) && magic[0] == 0x76 && magic[1] == 0x2f &&
-           magic[2] == 0x31 && magic[3] == 0x01;
-}
-
-int channelIndex(const OIIO::ImageSpec& spec, const char* name) {
-    for (int c = 0; c < spec.nchannels; ++c) {
-        if (spec.channelnames[c] == name) {
-            return c;
+    try {
+        Imf::StdOSStream stream;
+        {
+            // The destructor writes the line offset table: the file is complete after it.
+            Imf::OutputFile file(stream, header, 1);
+            file.setFrameBuffer(frame);
+            file.writePixels(image.height);
         }
+        return stream.str();
+    } catch (const std::exception& e) {
+        throw Error("cannot write '" + path + "': OpenEXR: " + trimmed(e.what()));
     }
-    return -1;
 }
 
-bool declaredLinear(const OIIO::ImageSpec& spec) {
-    std::string space = spec.get_string_attribute("oiio:ColorSpace");
-    std::transform(space.begin(), space.end(), space.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    return space == "linear" || space == "lin_srgb" || space == "scene_linear";
+std::string encode(const Image& image, const std::string& path, ImageFormat format) {
+    return format == ImageFormat::Png ? encodePng(image, path) : encodeExr(image, path);
 }
 
+bool startsWith(const std::string& path, const unsigned char* magic, std::size_t count) {
+    char head[8] = {};
+    std::ifstream in(path, std::ios::binary);
+    return in.read(head, std::streamsize(count)) &&
+           std::equal(magic, magic + count, reinterpret_cast<const unsigned char*>(head));
+}
+
+// A .exr name (any case) or the OpenEXR magic number (an EXR named .png is read as EXR).
+bool looksLikeExr(const std::string& path) {
+    static const unsigned char magic[4] = {0x76, 0x2f, 0x31, 0x01};
+    return lowerExtension(path) == ".exr" || startsWith(path, magic, 4);
+}
+
+bool looksLikePng(const std::string& path) {
+    static const unsigned char magic[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    return startsWith(path, magic, 8);
+}
+
+void checkClaim(int width, int height, int channels,
+                const std::function<Error(const std::string&)>& fail) {
+    if (width < 1 || height < 1)
+        throw fail("unsupported image size " + std::to_string(width) + "x" +
+                   std::to_string(height));
+    // The header's size before anything is allocated (a hostile header claims any size).
+    SizeClaim claim;
+    claim.times(static_cast<std::uint64_t>(width))
+        .times(static_cast<std::uint64_t>(height), "pixels")
+        .times(static_cast<std::uint64_t>(channels), "channels")
+        .times(sizeof(float), "bytes");
+    if (auto problem = allocationProblem(claim))
+        throw fail(*problem);
+}
+
+// PNG: 8-bit files as stored (sRGB-encoded straight alpha, decoded here as writeImage encodes);
+// 16-bit files as libpng's linear premultiplied 16-bit values. Grey, palette and files without
+// alpha become RGBA (alpha 1); a gAMA or sRGB chunk is honoured by libpng.
+Image readPng(const std::string& path, const std::function<Error(const std::string&)>& fail) {
+    png_image png{};
+    png.version = PNG_IMAGE_VERSION;
+    if (!png_image_begin_read_from_file(&png, path.c_str()))
+        throw fail(png.message[0] ? png.message : "not a PNG file");
+    struct Free {
+        png_image* p;
+        ~Free() { png_image_free(p); }
+    } release{&png};
+    if (png.width > std::uint32_t(std::numeric_limits<int>::max()) ||
+        png.height > std::uint32_t(std::numeric_limits<int>::max()))
+        throw fail("unsupported image size " + std::to_string(png.width) + "x" +
+                   std::to_string(png.height));
+    const int width = int(png.width), height = int(png.height);
+    checkClaim(width, height, 4, fail);
+    const bool wide = (png.format & PNG_FORMAT_FLAG_LINEAR) != 0;
+    png.format = wide ? PNG_FORMAT_LINEAR_RGB_ALPHA : PNG_FORMAT_RGBA;
+    Image image(width, height);
+    if (wide) {
+        std::vector<std::uint16_t> values(image.color.size() * 4);
+        if (!png_image_finish_read(&png, nullptr, values.data(), 0, nullptr))
+            throw fail(png.message);
+        for (std::size_t i = 0; i < image.color.size(); ++i)
+            for (int k = 0; k < 4; ++k)
+                image.color[i][k] = float(values[i * 4 + std::size_t(k)]) / 65535.0f;
+        return image;
+    }
+    std::vector<std::uint8_t> bytes(image.color.size() * 4);
+    if (!png_image_finish_read(&png, nullptr, bytes.data(), 0, nullptr))
+        throw fail(png.message);
+    for (std::size_t i = 0; i < image.color.size(); ++i) {
+        glm::vec4 c;
+        for (int k = 0; k < 4; ++k)
+            c[k] = float(bytes[i * 4 + std::size_t(k)]) / 255.0f;
+        for (int k = 0; k < 3; ++k)
+            c[k] = srgbToLinear(c[k]) * c.a;
+        image.color[i] = c;
+    }
+    return image;
+}
+
+// OpenEXR: the channels as stored (premultiplied linear): R, G, B (or a grey Y, else the first
+// channel), A and Z where present, over the data window.
+Image readExr(const std::string& path, const std::function<Error(const std::string&)>& fail) {
+    try {
+        Imf::InputFile file(path.c_str(), 1);
+        const Imf::Header& header = file.header();
+        const Imath::Box2i window = header.dataWindow();
+        const long long w = (long long)window.max.x - window.min.x + 1;
+        const long long h = (long long)window.max.y - window.min.y + 1;
+        if (w < 1 || h < 1 || w > std::numeric_limits<int>::max() ||
+            h > std::numeric_limits<int>::max())
+            throw fail("unsupported image size " + std::to_string(w) + "x" + std::to_string(h));
+        const Imf::ChannelList& channels = header.channels();
+        const auto has = [&](const char* name) { return channels.findChannel(name) != nullptr; };
+        std::string grey;
+        if (!(has("R") && has("G") && has("B"))) {
+            if (has("Y"))
+                grey = "Y";
+            else if (channels.begin() != channels.end())
+                grey = channels.begin().name();
+            else
+                throw fail("the image has no channels");
+        }
+        for (auto c = channels.begin(); c != channels.end(); ++c) {
+            if (c.channel().xSampling != 1 || c.channel().ySampling != 1)
+                throw fail(std::string("channel ") + c.name() +
+                           " is subsampled, which is not supported");
+        }
+        const int width = int(w), height = int(h);
+        checkClaim(width, height, 5, fail);
+        Image image(width, height);
+        const std::size_t pixels = image.color.size();
+        // One float plane per channel read; (min.x, min.y) lands on element 0.
+        const std::ptrdiff_t origin = std::ptrdiff_t(window.min.y) * width + window.min.x;
+        std::vector<float> planes(pixels * 5);
+        float* r = planes.data();
+        float* g = r + pixels;
+        float* b = g + pixels;
+        float* a = b + pixels;
+        float* z = a + pixels;
+        Imf::FrameBuffer frame;
+        const auto slice = [&](const std::string& name, float* plane, double fill) {
+            frame.insert(
+                name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(plane - origin), sizeof(float),
+                                 sizeof(float) * std::size_t(width), 1, 1, fill));
+        };
+        // Alpha: A, or in a grey file of two channels the other one (unless it is Z); absent,
+        // OpenEXR fills in 1. Z absent: +inf.
+        std::string alpha = "A";
+        if (!grey.empty() && !has("A")) {
+            int count = 0;
+            std::string other;
+            for (auto c = channels.begin(); c != channels.end(); ++c, ++count)
+                if (grey != c.name())
+                    other = c.name();
+            if (count == 2 && other != "Z")
+                alpha = other;
+        }
+        if (grey.empty()) {
+            slice("R", r, 0.0);
+            slice("G", g, 0.0);
+            slice("B", b, 0.0);
+        } else {
+            slice(grey, r, 0.0);
+        }
+        slice(alpha, a, 1.0);
+        slice("Z", z, std::numeric_limits<float>::infinity());
+        file.setFrameBuffer(frame);
+        file.readPixels(window.min.y, window.max.y);
+        for (std::size_t i = 0; i < pixels; ++i) {
+            image.color[i] = grey.empty() ? glm::vec4(r[i], g[i], b[i], a[i])
+                                          : glm::vec4(r[i], r[i], r[i], a[i]);
+            image.depth[i] = z[i];
+        }
+        return image;
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw fail("OpenEXR: " + std::string(e.what()));
+    }
+}
 }  // namespace
 
 ImageFormat imageFormatFromName(const std::string& name) {
@@ -186,7 +326,7 @@ void writeImage(const Image& image, const std::string& path, ImageFormat format,
                 const std::string& who) {
     try {
         checkImage(image, path);
-        writeOutputFile(path, encodeWithOiio(image, path, format));
+        writeOutputFile(path, encode(image, path, format));
     } catch (const Error& e) {
         throw Error(who + ": " + e.what());
     }
@@ -194,91 +334,30 @@ void writeImage(const Image& image, const std::string& path, ImageFormat format,
 
 std::string encodeImage(const Image& image, ImageFormat format, const std::string& name) {
     checkImage(image, name);
-    return encodeWithOiio(image, name, format);
+    return encode(image, name, format);
 }
 
 Image readImage(const std::string& path, const std::string& who) {
-    auto fail = [&](const std::string& reason) {
+    const std::function<Error(const std::string&)> fail = [&](const std::string& reason) {
         return Error(who + ": cannot read '" + path + "': " + trimmed(reason));
     };
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) {
         throw fail("file not found");
     }
-    // OpenEXR allocates what a header claims before it finds that the file does not hold it:
-    // the header is walked first (exr_check.h).
     if (looksLikeExr(path)) {
+        // OpenEXR allocates what a header claims before it finds that the file does not hold
+        // it: the header is walked first (exr_check.h).
         try {
             checkExrFile(path);
         } catch (const Error& e) {
             throw fail(e.what());
         }
+        return readExr(path, fail);
     }
-    // Straight-alpha files (PNG) are returned as stored, so the sRGB decoding below sees the
-    // file's values rather than OIIO's premultiplication of encoded values.
-    OIIO::ImageSpec config;
-    config.attribute("oiio:UnassociatedAlpha", 1);
-    auto in = OIIO::ImageInput::open(path, &config);
-    if (!in) {
-        throw fail(OIIO::geterror());
-    }
-    const OIIO::ImageSpec spec = in->spec();
-    if (spec.width < 1 || spec.height < 1 || spec.depth > 1) {
-        throw fail("unsupported image size " + std::to_string(spec.width) + "x" +
-                   std::to_string(spec.height) + "x" + std::to_string(spec.depth));
-    }
-    const int nchannels = spec.nchannels;
-    if (nchannels < 1)
-        throw fail("the image has no channels");
-    // The header's size before anything is allocated (a hostile header claims any size).
-    SizeClaim claim;
-    claim.times(static_cast<std::uint64_t>(spec.width))
-        .times(static_cast<std::uint64_t>(spec.height), "pixels")
-        .times(static_cast<std::uint64_t>(nchannels), "channels")
-        .times(sizeof(float), "bytes");
-    if (auto problem = allocationProblem(claim))
-        throw fail(*problem);
-    std::vector<float> values(static_cast<std::size_t>(spec.width) * spec.height * nchannels);
-    if (!in->read_image(0, 0, 0, nchannels, OIIO::TypeDesc::FLOAT, values.data())) {
-        throw fail(in->geterror());
-    }
-    const bool exr = std::string(in->format_name()) == "openexr";
-    in->close();
-
-    int r = channelIndex(spec, "R"), g = channelIndex(spec, "G"), b = channelIndex(spec, "B");
-    int a = spec.alpha_channel >= 0 ? spec.alpha_channel : channelIndex(spec, "A");
-    const int z = spec.z_channel >= 0 ? spec.z_channel : channelIndex(spec, "Z");
-    if (r < 0 || g < 0 || b < 0) {
-        // Grey ("Y" or an unnamed first channel), optionally with alpha second.
-        const int y = channelIndex(spec, "Y") >= 0 ? channelIndex(spec, "Y") : 0;
-        r = g = b = y;
-        if (a < 0 && nchannels == 2 && z != 1) {
-            a = 1;
-        }
-    }
-    const bool straightAlpha = !exr && spec.get_int_attribute("oiio:UnassociatedAlpha", 0) != 0;
-    const bool srgb = !exr && !declaredLinear(spec);
-
-    Image image(spec.width, spec.height);
-    for (std::size_t i = 0; i < image.color.size(); ++i) {
-        const float* px = values.data() + i * nchannels;
-        glm::vec4 c(px[r], px[g], px[b], a >= 0 ? px[a] : 1.0f);
-        if (srgb) {
-            for (int k = 0; k < 3; ++k) {
-                c[k] = srgbToLinear(c[k]);
-            }
-        }
-        if (straightAlpha) {
-            c.r *= c.a;
-            c.g *= c.a;
-            c.b *= c.a;
-        }
-        image.color[i] = c;
-        if (z >= 0) {
-            image.depth[i] = px[z];
-        }
-    }
-    return image;
+    if (looksLikePng(path))
+        return readPng(path, fail);
+    throw fail("not a PNG or OpenEXR file (the formats Strata reads)");
 }
 
 }  // namespace strata

@@ -15,7 +15,7 @@ ImageFormat imageFormatFromName(const std::string& name);
 // ".png" / ".exr"
 std::string imageFormatExtension(ImageFormat format);
 
-// Writes an Image (premultiplied linear RGBA, row 0 at the top) through OpenImageIO:
+// Writes an Image (premultiplied linear RGBA, row 0 at the top) with libpng or OpenEXR:
 //  - PNG: 8-bit RGBA as viewers expect it: colour un-premultiplied (PNG alpha is straight),
 //    clamped to [0, 1] and sRGB-encoded; alpha stored linearly. Depth is not stored.
 //  - EXR: 32-bit float R, G, B, A (premultiplied, the OpenEXR convention) and Z = Image::depth
@@ -32,11 +32,13 @@ std::string encodeImage(const Image& image, ImageFormat format, const std::strin
 // colour un-premultiplied, clamped and sRGB-encoded, alpha linear.
 std::vector<std::uint8_t> toSrgb8(const Image& image);
 
-// Reads an image back as premultiplied linear RGBA (the inverse of writeImage): OpenEXR files
-// as stored (premultiplied linear; Z, if present, becomes depth); other formats (PNG, ...) as
-// sRGB-encoded straight alpha, unless the file declares linear values. Missing channels: alpha
-// 1, depth +inf; one- and two-channel files are grey (and alpha). Errors: "<who>: cannot read
-// '<path>': <reason>".
+// Reads a PNG or OpenEXR file (told apart by the name .exr or the magic numbers) back as
+// premultiplied linear RGBA (the inverse of writeImage): OpenEXR files as stored (premultiplied
+// linear; Z, if present, becomes depth; grey files from Y or their first channel); 8-bit PNG as
+// sRGB-encoded straight alpha, 16-bit PNG through libpng's linear conversion (a gAMA or sRGB
+// chunk honoured). Missing channels: alpha 1, depth +inf; one- and two-channel files are grey
+// (and alpha). Errors: "<who>: cannot read '<path>': <reason>", "not a PNG or OpenEXR file" for
+// any other format.
 Image readImage(const std::string& path, const std::string& who = "ImageReader");
 
 }  // namespace strata
