@@ -416,6 +416,8 @@ int run(const ProcessorFactory& factory, const RunOptions& options) {
     if (outcome.exitCode != 0 && !outcome.stopped && options.distribute == "data")
         job.announceFailure();
     outcome.statistics["bytesSent"] = job.bytesSent();
+    outcome.statistics["ranksOnNode"] = job.ranksOnThisNode();
+    outcome.statistics["rasterizerThreads"] = job.rasterizerThreads();
     std::vector<RankOutcome> all;
     const int code = job.finish(outcome, total, showProgress, &all);
     if (job.rank() == 0 && !options.statsFile.empty() && code == 0)

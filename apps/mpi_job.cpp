@@ -14,6 +14,7 @@
 
 #ifdef STRATA_WITH_MPI
 #include <mpi.h>
+#include <sched.h>
 #endif
 
 namespace strata::cli {
@@ -93,6 +94,8 @@ struct MpiJob::Impl {
     std::deque<int> smallBuffers;  // readiness and verdicts in flight
     std::deque<MPI_Request> requests;
     bool announced = false;
+    int nodeRanks = 1;
+    int rasterizerThreads = -1;
     // Rank 0: a rank's word for the next frame's agreement that came while rank 0 watched for
     // failures during a reduction (-1: none).
     std::vector<int> early;
@@ -394,6 +397,36 @@ MpiJob::MpiJob(double timeoutSeconds) : impl_(std::make_unique<Impl>()) {
     MPI_Comm_rank(MPI_COMM_WORLD, &impl_->rank);
     MPI_Comm_size(MPI_COMM_WORLD, &impl_->size);
     impl_->timeout = timeoutSeconds;
+    MPI_Comm node;
+    MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, impl_->rank, MPI_INFO_NULL, &node);
+    MPI_Comm_size(node, &impl_->nodeRanks);
+    MPI_Comm_free(&node);
+    // llvmpipe starts a rasterizer thread per core of the machine in every process, so ranks
+    // sharing a machine would run ranks x cores of them. Unless the user set LP_NUM_THREADS,
+    // each rank gets its share of the cores it may run on (all of them shared by the node's
+    // ranks, or those it is bound to); a share of one core or less rasterizes on the rank's own
+    // thread (0). Measured, 4 ranks on 2 cores, the 640^3 ball at 400x400 (bench/mpi_pieces.sh):
+    // render 3.8 s instead of 4.2 s a rank, peak 480 MB instead of 555 MB (llvmpipe's binned
+    // scenes in flight). Set before the OpenGL context is made, which reads it; other drivers
+    // ignore it.
+    if (!std::getenv("LP_NUM_THREADS")) {
+        const int machine = std::max(1, int(std::thread::hardware_concurrency()));
+        int mine = machine;
+        cpu_set_t set;
+        if (sched_getaffinity(0, sizeof(set), &set) == 0)
+            mine = std::max(1, CPU_COUNT(&set));
+        const int share = mine < machine ? mine : machine / std::max(1, impl_->nodeRanks);
+        impl_->rasterizerThreads = share <= 1 ? 0 : share;
+        setenv("LP_NUM_THREADS", std::to_string(impl_->rasterizerThreads).c_str(), 0);
+    }
+}
+
+int MpiJob::ranksOnThisNode() const {
+    return impl_->nodeRanks;
+}
+
+int MpiJob::rasterizerThreads() const {
+    return impl_->rasterizerThreads;
 }
 
 MpiJob::~MpiJob() {
@@ -582,6 +615,12 @@ int MpiJob::rank() const {
 }
 int MpiJob::size() const {
     return 1;
+}
+int MpiJob::ranksOnThisNode() const {
+    return 1;
+}
+int MpiJob::rasterizerThreads() const {
+    return -1;
 }
 std::uint64_t MpiJob::bytesSent() const {
     return 0;

@@ -71,6 +71,11 @@ public:
 
     int rank() const;
     int size() const;
+    // The ranks of the job on this rank's machine (MPI_COMM_TYPE_SHARED).
+    int ranksOnThisNode() const;
+    // The rasterizer threads Mesa's llvmpipe was told to start in this rank (LP_NUM_THREADS),
+    // or -1 where the user set it (see the constructor).
+    int rasterizerThreads() const;
 
     // After each of this rank's items: rank 0 counts it and those other ranks finished since,
     // and calls `progress(done, total, milliseconds)`; another rank tells rank 0 (non-blocking).

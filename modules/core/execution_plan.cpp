@@ -119,6 +119,7 @@ RunStatistics ExecutionPlan::run(const RunControl& control) const {
                         processor->info().identifier + ") failed: " + e.what());
         }
         const double ms = std::chrono::duration<double, std::milli>(Clock::now() - before).count();
+        releaseFreedMemory();
         stats.ran.push_back({processor->identifier(), processor->info().identifier, ms,
                              residentBytes(), peakResidentBytes(), processor->statistics()});
         ran.push_back(processor);

@@ -1,6 +1,9 @@
 #include "limits.h"
 
 #include <sys/resource.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 #include <unistd.h>
 
 #include <algorithm>
@@ -185,6 +188,12 @@ std::uint64_t residentBytes() {
     if (!(statm >> pages >> resident))
         return 0;
     return resident * static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
+}
+
+void releaseFreedMemory() {
+#ifdef __GLIBC__
+    malloc_trim(0);
+#endif
 }
 
 std::uint64_t peakResidentBytes() {

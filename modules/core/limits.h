@@ -41,6 +41,8 @@ std::string formatCount(std::uint64_t count);
 // rank hold.
 std::uint64_t residentBytes();
 std::uint64_t peakResidentBytes();
+// Gives the heap's free pages back to the system (glibc's malloc_trim; nothing elsewhere).
+void releaseFreedMemory();
 
 // a * b and a + b, or nullopt when the result does not fit in 64 bits.
 std::optional<std::uint64_t> checkedMultiply(std::uint64_t a, std::uint64_t b);
