@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
     cmake ninja-build g++ pkg-config ccache git
     libglm-dev libepoxy-dev libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0 libglfw3-dev
-    libpng-dev libopenexr-dev libopenimageio-dev openimageio-tools fonts-dejavu-core libfreetype-dev
+    libpng-dev libopenexr-dev openexr libopenimageio-dev openimageio-tools fonts-dejavu-core libfreetype-dev
     libvtk9-dev ffmpeg
     libopenmpi-dev openmpi-bin
     nlohmann-json3-dev libcli11-dev libtbb-dev

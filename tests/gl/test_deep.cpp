@@ -524,6 +524,40 @@ TEST(DeepExr, RoundTripIsExact) {
 
 // A network's DeepImageWriter: the file holds exactly the compositor's deep image, and
 // oiiotool --flatten of it is Strata's own flat EXR of the same render.
+// OpenEXR's own header tool (exrheader, Debian's openexr) reads what DeepImageWriter writes as
+// a deep scanline image of six float channels, one block per line: issue 27's interoperability
+// with the format's reference tools, beside oiiotool's flatten below.
+TEST(DeepExr, OpenExrsHeaderToolReadsTheFile) {
+    if (!fs::exists("/usr/bin/exrheader"))
+        GTEST_SKIP() << "exrheader (openexr) is not installed";
+    TemporaryFolder folder("exrheader");
+    DeepImage image;
+    image.width = 3;
+    image.height = 2;
+    image.offsets = {0, 2, 2, 3, 3, 3, 4};
+    image.samples = {{{0.1f, 0.2f, 0.3f, 0.4f}, 1.0f, 1.0f},
+                     {{0.2f, 0.1f, 0.0f, 0.3f}, 2.0f, 3.5f},
+                     {{0.5f, 0.5f, 0.5f, 0.5f}, 4.0f, 4.0f},
+                     {{0.0f, 0.0f, 0.1f, 0.1f}, 0.5f, 9.0f}};
+    writeDeepExr(image, folder / "d.exr");
+    const std::string command = "/usr/bin/exrheader " + folder / "d.exr" + " 2>&1";
+    FILE* pipe = ::popen(command.c_str(), "r");
+    ASSERT_NE(pipe, nullptr);
+    std::string output;
+    char buffer[256];
+    while (std::fgets(buffer, sizeof buffer, pipe))
+        output += buffer;
+    ASSERT_EQ(::pclose(pipe), 0) << output;
+    for (const char* expected :
+         {"type (type string): \"deepscanline\"",
+          "compression (type compression): zip, "
+          "individual scanlines",
+          "dataWindow (type box2i): (0 0) - (2 1)", "A, 32-bit floating-point, sampling 1 1",
+          "R, 32-bit floating-point, sampling 1 1", "Z, 32-bit floating-point, sampling 1 1",
+          "ZBack, 32-bit floating-point, sampling 1 1"})
+        EXPECT_NE(output.find(expected), std::string::npos) << expected << "\n" << output;
+}
+
 TEST(DeepExr, WrittenByTheNetworkAndFlattenedByOiiotool) {
     TemporaryFolder folder("flatten");
     const auto specs = flattenScenes();
