@@ -83,16 +83,24 @@ bool haveOiiotool() {
     return fs::exists("/usr/bin/oiiotool");
 }
 
-// Runs oiiotool with `arguments`; fails the test with its output when it fails.
-void oiiotool(const std::string& arguments) {
-    const std::string command = "/usr/bin/oiiotool " + arguments + " 2>&1";
+// Runs a tool with `arguments` and returns what it printed; fails the test with its output
+// when it fails.
+std::string runTool(const std::string& tool, const std::string& arguments) {
+    const std::string command = tool + " " + arguments + " 2>&1";
     FILE* pipe = ::popen(command.c_str(), "r");
-    ASSERT_NE(pipe, nullptr);
+    EXPECT_NE(pipe, nullptr) << command;
+    if (!pipe)
+        return {};
     std::string output;
     char buffer[256];
     while (std::fgets(buffer, sizeof buffer, pipe))
         output += buffer;
-    ASSERT_EQ(::pclose(pipe), 0) << command << "\n" << output;
+    EXPECT_EQ(::pclose(pipe), 0) << command << "\n" << output;
+    return output;
+}
+
+void oiiotool(const std::string& arguments) {
+    runTool("/usr/bin/oiiotool", arguments);
 }
 
 const glm::dvec3 kFrontColor(0.7, 0.2, 0.1), kMidColor(0.2, 0.8, 0.3), kBackColor(0.1, 0.3, 0.6);
@@ -540,14 +548,7 @@ TEST(DeepExr, OpenExrsHeaderToolReadsTheFile) {
                      {{0.5f, 0.5f, 0.5f, 0.5f}, 4.0f, 4.0f},
                      {{0.0f, 0.0f, 0.1f, 0.1f}, 0.5f, 9.0f}};
     writeDeepExr(image, folder / "d.exr");
-    const std::string command = "/usr/bin/exrheader " + folder / "d.exr" + " 2>&1";
-    FILE* pipe = ::popen(command.c_str(), "r");
-    ASSERT_NE(pipe, nullptr);
-    std::string output;
-    char buffer[256];
-    while (std::fgets(buffer, sizeof buffer, pipe))
-        output += buffer;
-    ASSERT_EQ(::pclose(pipe), 0) << output;
+    const std::string output = runTool("/usr/bin/exrheader", folder / "d.exr");
     for (const char* expected :
          {"type (type string): \"deepscanline\"",
           "compression (type compression): zip, "

@@ -79,18 +79,12 @@ class _ProgressBar:
 # --- Data -----------------------------------------------------------------------------------
 
 
-class Image:
-    """A rendered image: premultiplied linear RGBA floats and per-pixel depth.
-
-    `color` is an (height, width, 4) float32 array and `depth` an (height, width) float32 array
-    (distance along the view ray; +inf where nothing was hit), row 0 at the top. Both are
-    read-only views of the engine's image, not copies. `to_srgb8()` gives the 8-bit pixels a
-    PNG of the image holds; in Jupyter an Image shows itself.
-    """
+class _Raster:
+    """Width, height and shape of an image held by the native module."""
 
     __slots__ = ("_native",)
 
-    def __init__(self, native: "_strata.Image"):
+    def __init__(self, native: Any):
         self._native = native
 
     @property
@@ -104,6 +98,18 @@ class Image:
     @property
     def shape(self) -> Tuple[int, int]:
         return (self._native.height, self._native.width)
+
+
+class Image(_Raster):
+    """A rendered image: premultiplied linear RGBA floats and per-pixel depth.
+
+    `color` is an (height, width, 4) float32 array and `depth` an (height, width) float32 array
+    (distance along the view ray; +inf where nothing was hit), row 0 at the top. Both are
+    read-only views of the engine's image, not copies. `to_srgb8()` gives the 8-bit pixels a
+    PNG of the image holds; in Jupyter an Image shows itself.
+    """
+
+    __slots__ = ()
 
     @property
     def color(self):
@@ -137,7 +143,7 @@ class Image:
         return f"<strata.Image {self.width}x{self.height}>"
 
 
-class DeepImage:
+class DeepImage(_Raster):
     """A deep image (DeepImageWriter's OpenEXR): every pixel's samples, front to back.
 
     `samples` is an (N, 6) float32 array of every sample's R, G, B, A (premultiplied), Z and
@@ -149,22 +155,7 @@ class DeepImage:
     transparent).
     """
 
-    __slots__ = ("_native",)
-
-    def __init__(self, native: "_strata.DeepImage"):
-        self._native = native
-
-    @property
-    def width(self) -> int:
-        return self._native.width
-
-    @property
-    def height(self) -> int:
-        return self._native.height
-
-    @property
-    def shape(self) -> Tuple[int, int]:
-        return (self._native.height, self._native.width)
+    __slots__ = ()
 
     @property
     def samples(self):
