@@ -211,6 +211,9 @@ struct DataParallelRun::Impl {
     std::vector<glm::dvec4> backgrounds;              // straight RGBA, each compositor's own
     std::vector<std::string> upstreamTargets;
     std::vector<std::string> compositorTargets;
+    // The writers of the renderers' per-brick outputs (deep images): they run on every rank,
+    // after its render, with "_rank<r>" after the frame's suffix.
+    std::vector<FrameWriterRole*> brickWriters;
     // Pieces (PieceRole): the processors that compute only their brick's part, in the plan's
     // order, and the sources among them that give the whole grids the split is made from
     // (none: every rank computes all inputs and the split follows them, as before).
@@ -518,6 +521,18 @@ DataParallelRun::DataParallelRun(Network& network, const ExecutionPlan& plan, Mp
                                  " of bricks are not composited; disconnect it");
             }
         }
+        for (const OutportBase* out : r->perBrickOutports()) {
+            for (const InportBase* reader : out->connections()) {
+                auto* writer = dynamic_cast<FrameWriterRole*>(reader->owner());
+                if (!writer) {
+                    throw UsageError("--distribute data: " + who + ": its " + out->identifier() +
+                                     " output is read by " + reader->owner()->identifier() +
+                                     ", but each rank holds only its brick's; only a writer "
+                                     "(one file per rank) may read it");
+                }
+                m.brickWriters.push_back(writer);
+            }
+        }
         // A supersampled capture is composited per sub-sample: the renderer hands out its
         // resolve before the downsample, which rank 0 does after compositing.
         r->setSubsampleOutput(true);
@@ -596,6 +611,21 @@ RunStatistics DataParallelRun::renderFrame() {
     const auto renderStart = Clock::now();
     const RunStatistics rendered = m.network->compile(m.compositorTargets).run();
     add(rendered);
+    if (!m.brickWriters.empty()) {
+        // Each rank's file of its brick: the frame's name with the rank after it. Left so, the
+        // writer stays valid and rank 0's run of the rest does not write it again.
+        std::vector<std::string> ids;
+        for (FrameWriterRole* w : m.brickWriters) {
+            StringProperty& suffix = w->suffixProperty();
+            const std::string mine = "_rank" + std::to_string(m.rank);
+            const std::string now = suffix.get();
+            if (now.size() < mine.size() ||
+                now.compare(now.size() - mine.size(), mine.size(), mine))
+                suffix.setJson(now + mine, "--distribute data");
+            ids.push_back(w->processor().identifier());
+        }
+        add(m.network->compile(ids).run());
+    }
     std::vector<std::vector<float>> images;
     std::vector<BrickCompositorRole*> composite;
     for (BrickCompositorRole* r : m.renderers) {

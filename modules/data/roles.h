@@ -119,13 +119,17 @@ public:
     // The rendered image (colour and depth), and the depth complexity (null where none).
     virtual Outport<Image>& imageOutport() = 0;
     virtual Outport<Image>* complexityOutport() { return nullptr; }
-    // Outputs whose bricks cannot be composited, with what they hold ("deep images"): a
+    // Outputs whose bricks cannot be composited, with what they hold ("fragment counts"): a
     // data-parallel run refuses to start while one is read.
     struct Uncompositable {
         const OutportBase* port;
         std::string what;
     };
     virtual std::vector<Uncompositable> uncompositableOutports() const { return {}; }
+    // Outputs each rank writes for its own brick instead (the deep image: its samples lie in
+    // the brick's stretch of every ray, so a deep merge of the ranks' files is the whole
+    // picture): the writers reading them run on every rank, each file named for its rank.
+    virtual std::vector<const OutportBase*> perBrickOutports() const { return {}; }
     // Where its fragments come from (the view whose camera and clip box it renders with).
     virtual InportBase& fragmentsInport() = 0;
 };

@@ -66,10 +66,11 @@ public:
     ColorAlphaProperty& backgroundProperty() override { return background_; }
     Outport<Image>& imageOutport() override { return image_; }
     Outport<Image>* complexityOutport() override { return &depthComplexity_; }
-    // Fragment counts and deep images of bricks are not composited.
+    // Fragment counts of bricks are not composited; each rank writes its brick's deep image.
     std::vector<Uncompositable> uncompositableOutports() const override {
-        return {{&depthComplexity_, "fragment counts"}, {&deep_, "deep images"}};
+        return {{&depthComplexity_, "fragment counts"}};
     }
+    std::vector<const OutportBase*> perBrickOutports() const override { return {&deep_}; }
     InportBase& fragmentsInport() override { return fragments_; }
 
 private:

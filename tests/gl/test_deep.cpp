@@ -857,18 +857,26 @@ TEST(DeepRefusals, StrataRunSaysWhichSettingAndWritesNoDeepFile) {
 
 // Data-parallel rendering composites the bricks' flat images only; a deep output would hold
 // one brick, so it is refused before anything renders.
-TEST(DeepRefusals, DistributeDataRefusesTheDeepOutput) {
-    TemporaryFolder folder("distribute");
+// Under --distribute data every rank writes its brick's deep image, named for its rank (the
+// MpiData.deep case merges four with oiiotool). Without a launcher the job is one rank whose
+// brick is the whole scene: its file is one process's deep image, sample for sample.
+TEST(DeepDistributed, EachRankWritesItsBricksDeepFile) {
+    TemporaryFolder one("one"), ranks("ranks");
     const std::string workspace =
         std::string(STRATA_SOURCE_DIR) + "/workspaces/examples/deep_carotid.json";
-    const CliResult r = runStrata("run " + workspace + " --output " + folder.path().string() +
+    const std::string size = " --size 48x36";
+    const CliResult a = runStrata("run " + workspace + size + " --output " + one.path().string());
+    ASSERT_EQ(a.exitCode, 0) << a.output;
+    const CliResult b = runStrata("run " + workspace + size + " --output " + ranks.path().string() +
                                   " --distribute data");
-    EXPECT_EQ(r.exitCode, 2) << r.output;
-    EXPECT_NE(r.output.find("--distribute data: HybridCompositor 'compose': its deep output is "
-                            "read, but deep images of bricks are not composited; disconnect it"),
-              std::string::npos)
-        << r.output;
-    EXPECT_TRUE(fs::is_empty(folder.path()));
+    ASSERT_EQ(b.exitCode, 0) << b.output;
+    EXPECT_FALSE(fs::exists(ranks / "deep_carotid.exr"));
+    const DeepImage whole = readDeepExr(one / "deep_carotid.exr");
+    const DeepImage brick = readDeepExr(ranks / "deep_carotid_rank0.exr");
+    ASSERT_EQ(brick.offsets, whole.offsets);
+    for (std::size_t i = 0; i < whole.samples.size(); ++i)
+        ASSERT_EQ(std::memcmp(&brick.samples[i], &whole.samples[i], sizeof(DeepSample)), 0)
+            << "sample " << i;
 }
 
 // ---- Refusals -----------------------------------------------------------------------------

@@ -25,7 +25,7 @@ add_test(NAME MpiData.clipbox
                  $<TARGET_FILE:strata_image_compare> ${PROJECT_SOURCE_DIR} clipbox)
 if(MPI_C_FOUND)
     foreach(_case heart pieces shells supersampled inside edgeon orbit fault-data fault-context
-                  fault-piece silent)
+                  fault-piece deep silent)
         add_test(NAME MpiData.${_case}
                  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_mpi_data.sh
                          $<TARGET_FILE:strata> $<TARGET_FILE:strata_image_compare>

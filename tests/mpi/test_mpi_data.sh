@@ -3,7 +3,7 @@
 # ranks' bricks against the one-process image, and failing ranks.
 # Usage: test_mpi_data.sh STRATA IMAGE_COMPARE SOURCE_DIR CASE
 #   CASE: heart | pieces | shells | supersampled | inside | edgeon | orbit | fault-data |
-#         fault-context | fault-piece |
+#         fault-context | fault-piece | deep |
 #         silent | clipbox (one process, no mpirun: the clip box on its own and the refusals)
 # Exits 77 (skipped) when mpirun is missing.
 #
@@ -263,6 +263,27 @@ PY
     echo -n "4 ranks, discarding: "
     "$compare" "$work/one/shells_0003.exr" "$work/n4-discard/shells_0003.exr" 1 0.01 1 ||
         fail "4 ranks with discarding beyond the bound"
+    ;;
+deep)
+    # Each rank writes its brick's deep image (deep_carotid_rank<r>.exr, no deep_carotid.exr):
+    # a brick's samples lie in its own stretch of every ray, so oiiotool's --deepmerge of the
+    # four files, flattened, is the composite rank 0 wrote (the flatten's float rounding: 1e-5),
+    # and within the data-parallel bounds of one process's flat image.
+    command -v oiiotool >/dev/null || { echo "SKIP: oiiotool not found"; exit 77; }
+    ws=("$source_dir/workspaces/examples/deep_carotid.json" --size 64x48)
+    render one 0 "${ws[@]}"
+    render n4 4 "${ws[@]}"
+    [ ! -e "$work/n4/deep_carotid.exr" ] || fail "a deep file without a rank"
+    for r in 0 1 2 3; do
+        [ -s "$work/n4/deep_carotid_rank$r.exr" ] || fail "no deep file of rank $r"
+    done
+    d="$work/n4/deep_carotid_rank"
+    oiiotool "${d}0.exr" "${d}1.exr" --deepmerge "${d}2.exr" --deepmerge "${d}3.exr" \
+        --deepmerge --flatten -o "$work/n4/merged.exr" || fail "oiiotool could not merge them"
+    echo -n "merged deep files against the composite: "
+    "$compare" "$work/n4/deep_carotid_flat.exr" "$work/n4/merged.exr" 1e-5 1e-6 0 ||
+        fail "the merged deep files are not the composite"
+    same deep_carotid_flat.exr n4
     ;;
 fault-data | fault-context | fault-piece)
     # Rank 1 cannot open its data file (or its OpenGL context): the job fails with rank 1's
