@@ -185,8 +185,15 @@ void HybridCompositor::downsample(const Targets& from, int samplesPerAxis, glm::
 // A supersampled frame's deep pixels are its sub-sample rays' merged per output pixel
 // (mergeSubsamples, in process()). The mark policy paints a pixel a colour no sample list
 // explains.
-void HybridCompositor::checkDeep(const FragmentList& list) const {
+void HybridCompositor::checkDeep(const FragmentList& list, const ResolveFrame& frame) const {
     const std::string who = "HybridCompositor '" + identifier() + "'";
+    // A supersampled deep pixel is exact to flatten, not to merge (docs/abuffer.md): the
+    // bricks' files of a data-parallel run could not be merged into the whole picture.
+    if (frame.subsampleOut)
+        throw Error(who +
+                    ": the deep output of a data-parallel run needs samples 1 (a "
+                    "supersampled brick's deep pixels do not merge exactly with the "
+                    "other bricks'; render it on one process)");
     // Both exist only to measure what they cost, and both would break the samples' depth
     // order: unsorted fragments, a ray step reaching past the fragment composited after it.
     if (!sort_.get())
@@ -430,7 +437,7 @@ void HybridCompositor::prepareVolumes(const FragmentList& list, const ResolveFra
     raycaster_.setFloatVoxels(floatVoxels_.value());
     raycaster_.prepare(volumes, "HybridCompositor '" + identifier() + "'", list.clipBox);
     if (frame.deep)
-        checkDeep(list);
+        checkDeep(list, frame);
 }
 
 void HybridCompositor::resolveWhole(const FragmentList& list, const ResolveFrame& frame,

@@ -112,7 +112,7 @@ private:
 
     const gl::Program& resolveProgram(const FragmentList& list, int volumes, bool deep);
     // The deep output's checks, buffers and download (docs/abuffer.md#deep-output).
-    void checkDeep(const FragmentList& list) const;
+    void checkDeep(const FragmentList& list, const ResolveFrame& frame) const;
     void prepareDeep(const FragmentList& list, int volumes);
     std::shared_ptr<DeepImage> downloadDeep(glm::ivec2 size);
     // The tiles' deep pixels as one image of `size`.

@@ -284,6 +284,16 @@ deep)
     "$compare" "$work/n4/deep_carotid_flat.exr" "$work/n4/merged.exr" 1e-5 1e-6 0 ||
         fail "the merged deep files are not the composite"
     same deep_carotid_flat.exr n4
+    # Supersampled deep pixels are exact to flatten but not to merge: refused, nothing written.
+    set +e
+    "${mpi[@]}" -n 2 "$strata" run "${ws[@]}" --set collect.samples=4 --distribute data \
+        -o "$work/s4" >"$work/s4.log" 2>&1
+    rc=$?
+    set -e
+    [ $rc -ne 0 ] || fail "a supersampled data-parallel deep output was written"
+    grep -q "the deep output of a data-parallel run needs samples 1" "$work/s4.log" ||
+        { cat "$work/s4.log"; fail "no message for the supersampled deep output"; }
+    [ -z "$(ls "$work/s4"/*.exr 2>/dev/null)" ] || fail "files written: $(ls "$work/s4")"
     ;;
 fault-data | fault-context | fault-piece)
     # Rank 1 cannot open its data file (or its OpenGL context): the job fails with rank 1's
