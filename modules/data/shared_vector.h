@@ -89,15 +89,17 @@ public:
     void assign(It first, It last) {
         own().assign(first, last);
     }
+    // `at`, `first` and `last` may come from the const members (the shared elements): their
+    // places are taken before the elements become this object's own.
     template <class It>
     iterator insert(const_iterator at, It first, It last) {
-        const auto offset = at - begin();
+        const auto offset = at - cbegin();
         auto& v = own();
         v.insert(v.begin() + offset, first, last);
         return v.data() + offset;
     }
     iterator erase(const_iterator first, const_iterator last) {
-        const auto from = first - begin(), to = last - begin();
+        const auto from = first - cbegin(), to = last - cbegin();
         auto& v = own();
         v.erase(v.begin() + from, v.begin() + to);
         return v.data() + from;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <numeric>
+#include <utility>
 #include <vector>
 
 #include "core/execution_plan.h"
@@ -52,6 +53,15 @@ TEST(SharedVector, CopiesShareUntilOneChanges) {
     e.erase(e.begin(), e.begin() + 1);
     e.insert(e.end(), b.begin(), b.end());
     EXPECT_EQ(e, (std::vector<int>{4, 6, 1, 2, 3}));
+    // Places taken through the const members while the elements are shared: the write owns
+    // first and keeps them.
+    SharedVector<int> f = b;
+    f.insert(std::as_const(f).begin() + 1, b.begin(), b.begin() + 1);
+    EXPECT_EQ(f, (std::vector<int>{1, 1, 2, 3}));
+    SharedVector<int> g = b;
+    g.erase(std::as_const(g).begin() + 1, std::as_const(g).end());
+    EXPECT_EQ(g, (std::vector<int>{1}));
+    EXPECT_EQ(b, (std::vector<int>{1, 2, 3}));
 
     // As a vector for code that reads one: no copy.
     const std::vector<int>& view = b;
