@@ -348,7 +348,7 @@ VtkDataset readVtkXmlDataset(const FileSource& source, const SeriesTime& time,
 vtkSmartPointer<vtkImageData> readVtkXmlImageExtent(const FileSource& source,
                                                     VtkMessageCapture& capture,
                                                     std::array<int, 6>& whole,
-                                                    const std::array<int, 6>* extent) {
+                                                    const VoxelBox& box) {
     const std::string ext = lowerExtension(source.path);
     if (ext != ".vti" && ext != ".pvti")
         throw source.cannotRead("not VTK XML image data (.vti, .pvti)");
@@ -367,17 +367,20 @@ vtkSmartPointer<vtkImageData> readVtkXmlImageExtent(const FileSource& source,
     if (!info || !info->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
         throw source.cannotRead("the file gives no whole extent");
     info->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole.data());
-    if (!extent)
-        return nullptr;
+    std::array<int, 6> extent{};
     for (int axis = 0; axis < 3; ++axis) {
-        const int lo = (*extent)[2 * axis], hi = (*extent)[2 * axis + 1];
+        if (whole[2 * axis + 1] < whole[2 * axis])
+            throw source.cannotRead("the file holds no voxels");
+        const int lo = whole[2 * axis] + box.lo[axis], hi = whole[2 * axis] + box.hi[axis];
         if (lo > hi || lo < whole[2 * axis] || hi > whole[2 * axis + 1])
             throw source.fail("extent " + std::to_string(lo) + ".." + std::to_string(hi) +
                               " on axis " + std::to_string(axis) + " is outside the file's " +
                               std::to_string(whole[2 * axis]) + ".." +
                               std::to_string(whole[2 * axis + 1]));
+        extent[2 * axis] = lo;
+        extent[2 * axis + 1] = hi;
     }
-    reader->UpdateExtent(extent->data());
+    reader->UpdateExtent(extent.data());
     if (!capture.errors().empty())
         throw source.cannotRead(capture.summary());
     vtkSmartPointer<vtkImageData> image =

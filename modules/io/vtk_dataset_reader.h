@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "data/volume.h"
 #include "reader_support.h"
 #include "vtk_series.h"
 
@@ -36,15 +37,14 @@ struct VtkDataset {
 VtkDataset readVtkXmlDataset(const FileSource& source, const SeriesTime& time,
                              VtkMessageCapture& capture);
 
-// Part of the image data of a .vti or .pvti (checked as readVtkXmlDataset checks it): `whole` is
-// set to the file's whole extent (VTK's: first and last index per axis), and with `extent` set
-// the image of that sub-extent (inside `whole`) is read and returned; else nothing is read past
-// the headers and null is returned. VTK's XML readers read only the rows an extent needs
-// (raw, base64 or compressed blocks alike) and only the pieces of a .pvti that overlap it.
+// Part of the image data of a .vti or .pvti (checked as readVtkXmlDataset checks it): the
+// voxels `box` (indices from the whole extent's first voxel, inside it) are read and returned
+// as VTK's image of that sub-extent, and `whole` is set to the file's whole extent (VTK's:
+// first and last index per axis). VTK's XML readers read only the rows an extent needs (raw,
+// base64 or compressed blocks alike) and only the pieces of a .pvti that overlap it.
 vtkSmartPointer<vtkImageData> readVtkXmlImageExtent(const FileSource& source,
                                                     VtkMessageCapture& capture,
-                                                    std::array<int, 6>& whole,
-                                                    const std::array<int, 6>* extent);
+                                                    std::array<int, 6>& whole, const VoxelBox& box);
 
 // "point data: a, b; cell data: c" for messages; the blocks of a multiblock are visited.
 std::string describeDatasetArrays(vtkDataObject* data);

@@ -237,6 +237,29 @@ vtkSmartPointer<vtkImageData> readMetaImage(const Source& source, VtkMessageCapt
     return image;
 }
 
+// A grid's spacing, orientation and origin from VTK's image geometry: the origin is that of
+// index 0, so an extent that does not start at 0 moves the first voxel away from it. The
+// problem, when the spacing is not finite or 0 or the orientation is singular.
+std::optional<std::string> setGridPlacement(Volume& volume, const double* spacing,
+                                            const double* origin, const int* extent,
+                                            const glm::dmat3& orientation) {
+    for (int axis = 0; axis < 3; ++axis) {
+        if (!std::isfinite(spacing[axis]) || spacing[axis] == 0.0) {
+            std::ostringstream s;
+            s << spacing[0] << " " << spacing[1] << " " << spacing[2];
+            return "invalid spacing " + s.str();
+        }
+        volume.spacing[axis] = spacing[axis];
+    }
+    volume.orientation = orientation;
+    const double det = glm::determinant(orientation);
+    if (!std::isfinite(det) || std::abs(det) < 1e-12)
+        return "the orientation matrix is singular";
+    volume.origin = glm::dvec3(origin[0], origin[1], origin[2]) +
+                    orientation * (glm::dvec3(extent[0], extent[2], extent[4]) * volume.spacing);
+    return std::nullopt;
+}
+
 void copyVoxels(vtkDataArray* array, Volume& volume) {
     const std::size_t values = volume.voxelCount() * static_cast<std::size_t>(volume.components);
     auto copyAs = [&](VoxelFormat format, const void* data) {
@@ -323,33 +346,20 @@ std::shared_ptr<Volume> toVolume(const Source& source, vtkImageData* image,
                                 ", found " + std::to_string(array->GetNumberOfTuples()));
     }
 
-    const double* spacing = image->GetSpacing();
-    for (int axis = 0; axis < 3; ++axis) {
-        if (!std::isfinite(spacing[axis]) || spacing[axis] == 0.0) {
-            std::ostringstream s;
-            s << spacing[0] << " " << spacing[1] << " " << spacing[2];
-            throw source.cannotRead("invalid spacing " + s.str());
-        }
-        volume->spacing[axis] = spacing[axis];
-    }
+    glm::dmat3 orientation(1.0);
     if (headerOrientation) {
-        volume->orientation = *headerOrientation;
+        orientation = *headerOrientation;
     } else {
         const vtkMatrix3x3* direction = image->GetDirectionMatrix();
         for (int axis = 0; axis < 3; ++axis) {
             for (int row = 0; row < 3; ++row) {
-                volume->orientation[axis][row] = direction->GetElement(row, axis);
+                orientation[axis][row] = direction->GetElement(row, axis);
             }
         }
     }
-    const double det = glm::determinant(volume->orientation);
-    if (!std::isfinite(det) || std::abs(det) < 1e-12) {
-        throw source.cannotRead("the orientation matrix is singular");
-    }
-    // An extent that does not start at 0 moves the first voxel away from the image origin.
-    volume->origin =
-        glm::dvec3(image->GetOrigin()[0], image->GetOrigin()[1], image->GetOrigin()[2]) +
-        volume->orientation * (glm::dvec3(extent[0], extent[2], extent[4]) * volume->spacing);
+    if (const auto problem =
+            setGridPlacement(*volume, image->GetSpacing(), image->GetOrigin(), extent, orientation))
+        throw source.cannotRead(*problem);
 
     SizeClaim claim;
     claim.times(static_cast<std::uint64_t>(dims.x))
@@ -640,18 +650,9 @@ std::shared_ptr<Volume> readMetaImagePart(const Source& source, const VolumeRead
     if (!type || components < 1 || components > 4 ||
         glm::any(glm::lessThan(grid->dimensions, glm::ivec3(1))))
         return nullptr;
-    for (int axis = 0; axis < 3; ++axis) {
-        if (!std::isfinite(spacing[axis]) || spacing[axis] == 0.0)
-            return nullptr;
-        grid->spacing[axis] = spacing[axis];
-    }
-    grid->orientation = header.orientation.value_or(glm::dmat3(1.0));
-    const double det = glm::determinant(grid->orientation);
-    if (!std::isfinite(det) || std::abs(det) < 1e-12)
-        return nullptr;
-    grid->origin =
-        glm::dvec3(origin[0], origin[1], origin[2]) +
-        grid->orientation * (glm::dvec3(extent[0], extent[2], extent[4]) * grid->spacing);
+    if (setGridPlacement(*grid, spacing, origin, extent,
+                         header.orientation.value_or(glm::dmat3(1.0))))
+        return nullptr;  // the whole reader says why
     grid->components = components;
     grid->format = rawScalarVoxelFormat(*type);
     grid->fieldName = "MetaImage";  // as vtkMetaImageReader names its one array
@@ -686,29 +687,22 @@ std::shared_ptr<Volume> readVtkVolumePart(const std::string& path, const VolumeR
         return nullptr;
     VtkMessageCapture capture;
     std::array<int, 6> whole{};
-    readVtkXmlImageExtent(source, capture, whole, nullptr);
-    const glm::ivec3 lo(whole[0], whole[2], whole[4]);
-    const glm::ivec3 dims(whole[1] - whole[0] + 1, whole[3] - whole[2] + 1,
-                          whole[5] - whole[4] + 1);
-    if (dims.x < 1 || dims.y < 1 || dims.z < 1)
-        throw source.cannotRead("the file holds no voxels");
-    auto read = [&](glm::ivec3 from, glm::ivec3 to, bool warn) {
-        const std::array<int, 6> extent{from.x, to.x, from.y, to.y, from.z, to.z};
-        const auto image = readVtkXmlImageExtent(source, capture, whole, &extent);
+    auto read = [&](const VoxelBox& voxels, bool warn) {
+        const auto image = readVtkXmlImageExtent(source, capture, whole, voxels);
         logWarnings(source, capture);
         return toVolume(source, image, options.field, std::nullopt, warn);
     };
     // The grid: the first voxel read as VTK reads it gives the type, the components, the field,
     // the spacing, the orientation and the origin (that of the whole extent's first voxel).
-    auto grid = read(lo, lo, false);
-    grid->dimensions = dims;
+    auto grid = read(VoxelBox{glm::ivec3(0), glm::ivec3(0)}, false);
+    grid->dimensions = {whole[1] - whole[0] + 1, whole[3] - whole[2] + 1, whole[5] - whole[4] + 1};
     grid->bytes.clear();
     grid->valueRange = {0.0, 0.0};
     grid->nonFiniteCount = 0;
     if (!box)
         return grid;
     auto piece = std::make_shared<Volume>(grid->pieceGrid(*box));
-    const auto voxels = read(lo + box->lo, lo + box->hi, true);
+    const auto voxels = read(*box, true);
     if (voxels->dimensions != piece->dimensions || voxels->format != piece->format ||
         voxels->components != piece->components)
         throw source.cannotRead("the extent read is not the piece asked for");
