@@ -181,8 +181,15 @@ TEST(ImageIo, ReadErrors) {
     const std::string garbage = dir.file("garbage.png");
     test::writeText(garbage, "not a png at all");
     const std::string message = errorMessage([&] { readImage(garbage, "reference"); });
-    EXPECT_EQ(message.rfind("reference: cannot read '" + garbage + "': ", 0), 0u) << message;
-    EXPECT_GT(message.size(), ("reference: cannot read '" + garbage + "': ").size());
+    EXPECT_EQ(message, "reference: cannot read '" + garbage +
+                           "': not a PNG or OpenEXR file (the formats Strata reads)");
+    // A PNG signature with nothing after it: libpng's own reason.
+    const std::string cut = dir.file("cut.png");
+    test::writeText(cut, std::string("\x89PNG\r\n\x1a\n", 8));
+    const std::string cutMessage = errorMessage([&] { readImage(cut); });
+    EXPECT_EQ(cutMessage.rfind("ImageReader: cannot read '" + cut + "': ", 0), 0u) << cutMessage;
+    EXPECT_GT(cutMessage.size(), ("ImageReader: cannot read '" + cut + "': ").size());
+    EXPECT_EQ(cutMessage.find('\n'), std::string::npos) << cutMessage;
 }
 
 TEST(ImageIo, HugeImageIsRefusedBeforeReading) {
